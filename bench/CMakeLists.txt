@@ -1,0 +1,11 @@
+# Google Benchmark programs: bench/<module>_bench.cpp links wncs_<module>. Results: docs/benchmarks.md.
+file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
+foreach(src ${bench_sources})
+  get_filename_component(stem ${src} NAME_WE)
+  string(REGEX MATCH "^[a-z]+" mod ${stem})
+  add_executable(${stem} ${src})
+  target_link_libraries(${stem} PRIVATE benchmark::benchmark wncs_core Threads::Threads)
+  if(TARGET wncs_${mod})
+    target_link_libraries(${stem} PRIVATE wncs_${mod})
+  endif()
+endforeach()

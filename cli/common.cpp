@@ -1,0 +1,138 @@
+#include "common.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+namespace wncs::cli {
+
+Format parse_format(const std::string& s) {
+  if (s == "table") return Format::table;
+  if (s == "json") return Format::json;
+  if (s == "csv") return Format::csv;
+  throw UsageError(fmt::format("--format must be one of table, json, csv; got '{}'", s));
+}
+
+std::optional<Parsed> parse(const Args& args, po::options_description& desc, std::string_view synopsis,
+                            std::string_view description, std::string_view examples, bool with_format,
+                            const po::positional_options_description* positional) {
+  po::options_description common("Common options");
+  common.add_options()("help,h", "show this help and exit")(
+      "config,c", po::value<std::string>()->value_name("FILE"),
+      "system description file (TOML, docs/system-file.md); default: the paper's system (examples/paper.toml)");
+  if (with_format)
+    common.add_options()("format,f", po::value<std::string>()->default_value("table")->value_name("FMT"),
+                         "output format: table (for people), json or csv (for scripts)");
+  po::options_description all;
+  all.add(desc).add(common);
+  Parsed p;
+  try {
+    po::command_line_parser parser(args.words);
+    parser.options(all).style(po::command_line_style::default_style & ~po::command_line_style::allow_guessing);
+    if (positional) parser.positional(*positional);
+    po::store(parser.run(), p.vm);
+    if (p.vm.count("help")) {
+      std::cout << "Usage: " << args.command << " " << synopsis << "\n\n" << description << "\n\n" << all;
+      if (!examples.empty()) std::cout << "\nExamples:\n" << examples;
+      std::cout << std::flush;
+      return std::nullopt;
+    }
+    po::notify(p.vm);
+  } catch (const po::error& e) {
+    throw UsageError(e.what());
+  }
+  if (p.vm.count("config")) p.config_path = p.vm["config"].as<std::string>();
+  if (with_format) p.format = parse_format(p.vm["format"].as<std::string>());
+  return p;
+}
+
+Config load_config(const Parsed& p) {
+  return p.config_path ? Config::from_file(*p.config_path) : Config::builtin_default();
+}
+
+double parse_number(const std::string& s, std::string_view what) {
+  std::size_t pos = 0;
+  double v = 0;
+  try {
+    v = std::stod(s, &pos);
+  } catch (const std::exception&) {
+    pos = 0;
+  }
+  if (pos == 0 || pos != s.size() || !std::isfinite(v))
+    throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, s));
+  return v;
+}
+
+std::vector<double> parse_range(const std::string& s, std::string_view what) {
+  auto a = s.find(':');
+  auto b = a == std::string::npos ? a : s.find(':', a + 1);
+  if (a == std::string::npos || b == std::string::npos)
+    throw UsageError(fmt::format("{} must be START:STOP:STEP, got '{}'", what, s));
+  double start = parse_number(s.substr(0, a), what);
+  double stop = parse_number(s.substr(a + 1, b - a - 1), what);
+  double step = parse_number(s.substr(b + 1), what);
+  if (!(step > 0)) throw UsageError(fmt::format("{}: STEP must be > 0, got '{}'", what, s));
+  if (!(stop >= start)) throw UsageError(fmt::format("{}: STOP must be >= START, got '{}'", what, s));
+  const double n = std::floor((stop - start) / step + 1e-9);
+  if (n > 1e6) throw UsageError(fmt::format("{}: more than a million points, got '{}'", what, s));
+  std::vector<double> grid;
+  for (long i = 0; i <= static_cast<long>(n); ++i) grid.push_back(start + static_cast<double>(i) * step);
+  return grid;
+}
+
+std::vector<std::string> parse_word_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    auto end = s.find(',', start);
+    if (end == std::string::npos) end = s.size();
+    std::string w = s.substr(start, end - start);
+    while (!w.empty() && std::isspace(static_cast<unsigned char>(w.front()))) w.erase(w.begin());
+    while (!w.empty() && std::isspace(static_cast<unsigned char>(w.back()))) w.pop_back();
+    if (!w.empty()) out.push_back(w);
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<double> parse_number_list(const std::string& s, std::string_view what) {
+  std::vector<double> out;
+  for (const auto& w : parse_word_list(s)) out.push_back(parse_number(w, what));
+  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of numbers, got '{}'", what, s));
+  return out;
+}
+
+void write_file_atomic(const std::string& path, const std::string& content) {
+  namespace fs = std::filesystem;
+  fs::path target(path);
+  fs::path tmp = target;
+  tmp += fmt::format(".tmp{}", ::getpid());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
+    out << content;
+    out.flush();
+    if (!out) {
+      std::error_code ec;
+      fs::remove(tmp, ec);
+      throw InputError(fmt::format("cannot write '{}': write failed", path));
+    }
+  }
+  std::error_code ec;
+  fs::rename(tmp, target, ec);
+  if (ec) {
+    fs::remove(tmp, ec);
+    throw InputError(fmt::format("cannot write '{}': {}", path, ec.message()));
+  }
+}
+
+bool stderr_is_terminal() { return ::isatty(2) == 1; }
+
+}  // namespace wncs::cli

@@ -1,0 +1,57 @@
+#pragma once
+// Shared plumbing of the wncs subcommands: option parsing with Boost.Program_options, --help text,
+// the system file, output formats. Each cmd_<name>.cpp parses its own options and calls one lib function.
+#include <boost/program_options.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "wncs/core/config.hpp"
+#include "wncs/core/error.hpp"
+
+namespace wncs::cli {
+
+namespace po = boost::program_options;
+
+/// Arguments after the subcommand words (argv[0] is the full command name, e.g. "wncs analyze roots").
+struct Args {
+  std::string command;              ///< "wncs analyze roots"
+  std::vector<std::string> words;   ///< the options and operands
+};
+
+enum class Format { table, json, csv };
+
+/// The usual parse: `desc` holds the command's own options; --help, --config and (when with_format)
+/// --format are added here. Prints help and returns nullopt when --help was given. Unknown options,
+/// missing values and bad operands throw UsageError.
+struct Parsed {
+  po::variables_map vm;
+  std::optional<std::string> config_path;
+  Format format = Format::table;
+};
+std::optional<Parsed> parse(const Args& args, po::options_description& desc, std::string_view synopsis,
+                            std::string_view description, std::string_view examples, bool with_format = true,
+                            const po::positional_options_description* positional = nullptr);
+
+/// The system file named by --config, or the built-in paper system.
+Config load_config(const Parsed& p);
+
+/// Parse "table|json|csv".
+Format parse_format(const std::string& s);
+
+/// Parse "START:STOP:STEP" into a grid (inclusive of STOP within rounding); throws UsageError naming `what`.
+std::vector<double> parse_range(const std::string& s, std::string_view what);
+/// Parse a comma-separated list of numbers ("0.04,0.24,1").
+std::vector<double> parse_number_list(const std::string& s, std::string_view what);
+/// Parse a comma-separated list of words.
+std::vector<std::string> parse_word_list(const std::string& s);
+/// A finite number from an option value; throws UsageError naming the option.
+double parse_number(const std::string& s, std::string_view what);
+
+/// Write `content` to `path` atomically (temporary file + rename), so a failure never leaves half a file.
+void write_file_atomic(const std::string& path, const std::string& content);
+
+/// True when stderr is a terminal (progress is shown only then).
+bool stderr_is_terminal();
+
+}  // namespace wncs::cli

@@ -1,0 +1,242 @@
+#include "wncs/core/config.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "wncs/core/error.hpp"
+
+namespace wncs {
+
+namespace {
+// Generated at build time from examples/paper.toml (see lib/core/CMakeLists.txt).
+#include "paper_toml.inc"
+
+std::string fmt_num(double v) { return fmt::format("{:.6g}", v); }
+}  // namespace
+
+bool Range::contains(double v) const {
+  if (!std::isfinite(v)) return false;
+  if (lo_open ? !(v > lo) : !(v >= lo)) return false;
+  if (hi_open ? !(v < hi) : !(v <= hi)) return false;
+  return true;
+}
+
+std::string Range::describe() const {
+  const bool has_lo = lo > -1e307, has_hi = hi < 1e307;
+  if (has_lo && has_hi)
+    return fmt::format("must be in {}{}, {}{}", lo_open ? "(" : "[", fmt_num(lo), fmt_num(hi), hi_open ? ")" : "]");
+  if (has_lo) return fmt::format("must be {} {}", lo_open ? ">" : ">=", fmt_num(lo));
+  if (has_hi) return fmt::format("must be {} {}", hi_open ? "<" : "<=", fmt_num(hi));
+  return "must be a finite number";
+}
+
+void require_in_range(std::string_view name, double v, const Range& r, std::string_view where) {
+  if (r.contains(v)) return;
+  throw InputError(fmt::format("{} {}, got {}{}", name, r.describe(), fmt_num(v), where));
+}
+
+struct Config::Impl {
+  toml::table root;
+  std::string source;
+};
+
+Config::Config(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Config::Config(const Config& o) : impl_(std::make_unique<Impl>(*o.impl_)) {}
+Config& Config::operator=(const Config& o) {
+  if (this != &o) impl_ = std::make_unique<Impl>(*o.impl_);
+  return *this;
+}
+Config::Config(Config&&) noexcept = default;
+Config& Config::operator=(Config&&) noexcept = default;
+Config::~Config() = default;
+
+Config Config::from_string(std::string_view text, std::string source) {
+  auto impl = std::make_unique<Impl>();
+  impl->source = std::move(source);
+  bool blank = true;
+  for (char ch : text)
+    if (!std::isspace(static_cast<unsigned char>(ch))) blank = false;
+  if (blank) throw InputError(fmt::format("{}: the system file is empty", impl->source));
+  try {
+    impl->root = toml::parse(text, impl->source);
+  } catch (const toml::parse_error& e) {
+    throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", impl->source, e.source().begin.line,
+                                 e.source().begin.column, e.description()));
+  }
+  return Config(std::move(impl));
+}
+
+Config Config::from_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(fmt::format("cannot open system file '{}'", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  if (in.bad()) throw InputError(fmt::format("cannot read system file '{}'", path));
+  return from_string(ss.str(), path);
+}
+
+std::string_view Config::builtin_default_text() { return kPaperToml; }
+
+Config Config::builtin_default() { return from_string(kPaperToml, "built-in paper system"); }
+
+const std::string& Config::source() const { return impl_->source; }
+
+namespace {
+const toml::node* find(const toml::table& root, std::string_view key) {
+  return root.at_path(key).node();
+}
+}  // namespace
+
+bool Config::has(std::string_view key) const { return find(impl_->root, key) != nullptr; }
+
+std::string Config::where(std::string_view key) const {
+  const toml::node* n = find(impl_->root, key);
+  if (n && n->source().begin.line > 0) return fmt::format(" (in {}:{})", impl_->source, n->source().begin.line);
+  return fmt::format(" (in {})", impl_->source);
+}
+
+void Config::fail(std::string_view key, std::string_view message) const {
+  throw InputError(fmt::format("{} {}{}", key, message, where(key)));
+}
+
+namespace {
+double as_number(const Config& cfg, std::string_view key, const toml::node& n) {
+  if (auto v = n.as_floating_point()) return v->get();
+  if (auto v = n.as_integer()) return static_cast<double>(v->get());
+  cfg.fail(key, fmt::format("must be a number, got a {}", toml::impl::node_type_friendly_names[static_cast<int>(n.type())]));
+}
+}  // namespace
+
+std::optional<double> Config::number_opt(std::string_view key, const Range& r) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  double v = as_number(*this, key, *n);
+  if (!r.contains(v)) fail(key, fmt::format("{}, got {}", r.describe(), fmt_num(v)));
+  return v;
+}
+
+double Config::number(std::string_view key, double fallback, const Range& r) const {
+  return number_opt(key, r).value_or(fallback);
+}
+
+long long Config::integer(std::string_view key, long long fallback, const Range& r) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return fallback;
+  double v = as_number(*this, key, *n);
+  if (v != std::floor(v)) fail(key, fmt::format("must be a whole number, got {}", fmt_num(v)));
+  if (!r.contains(v)) fail(key, fmt::format("{}, got {}", r.describe(), fmt_num(v)));
+  return static_cast<long long>(v);
+}
+
+bool Config::boolean(std::string_view key, bool fallback) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return fallback;
+  if (auto v = n->as_boolean()) return v->get();
+  fail(key, "must be true or false");
+}
+
+std::optional<std::string> Config::string_opt(std::string_view key) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  if (auto v = n->as_string()) return v->get();
+  fail(key, "must be a string");
+}
+
+std::string Config::string(std::string_view key, std::string fallback) const {
+  return string_opt(key).value_or(std::move(fallback));
+}
+
+namespace {
+std::vector<double> as_vector(const Config& cfg, std::string_view key, const toml::node& n) {
+  const toml::array* a = n.as_array();
+  if (!a) cfg.fail(key, "must be an array of numbers");
+  std::vector<double> out;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    const toml::node& e = *a->get(i);
+    double v;
+    if (auto f = e.as_floating_point()) v = f->get();
+    else if (auto k = e.as_integer()) v = static_cast<double>(k->get());
+    else cfg.fail(key, fmt::format("must be an array of numbers (element {} is not a number)", i + 1));
+    if (!std::isfinite(v)) cfg.fail(key, fmt::format("must hold finite numbers (element {} is {})", i + 1, v));
+    out.push_back(v);
+  }
+  return out;
+}
+
+std::vector<std::vector<double>> as_matrix(const Config& cfg, std::string_view key, const toml::node& n) {
+  const toml::array* a = n.as_array();
+  if (!a || a->empty()) cfg.fail(key, "must be a non-empty matrix written as an array of rows, e.g. [[1, 0], [0, 1]]");
+  std::vector<std::vector<double>> rows;
+  for (std::size_t i = 0; i < a->size(); ++i) {
+    if (!a->get(i)->is_array()) cfg.fail(key, "must be a matrix written as an array of rows, e.g. [[1, 0], [0, 1]]");
+    rows.push_back(as_vector(cfg, key, *a->get(i)));
+    if (rows.back().size() != rows.front().size())
+      cfg.fail(key, fmt::format("has rows of different lengths ({} and {})", rows.front().size(), rows.back().size()));
+  }
+  if (rows.front().empty()) cfg.fail(key, "must have at least one column");
+  return rows;
+}
+}  // namespace
+
+std::optional<std::vector<double>> Config::numbers(std::string_view key) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  return as_vector(*this, key, *n);
+}
+
+std::optional<std::vector<std::vector<double>>> Config::matrix(std::string_view key) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  return as_matrix(*this, key, *n);
+}
+
+std::optional<std::vector<std::vector<std::vector<double>>>> Config::matrices(std::string_view key) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  const toml::array* a = n->as_array();
+  if (!a) fail(key, "must be an array of matrices, e.g. [ [[1, 0], [0, 1]] ]");
+  std::vector<std::vector<std::vector<double>>> out;
+  for (std::size_t i = 0; i < a->size(); ++i) out.push_back(as_matrix(*this, key, *a->get(i)));
+  return out;
+}
+
+std::vector<std::string> Config::keys(std::string_view table) const {
+  const toml::node* n = find(impl_->root, table);
+  std::vector<std::string> out;
+  if (!n) return out;
+  const toml::table* t = n->as_table();
+  if (!t) fail(table, "must be a table");
+  for (auto&& [k, v] : *t) out.emplace_back(k.str());
+  return out;
+}
+
+void Config::require_known_keys(std::string_view table, const std::vector<std::string>& allowed) const {
+  for (const auto& k : keys(table)) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == k;
+    if (!ok) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      std::string full = fmt::format("{}.{}", table, k);
+      throw InputError(fmt::format("unknown key '{}' in [{}]{}; known keys: {}", k, table, where(full), list));
+    }
+  }
+}
+
+void Config::require_known_tables(const std::vector<std::string>& allowed) const {
+  for (auto&& [k, v] : impl_->root) {
+    bool ok = false;
+    for (const auto& a : allowed) ok = ok || a == k.str();
+    if (!ok) {
+      std::string list;
+      for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
+      throw InputError(fmt::format("unknown table or key '{}'{}; known: {}", k.str(), where(k.str()), list));
+    }
+  }
+}
+
+}  // namespace wncs

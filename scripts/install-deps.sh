@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Install everything wncs needs from Debian 12 packages (run as root). Idempotent: when every package
+# is already there it does nothing, so the other scripts can call it unconditionally.
+set -euo pipefail
+
+packages=(
+  # build
+  cmake g++ make pkg-config git
+  # numerics and CLI
+  libeigen3-dev libsuitesparse-dev libspectra-dev libnlopt-dev libnlopt-cxx-dev
+  libboost-dev libboost-program-options-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
+  # tests and benchmarks
+  libgtest-dev libgmock-dev libbenchmark-dev
+  # plots
+  gnuplot-nox
+  # firmware: AVR (UNO) and Cortex-M3 (DUE) toolchains, simulators, Arduino core
+  gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev
+  gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm
+  arduino-core-avr arduino-mk
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "install-deps: all ${#packages[@]} packages present" >&2
+  exit 0
+fi
+if [ "$(id -u)" -ne 0 ]; then
+  echo "install-deps: missing packages (${missing[*]}); run as root (sudo $0)" >&2
+  exit 1
+fi
+echo "install-deps: installing ${missing[*]}" >&2
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -q >&2
+apt-get install -y -q --no-install-recommends "${missing[@]}" >&2

@@ -1,0 +1,19 @@
+#!/usr/bin/env bash
+# Install the dependencies, build everything, and run the whole test suite twice: a Release build
+# (with the firmware tests on simulated hardware) and an ASan+UBSan build of the host tests.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/install-deps.sh
+jobs=$(nproc)
+
+echo "== Release build and tests" >&2
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$jobs"
+ctest --test-dir build --output-on-failure -j"$jobs"
+
+echo "== Sanitizer build (ASan+UBSan) and tests" >&2
+cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON -DWNCS_BUILD_BENCH=OFF \
+      -DWNCS_FIRMWARE_TESTS=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" >/dev/null
+cmake --build build-asan -j"$jobs"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir build-asan --output-on-failure -j"$jobs"

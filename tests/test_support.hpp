@@ -1,0 +1,26 @@
+#pragma once
+// Helpers shared by the tests: run the wncs executable and capture its output and exit code.
+#include <string>
+#include <vector>
+
+namespace wncs::test {
+
+struct RunResult {
+  int exit_code = -1;
+  std::string out;  ///< stdout
+  std::string err;  ///< stderr
+};
+
+/// Run `wncs` with the given arguments (no shell; stdin is /dev/null).
+RunResult run_wncs(const std::vector<std::string>& args);
+
+/// A fresh temporary directory (removed by the OS's tmp cleaning; tests remove what they can).
+std::string temp_dir();
+
+/// Write a text file and return its path.
+std::string write_temp_file(const std::string& name, const std::string& content);
+
+/// Count the lines of a string.
+int count_lines(const std::string& s);
+
+}  // namespace wncs::test

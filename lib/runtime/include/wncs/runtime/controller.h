@@ -1,0 +1,181 @@
+/**
+ * @file controller.h
+ * The embedded controller of the paper, written once in portable C99 (issue 4): the online delay
+ * estimator of section 3 (rules of section 3.1, eq. (4), Table 1), the Smith predictors of section 4
+ * (none, classical with a fixed t_m, adaptive with t_m from the estimator, eq. (12)), the error
+ * structure of eq. (13) and the PI controller of eq. (3) exactly as in Algorithm 1.
+ *
+ * Portability contract (the same source is compiled into the simulator and flashed by codegen on
+ * AVR and Cortex-M3): C99, only <stdint.h>, <stddef.h> and <math.h>; float arithmetic, no double;
+ * no heap, no printf, no static mutable state. All state lives in structs the caller owns.
+ *
+ * Units: time stamps are uint32_t microseconds from any free-running clock (wrap-around is harmless,
+ * only differences are used, e.g. Arduino micros()); delays returned by the estimator are in
+ * microseconds; t_m handed to the predictor tables is in seconds (float). Drives are in the actuator's
+ * units (8-bit PWM counts 0..255 for the paper's boards).
+ *
+ * Typical use on the controller board (Algorithm 1):
+ *   wncs_ctrl_init(&ctl, &cfg, now_us);
+ *   every T:            wncs_ctrl_on_tick(&ctl, now_us);                     (estimator rules, sec. 3.1)
+ *   on feedback (s,y):  drive = wncs_ctrl_on_feedback(&ctl, s, y, now_us, &seq);  then transmit
+ *                       (seq, drive) and call wncs_ctrl_on_sent(&ctl, seq, now_us).
+ */
+#ifndef WNCS_RUNTIME_CONTROLLER_H
+#define WNCS_RUNTIME_CONTROLLER_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/** Maximum number of filter coefficients (powers z^0 .. z^-(MAX-1)) of the predictor G_sp(z). */
+#define WNCS_RT_MAX_COEFFS 8
+/** Maximum number of tau powers (tau^0 .. tau^(MAX-1)) in each coefficient polynomial. */
+#define WNCS_RT_MAX_TAU_POWERS 8
+/** Number of remembered send stamps (ring indexed by seq % WNCS_RT_SEND_SLOTS); a feedback answering
+ *  a message more than this many sends old is treated as unmatched. */
+#define WNCS_RT_SEND_SLOTS 32
+/** Sequence number meaning "answers no message" (e.g. the plant has not received any drive yet). */
+#define WNCS_SEQ_NONE 0xFFFFu
+
+/** Which Smith predictor runs between comparators 1 and 2 of Fig. 6. */
+typedef enum {
+  WNCS_PRED_NONE = 0, /**< no predictor: e2 = e1 = r - y_d */
+  WNCS_PRED_CSP = 1,  /**< classical Smith predictor: coefficients evaluated once at cfg.tm_fixed_s */
+  WNCS_PRED_ASP = 2   /**< adaptive Smith predictor: coefficients re-evaluated whenever t_m changes */
+} wncs_predictor_kind;
+
+/** Which rule of section 3.1 produced the estimate at a tick. */
+typedef enum {
+  WNCS_RULE_INITIAL = 0,   /**< nothing sent yet: t_m keeps its initial value */
+  WNCS_RULE_NORMAL = 1,    /**< one matched arrival since the last tick, RTT < T: t_m = RTT */
+  WNCS_RULE_VACANT = 2,    /**< no matched arrival since the last tick: t_m = previous t_m + T */
+  WNCS_RULE_REJECTION = 3, /**< several matched arrivals: the most recent is kept, t_m = its RTT */
+  WNCS_RULE_DELAYED = 4    /**< one matched arrival, RTT >= T: t_m = RTT (measured continuously) */
+} wncs_rule;
+
+/**
+ * The predictor G_sp(z) = (1 - G_dm(z)) G_hat(z) of eqs. (9)-(12) as polynomials in tau:
+ *   coefficient of z^-k in the numerator   = P(num[k], tau) / P(den[0], tau),  k < n_num
+ *   coefficient of z^-k in the denominator = P(den[k], tau) / P(den[0], tau),  k < n_den
+ * with P(p, tau) = p[0] + p[1] tau + ... + p[n_pow-1] tau^(n_pow-1), tau in seconds.
+ * Filled by the host (lib/sim from discretize::predictor_filter, or codegen) for the chosen series.
+ * For the paper's DFR at T = 0.02 s: n_num = n_den = 4, n_pow = 3 (eq. (11)).
+ */
+typedef struct {
+  uint8_t n_num; /**< 1..WNCS_RT_MAX_COEFFS */
+  uint8_t n_den; /**< 1..WNCS_RT_MAX_COEFFS; den[0] must not vanish on [tm_min, tm_max] */
+  uint8_t n_pow; /**< 1..WNCS_RT_MAX_TAU_POWERS */
+  float num[WNCS_RT_MAX_COEFFS][WNCS_RT_MAX_TAU_POWERS];
+  float den[WNCS_RT_MAX_COEFFS][WNCS_RT_MAX_TAU_POWERS];
+} wncs_tau_table;
+
+/** The delay estimator's configuration. */
+typedef struct {
+  uint32_t T_us;          /**< sampling period T [us], > 0 (paper: 20000) */
+  uint32_t tm_initial_us; /**< t_m before the first measurement [us] (Table 1: 0) */
+  uint32_t tm_cap_us;     /**< the vacant-sampling rule never grows t_m beyond this [us], > 0 */
+} wncs_estimator_config;
+
+/** One remembered send stamp. */
+typedef struct {
+  uint16_t seq;      /**< message sequence number, WNCS_SEQ_NONE = empty slot */
+  uint8_t answered;  /**< 1 once a feedback answering it was measured (duplicates are ignored) */
+  uint32_t t_us;     /**< send stamp t_1pr */
+} wncs_send_slot;
+
+/** The estimator's state (section 3.1, eq. (4)); owned by the caller, usable alone (`wncs estimate`). */
+typedef struct {
+  wncs_estimator_config cfg;
+  wncs_send_slot sent[WNCS_RT_SEND_SLOTS];
+  uint8_t any_sent;      /**< 1 after the first send */
+  uint16_t n_arrivals;   /**< matched arrivals since the last tick (saturates) */
+  uint32_t last_rtt_us;  /**< RTT of the most recent matched arrival since the last tick */
+  uint32_t rtt_us;       /**< most recent RTT ever measured (t_2pr - t_1pr of a matched pair) */
+  uint32_t tm_us;        /**< current estimate t_m [us] */
+  wncs_rule rule;        /**< rule applied at the last tick */
+} wncs_estimator;
+
+/** Result of feeding one arrival to the estimator. */
+typedef enum {
+  WNCS_RECV_MATCHED = 0,   /**< answered a remembered send: an RTT was measured */
+  WNCS_RECV_UNMATCHED = 1, /**< WNCS_SEQ_NONE, unknown or forgotten seq: counts as vacant sampling */
+  WNCS_RECV_DUPLICATE = 2  /**< this send was already answered: ignored */
+} wncs_recv_status;
+
+/** Initialise (all sends forgotten, t_m = tm_initial_us, rule INITIAL). Returns 0, or -1 for a bad
+ *  config (T_us == 0 or tm_cap_us == 0), in which case the estimator is still left in a safe state. */
+int wncs_estimator_init(wncs_estimator* est, const wncs_estimator_config* cfg);
+/** Record that message `seq` (not WNCS_SEQ_NONE) was sent at t_us (the send stamp t_1pr). */
+void wncs_estimator_on_send(wncs_estimator* est, uint16_t seq, uint32_t t_us);
+/** A feedback arrived at t_us (receive stamp t_2pr) answering message `seq` (the drive the plant had
+ *  applied when it sampled), or WNCS_SEQ_NONE. Matching by seq survives loss, duplication, reordering. */
+wncs_recv_status wncs_estimator_on_recv(wncs_estimator* est, uint16_t seq, uint32_t t_us);
+/** A sampling instant: apply the rules of section 3.1 to the arrivals since the previous tick and
+ *  return the new t_m [us]. Equivalent to eq. (4): the sum of v_s consecutive stamp differences
+ *  t_pa telescopes to t_2pr(answer) - t_1pr(answered message). */
+uint32_t wncs_estimator_on_tick(wncs_estimator* est, uint32_t t_us);
+
+/** The controller's configuration (gains and limits of eq. (3) / Algorithm 1, predictor choice). */
+typedef struct {
+  float kp;          /**< proportional gain K_P (paper 1.69) */
+  float ki;          /**< integral gain K_I per sample (paper 0.1488), eq. (3) */
+  float i_thres;     /**< clamp of the integral sum I_sum to [-i_thres, i_thres], > 0 (Algorithm 1) */
+  float drive_min;   /**< actuator range (Algorithm 1: constraint(Drive, 0, 255)), drive_min < drive_max */
+  float drive_max;
+  float setpoint;    /**< reference r (plant output units) */
+  wncs_predictor_kind predictor;
+  float tm_fixed_s;  /**< CSP delay t_m [s] (paper Figs. 10-11: 0.06) */
+  float tm_min_s;    /**< ASP: the estimate is clamped to [tm_min_s, tm_max_s] before use, >= 0 */
+  float tm_max_s;
+  wncs_estimator_config est;
+  wncs_tau_table table; /**< G_sp(z) coefficients as polynomials in tau (CSP and ASP) */
+} wncs_ctrl_config;
+
+/** The controller's state. */
+typedef struct {
+  const wncs_ctrl_config* cfg; /**< not owned; must outlive the state */
+  wncs_estimator est;
+  float i_sum;                          /**< integral sum of e2 (Algorithm 1) */
+  float b[WNCS_RT_MAX_COEFFS];          /**< current numerator coefficients of G_sp(z), b[k] of z^-k */
+  float a[WNCS_RT_MAX_COEFFS];          /**< current denominator coefficients, a[0] = 1 */
+  float x[WNCS_RT_MAX_COEFFS];          /**< past drives, x[0] = newest */
+  float yp[WNCS_RT_MAX_COEFFS];         /**< past predictor outputs, yp[0] = newest */
+  float y;                              /**< predictor output used by the next step's e2 = e1 - y */
+  float tm_coeff_s;                     /**< the t_m [s] the coefficients were evaluated at (-1: none) */
+  float e1, e2;                         /**< last errors of eq. (13) */
+  float drive;                          /**< last drive computed */
+  uint16_t next_seq;                    /**< sequence number of the next drive message */
+  uint32_t steps;                       /**< controller steps taken (feedback arrivals processed) */
+  uint32_t rejected_inputs;             /**< NaN/inf feedback values ignored */
+  int config_ok;                        /**< 1 when wncs_ctrl_init accepted the configuration */
+} wncs_controller;
+
+/** Validate the configuration and reset the state (Algorithm 1 lines 1-2: I_sum = 0, x = y = 0).
+ *  Returns 0, or a negative code naming the first bad field: -1 gains/limits, -2 predictor table,
+ *  -3 t_m range, -4 estimator. With a bad config the controller outputs drive_min-clamped zero drive. */
+int wncs_ctrl_init(wncs_controller* ctl, const wncs_ctrl_config* cfg, uint32_t t_us);
+/** Sampling instant: run the estimator rules; the ASP re-evaluates its coefficients when t_m changed. */
+void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us);
+/** A feedback y_d arrived at t_us answering message `seq` (Algorithm 1 lines 4-15 and 18-21):
+ *  e1 = r - y_d, e2 = e1 - y, PI in position form with the clamps, then the predictor step with
+ *  x[n] = DRIVE. Returns DRIVE, finite and within [drive_min, drive_max]; *out_seq (if not NULL)
+ *  receives the sequence number to send it with. A NaN/inf y_d is ignored: the previous drive is
+ *  returned again (with a new seq). */
+float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq);
+/** Record that the drive with sequence number `seq` was transmitted at t_us (Algorithm 1 line 17). */
+void wncs_ctrl_on_sent(wncs_controller* ctl, uint16_t seq, uint32_t t_us);
+/** The estimate t_m [s] as the predictor uses it (clamped to [tm_min_s, tm_max_s] for the ASP). */
+float wncs_ctrl_tm_s(const wncs_controller* ctl);
+
+/** Evaluate a tau table at tau [s] into normalised coefficients b[0..n_num-1], a[0..n_den-1] (a[0] = 1).
+ *  Returns 0, or -1 if the normaliser P(den[0], tau) is zero or not finite (outputs untouched). */
+int wncs_tau_table_eval(const wncs_tau_table* table, float tau_s, float* b, float* a);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* WNCS_RUNTIME_CONTROLLER_H */

@@ -19,7 +19,8 @@ Approximant allpass2(std::string name, SeriesId id, double a, double b) {
 const std::vector<Approximant>& table2() {
   static const std::vector<Approximant> t{
       allpass2("pade", SeriesId::pade, 0.5, 0.0833),
-      allpass2("marshall", SeriesId::marshall, 0.0, 0.0625),
+      // Marshall is (1 - 0.0625 x^2)/(1 + 0.0625 x^2): not of the all-pass form (that would give num == den).
+      Approximant{"marshall", SeriesId::marshall, Poly{1.0, 0.0, -0.0625}, Poly{1.0, 0.0, 0.0625}},
       allpass2("product", SeriesId::product, 0.5, 0.125),
       allpass2("laguerre", SeriesId::laguerre, 0.5, 0.0625),
       Approximant{"paynter", SeriesId::paynter, Poly{1.0}, Poly{1.0, 1.0, 0.405}},

@@ -1,0 +1,308 @@
+#include "wncs/approx/ise.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "wncs/core/config.hpp"
+#include "wncs/core/error.hpp"
+
+namespace wncs::approx {
+
+namespace {
+
+using Mat = Eigen::MatrixXd;
+using Vec = Eigen::VectorXd;
+
+Mat to_mat(const StateSpace& ss) {
+  Mat A(ss.n, ss.n);
+  for (int i = 0; i < ss.n; ++i)
+    for (int j = 0; j < ss.n; ++j) A(i, j) = ss.A[static_cast<std::size_t>(i * ss.n + j)];
+  return A;
+}
+Vec to_vec(const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), static_cast<Eigen::Index>(v.size())); }
+
+// The step-driven system as an autonomous one: z = [x; u], u = 1, z' = F z, z(0) = [0; 1].
+Mat augmented(const Mat& A, const Vec& B) {
+  const Eigen::Index n = A.rows();
+  Mat F = Mat::Zero(n + 1, n + 1);
+  F.topLeftCorner(n, n) = A;
+  F.topRightCorner(n, 1) = B;
+  return F;
+}
+
+// Van Loan (1978): with M = [[-F^T, Q], [0, F]] L, exp(M) = [[., E12], [0, E22]], E22 = e^{F L} and
+// integral_0^L e^{F^T s} Q e^{F s} ds = E22^T E12.
+struct VanLoan {
+  Mat gram;  // the integral
+  Mat phi;   // e^{F L}
+};
+VanLoan van_loan(const Mat& F, const Mat& Q, double L) {
+  const Eigen::Index N = F.rows();
+  Mat M = Mat::Zero(2 * N, 2 * N);
+  M.topLeftCorner(N, N) = -F.transpose() * L;
+  M.topRightCorner(N, N) = Q * L;
+  M.bottomRightCorner(N, N) = F * L;
+  Mat E = M.exp();
+  VanLoan r;
+  r.phi = E.bottomRightCorner(N, N);
+  r.gram = r.phi.transpose() * E.topRightCorner(N, N);
+  r.gram = 0.5 * (r.gram + r.gram.transpose());
+  return r;
+}
+
+void check_tau(double tau) {
+  if (!std::isfinite(tau) || tau < 0)
+    throw InputError(fmt::format("tau must be a finite delay >= 0 s, got {}", tau));
+}
+
+void check_options(const IseOptions& opt) {
+  if (opt.horizon && !(*opt.horizon > 0) && !std::isinf(*opt.horizon))
+    throw InputError(fmt::format("the ISE horizon must be > 0 s (or inf), got {}", *opt.horizon));
+  if (opt.horizon && std::isnan(*opt.horizon)) throw InputError("the ISE horizon must be > 0 s (or inf), got nan");
+  if (!(opt.fallback_horizon > 0) || !std::isfinite(opt.fallback_horizon))
+    throw InputError(fmt::format("the fallback ISE horizon must be a finite number > 0 s, got {}", opt.fallback_horizon));
+}
+
+std::string pole_list(const std::vector<std::complex<double>>& p, double tol) {
+  std::string s;
+  for (const auto& z : p) {
+    if (std::abs(z.real()) > tol * std::max(1.0, std::abs(z))) continue;
+    if (!s.empty()) s += ", ";
+    s += fmt::format("{:.4g}{:+.4g}j", z.real() == 0 ? 0.0 : z.real(), z.imag());
+  }
+  return s;
+}
+
+constexpr double kAxisTol = 1e-9;
+
+// The ISE of a realisation; `poles` (of the realisation, in s) decide stability.
+IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& poles, double tau,
+                 const IseOptions& opt) {
+  check_tau(tau);
+  check_options(opt);
+  IseResult r;
+  r.stability = classify(poles);
+  const bool infinite = !opt.horizon || std::isinf(*opt.horizon);
+  r.horizon = infinite ? std::numeric_limits<double>::infinity() : *opt.horizon;
+  if (tau == 0.0) {  // G_dm(s) = num(0)/den(0) = 1: the delay-free step is reproduced exactly
+    r.value = 0.0;
+    return r;
+  }
+  const Mat A = to_mat(ss);
+  const Vec B = to_vec(ss.B), C = to_vec(ss.C);
+  const Eigen::Index n = ss.n;
+  const Mat F = augmented(A, B);
+  Vec Cz(n + 1);
+  Cz << C, ss.D;
+  Vec z0 = Vec::Zero(n + 1);
+  z0(n) = 1.0;
+
+  // Finite-horizon value over h (also for unstable or marginal systems): head + Van Loan tail.
+  auto finite = [&](double h, double* head_out) {
+    const double h0 = std::min(h, tau);
+    VanLoan head = van_loan(F, Cz * Cz.transpose(), h0);
+    const double head_v = z0.dot(head.gram * z0);
+    if (head_out) *head_out = head_v;
+    if (h <= tau) return head_v;
+    Vec Ce = Cz;
+    Ce(n) -= 1.0;  // e(t) = y(t) - 1 for t > tau
+    VanLoan tail = van_loan(F, Ce * Ce.transpose(), h - tau);
+    const Vec zt = head.phi * z0;
+    return head_v + zt.dot(tail.gram * zt);
+  };
+
+  if (!infinite) {
+    r.value = finite(r.horizon, &r.head);
+    return r;
+  }
+  if (r.stability != Stability::stable) {
+    r.reason = r.stability == Stability::marginal
+                   ? fmt::format("marginally stable: poles on the imaginary axis (s = {}), the step error "
+                                 "oscillates forever and its integral grows without bound",
+                                 pole_list(poles, kAxisTol))
+                   : "unstable: a pole in the right half-plane, the step error grows without bound";
+    r.finite_horizon = opt.fallback_horizon;
+    r.finite_value = finite(opt.fallback_horizon, &r.head);
+    return r;
+  }
+  // Infinite horizon, A Hurwitz. Head over [0, tau] and the state at tau.
+  VanLoan head = van_loan(F, Cz * Cz.transpose(), tau);
+  r.head = z0.dot(head.gram * z0);
+  const Vec zt = head.phi * z0;
+  Eigen::PartialPivLU<Mat> luA(A);
+  const Vec xss = n > 0 ? Vec(-luA.solve(B)) : Vec();
+  const double dc = ss.D + (n > 0 ? C.dot(xss) : 0.0);
+  if (std::abs(dc - 1.0) > 1e-9) {
+    r.reason = fmt::format("DC gain {} != 1: the step error tends to {} and its integral grows without bound", dc, dc - 1.0);
+    r.finite_horizon = opt.fallback_horizon;
+    r.finite_value = finite(opt.fallback_horizon, nullptr);
+    return r;
+  }
+  if (n == 0) {
+    r.value = r.head;
+    return r;
+  }
+  const Vec w = zt.head(n) - xss;
+  // Lyapunov A^T P + P A + C C^T = 0 by its Kronecker form (n is small: the approximant's order).
+  const Mat I = Mat::Identity(n, n);
+  const Mat At = A.transpose();
+  Mat K(n * n, n * n);
+  for (Eigen::Index i = 0; i < n; ++i)
+    for (Eigen::Index j = 0; j < n; ++j) {
+      // vec(A^T P + P A) = (I (x) A^T + A^T (x) I) vec(P), column-major vec.
+      K.block(i * n, j * n, n, n) = I(i, j) * At + At(i, j) * I;
+    }
+  const Mat Q = C * C.transpose();
+  Vec q = Eigen::Map<const Vec>(Q.data(), n * n);
+  Vec p = K.partialPivLu().solve(-q);
+  Mat P = Eigen::Map<Mat>(p.data(), n, n);
+  P = 0.5 * (P + P.transpose());
+  const double qn = Q.norm();
+  r.lyapunov_residual = qn > 0 ? (At * P + P * A + Q).norm() / qn : 0.0;
+  r.value = r.head + w.dot(P * w);
+  return r;
+}
+
+}  // namespace
+
+const char* to_string(Stability s) {
+  switch (s) {
+    case Stability::stable: return "stable";
+    case Stability::marginal: return "marginal";
+    case Stability::unstable: return "unstable";
+  }
+  return "?";
+}
+
+Stability classify(const std::vector<std::complex<double>>& poles) {
+  Stability s = Stability::stable;
+  for (const auto& p : poles) {
+    const double tol = kAxisTol * std::max(1.0, std::abs(p));
+    if (p.real() > tol) return Stability::unstable;
+    if (p.real() >= -tol) s = Stability::marginal;
+  }
+  return s;
+}
+
+StateSpace realise(const TransferFunction& g) {
+  if (g.den.is_zero()) throw InputError("the transfer function's denominator must not be zero");
+  for (double c : g.num.c)
+    if (!std::isfinite(c)) throw InputError("the transfer function's numerator coefficients must be finite");
+  for (double c : g.den.c)
+    if (!std::isfinite(c)) throw InputError("the transfer function's denominator coefficients must be finite");
+  if (g.num.degree() > g.den.degree())
+    throw InputError(fmt::format("the transfer function must be proper (deg num <= deg den), got degrees {} and {}",
+                                 g.num.degree(), g.den.degree()));
+  const int n = g.den.degree();
+  const double lead = g.den.lead();
+  StateSpace ss;
+  ss.n = n;
+  auto numc = [&](int k) { return k <= g.num.degree() ? g.num.c[static_cast<std::size_t>(k)] : 0.0; };
+  ss.D = numc(n) / lead;
+  ss.A.assign(static_cast<std::size_t>(n * n), 0.0);
+  ss.B.assign(static_cast<std::size_t>(n), 0.0);
+  ss.C.assign(static_cast<std::size_t>(n), 0.0);
+  if (n == 0) return ss;
+  // Controllable canonical form: x1' = x2, ..., xn' = -a0 x1 - ... - a_{n-1} xn + u, y = sum r_k x_{k+1} + D u.
+  for (int i = 0; i + 1 < n; ++i) ss.A[static_cast<std::size_t>(i * n + i + 1)] = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const double ak = g.den.c[static_cast<std::size_t>(k)] / lead;
+    ss.A[static_cast<std::size_t>((n - 1) * n + k)] = -ak;
+    ss.C[static_cast<std::size_t>(k)] = numc(k) / lead - ss.D * ak;
+  }
+  ss.B[static_cast<std::size_t>(n - 1)] = 1.0;
+  return ss;
+}
+
+StateSpace realise(const Approximant& a, double tau) {
+  check_tau(tau);
+  if (!(tau > 0)) throw InputError(fmt::format("tau must be > 0 s to realise {}, got {}", a.name, tau));
+  // Realise in y = x / sigma, sigma = |den0/den_n|^{1/n} (the geometric mean of the pole moduli), which
+  // keeps the companion matrix balanced for high orders; then x = sigma y and s = x / tau: A = sigma A_y / tau.
+  const int n = a.den.degree();
+  double sigma = 1.0;
+  if (n > 0 && a.den.c.front() != 0.0) sigma = std::pow(std::abs(a.den.c.front() / a.den.lead()), 1.0 / n);
+  if (!std::isfinite(sigma) || sigma <= 0) sigma = 1.0;
+  StateSpace ss = realise(TransferFunction{a.num.scaled_argument(sigma), a.den.scaled_argument(sigma)});
+  const double k = sigma / tau;
+  for (double& v : ss.A) v *= k;
+  for (double& v : ss.B) v *= k;
+  return ss;
+}
+
+IseResult ise(const Approximant& a, double tau, const IseOptions& opt) {
+  check_tau(tau);
+  auto px = a.den.roots();
+  if (tau == 0.0) return ise_ss(StateSpace{}, px, tau, opt);
+  for (auto& p : px) p /= tau;
+  return ise_ss(realise(a, tau), px, tau, opt);
+}
+
+IseResult ise(const TransferFunction& g, double tau, const IseOptions& opt) {
+  return ise_ss(realise(g), g.den.roots(), tau, opt);
+}
+
+Analysis analyse(const Approximant& a) {
+  Analysis r;
+  r.poles = a.den.roots();
+  r.zeros = a.num.roots();
+  r.stability = classify(r.poles);
+  r.dc_gain = a.num(0.0) / a.den(0.0);
+  // All-pass: num(x) == den(-x) (same degree, coefficients alternate in sign).
+  r.all_pass = a.num.degree() == a.den.degree();
+  for (std::size_t k = 0; r.all_pass && k < a.den.c.size(); ++k) {
+    const double want = (k % 2 ? -1.0 : 1.0) * a.den.c[k];
+    r.all_pass = std::abs(a.num.c[k] - want) <= 1e-12 * std::max(1.0, std::abs(want));
+  }
+  return r;
+}
+
+namespace {
+// arg P(j x), continuous in x (each root factor unwrapped on its own).
+double arg_poly(const Poly& p, const std::vector<std::complex<double>>& roots, double x) {
+  double phase = p.lead() < 0 ? std::numbers::pi : 0.0;
+  for (const auto& r : roots) {
+    const double a = -r.real(), b = x - r.imag();  // j x - r = a + j b
+    phase += a > 0 || a == 0 ? std::atan2(b, a) : std::numbers::pi - std::atan2(b, -a);
+  }
+  return phase;
+}
+}  // namespace
+
+FrequencyError frequency_error(const Approximant& a, const std::vector<double>& wtau) {
+  for (double x : wtau)
+    if (!std::isfinite(x) || x < 0) throw InputError(fmt::format("frequencies w tau must be finite and >= 0, got {}", x));
+  const auto zn = a.num.roots(), zd = a.den.roots();
+  const double dc_arg = a.num(0.0) / a.den(0.0) < 0 ? std::numbers::pi : 0.0;
+  const double offset = arg_poly(a.num, zn, 0.0) - arg_poly(a.den, zd, 0.0) - dc_arg;
+  FrequencyError r;
+  r.wtau = wtau;
+  for (double x : wtau) {
+    const double ph = arg_poly(a.num, zn, x) - arg_poly(a.den, zd, x) - offset;
+    r.phase_err.push_back(ph + x);
+    r.gain.push_back(std::abs(a.num(std::complex<double>(0, x)) / a.den(std::complex<double>(0, x))));
+  }
+  return r;
+}
+
+std::vector<double> step_response(const Approximant& a, double tau, const std::vector<double>& t) {
+  const StateSpace ss = realise(a, tau);
+  const Mat F = augmented(to_mat(ss), to_vec(ss.B));
+  Vec Cz(ss.n + 1);
+  Cz << to_vec(ss.C), ss.D;
+  std::vector<double> y;
+  y.reserve(t.size());
+  for (double ti : t) {
+    if (!std::isfinite(ti) || ti < 0) throw InputError(fmt::format("step response times must be >= 0, got {}", ti));
+    const Mat E = (F * ti).exp();
+    y.push_back(Cz.dot(E.col(ss.n)));
+  }
+  return y;
+}
+
+}  // namespace wncs::approx

@@ -1,0 +1,481 @@
+#include <fmt/format.h>
+#include <nlopt.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "engine.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/sysid/fit.hpp"
+
+namespace wncs::sysid {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+struct ModelRow {
+  Model model;
+  std::string_view name;
+  bool delay;
+};
+constexpr ModelRow kModels[] = {
+    {Model::first_order, "first-order", false},
+    {Model::first_order_delay, "first-order-delay", true},
+};
+
+double median_step(const IoData& d, IndexRange r) {
+  std::vector<double> h;
+  for (std::size_t i = r.first; i + 1 < r.last; ++i) h.push_back(d.t[i + 1] - d.t[i]);
+  if (h.empty()) return 1.0;
+  std::nth_element(h.begin(), h.begin() + static_cast<long>(h.size() / 2), h.end());
+  return h[h.size() / 2];
+}
+
+/// K and c by linear least squares for fixed a and theta (the model is linear in them).
+void linear_gain_offset(FirstOrder& p, const IoData& d, Initial init, IndexRange r, bool offset) {
+  FirstOrder unit = p;
+  unit.K = 1.0;
+  unit.offset = 0.0;
+  std::vector<double> x(d.size());
+  detail::run<0>(unit, d, init, r.last, r, &x, nullptr, nullptr);
+  double sxx = 0, sx = 0, sy = 0, sxy = 0, n = static_cast<double>(r.size());
+  for (std::size_t i = r.first; i < r.last; ++i) {
+    sxx += x[i] * x[i];
+    sx += x[i];
+    sy += d.y[i];
+    sxy += x[i] * d.y[i];
+  }
+  if (offset) {
+    const double det = n * sxx - sx * sx;
+    if (det > 1e-300 * std::max(1.0, n * sxx)) {
+      p.K = (n * sxy - sx * sy) / det;
+      p.offset = (sy - p.K * sx) / n;
+      return;
+    }
+  } else if (sxx > 0) {
+    p.K = sxy / sxx;
+    p.offset = 0;
+    return;
+  }
+}
+
+struct Search {
+  const IoData* d = nullptr;
+  Initial init = Initial::rest;
+  IndexRange r;
+  std::vector<int> active;  // indices into K, a, theta, c
+  double Ks = 1, Ts = 1, Cs = 1, sst = 1;
+  int evals = 0;
+  double best_f = HUGE_VAL;
+  FirstOrder best;
+  FirstOrder base;  // values of inactive parameters
+
+  FirstOrder from_q(const double* q) const {
+    FirstOrder p = base;
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      switch (active[k]) {
+        case 0: p.K = q[k] * Ks; break;
+        case 1: p.a = std::exp(q[k]); break;
+        case 2: p.theta = std::max(0.0, q[k] * Ts); break;
+        default: p.offset = q[k] * Cs; break;
+      }
+    }
+    return p;
+  }
+  void to_q(const FirstOrder& p, double* q) const {
+    for (std::size_t k = 0; k < active.size(); ++k) {
+      switch (active[k]) {
+        case 0: q[k] = p.K / Ks; break;
+        case 1: q[k] = std::log(p.a); break;
+        case 2: q[k] = p.theta / Ts; break;
+        default: q[k] = p.offset / Cs; break;
+      }
+    }
+  }
+};
+
+double objective(unsigned n, const double* q, double* g, void* data) {
+  auto& s = *static_cast<Search*>(data);
+  ++s.evals;
+  const FirstOrder p = s.from_q(q);
+  detail::Vec4 gr{};
+  double sse = detail::run<1>(p, *s.d, s.init, s.r.last, s.r, nullptr, &gr, nullptr);
+  const double f = sse / s.sst;
+  if (!std::isfinite(f)) {
+    if (g) std::fill(g, g + n, 0.0);
+    return HUGE_VAL;
+  }
+  if (g) {
+    for (unsigned k = 0; k < n; ++k) {
+      switch (s.active[k]) {
+        case 0: g[k] = gr[0] * s.Ks / s.sst; break;
+        case 1: g[k] = gr[1] * p.a / s.sst; break;
+        case 2: g[k] = gr[2] * s.Ts / s.sst; break;
+        default: g[k] = gr[3] * s.Cs / s.sst; break;
+      }
+    }
+  }
+  if (f < s.best_f) {
+    s.best_f = f;
+    s.best = p;
+  }
+  return f;
+}
+
+std::string result_name(nlopt_result r) {
+  switch (r) {
+    case NLOPT_SUCCESS: return "SUCCESS";
+    case NLOPT_STOPVAL_REACHED: return "STOPVAL_REACHED";
+    case NLOPT_FTOL_REACHED: return "FTOL_REACHED";
+    case NLOPT_XTOL_REACHED: return "XTOL_REACHED";
+    case NLOPT_MAXEVAL_REACHED: return "MAXEVAL_REACHED";
+    case NLOPT_MAXTIME_REACHED: return "MAXTIME_REACHED";
+    case NLOPT_FAILURE: return "FAILURE";
+    case NLOPT_INVALID_ARGS: return "INVALID_ARGS";
+    case NLOPT_OUT_OF_MEMORY: return "OUT_OF_MEMORY";
+    case NLOPT_ROUNDOFF_LIMITED: return "ROUNDOFF_LIMITED";
+    case NLOPT_FORCED_STOP: return "FORCED_STOP";
+    default: return fmt::format("NLOPT_RESULT_{}", static_cast<int>(r));
+  }
+}
+
+struct LocalResult {
+  FirstOrder p;
+  double f = HUGE_VAL;
+  std::string termination;
+  int evals = 0;
+};
+
+LocalResult local_search(Search& s, const FirstOrder& start, const FitOptions& opt, const std::vector<double>& lo,
+                         const std::vector<double>& hi) {
+  const unsigned n = static_cast<unsigned>(s.active.size());
+  nlopt_opt o = nlopt_create(opt.algorithm == Algorithm::lbfgs ? NLOPT_LD_LBFGS : NLOPT_LN_BOBYQA, n);
+  if (!o) throw InputError("NLopt: cannot create the optimizer");
+  nlopt_set_min_objective(o, objective, &s);
+  nlopt_set_lower_bounds(o, lo.data());
+  nlopt_set_upper_bounds(o, hi.data());
+  nlopt_set_xtol_rel(o, opt.xtol_rel);
+  nlopt_set_ftol_rel(o, opt.ftol_rel);
+  nlopt_set_maxeval(o, opt.max_evaluations);
+  std::vector<double> q(n);
+  s.to_q(start, q.data());
+  for (unsigned k = 0; k < n; ++k) q[k] = std::clamp(q[k], lo[k], hi[k]);
+  if (opt.algorithm == Algorithm::bobyqa) {
+    std::vector<double> step(n);
+    for (unsigned k = 0; k < n; ++k) step[k] = std::min(0.1 * std::max(1.0, std::abs(q[k])), 0.25 * (hi[k] - lo[k]));
+    nlopt_set_initial_step(o, step.data());
+  }
+  s.best_f = HUGE_VAL;
+  const int before = s.evals;
+  double f = HUGE_VAL;
+  nlopt_result res = nlopt_optimize(o, q.data(), &f);
+  nlopt_destroy(o);
+  LocalResult out;
+  out.termination = result_name(res);
+  out.evals = s.evals - before;
+  out.f = s.best_f;  // the best point seen, also when NLopt stopped on a failure
+  out.p = s.best;
+  if (out.f == HUGE_VAL) out.p = start;
+  return out;
+}
+
+}  // namespace
+
+std::string_view model_name(Model m) {
+  for (const auto& r : kModels)
+    if (r.model == m) return r.name;
+  return "?";
+}
+
+Model parse_model(std::string_view name) {
+  for (const auto& r : kModels)
+    if (r.name == name) return r.model;
+  throw InputError(fmt::format("model must be one of first-order, first-order-delay; got '{}'", name));
+}
+
+std::string_view algorithm_name(Algorithm a) { return a == Algorithm::lbfgs ? "LD_LBFGS" : "LN_BOBYQA"; }
+
+Algorithm parse_algorithm(std::string_view name) {
+  if (name == "lbfgs" || name == "LD_LBFGS") return Algorithm::lbfgs;
+  if (name == "bobyqa" || name == "LN_BOBYQA") return Algorithm::bobyqa;
+  throw InputError(fmt::format("algorithm must be one of lbfgs, bobyqa; got '{}'", name));
+}
+
+std::string_view initial_name(Initial i) { return i == Initial::rest ? "rest" : "steady"; }
+
+Initial parse_initial(std::string_view name) {
+  if (name == "rest") return Initial::rest;
+  if (name == "steady") return Initial::steady;
+  throw InputError(fmt::format("initial state must be one of rest, steady; got '{}'", name));
+}
+
+std::vector<double> simulate(const FirstOrder& p, const IoData& d, Initial init) {
+  std::vector<double> y(d.size());
+  if (d.size() == 0) return y;
+  detail::run<0>(p, d, init, d.size(), {0, d.size()}, &y, nullptr, nullptr);
+  return y;
+}
+
+Quality quality(const std::vector<double>& y, const std::vector<double>& yhat, IndexRange r) {
+  Quality q;
+  q.n = r.size();
+  if (q.n == 0) return q;
+  double mean = 0;
+  for (std::size_t i = r.first; i < r.last; ++i) mean += y[i];
+  mean /= static_cast<double>(q.n);
+  double sst = 0, sse = 0;
+  for (std::size_t i = r.first; i < r.last; ++i) {
+    sse += (y[i] - yhat[i]) * (y[i] - yhat[i]);
+    sst += (y[i] - mean) * (y[i] - mean);
+  }
+  q.sse = sse;
+  q.rmse = std::sqrt(sse / static_cast<double>(q.n));
+  const double nrmse = sst > 0 ? std::sqrt(sse / sst) : (sse > 0 ? HUGE_VAL : 0.0);
+  q.fit_percent = (1.0 - nrmse) * 100.0;
+  q.r2 = sst > 0 ? 1.0 - sse / sst : (sse > 0 ? -HUGE_VAL : 1.0);
+  return q;
+}
+
+Discrete discretize(const FirstOrder& p, double T) {
+  if (!(T > 0) || !std::isfinite(T)) throw InputError(fmt::format("T must be > 0, got {}", T));
+  Discrete z;
+  z.T = T;
+  const double r = p.theta / T;
+  z.d = static_cast<int>(std::floor(r + 1e-12));
+  z.l = std::max(0.0, r - z.d);
+  if (z.l < 1e-12) z.l = 0;
+  auto phi = [&](double h) { return std::abs(p.a * h) < 1e-12 ? h : -std::expm1(-p.a * h) / p.a; };
+  z.p_zoh = std::exp(-p.a * T);
+  const double e1 = std::exp(-p.a * (1 - z.l) * T);
+  z.b1_zoh = p.K * phi((1 - z.l) * T);
+  z.b2_zoh = p.K * e1 * phi(z.l * T);  // K/a (e^{-a(1-l)T} - e^{-aT})
+  z.p_euler = 1 - p.a * T;
+  z.b_euler = p.K * T;
+  return z;
+}
+
+ArxGuess arx_guess(const IoData& d, IndexRange r, bool offset, int max_delay, Initial init) {
+  ArxGuess best;
+  best.residual = HUGE_VAL;
+  const double h = median_step(d, r);
+  const double up = init == Initial::rest ? 0.0 : d.u[0];
+  const int m = offset ? 3 : 2;
+  for (int dl = 0; dl <= max_delay; ++dl) {
+    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    double yy = 0;
+    for (std::size_t k = r.first; k + 1 < r.last; ++k) {
+      const double uk = k >= static_cast<std::size_t>(dl) ? d.u[k - static_cast<std::size_t>(dl)] : up;
+      const Eigen::Vector3d phi(d.y[k], uk, 1.0);
+      A.noalias() += phi * phi.transpose();
+      b += phi * d.y[k + 1];
+      yy += d.y[k + 1] * d.y[k + 1];
+    }
+    Eigen::Vector3d th = Eigen::Vector3d::Zero();
+    const Eigen::MatrixXd Am = A.topLeftCorner(m, m);
+    const Eigen::VectorXd bm = b.head(m);
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(Am);
+    if (ldlt.info() != Eigen::Success) continue;
+    const Eigen::VectorXd sol = ldlt.solve(bm);
+    if (!sol.allFinite()) continue;
+    th.head(m) = sol;
+    const double res = yy - 2 * th.dot(b) + th.dot(A * th);
+    if (res < best.residual) {
+      best.residual = res;
+      best.d = dl;
+      const double alpha = th[0], beta = th[1], gamma = th[2];
+      best.valid = alpha > 0 && alpha < 1;
+      const double al = best.valid ? alpha : 0.5;
+      best.params.a = -std::log(al) / h;
+      best.params.K = best.params.a * beta / (1 - al);
+      best.params.offset = gamma / (1 - al);
+      best.params.theta = dl * h;
+    }
+  }
+  return best;
+}
+
+FitResult fit(const IoData& d, const FitOptions& opt) {
+  const auto row = std::find_if(std::begin(kModels), std::end(kModels), [&](const ModelRow& r) { return r.model == opt.model; });
+  const bool delay = row->delay;
+  FitResult res;
+  res.model = opt.model;
+  res.n_params = 2 + (delay ? 1 : 0) + (opt.offset ? 1 : 0);
+  if (opt.restarts < 0) throw InputError(fmt::format("restarts must be >= 0, got {}", opt.restarts));
+  if (opt.max_evaluations < 1) throw InputError(fmt::format("max evaluations must be >= 1, got {}", opt.max_evaluations));
+  if (d.size() < 2) throw InputError(fmt::format("{}: too few samples ({})", d.source, d.size()));
+  const IndexRange r = select(d, opt.estimate);
+  res.estimate_range = r;
+  if (r.size() < static_cast<std::size_t>(res.n_params + 1))
+    throw InputError(fmt::format(
+        "{}: too few samples: {} in the estimation window [{}, {}], but the {} model{} has {} parameters and needs at "
+        "least {}",
+        d.source, r.size(), opt.estimate.start, opt.estimate.stop, model_name(opt.model),
+        opt.offset ? " with offset" : "", res.n_params, res.n_params + 1));
+  {
+    const double first = opt.initial == Initial::rest ? 0.0 : d.u[0];
+    bool varies = false;
+    for (std::size_t i = 0; i < r.last && !varies; ++i) varies = d.u[i] != first;
+    if (!varies)
+      throw InputError(fmt::format(
+          "{}: the input is constant (u = {} on every sample up to line {}{}): K and a are unidentifiable; the data "
+          "need a step, PWM levels or PRBS",
+          d.source, d.u[0], d.line[r.last - 1],
+          opt.initial == Initial::rest ? ", starting from rest" : ", and --initial steady holds it before t_0 too"));
+  }
+  const double dur = d.t[r.last - 1] - d.t[0];
+  const double h = median_step(d, r);
+  if (opt.has_validate) res.validate_range = select(d, opt.validate);
+
+  Search s;
+  s.d = &d;
+  s.init = opt.initial;
+  s.r = r;
+  {
+    double mean = 0, sst = 0;
+    for (std::size_t i = r.first; i < r.last; ++i) mean += d.y[i];
+    mean /= static_cast<double>(r.size());
+    for (std::size_t i = r.first; i < r.last; ++i) sst += (d.y[i] - mean) * (d.y[i] - mean);
+    s.sst = sst > 0 ? sst : 1.0;
+    s.Cs = std::max(std::sqrt(sst / static_cast<double>(r.size())), std::abs(mean));
+    if (!(s.Cs > 0)) s.Cs = 1;
+  }
+  const double a_lo = 1e-3 / dur, a_hi = 100.0 / h;
+  const double theta_hi = 0.5 * dur;
+
+  // Initial guesses: ARX without delay (plain model) and with the best whole-sample delay.
+  const int max_d = delay ? static_cast<int>(std::min<double>(std::floor(theta_hi / h), 200.0)) : 0;
+  ArxGuess g0 = arx_guess(d, r, opt.offset, 0, opt.initial);
+  auto sane = [&](FirstOrder p) {
+    if (!(p.a > a_lo && p.a < a_hi) || !std::isfinite(p.a)) p.a = std::clamp(5.0 / dur, a_lo, a_hi);
+    p.theta = std::clamp(p.theta, 0.0, theta_hi);
+    if (!opt.offset) p.offset = 0;
+    linear_gain_offset(p, d, opt.initial, r, opt.offset);
+    if (!std::isfinite(p.K) || p.K == 0) p.K = 1;
+    if (!std::isfinite(p.offset)) p.offset = 0;
+    return p;
+  };
+  FirstOrder start0 = sane(g0.params);
+  start0.theta = 0;
+  res.initial_guess = start0;
+
+  auto run_searches = [&](const std::vector<FirstOrder>& starts, bool with_delay) {
+    s.active = {0, 1};
+    if (with_delay) s.active.push_back(2);
+    if (opt.offset) s.active.push_back(3);
+    s.base = FirstOrder{1, 1, 0, 0};
+    s.Ks = std::max(std::abs(starts.front().K), 1e-300);
+    s.Ts = std::max(h, 1e-300);
+    std::vector<double> lo, hi;
+    for (int k : s.active) {
+      switch (k) {
+        case 0: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;
+        case 1: lo.push_back(std::log(a_lo)); hi.push_back(std::log(a_hi)); break;
+        case 2: lo.push_back(0.0); hi.push_back(theta_hi / s.Ts); break;
+        default: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;
+      }
+    }
+    LocalResult best;
+    for (const auto& st : starts) {
+      LocalResult lr = local_search(s, st, opt, lo, hi);
+      ++res.local_searches;
+      res.evaluations += lr.evals;
+      if (lr.f < best.f) best = lr;
+    }
+    return best;
+  };
+  // Restarts: the pole moved by factors around the guess, the DC gain K/a kept.
+  const double factors[] = {0.3, 3.0, 0.1, 10.0, 0.5, 2.0};
+  auto perturbed = [&](const FirstOrder& p, int k) {
+    FirstOrder q = p;
+    const double f = factors[k % 6] * (k >= 6 ? 0.7 : 1.0);
+    q.a = std::clamp(p.a * f, a_lo * 1.01, a_hi * 0.99);
+    q.K = p.K * q.a / p.a;
+    return q;
+  };
+  std::vector<FirstOrder> starts{start0};
+  for (int k = 0; k < opt.restarts; ++k) starts.push_back(perturbed(start0, k));
+  LocalResult best = run_searches(starts, false);
+  if (delay) {
+    // Start the dead-time search from the plain optimum (so the delay model is never worse than the plain
+    // one) and from the ARX's best whole-sample delay; restarts perturb the latter.
+    ArxGuess gd = arx_guess(d, r, opt.offset, max_d, opt.initial);
+    res.arx_delay = gd.d;
+    FirstOrder sd = sane(gd.params);
+    res.initial_guess = sd;
+    FirstOrder plain = best.p;
+    plain.theta = 0;
+    FirstOrder plain_shift = best.p;
+    plain_shift.theta = gd.d * h;
+    std::vector<FirstOrder> ds{plain, sd, sane(plain_shift)};
+    for (int k = 0; k < opt.restarts; ++k) ds.push_back(perturbed(sd, k));
+    best = run_searches(ds, true);
+  }
+  res.params = best.p;
+  res.termination = best.termination;
+  if (!opt.offset) res.params.offset = 0;
+  if (!delay) res.params.theta = 0;
+
+  // Evidence: the output, the quality, the standard errors.
+  std::vector<detail::Vec4> jac(d.size());
+  res.yhat.assign(d.size(), 0.0);
+  detail::run<2>(res.params, d, opt.initial, d.size(), {0, d.size()}, &res.yhat, nullptr, &jac);
+  res.estimation = quality(d.y, res.yhat, r);
+  if (opt.has_validate) res.validation = quality(d.y, res.yhat, res.validate_range);
+  std::vector<int> act{0, 1};
+  if (delay) act.push_back(2);
+  if (opt.offset) act.push_back(3);
+  const int np = static_cast<int>(act.size());
+  Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(np, np);
+  for (std::size_t i = r.first; i < r.last; ++i)
+    for (int p = 0; p < np; ++p)
+      for (int q = 0; q < np; ++q) JtJ(p, q) += jac[i][static_cast<std::size_t>(act[static_cast<std::size_t>(p)])] *
+                                                   jac[i][static_cast<std::size_t>(act[static_cast<std::size_t>(q)])];
+  res.std_errors = FirstOrder{kNaN, kNaN, kNaN, kNaN};
+  const double s2 = res.estimation.sse / static_cast<double>(r.size() - static_cast<std::size_t>(np));
+  // Scale to unit diagonal before inverting (the columns differ by orders of magnitude).
+  Eigen::VectorXd dsc = JtJ.diagonal().cwiseSqrt();
+  if ((dsc.array() > 0).all()) {
+    Eigen::MatrixXd Jn = dsc.cwiseInverse().asDiagonal() * JtJ * dsc.cwiseInverse().asDiagonal();
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jn);
+    const auto& sv = svd.singularValues();
+    if (sv(np - 1) > 1e-13 * sv(0)) {
+      Eigen::MatrixXd cov = Jn.inverse();
+      double* se[4] = {&res.std_errors.K, &res.std_errors.a, &res.std_errors.theta, &res.std_errors.offset};
+      for (int p = 0; p < np; ++p) *se[act[static_cast<std::size_t>(p)]] = std::sqrt(cov(p, p) * s2) / dsc(p);
+    }
+  }
+
+  // Divergence: a non-finite result, or the pole (or dead time) at the edge of the search box.
+  const auto& P = res.params;
+  res.converged = true;
+  if (!std::isfinite(P.K) || !std::isfinite(P.a) || !std::isfinite(P.theta) || !std::isfinite(P.offset) ||
+      !std::isfinite(res.estimation.sse)) {
+    res.converged = false;
+    res.message = "the fit diverged: the model output is not finite";
+  } else if (P.a <= a_lo * (1 + 1e-6)) {
+    res.converged = false;
+    res.message = fmt::format(
+        "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1000 x the record length); the data "
+        "do not determine a (no settling visible, or an integrating process)",
+        1 / a_lo);
+  } else if (P.a >= a_hi * (1 - 1e-6)) {
+    res.converged = false;
+    res.message = fmt::format(
+        "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1/100 of the sampling step); the "
+        "data do not resolve the dynamics",
+        1 / a_hi);
+  } else if (delay && P.theta >= theta_hi * (1 - 1e-6)) {
+    res.converged = false;
+    res.message = fmt::format("the fit diverged: the dead time ran to the search bound {:.6g} s (half the record)",
+                              theta_hi);
+  } else if (best.f == HUGE_VAL) {
+    res.converged = false;
+    res.message = "the fit diverged: no finite objective value was found";
+  }
+  return res;
+}
+
+}  // namespace wncs::sysid

@@ -461,12 +461,13 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
         "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1000 x the record length); the data "
         "do not determine a (no settling visible, or an integrating process)",
         1 / a_lo);
-  } else if (P.a >= a_hi * (1 - 1e-6)) {
+  } else if (P.a * h > 5.0) {
+    // e^{-a h} < 0.7 %: the output forgets the state within one step; the objective is flat in a.
     res.converged = false;
     res.message = fmt::format(
-        "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1/100 of the sampling step); the "
-        "data do not resolve the dynamics",
-        1 / a_hi);
+        "the fit diverged: the time constant 1/a = {:.3g} s is under a fifth of the sampling step {:.3g} s; the data "
+        "do not resolve the dynamics (a static gain, or sample faster)",
+        1 / P.a, h);
   } else if (delay && P.theta >= theta_hi * (1 - 1e-6)) {
     res.converged = false;
     res.message = fmt::format("the fit diverged: the dead time ran to the search bound {:.6g} s (half the record)",

@@ -35,22 +35,33 @@ Mat augmented(const Mat& A, const Vec& B) {
   return F;
 }
 
-// Van Loan (1978): with M = [[-F^T, Q], [0, F]] L, exp(M) = [[., E12], [0, E22]], E22 = e^{F L} and
-// integral_0^L e^{F^T s} Q e^{F s} ds = E22^T E12.
+// Van Loan (1978): with M = [[-F^T, Q], [0, F]] l, exp(M) = [[., E12], [0, E22]], E22 = e^{F l} and
+// integral_0^l e^{F^T s} Q e^{F s} ds = E22^T E12. The -F^T block grows like e^{|lambda| l}, so the
+// exponential is taken over a short piece l = L / 2^k (||F l||_1 <= 1/2) and doubled k times:
+// W(2l) = W(l) + e^{F^T l} W(l) e^{F l}, e^{2 F l} = (e^{F l})^2.
 struct VanLoan {
   Mat gram;  // the integral
   Mat phi;   // e^{F L}
 };
 VanLoan van_loan(const Mat& F, const Mat& Q, double L) {
   const Eigen::Index N = F.rows();
+  const double norm = F.cwiseAbs().colwise().sum().maxCoeff() * L;
+  int k = 0;
+  if (norm > 0.5) k = static_cast<int>(std::ceil(std::log2(norm / 0.5)));
+  k = std::min(k, 60);
+  const double l = std::ldexp(L, -k);
   Mat M = Mat::Zero(2 * N, 2 * N);
-  M.topLeftCorner(N, N) = -F.transpose() * L;
-  M.topRightCorner(N, N) = Q * L;
-  M.bottomRightCorner(N, N) = F * L;
+  M.topLeftCorner(N, N) = -F.transpose() * l;
+  M.topRightCorner(N, N) = Q * l;
+  M.bottomRightCorner(N, N) = F * l;
   Mat E = M.exp();
   VanLoan r;
   r.phi = E.bottomRightCorner(N, N);
   r.gram = r.phi.transpose() * E.topRightCorner(N, N);
+  for (int i = 0; i < k; ++i) {
+    r.gram += r.phi.transpose() * r.gram * r.phi;
+    r.phi = r.phi * r.phi;
+  }
   r.gram = 0.5 * (r.gram + r.gram.transpose());
   return r;
 }
@@ -189,6 +200,31 @@ Stability classify(const std::vector<std::complex<double>>& poles) {
   return s;
 }
 
+namespace {
+// Controllable canonical form of a proper G(p): x1' = x2, ..., xn' = -a0 x1 - ... - a_{n-1} xn + u,
+// y = sum r_k x_{k+1} + D u.
+StateSpace companion(const Poly& num, const Poly& den) {
+  const int n = den.degree();
+  const double lead = den.lead();
+  StateSpace ss;
+  ss.n = n;
+  auto numc = [&](int k) { return k <= num.degree() ? num.c[static_cast<std::size_t>(k)] : 0.0; };
+  ss.D = numc(n) / lead;
+  ss.A.assign(static_cast<std::size_t>(n * n), 0.0);
+  ss.B.assign(static_cast<std::size_t>(n), 0.0);
+  ss.C.assign(static_cast<std::size_t>(n), 0.0);
+  if (n == 0) return ss;
+  for (int i = 0; i + 1 < n; ++i) ss.A[static_cast<std::size_t>(i * n + i + 1)] = 1.0;
+  for (int k = 0; k < n; ++k) {
+    const double ak = den.c[static_cast<std::size_t>(k)] / lead;
+    ss.A[static_cast<std::size_t>((n - 1) * n + k)] = -ak;
+    ss.C[static_cast<std::size_t>(k)] = numc(k) / lead - ss.D * ak;
+  }
+  ss.B[static_cast<std::size_t>(n - 1)] = 1.0;
+  return ss;
+}
+}  // namespace
+
 StateSpace realise(const TransferFunction& g) {
   if (g.den.is_zero()) throw InputError("the transfer function's denominator must not be zero");
   for (double c : g.num.c)
@@ -198,40 +234,26 @@ StateSpace realise(const TransferFunction& g) {
   if (g.num.degree() > g.den.degree())
     throw InputError(fmt::format("the transfer function must be proper (deg num <= deg den), got degrees {} and {}",
                                  g.num.degree(), g.den.degree()));
+  // Realise in p = s / sigma, sigma = |den0/den_n|^{1/n} (the geometric mean of the pole moduli), which
+  // balances the companion matrix (its coefficients become O(1) for any delay); then s = sigma p gives
+  // A = sigma A_p, B = sigma B_p.
   const int n = g.den.degree();
-  const double lead = g.den.lead();
-  StateSpace ss;
-  ss.n = n;
-  auto numc = [&](int k) { return k <= g.num.degree() ? g.num.c[static_cast<std::size_t>(k)] : 0.0; };
-  ss.D = numc(n) / lead;
-  ss.A.assign(static_cast<std::size_t>(n * n), 0.0);
-  ss.B.assign(static_cast<std::size_t>(n), 0.0);
-  ss.C.assign(static_cast<std::size_t>(n), 0.0);
-  if (n == 0) return ss;
-  // Controllable canonical form: x1' = x2, ..., xn' = -a0 x1 - ... - a_{n-1} xn + u, y = sum r_k x_{k+1} + D u.
-  for (int i = 0; i + 1 < n; ++i) ss.A[static_cast<std::size_t>(i * n + i + 1)] = 1.0;
-  for (int k = 0; k < n; ++k) {
-    const double ak = g.den.c[static_cast<std::size_t>(k)] / lead;
-    ss.A[static_cast<std::size_t>((n - 1) * n + k)] = -ak;
-    ss.C[static_cast<std::size_t>(k)] = numc(k) / lead - ss.D * ak;
-  }
-  ss.B[static_cast<std::size_t>(n - 1)] = 1.0;
+  double sigma = 1.0;
+  if (n > 0 && g.den.c.front() != 0.0) sigma = std::pow(std::abs(g.den.c.front() / g.den.lead()), 1.0 / n);
+  if (!std::isfinite(sigma) || sigma <= 0) sigma = 1.0;
+  StateSpace ss = companion(g.num.scaled_argument(sigma), g.den.scaled_argument(sigma));
+  for (double& v : ss.A) v *= sigma;
+  for (double& v : ss.B) v *= sigma;
   return ss;
 }
 
 StateSpace realise(const Approximant& a, double tau) {
   check_tau(tau);
   if (!(tau > 0)) throw InputError(fmt::format("tau must be > 0 s to realise {}, got {}", a.name, tau));
-  // Realise in y = x / sigma, sigma = |den0/den_n|^{1/n} (the geometric mean of the pole moduli), which
-  // keeps the companion matrix balanced for high orders; then x = sigma y and s = x / tau: A = sigma A_y / tau.
-  const int n = a.den.degree();
-  double sigma = 1.0;
-  if (n > 0 && a.den.c.front() != 0.0) sigma = std::pow(std::abs(a.den.c.front() / a.den.lead()), 1.0 / n);
-  if (!std::isfinite(sigma) || sigma <= 0) sigma = 1.0;
-  StateSpace ss = realise(TransferFunction{a.num.scaled_argument(sigma), a.den.scaled_argument(sigma)});
-  const double k = sigma / tau;
-  for (double& v : ss.A) v *= k;
-  for (double& v : ss.B) v *= k;
+  // Exact time scaling: G_dm(s) = G1(s tau), so A = A1 / tau, B = B1 / tau with (A1, B1, C1, D1) realising G1.
+  StateSpace ss = realise(TransferFunction{a.num, a.den});
+  for (double& v : ss.A) v /= tau;
+  for (double& v : ss.B) v /= tau;
   return ss;
 }
 

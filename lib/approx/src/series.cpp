@@ -5,6 +5,7 @@
 #include <cmath>
 #include <regex>
 
+#include "wncs/approx/fit.hpp"
 #include "wncs/core/error.hpp"
 
 namespace wncs::approx {
@@ -58,8 +59,9 @@ Approximant series_by_name(std::string_view name, const Config* cfg) {
     if (a.name == name) return a;
   std::smatch m;
   const std::string s(name);
-  static const std::regex pade_re(R"(pade[(:]\s*(\d+)\s*[,:]\s*(\d+)\s*\)?)");
+  static const std::regex pade_re(R"(pade[(:]\s*(\d{1,6})\s*[,:]\s*(\d{1,6})\s*\)?)");
   if (std::regex_match(s, m, pade_re)) return pade(std::stoi(m[1]), std::stoi(m[2]));
+  if (auto fitted = fitted_by_name(s)) return *fitted;
   if (cfg && cfg->has(fmt::format("approx.series.{}", s))) {
     const std::string base = fmt::format("approx.series.{}", s);
     cfg->require_known_keys(base, {"num", "den"});
@@ -77,7 +79,7 @@ Approximant series_by_name(std::string_view name, const Config* cfg) {
   }
   std::string list;
   for (const auto& n : series_names(cfg)) list += (list.empty() ? "" : ", ") + n;
-  throw InputError(fmt::format("unknown delay series '{}'; known: {}, pade(m,n)", s, list));
+  throw InputError(fmt::format("unknown delay series '{}'; known: {}, pade(m,n), ise2, ise(m,n), ise_allpass(n)", s, list));
 }
 
 }  // namespace wncs::approx

@@ -35,7 +35,8 @@ const std::vector<Approximant>& table2();
 Approximant pade(int m, int n);
 
 /// Look up a series by name: a Table 2 name ("pade", "marshall", "product", "laguerre", "paynter",
-/// "dfr"), "pade(m,n)" / "pade:m:n", or a user series from the config's [approx.series.NAME] tables
+/// "dfr"), "pade(m,n)" / "pade:m:n", a minimum-ISE fit ("ise2" = the all-pass second-order form,
+/// "ise(m,n)", "ise_allpass(n)"; fitted with NLopt on first use, then cached: fit.hpp), or a user series from the config's [approx.series.NAME] tables
 /// (keys num, den, ascending in x = s tau). Throws InputError for an unknown name or a malformed series
 /// (zero denominator, den(0) == 0, non-finite coefficient), listing the known names.
 Approximant series_by_name(std::string_view name, const Config* cfg = nullptr);

@@ -1,0 +1,7 @@
+# lib/sim: the testbed of Fig. 6 in software: network, plant node, the lib/runtime controller,
+# closed-loop simulation, Monte Carlo over threads, metrics, and the sampled-loop stability margin.
+file(GLOB sim_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(wncs_sim ${sim_sources})
+target_include_directories(wncs_sim PUBLIC include)
+target_link_libraries(wncs_sim PUBLIC wncs_runtime wncs_discretize wncs_approx wncs_core Threads::Threads
+                               PRIVATE Eigen3::Eigen fmt::fmt)

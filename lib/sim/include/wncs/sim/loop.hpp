@@ -1,0 +1,131 @@
+#pragma once
+/// @file loop.hpp
+/// The networked loop of Fig. 6 in software. Controller node: the lib/runtime C controller, event-driven
+/// (one Algorithm 1 step per feedback arrival, estimator rules at its own ticks every T). Plant node:
+/// time-driven every T: applies the last drive received, samples the speed, sends it back tagged with
+/// the sequence number of the drive it applied. The plant is the continuous model integrated exactly
+/// (matrix exponential) between its ticks, the only instants its input changes (plus its own dead time).
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "wncs/core/config.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/runtime/controller.h"
+#include "wncs/sim/network.hpp"
+
+namespace wncs::discretize {
+struct TauRationalFilter;
+}
+
+namespace wncs::sim {
+
+enum class PredictorKind { none, csp, asp };
+/// "none", "csp", "asp"; throws InputError naming `what`.
+PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
+std::string predictor_name(PredictorKind k);
+
+/// Everything a run needs besides the System. Defaults: the paper's fig12 set-up (ASP with DFR).
+struct SimOptions {
+  PredictorKind predictor = PredictorKind::asp;
+  std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
+  double tm_fixed = 0.06;      ///< s, CSP delay (Figs. 10-11), >= 0
+  double tm_min = 0.0;         ///< s, ASP clamp of the estimate, >= 0
+  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min
+  double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
+  NetworkOptions network;
+  double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
+  double duration = 20.0;      ///< s, (0, 3600]
+  std::uint64_t seed = 1;
+  bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
+  bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+  const Config* config = nullptr;  ///< for user series ([approx.series.NAME]); may be null
+};
+
+/// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
+/// tm_initial, delay, loss, duration, seed). Throws InputError naming the key.
+SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
+
+/// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
+/// fig10: 0.03-0.13 s, ASP (CSP t_m = 0.06 behaves alike); fig11: 0.293-0.389 s, CSP t_m = 0.06 s;
+/// fig12: 0.370-0.636 s, ASP with DFR. Throws InputError for another name.
+SimOptions scenario(std::string_view name, SimOptions base = {});
+std::vector<std::string> scenario_names();
+
+/// Performance and verdicts of one run, computed on the plant's samples y(kT) and the controller's drives.
+struct Metrics {
+  double iae = 0;                 ///< sum |r - y| T
+  double ise = 0;                 ///< sum (r - y)^2 T
+  double overshoot_percent = 0;   ///< max(0, max y - r) / |r| * 100
+  double settling_time = 0;       ///< s, last entry into the +-5 % band; = duration if it never stays in
+  bool settled = false;
+  double steady_state_error = 0;  ///< mean of r - y over the last 20 % of the run
+  double duty_min_percent = 0;    ///< over the drives computed, in % of [drive_min, drive_max]
+  double duty_max_percent = 0;
+  double saturation_percent = 0;  ///< share of controller steps whose drive hit a limit
+  double tail_peak_to_peak = 0;   ///< max - min of y over the last 25 % (evidence for the verdicts)
+  double prev_peak_to_peak = 0;   ///< the same over the 25 % before it
+  int tail_crossings = 0;         ///< crossings between r +- 2 % in the last half (evidence)
+  bool oscillating = false;       ///< >= 4 crossings of the +-2 % band in the last half
+  bool stable = false;            ///< tail peak-to-peak < 5 % of |r|, or shrinking (< 0.8 of the previous quarter)
+};
+
+/// Counters of one run.
+struct Counters {
+  std::uint64_t drives_sent = 0, drives_lost = 0, feedback_sent = 0, feedback_lost = 0;
+  std::uint64_t controller_steps = 0, ticks = 0;
+};
+
+/// Per-tick traces (plant samples and the controller's view at the same instants).
+struct Trace {
+  std::vector<double> t, y, setpoint, drive_percent, rtt, tm;  ///< rtt: last measured RTT [s]; tm [s]
+};
+
+/// One controller event for the `wncs estimate` log: t [ms], "send" | "recv" | "tick", seq (-1 = none).
+struct LogEvent {
+  double t_ms;
+  const char* event;
+  long seq;
+};
+
+struct SimResult {
+  Metrics metrics;
+  Counters counters;
+  Trace trace;
+  std::vector<LogEvent> events;
+  std::string predictor, series, network;  ///< what ran, for reports
+  int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
+};
+
+/// The runtime's configuration for a System and options: gains and limits, predictor kind, and the
+/// tau table of G_sp(z) from discretize::predictor_filter for the chosen series. Throws InputError if
+/// the filter does not fit the runtime's fixed maximum sizes (8 coefficients x 8 tau powers).
+wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
+/// Convert a TauRationalFilter to the runtime's float table; throws InputError if it does not fit.
+wncs_tau_table tau_table(const discretize::TauRationalFilter& f);
+
+/// Simulate one run (deterministic for a given seed). Throws InputError for invalid options.
+SimResult simulate(const System& sys, const SimOptions& opt);
+
+/// Median / p95 of one metric over runs.
+struct Distribution {
+  double median = 0, p95 = 0, min = 0, max = 0;
+};
+struct MonteCarloResult {
+  int runs = 0;
+  unsigned threads = 1;
+  double stable_share = 0, oscillating_share = 0;
+  Distribution iae, ise, overshoot_percent, settling_time, steady_state_error, duty_min_percent,
+      duty_max_percent, saturation_percent;
+  std::vector<Metrics> per_run;  ///< in run order
+};
+
+/// `runs` independent runs, run i seeded with mix_seed(opt.seed, i), spread over `threads` std::threads
+/// (0 = hardware concurrency). The result does not depend on the thread count. runs in [1, 1e6].
+MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
+
+/// Nearest-rank percentile p in [0, 100] of a sample (sorted copy); NaN for an empty sample.
+double percentile(std::vector<double> v, double p);
+
+}  // namespace wncs::sim

@@ -1,0 +1,467 @@
+#include "wncs/sim/loop.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <thread>
+#include <unsupported/Eigen/MatrixFunctions>
+
+#include "wncs/approx/series.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/discretize/predictor.hpp"
+
+namespace wncs::sim {
+
+PredictorKind predictor_from_name(std::string_view name, std::string_view what) {
+  if (name == "none") return PredictorKind::none;
+  if (name == "csp") return PredictorKind::csp;
+  if (name == "asp") return PredictorKind::asp;
+  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
+}
+
+std::string predictor_name(PredictorKind k) {
+  switch (k) {
+    case PredictorKind::none: return "none";
+    case PredictorKind::csp: return "csp";
+    case PredictorKind::asp: return "asp";
+  }
+  return "?";
+}
+
+std::vector<std::string> scenario_names() { return {"fig10", "fig11", "fig12"}; }
+
+SimOptions scenario(std::string_view name, SimOptions o) {
+  o.network.model = DelayModel::uniform;
+  if (name == "fig10") {
+    o.network.rtt_min = 0.03;
+    o.network.rtt_max = 0.13;
+    o.predictor = PredictorKind::asp;
+  } else if (name == "fig11") {
+    o.network.rtt_min = 0.293;
+    o.network.rtt_max = 0.389;
+    o.predictor = PredictorKind::csp;
+    o.tm_fixed = 0.06;
+  } else if (name == "fig12") {
+    o.network.rtt_min = 0.370;
+    o.network.rtt_max = 0.636;
+    o.predictor = PredictorKind::asp;
+    o.series = "dfr";
+  } else {
+    throw InputError(fmt::format("scenario must be one of fig10, fig11, fig12; got '{}'", name));
+  }
+  return o;
+}
+
+SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
+  cfg.require_known_keys("sim", {"predictor", "series", "tm_fixed", "tm_min", "tm_max", "tm_initial", "delay", "loss",
+                                 "duration", "seed"});
+  if (auto p = cfg.string_opt("sim.predictor")) {
+    try {
+      o.predictor = predictor_from_name(*p, "sim.predictor");
+    } catch (const InputError& e) {
+      cfg.fail("sim.predictor", e.what());
+    }
+  }
+  o.series = cfg.string("sim.series", o.series);
+  o.tm_fixed = cfg.number("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
+  o.tm_min = cfg.number("sim.tm_min", o.tm_min, Range::closed(0, 3600));
+  o.tm_max = cfg.number("sim.tm_max", o.tm_max, Range::closed(0, 3600));
+  o.tm_initial = cfg.number("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
+  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("sim.tm_max must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
+  if (auto d = cfg.string_opt("sim.delay")) {
+    try {
+      o.network = parse_delay_spec(*d, o.network, "sim.delay");
+    } catch (const InputError& e) {
+      cfg.fail("sim.delay", e.what());
+    }
+  }
+  o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
+  o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
+  o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
+  return o;
+}
+
+wncs_tau_table tau_table(const discretize::TauRationalFilter& f) {
+  wncs_tau_table t{};
+  if (f.num.empty() || f.den.empty() || f.num.size() > WNCS_RT_MAX_COEFFS || f.den.size() > WNCS_RT_MAX_COEFFS)
+    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has {} numerator and {} denominator coefficients; "
+                                 "the runtime holds 1..{} each",
+                                 f.series, f.num.size(), f.den.size(), WNCS_RT_MAX_COEFFS));
+  std::size_t pw = 1;
+  for (const auto& p : f.num) pw = std::max(pw, p.c.size());
+  for (const auto& p : f.den) pw = std::max(pw, p.c.size());
+  if (pw > WNCS_RT_MAX_TAU_POWERS)
+    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has coefficients of degree {} in tau; the runtime holds "
+                                 "degree <= {}",
+                                 f.series, pw - 1, WNCS_RT_MAX_TAU_POWERS - 1));
+  t.n_num = static_cast<uint8_t>(f.num.size());
+  t.n_den = static_cast<uint8_t>(f.den.size());
+  t.n_pow = static_cast<uint8_t>(pw);
+  for (std::size_t k = 0; k < f.num.size(); ++k)
+    for (std::size_t j = 0; j < f.num[k].c.size(); ++j) t.num[k][j] = static_cast<float>(f.num[k].c[j]);
+  for (std::size_t k = 0; k < f.den.size(); ++k)
+    for (std::size_t j = 0; j < f.den[k].c.size(); ++j) t.den[k][j] = static_cast<float>(f.den[k].c[j]);
+  return t;
+}
+
+namespace {
+
+void validate(const System& sys, const SimOptions& o) {
+  auto bad = [](const std::string& m) { throw InputError(m); };
+  if (!(o.duration > 0 && o.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", o.duration));
+  if (!std::isfinite(o.setpoint)) bad(fmt::format("setpoint must be finite, got {}", o.setpoint));
+  if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600)) bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
+  if (!(o.tm_min >= 0) || !(o.tm_max >= o.tm_min) || !(o.tm_max <= 3600))
+    bad(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", o.tm_min, o.tm_max));
+  if (!(o.tm_initial >= 0 && o.tm_initial <= 3600)) bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
+  if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
+  if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
+  validate(o.network);
+}
+
+std::uint32_t to_us(double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); }
+
+/// The continuous plant in controllable canonical form, stepped exactly (ZOH within pieces).
+struct PlantModel {
+  int n = 0;
+  Eigen::VectorXd c;
+  struct Step {
+    Eigen::MatrixXd ad;
+    Eigen::VectorXd bd;
+  };
+  Step full, first, second;  // over T; over [0, frac); over [frac, T)
+  int delay_ticks = 0;       // whole ticks of the plant's own dead time
+  bool split = false;
+
+  static Step make(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double h) {
+    const int n = static_cast<int>(a.rows());
+    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n + 1, n + 1);
+    m.topLeftCorner(n, n) = a * h;
+    m.topRightCorner(n, 1) = b * h;
+    Eigen::MatrixXd e = m.exp();
+    return {e.topLeftCorner(n, n), e.topRightCorner(n, 1)};
+  }
+
+  PlantModel(const Plant& p, double T) {
+    const Poly& den = p.tf.den;
+    const Poly& num = p.tf.num;
+    n = den.degree();
+    double lead = den.lead();
+    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i + 1 < n; ++i) a(i, i + 1) = 1.0;
+    for (int j = 0; j < n; ++j) a(n - 1, j) = -den.c[static_cast<std::size_t>(j)] / lead;
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
+    b(n - 1) = 1.0;
+    c = Eigen::VectorXd::Zero(n);
+    for (int j = 0; j <= num.degree(); ++j) c(j) = num.c[static_cast<std::size_t>(j)] / lead;
+    full = make(a, b, T);
+    double ticks = p.dead_time / T;
+    delay_ticks = static_cast<int>(std::floor(ticks + 1e-12));
+    double frac = p.dead_time - delay_ticks * T;
+    if (frac > 1e-12 * T && frac < T * (1 - 1e-12)) {
+      split = true;
+      first = make(a, b, frac);
+      second = make(a, b, T - frac);
+    }
+  }
+};
+
+struct Msg {
+  double t;
+  std::uint64_t order;
+  bool to_plant;
+  std::uint16_t seq;
+  float value;
+  bool operator>(const Msg& o) const { return t != o.t ? t > o.t : order > o.order; }
+};
+
+double duty(double drive, const System& sys) {
+  return (drive - sys.pi.drive_min) / (sys.pi.drive_max - sys.pi.drive_min) * 100.0;
+}
+
+Metrics compute_metrics(const std::vector<double>& y, const std::vector<double>& drives, double r, double T,
+                        double duration, const System& sys) {
+  Metrics m;
+  const std::size_t n = y.size();
+  if (n == 0) return m;
+  const double scale = std::max(std::abs(r), 1e-9);
+  bool finite = true;
+  double ymax = -std::numeric_limits<double>::infinity();
+  for (double v : y) {
+    double e = r - v;
+    m.iae += std::abs(e) * T;
+    m.ise += e * e * T;
+    ymax = std::max(ymax, v);
+    finite = finite && std::isfinite(v);
+  }
+  m.overshoot_percent = r != 0 ? std::max(0.0, (r > 0 ? ymax - r : 0.0)) / scale * 100.0 : 0.0;
+  const double band = 0.05 * scale;
+  std::size_t last_out = n;  // index of the last sample outside the band
+  for (std::size_t i = 0; i < n; ++i)
+    if (std::abs(r - y[i]) > band) last_out = i;
+  if (last_out == n) {
+    m.settled = true;
+    m.settling_time = 0.0;
+  } else if (last_out + 1 < n && n - last_out > n / 20) {
+    m.settled = true;
+    m.settling_time = static_cast<double>(last_out + 1) * T;
+  } else {
+    m.settled = false;
+    m.settling_time = duration;
+  }
+  auto range = [&](std::size_t a, std::size_t b) {
+    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    for (std::size_t i = a; i < b; ++i) {
+      lo = std::min(lo, y[i]);
+      hi = std::max(hi, y[i]);
+    }
+    return b > a ? hi - lo : 0.0;
+  };
+  std::size_t q = n / 4;
+  m.tail_peak_to_peak = range(n - q, n);
+  m.prev_peak_to_peak = range(n - 2 * q, n - q);
+  std::size_t s0 = n - n / 5;
+  double sum = 0;
+  for (std::size_t i = s0; i < n; ++i) sum += r - y[i];
+  m.steady_state_error = n > s0 ? sum / static_cast<double>(n - s0) : 0.0;
+  int state = 0;
+  const double cband = 0.02 * scale;
+  for (std::size_t i = n / 2; i < n; ++i) {
+    double e = y[i] - r;
+    int s = e > cband ? 1 : (e < -cband ? -1 : 0);
+    if (s != 0 && s != state) {
+      if (state != 0) ++m.tail_crossings;
+      state = s;
+    }
+  }
+  m.oscillating = m.tail_crossings >= 4;
+  m.stable = finite && (m.tail_peak_to_peak < 0.05 * scale || m.tail_peak_to_peak < 0.8 * m.prev_peak_to_peak);
+  if (!drives.empty()) {
+    double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
+    std::size_t sat = 0;
+    for (double d : drives) {
+      dmin = std::min(dmin, d);
+      dmax = std::max(dmax, d);
+      if (d <= sys.pi.drive_min || d >= sys.pi.drive_max) ++sat;
+    }
+    m.duty_min_percent = duty(dmin, sys);
+    m.duty_max_percent = duty(dmax, sys);
+    m.saturation_percent = 100.0 * static_cast<double>(sat) / static_cast<double>(drives.size());
+  }
+  return m;
+}
+
+/// Everything that does not change between Monte Carlo runs.
+struct Prepared {
+  System sys;
+  SimOptions opt;
+  wncs_ctrl_config cfg;
+  PlantModel plant;
+};
+
+Prepared prepare(const System& sys, const SimOptions& opt) {
+  validate(sys, opt);
+  return Prepared{sys, opt, runtime_config(sys, opt), PlantModel(sys.plant, sys.T)};
+}
+
+SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
+  const System& sys = pr.sys;
+  const SimOptions& opt = pr.opt;
+  const double T = sys.T;
+  SimResult res;
+  res.predictor = predictor_name(opt.predictor);
+  res.series = opt.predictor == PredictorKind::none ? "" : opt.series;
+  res.network = describe(opt.network);
+  Network net(opt.network, seed);
+  wncs_controller ctl;
+  res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
+
+  const PlantModel& pm = pr.plant;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(pm.n);
+  // Applied drives, newest last; the plant's own dead time reads older entries.
+  std::vector<double> applied(static_cast<std::size_t>(pm.delay_ticks) + 2, 0.0);
+  auto applied_at = [&](int back) { return applied[applied.size() - 1 - static_cast<std::size_t>(back)]; };
+
+  std::priority_queue<Msg, std::vector<Msg>, std::greater<>> q;
+  std::uint64_t order = 0;
+  double last_drive = 0.0;
+  std::uint16_t last_seq = WNCS_SEQ_NONE;
+  const long ticks = static_cast<long>(std::floor(opt.duration / T + 1e-9)) + 1;
+  long plant_k = 0, ctrl_k = 0;
+  std::vector<double> ys, drives;
+  ys.reserve(static_cast<std::size_t>(ticks));
+  drives.reserve(static_cast<std::size_t>(ticks) * 2);
+  if (record) {
+    for (auto* v : {&res.trace.t, &res.trace.y, &res.trace.setpoint, &res.trace.drive_percent, &res.trace.rtt, &res.trace.tm})
+      v->reserve(static_cast<std::size_t>(ticks));
+  }
+  auto log = [&](double t, const char* ev, long seq) {
+    if (record_events) res.events.push_back({t * 1e3, ev, seq});
+  };
+
+  while (plant_k < ticks || ctrl_k < ticks) {
+    const double tp = plant_k < ticks ? plant_k * T : std::numeric_limits<double>::infinity();
+    const double tc = ctrl_k < ticks ? ctrl_k * T : std::numeric_limits<double>::infinity();
+    const double tq = q.empty() ? std::numeric_limits<double>::infinity() : q.top().t;
+    if (tq <= tc && tq <= tp) {
+      Msg m = q.top();
+      q.pop();
+      if (m.to_plant) {
+        last_drive = m.value;
+        last_seq = m.seq;
+      } else {
+        std::uint32_t tus = to_us(m.t);
+        log(m.t, "recv", m.seq == WNCS_SEQ_NONE ? -1 : m.seq);
+        std::uint16_t s = 0;
+        float d = wncs_ctrl_on_feedback(&ctl, m.seq, m.value, tus, &s);
+        wncs_ctrl_on_sent(&ctl, s, tus);
+        log(m.t, "send", s);
+        drives.push_back(d);
+        ++res.counters.controller_steps;
+        ++res.counters.drives_sent;
+        double dl = net.forward();
+        if (dl < 0)
+          ++res.counters.drives_lost;
+        else
+          q.push({m.t + dl, order++, true, s, d});
+      }
+    } else if (tc <= tp) {
+      wncs_ctrl_on_tick(&ctl, to_us(tc));
+      log(tc, "tick", -1);
+      ++ctrl_k;
+    } else {
+      // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
+      double y = pm.c.dot(x);
+      applied.erase(applied.begin());
+      applied.push_back(last_drive);
+      ys.push_back(y);
+      if (record) {
+        res.trace.t.push_back(tp);
+        res.trace.y.push_back(y);
+        res.trace.setpoint.push_back(opt.setpoint);
+        res.trace.drive_percent.push_back(duty(last_drive, sys));
+        res.trace.rtt.push_back(ctl.est.rtt_us * 1e-6);
+        res.trace.tm.push_back(wncs_ctrl_tm_s(&ctl));
+      }
+      ++res.counters.feedback_sent;
+      double dl = net.backward();
+      if (dl < 0)
+        ++res.counters.feedback_lost;
+      else
+        q.push({tp + dl, order++, false, last_seq, static_cast<float>(y)});
+      if (pm.split) {
+        x = pm.first.ad * x + pm.first.bd * applied_at(pm.delay_ticks + 1);
+        x = pm.second.ad * x + pm.second.bd * applied_at(pm.delay_ticks);
+      } else {
+        x = pm.full.ad * x + pm.full.bd * applied_at(pm.delay_ticks);
+      }
+      ++plant_k;
+      ++res.counters.ticks;
+    }
+  }
+  res.metrics = compute_metrics(ys, drives, opt.setpoint, T, opt.duration, sys);
+  return res;
+}
+
+}  // namespace
+
+wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
+  wncs_ctrl_config c{};
+  c.kp = static_cast<float>(sys.pi.kp);
+  c.ki = static_cast<float>(sys.pi.ki);
+  c.i_thres = static_cast<float>(sys.pi.i_thres);
+  c.drive_min = static_cast<float>(sys.pi.drive_min);
+  c.drive_max = static_cast<float>(sys.pi.drive_max);
+  c.setpoint = static_cast<float>(opt.setpoint);
+  c.tm_fixed_s = static_cast<float>(opt.tm_fixed);
+  c.tm_min_s = static_cast<float>(opt.tm_min);
+  c.tm_max_s = static_cast<float>(opt.tm_max);
+  c.est.T_us = to_us(sys.T);
+  c.est.tm_initial_us = to_us(opt.tm_initial);
+  c.est.tm_cap_us = to_us(std::max(opt.tm_max, 10.0));
+  switch (opt.predictor) {
+    case PredictorKind::none: c.predictor = WNCS_PRED_NONE; break;
+    case PredictorKind::csp: c.predictor = WNCS_PRED_CSP; break;
+    case PredictorKind::asp: c.predictor = WNCS_PRED_ASP; break;
+  }
+  if (opt.predictor != PredictorKind::none) {
+    auto series = approx::series_by_name(opt.series, opt.config);
+    c.table = tau_table(discretize::predictor_filter(series, sys.plant, sys.T));
+  }
+  return c;
+}
+
+SimResult simulate(const System& sys, const SimOptions& opt) {
+  Prepared pr = prepare(sys, opt);
+  SimResult r = run(pr, opt.seed, opt.record, opt.record_events);
+  if (r.runtime_status != 0)
+    throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", r.runtime_status));
+  return r;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  double rank = std::ceil(p / 100.0 * static_cast<double>(v.size()));
+  std::size_t i = rank < 1 ? 0 : static_cast<std::size_t>(rank) - 1;
+  return v[std::min(i, v.size() - 1)];
+}
+
+MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
+  if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
+  Prepared pr = prepare(sys, opt);
+  {
+    wncs_controller probe;
+    int st = wncs_ctrl_init(&probe, &pr.cfg, 0);
+    if (st != 0) throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", st));
+  }
+  if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
+  threads = std::min<unsigned>(threads, static_cast<unsigned>(runs));
+  MonteCarloResult mc;
+  mc.runs = runs;
+  mc.threads = threads;
+  mc.per_run.resize(static_cast<std::size_t>(runs));
+  std::atomic<int> next{0};
+  auto worker = [&] {
+    for (int i = next++; i < runs; i = next++)
+      mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+  };
+  std::vector<std::thread> pool;
+  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (auto& t : pool) t.join();
+  auto dist = [&](double Metrics::*f) {
+    std::vector<double> v;
+    v.reserve(mc.per_run.size());
+    for (const auto& m : mc.per_run) v.push_back(m.*f);
+    Distribution d;
+    d.median = percentile(v, 50);
+    d.p95 = percentile(v, 95);
+    d.min = *std::min_element(v.begin(), v.end());
+    d.max = *std::max_element(v.begin(), v.end());
+    return d;
+  };
+  mc.iae = dist(&Metrics::iae);
+  mc.ise = dist(&Metrics::ise);
+  mc.overshoot_percent = dist(&Metrics::overshoot_percent);
+  mc.settling_time = dist(&Metrics::settling_time);
+  mc.steady_state_error = dist(&Metrics::steady_state_error);
+  mc.duty_min_percent = dist(&Metrics::duty_min_percent);
+  mc.duty_max_percent = dist(&Metrics::duty_max_percent);
+  mc.saturation_percent = dist(&Metrics::saturation_percent);
+  int stable = 0, osc = 0;
+  for (const auto& m : mc.per_run) {
+    stable += m.stable;
+    osc += m.oscillating;
+  }
+  mc.stable_share = static_cast<double>(stable) / runs;
+  mc.oscillating_share = static_cast<double>(osc) / runs;
+  return mc;
+}
+
+}  // namespace wncs::sim

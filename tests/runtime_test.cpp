@@ -1,0 +1,283 @@
+// lib/runtime: the embedded controller (C99) — estimator rules and Table 1, PI of Algorithm 1, predictor.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "wncs/runtime/controller.h"
+
+namespace {
+
+wncs_estimator_config est_cfg(uint32_t T_us = 20000) { return {T_us, 0u, 10000000u}; }
+
+// Table 1 of the paper (ms): send stamps t_1pr of the messages "sent data" 50..140 (seq 0..8) and
+// receive stamps t_2pr of the feedback arrivals; arrival i answers message i - 2 (the plant applied
+// message j at sample time 40 + 20 j, column "received data"; the first two arrivals answer nothing).
+const std::vector<uint32_t> t1pr = {0, 23, 45, 74, 93, 108, 124, 143, 167};
+const std::vector<uint32_t> t2pr = {23, 45, 74, 93, 108, 124, 143, 167, 184};
+const std::vector<uint32_t> tpa = {23, 22, 29, 19, 15, 16, 19, 24, 17};
+const std::vector<uint32_t> tm_column = {0, 20, 40, 60, 74, 70, 63, 50, 50};  // at sample times 0, 20, ..., 160
+
+struct Ev {
+  uint32_t t_ms;
+  int kind;  // 0 tick, 1 send, 2 recv
+  int seq;
+};
+
+std::vector<Ev> table1_events() {
+  std::vector<Ev> ev;
+  for (int k = 0; k <= 8; ++k) ev.push_back({static_cast<uint32_t>(20 * k), 0, -1});
+  for (int i = 0; i < 9; ++i) ev.push_back({t1pr[static_cast<std::size_t>(i)], 1, i});
+  for (int i = 0; i < 9; ++i) ev.push_back({t2pr[static_cast<std::size_t>(i)], 2, i >= 2 ? i - 2 : -1});
+  // Time order; at equal times a tick comes first (the sample at 0 precedes the first send at 0).
+  std::stable_sort(ev.begin(), ev.end(), [](const Ev& a, const Ev& b) { return a.t_ms != b.t_ms ? a.t_ms < b.t_ms : a.kind < b.kind; });
+  return ev;
+}
+
+TEST(Estimator_Table1, ReproducesTheTmColumnExactly) {
+  wncs_estimator est;
+  auto cfg = est_cfg();
+  ASSERT_EQ(wncs_estimator_init(&est, &cfg), 0);
+  std::vector<uint32_t> tm;
+  std::vector<wncs_rule> rules;
+  for (const auto& e : table1_events()) {
+    uint32_t t_us = e.t_ms * 1000u;
+    if (e.kind == 0) {
+      tm.push_back(wncs_estimator_on_tick(&est, t_us));
+      rules.push_back(est.rule);
+    } else if (e.kind == 1) {
+      wncs_estimator_on_send(&est, static_cast<uint16_t>(e.seq), t_us);
+    } else {
+      auto st = wncs_estimator_on_recv(&est, e.seq < 0 ? WNCS_SEQ_NONE : static_cast<uint16_t>(e.seq), t_us);
+      EXPECT_EQ(st, e.seq < 0 ? WNCS_RECV_UNMATCHED : WNCS_RECV_MATCHED);
+    }
+  }
+  ASSERT_EQ(tm.size(), tm_column.size());
+  for (std::size_t k = 0; k < tm.size(); ++k) EXPECT_EQ(tm[k], tm_column[k] * 1000u) << "sample time " << 20 * k << " ms";
+  EXPECT_EQ(rules[0], WNCS_RULE_INITIAL);
+  for (int k = 1; k <= 3; ++k) EXPECT_EQ(rules[static_cast<std::size_t>(k)], WNCS_RULE_VACANT);
+  for (int k = 4; k <= 8; ++k) EXPECT_EQ(rules[static_cast<std::size_t>(k)], WNCS_RULE_DELAYED);
+}
+
+// Eq. (4) written out with the t_pa column: t_m = (t_2pr - t_1pr) + sum_{i=2}^{v_s} t_pa_i, v_s = 3.
+TEST(Estimator_Table1, AgreesWithEquation4FromThePastStampDifferences) {
+  for (std::size_t i = 0; i < 9; ++i) EXPECT_EQ(t2pr[i] - t1pr[i], tpa[i]);  // the table's own definition of t_pa
+  wncs_estimator est;
+  auto cfg = est_cfg();
+  wncs_estimator_init(&est, &cfg);
+  std::size_t tick = 0;
+  for (const auto& e : table1_events()) {
+    uint32_t t_us = e.t_ms * 1000u;
+    if (e.kind == 1) wncs_estimator_on_send(&est, static_cast<uint16_t>(e.seq), t_us);
+    if (e.kind == 2) wncs_estimator_on_recv(&est, e.seq < 0 ? WNCS_SEQ_NONE : static_cast<uint16_t>(e.seq), t_us);
+    if (e.kind == 0) {
+      uint32_t tm = wncs_estimator_on_tick(&est, t_us);
+      if (tick >= 4) {
+        std::size_t j = tick - 2;  // the row whose stamps are "present" at this sample
+        uint32_t eq4 = (t2pr[j] - t1pr[j]) + tpa[j - 1] + tpa[j - 2];
+        EXPECT_EQ(tm, eq4 * 1000u) << "sample " << tick;
+      }
+      ++tick;
+    }
+  }
+  EXPECT_EQ(tick, 9u);
+}
+
+TEST(Estimator_Rules, NormalRejectionDuplicateReorderLossAndWrap) {
+  wncs_estimator est;
+  auto cfg = est_cfg();
+  wncs_estimator_init(&est, &cfg);
+  wncs_estimator_on_send(&est, 0, 0);
+  wncs_estimator_on_send(&est, 1, 5000);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 0, 12000), WNCS_RECV_MATCHED);
+  EXPECT_EQ(wncs_estimator_on_tick(&est, 20000), 12000u);
+  EXPECT_EQ(est.rule, WNCS_RULE_NORMAL);
+  // Duplicate of an answered message: ignored.
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 0, 21000), WNCS_RECV_DUPLICATE);
+  // Two arrivals in one sample (the older message arriving last: reordering): the most recent arrival wins.
+  wncs_estimator_on_send(&est, 2, 22000);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 2, 30000), WNCS_RECV_MATCHED);  // RTT 8 ms
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 1, 35000), WNCS_RECV_MATCHED);  // RTT 30 ms, arrived later
+  EXPECT_EQ(wncs_estimator_on_tick(&est, 40000), 30000u);
+  EXPECT_EQ(est.rule, WNCS_RULE_REJECTION);
+  // Loss: nothing arrives, the estimate grows by T per sample up to the cap.
+  EXPECT_EQ(wncs_estimator_on_tick(&est, 60000), 50000u);
+  EXPECT_EQ(est.rule, WNCS_RULE_VACANT);
+  // An unknown seq (never sent / forgotten) does not match.
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 1234, 61000), WNCS_RECV_UNMATCHED);
+  // A seq reused after the ring wrapped is matched to its new send only.
+  wncs_estimator_on_send(&est, 2 + WNCS_RT_SEND_SLOTS, 62000);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 2, 63000), WNCS_RECV_UNMATCHED);
+  // Clock wrap-around: only differences matter.
+  wncs_estimator_on_send(&est, 7, 0xFFFFF000u);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, 7, 0x00001000u), WNCS_RECV_MATCHED);
+  EXPECT_EQ(wncs_estimator_on_tick(&est, 0x2000u), 0x2000u);
+  EXPECT_EQ(est.rule, WNCS_RULE_NORMAL);
+}
+
+TEST(Estimator_Rules, VacantGrowthIsCapped) {
+  wncs_estimator est;
+  wncs_estimator_config cfg{20000u, 0u, 100000u};
+  wncs_estimator_init(&est, &cfg);
+  wncs_estimator_on_send(&est, 0, 0);
+  uint32_t tm = 0;
+  for (int k = 0; k < 100; ++k) tm = wncs_estimator_on_tick(&est, 20000u * static_cast<uint32_t>(k));
+  EXPECT_EQ(tm, 100000u);
+  wncs_estimator_config zero{0u, 0u, 0u};
+  EXPECT_EQ(wncs_estimator_init(&est, &zero), -1);
+}
+
+wncs_ctrl_config pi_only(float i_thres) {
+  wncs_ctrl_config c{};
+  c.kp = 1.69f;
+  c.ki = 0.1488f;
+  c.i_thres = i_thres;
+  c.drive_min = 0.0f;
+  c.drive_max = 255.0f;
+  c.setpoint = 100.0f;
+  c.predictor = WNCS_PRED_NONE;
+  c.tm_max_s = 1.0f;
+  c.est = est_cfg();
+  return c;
+}
+
+// Algorithm 1 by hand, r = 100, Kp = 1.69, Ki = 0.1488, I_thres = 50:
+//  y_d   e2    P = Kp e2   I = Ki I_sum      DRIVE (clamped)   I_sum after (clamped)
+//   0    100   169         0                 169               100 -> 50
+//  10     90   152.1       7.44              159.54            140 -> 50
+//  50     50    84.5       7.44               91.94            100 -> 50
+// 120    -20   -33.8       7.44              -26.36 -> 0        30
+// 300   -200  -338         4.464            -333.5  -> 0       -170 -> -50
+//  90     10    16.9      -7.44                9.46            -40
+//  95      5     8.45     -5.952               2.498           -35
+// -1000 1100  1859        -5.208            1853.8 -> 255       50
+TEST(Controller_PI, MatchesAlgorithm1StepByStep) {
+  auto cfg = pi_only(50.0f);
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  const float y[] = {0, 10, 50, 120, 300, 90, 95, -1000};
+  const float drive[] = {169.0f, 159.54f, 91.94f, 0.0f, 0.0f, 9.46f, 2.498f, 255.0f};
+  const float isum[] = {50, 50, 50, 30, -50, -40, -35, 50};
+  for (int k = 0; k < 8; ++k) {
+    uint16_t seq = 0;
+    float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, y[k], 1000u * static_cast<uint32_t>(k), &seq);
+    EXPECT_NEAR(d, drive[k], 2e-3f) << "step " << k;
+    EXPECT_NEAR(ctl.i_sum, isum[k], 1e-4f) << "step " << k;
+    EXPECT_EQ(seq, k);
+    EXPECT_FLOAT_EQ(ctl.e2, cfg.setpoint - y[k]);  // no predictor: e2 = e1
+  }
+}
+
+TEST(Controller_Guards, NonFiniteFeedbackAndBadConfigKeepTheStateFinite) {
+  auto cfg = pi_only(1714.0f);
+  wncs_controller ctl;
+  wncs_ctrl_init(&ctl, &cfg, 0);
+  float d0 = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 20.0f, 0, nullptr);
+  const float bad[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(),
+                       -std::numeric_limits<float>::infinity(), 3e38f, -3e38f};
+  for (float v : bad) {
+    float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, v, 0, nullptr);
+    EXPECT_TRUE(std::isfinite(d));
+    EXPECT_GE(d, cfg.drive_min);
+    EXPECT_LE(d, cfg.drive_max);
+    EXPECT_TRUE(std::isfinite(ctl.i_sum));
+    EXPECT_LE(std::fabs(ctl.i_sum), cfg.i_thres);
+  }
+  EXPECT_GE(ctl.rejected_inputs, 3u);
+  EXPECT_TRUE(std::isfinite(d0));
+  auto broken = cfg;
+  broken.drive_min = 300.0f;  // min > max
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &broken, 0), -1);
+  float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 1.0f, 0, nullptr);
+  EXPECT_TRUE(std::isfinite(d));
+  broken = cfg;
+  broken.predictor = WNCS_PRED_ASP;
+  broken.tm_min_s = 0.5f;
+  broken.tm_max_s = 0.1f;
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &broken, 0), -3);
+}
+
+// A predictor whose G_sp(z) is known in closed form: G_hat(z) = b z^-1/(1 - a z^-1) and G_dm = z^-2
+// (tau-independent), G_sp = b (z^-1 - z^-3)/(1 - a z^-1): the output must tend to 0 for a constant drive,
+// and follow the difference equation (12) exactly.
+wncs_ctrl_config with_closed_form_predictor(wncs_predictor_kind kind, float a, float b) {
+  auto c = pi_only(1714.0f);
+  c.predictor = kind;
+  c.tm_fixed_s = 0.04f;
+  c.tm_min_s = 0.0f;
+  c.tm_max_s = 1.0f;
+  c.table.n_num = 4;
+  c.table.n_den = 2;
+  c.table.n_pow = 1;
+  c.table.num[1][0] = b;
+  c.table.num[3][0] = -b;
+  c.table.den[0][0] = 1.0f;
+  c.table.den[1][0] = -a;
+  return c;
+}
+
+TEST(Controller_Predictor, OutputFollowsEquation12AndTendsToZeroInSteadyState) {
+  const float a = 0.92f, b = 0.0831f;
+  auto cfg = with_closed_form_predictor(WNCS_PRED_CSP, a, b);
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  // Reference: the difference equation in double, y[n+1] = b x[n] - b x[n-2] + a y[n].
+  std::vector<double> x, yref = {0.0};
+  for (int n = 0; n < 400; ++n) {
+    float yd = 100.0f - 20.0f * std::exp(-0.05f * static_cast<float>(n));  // a settling feedback
+    float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, yd, 0, nullptr);
+    x.push_back(d);
+    double xm2 = x.size() >= 3 ? x[x.size() - 3] : 0.0;
+    yref.push_back(b * x.back() - b * xm2 + a * yref.back());
+    ASSERT_NEAR(ctl.y, yref.back(), 1e-3 * (1.0 + std::fabs(yref.back()))) << "step " << n;
+  }
+  // The drive settles (feedback at the set-point), so the predictor output tends to 0.
+  EXPECT_LT(std::fabs(ctl.y), 1e-2f);
+  EXPECT_GT(x.front(), 0.0);
+}
+
+TEST(Controller_Predictor, AspClampsTmToItsRangeAndReevaluatesOnlyOnChange) {
+  auto cfg = with_closed_form_predictor(WNCS_PRED_ASP, 0.92f, 0.0831f);
+  cfg.tm_max_s = 0.2f;
+  // Make the coefficients depend on tau so that re-evaluation is visible: b(tau) = 0.0831 (1 + tau).
+  cfg.table.n_pow = 2;
+  cfg.table.num[1][1] = 0.0831f;
+  cfg.table.num[3][1] = -0.0831f;
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  wncs_ctrl_on_sent(&ctl, 0, 0);
+  wncs_ctrl_on_feedback(&ctl, 0, 50.0f, 900000u, nullptr);  // RTT 0.9 s, beyond tm_max
+  wncs_ctrl_on_tick(&ctl, 920000u);
+  EXPECT_FLOAT_EQ(wncs_ctrl_tm_s(&ctl), 0.2f);
+  EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.2f);
+  EXPECT_NEAR(ctl.b[1], 0.0831f * 1.2f, 1e-6f);
+  float b_before = ctl.b[1];
+  wncs_ctrl_on_tick(&ctl, 940000u);  // vacant: estimate grows but the clamped t_m does not change
+  EXPECT_FLOAT_EQ(ctl.b[1], b_before);
+}
+
+TEST(TauTable, EvaluatesRatiosOfPolynomialsInTau) {
+  wncs_tau_table t{};
+  t.n_num = 2;
+  t.n_den = 2;
+  t.n_pow = 3;
+  t.num[1][1] = 8.0f;                                         // 8 tau
+  t.den[0][0] = 1.0f; t.den[0][1] = 49.0f; t.den[0][2] = 954.0f;  // 1 + 49 tau + 954 tau^2
+  t.den[1][0] = -0.5f; t.den[1][2] = 2.0f;                    // -0.5 + 2 tau^2
+  float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+  for (double tau : {0.0, 0.05, 0.3, 0.9}) {
+    ASSERT_EQ(wncs_tau_table_eval(&t, static_cast<float>(tau), b, a), 0);
+    double d0 = 1 + 49 * tau + 954 * tau * tau;
+    EXPECT_NEAR(b[1], 8 * tau / d0, 1e-6);
+    EXPECT_NEAR(a[1], (-0.5 + 2 * tau * tau) / d0, 1e-6);
+    EXPECT_EQ(a[0], 1.0f);
+    EXPECT_EQ(b[0], 0.0f);
+  }
+  wncs_tau_table zero{};
+  zero.n_num = zero.n_den = zero.n_pow = 1;
+  EXPECT_EQ(wncs_tau_table_eval(&zero, 0.1f, b, a), -1);
+}
+
+}  // namespace

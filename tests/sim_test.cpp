@@ -1,0 +1,241 @@
+// lib/sim: network, closed-loop simulation, Monte Carlo, sampled-loop margin.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <string>
+
+#include "wncs/approx/series.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/core/poly.hpp"
+#include "wncs/discretize/predictor.hpp"
+#include "wncs/sim/loop.hpp"
+#include "wncs/sim/margin.hpp"
+
+namespace {
+
+using namespace wncs;
+using namespace wncs::sim;
+
+System paper() { return system_from_config(Config::builtin_default()); }
+
+SimOptions constant_delay(double rtt, PredictorKind p, double duration = 20.0) {
+  SimOptions o;
+  o.predictor = p;
+  o.network = parse_delay_spec("constant:" + std::to_string(rtt));
+  o.duration = duration;
+  o.setpoint = 100.0;
+  return o;
+}
+
+TEST(SampledLoopMargin_Characteristic, RootsSatisfyTheLoopEquation) {
+  // Independent check of the characteristic polynomial: at each root z, 1 + C(z) G(z) z^-d = 0 with
+  // G(z) the ZOH of b/(s + a) in closed form and C(z) = Kp + Ki/(z - 1) (eq. (3)).
+  System sys = paper();
+  const double a = 3.888, k = 4.159, T = sys.T;
+  const double p = std::exp(-a * T), g = k / a * (1 - p);
+  for (int d : {0, 1, 5, 12}) {
+    Poly cp(sampled_loop_characteristic(sys, d));
+    for (auto z : cp.roots()) {
+      std::complex<double> C = sys.pi.kp + sys.pi.ki / (z - 1.0), G = g / (z - p);
+      std::complex<double> r = 1.0 + C * G * std::pow(z, -d);
+      EXPECT_LT(std::abs(r), 1e-6) << "d = " << d << " z = " << z;
+    }
+  }
+}
+
+TEST(SampledLoopMargin_Paper, BoundaryIsWhereTheSpectralRadiusCrossesOne) {
+  auto m = sampled_loop_margin(paper());
+  ASSERT_GE(m.max_stable_delay_samples, 1);
+  EXPECT_FALSE(m.limited);
+  ASSERT_EQ(m.spectral_radius.size(), static_cast<std::size_t>(m.max_stable_delay_samples) + 2);
+  EXPECT_LT(m.spectral_radius[static_cast<std::size_t>(m.max_stable_delay_samples)], 1.0);
+  EXPECT_GE(m.spectral_radius.back(), 1.0);
+  EXPECT_DOUBLE_EQ(m.tau_crit, m.max_stable_delay_samples * 0.02);
+  // Far below the DDE (16) value: eq. (3) sums per sample, so the continuous integral gain is Ki/T.
+  double dde_paper = continuous_delay_margin(paper().plant, 1.69, 0.1488);
+  EXPECT_NEAR(dde_paper, 0.369, 0.01);  // section 5's t_crit, from the frequency-domain crossing
+  double dde_ki_over_t = continuous_delay_margin(paper().plant, 1.69, 0.1488 / 0.02);
+  EXPECT_LT(m.tau_crit, dde_paper);
+  EXPECT_LT(std::abs(m.tau_crit - dde_ki_over_t), 0.03 + 0.02);  // within a ZOH half-sample + one sample
+}
+
+TEST(SampledLoopMargin_Limit, ApproachesTheContinuousMarginWithKiOverTAsTShrinks) {
+  // Same continuous PI (kp, ki_c = 7.44/s) sampled ever faster: the sampled critical delay tends to the
+  // continuous delay margin (a different algorithm: gain-crossover phase), the gap bounded by a multiple of T.
+  System sys = paper();
+  const double ki_c = 0.1488 / 0.02;
+  double cont = continuous_delay_margin(sys.plant, sys.pi.kp, ki_c);
+  for (double T : {0.02, 0.005, 0.0025}) {
+    sys.T = T;
+    sys.pi.ki = ki_c * T;
+    auto m = sampled_loop_margin(sys, 5000);
+    double gap = std::abs(m.tau_crit + T / 2 - cont);
+    EXPECT_LT(gap, 1.5 * T) << "T = " << T;  // tau_crit is quantised to whole samples
+  }
+}
+
+TEST(Simulator_ConstantDelay, AgreesWithTheSampledLoopAnalysis) {
+  System sys = paper();
+  auto m = sampled_loop_margin(sys);
+  const int d = m.max_stable_delay_samples;
+  // A constant RTT in ((d-1)T, dT] acts as d whole samples (the plant applies drives at its ticks).
+  auto stable = simulate(sys, constant_delay((d - 0.5) * sys.T, PredictorKind::none, 30.0));
+  auto unstable = simulate(sys, constant_delay((d + 0.5) * sys.T, PredictorKind::none, 30.0));
+  EXPECT_TRUE(stable.metrics.stable) << "d = " << d << " p2p " << stable.metrics.tail_peak_to_peak;
+  EXPECT_FALSE(unstable.metrics.stable) << "d + 1 = " << d + 1 << " p2p " << unstable.metrics.tail_peak_to_peak;
+  EXPECT_TRUE(unstable.metrics.oscillating);
+  // The estimator measures ceil(RTT / T) T: the hold at the plant is part of the round trip.
+  EXPECT_NEAR(stable.trace.rtt.back(), d * sys.T, 1e-6);
+}
+
+TEST(Simulator_Seed, IsDeterministicPerSeedAndVariesAcrossSeeds) {
+  System sys = paper();
+  SimOptions o = scenario("fig12");
+  o.duration = 10;
+  o.network.loss = 0.1;
+  auto a = simulate(sys, o), b = simulate(sys, o);
+  ASSERT_EQ(a.trace.y.size(), b.trace.y.size());
+  for (std::size_t i = 0; i < a.trace.y.size(); ++i) ASSERT_EQ(a.trace.y[i], b.trace.y[i]);
+  EXPECT_EQ(a.metrics.iae, b.metrics.iae);
+  o.seed = 2;
+  auto c = simulate(sys, o);
+  EXPECT_NE(a.metrics.iae, c.metrics.iae);
+}
+
+TEST(Simulator_Metrics, IaeAndIseAgreeWithTheTrace) {
+  System sys = paper();
+  SimOptions o = scenario("fig10");
+  o.duration = 10;
+  auto r = simulate(sys, o);
+  double iae = 0, ise = 0, ymax = 0;
+  for (std::size_t i = 0; i < r.trace.y.size(); ++i) {
+    double e = r.trace.setpoint[i] - r.trace.y[i];
+    iae += std::abs(e) * sys.T;
+    ise += e * e * sys.T;
+    ymax = std::max(ymax, r.trace.y[i]);
+  }
+  EXPECT_NEAR(r.metrics.iae, iae, 1e-9 * iae);
+  EXPECT_NEAR(r.metrics.ise, ise, 1e-9 * ise);
+  EXPECT_NEAR(r.metrics.overshoot_percent, std::max(0.0, ymax - 100.0), 1e-9);
+  EXPECT_EQ(r.trace.t.size(), static_cast<std::size_t>(std::llround(10 / sys.T)) + 1);
+  EXPECT_GE(r.metrics.duty_min_percent, 0.0);
+  EXPECT_LE(r.metrics.duty_max_percent, 100.0);
+  // Every drive sent is either lost or arrived; no loss configured.
+  EXPECT_EQ(r.counters.drives_lost, 0u);
+  EXPECT_EQ(r.counters.drives_sent, r.counters.controller_steps);
+}
+
+TEST(Simulator_Predictor, AspSteadyStateErrorVanishesWithConstantDelayBeyondTheMargin) {
+  // Beyond the no-predictor margin, the ASP must still settle on r: its output tends to zero in steady
+  // state (otherwise e2 = r - y_d - y would leave an offset y).
+  System sys = paper();
+  auto m = sampled_loop_margin(sys);
+  auto r = simulate(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::asp, 30.0));
+  EXPECT_TRUE(r.metrics.stable);
+  EXPECT_LT(std::abs(r.metrics.steady_state_error), 1.0);
+  auto none = simulate(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
+  EXPECT_FALSE(none.metrics.stable);
+}
+
+TEST(Predictor_Table, FloatTableMatchesTheDiscretizedFilterAndHasZeroDcGain) {
+  System sys = paper();
+  for (std::string name : {"dfr", "pade"}) {
+    auto f = discretize::predictor_filter(approx::series_by_name(name), sys.plant, sys.T);
+    wncs_tau_table t = tau_table(f);
+    for (double tau : {0.0, 0.06, 0.3, 0.6}) {
+      auto c = discretize::evaluate(f, tau);
+      float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+      ASSERT_EQ(wncs_tau_table_eval(&t, static_cast<float>(tau), b, a), 0);
+      double sb = 0, sa = 0;
+      for (std::size_t k = 0; k < c.num.size(); ++k) {
+        EXPECT_NEAR(b[k], c.num[k], 1e-5 * (1 + std::abs(c.num[k]))) << name << " tau " << tau;
+        sb += b[k];
+      }
+      for (std::size_t k = 0; k < c.den.size(); ++k) {
+        EXPECT_NEAR(a[k], c.den[k], 1e-5 * (1 + std::abs(c.den[k]))) << name << " tau " << tau;
+        sa += a[k];
+      }
+      if (tau > 0) {
+        EXPECT_LT(std::abs(sb / sa), 1e-3) << name << ": G_sp(1) must vanish, tau " << tau;
+      }
+    }
+  }
+}
+
+TEST(MonteCarlo_Threads, ResultDoesNotDependOnTheThreadCount) {
+  System sys = paper();
+  SimOptions o = scenario("fig12");
+  o.duration = 5;
+  auto one = monte_carlo(sys, o, 8, 1), two = monte_carlo(sys, o, 8, 2);
+  ASSERT_EQ(one.per_run.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) EXPECT_EQ(one.per_run[i].iae, two.per_run[i].iae);
+  EXPECT_EQ(one.iae.median, two.iae.median);
+  EXPECT_LE(one.iae.min, one.iae.median);
+  EXPECT_LE(one.iae.median, one.iae.p95);
+  EXPECT_LE(one.iae.p95, one.iae.max);
+  EXPECT_NE(one.per_run[0].iae, one.per_run[1].iae);  // runs draw different delays
+}
+
+TEST(Simulator_Robustness, HeavyLossKeepsEverythingFiniteAndInRange) {
+  System sys = paper();
+  SimOptions o = scenario("fig12");
+  o.duration = 10;
+  o.network.loss = 0.3;
+  auto r = simulate(sys, o);
+  EXPECT_GT(r.counters.drives_lost + r.counters.feedback_lost, 0u);
+  for (double v : r.trace.y) ASSERT_TRUE(std::isfinite(v));
+  for (double v : r.trace.drive_percent) {
+    ASSERT_GE(v, 0.0);
+    ASSERT_LE(v, 100.0);
+  }
+  for (double v : r.trace.tm) {
+    ASSERT_GE(v, o.tm_min);
+    ASSERT_LE(v, o.tm_max + 1e-6);
+  }
+}
+
+TEST(Network_Input, BadSpecsGetOneClearError) {
+  auto msg = [](auto f) {
+    try {
+      f();
+    } catch (const InputError& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  EXPECT_NE(msg([] { parse_delay_spec("uniform:-0.1:0.2"); }).find(">= 0"), std::string::npos);
+  EXPECT_NE(msg([] { parse_delay_spec("uniform:0.3:0.2"); }).find("MIN must be <= MAX"), std::string::npos);
+  EXPECT_NE(msg([] { parse_delay_spec("gauss:1:2"); }).find("uniform:MIN:MAX"), std::string::npos);
+  EXPECT_NE(msg([] { parse_delay_spec("uniform:a:2"); }).find("not a finite number"), std::string::npos);
+  EXPECT_NE(msg([] { parse_delay_spec("trace:/nonexistent.csv"); }).find("cannot read"), std::string::npos);
+  EXPECT_NE(msg([] { scenario("fig13"); }).find("fig10, fig11, fig12"), std::string::npos);
+  EXPECT_NE(msg([] { predictor_from_name("smith"); }).find("none, csp, asp"), std::string::npos);
+  NetworkOptions n;
+  n.loss = 1.5;
+  EXPECT_NE(msg([&] { validate(n); }).find("loss must be in [0, 1]"), std::string::npos);
+  SimOptions o;
+  o.duration = -1;
+  EXPECT_NE(msg([&] { simulate(paper(), o); }).find("duration"), std::string::npos);
+}
+
+TEST(Network_Uniform, DelaysStayInTheirRangeAndLossRateMatches) {
+  NetworkOptions n = parse_delay_spec("uniform:0.2:0.4");
+  n.loss = 0.25;
+  Network net(n, 7);
+  int lost = 0;
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
+    double f = net.forward();
+    if (f < 0) {
+      ++lost;
+      continue;
+    }
+    EXPECT_GE(f, 0.1);
+    EXPECT_LE(f, 0.2);
+  }
+  // Binomial: 4 standard deviations.
+  EXPECT_NEAR(static_cast<double>(lost) / N, 0.25, 4 * std::sqrt(0.25 * 0.75 / N));
+}
+
+}  // namespace

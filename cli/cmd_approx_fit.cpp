@@ -1,6 +1,180 @@
-// Placeholder: replaced by the module that implements this command.
+// wncs approx fit: the delay approximant of a given form that minimises the exact ISE (NLopt), and how it
+// compares with every series of Table 2. Parses its options and calls wncs::approx::fit.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
+#include "render/plot.hpp"
+#include "render/table.hpp"
+#include "wncs/approx/compare.hpp"
+#include "wncs/approx/fit.hpp"
 
 namespace wncs::cli {
-int cmd_approx_fit(const Args& args) { throw InputError(args.command + " is not implemented yet"); }
+
+std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approximant>& series, double tau);
+
+namespace {
+
+int parse_order(const std::string& s, std::string_view what, int lo, int hi) {
+  const double v = parse_number(s, what);
+  if (v != std::floor(v) || v < lo || v > hi)
+    throw UsageError(fmt::format("{} must be an integer in [{}, {}], got '{}'", what, lo, hi, s));
+  return static_cast<int>(v);
+}
+
+std::string poly_text(const Poly& p) {
+  std::string s;
+  for (std::size_t k = 0; k < p.c.size(); ++k) {
+    const double c = p.c[k];
+    if (k == 0) s = render::num(c, 10);
+    else s += fmt::format(" {} {} x{}", c < 0 ? "-" : "+", render::num(std::abs(c), 10), k > 1 ? fmt::format("^{}", k) : "");
+  }
+  return s;
+}
+
+}  // namespace
+
+int cmd_approx_fit(const Args& args) {
+  po::options_description desc("Options");
+  desc.add_options()("order", po::value<std::string>()->default_value("2")->value_name("N"),
+                     "all-pass order n in [1, 6]: (1 - a1 x + a2 x^2 - ...)/(1 + a1 x + a2 x^2 + ...), x = s tau")(
+      "general", po::value<std::string>()->value_name("M,N"),
+      "fit the general form (1 + p1 x + .. + pm x^m)/(1 + q1 x + .. + qn x^n) instead, 0 <= m <= n <= 6")(
+      "tau", po::value<std::string>()->default_value("0.04,0.24,1")->value_name("LIST"),
+      "delays [s] at which the comparison table is shown (ISE(tau) = tau ISE(1))")(
+      "plot", po::value<std::string>()->value_name("FILE"),
+      "plot (.svg or .png): step responses at --plot-tau and phase error vs w tau, fit vs Table 2")(
+      "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"), "delay of the step-response panel, > 0");
+  auto parsed = parse(
+      args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]",
+      "Fit the coefficients of a rational approximant of e^{-s tau} that minimise the exact infinite-horizon\n"
+      "ISE of its unit-step response against H(t - tau) (the closed-form ISE of `wncs approx compare`).\n"
+      "The ISE scales exactly as tau ISE(1), so the fit is done once at tau = 1 and holds for every delay.\n"
+      "Default: the second-order all-pass form (1 - a s tau + b s^2 tau^2)/(1 + a s tau + b s^2 tau^2) of\n"
+      "Table 2. NLopt Nelder-Mead (LN_NELDERMEAD) from the Pade start, restarted from its own optimum until\n"
+      "it stops improving; unstable candidates are rejected. Prints the coefficients, the ISE, NLopt's\n"
+      "termination reason, the evaluations, the gradient norm at the optimum (evidence of a minimum) and\n"
+      "a comparison with every series of Table 2. The result is usable wherever a series is named:\n"
+      "--series ise2 (all-pass, n = 2), ise_allpass(N), ise(M,N) (fitted on first use, deterministic).",
+      "  wncs approx fit                                  # the minimum-ISE all-pass 2nd-order series (ise2)\n"
+      "  wncs approx fit --general 2,2 --format json\n"
+      "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n");
+  if (!parsed) return 0;
+  const auto& vm = parsed->vm;
+  approx::FitOptions opt;
+  if (vm.count("general")) {
+    if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
+    const auto w = parse_word_list(vm["general"].as<std::string>());
+    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", vm["general"].as<std::string>()));
+    opt.all_pass = false;
+    opt.n = parse_order(w[1], "--general N", 1, 6);
+    opt.m = parse_order(w[0], "--general M", 0, opt.n);
+  } else {
+    opt.n = parse_order(vm["order"].as<std::string>(), "--order", 1, 6);
+    opt.m = opt.n;
+  }
+  const std::vector<double> taus = parse_number_list(vm["tau"].as<std::string>(), "--tau");
+  for (double t : taus)
+    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
+  const double plot_tau = parse_number(vm["plot-tau"].as<std::string>(), "--plot-tau");
+  if (!(plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", plot_tau));
+
+  const approx::FitResult r = approx::fit(opt);
+  const approx::Analysis an = approx::analyse(r.approximant);
+  // How it compares: the fit and every Table 2 series at tau = 1 (exact ISE; ISE(tau) = tau ISE(1)).
+  std::vector<std::pair<approx::Approximant, approx::IseResult>> cmp;
+  cmp.emplace_back(r.approximant, approx::ise(r.approximant, 1.0));
+  for (const auto& a : approx::table2()) cmp.emplace_back(a, approx::ise(a, 1.0));
+  const approx::Approximant start = approx::pade(opt.all_pass ? opt.n : opt.m, opt.n);
+
+  if (vm.count("plot")) {
+    std::vector<approx::Approximant> s{r.approximant, start};
+    for (const auto& a : approx::table2())
+      if (a.name == "dfr" || a.name == "product") s.push_back(a);
+    render::plot(approx_plot_panels(s, plot_tau), vm["plot"].as<std::string>());
+    std::cerr << "wrote " << vm["plot"].as<std::string>() << "\n";
+  }
+
+  if (parsed->format == Format::json) {
+    nlohmann::ordered_json j;
+    j["name"] = r.approximant.name;
+    j["form"] = opt.all_pass ? "allpass" : "general";
+    j["m"] = r.approximant.num.degree();
+    j["n"] = r.approximant.den.degree();
+    j["num"] = r.approximant.num.c;
+    j["den"] = r.approximant.den.c;
+    if (opt.all_pass && opt.n == 2) j["coefficients"] = {{"a", r.params[0]}, {"b", r.params[1]}};
+    j["ise_tau1"] = r.ise;
+    j["ise"] = nlohmann::json::array();
+    for (double t : taus) j["ise"].push_back({{"tau", t}, {"value", *approx::ise(r.approximant, t).value}});
+    j["start"] = start.name;
+    j["start_ise_tau1"] = r.start_ise;
+    j["status"] = r.status;
+    j["evaluations"] = r.evaluations;
+    j["restarts"] = r.restarts;
+    j["gradient_norm"] = r.gradient_norm;
+    j["stable"] = an.stability == approx::Stability::stable;
+    nlohmann::json poles = nlohmann::json::array();
+    for (const auto& p : an.poles) poles.push_back({p.real(), p.imag()});
+    j["poles_x"] = poles;
+    j["comparison"] = nlohmann::json::array();
+    for (const auto& [a, e] : cmp)
+      j["comparison"].push_back({{"name", a.name},
+                                 {"ise_tau1", e.value ? nlohmann::json(*e.value) : nlohmann::json(nullptr)},
+                                 {"ratio_to_fit", e.value ? nlohmann::json(*e.value / r.ise) : nlohmann::json(nullptr)}});
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (parsed->format == Format::csv) {
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& [a, e] : cmp) {
+      std::vector<std::string> row{a.name, e.value ? render::num(*e.value, 10) : "-",
+                                   e.value ? render::num(*e.value / r.ise, 6) : "-"};
+      for (double t : taus) {
+        const approx::IseResult v = approx::ise(a, t);
+        row.push_back(v.value ? render::num(*v.value, 10) : "-");
+      }
+      rows.push_back(row);
+    }
+    std::vector<std::string> head{"series", "ise_tau1", "ratio_to_fit"};
+    for (double t : taus) head.push_back(fmt::format("ise_tau_{}", render::num(t)));
+    render::print_csv(std::cout, head, rows);
+    return 0;
+  }
+  std::cout << fmt::format("{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
+                           opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
+  std::cout << "  num(x) = " << poly_text(r.approximant.num) << "\n";
+  std::cout << "  den(x) = " << poly_text(r.approximant.den) << "\n";
+  if (opt.all_pass && opt.n == 2)
+    std::cout << fmt::format("  a = {}, b = {}   (Table 2's DFR: a = 0.49, b = 0.0954; Pade: 0.5, 1/12)\n",
+                             render::num(r.params[0], 8), render::num(r.params[1], 8));
+  std::cout << fmt::format("  ISE(tau) = {} * tau   (start {}: {} * tau)\n", render::num(r.ise, 8), start.name,
+                           render::num(r.start_ise, 8));
+  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", r.status,
+                           r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
+  std::cout << fmt::format("  poles (x): ");
+  for (std::size_t i = 0; i < an.poles.size(); ++i)
+    std::cout << (i ? ", " : "") << fmt::format("{}{:+.6g}j", render::num(an.poles[i].real(), 6), an.poles[i].imag());
+  std::cout << fmt::format("   ({})\n\n", approx::to_string(an.stability));
+  std::vector<std::string> head{"series", "ISE(1)", "vs fit"};
+  for (double t : taus) head.push_back(fmt::format("tau={}", render::num(t)));
+  render::Table table(head);
+  for (const auto& [a, e] : cmp) {
+    std::vector<std::string> row{a.name, e.value ? render::num(*e.value, 6) : "none",
+                                 e.value ? fmt::format("{:+.1f}%", (*e.value / r.ise - 1) * 100) : "-"};
+    for (double t : taus) {
+      const approx::IseResult v = approx::ise(a, t);
+      row.push_back(v.value ? render::num(*v.value, 5) : "none");
+    }
+    table.add(row);
+  }
+  table.print(std::cout);
+  std::cout << fmt::format("\nuse it as: --series {}   (none = no infinite-horizon ISE: marginally stable)\n",
+                           r.approximant.name);
+  return 0;
+}
+
 }  // namespace wncs::cli

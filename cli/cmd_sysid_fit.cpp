@@ -28,6 +28,16 @@ sysid::Window parse_window(const std::string& s, std::string_view what) {
   return w;
 }
 
+/// A named choice from an option value; a bad name is a usage error.
+template <class F>
+auto choice(const po::variables_map& vm, const char* opt, F parse) {
+  try {
+    return parse(vm[opt].as<std::string>());
+  } catch (const InputError& e) {
+    throw UsageError(fmt::format("--{}: {}", opt, e.what()));
+  }
+}
+
 nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
@@ -75,10 +85,10 @@ int cmd_sysid_fit(const Args& args) {
   const Config cfg = load_config(*parsed);
   sysid::FitOptions opt = sysid::fit_options_from_config(cfg);
   const System sys = system_from_config(cfg);
-  if (vm.count("model")) opt.model = sysid::parse_model(vm["model"].as<std::string>());
+  if (vm.count("model")) opt.model = choice(vm, "model", sysid::parse_model);
   if (vm.count("no-offset")) opt.offset = false;
-  if (vm.count("initial")) opt.initial = sysid::parse_initial(vm["initial"].as<std::string>());
-  if (vm.count("algorithm")) opt.algorithm = sysid::parse_algorithm(vm["algorithm"].as<std::string>());
+  if (vm.count("initial")) opt.initial = choice(vm, "initial", sysid::parse_initial);
+  if (vm.count("algorithm")) opt.algorithm = choice(vm, "algorithm", sysid::parse_algorithm);
   if (vm.count("restarts")) {
     opt.restarts = vm["restarts"].as<int>();
     if (opt.restarts < 0 || opt.restarts > 50) throw UsageError(fmt::format("--restarts must be in [0, 50], got {}", opt.restarts));

@@ -262,17 +262,29 @@ ArxGuess arx_guess(const IoData& d, IndexRange r, bool offset, int max_delay, In
   const double h = median_step(d, r);
   const double up = init == Initial::rest ? 0.0 : d.u[0];
   const int m = offset ? 3 : 2;
+  // Sums that do not depend on the delay.
+  double syy = 0, sy = 0, sy1y = 0, sy1 = 0, sy1y1 = 0, n = 0;
+  for (std::size_t k = r.first; k + 1 < r.last; ++k) {
+    syy += d.y[k] * d.y[k];
+    sy += d.y[k];
+    sy1y += d.y[k + 1] * d.y[k];
+    sy1 += d.y[k + 1];
+    sy1y1 += d.y[k + 1] * d.y[k + 1];
+    n += 1;
+  }
   for (int dl = 0; dl <= max_delay; ++dl) {
-    Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
-    Eigen::Vector3d b = Eigen::Vector3d::Zero();
-    double yy = 0;
+    const std::size_t ds = static_cast<std::size_t>(dl);
+    double syu = 0, sy1u = 0, suu = 0, su = 0;
     for (std::size_t k = r.first; k + 1 < r.last; ++k) {
-      const double uk = k >= static_cast<std::size_t>(dl) ? d.u[k - static_cast<std::size_t>(dl)] : up;
-      const Eigen::Vector3d phi(d.y[k], uk, 1.0);
-      A.noalias() += phi * phi.transpose();
-      b += phi * d.y[k + 1];
-      yy += d.y[k + 1] * d.y[k + 1];
+      const double uk = k >= ds ? d.u[k - ds] : up;
+      syu += d.y[k] * uk;
+      sy1u += d.y[k + 1] * uk;
+      suu += uk * uk;
+      su += uk;
     }
+    Eigen::Matrix3d A;
+    A << syy, syu, sy, syu, suu, su, sy, su, n;
+    const Eigen::Vector3d b(sy1y, sy1u, sy1);
     Eigen::Vector3d th = Eigen::Vector3d::Zero();
     const Eigen::MatrixXd Am = A.topLeftCorner(m, m);
     const Eigen::VectorXd bm = b.head(m);
@@ -281,7 +293,7 @@ ArxGuess arx_guess(const IoData& d, IndexRange r, bool offset, int max_delay, In
     const Eigen::VectorXd sol = ldlt.solve(bm);
     if (!sol.allFinite()) continue;
     th.head(m) = sol;
-    const double res = yy - 2 * th.dot(b) + th.dot(A * th);
+    const double res = sy1y1 - 2 * th.dot(b) + th.dot(A * th);
     if (res < best.residual) {
       best.residual = res;
       best.d = dl;
@@ -346,7 +358,7 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
   const double theta_hi = 0.5 * dur;
 
   // Initial guesses: ARX without delay (plain model) and with the best whole-sample delay.
-  const int max_d = delay ? static_cast<int>(std::min<double>(std::floor(theta_hi / h), 200.0)) : 0;
+  const int max_d = delay ? static_cast<int>(std::min<double>(std::floor(theta_hi / h), 100.0)) : 0;
   ArxGuess g0 = arx_guess(d, r, opt.offset, 0, opt.initial);
   auto sane = [&](FirstOrder p) {
     if (!(p.a > a_lo && p.a < a_hi) || !std::isfinite(p.a)) p.a = std::clamp(5.0 / dur, a_lo, a_hi);
@@ -377,12 +389,15 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
         default: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;
       }
     }
+    // Restarts stop early once one lands on the best minimum found so far (it is confirmed).
     LocalResult best;
-    for (const auto& st : starts) {
-      LocalResult lr = local_search(s, st, opt, lo, hi);
+    for (std::size_t k = 0; k < starts.size(); ++k) {
+      LocalResult lr = local_search(s, starts[k], opt, lo, hi);
       ++res.local_searches;
       res.evaluations += lr.evals;
+      const bool same = k > 0 && std::abs(lr.f - best.f) <= 1e-9 * std::max(best.f, 1e-300);
       if (lr.f < best.f) best = lr;
+      if (same) break;
     }
     return best;
   };

@@ -53,7 +53,8 @@ struct FitOptions {
   bool offset = true;            ///< estimate the output offset c (else c = 0)
   Initial initial = Initial::rest;
   Algorithm algorithm = Algorithm::lbfgs;
-  int restarts = 3;              ///< extra local searches from perturbed starts (>= 0)
+  int restarts = 3;              ///< extra local searches from perturbed starts (>= 0); they stop early
+                                 ///< once one lands on the best minimum found so far (confirmed)
   int max_evaluations = 400;     ///< per local search
   double xtol_rel = 1e-10;       ///< NLopt relative parameter tolerance
   double ftol_rel = 1e-14;       ///< NLopt relative objective tolerance

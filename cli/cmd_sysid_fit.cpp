@@ -73,7 +73,9 @@ int cmd_sysid_fit(const Args& args) {
                       "sqrt(diag((J^T J)^-1 s^2)), fit % = (1 - NRMSE) x 100 and R^2 on the estimation (and validation)\n"
                       "window, NLopt's termination reason, and the discrete model at T: ZOH b/(z - p) and the\n"
                       "paper's form of eq. (2) (which is forward Euler: b = K T, p = 1 - a T).\n"
-                      "CSV: a header line naming the columns, '#' comments and blank lines allowed.",
+                      "CSV: a header line naming the columns, '#' comments and blank lines allowed.\n"
+                      "Defaults of --model, --no-offset, --initial, --algorithm, --restarts: the [sysid] table of the\n"
+                      "system file (docs/sysid.md). A fit whose pole runs away (an integrator, a static gain) is an error.",
                       "  wncs sysid fit examples/motor-step.csv\n"
                       "  wncs sysid fit examples/motor-step.csv --model first-order-delay --estimate 0:6 --validate 6:10\n"
                       "  wncs sysid fit log.csv --time-col time --input-col pwm --output-col rps --write-config motor.toml\n"
@@ -145,12 +147,13 @@ int cmd_sysid_fit(const Args& args) {
     std::cout << j.dump(2) << "\n";
   } else if (parsed->format == Format::csv) {
     using render::num;
+    auto se = [](double v) { return std::isfinite(v) ? num(v, 4) : std::string(); };
     std::vector<std::vector<std::string>> rows{
-        {"K", num(r.params.K, 10), num(r.std_errors.K, 4)},
-        {"a", num(r.params.a, 10), num(r.std_errors.a, 4)},
-        {"time_constant", num(1 / r.params.a, 10), num(r.std_errors.a / (r.params.a * r.params.a), 4)},
-        {"theta", num(r.params.theta, 10), num(r.std_errors.theta, 4)},
-        {"offset", num(r.params.offset, 10), num(r.std_errors.offset, 4)},
+        {"K", num(r.params.K, 10), se(r.std_errors.K)},
+        {"a", num(r.params.a, 10), se(r.std_errors.a)},
+        {"time_constant", num(1 / r.params.a, 10), se(r.std_errors.a / (r.params.a * r.params.a))},
+        {"theta", num(r.params.theta, 10), se(r.std_errors.theta)},
+        {"offset", num(r.params.offset, 10), se(r.std_errors.offset)},
         {"fit_percent", num(r.estimation.fit_percent, 8), ""},
         {"r2", num(r.estimation.r2, 8), ""}};
     if (opt.has_validate) {

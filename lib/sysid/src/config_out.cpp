@@ -59,7 +59,9 @@ std::string replace_plant_section(std::string_view text, const FirstOrder& p, st
   while (std::getline(in, line)) {
     const std::string name = header_name(line);
     if (!name.empty()) {
+      const bool was_skipping = skipping;
       skipping = name == "plant" || name.rfind("plant.", 0) == 0;
+      if (was_skipping && !skipping && out.size() >= 2 && out.compare(out.size() - 2, 2, "\n\n") != 0) out += "\n";
       if (name == "plant" && !written) {
         out += line + "\n" + plant;
         written = true;

@@ -1,6 +1,256 @@
-// Placeholder: replaced by the module that implements this command.
+// wncs simulate: the networked loop of Fig. 6 (estimator, Smith predictor, PI over a random-delay
+// network), one run or a Monte Carlo over both cores. Parses its options and calls lib/sim.
+#include <fmt/format.h>
+
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
 #include "commands.hpp"
+#include "render/plot.hpp"
+#include "render/table.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
-int cmd_simulate(const Args& args) { throw InputError(args.command + " is not implemented yet"); }
+namespace {
+
+nlohmann::ordered_json dist_json(const sim::Distribution& d) {
+  auto v = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); };
+  return {{"median", v(d.median)}, {"p95", v(d.p95)}, {"min", v(d.min)}, {"max", v(d.max)}};
+}
+
+std::string write_series_csv(const sim::Trace& tr) {
+  std::ostringstream os;
+  std::vector<std::vector<std::string>> rows;
+  rows.reserve(tr.t.size());
+  using render::num;
+  for (std::size_t i = 0; i < tr.t.size(); ++i)
+    rows.push_back({num(tr.t[i], 8), num(tr.setpoint[i], 8), num(tr.y[i], 8), num(tr.drive_percent[i], 8),
+                    num(tr.rtt[i], 8), num(tr.tm[i], 8)});
+  render::print_csv(os, {"t", "setpoint", "speed", "duty_percent", "rtt", "tm"}, rows);
+  return os.str();
+}
+
+std::string write_events_csv(const std::vector<sim::LogEvent>& ev) {
+  std::ostringstream os;
+  os << "t,event,seq\n";
+  for (const auto& e : ev) os << render::num(e.t_ms, 12) << "," << e.event << "," << (e.seq < 0 ? std::string() : std::to_string(e.seq)) << "\n";
+  return os.str();
+}
+
+void plot_run(const sim::SimResult& r, const sim::SimOptions& o, const std::string& title, const std::string& path) {
+  render::Panel speed{title, "t [s]", "speed", {}, {}, {}, false, {}, {}, {}, {}};
+  speed.series.push_back({"set-point r", r.trace.t, r.trace.setpoint, "lines", 1});
+  speed.series.push_back({"speed y", r.trace.t, r.trace.y, "lines", 2});
+  render::Panel duty{"control input (drive applied by the plant node)", "t [s]", "duty [%]", {}, {}, {}, false, 0.0, 100.0, {}, {}};
+  duty.series.push_back({"duty", r.trace.t, r.trace.drive_percent, "steps", 1});
+  render::Panel delay{"measured RTT and estimated t_m", "t [s]", "delay [s]", {}, {}, {}, false, 0.0, {}, {}, {}};
+  delay.series.push_back({"measured RTT", r.trace.t, r.trace.rtt, "steps", 1});
+  delay.series.push_back({o.predictor == sim::PredictorKind::csp ? "t_m (CSP: fixed)" : "estimated t_m", r.trace.t,
+                          o.predictor == sim::PredictorKind::csp ? std::vector<double>(r.trace.t.size(), o.tm_fixed)
+                                                                 : r.trace.tm,
+                          "steps", 2});
+  render::plot({speed, duty, delay}, path, 900, 300);
+}
+
+}  // namespace
+
+int cmd_simulate(const Args& args) {
+  po::options_description desc("Options");
+  desc.add_options()("scenario", po::value<std::string>()->value_name("NAME"),
+                     "fig10 (RTT 0.03-0.13 s, ASP), fig11 (0.293-0.389 s, CSP t_m = 0.06 s), fig12 (0.370-0.636 s, ASP-DFR); "
+                     "options given explicitly override it")(
+      "predictor", po::value<std::string>()->value_name("KIND"),
+      "none | csp (classical, fixed --tm) | asp (adaptive, t_m from the estimator)  (default: asp)")(
+      "series", po::value<std::string>()->value_name("NAME"),
+      "delay approximant of the predictor: dfr, pade, product, laguerre, paynter, marshall, pade(m,n) or a user series "
+      "(default: dfr)")("tm", po::value<std::string>()->value_name("SECONDS"), "CSP fixed delay t_m (default: 0.06)")(
+      "delay", po::value<std::string>()->value_name("SPEC"),
+      "network round-trip delay: uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (s; each direction gets half) "
+      "or trace:FILE (CSV forward,backward in s)  (default: uniform:0.03:0.13)")(
+      "loss", po::value<std::string>()->value_name("P"), "packet loss probability per message and direction, [0, 1] (default: 0)")(
+      "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
+      "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
+      "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
+      "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
+      "threads", po::value<unsigned>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
+      "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
+      "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t,event,seq (input of wncs estimate)")(
+      "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg or .png), like Figs. 10-12");
+  auto parsed = parse(
+      args, desc, "[OPTIONS]",
+      "Simulate the networked control loop of Fig. 6. The controller node runs the lib/runtime C controller\n"
+      "(the code the boards run): one Algorithm 1 step per feedback arrival (e1 = r - y_d, e2 = e1 - y,\n"
+      "position PI with I_sum clamped at I_thres, drive 0..255), the delay estimator's rules of section 3.1\n"
+      "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
+      "coefficients follow t_m). The plant node applies the last drive received every T, samples the speed\n"
+      "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
+      "direction uniform on half the RTT range) and may be lost; reordering follows from the delays.\n"
+      "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
+      "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
+      "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
+      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Defaults: [sim] of the system file.",
+      "  wncs simulate --scenario fig12 --plot fig12.svg\n"
+      "  wncs simulate --scenario fig11 --format json\n"
+      "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
+      "  wncs simulate --predictor none --delay constant:0.15 --duration 30\n"
+      "  wncs simulate --scenario fig12 --loss 0.2 --runs 1000 --format json\n"
+      "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv\n");
+  if (!parsed) return 0;
+  const auto& vm = parsed->vm;
+  const Config cfg = load_config(*parsed);
+  const System sys = system_from_config(cfg);
+  sim::SimOptions o;
+  o.setpoint = sys.pi.setpoint;
+  o = sim::sim_options_from_config(cfg, o);
+  o.config = &cfg;
+  std::string scen;
+  if (vm.count("scenario")) {
+    scen = vm["scenario"].as<std::string>();
+    o = sim::scenario(scen, o);
+  }
+  if (vm.count("predictor")) o.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
+  if (vm.count("series")) o.series = vm["series"].as<std::string>();
+  if (vm.count("tm")) {
+    o.tm_fixed = parse_number(vm["tm"].as<std::string>(), "--tm");
+    if (o.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
+  }
+  if (vm.count("delay")) o.network = sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network);
+  if (vm.count("loss")) {
+    o.network.loss = parse_number(vm["loss"].as<std::string>(), "--loss");
+    if (!(o.network.loss >= 0 && o.network.loss <= 1))
+      throw InputError(fmt::format("--loss must be in [0, 1], got {}", o.network.loss));
+  }
+  if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
+  if (vm.count("duration")) {
+    o.duration = parse_number(vm["duration"].as<std::string>(), "--duration");
+    if (!(o.duration > 0 && o.duration <= 3600)) throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
+  }
+  if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
+  o.record_events = vm.count("events") > 0;
+  const bool mc = vm.count("runs") > 0;
+  int runs = 1;
+  if (mc) {
+    runs = vm["runs"].as<int>();
+    if (runs < 1 || runs > 1000000) throw InputError(fmt::format("--runs must be in [1, 1000000], got {}", runs));
+  }
+  unsigned threads = vm.count("threads") ? vm["threads"].as<unsigned>() : 0u;
+
+  // The single run (seed --seed) is always computed: it feeds --csv, --events and --plot, and validates options.
+  const sim::SimResult one = sim::simulate(sys, o);
+  if (vm.count("csv")) write_file_atomic(vm["csv"].as<std::string>(), write_series_csv(one.trace));
+  if (vm.count("events")) write_file_atomic(vm["events"].as<std::string>(), write_events_csv(one.events));
+  if (vm.count("plot")) {
+    std::string title = fmt::format("{}{} {} | delay {} | loss {} | r = {}", scen.empty() ? "" : scen + ": ",
+                                    sim::predictor_name(o.predictor),
+                                    o.predictor == sim::PredictorKind::asp ? o.series
+                                    : o.predictor == sim::PredictorKind::csp ? fmt::format("t_m = {} s", o.tm_fixed)
+                                                                             : "",
+                                    one.network, o.network.loss, o.setpoint);
+    plot_run(one, o, title, vm["plot"].as<std::string>());
+  }
+
+  nlohmann::ordered_json head;
+  head["scenario"] = scen.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(scen);
+  head["predictor"] = one.predictor;
+  head["series"] = o.predictor == sim::PredictorKind::none ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.series);
+  head["tm"] = o.predictor == sim::PredictorKind::csp ? nlohmann::ordered_json(o.tm_fixed) : nlohmann::ordered_json(nullptr);
+  head["delay"] = one.network;
+  head["loss"] = o.network.loss;
+  head["setpoint"] = o.setpoint;
+  head["duration"] = o.duration;
+  head["seed"] = o.seed;
+
+  using render::num;
+  if (!mc) {
+    const auto& m = one.metrics;
+    if (parsed->format == Format::json) {
+      nlohmann::ordered_json j = head;
+      j["stable"] = m.stable;
+      j["oscillating"] = m.oscillating;
+      j["iae"] = m.iae;
+      j["ise"] = m.ise;
+      j["overshoot_percent"] = m.overshoot_percent;
+      j["settling_time"] = m.settling_time;
+      j["settled"] = m.settled;
+      j["steady_state_error"] = m.steady_state_error;
+      j["duty_min_percent"] = m.duty_min_percent;
+      j["duty_max_percent"] = m.duty_max_percent;
+      j["saturation_percent"] = m.saturation_percent;
+      j["evidence"] = {{"tail_peak_to_peak", m.tail_peak_to_peak},
+                       {"prev_peak_to_peak", m.prev_peak_to_peak},
+                       {"tail_crossings", m.tail_crossings}};
+      const auto& c = one.counters;
+      j["counters"] = {{"ticks", c.ticks},           {"controller_steps", c.controller_steps},
+                       {"drives_sent", c.drives_sent}, {"drives_lost", c.drives_lost},
+                       {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost}};
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
+    std::vector<std::vector<std::string>> rows{
+        {"stable", m.stable ? "yes" : "no"},
+        {"oscillating", m.oscillating ? "yes" : "no"},
+        {"iae", num(m.iae)},
+        {"ise", num(m.ise)},
+        {"overshoot_percent", num(m.overshoot_percent)},
+        {"settling_time", num(m.settling_time) + (m.settled ? "" : " (not settled)")},
+        {"steady_state_error", num(m.steady_state_error)},
+        {"duty_min_percent", num(m.duty_min_percent)},
+        {"duty_max_percent", num(m.duty_max_percent)},
+        {"saturation_percent", num(m.saturation_percent)},
+        {"tail_peak_to_peak", num(m.tail_peak_to_peak)},
+        {"drives_lost", fmt::format("{} of {}", one.counters.drives_lost, one.counters.drives_sent)},
+        {"feedback_lost", fmt::format("{} of {}", one.counters.feedback_lost, one.counters.feedback_sent)}};
+    if (parsed->format == Format::csv) {
+      render::print_csv(std::cout, {"metric", "value"}, rows);
+      return 0;
+    }
+    std::cout << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
+                             scen.empty() ? "" : scen + ": ", one.predictor,
+                             o.predictor == sim::PredictorKind::asp ? " (" + o.series + ")"
+                             : o.predictor == sim::PredictorKind::csp ? fmt::format(" (t_m = {} s)", o.tm_fixed)
+                                                                      : "",
+                             one.network, o.network.loss, o.setpoint, o.duration, o.seed);
+    render::Table t({"metric", "value"});
+    for (auto& r : rows) t.add(r);
+    t.print(std::cout);
+    return 0;
+  }
+
+  const sim::MonteCarloResult r = sim::monte_carlo(sys, o, runs, threads);
+  std::vector<std::pair<std::string, const sim::Distribution*>> metrics{
+      {"iae", &r.iae},
+      {"ise", &r.ise},
+      {"overshoot_percent", &r.overshoot_percent},
+      {"settling_time", &r.settling_time},
+      {"steady_state_error", &r.steady_state_error},
+      {"duty_min_percent", &r.duty_min_percent},
+      {"duty_max_percent", &r.duty_max_percent},
+      {"saturation_percent", &r.saturation_percent}};
+  if (parsed->format == Format::json) {
+    nlohmann::ordered_json j = head;
+    j["runs"] = r.runs;
+    j["stable_share"] = r.stable_share;
+    j["oscillating_share"] = r.oscillating_share;
+    for (auto& [name, d] : metrics) j[name] = dist_json(*d);
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  std::vector<std::vector<std::string>> rows;
+  for (auto& [name, d] : metrics) rows.push_back({name, num(d->median), num(d->p95), num(d->min), num(d->max)});
+  if (parsed->format == Format::csv) {
+    render::print_csv(std::cout, {"metric", "median", "p95", "min", "max"}, rows);
+    return 0;
+  }
+  std::cout << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n", scen.empty() ? "" : scen + ": ",
+                           one.predictor, one.network, o.network.loss, o.setpoint, o.duration, r.runs, o.seed);
+  std::cout << fmt::format("stable in {} % of runs, oscillating in {} %\n\n", num(100 * r.stable_share), num(100 * r.oscillating_share));
+  render::Table t({"metric", "median", "p95", "min", "max"});
+  for (auto& row : rows) t.add(row);
+  t.print(std::cout);
+  return 0;
+}
+
 }  // namespace wncs::cli

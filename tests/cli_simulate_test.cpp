@@ -1,0 +1,113 @@
+// wncs simulate: JSON contract, determinism, Monte Carlo, files, bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "test_support.hpp"
+
+using wncs::test::run_wncs;
+
+namespace {
+
+nlohmann::json json_of(const wncs::test::RunResult& r) {
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+TEST(Cli_Simulate, JsonCarriesTheContractKeys) {
+  auto j = json_of(run_wncs({"simulate", "--scenario", "fig10", "--duration", "5", "--format", "json"}));
+  for (const char* k : {"stable", "oscillating", "iae", "ise", "overshoot_percent", "settling_time", "steady_state_error",
+                        "duty_min_percent", "duty_max_percent", "saturation_percent"})
+    EXPECT_TRUE(j.contains(k)) << k;
+  EXPECT_EQ(j["predictor"], "asp");
+  EXPECT_EQ(j["delay"], "uniform:0.03:0.13");
+  EXPECT_GE(j["duty_min_percent"].get<double>(), 0.0);
+  EXPECT_LE(j["duty_max_percent"].get<double>(), 100.0);
+  EXPECT_GE(j["duty_max_percent"].get<double>(), j["duty_min_percent"].get<double>());
+}
+
+TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
+  std::vector<std::string> a{"simulate", "--scenario", "fig12", "--duration", "5", "--seed", "3", "--format", "json"};
+  auto r1 = run_wncs(a), r2 = run_wncs(a);
+  EXPECT_EQ(r1.out, r2.out);
+  auto mc = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
+  EXPECT_EQ(mc["runs"], 6);
+  EXPECT_GE(mc["stable_share"].get<double>(), 0.0);
+  EXPECT_LE(mc["stable_share"].get<double>(), 1.0);
+  for (const char* k : {"iae", "ise", "overshoot_percent", "settling_time", "steady_state_error", "duty_min_percent",
+                        "duty_max_percent", "saturation_percent"}) {
+    ASSERT_TRUE(mc.contains(k)) << k;
+    EXPECT_LE(mc[k]["median"].get<double>(), mc[k]["p95"].get<double>()) << k;
+  }
+  auto one_thread = run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--threads", "1", "--format", "json"});
+  EXPECT_EQ(one_thread.out, run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}).out);
+}
+
+TEST(Cli_Simulate, WritesTheTimeSeriesAndAnEventLogThatEstimateReplays) {
+  std::string dir = wncs::test::temp_dir();
+  std::string csv = dir + "/run.csv", ev = dir + "/events.csv";
+  auto r = run_wncs({"simulate", "--scenario", "fig12", "--duration", "2", "--csv", csv, "--events", ev, "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::ifstream in(csv);
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, "t,setpoint,speed,duty_percent,rtt,tm");
+  int rows = 0;
+  std::string line, last;
+  while (std::getline(in, line)) {
+    ++rows;
+    last = line;
+  }
+  EXPECT_EQ(rows, 101);  // 2 s at T = 0.02, both ends
+  // The estimator replayed from the log reproduces the simulated controller's own t_m at the last tick.
+  auto est = run_wncs({"estimate", ev, "--format", "json"});
+  ASSERT_EQ(est.exit_code, 0) << est.err;
+  auto j = nlohmann::json::parse(est.out);
+  ASSERT_FALSE(j["ticks"].empty());
+  double tm_log = j["ticks"].back()["tm"].get<double>() / 1000.0;
+  double tm_sim = std::stod(last.substr(last.rfind(',') + 1));
+  EXPECT_NEAR(tm_log, tm_sim, 1e-6);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
+  struct Case {
+    std::vector<std::string> args;
+    std::string needle;
+  };
+  std::vector<Case> cases{
+      {{"simulate", "--delay", "uniform:-0.1:0.2"}, ">= 0"},
+      {{"simulate", "--delay", "uniform:0.5:0.2"}, "MIN must be <= MAX"},
+      {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
+      {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
+      {{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
+      {{"simulate", "--predictor", "smith"}, "none, csp, asp"},
+      {{"simulate", "--series", "nope"}, "nope"},
+      {{"simulate", "--duration", "0"}, "--duration"},
+      {{"simulate", "--runs", "0"}, "--runs"},
+  };
+  for (const auto& c : cases) {
+    auto r = run_wncs(c.args);
+    EXPECT_EQ(r.exit_code, 1) << c.args.back() << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty());
+  }
+  std::string dir = wncs::test::temp_dir();
+  auto r = run_wncs({"simulate", "--loss", "2", "--csv", dir + "/x.csv"});
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));  // never half a file, nor a file for bad input
+  std::filesystem::remove_all(dir);
+}
+
+TEST(Cli_Simulate, HelpTeaches) {
+  auto r = run_wncs({"simulate", "--help"});
+  EXPECT_EQ(r.exit_code, 0);
+  for (const char* s : {"--scenario", "--predictor", "--delay", "--loss", "--runs", "Examples", "Algorithm 1"})
+    EXPECT_NE(r.out.find(s), std::string::npos) << s;
+}
+
+}  // namespace

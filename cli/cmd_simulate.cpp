@@ -67,6 +67,8 @@ int cmd_simulate(const Args& args) {
       "series", po::value<std::string>()->value_name("NAME"),
       "delay approximant of the predictor: dfr, pade, product, laguerre, paynter, marshall, pade(m,n) or a user series "
       "(default: dfr)")("tm", po::value<std::string>()->value_name("SECONDS"), "CSP fixed delay t_m (default: 0.06)")(
+      "tm-initial", po::value<std::string>()->value_name("SECONDS"),
+      "ASP: t_m before the first measurement (default: 0, as Table 1; section 7 suggests starting with a delay)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
       "network round-trip delay: uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (s; each direction gets half) "
       "or trace:FILE (CSV forward,backward in s)  (default: uniform:0.03:0.13)")(
@@ -116,6 +118,11 @@ int cmd_simulate(const Args& args) {
   if (vm.count("tm")) {
     o.tm_fixed = parse_number(vm["tm"].as<std::string>(), "--tm");
     if (o.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
+  }
+  if (vm.count("tm-initial")) {
+    o.tm_initial = parse_number(vm["tm-initial"].as<std::string>(), "--tm-initial");
+    if (!(o.tm_initial >= 0 && o.tm_initial <= 3600))
+      throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", o.tm_initial));
   }
   if (vm.count("delay")) o.network = sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network);
   if (vm.count("loss")) {

@@ -89,6 +89,11 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--series", "nope"}, "nope"},
       {{"simulate", "--duration", "0"}, "--duration"},
       {{"simulate", "--runs", "0"}, "--runs"},
+      {{"simulate", "--tm-initial", "-1"}, "--tm-initial"},
+      {{"simulate", "--delay", "trace:/nonexistent/trace.csv"}, "cannot read delay trace"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
+       "sim.delay MIN must be <= MAX"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim2.toml", "[sim]\nlos = 0.1\n")}, "unknown key 'los'"},
   };
   for (const auto& c : cases) {
     auto r = run_wncs(c.args);
@@ -101,6 +106,20 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));  // never half a file, nor a file for bad input
   std::filesystem::remove_all(dir);
+}
+
+TEST(Cli_Simulate, ExampleFilesRun) {
+  const std::string ex = std::string(WNCS_SOURCE_DIR) + "/examples/";
+  auto t = run_wncs({"simulate", "--scenario", "fig12", "--duration", "3", "--delay", "trace:" + ex + "delay-trace.csv", "--format", "json"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_EQ(nlohmann::json::parse(t.out)["delay"], "trace:" + ex + "delay-trace.csv");
+  // The scenario files equal the built-in scenarios.
+  for (std::string f : {"fig10", "fig11", "fig12"}) {
+    auto a = nlohmann::json::parse(run_wncs({"simulate", "--config", ex + f + ".toml", "--duration", "3", "--format", "json"}).out);
+    auto b = nlohmann::json::parse(run_wncs({"simulate", "--scenario", f, "--duration", "3", "--format", "json"}).out);
+    EXPECT_EQ(a["iae"], b["iae"]) << f;
+    EXPECT_EQ(a["predictor"], b["predictor"]) << f;
+  }
 }
 
 TEST(Cli_Simulate, HelpTeaches) {

@@ -64,7 +64,7 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
     try {
       o.predictor = predictor_from_name(*p, "sim.predictor");
     } catch (const InputError& e) {
-      cfg.fail("sim.predictor", e.what());
+      cfg.fail("sim.predictor", std::string(e.what()).substr(std::string("sim.predictor ").size()));
     }
   }
   o.series = cfg.string("sim.series", o.series);
@@ -77,7 +77,8 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
     try {
       o.network = parse_delay_spec(*d, o.network, "sim.delay");
     } catch (const InputError& e) {
-      cfg.fail("sim.delay", e.what());
+      std::string m = e.what();  // "sim.delay must be ..." / "sim.delay: ..."; fail() names the key itself
+      cfg.fail("sim.delay", m.substr(m.rfind("sim.delay", 0) == 0 ? 9 + (m.size() > 9 && m[9] == ':' ? 1 : 0) + 1 : 0));
     }
   }
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));

@@ -1,6 +1,161 @@
-// Placeholder: replaced by the module that implements this command.
+// wncs codegen: write the Arduino sketch of one testbed node (lib/codegen), check a folder against it,
+// or report the firmware's flash, RAM and cycles per control step on simulated hardware.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <nlohmann/json.hpp>
+
 #include "commands.hpp"
+#include "render/table.hpp"
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/codegen/report.hpp"
 
 namespace wncs::cli {
-int cmd_codegen(const Args& args) { throw InputError(args.command + " is not implemented yet"); }
+
+namespace {
+
+constexpr std::string_view kSynopsis =
+    "--target uno|due [--node controller|plant|relay] [--series NAME] [--out DIR] [--force]\n"
+    "                    [--check DIR] [--report] [--config FILE] [--format table|json]";
+
+constexpr std::string_view kDescription =
+    "Write a ready Arduino sketch folder DIR/NAME (NAME.ino, the node's C sources, the runtime of\n"
+    "lib/runtime unchanged in src/runtime/, and wncs_config.h with the gains, T, limits, estimator\n"
+    "settings and the predictor's coefficient polynomials in tau) for one node of the paper's testbed\n"
+    "(Fig. 6): the controller AB1 (delay estimator + adaptive Smith predictor + PI, Algorithm 1), the\n"
+    "plant AB2 (encoder counting, speed every T, PWM) or the relay AB3 (random delay of [sim] delay).\n"
+    "plain/ holds the same node without the Arduino core (register-level board code, main.c, Makefile).\n"
+    "The controller is configured exactly as `wncs simulate` runs it ([controller], [sampling], [sim]).\n"
+    "Serial protocol (frames, checksum, what a node does with bad frames): docs/protocol.md.\n\n"
+    "Generation is deterministic and atomic: files go to a temporary folder renamed into place; an\n"
+    "existing DIR/NAME is refused unless --force. --check DIR compares DIR (the sketch folder or its\n"
+    "parent) with what would be generated and exits 3 if anything differs (for CI).\n"
+    "--report compiles the node with the target's gcc (avr-gcc or arm-none-eabi-gcc, -Os) and prints\n"
+    "flash and RAM (avr-size / arm-none-eabi-size); for the controller it also runs the firmware on\n"
+    "simulated hardware over a fig12 run and gives the cycles per control step in simavr (uno) or\n"
+    "the instructions per step under qemu-system-arm (due). Nothing is written with --report.\n\n"
+    "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
+    "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1).\n"
+    "Exit codes: 0 ok, 1 bad input (nothing written), 2 usage, 3 --check found differences.";
+
+constexpr std::string_view kExamples =
+    "  wncs codegen --target uno --out firmware            # firmware/wncs_controller/wncs_controller.ino\n"
+    "  wncs codegen --target uno --node plant --out firmware\n"
+    "  wncs codegen --target due --series pade --out firmware --force\n"
+    "  wncs codegen --target uno --out firmware --check firmware   # exit 3 if out of date\n"
+    "  wncs codegen --target uno --report --format json";
+
+nlohmann::json summary_json(const codegen::Firmware& fw, const std::string& folder) {
+  nlohmann::json j;
+  j["target"] = codegen::target_info(fw.target).name;
+  j["node"] = codegen::node_name(fw.node);
+  j["name"] = fw.name;
+  j["folder"] = folder;
+  j["files"] = nlohmann::json::array();
+  for (const auto& f : fw.files) j["files"].push_back({{"path", f.path}, {"bytes", f.content.size()}});
+  if (fw.node == codegen::Node::controller) {
+    j["predictor"] = fw.predictor;
+    j["series"] = fw.series;
+    j["coefficient_check"] = {{"tm_min", fw.check.tm_lo}, {"tm_max", fw.check.tm_hi}, {"points", fw.check.points},
+                              {"max_abs_error", fw.check.max_abs_error}, {"max_abs_coeff", fw.check.max_abs_coeff}};
+  }
+  if (fw.node == codegen::Node::relay)
+    j["relay_delay_ms"] = {{"min", fw.relay_delay_min_ms}, {"max", fw.relay_delay_max_ms}};
+  return j;
+}
+
+}  // namespace
+
+int cmd_codegen(const Args& args) {
+  po::options_description desc("Options");
+  desc.add_options()("target", po::value<std::string>(), "board: uno (ATmega328P) or due (SAM3X8E) (required)")(
+      "node", po::value<std::string>()->default_value("controller"), "controller (AB1), plant (AB2) or relay (AB3)")(
+      "series", po::value<std::string>(), "delay approximant of the predictor (default: [sim] series, dfr)")(
+      "name", po::value<std::string>(), "sketch name (default wncs_<node>)")(
+      "out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
+      "force", po::bool_switch(), "replace an existing DIR/NAME")(
+      "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
+      "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)");
+  auto parsed = parse(args, desc, kSynopsis, kDescription, kExamples);
+  if (!parsed) return 0;
+  const auto& vm = parsed->vm;
+  if (!vm.count("target")) throw UsageError("--target is required (uno or due); see 'wncs codegen --help'");
+  if (parsed->format == Format::csv) throw UsageError("--format csv is not available for codegen (table or json)");
+  if (vm.count("check") && vm["report"].as<bool>()) throw UsageError("--check and --report cannot be combined");
+
+  Config cfg = load_config(*parsed);
+  codegen::FirmwareOptions opt = codegen::options_from_config(cfg);
+  opt.target = codegen::target_by_name(vm["target"].as<std::string>());
+  opt.node = codegen::node_by_name(vm["node"].as<std::string>());
+  if (vm.count("series")) opt.series = vm["series"].as<std::string>();
+  if (vm.count("name")) opt.name = vm["name"].as<std::string>();
+  codegen::Firmware fw = codegen::generate(cfg, opt);
+  bool json = parsed->format == Format::json;
+
+  if (vm.count("check")) {
+    auto diffs = codegen::check_firmware(fw, vm["check"].as<std::string>());
+    if (json) {
+      nlohmann::json j;
+      j["folder"] = vm["check"].as<std::string>();
+      j["up_to_date"] = diffs.empty();
+      j["differences"] = nlohmann::json::array();
+      for (const auto& d : diffs) j["differences"].push_back({{"path", d.path}, {"what", d.what}});
+      std::cout << j.dump(2) << "\n";
+    } else {
+      render::Table t({"file", "status"});
+      for (const auto& d : diffs) t.add({d.path, d.what});
+      if (!diffs.empty()) t.print(std::cout);
+    }
+    if (!diffs.empty()) {
+      std::cerr << fmt::format("{} differs from what wncs codegen would generate ({} file(s)); regenerate with "
+                               "--out ... --force\n",
+                               vm["check"].as<std::string>(), diffs.size());
+      return static_cast<int>(ExitCode::requirement_not_met);
+    }
+    std::cerr << fmt::format("{} is up to date\n", vm["check"].as<std::string>());
+    return 0;
+  }
+
+  if (vm["report"].as<bool>()) {
+    codegen::Report r = codegen::measure(fw, cfg);
+    if (json) {
+      std::cout << codegen::report_json(r) << "\n";
+    } else {
+      render::Table t({"quantity", "value"});
+      t.add({"target", std::string(codegen::target_info(r.target).name)});
+      t.add({"node", std::string(codegen::node_name(fw.node))});
+      t.add({"flash_bytes", std::to_string(r.flash_bytes)});
+      t.add({"ram_bytes", std::to_string(r.ram_bytes)});
+      t.add({"controller_flash_bytes", std::to_string(r.controller_flash_bytes)});
+      t.add({"controller_ram_bytes", std::to_string(r.controller_ram_bytes)});
+      if (r.steps > 0) {
+        std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
+        t.add({unit + " min", render::num(r.per_step.min)});
+        t.add({unit + " mean", render::num(r.per_step.mean)});
+        t.add({unit + " max", render::num(r.per_step.max)});
+        t.add({"steps measured", std::to_string(r.steps)});
+      }
+      t.add({"method", r.method});
+      t.print(std::cout);
+    }
+    return 0;
+  }
+
+  std::string folder = codegen::write_firmware(fw, vm["out"].as<std::string>(), vm["force"].as<bool>());
+  if (json) {
+    std::cout << summary_json(fw, folder).dump(2) << "\n";
+  } else {
+    render::Table t({"file", "bytes"});
+    for (const auto& f : fw.files) t.add({f.path, std::to_string(f.content.size())});
+    t.print(std::cout);
+  }
+  std::cerr << fmt::format("wrote {} ({} files): open {}/{}.ino in the Arduino IDE ({}), or build plain/ with make\n",
+                           folder, fw.files.size(), folder, fw.name, codegen::target_info(fw.target).board);
+  if (fw.node == codegen::Node::controller && fw.check.points > 0)
+    std::cerr << fmt::format("predictor '{}' ({}): float table matches the exact coefficients within {:.3g} over "
+                             "t_m in [{}, {}] s\n",
+                             fw.series, fw.predictor, fw.check.max_abs_error, fw.check.tm_lo, fw.check.tm_hi);
+  return 0;
+}
+
 }  // namespace wncs::cli

@@ -11,9 +11,10 @@ pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
 
 set(fw_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(fw_out ${CMAKE_CURRENT_BINARY_DIR})
+set(cm3_dir ${PROJECT_SOURCE_DIR}/lib/codegen/templates/qemu)  # startup, semihosting, linker script
 set(AVR_FLAGS -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=c99 -Wall -Wextra -Werror)
 set(CM3_FLAGS -mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections)
-set(CM3_LINK -nostartfiles --specs=nano.specs --specs=nosys.specs -T ${fw_dir}/cm3/mps2_an385.ld -Wl,--gc-sections)
+set(CM3_LINK -nostartfiles --specs=nano.specs --specs=nosys.specs -T ${cm3_dir}/mps2_an385.ld -Wl,--gc-sections)
 
 # A test that only says why it was skipped.
 function(wncs_fw_skip name why)
@@ -32,9 +33,9 @@ endfunction()
 # cm3_elf(<name> <sources...>): ${fw_out}/<name>.elf, startup and semihosting included.
 function(cm3_elf name)
   add_custom_command(OUTPUT ${fw_out}/${name}.elf
-    COMMAND ${ARM_GCC} ${CM3_FLAGS} ${CM3_EXTRA_FLAGS} -I${fw_dir}/cm3 -o ${fw_out}/${name}.elf
-            ${fw_dir}/cm3/startup.c ${ARGN} ${CM3_LINK}
-    DEPENDS ${ARGN} ${fw_dir}/cm3/startup.c ${fw_dir}/cm3/semihost.h ${fw_dir}/cm3/mps2_an385.ld
+    COMMAND ${ARM_GCC} ${CM3_FLAGS} ${CM3_EXTRA_FLAGS} -I${cm3_dir} -o ${fw_out}/${name}.elf
+            ${cm3_dir}/startup.c ${ARGN} ${CM3_LINK}
+    DEPENDS ${ARGN} ${cm3_dir}/startup.c ${cm3_dir}/semihost.h ${cm3_dir}/mps2_an385.ld
     COMMENT "arm-none-eabi-gcc ${name}.elf" VERBATIM)
   add_custom_target(fw_${name} ALL DEPENDS ${fw_out}/${name}.elf)
 endfunction()

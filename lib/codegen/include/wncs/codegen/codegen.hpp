@@ -1,0 +1,105 @@
+#pragma once
+/// @file codegen.hpp
+/// Firmware for the testbed of Fig. 6 (paper section 2): the controller node AB1 (delay estimator of
+/// section 3, adaptive Smith predictor of eqs. (9)-(12), PI of eq. (3) / Algorithm 1), the plant node
+/// AB2 (encoder pulse counting, speed every T, PWM out) and the relay node AB3 (random delay), for the
+/// Arduino UNO (ATmega328P) and the Arduino DUE (SAM3X8E). The control law is lib/runtime, copied
+/// byte for byte; the generated wncs_config.h holds the gains, T, limits, estimator settings and the
+/// predictor's coefficient polynomials in tau. Serial protocol: docs/protocol.md. Generation is a pure
+/// function of (system file, options): same input, same bytes.
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "wncs/core/config.hpp"
+
+namespace wncs::codegen {
+
+/// The boards (DESIGN.md example 1: a table of data, see target_info()).
+enum class Target { uno, due };
+/// The three nodes of Fig. 6.
+enum class Node { controller, plant, relay };
+
+/// What the generator needs to know about a board.
+struct TargetInfo {
+  Target id;
+  std::string_view name;       ///< "uno", "due"
+  std::string_view board;      ///< "Arduino UNO", "Arduino DUE"
+  std::string_view mcu;        ///< "ATmega328P", "SAM3X8E"
+  std::string_view compiler;   ///< "avr-gcc", "arm-none-eabi-gcc"
+  int pwm_pin;                 ///< Arduino pin of the PWM output
+  int encoder_pin;             ///< Arduino pin of the encoder input (an external interrupt)
+};
+const TargetInfo& target_info(Target t);
+/// "uno" | "due"; throws InputError naming `what` and listing the targets.
+Target target_by_name(std::string_view name, std::string_view what = "--target");
+/// "controller" | "plant" | "relay"; throws InputError naming `what`.
+Node node_by_name(std::string_view name, std::string_view what = "--node");
+std::string_view node_name(Node n);
+
+/// Options of one generation. The controller's design (predictor, series, t_m clamps, network delay
+/// range for the relay) comes from the system file's [sim] table, read by lib/sim exactly as
+/// `wncs simulate` reads it; the board settings below come from [codegen] (same names) or the CLI.
+struct FirmwareOptions {
+  Target target = Target::uno;
+  Node node = Node::controller;
+  std::string series;            ///< delay approximant; empty: [sim] series (default "dfr")
+  std::string name;              ///< sketch folder/file name; empty: "wncs_<node>"; [A-Za-z_][A-Za-z0-9_]*
+  long baud = 115200;            ///< HC-05 UART baud: 9600, 19200, 38400, 57600 or 115200
+  int encoder_lines = 20;        ///< HC-020K slots per revolution, in [1, 1000]
+  double speed_scale = 100.0;    ///< speed on the wire = round(speed * scale), int16; in (0, 1e4]
+  std::uint32_t relay_seed = 1;  ///< relay's xorshift32 seed, nonzero
+};
+
+/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name) over `base`.
+/// Throws InputError naming the key for an unknown key or a value out of range.
+FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
+
+/// One generated file; path relative to the sketch folder, '/'-separated.
+struct File {
+  std::string path;
+  std::string content;
+};
+
+/// Evidence that the float table in wncs_config.h reproduces the exact predictor: the runtime's own
+/// wncs_tau_table_eval (float) against discretize::evaluate (double) on a grid of t_m.
+struct CoefficientCheck {
+  double tm_lo = 0, tm_hi = 0;  ///< s, the grid spans the ASP clamp [tm_min, tm_max] (CSP: tm_fixed)
+  int points = 0;
+  double max_abs_error = 0;     ///< max |float - double| over all normalised coefficients
+  double max_abs_coeff = 0;     ///< largest |coefficient| seen (float range evidence)
+};
+
+/// A generated sketch folder, not yet written.
+struct Firmware {
+  std::string name;             ///< folder name; the sketch is <name>/<name>.ino
+  Target target = Target::uno;
+  Node node = Node::controller;
+  std::vector<File> files;      ///< sorted by path
+  std::string series;           ///< controller: the series used; else empty
+  std::string predictor;        ///< controller: "asp" | "csp" | "none"
+  CoefficientCheck check;       ///< controller only
+  std::uint32_t relay_delay_min_ms = 0, relay_delay_max_ms = 0;  ///< relay only
+};
+
+/// Generate the sketch (DIR/NAME/NAME.ino, wncs_*.c/h, wncs_config.h, src/runtime/..., plain/...).
+/// Throws InputError for a bad system file or option, a predictor table that does not fit the runtime
+/// (8 x 8), coefficients outside float range on the t_m grid, or a drive range outside int16.
+Firmware generate(const Config& cfg, const FirmwareOptions& opt);
+
+/// Write `fw` to out_dir/<name> atomically: everything goes to a temporary sibling folder that is
+/// renamed into place only when complete. An existing out_dir/<name> is refused (InputError) unless
+/// `force`, in which case it is replaced as a whole. out_dir is created if missing. Returns the path.
+std::string write_firmware(const Firmware& fw, const std::string& out_dir, bool force);
+
+/// One difference between a folder on disk and what would be generated.
+struct Difference {
+  std::string path;  ///< relative to the sketch folder
+  std::string what;  ///< "missing", "differs", "unexpected"
+};
+/// Compare `dir` (the sketch folder itself, or a folder containing <name>/) with `fw`.
+/// Empty when identical. Throws InputError if dir does not exist.
+std::vector<Difference> check_firmware(const Firmware& fw, const std::string& dir);
+
+}  // namespace wncs::codegen

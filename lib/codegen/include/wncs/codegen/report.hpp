@@ -1,0 +1,44 @@
+#pragma once
+/// @file report.hpp
+/// `wncs codegen --report`: what the generated firmware costs on the board. Flash and RAM come from the
+/// target's size tool on the plain-C build (-Os); for the controller node the cost of one control
+/// step comes from running it on simulated hardware: simavr's cycle counter on the UNO (closed loop
+/// with the simulated network and motor, the fig12 scenario), qemu-system-arm's instruction count on
+/// the Cortex-M3 (the runtime replaying the host run's events). Needs the toolchains of
+/// scripts/install-deps.sh; a missing tool is an InputError naming it.
+#include <cstdint>
+#include <string>
+
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/core/config.hpp"
+
+namespace wncs::codegen {
+
+struct Stats {
+  double min = 0, mean = 0, max = 0;
+};
+
+struct Report {
+  Target target = Target::uno;
+  Node node = Node::controller;
+  long flash_bytes = 0;             ///< text + data of the whole plain-C image
+  long ram_bytes = 0;               ///< data + bss (static RAM; the stack comes on top)
+  long controller_flash_bytes = 0;  ///< text + data of lib/runtime's objects alone (controller node)
+  long controller_ram_bytes = 0;    ///< static RAM of the controller state and configuration (wncs_node.o + runtime)
+  Stats per_step;                   ///< uno: cycles, due: instructions, per control period (tick + feedback steps)
+  Stats tick, feedback;             ///< the two parts separately
+  long steps = 0;                   ///< control periods measured
+  long drives_compared = 0;         ///< drives checked against the host runtime in the same run
+  long drive_mismatches = 0;        ///< of those, how many differed (0 expected)
+  std::string method;               ///< how it was measured, one line
+};
+
+/// Build `fw` in a temporary folder and measure it (see file comment). `cfg` supplies the system for
+/// the closed-loop run. Throws InputError if a tool is missing or the build fails.
+Report measure(const Firmware& fw, const Config& cfg);
+
+/// The JSON scripts depend on: {"target", "flash_bytes", "ram_bytes", "controller_flash_bytes",
+/// "cycles": {min, mean, max}} ("instructions" instead of "cycles" for the due), plus the extra fields.
+std::string report_json(const Report& r);
+
+}  // namespace wncs::codegen

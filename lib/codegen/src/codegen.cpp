@@ -1,0 +1,350 @@
+// Firmware generation: pick the templates for (target, node), fill in the board settings and, for the
+// controller, the runtime configuration lib/sim would run (gains, limits, estimator, predictor table).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <array>
+#include <cfloat>
+#include <cmath>
+#include <filesystem>
+#include <stdexcept>
+
+#include "wncs/approx/series.hpp"
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/discretize/predictor.hpp"
+#include "wncs/runtime/controller.h"
+#include "wncs/sim/loop.hpp"
+
+#ifndef WNCS_VERSION
+#define WNCS_VERSION "0.1.0"
+#endif
+
+namespace wncs::codegen {
+
+namespace {
+
+struct Embedded {
+  std::string_view path;
+  std::string_view content;
+};
+// "runtime/src/controller.c", "runtime/include/wncs/runtime/controller.h", "template/sketch.ino", ...
+const Embedded kEmbedded[] = {
+#include "embedded_sources.inc"
+};
+
+std::string_view embedded(std::string_view path) {
+  for (const auto& e : kEmbedded)
+    if (e.path == path) return e.content;
+  throw std::logic_error(fmt::format("wncs_codegen: embedded file {} missing", path));
+}
+
+constexpr std::array kTargets{
+    TargetInfo{Target::uno, "uno", "Arduino UNO", "ATmega328P", "avr-gcc", 11, 2},
+    TargetInfo{Target::due, "due", "Arduino DUE", "SAM3X8E", "arm-none-eabi-gcc", 9, 2},
+};
+constexpr std::array<std::string_view, 3> kNodes{"controller", "plant", "relay"};
+constexpr std::array<long, 5> kBauds{9600, 19200, 38400, 57600, 115200};
+
+std::string replace_all(std::string s, std::string_view from, std::string_view to) {
+  std::size_t pos = 0;
+  while ((pos = s.find(from, pos)) != std::string::npos) {
+    s.replace(pos, from.size(), to);
+    pos += to.size();
+  }
+  return s;
+}
+
+/// A float literal that reads back as exactly the same float.
+std::string float_lit(float v) {
+  std::string s = fmt::format("{:.9g}", static_cast<double>(v));
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s + "f";
+}
+
+bool valid_name(std::string_view n) {
+  if (n.empty() || n.size() > 63) return false;
+  auto alpha = [](char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || c == '_'; };
+  if (!alpha(n[0])) return false;
+  return std::all_of(n.begin(), n.end(), [&](char c) { return alpha(c) || (c >= '0' && c <= '9'); });
+}
+
+std::string poly_text(const Poly& p) {
+  if (p.is_zero()) return "0";
+  std::string s;
+  for (std::size_t k = 0; k < p.c.size(); ++k) {
+    if (p.c[k] == 0.0) continue;
+    if (s.empty())
+      s += fmt::format("{:.9g}", p.c[k]);
+    else
+      s += fmt::format(" {} {:.9g}", p.c[k] < 0 ? '-' : '+', std::fabs(p.c[k]));
+    if (k >= 1) s += " tau";
+    if (k >= 2) s += fmt::format("^{}", k);
+  }
+  return s.empty() ? "0" : s;
+}
+
+struct ControllerPart {
+  std::string init;  // the WNCS_CTRL_CONFIG_INIT macro and its comments
+  CoefficientCheck check;
+  std::string series, predictor;
+};
+
+// The controller's configuration: exactly what lib/sim's simulate() runs for the same system file.
+ControllerPart controller_part(const Config& cfg, const System& sys, const sim::SimOptions& so) {
+  ControllerPart out;
+  out.series = so.series;
+  out.predictor = sim::predictor_name(so.predictor);
+  std::string comments;
+  if (so.predictor != sim::PredictorKind::none) {
+    auto series = approx::series_by_name(so.series, &cfg);
+    auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
+    // Float range first: a coefficient beyond FLT_MAX would become inf on the board.
+    auto check_range = [&](const std::vector<Poly>& ps, const char* which) {
+      for (std::size_t k = 0; k < ps.size(); ++k)
+        for (std::size_t j = 0; j < ps[k].c.size(); ++j)
+          if (!std::isfinite(ps[k].c[j]) || std::fabs(ps[k].c[j]) > static_cast<double>(FLT_MAX))
+            throw InputError(fmt::format(
+                "series '{}': {} coefficient of z^-{} (tau^{}) is {:.6g}, outside float range (|x| <= {:.6g}); "
+                "the boards compute in float",
+                so.series, which, k, j, ps[k].c[j], static_cast<double>(FLT_MAX)));
+    };
+    check_range(filter.num, "numerator");
+    check_range(filter.den, "denominator");
+    comments += fmt::format(" * Predictor G_sp(z) = (1 - G_dm(z)) G_hat(z), eqs. (9)-(11), series '{}', T = {} s:\n",
+                            so.series, sys.T);
+    for (std::size_t k = 0; k < filter.num.size(); ++k)
+      comments += fmt::format(" *   num z^-{}: {}\n", k, poly_text(filter.num[k]));
+    for (std::size_t k = 0; k < filter.den.size(); ++k)
+      comments += fmt::format(" *   den z^-{}: {}\n", k, poly_text(filter.den[k]));
+    comments += " *   (each divided by den z^-0 at the current t_m; the difference equation is eq. (12))\n";
+  }
+  wncs_ctrl_config rc = sim::runtime_config(sys, so);
+  if (rc.drive_min < -32768.0f || rc.drive_max > 32767.0f)
+    throw InputError(fmt::format("controller drive range [{}, {}] must lie within int16 [-32768, 32767] "
+                                 "(the drive frame carries it as int16){}",
+                                 sys.pi.drive_min, sys.pi.drive_max, cfg.where("controller.drive_max")));
+
+  // Evidence: the runtime's float evaluation against the exact double one on a t_m grid.
+  if (so.predictor != sim::PredictorKind::none) {
+    auto series = approx::series_by_name(so.series, &cfg);
+    auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
+    CoefficientCheck& ch = out.check;
+    ch.tm_lo = so.predictor == sim::PredictorKind::csp ? so.tm_fixed : so.tm_min;
+    ch.tm_hi = so.predictor == sim::PredictorKind::csp ? so.tm_fixed : so.tm_max;
+    ch.points = so.predictor == sim::PredictorKind::csp ? 1 : 201;
+    for (int i = 0; i < ch.points; ++i) {
+      double tau = ch.points == 1 ? ch.tm_lo : ch.tm_lo + (ch.tm_hi - ch.tm_lo) * i / (ch.points - 1);
+      float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+      if (wncs_tau_table_eval(&rc.table, static_cast<float>(tau), b, a) != 0)
+        throw InputError(fmt::format("series '{}': the predictor's coefficients at t_m = {:.6g} s overflow float "
+                                     "range (or their normaliser vanishes); the boards compute in float",
+                                     so.series, tau));
+      auto exact = discretize::evaluate(filter, tau);
+      for (std::size_t k = 0; k < exact.num.size(); ++k) {
+        ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - exact.num[k]));
+        ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(exact.num[k]));
+      }
+      for (std::size_t k = 0; k < exact.den.size(); ++k) {
+        ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(a[k]) - exact.den[k]));
+        ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(exact.den[k]));
+      }
+    }
+  }
+
+  std::string s = "/* Controller configuration (lib/runtime wncs_ctrl_config), the one `wncs simulate` runs:\n";
+  s += fmt::format(" * PI of eq. (3) / Algorithm 1: Kp = {}, Ki = {}, |I_sum| <= {}, drive in [{}, {}], r = {}.\n",
+                   sys.pi.kp, sys.pi.ki, sys.pi.i_thres, sys.pi.drive_min, sys.pi.drive_max, so.setpoint);
+  s += fmt::format(" * Predictor: {} (t_m clamp [{}, {}] s, CSP t_m = {} s).\n", out.predictor, so.tm_min, so.tm_max,
+                   so.tm_fixed);
+  s += comments + " */\n";
+  s += "#define WNCS_CTRL_CONFIG_INIT \\\n  { \\\n";
+  s += fmt::format("    .kp = {}, .ki = {}, .i_thres = {}, \\\n", float_lit(rc.kp), float_lit(rc.ki), float_lit(rc.i_thres));
+  s += fmt::format("    .drive_min = {}, .drive_max = {}, .setpoint = {}, \\\n", float_lit(rc.drive_min),
+                   float_lit(rc.drive_max), float_lit(rc.setpoint));
+  const char* kind = rc.predictor == WNCS_PRED_ASP ? "WNCS_PRED_ASP" : rc.predictor == WNCS_PRED_CSP ? "WNCS_PRED_CSP" : "WNCS_PRED_NONE";
+  s += fmt::format("    .predictor = {}, .tm_fixed_s = {}, .tm_min_s = {}, .tm_max_s = {}, \\\n", kind,
+                   float_lit(rc.tm_fixed_s), float_lit(rc.tm_min_s), float_lit(rc.tm_max_s));
+  s += fmt::format("    .est = {{ .T_us = {}u, .tm_initial_us = {}u, .tm_cap_us = {}u }}, \\\n", rc.est.T_us,
+                   rc.est.tm_initial_us, rc.est.tm_cap_us);
+  s += fmt::format("    .table = {{ .n_num = {}u, .n_den = {}u, .n_pow = {}u, \\\n", rc.table.n_num, rc.table.n_den,
+                   rc.table.n_pow);
+  auto rows = [&](const char* field, const float (*m)[WNCS_RT_MAX_TAU_POWERS], int n) {
+    std::string r = fmt::format("      .{} = {{ \\\n", field);
+    for (int k = 0; k < n; ++k) {
+      r += "        { ";
+      for (int j = 0; j < rc.table.n_pow; ++j) r += (j ? ", " : "") + float_lit(m[k][j]);
+      r += " }, \\\n";
+    }
+    return r + "      }, \\\n";
+  };
+  if (rc.table.n_num > 0) s += rows("num", rc.table.num, rc.table.n_num);
+  if (rc.table.n_den > 0) s += rows("den", rc.table.den, rc.table.n_den);
+  s += "    } \\\n  }\n";
+  out.init = s;
+  return out;
+}
+
+}  // namespace
+
+namespace detail {
+std::string_view embedded_file(std::string_view path) { return embedded(path); }
+}  // namespace detail
+
+const TargetInfo& target_info(Target t) {
+  for (const auto& ti : kTargets)
+    if (ti.id == t) return ti;
+  throw std::logic_error("unknown target");
+}
+
+Target target_by_name(std::string_view name, std::string_view what) {
+  for (const auto& ti : kTargets)
+    if (ti.name == name) return ti.id;
+  throw InputError(fmt::format("{} must be one of uno, due; got '{}'", what, name));
+}
+
+Node node_by_name(std::string_view name, std::string_view what) {
+  for (std::size_t i = 0; i < kNodes.size(); ++i)
+    if (kNodes[i] == name) return static_cast<Node>(i);
+  throw InputError(fmt::format("{} must be one of controller, plant, relay; got '{}'", what, name));
+}
+
+std::string_view node_name(Node n) { return kNodes.at(static_cast<std::size_t>(n)); }
+
+FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
+  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name"});
+  base.baud = static_cast<long>(cfg.integer("codegen.baud", base.baud, Range::positive()));
+  if (std::find(kBauds.begin(), kBauds.end(), base.baud) == kBauds.end())
+    cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
+                                         "rates the UNO's UART reaches within 2.1 %), got {}",
+                                         base.baud));
+  base.encoder_lines = static_cast<int>(cfg.integer("codegen.encoder_lines", base.encoder_lines, Range::closed(1, 1000)));
+  base.speed_scale = cfg.number("codegen.speed_scale", base.speed_scale, Range{0.0, 1e4, true, false});
+  base.relay_seed = static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
+  if (auto s = cfg.string_opt("codegen.series")) base.series = *s;
+  if (auto s = cfg.string_opt("codegen.name")) {
+    if (!valid_name(*s)) cfg.fail("codegen.name", fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", *s));
+    base.name = *s;
+  }
+  return base;
+}
+
+Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
+  const TargetInfo& ti = target_info(opt.target);
+  Firmware fw;
+  fw.target = opt.target;
+  fw.node = opt.node;
+  fw.name = opt.name.empty() ? fmt::format("wncs_{}", node_name(opt.node)) : opt.name;
+  if (!valid_name(fw.name))
+    throw InputError(fmt::format("--name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", fw.name));
+  if (!std::isfinite(opt.speed_scale) || opt.speed_scale <= 0 || opt.speed_scale > 1e4)
+    throw InputError(fmt::format("speed_scale must be in (0, 1e4], got {}", opt.speed_scale));
+  if (std::find(kBauds.begin(), kBauds.end(), opt.baud) == kBauds.end())
+    throw InputError(fmt::format("baud must be one of 9600, 19200, 38400, 57600, 115200, got {}", opt.baud));
+  if (opt.encoder_lines < 1 || opt.encoder_lines > 1000)
+    throw InputError(fmt::format("encoder_lines must be in [1, 1000], got {}", opt.encoder_lines));
+  if (opt.relay_seed == 0) throw InputError("relay_seed must be nonzero (xorshift32 has no zero state)");
+
+  System sys = system_from_config(cfg);
+  double t_ms = sys.T * 1000.0;
+  if (std::fabs(t_ms - std::round(t_ms)) > 1e-9 * std::max(1.0, t_ms) || std::round(t_ms) < 1 || t_ms > 60000)
+    throw InputError(fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
+                                 "1 ms clock, got {}{}",
+                                 sys.T, cfg.where("sampling.T")));
+  sim::SimOptions so = sim::sim_options_from_config(cfg);
+  so.setpoint = sys.pi.setpoint;
+  so.config = &cfg;
+  if (!opt.series.empty()) so.series = opt.series;
+
+  std::string source = std::filesystem::path(cfg.source()).filename().string();
+  std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
+  if (opt.node == Node::controller) command += fmt::format(" --series {}", so.series);
+  if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
+
+  // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
+  double d_lo = 0, d_hi = 0;
+  switch (so.network.model) {
+    case sim::DelayModel::constant: d_lo = d_hi = so.network.rtt_min / 2; break;
+    case sim::DelayModel::uniform: d_lo = so.network.rtt_min / 2; d_hi = so.network.rtt_max / 2; break;
+    default:
+      if (opt.node == Node::relay)
+        throw InputError(fmt::format("the relay node emulates constant or uniform delays; [sim] delay is '{}'{}",
+                                     sim::describe(so.network), cfg.where("sim.delay")));
+  }
+  fw.relay_delay_min_ms = static_cast<std::uint32_t>(std::lround(d_lo * 1000.0));
+  fw.relay_delay_max_ms = static_cast<std::uint32_t>(std::lround(d_hi * 1000.0));
+
+  std::string h = fmt::format(
+      "/* wncs_config.h: the {} node for the {} ({}), generated by wncs codegen {} from {}.\n"
+      " * Do not edit: regenerate with `{}`. */\n"
+      "#ifndef WNCS_CONFIG_H\n#define WNCS_CONFIG_H\n\n",
+      node_name(opt.node), ti.board, ti.mcu, WNCS_VERSION, source, command);
+  h += fmt::format("#define WNCS_TARGET_UNO {}\n#define WNCS_TARGET_DUE {}\n", opt.target == Target::uno ? 1 : 0,
+                   opt.target == Target::due ? 1 : 0);
+  h += fmt::format("#define WNCS_NODE_CONTROLLER {}\n#define WNCS_NODE_PLANT {}\n#define WNCS_NODE_RELAY {}\n\n",
+                   opt.node == Node::controller ? 1 : 0, opt.node == Node::plant ? 1 : 0, opt.node == Node::relay ? 1 : 0);
+  h += fmt::format("#define WNCS_BAUD {}UL          /* HC-05 UART, 8N1 (docs/protocol.md) */\n", opt.baud);
+  h += fmt::format("#define WNCS_T_MS {}u            /* sampling period T = {} s ([sampling] T) */\n",
+                   std::lround(t_ms), sys.T);
+  h += fmt::format("#define WNCS_PWM_PIN {}          /* PWM output (L293D enable on the plant node) */\n", ti.pwm_pin);
+  h += fmt::format("#define WNCS_ENCODER_PIN {}       /* HC-020K output, external interrupt */\n", ti.encoder_pin);
+  h += fmt::format("#define WNCS_ENCODER_LINES {}u   /* encoder slots per revolution */\n", opt.encoder_lines);
+  h += fmt::format("#define WNCS_SPEED_SCALE {}  /* speed on the wire = round(speed * scale), int16 */\n",
+                   float_lit(static_cast<float>(opt.speed_scale)));
+  h += fmt::format("#define WNCS_RELAY_DELAY_MIN_MS {}u /* relay: per-frame delay, uniform ([sim] delay {}) */\n",
+                   fw.relay_delay_min_ms, sim::describe(so.network));
+  h += fmt::format("#define WNCS_RELAY_DELAY_MAX_MS {}u\n", fw.relay_delay_max_ms);
+  h += fmt::format("#define WNCS_RELAY_LOSS_PER_65536 {}u /* relay: per-frame loss probability * 65536 ([sim] loss) */\n",
+                   std::lround(std::clamp(so.network.loss, 0.0, 1.0) * 65535.0));
+  h += fmt::format("#define WNCS_RELAY_SEED {}u\n\n", opt.relay_seed);
+  if (opt.node == Node::controller) {
+    ControllerPart cp = controller_part(cfg, sys, so);
+    h += cp.init;
+    fw.series = cp.series;
+    fw.predictor = cp.predictor;
+    fw.check = cp.check;
+  }
+  h += "\n#endif\n";
+
+  auto tpl = [&](std::string_view name) {
+    std::string s(embedded(fmt::format("template/{}", name)));
+    s = replace_all(s, "@NAME@", fw.name);
+    s = replace_all(s, "@NODE@", node_name(opt.node));
+    s = replace_all(s, "@BOARD@", ti.board);
+    s = replace_all(s, "@TARGET@", ti.name);
+    s = replace_all(s, "@COMMAND@", command);
+    s = replace_all(s, "@BAUD@", std::to_string(opt.baud));
+    s = replace_all(s, "@PWM_PIN@", std::to_string(ti.pwm_pin));
+    s = replace_all(s, "@ENC_PIN@", std::to_string(ti.encoder_pin));
+    return s;
+  };
+  fw.files.push_back({fw.name + ".ino", tpl("sketch.ino")});
+  fw.files.push_back({"wncs_config.h", h});
+  fw.files.push_back({"wncs_board.h", tpl("wncs_board.h")});
+  fw.files.push_back({"wncs_node.h", tpl("wncs_node.h")});
+  fw.files.push_back({"wncs_node.c", tpl(fmt::format("node_{}.c", node_name(opt.node)))});
+  fw.files.push_back({"wncs_protocol.h", tpl("wncs_protocol.h")});
+  fw.files.push_back({"wncs_protocol.c", tpl("wncs_protocol.c")});
+  if (opt.node == Node::controller) {
+    // lib/runtime, byte for byte: src/runtime/<file>.c and src/runtime/wncs/runtime/<file>.h
+    for (const auto& e : kEmbedded) {
+      std::string_view p = e.path;
+      if (p.rfind("runtime/src/", 0) == 0)
+        fw.files.push_back({fmt::format("src/runtime/{}", p.substr(12)), std::string(e.content)});
+      else if (p.rfind("runtime/include/", 0) == 0)
+        fw.files.push_back({fmt::format("src/runtime/{}", p.substr(16)), std::string(e.content)});
+    }
+  }
+  fw.files.push_back({"plain/main.c", tpl("plain/main.c")});
+  fw.files.push_back({"plain/Makefile", tpl(fmt::format("plain/Makefile.{}", ti.name))});
+  fw.files.push_back({fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});
+  if (opt.target == Target::due) {
+    fw.files.push_back({"plain/startup_due.c", tpl("plain/startup_due.c")});
+    fw.files.push_back({"plain/sam3x8e.ld", tpl("plain/sam3x8e.ld")});
+  }
+  std::sort(fw.files.begin(), fw.files.end(), [](const File& a, const File& b) { return a.path < b.path; });
+  return fw;
+}
+
+}  // namespace wncs::codegen

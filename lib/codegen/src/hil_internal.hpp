@@ -1,0 +1,64 @@
+#pragma once
+// Internals shared by report.cpp and hil.cpp: running tools, building the plain-C variant, sizes.
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/codegen/report.hpp"
+#include "wncs/core/config.hpp"
+
+namespace wncs::codegen::detail {
+
+struct RunResult {
+  int status = -1;
+  std::string output;  ///< stdout and stderr together
+};
+/// Run a shell command (arguments must already be quoted with shell_quote).
+RunResult run_command(const std::string& cmd);
+std::string shell_quote(const std::string& s);
+/// Throw InputError naming `tool` if it is not on PATH.
+void require_tool(const std::string& tool);
+
+/// A temporary folder removed with everything in it.
+struct TempDir {
+  TempDir();
+  ~TempDir();
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  std::filesystem::path path;
+};
+
+struct Sizes {
+  long text = 0, data = 0, bss = 0;
+};
+/// Berkeley sizes summed over files (avr-size -B / arm-none-eabi-size -B).
+Sizes size_of(const std::string& size_tool, const std::vector<std::string>& files);
+
+struct BuiltFirmware {
+  std::string sketch;  ///< the written sketch folder
+  std::string elf;
+  Sizes image, runtime, node;
+};
+/// Write fw under dir and compile its plain-C variant with -Wall -Wextra -Werror -Os.
+BuiltFirmware build_plain(const Firmware& fw, const std::filesystem::path& dir);
+
+/// Fill r.per_step, r.tick, r.feedback, r.steps, r.drives_compared/mismatches and r.method.
+void measure_steps(const Firmware& fw, const Config& cfg, const BuiltFirmware& b, const std::filesystem::path& dir,
+                   Report& r);
+
+}  // namespace wncs::codegen::detail
+
+namespace wncs::codegen::hil {
+struct LoopResult;
+struct LoopOptions;
+}  // namespace wncs::codegen::hil
+
+namespace wncs::codegen::detail {
+/// The fig12 scenario of [sim] (network, seed, duration) for the measurement runs.
+hil::LoopOptions fig12_options(const Config& cfg);
+/// Cortex-M3: replay the host run's controller events on the runtime under qemu-system-arm and count
+/// instructions per step; fills r like measure_steps.
+void measure_due(const Firmware& fw, const BuiltFirmware& b, const hil::LoopResult& host,
+                 const std::filesystem::path& dir, Report& r);
+}  // namespace wncs::codegen::detail

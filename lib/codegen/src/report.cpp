@@ -1,0 +1,174 @@
+// `wncs codegen --report`: compile the generated sketch's plain-C variant with the target's gcc, read
+// the sizes, and (controller) measure the control step on simulated hardware (hil.cpp).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <array>
+#include <cstdio>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "hil_internal.hpp"
+#include "wncs/codegen/report.hpp"
+#include "wncs/core/error.hpp"
+
+namespace wncs::codegen {
+
+namespace fs = std::filesystem;
+
+namespace detail {
+
+std::string shell_quote(const std::string& s) {
+  std::string q = "'";
+  for (char c : s) {
+    if (c == '\'')
+      q.append("'\\''");
+    else
+      q.push_back(c);
+  }
+  q.push_back('\'');
+  return q;
+}
+
+RunResult run_command(const std::string& cmd) {
+  RunResult r;
+  std::FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) throw InputError(fmt::format("cannot run {}", cmd));
+  std::array<char, 4096> buf{};
+  std::size_t n;
+  while ((n = std::fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  int st = ::pclose(p);
+  r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+void require_tool(const std::string& tool) {
+  if (run_command(fmt::format("command -v {}", tool)).status != 0)
+    throw InputError(fmt::format("--report needs {} on PATH (Debian packages: see scripts/install-deps.sh)", tool));
+}
+
+TempDir::TempDir() {
+  for (int i = 0;; ++i) {
+    path = fs::temp_directory_path() / fmt::format("wncs-codegen-{}-{}", static_cast<long>(::getpid()), i);
+    std::error_code ec;
+    if (fs::create_directory(path, ec)) return;
+    if (i > 1000) throw InputError("cannot create a temporary folder for --report");
+  }
+}
+TempDir::~TempDir() {
+  std::error_code ec;
+  fs::remove_all(path, ec);
+}
+
+Sizes size_of(const std::string& size_tool, const std::vector<std::string>& files) {
+  std::string cmd = size_tool + " -B";
+  for (const auto& f : files) {
+    cmd.push_back(' ');
+    cmd.append(shell_quote(f));
+  }
+  RunResult r = run_command(cmd);
+  if (r.status != 0) throw InputError(fmt::format("{} failed: {}", size_tool, r.output));
+  Sizes s;
+  std::istringstream in(r.output);
+  std::string line;
+  std::getline(in, line);  // header: text data bss dec hex filename
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    long text = 0, data = 0, bss = 0;
+    if (ls >> text >> data >> bss) {
+      s.text += text;
+      s.data += data;
+      s.bss += bss;
+    }
+  }
+  return s;
+}
+
+BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
+  const TargetInfo& ti = target_info(fw.target);
+  std::string gcc(ti.compiler);
+  require_tool(gcc);
+  std::string folder = write_firmware(fw, dir.string(), true);
+  fs::path sk(folder);
+  std::string flags = fw.target == Target::uno
+                          ? "-mmcu=atmega328p -DF_CPU=16000000UL -Os -std=c99 -Wall -Wextra -Werror"
+                          : "-mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections";
+  std::string inc = fmt::format("-I{} -I{}", shell_quote(sk.string()), shell_quote((sk / "src/runtime").string()));
+  std::vector<std::string> srcs, objs, runtime_objs, node_objs;
+  for (const auto& f : fw.files) {
+    if (f.path.size() < 2 || f.path.substr(f.path.size() - 2) != ".c") continue;
+    srcs.push_back((sk / f.path).string());
+  }
+  BuiltFirmware b;
+  for (std::size_t i = 0; i < srcs.size(); ++i) {
+    std::string obj = (dir / fmt::format("obj{}.o", i)).string();
+    RunResult r = run_command(fmt::format("{} {} {} -c -o {} {}", gcc, flags, inc, shell_quote(obj), shell_quote(srcs[i])));
+    if (r.status != 0) throw InputError(fmt::format("{} failed on {}:\n{}", gcc, srcs[i], r.output));
+    objs.push_back(obj);
+    std::string rel = fs::relative(srcs[i], sk).generic_string();
+    if (rel.rfind("src/runtime/", 0) == 0) runtime_objs.push_back(obj);
+    if (rel == "wncs_node.c") node_objs.push_back(obj);
+  }
+  b.elf = (dir / (fw.name + ".elf")).string();
+  std::string link = fmt::format("{} {} -o {}", gcc, flags, shell_quote(b.elf));
+  for (const auto& o : objs) {
+    link.push_back(' ');
+    link.append(shell_quote(o));
+  }
+  if (fw.target == Target::due)
+    link += fmt::format(" -nostartfiles --specs=nano.specs --specs=nosys.specs -T {} -Wl,--gc-sections",
+                        shell_quote((sk / "plain/sam3x8e.ld").string()));
+  link += " -lm";
+  RunResult r = run_command(link);
+  if (r.status != 0) throw InputError(fmt::format("linking {} failed:\n{}", b.elf, r.output));
+  std::string size_tool = fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size";
+  require_tool(size_tool);
+  b.image = size_of(size_tool, {b.elf});
+  if (!runtime_objs.empty()) b.runtime = size_of(size_tool, runtime_objs);
+  if (!node_objs.empty()) b.node = size_of(size_tool, node_objs);
+  b.sketch = sk.string();
+  return b;
+}
+
+}  // namespace detail
+
+Report measure(const Firmware& fw, const Config& cfg) {
+  detail::TempDir tmp;
+  detail::BuiltFirmware b = detail::build_plain(fw, tmp.path);
+  Report r;
+  r.target = fw.target;
+  r.node = fw.node;
+  r.flash_bytes = b.image.text + b.image.data;
+  r.ram_bytes = b.image.data + b.image.bss;
+  r.controller_flash_bytes = b.runtime.text + b.runtime.data;
+  r.controller_ram_bytes = b.runtime.data + b.runtime.bss + b.node.data + b.node.bss;
+  r.method = fmt::format("{} -Os plain-C build, sizes by {}", target_info(fw.target).compiler,
+                         fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size");
+  if (fw.node == Node::controller) detail::measure_steps(fw, cfg, b, tmp.path, r);
+  return r;
+}
+
+std::string report_json(const Report& r) {
+  nlohmann::json j;
+  j["target"] = target_info(r.target).name;
+  j["node"] = node_name(r.node);
+  j["flash_bytes"] = r.flash_bytes;
+  j["ram_bytes"] = r.ram_bytes;
+  j["controller_flash_bytes"] = r.controller_flash_bytes;
+  j["controller_ram_bytes"] = r.controller_ram_bytes;
+  if (r.node == Node::controller) {
+    auto stats = [](const Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
+    std::string unit = r.target == Target::uno ? "cycles" : "instructions";
+    j[unit] = stats(r.per_step);
+    j["tick_" + unit] = stats(r.tick);
+    j["feedback_" + unit] = stats(r.feedback);
+    j["steps"] = r.steps;
+    j["drives_compared"] = r.drives_compared;
+    j["drive_mismatches"] = r.drive_mismatches;
+  }
+  j["method"] = r.method;
+  return j.dump(2);
+}
+
+}  // namespace wncs::codegen

@@ -239,3 +239,30 @@ TEST(Network_Uniform, DelaysStayInTheirRangeAndLossRateMatches) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(Network_Bursty, BadStateStretchesDelaysWithinItsBound) {
+  wncs::sim::NetworkOptions n = wncs::sim::parse_delay_spec("bursty:0.1:0.2:0.8");
+  wncs::sim::Network net(n, 11);
+  int beyond = 0;
+  for (int i = 0; i < 20000; ++i) {
+    double b = net.backward();
+    ASSERT_GE(b, 0.05);
+    ASSERT_LE(b, 0.4);
+    beyond += b > 0.1;
+  }
+  // Stationary share of the bad state: p_gb / (p_gb + p_bg) = 0.02 / 0.22 = 9 %.
+  EXPECT_NEAR(beyond / 20000.0, 0.02 / 0.22, 0.03);
+  EXPECT_THROW(wncs::sim::parse_delay_spec("bursty:0.1:0.2:0.15"), wncs::InputError);
+}
+
+TEST(Network_Trace, CyclesTheRecordedDelays) {
+  auto n = wncs::sim::parse_delay_spec("trace:" + std::string(WNCS_SOURCE_DIR) + "/examples/delay-trace.csv");
+  ASSERT_EQ(n.trace_forward.size(), 6u);
+  wncs::sim::Network net(n, 1);
+  for (int round = 0; round < 2; ++round)
+    for (std::size_t i = 0; i < 6; ++i) EXPECT_EQ(net.forward(), n.trace_forward[i]);
+}
+
+}  // namespace

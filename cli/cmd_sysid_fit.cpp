@@ -199,8 +199,8 @@ int cmd_sysid_fit(const Args& args) {
     else
       std::cout << fmt::format("  ZOH (exact)               G(z) = ({} z + {})/(z^{} (z - {}))   [theta = {} T + {} T]\n",
                                num(z.b1_zoh), num(z.b2_zoh), z.d + 1, num(z.p_zoh), z.d, num(z.l, 4));
-    std::cout << fmt::format("  paper's form (fwd Euler)  G(z) = {}/(z - {})   [b = K T, p = 1 - a T]\n",
-                             num(z.b_euler), num(z.p_euler));
+    std::cout << fmt::format("  paper's form (fwd Euler)  G(z) = {}/(z - {})   [b = K T, p = 1 - a T{}]\n",
+                             num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
   }
 
   if (vm.count("write-config")) {

@@ -452,6 +452,26 @@ TEST(Example, CommittedMotorLogIsExactlyWhatItsGeneratorWrites) {
   EXPECT_EQ(file, wncs_examples::motor_log_csv());
 }
 
+TEST(Example, CommittedDelayLogIsExactlyWhatItsGeneratorWrites) {
+  std::ifstream in(std::string(WNCS_SOURCE_DIR) + "/examples/motor-delay.csv", std::ios::binary);
+  ASSERT_TRUE(in);
+  std::string file((std::istreambuf_iterator<char>(in)), {});
+  EXPECT_EQ(file, wncs_examples::motor_delay_log_csv());
+}
+
+TEST(Example, DelayLogFitFindsTheDeadTimeAndBeatsThePlainModel) {
+  IoData d = read_csv_file(std::string(WNCS_SOURCE_DIR) + "/examples/motor-delay.csv");
+  FitOptions o;
+  o.model = Model::first_order_delay;
+  FitResult r = fit(d, o);
+  ASSERT_TRUE(r.converged);
+  EXPECT_LE(std::abs(r.params.theta - 0.0537), 4 * r.std_errors.theta);
+  EXPECT_LE(std::abs(r.params.K - 4.159), 4 * r.std_errors.K);
+  EXPECT_LE(std::abs(r.params.a - 3.888), 4 * r.std_errors.a);
+  FitResult plain = fit(d);
+  EXPECT_GT(r.estimation.fit_percent, plain.estimation.fit_percent + 10);
+}
+
 TEST(Example, MotorLogFitCoversTheGeneratingModel) {
   const wncs_examples::MotorLogSpec spec;
   IoData d = read_csv_file(std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv");

@@ -1,0 +1,83 @@
+// lib/tds speed (docs/benchmarks.md, "## tds"). Targets of issue 2: the 4 rightmost roots of DDE (16) at one
+// delay to 1e-12 in < 100 us; a 1000-delay sweep on [0.001, 1] in < 0.1 s; for n (N + 1) >= 5000 the sparse
+// path >= 10x faster than dense. Each target has its baseline in the same run:
+//   BM_Paper4Roots (automatic order)      vs BM_Paper4Roots_FixedOrder60 (a fixed high order, dense)
+//   BM_PaperSweep1000/threads:2           vs BM_PaperSweep1000/threads:1
+//   BM_Chain5000_Sparse                   vs BM_Chain5000_Dense (same matrix, Eigen::EigenSolver)
+#include <benchmark/benchmark.h>
+
+#include <cmath>
+
+#include "wncs/tds/roots.hpp"
+
+using namespace wncs;
+using namespace wncs::tds;
+
+namespace {
+
+Dde paper_at(double tau) { return dde_from_config(Config::builtin_default()).at(tau); }
+
+/// x' = tridiag(1, -2, 1) x - 0.8 x(t - 0.5), n states (decouples into scalar Lambert-W problems).
+Dde chain(int n) {
+  Dde d;
+  d.A0 = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    d.A0(i, i) = -2;
+    if (i + 1 < n) d.A0(i, i + 1) = d.A0(i + 1, i) = 1;
+  }
+  d.A = {-0.8 * Eigen::MatrixXd::Identity(n, n)};
+  d.delays = {0.5};
+  return d;
+}
+
+void BM_Paper4Roots(benchmark::State& st) {
+  const Dde d = paper_at(0.3);
+  RootsOptions o;
+  o.count = 4;
+  double worst = 0;
+  for (auto _ : st) {
+    RootsResult r = rightmost_roots(d, o);
+    benchmark::DoNotOptimize(r);
+    for (const auto& x : r.roots) worst = std::max(worst, x.residual);
+  }
+  st.counters["worst_residual"] = worst;
+}
+BENCHMARK(BM_Paper4Roots)->Unit(benchmark::kMicrosecond);
+
+void BM_Paper4Roots_FixedOrder60(benchmark::State& st) {
+  const Dde d = paper_at(0.3);
+  RootsOptions o;
+  o.count = 4;
+  o.order = 60;
+  o.path = Path::dense;
+  for (auto _ : st) benchmark::DoNotOptimize(rightmost_roots(d, o));
+}
+BENCHMARK(BM_Paper4Roots_FixedOrder60)->Unit(benchmark::kMicrosecond);
+
+void BM_PaperSweep1000(benchmark::State& st) {
+  const Dde d = paper_at(0.1);
+  std::vector<double> taus;
+  for (int i = 0; i < 1000; ++i) taus.push_back(0.001 + 0.999 * i / 999.0);
+  SweepOptions o;
+  o.roots.count = 4;
+  o.threads = static_cast<int>(st.range(0));
+  for (auto _ : st) benchmark::DoNotOptimize(sweep_roots(d, taus, o));
+}
+BENCHMARK(BM_PaperSweep1000)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+void chain_5000(benchmark::State& st, Path path) {
+  const Dde d = chain(100);
+  RootsOptions o;
+  o.count = 6;
+  o.order = 49;  // n (N + 1) = 5000
+  o.path = path;
+  for (auto _ : st) benchmark::DoNotOptimize(rightmost_roots(d, o));
+}
+void BM_Chain5000_Sparse(benchmark::State& st) { chain_5000(st, Path::sparse); }
+void BM_Chain5000_Dense(benchmark::State& st) { chain_5000(st, Path::dense); }
+BENCHMARK(BM_Chain5000_Sparse)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Chain5000_Dense)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+}  // namespace
+
+BENCHMARK_MAIN();

@@ -1,0 +1,101 @@
+#pragma once
+/// @file roots.hpp
+/// Rightmost characteristic roots of a retarded DDE (paper section 5, Fig. 9).
+///
+/// Method: Chebyshev collocation of the infinitesimal generator on [-tau_max, 0] (Breda, Maset, Vermiglio;
+/// the same family as the paper's Legendre-tau Galerkin refs [11, 30]) gives a matrix of size n (N + 1) whose
+/// rightmost eigenvalues approximate the rightmost roots; each candidate is refined by Newton on
+/// det Delta(s) = 0, s <- s - 1 / tr(Delta(s)^{-1} Delta'(s)), and kept only with a small residual.
+/// With order = 0 the order N is raised until the requested roots agree between two successive orders.
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "wncs/tds/dde.hpp"
+
+namespace wncs::tds {
+
+/// Which eigenvalue solver discretises the generator.
+enum class Path {
+  automatic,  ///< dense when n (N + 1) <= RootsOptions::sparse_threshold, sparse otherwise
+  dense,      ///< Eigen::EigenSolver on the full matrix: O((nN)^3)
+  sparse      ///< UMFPACK sparse LU of (A_N - sigma I) + Spectra shift-invert Arnoldi
+};
+const char* path_name(Path p);
+
+/// Options of rightmost_roots; the same names serve the CLI (--count, --order).
+struct RootsOptions {
+  int count = 4;                 ///< K >= 1 rightmost roots wanted (a cut conjugate pair is completed: K or K+1)
+  int order = 0;                 ///< N >= 2 fixed collocation order; 0 = automatic (raise until the roots agree)
+  int min_order = 6;             ///< first order of the automatic search
+  int max_order = 160;           ///< the automatic search stops here (converged = false)
+  double tol = 1e-12;            ///< Newton step tolerance, relative to 1 + |s|
+  double keep_residual = 1e-9;   ///< a refined candidate is kept only with residual <= this
+  double agree_tol = 1e-10;      ///< successive orders agree when every root moves less than agree_tol (1 + |s|)
+  Path path = Path::automatic;
+  int sparse_threshold = 600;    ///< n (N + 1) above which the automatic path is sparse
+  double sparse_shift = 0.0;     ///< real shift sigma of shift-invert (roots nearest sigma are found first)
+  int sparse_nev = 0;            ///< eigenvalues asked from Arnoldi; 0 = max(3 K + 6, 16)
+};
+
+/// One refined root with its evidence.
+struct Root {
+  cplx s;                   ///< the root
+  double residual = 0.0;    ///< sigma_min(Delta(s)) / (|s| + ||A0|| + sum ||A_k|| |e^{-s tau_k}|): normwise backward error
+  int newton_iterations = 0;
+};
+
+struct RootsResult {
+  std::vector<Root> roots;  ///< sorted by real part descending, conjugates both listed (+imag first)
+  int order = 0;            ///< the collocation order N that produced them
+  bool converged = false;   ///< automatic order: two successive orders agreed; fixed order: all K roots kept
+  Path path = Path::dense;  ///< the path actually used
+  std::string message;      ///< why not converged, empty otherwise
+};
+
+/// The rightmost roots of `d` (validated first; throws InputError for a malformed DDE or bad options).
+RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt = {});
+
+/// Eigenvalues of the order-N collocation matrix (all of them, dense path), for tests and the spectrum plot.
+std::vector<cplx> collocation_eigenvalues(const Dde& d, int order);
+
+/// The collocation matrix of order N (size n (N + 1)); exposed for tests and benchmarks.
+Eigen::MatrixXd collocation_matrix(const Dde& d, int order);
+
+/// Newton on det Delta(s) = 0 from `s0`. converged = false when it did not settle within `max_iter`.
+struct NewtonResult {
+  Root root;
+  bool converged = false;
+};
+NewtonResult newton_refine(const Dde& d, cplx s0, double tol = 1e-12, int max_iter = 40);
+
+/// Normwise backward error of s as a root (see Root::residual).
+double root_residual(const Dde& d, cplx s);
+
+/// A sweep over a grid of delays (Fig. 9) for a single-delay DDE.
+struct SweepOptions {
+  RootsOptions roots;        ///< count, tolerances; order 0 = the larger order the two grid ends need, kept
+                             ///< for every delay (a delay where it yields fewer than K roots searches again)
+  int threads = 2;           ///< >= 1 worker threads; chunks of `recheck` delays are dealt out round robin
+  int recheck = 8;           ///< >= 1: the spectral method runs at the first delay of every chunk of this many;
+                             ///< in between, Newton continues each root from the previous delay
+  std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from worker 0 (may be empty)
+};
+struct SweepPoint {
+  double tau = 0.0;
+  std::vector<Root> roots;   ///< sorted by real part descending, like RootsResult::roots
+  std::vector<int> branch;   ///< branch[j] = identity of roots[j], continued from the previous delay by matching
+                             ///< (upper half plane; a conjugate pair shares its number)
+  bool converged = true;
+};
+struct SweepResult {
+  std::vector<SweepPoint> points;
+  int order = 0;             ///< collocation order used at every delay
+  int branches = 0;          ///< number of distinct branch identities
+  bool converged = true;     ///< every point kept K roots
+};
+
+/// Rightmost roots at every delay of `taus` (each >= 0): `d` must have one delay, which is replaced.
+SweepResult sweep_roots(const Dde& d, const std::vector<double>& taus, const SweepOptions& opt = {});
+
+}  // namespace wncs::tds

@@ -1,0 +1,170 @@
+// wncs analyze roots|tcrit through the executable: JSON contracts, determinism, exit codes, and one clear line
+// for every bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <complex>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <sstream>
+
+#include "test_support.hpp"
+
+using wncs::test::count_lines;
+using wncs::test::run_wncs;
+using wncs::test::write_temp_file;
+
+namespace {
+
+const std::string kMismatched = R"([dde]
+A0 = [[-1.0, 0.0], [0.0, -2.0]]
+A = [ [[0.5, 0.0, 0.0], [0.0, 0.5, 0.0], [0.0, 0.0, 0.5]] ]
+delays = [0.3]
+)";
+
+/// Closed form of the paper's crossing (as in tds_test): |P(i w)| = |Q(i w)| then w tau = -arg(-P/Q) mod 2 pi.
+double exact_tcrit() {
+  const double a = 3.888, q1 = 1.69 * 4.159, q0 = 0.1488 * 4.159;
+  const double B = a * a - q1 * q1, w = std::sqrt((-B + std::sqrt(B * B + 4 * q0 * q0)) / 2);
+  const std::complex<double> s(0, w), P = s * s + a * s, Q = q1 * s + q0;
+  double th = -std::arg(-P / Q);
+  while (th < 0) th += 2 * std::numbers::pi;
+  return th / w;
+}
+
+void expect_one_line_error(const wncs::test::RunResult& r, int code, const std::string& must_contain) {
+  EXPECT_EQ(r.exit_code, code) << r.err;
+  EXPECT_EQ(count_lines(r.err), 1) << r.err;
+  EXPECT_NE(r.err.find(must_contain), std::string::npos) << r.err;
+  EXPECT_TRUE(r.out.empty()) << r.out;
+}
+
+}  // namespace
+
+TEST(CliAnalyzeRoots, JsonContractSortedWithConjugates) {
+  const auto r = run_wncs({"analyze", "roots", "--tau", "0.3", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_DOUBLE_EQ(j["tau"].get<double>(), 0.3);
+  EXPECT_GE(j["order"].get<int>(), 2);
+  const auto& roots = j["roots"];
+  ASSERT_GE(roots.size(), 4u);
+  for (std::size_t i = 0; i < roots.size(); ++i) {
+    const double re = roots[i]["re"], im = roots[i]["im"];
+    EXPECT_LT(roots[i]["residual"].get<double>(), 1e-12);
+    if (i > 0) {
+      EXPECT_LE(re, roots[i - 1]["re"].get<double>());
+    }
+    // the quasi-polynomial of eq. (15) vanishes
+    const std::complex<double> s(re, im);
+    const auto P = s * s + 3.888 * s, Qe = (7.02871 * s + 0.6188592) * std::exp(-0.3 * s);
+    EXPECT_LT(std::abs(P + Qe) / (std::abs(P) + std::abs(Qe)), 1e-5);
+    if (im != 0.0) {
+      bool conj = false;
+      for (const auto& o : roots) conj = conj || (o["re"] == re && o["im"] == -im);
+      EXPECT_TRUE(conj);
+    }
+  }
+}
+
+TEST(CliAnalyzeRoots, SweepJsonAndDeterministicOutput) {
+  const auto a = run_wncs({"analyze", "roots", "--sweep", "0.01:0.5:0.01", "--format", "json"});
+  const auto b = run_wncs({"analyze", "roots", "--sweep", "0.01:0.5:0.01", "--format", "json"});
+  ASSERT_EQ(a.exit_code, 0) << a.err;
+  EXPECT_EQ(a.out, b.out);
+  const auto j = nlohmann::json::parse(a.out);
+  ASSERT_EQ(j["taus"].size(), 50u);
+  ASSERT_EQ(j["roots"].size(), 50u);
+  for (const auto& row : j["roots"]) {
+    ASSERT_GE(row.size(), 4u);
+    EXPECT_TRUE(row[0].contains("re") && row[0].contains("im"));
+  }
+  const auto csv = run_wncs({"analyze", "roots", "--sweep", "0.1:0.2:0.05", "--format", "csv"});
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  EXPECT_EQ(csv.out.rfind("tau,rank,branch,re,im,residual\n", 0), 0u) << csv.out;
+}
+
+TEST(CliAnalyzeTcrit, ExactValueBesideThePaperAndRequirement) {
+  const auto t = run_wncs({"analyze", "tcrit"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_NE(t.out.find("paper (Galerkin, Fig. 9): 0.369 s"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("t_crit = 0.365727 s"), std::string::npos) << t.out;
+
+  const auto j = nlohmann::json::parse(run_wncs({"analyze", "tcrit", "--format", "json"}).out);
+  EXPECT_NEAR(j["tau_crit"].get<double>(), exact_tcrit(), 1e-10);
+  EXPECT_GT(j["omega"].get<double>(), 0);
+  ASSERT_GE(j["crossings"].size(), 1u);
+  EXPECT_EQ(j["crossings"][0]["direction"], "destabilizing");
+  EXPECT_DOUBLE_EQ(j["crossings"][0]["tau"].get<double>(), j["tau_crit"].get<double>());
+
+  EXPECT_EQ(run_wncs({"analyze", "tcrit", "--require-tcrit", "0.3"}).exit_code, 0);
+  const auto fail = run_wncs({"analyze", "tcrit", "--require-tcrit", "0.4", "--format", "json"});
+  EXPECT_EQ(fail.exit_code, 3);
+  EXPECT_EQ(count_lines(fail.err), 1) << fail.err;
+  EXPECT_NE(fail.err.find("requirement not met"), std::string::npos);
+  EXPECT_FALSE(fail.out.empty());  // the data is still written
+}
+
+TEST(CliAnalyze, ThreeStateExampleFromFile) {
+  const std::string file = std::string(WNCS_SOURCE_DIR) + "/examples/dde-3state.toml";
+  const auto r = run_wncs({"analyze", "roots", "--config", file, "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_GE(nlohmann::json::parse(r.out)["roots"].size(), 4u);
+  const auto t = run_wncs({"analyze", "tcrit", "--config", file, "--max-tau", "5", "--format", "json"});
+  ASSERT_EQ(t.exit_code, 0) << t.err;
+  EXPECT_TRUE(nlohmann::json::parse(t.out)["tau_crit"].is_number());
+  // --tau cannot replace two delays
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", file, "--tau", "0.2"}), 1, "2 delays");
+}
+
+TEST(CliAnalyze, BadInputGetsOneClearLineAndItsExitCode) {
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 1, "--tau must be finite and >= 0");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "nan"}), 1, "--tau must be finite and >= 0");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "abc"}), 2, "--tau must be a number");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--sweep=-0.2:0.1:0.1"}), 1, "--sweep");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--bogus"}), 2, "bogus");
+  expect_one_line_error(run_wncs({"analyze", "tcrit", "--max-tau", "0"}), 1, "--max-tau");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", write_temp_file("mismatch.toml", kMismatched)}), 1,
+                        "dde.A");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", write_temp_file("empty.toml", "")}), 1, "empty.toml");
+  expect_one_line_error(
+      run_wncs({"analyze", "tcrit", "--config", write_temp_file("malformed.toml", "[dde\nA0 = [[1]]\n")}), 1,
+      "malformed.toml");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config",
+                                  write_temp_file("negdelay.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelays = [-0.1]\n")}),
+                        1, "dde.delays");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config",
+                                  write_temp_file("typo.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelay = [0.1]\n")}),
+                        1, "delay");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", "/nonexistent/sys.toml"}), 1, "/nonexistent/sys.toml");
+}
+
+TEST(CliAnalyze, HelpTeaches) {
+  for (const std::string sub : {"roots", "tcrit"}) {
+    const auto r = run_wncs({"analyze", sub, "--help"});
+    EXPECT_EQ(r.exit_code, 0);
+    EXPECT_NE(r.out.find("Usage: wncs analyze " + sub), std::string::npos);
+    EXPECT_NE(r.out.find("Examples:"), std::string::npos);
+  }
+}
+
+TEST(CliAnalyze, PlotWritesAnImageOrFailsCleanly) {
+  const std::string dir = wncs::test::temp_dir();
+  const std::string svg = dir + "/fig9.svg";
+  const auto r = run_wncs({"analyze", "roots", "--sweep", "0.01:0.6:0.01", "--plot", svg});
+  if (r.exit_code != 0) {  // no gnuplot on this machine: one clear line, and no file
+    EXPECT_EQ(r.exit_code, 1);
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(svg));
+    return;
+  }
+  std::ifstream in(svg);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  EXPECT_NE(ss.str().find("<svg"), std::string::npos);
+  EXPECT_NE(ss.str().find("crit"), std::string::npos);  // the t_crit marker (gnuplot typesets t_crit)
+  const auto bad = run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.pdf"});
+  EXPECT_EQ(bad.exit_code, 1);
+}

@@ -1,0 +1,434 @@
+// lib/tds: roots checked against independent computations (Lambert W closed form, the exact crossing of
+// DDE (16) from |P(i w)| = |Q(i w)|, residuals computed here from the quasi-polynomial, the argument principle
+// and Newton from a grid), convergence in the order, dense vs sparse, sweeps, and bad input.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <complex>
+#include <numbers>
+#include <vector>
+
+#include "wncs/core/error.hpp"
+#include "wncs/tds/crossing.hpp"
+#include "wncs/tds/dde.hpp"
+#include "wncs/tds/roots.hpp"
+
+using namespace wncs;
+using namespace wncs::tds;
+
+namespace {
+
+constexpr double pi = std::numbers::pi;
+
+/// Lambert W, branch k (w e^w = z), by Newton on the branch equation w + Log w = Log z + 2 pi i k, which picks
+/// the branch unambiguously for z off the segment [-1/e, 0] (the tests keep z < -1/e or z > 0).
+cplx lambert_w(cplx z, int k) {
+  const cplx L = std::log(z) + cplx(0, 2 * pi * k);
+  cplx w = L - std::log(L);
+  if (k == 0 && std::abs(z) < 0.25) w = z;
+  if (k == 0 && std::abs(z + std::exp(-1.0)) < 0.3) {  // near the branch point: W = -1 + p - p^2/3, p = sqrt(2(ez+1))
+    const cplx p = std::sqrt(2.0 * (std::exp(1.0) * z + 1.0));
+    w = -1.0 + p - p * p / 3.0;
+  }
+  for (int it = 0; it < 100; ++it) {
+    const cplx step = (w + std::log(w) - L) / (1.0 + 1.0 / w);
+    w -= step;
+    if (std::abs(step) < 1e-15 * (1 + std::abs(w))) break;
+  }
+  return w;
+}
+
+/// Roots of s = a + b e^{-s tau} from the branches -K..K: s = a + W_k(b tau e^{-a tau}) / tau.
+std::vector<cplx> lambert_roots(double a, double b, double tau, int K) {
+  std::vector<cplx> r;
+  for (int k = -K; k <= K; ++k) {
+    const cplx z = b * tau * std::exp(-a * tau);
+    const cplx w = lambert_w(z, k);
+    EXPECT_LT(std::abs(w * std::exp(w) - z), 1e-12 * (1 + std::abs(z))) << "Lambert W branch " << k;
+    r.push_back(a + w / tau);
+  }
+  std::sort(r.begin(), r.end(), [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
+  return r;
+}
+
+Dde scalar(double a, double b, double tau) {
+  Dde d;
+  d.A0 = Eigen::MatrixXd::Constant(1, 1, a);
+  d.A = {Eigen::MatrixXd::Constant(1, 1, b)};
+  d.delays = {tau};
+  return d;
+}
+
+bool has_root(const std::vector<cplx>& set, cplx s, double tol) {
+  for (cplx x : set)
+    if (std::abs(x - s) <= tol * (1 + std::abs(s))) return true;
+  return false;
+}
+
+CriticalOptions crit(double max_tau, int sweep_grid = 200) {
+  CriticalOptions o;
+  o.max_tau = max_tau;
+  o.sweep_grid = sweep_grid;
+  return o;
+}
+SweepOptions threads(int n) {
+  SweepOptions o;
+  o.threads = n;
+  return o;
+}
+RootsOptions count(int k) {
+  RootsOptions o;
+  o.count = k;
+  return o;
+}
+
+DdeSpec paper() { return dde_from_config(Config::builtin_default()); }
+
+/// The exact crossing of P(s) + Q(s) e^{-s tau} for the paper's loop, computed here independently:
+/// |P(i w)|^2 = |Q(i w)|^2 is a quadratic in w^2; then w tau = arg(-P/Q) mod 2 pi.
+struct Exact {
+  double omega, tau;
+};
+Exact paper_exact_crossing() {
+  const double a = 3.888, kq1 = 1.69 * 4.159, kq0 = 0.1488 * 4.159;  // P = s^2 + a s, Q = kq1 s + kq0
+  // w^4 + (a^2 - kq1^2) w^2 - kq0^2 = 0
+  const double B = a * a - kq1 * kq1, C = -kq0 * kq0;
+  const double w2 = (-B + std::sqrt(B * B - 4 * C)) / 2;
+  const double w = std::sqrt(w2);
+  const cplx s(0, w);
+  const cplx P = s * s + a * s, Q = kq1 * s + kq0;
+  double phase = std::arg(-P / Q);  // e^{-i w tau} = -P/Q
+  double theta = -phase;            // w tau = -arg(-P/Q) mod 2 pi
+  while (theta < 0) theta += 2 * pi;
+  return {w, theta / w};
+}
+
+}  // namespace
+
+TEST(Dde_LoopDde, CharacteristicMatrixIsTheQuasiPolynomialOfEq15) {
+  // A second-order plant with other gains: det Delta(s) = (s den + (Kp s + Ki) num e^{-s tau}) / lead.
+  System sys;
+  sys.plant.tf.num = Poly{2.0, 0.5};
+  sys.plant.tf.den = Poly{3.0, 4.0, 2.0};
+  sys.pi.kp = 0.7;
+  sys.pi.ki = 0.2;
+  const double tau = 0.37;
+  const Dde d = loop_dde(sys, tau);
+  ASSERT_EQ(d.dim(), 3);
+  const Poly P = Poly{0.0, 1.0} * sys.plant.tf.den, Q = Poly{0.2, 0.7} * sys.plant.tf.num;
+  for (cplx s : {cplx(0.3, 1.1), cplx(-2.0, 5.0), cplx(1.0, -0.4)}) {
+    const cplx want = (P(s) + Q(s) * std::exp(-s * tau)) / P.lead();
+    EXPECT_LT(std::abs(characteristic_matrix(d, s).determinant() - want), 1e-12 * std::abs(want));
+  }
+}
+
+TEST(Dde_LoopDde, PaperSystemGivesDde16) {
+  const Dde d = paper().at(0.1);
+  EXPECT_NEAR(d.A0(1, 1), -3.888, 1e-15);
+  EXPECT_NEAR(d.A[0](1, 1), -1.69 * 4.159, 1e-12);  // 7.0287 in eq. (15)
+  EXPECT_NEAR(d.A[0](1, 0), -0.1488 * 4.159, 1e-12);  // 0.6188 in eq. (15)
+  EXPECT_TRUE(paper().is_paper);
+}
+
+TEST(Dde_LoopDde, RejectsNeutralLoop) {
+  System sys;
+  sys.plant.tf.num = Poly{1.0, 1.0};  // biproper plant with Kp != 0: deg Q = 2 = deg P -> neutral
+  sys.plant.tf.den = Poly{1.0, 1.0};
+  EXPECT_THROW(loop_dde(sys, 0.1), InputError);
+}
+
+TEST(Dde_Validate, RejectsBadShapesAndDelays) {
+  Dde d = scalar(-1, 0.5, 0.2);
+  d.delays = {-0.1};
+  EXPECT_THROW(validate(d), InputError);
+  d.delays = {std::nan("")};
+  EXPECT_THROW(validate(d), InputError);
+  d = scalar(-1, 0.5, 0.2);
+  d.A = {Eigen::MatrixXd::Zero(2, 2)};
+  EXPECT_THROW(validate(d), InputError);
+  d = scalar(-1, 0.5, 0.2);
+  d.A0(0, 0) = INFINITY;
+  EXPECT_THROW(validate(d), InputError);
+  d = scalar(-1, 0.5, 0.2);
+  d.delays = {0.1, 0.2};
+  EXPECT_THROW(validate(d), InputError);
+  EXPECT_THROW(rightmost_roots(scalar(-1, 0.5, 0.2), count(0)), InputError);
+}
+
+TEST(Roots_Scalar, MatchLambertWClosedFormOnSeveralBranches) {
+  struct Case {
+    double a, b, tau;
+  };
+  for (const Case c : {Case{-1.0, -2.0, 1.0}, Case{0.5, -1.5, 0.7}, Case{-0.3, 0.8, 2.0}, Case{-2.0, -5.0, 0.2}}) {
+    const std::vector<cplx> exact = lambert_roots(c.a, c.b, c.tau, 12);
+    for (std::size_t i = 1; i < exact.size(); ++i) ASSERT_GT(std::abs(exact[i] - exact[i - 1]), 1e-6);  // distinct
+    RootsOptions opt;
+    opt.count = 9;
+    const RootsResult r = rightmost_roots(scalar(c.a, c.b, c.tau), opt);
+    ASSERT_TRUE(r.converged) << r.message;
+    ASSERT_GE(r.roots.size(), 9u);
+    for (std::size_t i = 0; i < r.roots.size(); ++i) {
+      // the i-th rightmost root is the i-th rightmost of the Lambert branches
+      EXPECT_LT(std::abs(r.roots[i].s - exact[i]), 1e-10 * (1 + std::abs(exact[i])))
+          << "a=" << c.a << " b=" << c.b << " tau=" << c.tau << " root " << i << " " << r.roots[i].s << " vs " << exact[i];
+    }
+  }
+}
+
+TEST(Roots_Paper, EveryRootSatisfiesTheQuasiPolynomial) {
+  for (double tau : {0.0, 0.05, 0.2, 0.36573, 0.6, 1.5}) {
+    const RootsResult r = rightmost_roots(paper().at(tau));
+    ASSERT_TRUE(r.converged) << "tau=" << tau << ": " << r.message;
+    ASSERT_GE(r.roots.size(), tau == 0.0 ? 2u : 4u);
+    for (const auto& x : r.roots) {
+      const cplx s = x.s;
+      const cplx P = s * s + 3.888 * s, Qe = (1.69 * 4.159 * s + 0.1488 * 4.159) * std::exp(-s * tau);
+      EXPECT_LT(std::abs(P + Qe) / (std::abs(P) + std::abs(Qe)), 1e-12) << "tau=" << tau << " s=" << s;
+      EXPECT_LT(x.residual, 1e-12);
+    }
+    for (std::size_t i = 1; i < r.roots.size(); ++i) EXPECT_GE(r.roots[i - 1].s.real(), r.roots[i].s.real());
+    for (const auto& x : r.roots)  // conjugates both listed
+      if (x.s.imag() != 0.0) {
+        bool found = false;
+        for (const auto& y : r.roots) found = found || y.s == std::conj(x.s);
+        EXPECT_TRUE(found) << x.s;
+      }
+  }
+}
+
+TEST(Critical_Paper, ExactCrossingOfDde16) {
+  const Exact e = paper_exact_crossing();
+  const CriticalResult c = critical_delay(paper().dde, crit(3.0));
+  ASSERT_TRUE(c.tau_crit.has_value());
+  EXPECT_TRUE(c.stable_at_zero);
+  EXPECT_NEAR(*c.tau_crit, e.tau, 1e-11);
+  EXPECT_NEAR(c.omega, e.omega, 1e-10);
+  EXPECT_NEAR(*c.tau_crit, 0.36573, 5e-6);  // the value the issue states, checked against the closed form above
+  // Every crossing of one frequency: tau_k = tau_0 + 2 pi k / omega, all destabilizing (Re ds/dtau > 0).
+  ASSERT_EQ(c.crossings.size(), 3u);
+  for (std::size_t k = 0; k < c.crossings.size(); ++k) {
+    EXPECT_NEAR(c.crossings[k].tau, e.tau + 2 * pi * static_cast<double>(k) / e.omega, 1e-10);
+    EXPECT_TRUE(c.crossings[k].destabilizing);
+    EXPECT_LT(c.crossings[k].residual, 1e-13);
+  }
+  // The roots agree: a root on the axis at t_crit, stable just before, unstable just after.
+  const RootsResult at = rightmost_roots(paper().at(*c.tau_crit));
+  EXPECT_LT(std::abs(at.roots.front().s - cplx(0, e.omega)), 1e-9);
+  EXPECT_LT(rightmost_roots(paper().at(*c.tau_crit - 1e-3)).roots.front().s.real(), 0);
+  EXPECT_GT(rightmost_roots(paper().at(*c.tau_crit + 1e-3)).roots.front().s.real(), 0);
+}
+
+TEST(Critical_Scalar, StabilizingAndDestabilizingCrossings) {
+  // x' = a x + b x(t - tau), |b| > |a|: crossing at omega = sqrt(b^2 - a^2); a = -1, b = -2 is stable at tau = 0.
+  const double a = -1, b = -2, w = std::sqrt(b * b - a * a);
+  const CriticalResult c = critical_delay(scalar(a, b, 1.0), crit(10.0));
+  ASSERT_TRUE(c.tau_crit.has_value());
+  // i w = a + b e^{-i w tau}  ->  e^{-i w tau} = (i w - a) / b
+  double theta = -std::arg(cplx(-a, w) / b);
+  while (theta < 0) theta += 2 * pi;
+  EXPECT_NEAR(*c.tau_crit, theta / w, 1e-11);
+  EXPECT_NEAR(c.omega, w, 1e-11);
+  // A delay-independent stable case: |b| < -a has no crossing at all.
+  const CriticalResult none = critical_delay(scalar(-2.0, 1.0, 1.0), crit(10.0));
+  EXPECT_FALSE(none.tau_crit.has_value());
+  EXPECT_TRUE(none.crossings.empty());
+  EXPECT_TRUE(none.stable_at_zero);
+}
+
+TEST(Roots_Order, CollocationEigenvaluesConvergeWithTheOrder) {
+  const Dde d = paper().at(0.3);
+  const cplx exact = rightmost_roots(d).roots.front().s;
+  double prev = INFINITY;
+  for (int N : {2, 3, 4, 5, 6}) {  // spectral convergence: the error falls with every order until round-off
+    double best = INFINITY;
+    for (cplx e : collocation_eigenvalues(d, N)) best = std::min(best, std::abs(e - exact));
+    if (prev > 1e-12) {
+      EXPECT_LT(best, prev) << "N=" << N;
+    }
+    prev = best;
+  }
+  EXPECT_LT(prev, 1e-8);
+  // Any order high enough gives the same refined roots as the automatic search.
+  const RootsResult r_auto = rightmost_roots(d);
+  for (int N : {10, 20, 40}) {
+    RootsOptions o;
+    o.order = N;
+    const RootsResult r = rightmost_roots(d, o);
+    ASSERT_EQ(r.roots.size(), r_auto.roots.size());
+    for (std::size_t i = 0; i < r.roots.size(); ++i) EXPECT_LT(std::abs(r.roots[i].s - r_auto.roots[i].s), 1e-11);
+  }
+}
+
+namespace {
+/// x' = A0 x + c x(t - tau) with A0 = tridiag(1, -2, 1) (n x n): decouples into scalar DDEs s = mu_j + c e^{-s tau},
+/// mu_j = -2 + 2 cos(j pi / (n + 1)), so every root is a Lambert W root.
+Dde chain(int n, double c, double tau) {
+  Dde d;
+  d.A0 = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    d.A0(i, i) = -2;
+    if (i + 1 < n) d.A0(i, i + 1) = d.A0(i + 1, i) = 1;
+  }
+  d.A = {c * Eigen::MatrixXd::Identity(n, n)};
+  d.delays = {tau};
+  return d;
+}
+}  // namespace
+
+TEST(Roots_Paths, DenseAndSparseAgreeAndMatchLambertW) {
+  const int n = 12;
+  const double c = -0.8, tau = 0.5;
+  const Dde d = chain(n, c, tau);
+  std::vector<cplx> exact;
+  for (int j = 1; j <= n; ++j)
+    for (cplx s : lambert_roots(-2 + 2 * std::cos(j * pi / (n + 1)), c, tau, 3)) exact.push_back(s);
+  RootsOptions o;
+  o.count = 6;
+  o.order = 40;  // n (N + 1) = 492
+  o.path = Path::dense;
+  const RootsResult dense = rightmost_roots(d, o);
+  o.path = Path::sparse;
+  const RootsResult sparse = rightmost_roots(d, o);
+  EXPECT_EQ(dense.path, Path::dense);
+  EXPECT_EQ(sparse.path, Path::sparse);
+  ASSERT_EQ(dense.roots.size(), sparse.roots.size());
+  ASSERT_GE(dense.roots.size(), 6u);
+  for (std::size_t i = 0; i < dense.roots.size(); ++i) {
+    EXPECT_LT(std::abs(dense.roots[i].s - sparse.roots[i].s), 1e-10) << i;
+    EXPECT_TRUE(has_root(exact, dense.roots[i].s, 1e-10)) << dense.roots[i].s;
+  }
+  // The automatic choice goes sparse above the threshold and still finds the same roots.
+  RootsOptions big;
+  big.count = 6;
+  big.order = 60;  // n (N + 1) = 732 > 600
+  const RootsResult r = rightmost_roots(d, big);
+  EXPECT_EQ(r.path, Path::sparse);
+  ASSERT_EQ(r.roots.size(), dense.roots.size());
+  for (std::size_t i = 0; i < r.roots.size(); ++i) EXPECT_LT(std::abs(r.roots[i].s - dense.roots[i].s), 1e-10);
+}
+
+namespace {
+/// The 3-state, two-delay example of examples/dde-3state.toml.
+Dde three_state() {
+  const Config cfg = Config::from_file(std::string(WNCS_SOURCE_DIR) + "/examples/dde-3state.toml");
+  const DdeSpec spec = dde_from_config(cfg);
+  EXPECT_FALSE(spec.from_loop);
+  return spec.dde;
+}
+
+/// Zeros of det Delta inside the rectangle [x0, x1] x [y0, y1] by the argument principle (winding number of
+/// det Delta along the boundary, in small steps so that the phase increment stays below pi).
+int argument_principle(const Dde& d, double x0, double x1, double y0, double y1) {
+  const std::vector<cplx> corners{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}};
+  double total = 0;
+  cplx prev = characteristic_matrix(d, corners[0]).determinant();
+  for (int e = 0; e < 4; ++e) {
+    const int steps = 20000;
+    for (int i = 1; i <= steps; ++i) {
+      const cplx s = corners[e] + (corners[e + 1] - corners[e]) * (static_cast<double>(i) / steps);
+      const cplx f = characteristic_matrix(d, s).determinant();
+      total += std::arg(f / prev);
+      prev = f;
+    }
+  }
+  return static_cast<int>(std::lround(total / (2 * pi)));
+}
+}  // namespace
+
+TEST(Roots_ThreeStateTwoDelays, ArgumentPrincipleAndGridNewtonFindTheSameRoots) {
+  const Dde d = three_state();
+  ASSERT_EQ(d.dim(), 3);
+  ASSERT_EQ(d.delays.size(), 2u);
+  RootsOptions o;
+  o.count = 12;
+  const RootsResult r = rightmost_roots(d, o);
+  ASSERT_TRUE(r.converged) << r.message;
+  for (const auto& x : r.roots) EXPECT_LT(x.residual, 1e-12);
+  // All roots right of x0 lie in |s| <= ||A0|| + sum ||A_k|| e^{-x0 tau_k}: a rectangle the contour encloses.
+  const double x0 = r.roots.back().s.real() + 0.05 * (1 + std::abs(r.roots.back().s.real()));
+  double R = d.A0.norm();
+  for (std::size_t k = 0; k < d.A.size(); ++k) R += d.A[k].norm() * std::exp(-x0 * d.delays[k]);
+  R += 1;
+  std::size_t inside = 0;
+  for (const auto& x : r.roots) inside += x.s.real() > x0;
+  EXPECT_EQ(argument_principle(d, x0, R, -R, R), static_cast<int>(inside));
+  // Newton from a fine grid of starts in the rectangle: every root it finds there is in our list.
+  std::vector<cplx> ours;
+  for (const auto& x : r.roots) ours.push_back(x.s);
+  int found = 0;
+  for (int i = 0; i <= 30; ++i)
+    for (int j = 0; j <= 30; ++j) {
+      const cplx s0(x0 + (R - x0) * i / 30.0, R * j / 30.0);
+      const NewtonResult nr = newton_refine(d, s0);
+      if (!nr.converged || nr.root.residual > 1e-12 || nr.root.s.real() <= x0 || std::abs(nr.root.s.imag()) > R) continue;
+      ++found;
+      EXPECT_TRUE(has_root(ours, nr.root.s, 1e-9)) << "grid Newton found " << nr.root.s << " which the spectral method missed";
+    }
+  EXPECT_GT(found, 0);
+}
+
+TEST(Critical_SeveralDelays, BisectionLandsOnTheImaginaryAxis) {
+  const Dde d = three_state();
+  const CriticalResult c = critical_delay(d, crit(5.0, 40));
+  EXPECT_EQ(c.method, "sweep + bisection");
+  ASSERT_TRUE(c.stable_at_zero);
+  ASSERT_TRUE(c.tau_crit.has_value()) << "the example is chosen to lose stability below 5 s";
+  const double alpha = *c.tau_crit / d.max_delay();
+  Dde at = d;
+  for (double& t : at.delays) t *= alpha;
+  const RootsResult r = rightmost_roots(at);
+  EXPECT_LT(std::abs(r.roots.front().s.real()), 1e-9);
+  EXPECT_LT(root_residual(at, cplx(0, c.omega)), 1e-9);
+}
+
+TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
+  std::vector<double> taus;
+  for (int i = 0; i <= 100; ++i) taus.push_back(0.001 + i * 0.01);
+  const Dde d = paper().at(0.1);
+  const SweepResult s2 = sweep_roots(d, taus, threads(2));
+  const SweepResult s1 = sweep_roots(d, taus, threads(1));
+  ASSERT_TRUE(s2.converged);
+  ASSERT_EQ(s2.points.size(), taus.size());
+  for (std::size_t i = 0; i < taus.size(); ++i) {
+    ASSERT_EQ(s1.points[i].roots.size(), s2.points[i].roots.size());
+    for (std::size_t k = 0; k < s1.points[i].roots.size(); ++k) {
+      EXPECT_EQ(s1.points[i].roots[k].s, s2.points[i].roots[k].s);
+      EXPECT_EQ(s1.points[i].branch[k], s2.points[i].branch[k]);
+    }
+  }
+  for (std::size_t i : {0u, 37u, 100u}) {
+    const RootsResult r = rightmost_roots(d.with_delay(taus[i]));
+    ASSERT_GE(s2.points[i].roots.size(), 4u);
+    for (std::size_t k = 0; k < 4; ++k) EXPECT_LT(std::abs(r.roots[k].s - s2.points[i].roots[k].s), 1e-10);
+  }
+  // Identity: away from the real-root collision near tau = 0.045 (where roots move like a square root), a branch
+  // moves continuously, its conjugate shares its number, and the rightmost pair keeps one number.
+  // (Point solves at 101 delays already matched; identity is the only thing the sweep adds.)
+  int rightmost_pair = -1;
+  for (std::size_t i = 1; i < taus.size(); ++i) {
+    const auto& p = s2.points[i];
+    const auto& q = s2.points[i - 1];
+    for (std::size_t k = 0; k < p.roots.size(); ++k) {
+      for (std::size_t j = 0; j < p.roots.size(); ++j)
+        if (p.roots[j].s == std::conj(p.roots[k].s)) {
+          EXPECT_EQ(p.branch[j], p.branch[k]);
+        }
+      if (taus[i] < 0.1 || std::abs(p.roots[k].s) > 30) continue;
+      for (std::size_t m = 0; m < q.roots.size(); ++m)
+        if (p.branch[k] == q.branch[m] && p.roots[k].s.imag() >= 0 && q.roots[m].s.imag() >= 0) {
+          EXPECT_LT(std::abs(p.roots[k].s - q.roots[m].s), 3.0) << "tau=" << taus[i];
+        }
+    }
+    if (taus[i] >= 0.1 && p.roots.front().s.imag() != 0) {  // wherever the pair is rightmost: one number
+      if (rightmost_pair == -1) rightmost_pair = p.branch.front();
+      EXPECT_EQ(p.branch.front(), rightmost_pair) << "tau=" << p.tau;
+    }
+  }
+  // The real parts cross zero where critical_delay says.
+  const double tc = *critical_delay(d).tau_crit;
+  for (const auto& p : s2.points)
+    if (std::abs(p.tau - tc) > 1e-3) {
+      EXPECT_EQ(p.roots.front().s.real() > 0, p.tau > tc) << p.tau;
+    }
+}

@@ -77,7 +77,8 @@ int cmd_approx_compare(const Args& args) {
       "grid, and the ranking by that average (paper's ranking beside it). Marshall's poles lie on the\n"
       "imaginary axis: its error oscillates forever, so it has no infinite-horizon ISE; the table shows\n"
       "[value] over the fallback horizon instead (JSON: \"value\": null with \"reason\" and \"finite_value\").\n"
-      "The scale-free series have ISE(tau) = tau * ISE(1) exactly.",
+      "The scale-free series have ISE(tau) = tau * ISE(1) exactly. The last column, wtau@5deg, is the phase\n"
+      "bandwidth: the normalised frequency w tau at which the phase error first reaches 5 degrees.",
       "  wncs approx compare                                # Table 3, exact, beside the paper's\n"
       "  wncs approx compare --series dfr,product,ise2 --tau 0.04,0.1,0.24 --format json\n"
       "  wncs approx compare --horizon 20                   # every series over [0, 20 s]\n"
@@ -157,6 +158,7 @@ int cmd_approx_compare(const Args& args) {
       s["all_pass"] = r.analysis.all_pass;
       s["poles_x"] = complex_list(r.analysis.poles);
       s["zeros_x"] = complex_list(r.analysis.zeros);
+      s["phase_bandwidth_5deg_wtau"] = opt_json(r.wtau_5deg);
       s["ise"] = nlohmann::json::array();
       for (const auto& c : r.cells) {
         nlohmann::ordered_json e;
@@ -204,7 +206,7 @@ int cmd_approx_compare(const Args& args) {
       head.push_back("paper");
       head.push_back("ratio");
     }
-    for (const auto& x : {"average", "paper", "rank", "paper"}) head.push_back(x);
+    for (const auto& x : {"average", "paper", "rank", "paper", "wtau@5deg"}) head.push_back(x);
     render::Table table(head);
     std::vector<std::string> notes;
     for (const auto& r : res.rows) {
@@ -220,6 +222,7 @@ int cmd_approx_compare(const Args& args) {
       row.push_back(opt_num(r.paper_average, 5));
       row.push_back(std::to_string(r.rank));
       row.push_back(r.paper_rank ? std::to_string(*r.paper_rank) : "-");
+      row.push_back(opt_num(r.wtau_5deg, 4));
       table.add(row);
       for (const auto& c : r.cells)
         if (!c.ise.value) {

@@ -289,6 +289,22 @@ TEST(Approx_Frequency, AllPassHasUnitGainAndPadePhaseMatchesItsClosedForm) {
   EXPECT_NEAR(small.phase_err[0], std::pow(0.05, 5) / 720.0, 1e-2 * std::pow(0.05, 5) / 720.0);
 }
 
+TEST(Approx_Frequency, PhaseBandwidthSolvesThePadeClosedForm) {
+  // Pade(2,2): phase error x - 2 atan((x/2)/(1 - x^2/12)) is increasing; solve it = 5 deg by bisection here.
+  const double tol = 5.0 * std::numbers::pi / 180.0;
+  auto err = [](double x) { return x - 2.0 * std::atan2(x / 2.0, 1.0 - x * x / 12.0); };
+  double lo = 0.1, hi = 3.0;
+  for (int i = 0; i < 100; ++i) (err(0.5 * (lo + hi)) < tol ? lo : hi) = 0.5 * (lo + hi);
+  const auto bw = phase_bandwidth(pade(2, 2), tol);
+  ASSERT_TRUE(bw.has_value());
+  EXPECT_NEAR(*bw, lo, 1e-9);
+  // Marshall: arg G = 0 below w tau = 4, so the error is w tau itself.
+  EXPECT_NEAR(*phase_bandwidth(series_by_name("marshall"), tol), tol, 1e-9);
+  // Higher Pade orders track the delay to higher frequencies.
+  EXPECT_GT(*phase_bandwidth(pade(4, 4), tol), *bw);
+  EXPECT_THROW(phase_bandwidth(pade(2, 2), 0.0), InputError);
+}
+
 TEST(Approx_Fit, AllPassOptimumBeatsEveryTable2SeriesAndIsAStationaryPoint) {
   const FitResult r = fit();
   EXPECT_EQ(r.approximant.name, "ise2");

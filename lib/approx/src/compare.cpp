@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <numeric>
 
 #include "wncs/core/error.hpp"
@@ -66,6 +67,7 @@ CompareResult compare(const CompareOptions& opt, const Config* cfg) {
     CompareRow row;
     row.approximant = series_by_name(name, cfg);
     row.analysis = analyse(row.approximant);
+    row.wtau_5deg = phase_bandwidth(row.approximant, 5.0 * std::numbers::pi / 180.0);
     for (double tau : opt.taus) {
       CompareCell c;
       c.tau = tau;

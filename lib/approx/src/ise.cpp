@@ -312,6 +312,29 @@ FrequencyError frequency_error(const Approximant& a, const std::vector<double>& 
   return r;
 }
 
+std::optional<double> phase_bandwidth(const Approximant& a, double tol_rad) {
+  if (!(tol_rad > 0) || !std::isfinite(tol_rad))
+    throw InputError(fmt::format("the phase tolerance must be a finite angle > 0 rad, got {}", tol_rad));
+  const auto zn = a.num.roots(), zd = a.den.roots();
+  const double dc_arg = a.num(0.0) / a.den(0.0) < 0 ? std::numbers::pi : 0.0;
+  const double offset = arg_poly(a.num, zn, 0.0) - arg_poly(a.den, zd, 0.0) - dc_arg;
+  auto err = [&](double x) { return std::abs(arg_poly(a.num, zn, x) - arg_poly(a.den, zd, x) - offset + x); };
+  double lo = 0.0;
+  for (int i = 1; i <= 5000; ++i) {
+    double hi = 0.01 * i;
+    if (err(hi) >= tol_rad) {
+      for (int k = 0; k < 200 && hi - lo > 1e-12; ++k) {
+        const double mid = 0.5 * (lo + hi);
+        if (err(mid) >= tol_rad) hi = mid;
+        else lo = mid;
+      }
+      return hi;
+    }
+    lo = hi;
+  }
+  return std::nullopt;
+}
+
 std::vector<double> step_response(const Approximant& a, double tau, const std::vector<double>& t) {
   const StateSpace ss = realise(a, tau);
   const Mat F = augmented(to_mat(ss), to_vec(ss.B));

@@ -49,6 +49,7 @@ struct CompareRow {
   std::optional<double> paper_average;   ///< Table 3's "Average ISE"
   int rank = 0;                          ///< 1 = smallest average; series without an average rank last
   std::optional<int> paper_rank;         ///< rank by the paper's average among the compared series that have one
+  std::optional<double> wtau_5deg;       ///< phase bandwidth: w tau where |phase error| reaches 5 degrees
 };
 
 struct CompareResult {

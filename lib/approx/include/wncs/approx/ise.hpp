@@ -95,6 +95,11 @@ struct FrequencyError {
 };
 FrequencyError frequency_error(const Approximant& a, const std::vector<double>& wtau);
 
+/// Phase bandwidth: the smallest w tau in (0, 50] at which |phase error| (frequency_error) reaches
+/// tol_rad > 0 (e.g. 5 degrees), located to 1e-12 by bisection after a scan in steps of 0.01; nullopt if
+/// the error stays below tol_rad up to w tau = 50.
+std::optional<double> phase_bandwidth(const Approximant& a, double tol_rad);
+
 /// The unit-step response y(t) of G_dm at delay tau > 0, exact (matrix exponential), at times t >= 0.
 std::vector<double> step_response(const Approximant& a, double tau, const std::vector<double>& t);
 

@@ -65,3 +65,88 @@ if(ARM_GCC AND QEMU_ARM)
 else()
   wncs_fw_skip(firmware.cm3_toolchain_in_qemu "arm-none-eabi-gcc or qemu-system-arm not found")
 endif()
+
+# --- Steps 3-4: the generated firmware -----------------------------------------------------------------
+# Generate every variant with the wncs built here (the built-in paper system), then compile each plain-C
+# variant with -Wall -Wextra -Werror (the flags of the generated Makefiles).
+set(gen_dir ${fw_out}/generated)
+set(fw_variants)
+foreach(target uno due)
+  foreach(node controller plant relay)
+    set(sk ${gen_dir}/${target}/wncs_${node})
+    set(stamp ${gen_dir}/${target}_${node}.stamp)
+    add_custom_command(OUTPUT ${stamp}
+      COMMAND $<TARGET_FILE:wncs> codegen --target ${target} --node ${node} --out ${gen_dir}/${target} --force
+      COMMAND ${CMAKE_COMMAND} -E touch ${stamp}
+      DEPENDS wncs COMMENT "wncs codegen --target ${target} --node ${node}" VERBATIM)
+    list(APPEND fw_variants ${target}_${node})
+    set(stamp_${target}_${node} ${stamp})
+  endforeach()
+endforeach()
+
+function(plain_elf target node)
+  set(sk ${gen_dir}/${target}/wncs_${node})
+  set(elf ${fw_out}/${target}_${node}.elf)
+  set(srcs ${sk}/plain/main.c ${sk}/plain/wncs_board_${target}.c ${sk}/wncs_node.c ${sk}/wncs_protocol.c)
+  if(node STREQUAL "controller")
+    list(APPEND srcs ${sk}/src/runtime/controller.c ${sk}/src/runtime/estimator.c)
+  endif()
+  if(target STREQUAL "uno")
+    set(cmd ${AVR_GCC} ${AVR_FLAGS} -I${sk} -I${sk}/src/runtime -o ${elf} ${srcs} -lm)
+  else()
+    set(cmd ${ARM_GCC} ${CM3_FLAGS} -I${sk} -I${sk}/src/runtime -o ${elf} ${sk}/plain/startup_due.c ${srcs}
+            -nostartfiles --specs=nano.specs --specs=nosys.specs -T ${sk}/plain/sam3x8e.ld -Wl,--gc-sections -lm)
+  endif()
+  add_custom_command(OUTPUT ${elf} COMMAND ${cmd} DEPENDS ${stamp_${target}_${node}}
+                     COMMENT "compile generated ${target} ${node} (-Werror)" VERBATIM)
+  add_custom_target(fw_gen_${target}_${node} ALL DEPENDS ${elf})
+endfunction()
+
+if(AVR_GCC)
+  foreach(node controller plant relay)
+    plain_elf(uno ${node})
+  endforeach()
+endif()
+if(ARM_GCC)
+  foreach(node controller plant relay)
+    plain_elf(due ${node})
+  endforeach()
+endif()
+
+# Every variant compiled warning-free: a test that checks the ELFs exist and reports their sizes.
+if(AVR_GCC AND ARM_GCC AND AVR_SIZE AND ARM_SIZE)
+  set(all_elves)
+  foreach(v ${fw_variants})
+    list(APPEND all_elves ${fw_out}/${v}.elf)
+  endforeach()
+  add_test(NAME firmware.every_variant_compiles_with_Werror
+           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf")
+else()
+  wncs_fw_skip(firmware.every_variant_compiles_with_Werror "avr-gcc or arm-none-eabi-gcc not found")
+endif()
+
+# The UNO controller in simavr, closed loop with the network and motor, against the host runtime.
+if(AVR_GCC AND SIMAVR_FOUND)
+  add_executable(fw_hil_closed_loop hil_closed_loop.cpp)
+  target_link_libraries(fw_hil_closed_loop PRIVATE wncs_codegen wncs_sim wncs_core)
+  add_dependencies(fw_hil_closed_loop fw_gen_uno_controller)
+  add_test(NAME firmware.uno_controller_closed_loop_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_controller.elf 4 0 0 0 1)
+  add_test(NAME firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_controller.elf 4 0.1 0.1 0.1 7)
+  set_tests_properties(firmware.uno_controller_closed_loop_equals_host
+                       firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
+                       PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
+else()
+  wncs_fw_skip(firmware.uno_controller_closed_loop_equals_host "avr-gcc or libsimavr not found")
+endif()
+
+# The runtime on Cortex-M3 under qemu replays the host run bit for bit.
+if(ARM_GCC AND QEMU_ARM)
+  add_executable(fw_qemu_replay qemu_replay.cpp)
+  target_link_libraries(fw_qemu_replay PRIVATE wncs_codegen wncs_sim wncs_core)
+  add_test(NAME firmware.cm3_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work 6)
+  set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
+else()
+  wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")
+endif()

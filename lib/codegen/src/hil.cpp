@@ -53,7 +53,7 @@ class HostController final : public ControllerUnderTest {
       wncs_frame f{};
       bool got = false;
       for (auto b : w.b) got = wncs_parser_feed(&parser_, b, &f) != 0;
-      if (!got || f.type != WNCS_FRAME_SPEED || !wncs_seq_accept(&filter_, f.seq)) continue;
+      if (!got || f.type != WNCS_FRAME_SPEED || !wncs_seq_accept_once(&filter_, f.seq)) continue;
       std::uint16_t seq = 0;
       float y = static_cast<float>(f.value) / static_cast<float>(scale_);
       float drive = wncs_ctrl_on_feedback(&ctl_, f.ack, y, t * 1000u, &seq);
@@ -109,10 +109,15 @@ class AvrController final : public ControllerUnderTest {
       std::uint8_t b = sim_.uart_out.front();
       std::uint64_t cyc = sim_.uart_out_cycle[out_index_++];
       sim_.uart_out.pop_front();
-      if (out_parser_.n == 0 && b == WNCS_FRAME_SYNC) first_byte_cycle_ = cyc;
+      (void)cyc;
       wncs_frame f{};
       if (wncs_parser_feed(&out_parser_, b, &f) && f.type == WNCS_FRAME_DRIVE) {
-        auto ms = static_cast<std::uint32_t>((first_byte_cycle_ - c0_) / kCyclesPerMs);
+        // The drive belongs to the ms its step began in (STEP_BEGIN markers, in step order).
+        std::uint32_t ms = t;
+        if (!step_ms_.empty()) {
+          ms = step_ms_.front();
+          step_ms_.erase(step_ms_.begin());
+        }
         pending_.push_back({ms, 0, 0, f.seq, f.value});
       }
     }
@@ -143,7 +148,10 @@ class AvrController final : public ControllerUnderTest {
       case 0xA0: c0_ = m.cycle; ready_ = true; break;
       case 0x01: mark_ = m.cycle; break;
       case 0x02: add_period(m.cycle, m.cycle - mark_, res_.tick_cycles); break;
-      case 0x03: mark_ = m.cycle; break;
+      case 0x03:
+        mark_ = m.cycle;
+        step_ms_.push_back(static_cast<std::uint32_t>((m.cycle - c0_) / kCyclesPerMs));
+        break;
       case 0x04: add_period(m.cycle, m.cycle - mark_, res_.feedback_cycles); break;
       default: break;
     }
@@ -159,11 +167,12 @@ class AvrController final : public ControllerUnderTest {
   std::uint32_t T_ms_;
   LoopResult& res_;
   std::uint64_t byte_cycles_ = 1360;
-  std::uint64_t c0_ = 0, mark_ = 0, first_byte_cycle_ = 0;
+  std::uint64_t c0_ = 0, mark_ = 0;
   bool ready_ = false;
   std::size_t out_index_ = 0;
   wncs_parser out_parser_{};
   std::vector<StepLog> pending_;
+  std::vector<std::uint32_t> step_ms_;
 };
 #endif
 

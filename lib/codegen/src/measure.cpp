@@ -45,10 +45,13 @@ void measure_steps(const Firmware& fw, const Config& cfg, const BuiltFirmware& b
   if (fw.target == Target::uno) {
     hil::LoopResult avr = hil::run_avr(b.elf, sys, lo);
     if (!avr.firmware_error.empty()) throw InputError(fmt::format("simavr run failed: {}", avr.firmware_error));
-    r.per_step = hil::stats(avr.period_cycles);
+    std::vector<std::uint64_t> periods;  // control periods with work in them (the first has none)
+    for (auto c : avr.period_cycles)
+      if (c > 0) periods.push_back(c);
+    r.per_step = hil::stats(periods);
     r.tick = hil::stats(avr.tick_cycles);
     r.feedback = hil::stats(avr.feedback_cycles);
-    r.steps = static_cast<long>(avr.period_cycles.size());
+    r.steps = static_cast<long>(periods.size());
     std::size_t n = std::min(host.steps.size(), avr.steps.size());
     r.drives_compared = static_cast<long>(n);
     for (std::size_t i = 0; i < n; ++i)

@@ -93,7 +93,7 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
     const Event& e = host.events[i++];
     std::uint32_t p = e.t_us / 1000u / T_ms;
     if (p != period) {
-      out.period_instructions.push_back(period_sum);
+      if (period_sum > 0) out.period_instructions.push_back(period_sum);
       period_sum = 0;
       period = p;
     }
@@ -111,7 +111,7 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
     }
     period_sum += ticks / kTicksPerInstruction;
   }
-  out.period_instructions.push_back(period_sum);
+  if (period_sum > 0) out.period_instructions.push_back(period_sum);
   if (!end) throw InputError(fmt::format("qemu replay did not finish:\n{}", r.output.substr(0, 2000)));
   return out;
 }

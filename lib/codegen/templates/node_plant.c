@@ -42,7 +42,7 @@ void wncs_node_poll(void) {
   }
   while (wncs_board_uart_read(&byte)) {
     if (!wncs_parser_feed(&parser, byte, &in)) continue;
-    if (in.type != WNCS_FRAME_DRIVE || !wncs_seq_accept(&filter, in.seq)) continue;
+    if (in.type != WNCS_FRAME_DRIVE || !wncs_seq_accept_newest(&filter, in.seq)) continue;
     applied_seq = in.seq;
     wncs_board_pwm(in.value < 0 ? 0u : (in.value > 255 ? 255u : (uint8_t)in.value));
   }

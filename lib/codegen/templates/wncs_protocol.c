@@ -53,17 +53,36 @@ uint8_t wncs_parser_feed(wncs_parser* p, uint8_t byte, wncs_frame* f) {
 
 void wncs_seq_filter_init(wncs_seq_filter* s) {
   s->last = 0u;
+  s->window = 0u;
   s->any = 0u;
   s->stale = 0u;
 }
 
-uint8_t wncs_seq_accept(wncs_seq_filter* s, uint16_t seq) {
+static uint8_t reject(wncs_seq_filter* s) {
+  if (s->stale != 0xFFFFu) ++s->stale;
+  return 0u;
+}
+
+uint8_t wncs_seq_accept_newest(wncs_seq_filter* s, uint16_t seq) {
   uint16_t d = (uint16_t)(seq - s->last);
-  if (s->any && (d == 0u || d >= 0x8000u)) {
-    if (s->stale != 0xFFFFu) ++s->stale;
-    return 0u;
-  }
+  if (s->any && (d == 0u || d >= 0x8000u)) return reject(s);
   s->last = seq;
+  s->window = 1u;
   s->any = 1u;
+  return 1u;
+}
+
+uint8_t wncs_seq_accept_once(wncs_seq_filter* s, uint16_t seq) {
+  uint16_t d = (uint16_t)(seq - s->last);
+  uint16_t back;
+  if (!s->any || (d != 0u && d < 0x8000u)) { /* newer: slide the window */
+    s->window = (!s->any || d >= 32u) ? 1u : ((s->window << d) | 1u);
+    s->last = seq;
+    s->any = 1u;
+    return 1u;
+  }
+  back = (uint16_t)(s->last - seq);
+  if (back >= 32u || (s->window & ((uint32_t)1u << back))) return reject(s); /* too late, or a duplicate */
+  s->window |= (uint32_t)1u << back;
   return 1u;
 }

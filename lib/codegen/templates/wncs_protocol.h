@@ -30,11 +30,12 @@ typedef struct {
   uint16_t bad_crc;   /**< frames dropped for a checksum mismatch (saturates) */
 } wncs_parser;
 
-/** Newest-wins filter: rejects duplicates and late (reordered) frames by their seq. */
+/** Sequence filter: remembers the newest accepted seq and which of the 31 before it were accepted. */
 typedef struct {
-  uint16_t last;  /**< last accepted seq */
-  uint8_t any;    /**< 0 until the first frame was accepted */
-  uint16_t stale; /**< frames rejected as duplicate or late (saturates) */
+  uint16_t last;   /**< newest accepted seq */
+  uint32_t window; /**< bit k set: seq last - k was accepted */
+  uint8_t any;     /**< 0 until the first frame was accepted */
+  uint16_t stale;  /**< frames rejected (saturates) */
 } wncs_seq_filter;
 
 /** CRC-8, polynomial 0x07, initial value 0, no reflection (CRC-8/SMBUS) of p[0..n-1]. */
@@ -45,8 +46,12 @@ void wncs_parser_init(wncs_parser* p);
 /** Feed one received byte; returns 1 and fills *f when it completed a frame whose CRC matches. */
 uint8_t wncs_parser_feed(wncs_parser* p, uint8_t byte, wncs_frame* f);
 void wncs_seq_filter_init(wncs_seq_filter* s);
-/** 1 if seq is newer than the last accepted one (serial-number arithmetic, window 32767), else 0. */
-uint8_t wncs_seq_accept(wncs_seq_filter* s, uint16_t seq);
+/** Newest wins (plant node: a late drive is stale): 1 if seq is newer than every accepted seq
+ *  (serial-number arithmetic, half range 32767), else 0. */
+uint8_t wncs_seq_accept_newest(wncs_seq_filter* s, uint16_t seq);
+/** Each frame once (controller node: a late feedback still carries an RTT measurement): 1 if seq was
+ *  not accepted before and is at most 31 older than the newest accepted; duplicates and older frames 0. */
+uint8_t wncs_seq_accept_once(wncs_seq_filter* s, uint16_t seq);
 
 #ifdef __cplusplus
 }

@@ -1,0 +1,291 @@
+// lib/codegen: the generated sketch (determinism, the runtime copied byte for byte, the config header's
+// coefficient table against an independent derivation), the frame protocol (CRC-8 check value, every
+// single-bit error caught, resynchronisation, sequence filters), atomic writing and --check.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "../lib/codegen/templates/wncs_protocol.h"
+#include "test_support.hpp"
+#include "wncs/approx/series.hpp"
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/discretize/predictor.hpp"
+
+using namespace wncs;
+using namespace wncs::codegen;
+namespace fs = std::filesystem;
+
+namespace {
+
+const File* find(const Firmware& fw, const std::string& path) {
+  for (const auto& f : fw.files)
+    if (f.path == path) return &f;
+  return nullptr;
+}
+
+std::string slurp(const fs::path& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+/// The rows of `.num = { {..}, .. }` or `.den` in wncs_config.h, parsed back with strtof.
+std::vector<std::vector<float>> table_rows(const std::string& header, const std::string& field) {
+  std::vector<std::vector<float>> rows;
+  auto start = header.find("." + field + " = {");
+  if (start == std::string::npos) return rows;
+  auto end = header.find("      },", start);
+  std::string block = header.substr(start, end - start);
+  std::regex row_re(R"(\{ ([^{}]*) \})");
+  for (std::sregex_iterator it(block.begin(), block.end(), row_re), e; it != e; ++it) {
+    std::vector<float> row;
+    std::string cells = (*it)[1];
+    std::istringstream ss(cells);
+    std::string cell;
+    while (std::getline(ss, cell, ',')) row.push_back(std::strtof(cell.c_str(), nullptr));
+    rows.push_back(row);
+  }
+  return rows;
+}
+
+}  // namespace
+
+TEST(Codegen_Generate, IsDeterministicAndHasTheSketchLayout) {
+  Config cfg = Config::builtin_default();
+  for (Target t : {Target::uno, Target::due})
+    for (Node n : {Node::controller, Node::plant, Node::relay}) {
+      FirmwareOptions o;
+      o.target = t;
+      o.node = n;
+      Firmware a = generate(cfg, o), b = generate(cfg, o);
+      ASSERT_EQ(a.files.size(), b.files.size());
+      for (std::size_t i = 0; i < a.files.size(); ++i) {
+        EXPECT_EQ(a.files[i].path, b.files[i].path);
+        EXPECT_EQ(a.files[i].content, b.files[i].content) << a.files[i].path;
+      }
+      std::string name = "wncs_" + std::string(node_name(n));
+      EXPECT_EQ(a.name, name);
+      EXPECT_NE(find(a, name + ".ino"), nullptr);
+      EXPECT_NE(find(a, "wncs_config.h"), nullptr);
+      EXPECT_NE(find(a, "plain/main.c"), nullptr);
+      EXPECT_NE(find(a, "plain/Makefile"), nullptr);
+      EXPECT_EQ(find(a, "src/runtime/controller.c") != nullptr, n == Node::controller);
+      EXPECT_TRUE(std::is_sorted(a.files.begin(), a.files.end(),
+                                 [](const File& x, const File& y) { return x.path < y.path; }));
+      // The node's macros select exactly one node and one target.
+      const std::string& h = find(a, "wncs_config.h")->content;
+      EXPECT_NE(h.find(std::string("#define WNCS_NODE_") + (n == Node::controller ? "CONTROLLER 1" : n == Node::plant ? "PLANT 1" : "RELAY 1")), std::string::npos);
+      EXPECT_NE(h.find(std::string("#define WNCS_TARGET_") + (t == Target::uno ? "UNO 1" : "DUE 1")), std::string::npos);
+    }
+}
+
+TEST(Codegen_Generate, CopiesTheRuntimeByteForByte) {
+  Firmware fw = generate(Config::builtin_default(), {});
+  fs::path rt = fs::path(WNCS_SOURCE_DIR) / "lib/runtime";
+  int copied = 0;
+  for (const auto& e : fs::directory_iterator(rt / "src")) {
+    const File* f = find(fw, "src/runtime/" + e.path().filename().string());
+    ASSERT_NE(f, nullptr) << e.path();
+    EXPECT_EQ(f->content, slurp(e.path()));
+    ++copied;
+  }
+  for (const auto& e : fs::directory_iterator(rt / "include/wncs/runtime")) {
+    const File* f = find(fw, "src/runtime/wncs/runtime/" + e.path().filename().string());
+    ASSERT_NE(f, nullptr) << e.path();
+    EXPECT_EQ(f->content, slurp(e.path()));
+    ++copied;
+  }
+  EXPECT_GE(copied, 3);
+}
+
+TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {
+  Config cfg = Config::builtin_default();
+  System sys = system_from_config(cfg);
+  for (const char* series : {"dfr", "pade", "paynter"}) {
+    FirmwareOptions o;
+    o.series = series;
+    Firmware fw = generate(cfg, o);
+    const std::string& h = find(fw, "wncs_config.h")->content;
+    // Independent derivation: discretize::predictor_filter for the same series and plant.
+    auto filt = discretize::predictor_filter(approx::series_by_name(series, &cfg), sys.plant, sys.T);
+    auto num = table_rows(h, "num"), den = table_rows(h, "den");
+    ASSERT_EQ(num.size(), filt.num.size()) << series;
+    ASSERT_EQ(den.size(), filt.den.size()) << series;
+    for (std::size_t k = 0; k < num.size(); ++k)
+      for (std::size_t j = 0; j < num[k].size(); ++j)
+        EXPECT_EQ(num[k][j], static_cast<float>(j < filt.num[k].c.size() ? filt.num[k].c[j] : 0.0)) << series << k << j;
+    for (std::size_t k = 0; k < den.size(); ++k)
+      for (std::size_t j = 0; j < den[k].size(); ++j)
+        EXPECT_EQ(den[k][j], static_cast<float>(j < filt.den[k].c.size() ? filt.den[k].c[j] : 0.0)) << series << k << j;
+    // Unit DC gain of G_dm makes G_sp vanish at z = 1: the numerator rows sum to zero in every tau power.
+    for (std::size_t j = 0; j < num[0].size(); ++j) {
+      double s = 0, scale = 0;
+      for (const auto& r : num) {
+        s += r[j];
+        scale += std::fabs(r[j]);
+      }
+      EXPECT_LE(std::fabs(s), 1e-6 * (1 + scale)) << series << " tau^" << j;
+    }
+    EXPECT_EQ(fw.check.points, 201);
+    EXPECT_LT(fw.check.max_abs_error, 1e-5 * (1 + fw.check.max_abs_coeff)) << series;
+    EXPECT_NE(h.find(".kp = 1.69000006f"), std::string::npos);  // float(1.69) printed to round-trip
+  }
+}
+
+TEST(Codegen_Generate, RejectsBadInputWithOneClearMessage) {
+  Config cfg = Config::builtin_default();
+  EXPECT_THROW(target_by_name("mega"), InputError);
+  EXPECT_THROW(node_by_name("sensor"), InputError);
+  try {
+    target_by_name("mega");
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("uno, due"), std::string::npos);
+  }
+  FirmwareOptions o;
+  o.name = "9lives";
+  EXPECT_THROW(generate(cfg, o), InputError);
+  o = {};
+  o.baud = 12345;
+  EXPECT_THROW(generate(cfg, o), InputError);
+  // Coefficients beyond float range.
+  Config huge = Config::from_string(std::string(Config::builtin_default_text()) +
+                                        "\n[approx.series.huge]\nnum = [1.0, -0.5, 1e36]\nden = [1.0, 0.5, 1e36]\n",
+                                    "huge.toml");
+  o = {};
+  o.series = "huge";
+  try {
+    generate(huge, o);
+    ADD_FAILURE() << "no error for coefficients beyond float range";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("float range"), std::string::npos) << e.what();
+  }
+  // A period the 1 ms clock cannot represent.
+  std::string text(Config::builtin_default_text());
+  text.replace(text.find("T = 0.02"), 8, "T = 0.0205");
+  EXPECT_THROW(generate(Config::from_string(text, "t.toml"), {}), InputError);
+}
+
+TEST(Codegen_Generate, RelayDelayIsTheSimNetworkPerDirection) {
+  std::string text(Config::builtin_default_text());
+  text += "\n[sim]\ndelay = \"uniform:0.370:0.636\"\n";
+  FirmwareOptions o;
+  o.node = Node::relay;
+  Firmware fw = generate(Config::from_string(text, "fig12.toml"), o);
+  EXPECT_EQ(fw.relay_delay_min_ms, 185u);  // t1, t2 each uniform on [rtt_min/2, rtt_max/2]
+  EXPECT_EQ(fw.relay_delay_max_ms, 318u);
+  const std::string& h = find(fw, "wncs_config.h")->content;
+  EXPECT_NE(h.find("#define WNCS_RELAY_DELAY_MIN_MS 185u"), std::string::npos);
+}
+
+TEST(Codegen_Protocol, Crc8MatchesTheCatalogueCheckValue) {
+  // CRC-8/SMBUS (poly 0x07, init 0): check value of "123456789" is 0xF4 (Williams' catalogue).
+  const char* s = "123456789";
+  EXPECT_EQ(wncs_crc8(reinterpret_cast<const uint8_t*>(s), 9), 0xF4);
+}
+
+TEST(Codegen_Protocol, RoundTripsAndCatchesEverySingleBitError) {
+  wncs_frame f{WNCS_FRAME_SPEED, 0xBEEF, 0x1234, -12345};
+  uint8_t w[WNCS_FRAME_LEN];
+  wncs_frame_encode(&f, w);
+  wncs_parser p;
+  wncs_parser_init(&p);
+  wncs_frame g{};
+  int got = 0;
+  for (auto b : w) got += wncs_parser_feed(&p, b, &g);
+  ASSERT_EQ(got, 1);
+  EXPECT_EQ(g.type, f.type);
+  EXPECT_EQ(g.seq, f.seq);
+  EXPECT_EQ(g.ack, f.ack);
+  EXPECT_EQ(g.value, f.value);
+  for (unsigned byte = 1; byte < WNCS_FRAME_LEN; ++byte)
+    for (unsigned bit = 0; bit < 8; ++bit) {
+      uint8_t c[WNCS_FRAME_LEN];
+      std::copy(w, w + WNCS_FRAME_LEN, c);
+      c[byte] ^= static_cast<uint8_t>(1u << bit);
+      wncs_parser_init(&p);
+      int ok = 0;
+      for (auto b : c) ok += wncs_parser_feed(&p, b, &g);
+      EXPECT_EQ(ok, 0) << "byte " << byte << " bit " << bit;
+      // ... and the next good frame is received.
+      int next = 0;
+      for (auto b : w) next += wncs_parser_feed(&p, b, &g);
+      EXPECT_EQ(next, 1) << "byte " << byte << " bit " << bit;
+    }
+}
+
+TEST(Codegen_Protocol, ResynchronisesAfterGarbage) {
+  wncs_parser p;
+  wncs_parser_init(&p);
+  wncs_frame f{WNCS_FRAME_DRIVE, 7, 0xFFFF, 200}, g{};
+  uint8_t w[WNCS_FRAME_LEN];
+  wncs_frame_encode(&f, w);
+  const uint8_t junk[] = {0x00, 0xA5, 0x13, 0xA5, 0xA5, 0x77, 0x01};
+  int got = 0;
+  for (auto b : junk) got += wncs_parser_feed(&p, b, &g);
+  for (int rep = 0; rep < 3; ++rep)
+    for (auto b : w) got += wncs_parser_feed(&p, b, &g);
+  EXPECT_GE(got, 2);  // the junk may swallow the first frame's start, never more than that
+  EXPECT_EQ(g.seq, 7);
+  EXPECT_EQ(g.value, 200);
+}
+
+TEST(Codegen_Protocol, SequenceFilters) {
+  wncs_seq_filter s;
+  wncs_seq_filter_init(&s);
+  // accept_once: each seq once, late ones within 31, across the 16-bit wrap.
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 65534));
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 1));      // newer across the wrap
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 65535));  // late but within the window
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 65535)); // duplicate
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 1));     // duplicate of the newest
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 0));
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 40));
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 5));     // 35 older than the newest: too late
+  EXPECT_EQ(s.stale, 3);
+  // accept_newest: strictly increasing only.
+  wncs_seq_filter_init(&s);
+  EXPECT_TRUE(wncs_seq_accept_newest(&s, 10));
+  EXPECT_FALSE(wncs_seq_accept_newest(&s, 9));
+  EXPECT_FALSE(wncs_seq_accept_newest(&s, 10));
+  EXPECT_TRUE(wncs_seq_accept_newest(&s, 11));
+}
+
+TEST(Codegen_Write, IsAtomicRefusesAnExistingFolderAndCheckFindsDifferences) {
+  fs::path dir = fs::path(test::temp_dir()) / "out";
+  Firmware fw = generate(Config::builtin_default(), {});
+  std::string folder = write_firmware(fw, dir.string(), false);
+  EXPECT_EQ(fs::path(folder), dir / "wncs_controller");
+  EXPECT_TRUE(check_firmware(fw, dir.string()).empty());
+  EXPECT_TRUE(check_firmware(fw, folder).empty());
+  EXPECT_THROW(write_firmware(fw, dir.string(), false), InputError);
+  // Nothing but the sketch folder: no temporary folder left behind.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir)) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 1);
+  // Edit, delete, add: --check names all three.
+  { std::ofstream(fs::path(folder) / "wncs_node.c", std::ios::app) << "// edited\n"; }
+  fs::remove(fs::path(folder) / "wncs_protocol.h");
+  { std::ofstream(fs::path(folder) / "notes.txt") << "x\n"; }
+  auto d = check_firmware(fw, dir.string());
+  ASSERT_EQ(d.size(), 3u);
+  std::map<std::string, std::string> m;
+  for (auto& x : d) m[x.path] = x.what;
+  EXPECT_EQ(m["wncs_node.c"], "differs");
+  EXPECT_EQ(m["wncs_protocol.h"], "missing");
+  EXPECT_EQ(m["notes.txt"], "unexpected");
+  // --force replaces the folder as a whole.
+  write_firmware(fw, dir.string(), true);
+  EXPECT_TRUE(check_firmware(fw, dir.string()).empty());
+  EXPECT_THROW(check_firmware(fw, (dir / "nope").string()), InputError);
+  fs::remove_all(dir);
+}

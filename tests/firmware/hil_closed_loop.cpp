@@ -1,0 +1,91 @@
+// Closed loop on simulated hardware (issue 5): the generated UNO controller firmware in libsimavr
+// against the host build of lib/runtime, same world (lib/sim network, motor, faults), same seed.
+// Passes when every step happens at the same ms with the same seq in both runs (board glue, protocol,
+// time stamps, fault handling), the drives are identical until the first float-rounding divergence
+// (avr-libc's float routines are not bit-identical to IEEE-754 on every operation; the same runtime
+// on Cortex-M3 is, see fw_qemu_replay) which must not come before step 20, and both loops regulate
+// (mean |r - y| over the last quarter below 10 % of r).
+// usage: fw_hil_closed_loop FIRMWARE.elf [duration_s] [drop] [duplicate] [corrupt] [seed]
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+#include "wncs/codegen/hil.hpp"
+#include "wncs/core/config.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/loop.hpp"
+
+using namespace wncs;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s FIRMWARE.elf [duration] [drop] [duplicate] [corrupt] [seed]\n", argv[0]);
+    return 2;
+  }
+  Config cfg = Config::builtin_default();
+  System sys = system_from_config(cfg);
+  sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
+  so.setpoint = sys.pi.setpoint;
+  so.config = &cfg;
+  wncs_ctrl_config cc = sim::runtime_config(sys, so);
+  codegen::hil::LoopOptions lo;
+  lo.network = so.network;
+  lo.duration = argc > 2 ? std::atof(argv[2]) : 4.0;
+  lo.drop = argc > 3 ? std::atof(argv[3]) : 0.0;
+  lo.duplicate = argc > 4 ? std::atof(argv[4]) : 0.0;
+  lo.corrupt = argc > 5 ? std::atof(argv[5]) : 0.0;
+  lo.seed = argc > 6 ? std::strtoull(argv[6], nullptr, 10) : 1;
+
+  auto host = codegen::hil::run_host(sys, cc, lo);
+  auto avr = codegen::hil::run_avr(argv[1], sys, lo);
+  std::printf("network %s, %.1f s, seed %llu: speed frames %llu (lost %llu, dropped %llu, duplicated %llu, corrupted %llu)\n",
+              sim::describe(lo.network).c_str(), lo.duration, static_cast<unsigned long long>(lo.seed),
+              static_cast<unsigned long long>(avr.speed_frames), static_cast<unsigned long long>(avr.lost_in_network),
+              static_cast<unsigned long long>(avr.dropped), static_cast<unsigned long long>(avr.duplicated),
+              static_cast<unsigned long long>(avr.corrupted));
+  if (!avr.firmware_error.empty()) {
+    std::printf("FAIL: %s\n", avr.firmware_error.c_str());
+    return 1;
+  }
+  std::size_t n = std::min(host.steps.size(), avr.steps.size());
+  long timing_mismatches = 0, drive_mismatches = 0;
+  long first_drive_diff = -1;
+  int max_diff = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto& h = host.steps[i];
+    const auto& a = avr.steps[i];
+    if (h.t_ms != a.t_ms || h.seq != a.seq) {
+      if (timing_mismatches < 5)
+        std::printf("step %zu timing differs: host t=%u seq=%u | firmware t=%u seq=%u\n", i, h.t_ms, h.seq, a.t_ms, a.seq);
+      ++timing_mismatches;
+    }
+    if (h.drive != a.drive) {
+      if (first_drive_diff < 0) {
+        first_drive_diff = static_cast<long>(i);
+        std::printf("first drive difference at step %zu (t = %u ms): host %d, firmware %d\n", i, h.t_ms, h.drive, a.drive);
+      }
+      max_diff = std::max(max_diff, std::abs(h.drive - a.drive));
+      ++drive_mismatches;
+    }
+  }
+  auto tail_error = [](const codegen::hil::LoopResult& r) {
+    double err = 0;
+    std::size_t cnt = 0;
+    for (std::size_t i = r.y.size() * 3 / 4; i < r.y.size(); ++i, ++cnt) err += std::fabs(r.y[i] - r.setpoint);
+    return cnt ? err / static_cast<double>(cnt) : 1e9;
+  };
+  double err_fw = tail_error(avr), err_host = tail_error(host);
+  auto cyc = codegen::hil::stats(avr.feedback_cycles);
+  std::printf("steps: host %zu, firmware %zu; timing mismatches %ld; drives identical for the first %ld steps, "
+              "%ld differ afterwards (max %d counts); last-quarter mean |r - y|: firmware %.3f, host %.3f (r = %.1f); "
+              "feedback step cycles min/mean/max %.0f/%.0f/%.0f\n",
+              host.steps.size(), avr.steps.size(), timing_mismatches,
+              first_drive_diff < 0 ? static_cast<long>(n) : first_drive_diff, drive_mismatches, max_diff, err_fw, err_host,
+              avr.setpoint, cyc.min, cyc.mean, cyc.max);
+  bool ok = timing_mismatches == 0 && host.steps.size() == avr.steps.size() && host.steps.size() > 50 &&
+            (first_drive_diff < 0 || first_drive_diff >= 20) && err_fw < 0.1 * std::fabs(avr.setpoint) &&
+            err_host < 0.1 * std::fabs(avr.setpoint);
+  std::printf("%s\n", ok ? "PASS" : "FAIL");
+  return ok ? 0 : 1;
+}

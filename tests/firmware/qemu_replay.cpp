@@ -1,0 +1,43 @@
+// The runtime built for Cortex-M3 (arm-none-eabi-gcc -Os, soft float) under qemu-system-arm matches the
+// host run: the host closed loop's runtime calls (fig12 network, seed 1) are replayed on the board build
+// and every drive must be bit-identical (IEEE-754 single precision on both). Prints instructions per step.
+// usage: fw_qemu_replay WORKDIR [duration_s]
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+
+#include "wncs/codegen/codegen.hpp"
+#include "wncs/codegen/hil.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/loop.hpp"
+
+using namespace wncs;
+
+int main(int argc, char** argv) {
+  if (argc < 2) {
+    std::fprintf(stderr, "usage: %s WORKDIR [duration]\n", argv[0]);
+    return 2;
+  }
+  Config cfg = Config::builtin_default();
+  System sys = system_from_config(cfg);
+  codegen::FirmwareOptions fo;
+  fo.target = codegen::Target::due;
+  codegen::Firmware fw = codegen::generate(cfg, fo);
+  sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
+  so.setpoint = sys.pi.setpoint;
+  so.config = &cfg;
+  codegen::hil::LoopOptions lo;
+  lo.network = so.network;
+  lo.duration = argc > 2 ? std::atof(argv[2]) : 6.0;
+  auto host = codegen::hil::run_host(sys, sim::runtime_config(sys, so), lo);
+  std::filesystem::create_directories(argv[1]);
+  auto q = codegen::hil::replay_on_qemu(fw, host, 20, argv[1]);
+  auto fb = codegen::hil::stats(q.feedback_instructions);
+  auto tk = codegen::hil::stats(q.tick_instructions);
+  std::printf("replayed %zu runtime calls: %ld drives compared, %ld differ; instructions per feedback step "
+              "min/mean/max %.0f/%.0f/%.0f, per tick %.0f/%.0f/%.0f\n",
+              host.events.size(), q.compared, q.mismatches, fb.min, fb.mean, fb.max, tk.min, tk.mean, tk.max);
+  bool ok = q.compared > 50 && q.mismatches == 0;
+  std::printf("%s\n", ok ? "PASS" : "FAIL");
+  return ok ? 0 : 1;
+}

@@ -252,3 +252,40 @@ TEST(Predictor_BadInput, OneClearError) {
     EXPECT_NE(std::string(e.what()).find("tau must be >= 0"), std::string::npos);
   }
 }
+
+// The paper's printed eq. (11) (published numbers as a parametrised check of the paper, not of the code: the
+// code is checked above against direct evaluation). With G_hat = 0.0831/(z - 0.92) as printed, the derivation
+// reproduces f, h, i, j to the printed digits, and finds g = -f where the paper prints g = f (docs/paper-errata.md).
+struct PrintedEq11 {
+  const char* series;
+  double scale;                    // the paper's common factor (3 for Pade: denominator 2500 t^2 + 150 t + 3)
+  std::vector<double> D, f, h, i, j;  // ascending in t_m
+};
+
+class Predictor_Paper : public ::testing::TestWithParam<PrintedEq11> {};
+
+TEST_P(Predictor_Paper, PrintedCoefficientsOfEq11ExceptTheSignOfG) {
+  const auto& P = GetParam();
+  const QRational ghat = exact_discrete_tf({0.0831}, {1.0, -0.92});
+  auto p = derive_predictor(approx::series_by_name(P.series), ghat, 0.02);
+  auto check = [&](const RPoly& got, const std::vector<double>& printed, const char* what) {
+    for (std::size_t k = 0; k < printed.size(); ++k)
+      EXPECT_NEAR(P.scale * to_double(got.at(static_cast<int>(k))), printed[k], 5e-3 * (1 + std::abs(printed[k])))
+          << P.series << " " << what << " t^" << k;
+  };
+  check(p.sp.den.at(0), P.D, "D");
+  check(p.sp.num.at(1), P.f, "f");
+  check(p.sp.den.at(1), P.h, "h");
+  check(p.sp.den.at(2), P.i, "i");
+  check(p.sp.den.at(3), P.j, "j");
+  EXPECT_TRUE(p.sp.num.at(2).is_zero());
+  EXPECT_EQ(p.sp.num.at(3), RPoly::constant(-1) * p.sp.num.at(1));  // g = -f, not the printed g = f
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    Eq11, Predictor_Paper,
+    ::testing::Values(PrintedEq11{"dfr", 1.0, {1.0, 49.0, 954.0}, {0.0, 8.1438}, {1.08, -45.080, -2785.68},
+                                  {-0.84, -49.0, 2709.36}, {-0.92, 45.080, -877.68}},
+                      PrintedEq11{"pade(2,2)", 3.0, {3.0, 150.0, 2500.0}, {0.0, 24.93}, {3.24, -138.0, -7300.0},
+                                  {-2.52, -150.0, 7100.0}, {-2.76, 138.0, -2300.0}}),
+    [](const auto& info) { return std::string(info.param.series) == "dfr" ? "dfr" : "pade22"; });

@@ -21,9 +21,13 @@ std::string qpoly_text(const QPoly& p, const std::string& var_tau = "tau") {
   for (int k = 0; k <= p.degree(); ++k) {
     const RPoly& c = p.at(k);
     if (c.is_zero()) continue;
-    std::string t = c.degree() > 0 ? "(" + to_string(c, var_tau) + ")" : to_string(c, var_tau);
+    const bool neg = c.degree() == 0 && c.at(0) < 0;
+    std::string t = c.degree() > 0 ? "(" + to_string(c, var_tau) + ")" : to_string(neg ? Rational(-c.at(0)) : c.at(0));
     if (k > 0) t += fmt::format(" z^-{}", k);
-    out += (out.empty() ? "" : " + ") + t;
+    if (out.empty())
+      out = (neg ? "-" : "") + t;
+    else
+      out += (neg ? " - " : " + ") + t;
   }
   return out.empty() ? "0" : out;
 }

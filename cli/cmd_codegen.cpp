@@ -133,11 +133,13 @@ int cmd_codegen(const Args& args) {
         t.add({unit + " min", render::num(r.per_step.min)});
         t.add({unit + " mean", render::num(r.per_step.mean)});
         t.add({unit + " max", render::num(r.per_step.max)});
-        t.add({"steps measured", std::to_string(r.steps)});
+        t.add({"control periods measured", std::to_string(r.steps)});
+        t.add({"drives compared with the host run", std::to_string(r.drives_compared)});
+        t.add({"of which differ", std::to_string(r.drive_mismatches)});
       }
-      t.add({"method", r.method});
       t.print(std::cout);
     }
+    std::cerr << "method: " << r.method << "\n";
     return 0;
   }
 

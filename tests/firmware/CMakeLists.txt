@@ -150,3 +150,16 @@ if(ARM_GCC AND QEMU_ARM)
 else()
   wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")
 endif()
+
+# The UNO sketches (.ino + C files) through Debian's Arduino core with arduino-mk; the sketch's files
+# with -Werror (needs -DDECIMAL_DIG=__DECIMAL_DIG__ on Debian 12).
+if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
+  foreach(node controller plant)
+    add_test(NAME firmware.uno_${node}_sketch_builds_with_arduino_mk
+             COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno/wncs_${node} ${fw_out}/arduino_mk_${node})
+    set_tests_properties(firmware.uno_${node}_sketch_builds_with_arduino_mk PROPERTIES
+                         TIMEOUT 170 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
+  endforeach()
+else()
+  wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
+endif()

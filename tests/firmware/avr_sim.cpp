@@ -1,14 +1,17 @@
 #include "avr_sim.hpp"
 
+#include <cstdarg>
 #include <stdexcept>
 
 namespace fwtest {
 
 namespace {
 void no_sleep(avr_t*, avr_cycle_count_t) {}
+void quiet_logger(avr_t*, const int, const char*, va_list) {}
 }  // namespace
 
 AvrSim::AvrSim(const std::string& elf) {
+  avr_global_logger_set(quiet_logger);  // simavr prints "Loaded ..." otherwise
   elf_firmware_t fw{};
   if (elf_read_firmware(elf.c_str(), &fw) != 0) throw std::runtime_error("cannot read firmware " + elf);
   avr_ = avr_make_mcu_by_name("atmega328p");

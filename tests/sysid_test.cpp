@@ -523,3 +523,27 @@ TEST(Options, SysidTableSetsDefaultsAndRejectsTypos) {
     EXPECT_NE(std::string(e.what()).find("s.toml:2"), std::string::npos) << e.what();
   }
 }
+
+TEST(Fit, ProgrammaticDataIsValidatedToo) {
+  IoData d;
+  d.t = {0, 0.1, 0.1, 0.3, 0.4, 0.5};
+  d.u = {0, 1, 1, 1, 1, 1};
+  d.y = {0, 1, 2, 3, 4, 5};
+  try {
+    fit(d);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("data: time must be strictly increasing (sample 3)"), std::string::npos)
+        << e.what();
+  }
+  d.t[2] = 0.2;
+  d.y.pop_back();
+  EXPECT_THROW(fit(d), InputError);
+  d.y = {1, 1, 1, 1, 1, 1};
+  try {
+    fit(d);
+    FAIL();
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("the output is constant"), std::string::npos) << e.what();
+  }
+}

@@ -25,6 +25,11 @@ constexpr ModelRow kModels[] = {
     {Model::first_order_delay, "first-order-delay", true},
 };
 
+/// "line 12" when the data came from a file, else "sample 12" (1-based).
+std::string where(const IoData& d, std::size_t i) {
+  return d.line.size() == d.size() ? fmt::format("line {}", d.line[i]) : fmt::format("sample {}", i + 1);
+}
+
 double median_step(const IoData& d, IndexRange r) {
   std::vector<double> h;
   for (std::size_t i = r.first; i + 1 < r.last; ++i) h.push_back(d.t[i + 1] - d.t[i]);
@@ -317,25 +322,43 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
   res.n_params = 2 + (delay ? 1 : 0) + (opt.offset ? 1 : 0);
   if (opt.restarts < 0) throw InputError(fmt::format("restarts must be >= 0, got {}", opt.restarts));
   if (opt.max_evaluations < 1) throw InputError(fmt::format("max evaluations must be >= 1, got {}", opt.max_evaluations));
-  if (d.size() < 2) throw InputError(fmt::format("{}: too few samples ({})", d.source, d.size()));
+  const std::string src = d.source.empty() ? std::string("data") : d.source;
+  if (d.u.size() != d.t.size() || d.y.size() != d.t.size())
+    throw InputError(fmt::format("{}: t, u and y must have the same length, got {}, {}, {}", src, d.t.size(),
+                                 d.u.size(), d.y.size()));
+  if (d.size() < 2) throw InputError(fmt::format("{}: too few samples ({})", src, d.size()));
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    if (!std::isfinite(d.t[i]) || !std::isfinite(d.u[i]) || !std::isfinite(d.y[i]))
+      throw InputError(fmt::format("{}: t, u and y must be finite ({})", src, where(d, i)));
+    if (i > 0 && !(d.t[i] > d.t[i - 1]))
+      throw InputError(fmt::format("{}: time must be strictly increasing ({})", src, where(d, i)));
+  }
   const IndexRange r = select(d, opt.estimate);
   res.estimate_range = r;
+  const bool whole = opt.estimate.start <= d.t.front() && opt.estimate.stop >= d.t.back();
   if (r.size() < static_cast<std::size_t>(res.n_params + 1))
     throw InputError(fmt::format(
-        "{}: too few samples: {} in the estimation window [{}, {}], but the {} model{} has {} parameters and needs at "
-        "least {}",
-        d.source, r.size(), opt.estimate.start, opt.estimate.stop, model_name(opt.model),
-        opt.offset ? " with offset" : "", res.n_params, res.n_params + 1));
+        "{}: too few samples: {} {}, but the {} model{} has {} parameters and needs at least {}", src, r.size(),
+        whole ? std::string("in the data") : fmt::format("in the estimation window [{}, {}]", opt.estimate.start,
+                                                          opt.estimate.stop),
+        model_name(opt.model), opt.offset ? " with offset" : "", res.n_params, res.n_params + 1));
   {
     const double first = opt.initial == Initial::rest ? 0.0 : d.u[0];
     bool varies = false;
     for (std::size_t i = 0; i < r.last && !varies; ++i) varies = d.u[i] != first;
     if (!varies)
       throw InputError(fmt::format(
-          "{}: the input is constant (u = {} on every sample up to line {}{}): K and a are unidentifiable; the data "
+          "{}: the input is constant (u = {} on every sample up to {}{}): K and a are unidentifiable; the data "
           "need a step, PWM levels or PRBS",
-          d.source, d.u[0], d.line[r.last - 1],
+          src, d.u[0], where(d, r.last - 1),
           opt.initial == Initial::rest ? ", starting from rest" : ", and --initial steady holds it before t_0 too"));
+  }
+  {
+    bool varies = false;
+    for (std::size_t i = r.first + 1; i < r.last && !varies; ++i) varies = d.y[i] != d.y[r.first];
+    if (!varies)
+      throw InputError(fmt::format("{}: the output is constant (y = {} from {} to {}): nothing to identify",
+                                   src, d.y[r.first], where(d, r.first), where(d, r.last - 1)));
   }
   const double dur = d.t[r.last - 1] - d.t[0];
   const double h = median_step(d, r);

@@ -397,10 +397,20 @@ TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
       EXPECT_EQ(s1.points[i].branch[k], s2.points[i].branch[k]);
     }
   }
-  for (std::size_t i : {0u, 37u, 100u}) {
+  for (std::size_t i = 0; i < taus.size(); i += 3) {  // continuation found the same roots as point solves
     const RootsResult r = rightmost_roots(d.with_delay(taus[i]));
-    ASSERT_GE(s2.points[i].roots.size(), 4u);
-    for (std::size_t k = 0; k < 4; ++k) EXPECT_LT(std::abs(r.roots[k].s - s2.points[i].roots[k].s), 1e-10);
+    ASSERT_EQ(s2.points[i].roots.size(), r.roots.size()) << "tau=" << taus[i];
+    for (std::size_t k = 0; k < r.roots.size(); ++k)
+      EXPECT_LT(std::abs(r.roots[k].s - s2.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s))) << "tau=" << taus[i];
+  }
+  // A coarse grid (delay doubling from one point to the next) must not lose roots either.
+  const std::vector<double> coarse{0.1, 0.2, 0.3, 0.4, 0.5};
+  const SweepResult sc = sweep_roots(d, coarse, threads(1));
+  for (std::size_t i = 0; i < coarse.size(); ++i) {
+    const RootsResult r = rightmost_roots(d.with_delay(coarse[i]));
+    ASSERT_EQ(sc.points[i].roots.size(), r.roots.size());
+    for (std::size_t k = 0; k < r.roots.size(); ++k)
+      EXPECT_LT(std::abs(r.roots[k].s - sc.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s))) << "tau=" << coarse[i];
   }
   // Identity: away from the real-root collision near tau = 0.045 (where roots move like a square root), a branch
   // moves continuously, its conjugate shares its number, and the rightmost pair keeps one number.

@@ -62,6 +62,10 @@ std::vector<Root> cut(std::vector<Root> all, int count) {
 /// the spectral method.
 std::vector<Root> continue_roots(const Dde& d, const std::vector<Root>& prev, const std::vector<Root>& prev2,
                                  double ratio, bool extrapolate, const RootsOptions& opt) {
+  // A Newton step longer than a third of the distance between two tracked roots may have jumped branches.
+  double spacing = INFINITY;
+  for (std::size_t a = 0; a < prev.size(); ++a)
+    for (std::size_t b = a + 1; b < prev.size(); ++b) spacing = std::min(spacing, std::abs(prev[a].s - prev[b].s));
   std::vector<Root> up;
   for (std::size_t j = 0; j < prev.size(); ++j) {
     if (prev[j].s.imag() < 0) continue;
@@ -76,6 +80,7 @@ std::vector<Root> continue_roots(const Dde& d, const std::vector<Root>& prev, co
     NewtonResult nr = newton_refine(d, s0, opt.tol, 12);
     if (!nr.converged || !(nr.root.residual <= opt.keep_residual)) return {};
     Root r = nr.root;
+    if (std::abs(r.s - prev[j].s) > spacing / 3) return {};
     if (std::abs(r.s.imag()) <= 1e-12 * (1.0 + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
     if ((r.s.imag() == 0.0) != (prev[j].s.imag() == 0.0)) return {};  // a pair met the real axis: recompute
     for (const auto& u : up)
@@ -144,7 +149,9 @@ SweepResult sweep_roots(const Dde& d, const std::vector<double>& taus, const Swe
         std::vector<Root> prev, prev2;
         for (std::size_t i = c * chunk; i < std::min(total, (c + 1) * chunk); ++i) {
           std::vector<Root> cur;
-          if (!prev.empty()) cur = continue_roots(d.with_delay(taus[i]), prev, prev2,
+          // Continue only over small relative steps (roots of the delay chains scale like 1 / tau).
+          const bool small_step = i > 0 && std::abs(taus[i] - taus[i - 1]) <= 0.05 * taus[i - 1];
+          if (!prev.empty() && small_step) cur = continue_roots(d.with_delay(taus[i]), prev, prev2,
                                                   i >= 2 ? (taus[i] - taus[i - 1]) / (taus[i - 1] - taus[i - 2]) : 0.0,
                                                   i >= c * chunk + 2, wide);
           if (cur.empty()) cur = spectral(taus[i]);

@@ -3,7 +3,7 @@
 // path >= 10x faster than dense. Each target has its baseline in the same run:
 //   BM_Paper4Roots (automatic order)      vs BM_Paper4Roots_FixedOrder60 (a fixed high order, dense)
 //   BM_PaperSweep1000/threads:2           vs BM_PaperSweep1000/threads:1
-//   BM_Chain5000_Sparse                   vs BM_Chain5000_Dense (same matrix, Eigen::EigenSolver)
+//   BM_Chain_Sparse/n:100 (nN = 5000)     vs BM_Chain_Dense/n:100 (same matrix, Eigen::EigenSolver), also n:40
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -65,18 +65,20 @@ void BM_PaperSweep1000(benchmark::State& st) {
 }
 BENCHMARK(BM_PaperSweep1000)->ArgName("threads")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-void chain_5000(benchmark::State& st, Path path) {
-  const Dde d = chain(100);
+/// n (N + 1) = states x (order + 1): 5000 = 100 x 50 (the target) and 2000 = 40 x 50 (dense still affordable).
+void chain_roots(benchmark::State& st, Path path) {
+  const Dde d = chain(static_cast<int>(st.range(0)));
   RootsOptions o;
   o.count = 6;
-  o.order = 49;  // n (N + 1) = 5000
+  o.order = 49;
   o.path = path;
   for (auto _ : st) benchmark::DoNotOptimize(rightmost_roots(d, o));
+  st.counters["nN"] = static_cast<double>(st.range(0) * 50);
 }
-void BM_Chain5000_Sparse(benchmark::State& st) { chain_5000(st, Path::sparse); }
-void BM_Chain5000_Dense(benchmark::State& st) { chain_5000(st, Path::dense); }
-BENCHMARK(BM_Chain5000_Sparse)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Chain5000_Dense)->Unit(benchmark::kMillisecond)->Iterations(1);
+void BM_Chain_Sparse(benchmark::State& st) { chain_roots(st, Path::sparse); }
+void BM_Chain_Dense(benchmark::State& st) { chain_roots(st, Path::dense); }
+BENCHMARK(BM_Chain_Sparse)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Chain_Dense)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 
 }  // namespace
 

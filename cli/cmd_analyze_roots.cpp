@@ -74,7 +74,7 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
     panel.title = fmt::format("Rightmost characteristic roots at tau = {} s", num(tau));
     panel.xlabel = "Re s [1/s]";
     panel.ylabel = "Im s [rad/s]";
-    render::Series ev{"collocation eigenvalues (N = " + std::to_string(r.order) + ")", {}, {}, "points", 1};
+    render::Series ev{fmt::format("collocation eigenvalues (N = {})", r.order), {}, {}, "points", 1};
     double lo = 0;
     for (const auto& x : r.roots) lo = std::min(lo, x.s.real());
     for (const auto& e : tds::collocation_eigenvalues(d, std::max(r.order, 2)))

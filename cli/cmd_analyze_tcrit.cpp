@@ -87,7 +87,7 @@ int cmd_analyze_tcrit(const Args& args) {
     std::cout << fmt::format("Critical delay of {}\n",
                              spec.from_loop ? fmt::format("the loop without predictor (eq. 14) of {}{}", spec.source,
                                                           spec.is_paper ? ", DDE (16)" : "")
-                                            : fmt::format("[dde] of {} ({} delays)", spec.source, spec.dde.delays.size()));
+                                            : fmt::format("[dde] of {} ({} delay{})", spec.source, spec.dde.delays.size(), spec.dde.delays.size() == 1 ? "" : "s"));
     std::cout << fmt::format("method: {}\n", r.method);
     std::cout << fmt::format("stable at tau = 0: {} (rightmost real part {})\n", r.stable_at_zero ? "yes" : "no",
                              num(r.rightmost_at_zero, 6));

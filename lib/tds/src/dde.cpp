@@ -138,7 +138,7 @@ DdeSpec dde_from_config(const Config& cfg, double default_tau) {
       if (!((*delays)[k] >= 0))
         cfg.fail("dde.delays", fmt::format("must be >= 0, got {} (element {})", (*delays)[k], k + 1));
     d.delays = *delays;
-    validate(d, "[dde] of " + cfg.source());
+    validate(d, fmt::format("[dde] of {}", cfg.source()));
     spec.dde = std::move(d);
     spec.from_loop = false;
     return spec;

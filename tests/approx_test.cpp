@@ -222,6 +222,12 @@ TEST(Approx_Ise, UnstableSeriesHasNoInfiniteHorizonValue) {
   EXPECT_NE(r.reason.find("unstable"), std::string::npos);
   ASSERT_TRUE(r.finite_value.has_value());
   EXPECT_GT(*r.finite_value, 0.0);
+  // Over a horizon where e^{t Re p} overflows: no value, a reason, no NaN.
+  IseOptions o;
+  o.horizon = 1e6;
+  const IseResult big = ise(bad, 0.5, o);
+  EXPECT_FALSE(big.value.has_value());
+  EXPECT_NE(big.reason.find("overflows"), std::string::npos);
 }
 
 TEST(Approx_Ise, BadInputThrows) {

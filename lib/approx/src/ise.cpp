@@ -128,7 +128,9 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
   };
 
   if (!infinite) {
-    r.value = finite(r.horizon, &r.head);
+    const double v = finite(r.horizon, &r.head);
+    if (std::isfinite(v)) r.value = v;
+    else r.reason = fmt::format("the ISE over [0, {} s] overflows (an unstable series over a long horizon)", r.horizon);
     return r;
   }
   if (r.stability != Stability::stable) {
@@ -138,7 +140,8 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
                                  pole_list(poles, kAxisTol))
                    : "unstable: a pole in the right half-plane, the step error grows without bound";
     r.finite_horizon = opt.fallback_horizon;
-    r.finite_value = finite(opt.fallback_horizon, &r.head);
+    const double v = finite(opt.fallback_horizon, &r.head);
+    if (std::isfinite(v)) r.finite_value = v;
     return r;
   }
   // Infinite horizon, A Hurwitz. Head over [0, tau] and the state at tau.

@@ -277,7 +277,7 @@ Dde chain(int n, double c, double tau) {
 }  // namespace
 
 TEST(Roots_Paths, DenseAndSparseAgreeAndMatchLambertW) {
-  const int n = 12;
+  const int n = 6;  // small enough for the sanitizer build; bench/ runs n (N + 1) = 5000
   const double c = -0.8, tau = 0.5;
   const Dde d = chain(n, c, tau);
   std::vector<cplx> exact;
@@ -285,7 +285,7 @@ TEST(Roots_Paths, DenseAndSparseAgreeAndMatchLambertW) {
     for (cplx s : lambert_roots(-2 + 2 * std::cos(j * pi / (n + 1)), c, tau, 3)) exact.push_back(s);
   RootsOptions o;
   o.count = 6;
-  o.order = 40;  // n (N + 1) = 492
+  o.order = 30;  // n (N + 1) = 186
   o.path = Path::dense;
   const RootsResult dense = rightmost_roots(d, o);
   o.path = Path::sparse;
@@ -301,7 +301,8 @@ TEST(Roots_Paths, DenseAndSparseAgreeAndMatchLambertW) {
   // The automatic choice goes sparse above the threshold and still finds the same roots.
   RootsOptions big;
   big.count = 6;
-  big.order = 60;  // n (N + 1) = 732 > 600
+  big.order = 30;
+  big.sparse_threshold = 100;  // n (N + 1) = 186 > 100
   const RootsResult r = rightmost_roots(d, big);
   EXPECT_EQ(r.path, Path::sparse);
   ASSERT_EQ(r.roots.size(), dense.roots.size());

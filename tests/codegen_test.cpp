@@ -6,7 +6,6 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
-#include <regex>
 #include <sstream>
 
 #include "../lib/codegen/templates/wncs_protocol.h"
@@ -43,10 +42,13 @@ std::vector<std::vector<float>> table_rows(const std::string& header, const std:
   if (start == std::string::npos) return rows;
   auto end = header.find("      },", start);
   std::string block = header.substr(start, end - start);
-  std::regex row_re(R"(\{ ([^{}]*) \})");
-  for (std::sregex_iterator it(block.begin(), block.end(), row_re), e; it != e; ++it) {
+  // rows look like "        { 1.0f, 49.0f, 954.0f }, \"; the block's first "{" opens the table itself
+  std::size_t pos = block.find('{') + 1;
+  while ((pos = block.find("{ ", pos)) != std::string::npos) {
+    std::size_t close = block.find(" }", pos);
     std::vector<float> row;
-    std::string cells = (*it)[1];
+    std::string cells = block.substr(pos + 2, close - pos - 2);
+    pos = close;
     std::istringstream ss(cells);
     std::string cell;
     while (std::getline(ss, cell, ',')) row.push_back(std::strtof(cell.c_str(), nullptr));

@@ -10,6 +10,8 @@
 
 #include "commands.hpp"
 #include "render/table.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/margin.hpp"
 #include "wncs/tds/crossing.hpp"
 
 namespace wncs::cli {
@@ -44,7 +46,12 @@ int cmd_analyze_tcrit(const Args& args) {
                       "(for P(s) + Q(s) e^{-s tau}: |P(i omega)| = |Q(i omega)|); the direction is the sign of\n"
                       "Re ds/dtau. Several delays ([dde] with more delays): all delays scaled together, sweep of the\n"
                       "rightmost real part plus bisection. For the paper's system the exact t_crit is printed beside\n"
-                      "the paper's Galerkin estimate (0.369 s, Fig. 9). Default: --max-tau 2.",
+                      "the paper's Galerkin estimate (0.369 s, Fig. 9). Default: --max-tau 2.\n\n"
+                      "Also reported: the critical delay of the loop as implemented on the boards (JSON key\n"
+                      "sampled_loop): G(z) by ZOH at T, the PI of eq. (3) summing errors per sample, and a round-trip\n"
+                      "delay of d whole samples; the largest d for which every closed-loop pole is inside the unit\n"
+                      "circle, and tau_crit = d T. It differs from DDE (16), which uses Ki as a continuous gain\n"
+                      "(docs/paper-errata.md).",
                       "  wncs analyze tcrit\n"
                       "  wncs analyze tcrit --format json\n"
                       "  wncs analyze tcrit --config examples/dde-3state.toml --max-tau 5\n"
@@ -60,6 +67,17 @@ int cmd_analyze_tcrit(const Args& args) {
   const tds::DdeSpec spec = tds::dde_from_config(cfg);
   opt.offset = spec.from_loop ? spec.dead_time : 0.0;
   const tds::CriticalResult r = tds::critical_delay(spec.dde, opt);
+  // The loop as actually implemented (issue 4): G(z) by ZOH, the PI of eq. (3), delay in whole samples.
+  std::optional<sim::SampledLoopMargin> sampled;
+  std::string sampled_note;
+  if (spec.from_loop) {
+    const System sys = system_from_config(cfg);
+    const double d = sys.plant.dead_time / sys.T;
+    if (std::abs(d - std::round(d)) < 1e-9)
+      sampled = sim::sampled_loop_margin(sys);
+    else
+      sampled_note = "not computed: plant.dead_time is not a whole number of samples";
+  }
 
   if (parsed->format == Format::json) {
     nlohmann::ordered_json j;
@@ -76,6 +94,12 @@ int cmd_analyze_tcrit(const Args& args) {
     j["max_tau"] = opt.max_tau;
     j["method"] = r.method;
     if (spec.is_paper) j["paper_tau_crit"] = kPaperTcrit;
+    if (sampled)
+      j["sampled_loop"] = {{"max_stable_delay_samples", sampled->max_stable_delay_samples},
+                           {"tau_crit", sampled->tau_crit},
+                           {"limited", sampled->limited}};
+    else
+      j["sampled_loop"] = nullptr;
     std::cout << j.dump(2) << "\n";
   } else if (parsed->format == Format::csv) {
     std::vector<std::vector<std::string>> rows;
@@ -98,6 +122,16 @@ int cmd_analyze_tcrit(const Args& args) {
     if (spec.is_paper)
       std::cout << fmt::format("paper (Galerkin, Fig. 9): {} s   (exact crossing above; see docs/analysis.md)\n",
                                num(kPaperTcrit));
+    if (!sampled_note.empty()) std::cout << "sampled loop as implemented: " << sampled_note << "\n";
+    if (sampled) {
+      if (sampled->max_stable_delay_samples < 0)
+        std::cout << "sampled loop as implemented (ZOH G(z), PI of eq. (3)): unstable even without delay\n";
+      else
+        std::cout << fmt::format(
+            "sampled loop as implemented (ZOH G(z), PI of eq. (3)): stable up to {}{} samples of round-trip delay,\n"
+            "  tau_crit = {} s (a different loop from DDE (16): see docs/paper-errata.md)\n",
+            sampled->limited ? ">= " : "", sampled->max_stable_delay_samples, num(sampled->tau_crit, 6));
+    }
     std::cout << fmt::format("\ncrossings for tau in [0, {}] s:\n", num(opt.max_tau));
     render::Table t({"tau [s]", "omega [rad/s]", "direction", "Re ds/dtau", "residual"});
     for (const auto& c : r.crossings)

@@ -168,3 +168,55 @@ TEST(CliAnalyze, PlotWritesAnImageOrFailsCleanly) {
   const auto bad = run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.pdf"});
   EXPECT_EQ(bad.exit_code, 1);
 }
+
+namespace {
+/// Independent check of the sampled loop: G(z) = b q / (1 - p q) (ZOH of K/(s+a)), PI of eq. (3)
+/// U = (Kp + Ki q/(1-q)) E, round-trip delay q^d: (1-q)(1-pq) + (Kp(1-q) + Ki q) b q^(1+d) = 0 in q = 1/z.
+/// Stable iff every root in q lies outside the unit circle.
+bool sampled_loop_stable(int d) {
+  const double K = 4.159, a = 3.888, T = 0.02, kp = 1.69, ki = 0.1488;
+  const double p = std::exp(-a * T), b = K / a * (1 - p);
+  std::vector<double> c(static_cast<std::size_t>(d) + 3, 0.0);  // ascending in q
+  c[0] += 1;
+  c[1] += -1 - p;
+  c[2] += p;
+  c[static_cast<std::size_t>(d) + 1] += kp * b;
+  c[static_cast<std::size_t>(d) + 2] += (ki - kp) * b;
+  // Roots by the companion matrix of the polynomial in z = 1/q (reverse order): all |z| < 1.
+  const std::size_t n = c.size() - 1;
+  std::vector<std::complex<double>> z(n);
+  // Durand-Kerner on the monic polynomial in z: z^n + c[1] z^(n-1) + ... + c[n].
+  for (std::size_t i = 0; i < n; ++i) z[i] = std::pow(std::complex<double>(0.4, 0.9), static_cast<double>(i));
+  auto f = [&](std::complex<double> x) {
+    std::complex<double> r = 1.0;
+    for (std::size_t k = 1; k <= n; ++k) r = r * x + c[k];
+    return r;
+  };
+  for (int it = 0; it < 2000; ++it)
+    for (std::size_t i = 0; i < n; ++i) {
+      std::complex<double> den = 1.0;
+      for (std::size_t j = 0; j < n; ++j)
+        if (j != i) den *= z[i] - z[j];
+      z[i] -= f(z[i]) / den;
+    }
+  for (auto r : z)
+    if (std::abs(r) >= 1.0) return false;
+  return true;
+}
+}  // namespace
+
+TEST(CliAnalyzeTcrit, SampledLoopAgreesWithAnIndependentRootCount) {
+  auto r = run_wncs({"analyze", "tcrit", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = nlohmann::json::parse(r.out);
+  ASSERT_TRUE(j.contains("sampled_loop"));
+  const int d = j["sampled_loop"]["max_stable_delay_samples"].get<int>();
+  EXPECT_NEAR(j["sampled_loop"]["tau_crit"].get<double>(), d * 0.02, 1e-12);
+  ASSERT_GE(d, 0);
+  for (int k = 0; k <= d; ++k) EXPECT_TRUE(sampled_loop_stable(k)) << "d = " << k;
+  EXPECT_FALSE(sampled_loop_stable(d + 1));
+  // The sampled loop (per-sample Ki of eq. 3) is not DDE (16) (continuous Ki): its margin is smaller.
+  EXPECT_LT(j["sampled_loop"]["tau_crit"].get<double>(), j["tau_crit"].get<double>());
+  auto t = run_wncs({"analyze", "tcrit"});
+  EXPECT_NE(t.out.find("sampled loop as implemented"), std::string::npos) << t.out;
+}

@@ -187,6 +187,23 @@ struct RecoveryCase {
   double K, a, theta;
   Input input;
 };
+// Readable test names in ctest (K_4p159_a_3p888_theta_0_steps) instead of the parameter's bytes.
+void PrintTo(const RecoveryCase& c, std::ostream* os) {
+  *os << "K=" << c.K << " a=" << c.a << " theta=" << c.theta << " input=" << static_cast<int>(c.input);
+}
+std::string recovery_name(const ::testing::TestParamInfo<RecoveryCase>& info) {
+  auto word = [](double v) {
+    std::string s = std::to_string(v);
+    while (!s.empty() && s.back() == '0') s.pop_back();
+    if (!s.empty() && s.back() == '.') s.pop_back();
+    for (auto& ch : s)
+      if (ch == '.') ch = 'p';
+    return s;
+  };
+  const char* in[] = {"steps", "pwm", "prbs"};
+  const auto& c = info.param;
+  return "K_" + word(c.K) + "_a_" + word(c.a) + "_theta_" + word(c.theta) + "_" + in[static_cast<int>(c.input)];
+}
 class FitRecovery : public ::testing::TestWithParam<RecoveryCase> {};
 
 TEST_P(FitRecovery, WithinOnePercentAtOnePercentNoise) {
@@ -222,7 +239,8 @@ INSTANTIATE_TEST_SUITE_P(
                       RecoveryCase{4.159, 3.888, 0.0, Input::prbs}, RecoveryCase{0.5, 0.8, 0.0, Input::prbs},
                       RecoveryCase{4.159, 3.888, 0.15, Input::steps}, RecoveryCase{4.159, 3.888, 0.137, Input::pwm},
                       RecoveryCase{4.159, 3.888, 0.1, Input::prbs}, RecoveryCase{20.0, 12.0, 0.033, Input::prbs},
-                      RecoveryCase{0.5, 0.8, 0.71, Input::steps}));
+                      RecoveryCase{0.5, 0.8, 0.71, Input::steps}),
+    recovery_name);
 
 TEST(Fit, NoiseFreeDataRecoveredToHighAccuracyEvenFromBobyqa) {
   for (Algorithm alg : {Algorithm::lbfgs, Algorithm::bobyqa}) {

@@ -106,14 +106,18 @@ int cmd_discretize_plant(const Args& args) {
   for (const auto& g : out) {
     auto list = [](const std::vector<double>& v) {
       std::string s;
-      for (double x : v) s += (s.empty() ? "" : " ") + render::num(x, 8);
+      for (double x : v) {  // append, not operator+ on temporaries: GCC 12 warns -Wrestrict on that (a false positive)
+        if (!s.empty()) s += ' ';
+        s += render::num(x, 8);
+      }
       return s;
     };
     std::string poles;
-    for (auto z : g.poles())
-      poles += (poles.empty() ? "" : " ") +
-               (std::abs(z.imag()) < 1e-12 ? render::num(z.real(), 8)
-                                           : fmt::format("{}{:+}j", render::num(z.real(), 6), z.imag()));
+    for (auto z : g.poles()) {
+      if (!poles.empty()) poles += ' ';
+      poles += std::abs(z.imag()) < 1e-12 ? render::num(z.real(), 8)
+                                          : fmt::format("{}{:+}j", render::num(z.real(), 6), z.imag());
+    }
     std::vector<std::string> row{discretize::method_name(g.method), positive_powers(g), list(g.num), list(g.den),
                                  poles.empty() ? "-" : poles, render::num(g.dc_gain(), 8)};
     if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 4));

@@ -18,6 +18,9 @@ option(WNCS_FIRMWARE_TESTS "Run the firmware tests (avr-gcc, simavr, arm-none-ea
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(WNCS_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++'s <regex> and <functional> once the
+  # sanitizers instrument them (GCC's manual warns of this); the Release build keeps the warning on.
+  add_compile_options(-Wno-maybe-uninitialized)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

@@ -1,10 +1,9 @@
 // Closed loop on simulated hardware (issue 5): the generated UNO controller firmware in libsimavr
 // against the host build of lib/runtime, same world (lib/sim network, motor, faults), same seed.
 // Passes when every step happens at the same ms with the same seq in both runs (board glue, protocol,
-// time stamps, fault handling), the drives are identical until the first float-rounding divergence
-// (avr-libc's float routines are not bit-identical to IEEE-754 on every operation; the same runtime
-// on Cortex-M3 is, see fw_qemu_replay) which must not come before step 20, and both loops regulate
-// (mean |r - y| over the last quarter below 10 % of r).
+// time stamps, fault handling), every drive is identical (avr-libc's float +, -, *, / round like
+// IEEE-754 binary32, fw_avr_float_ops checks it, so the same runtime gives the same bits), and both
+// loops regulate (mean |r - y| over the last quarter below 10 % of r).
 // usage: fw_hil_closed_loop FIRMWARE.elf [duration_s] [drop] [duplicate] [corrupt] [seed]
 #include <cmath>
 #include <cstdio>
@@ -84,7 +83,7 @@ int main(int argc, char** argv) {
               first_drive_diff < 0 ? static_cast<long>(n) : first_drive_diff, drive_mismatches, max_diff, err_fw, err_host,
               avr.setpoint, cyc.min, cyc.mean, cyc.max);
   bool ok = timing_mismatches == 0 && host.steps.size() == avr.steps.size() && host.steps.size() > 50 &&
-            (first_drive_diff < 0 || first_drive_diff >= 20) && err_fw < 0.1 * std::fabs(avr.setpoint) &&
+            drive_mismatches == 0 && err_fw < 0.1 * std::fabs(avr.setpoint) &&
             err_host < 0.1 * std::fabs(avr.setpoint);
   std::printf("%s\n", ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;

@@ -269,11 +269,15 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
     auto now = take(t);
     to_ctl.erase(t);
     auto sent = ctl.step(t, now, take(t + 1));
+    // A drive enters the network at the ms its step began (s.t_ms), not at the ms the harness
+    // collects it: the firmware's frame may finish on the UART in the next ms (a tick and a step in
+    // the same ms take ~14k of the 16k cycles), and scheduling it from t then delayed it by 1 ms at the
+    // plant, so the two worlds drifted apart (this, not float rounding, made the UNO and host differ).
     for (const auto& s : sent) {
       res.steps.push_back(s);
       double d = net.forward();
       if (d < 0) continue;
-      to_plant.emplace(t + std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::lround(d * 1000.0))),
+      to_plant.emplace(s.t_ms + std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::lround(d * 1000.0))),
                        std::make_pair(s.seq, s.drive));
     }
     if (!res.firmware_error.empty()) break;

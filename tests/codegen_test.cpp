@@ -1,6 +1,7 @@
 // lib/codegen: the generated sketch (determinism, the runtime copied byte for byte, the config header's
 // coefficient table against an independent derivation), the frame protocol (CRC-8 check value, every
 // single-bit error caught, resynchronisation, sequence filters), atomic writing and --check.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cstdlib>
@@ -135,6 +136,13 @@ TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {
       }
       EXPECT_LE(std::fabs(s), 1e-6 * (1 + scale)) << series << " tau^" << j;
     }
+    // The firmware's runtime arrays are sized to exactly this table (wncs_runtime_sizes.h).
+    const File* sizes = find(fw, "src/runtime/wncs/runtime/wncs_runtime_sizes.h");
+    ASSERT_NE(sizes, nullptr);
+    EXPECT_NE(sizes->content.find(fmt::format("#define WNCS_RT_MAX_COEFFS {}\n", std::max(num.size(), den.size()))),
+              std::string::npos) << sizes->content;
+    EXPECT_NE(sizes->content.find(fmt::format("#define WNCS_RT_MAX_TAU_POWERS {}\n", num[0].size())), std::string::npos)
+        << sizes->content;
     EXPECT_EQ(fw.check.points, 201);
     EXPECT_LT(fw.check.max_abs_error, 1e-5 * (1 + fw.check.max_abs_coeff)) << series;
     EXPECT_NE(h.find(".kp = 1.69000006f"), std::string::npos);  // float(1.69) printed to round-trip

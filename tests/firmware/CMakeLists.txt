@@ -12,7 +12,7 @@ pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
 set(fw_dir ${CMAKE_CURRENT_SOURCE_DIR})
 set(fw_out ${CMAKE_CURRENT_BINARY_DIR})
 set(cm3_dir ${PROJECT_SOURCE_DIR}/lib/codegen/templates/qemu)  # startup, semihosting, linker script
-set(AVR_FLAGS -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=c99 -Wall -Wextra -Werror)
+set(AVR_FLAGS -mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections -Wl,--gc-sections)
 set(CM3_FLAGS -mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections)
 set(CM3_LINK -nostartfiles --specs=nano.specs --specs=nosys.specs -T ${cm3_dir}/mps2_an385.ld -Wl,--gc-sections)
 

@@ -55,7 +55,8 @@ class HostController final : public ControllerUnderTest {
       for (auto b : w.b) got = wncs_parser_feed(&parser_, b, &f) != 0;
       if (!got || f.type != WNCS_FRAME_SPEED || !wncs_seq_accept_once(&filter_, f.seq)) continue;
       std::uint16_t seq = 0;
-      float y = static_cast<float>(f.value) / static_cast<float>(scale_);
+      // As the firmware: value * WNCS_SPEED_INV_SCALE, the float nearest 1 / scale.
+      float y = static_cast<float>(f.value) * static_cast<float>(1.0 / scale_);
       float drive = wncs_ctrl_on_feedback(&ctl_, f.ack, y, t * 1000u, &seq);
       auto counts = static_cast<std::int16_t>(drive >= 0.0f ? drive + 0.5f : drive - 0.5f);
       wncs_ctrl_on_sent(&ctl_, seq, t * 1000u);

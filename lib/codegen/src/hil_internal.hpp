@@ -35,10 +35,21 @@ struct Sizes {
 /// Berkeley sizes summed over files (avr-size -B / arm-none-eabi-size -B).
 Sizes size_of(const std::string& size_tool, const std::vector<std::string>& files);
 
+/// What the linked image holds for a set of object files: the sizes (from `nm -S` on the ELF, so
+/// after --gc-sections) of the symbols those objects define, split into flash (code and read-only
+/// data, including `__flash` data on the AVR) and RAM (.data and .bss).
+struct SymbolSizes {
+  long flash = 0, ram = 0;
+};
+/// nm_tool -S --defined-only over `objects` for the names, then over `elf` for the linked sizes.
+SymbolSizes linked_sizes(const std::string& nm_tool, const std::string& elf, const std::vector<std::string>& objects);
+
 struct BuiltFirmware {
   std::string sketch;  ///< the written sketch folder
   std::string elf;
-  Sizes image, runtime, node;
+  Sizes image;
+  SymbolSizes runtime, node;  ///< what lib/runtime's and wncs_node.c's symbols take in the image
+  long node_config_flash = 0; ///< the controller node's k_cfg when it is in flash (0 when it is in RAM)
 };
 /// Write fw under dir and compile its plain-C variant with -Wall -Wextra -Werror -Os.
 BuiltFirmware build_plain(const Firmware& fw, const std::filesystem::path& dir);

@@ -3,7 +3,9 @@
 #include <fmt/format.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -85,6 +87,50 @@ Sizes size_of(const std::string& size_tool, const std::vector<std::string>& file
   return s;
 }
 
+namespace {
+struct NmSymbol {
+  std::string name;
+  long size = 0;
+  char type = '?';
+};
+std::vector<NmSymbol> nm_symbols(const std::string& nm_tool, const std::vector<std::string>& files) {
+  std::string cmd = nm_tool + " -S --defined-only";
+  for (const auto& f : files) {  // appended piecewise: GCC 12 warns (-Wrestrict, falsely) on " " + s
+    cmd.push_back(' ');
+    cmd.append(shell_quote(f));
+  }
+  RunResult r = run_command(cmd);
+  if (r.status != 0) throw InputError(fmt::format("{} failed: {}", nm_tool, r.output));
+  std::vector<NmSymbol> out;
+  std::istringstream in(r.output);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::istringstream ls(line);
+    std::string addr, size, type, name;
+    if (!(ls >> addr >> size >> type >> name) || type.size() != 1) continue;  // symbols without a size
+    out.push_back({name, std::stol(size, nullptr, 16), type[0]});
+  }
+  return out;
+}
+}  // namespace
+
+SymbolSizes linked_sizes(const std::string& nm_tool, const std::string& elf, const std::vector<std::string>& objects) {
+  SymbolSizes s;
+  if (objects.empty()) return s;
+  std::vector<std::string> names;
+  for (const auto& sym : nm_symbols(nm_tool, objects)) names.push_back(sym.name);
+  std::sort(names.begin(), names.end());
+  for (const auto& sym : nm_symbols(nm_tool, {elf})) {
+    if (!std::binary_search(names.begin(), names.end(), sym.name)) continue;
+    char t = static_cast<char>(std::tolower(static_cast<unsigned char>(sym.type)));
+    if (t == 'd' || t == 'b')
+      s.ram += sym.size;
+    else if (t == 't' || t == 'r')
+      s.flash += sym.size;
+  }
+  return s;
+}
+
 BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
   const TargetInfo& ti = target_info(fw.target);
   std::string gcc(ti.compiler);
@@ -92,7 +138,7 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
   std::string folder = write_firmware(fw, dir.string(), true);
   fs::path sk(folder);
   std::string flags = fw.target == Target::uno
-                          ? "-mmcu=atmega328p -DF_CPU=16000000UL -Os -std=c99 -Wall -Wextra -Werror"
+                          ? "-mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections"
                           : "-mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections";
   std::string inc = fmt::format("-I{} -I{}", shell_quote(sk.string()), shell_quote((sk / "src/runtime").string()));
   std::vector<std::string> srcs, objs, runtime_objs, node_objs;
@@ -117,16 +163,23 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
     link.append(shell_quote(o));
   }
   if (fw.target == Target::due)
-    link += fmt::format(" -nostartfiles --specs=nano.specs --specs=nosys.specs -T {} -Wl,--gc-sections",
+    link += fmt::format(" -nostartfiles --specs=nano.specs --specs=nosys.specs -T {}",
                         shell_quote((sk / "plain/sam3x8e.ld").string()));
+  link += " -Wl,--gc-sections";
   link += " -lm";
   RunResult r = run_command(link);
   if (r.status != 0) throw InputError(fmt::format("linking {} failed:\n{}", b.elf, r.output));
   std::string size_tool = fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size";
   require_tool(size_tool);
   b.image = size_of(size_tool, {b.elf});
-  if (!runtime_objs.empty()) b.runtime = size_of(size_tool, runtime_objs);
-  if (!node_objs.empty()) b.node = size_of(size_tool, node_objs);
+  std::string nm_tool = fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm";
+  require_tool(nm_tool);
+  b.runtime = linked_sizes(nm_tool, b.elf, runtime_objs);
+  b.node = linked_sizes(nm_tool, b.elf, node_objs);
+  for (const auto& sym : nm_symbols(nm_tool, {b.elf})) {
+    char t = static_cast<char>(std::tolower(static_cast<unsigned char>(sym.type)));
+    if (sym.name == "k_cfg" && (t == 't' || t == 'r')) b.node_config_flash = sym.size;
+  }
   b.sketch = sk.string();
   return b;
 }
@@ -141,10 +194,16 @@ Report measure(const Firmware& fw, const Config& cfg) {
   r.node = fw.node;
   r.flash_bytes = b.image.text + b.image.data;
   r.ram_bytes = b.image.data + b.image.bss;
-  r.controller_flash_bytes = b.runtime.text + b.runtime.data;
-  r.controller_ram_bytes = b.runtime.data + b.runtime.bss + b.node.data + b.node.bss;
-  r.method = fmt::format("{} -Os plain-C build, sizes by {}", target_info(fw.target).compiler,
-                         fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size");
+  // The controller: lib/runtime's code and constants, plus the node's configuration (k_cfg, the
+  // gains and the tau table the runtime reads: in flash on the AVR, see WNCS_RT_ROM) in flash; the
+  // runtime's and the node's variables in RAM (UART buffers and the clock are the board's).
+  r.controller_flash_bytes = b.runtime.flash + b.node_config_flash;
+  r.controller_ram_bytes = b.runtime.ram + b.node.ram;
+  r.method = fmt::format("{} -Os plain-C build linked with --gc-sections; image sizes by {}, controller sizes by "
+                         "{} -S over the ELF (the symbols lib/runtime and the node define: code + configuration in "
+                         "flash, variables in RAM)",
+                         target_info(fw.target).compiler, fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size",
+                         fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm");
   if (fw.node == Node::controller) detail::measure_steps(fw, cfg, b, tmp.path, r);
   return r;
 }

@@ -10,7 +10,8 @@
 #include "wncs_protocol.h"
 #include "src/runtime/wncs/runtime/controller.h"
 
-static const wncs_ctrl_config k_cfg = WNCS_CTRL_CONFIG_INIT;
+/* In flash on the AVR (WNCS_RT_ROM = __flash): the gains and the tau table take no RAM. */
+static const WNCS_RT_ROM wncs_ctrl_config k_cfg = WNCS_CTRL_CONFIG_INIT;
 static wncs_controller ctl;
 static wncs_parser parser;
 static wncs_seq_filter filter;
@@ -51,7 +52,7 @@ void wncs_node_poll(void) {
     if (in.type != WNCS_FRAME_SPEED || !wncs_seq_accept_once(&filter, in.seq)) continue;
     now = wncs_board_ms(); /* receive stamp t_2pr */
     wncs_board_marker(WNCS_MARK_STEP_BEGIN);
-    drive = wncs_ctrl_on_feedback(&ctl, in.ack, (float)in.value / WNCS_SPEED_SCALE, now * 1000u, &seq);
+    drive = wncs_ctrl_on_feedback(&ctl, in.ack, (float)in.value * WNCS_SPEED_INV_SCALE, now * 1000u, &seq);
     wncs_board_marker(WNCS_MARK_STEP_END);
     counts = to_counts(drive);
     out.type = WNCS_FRAME_DRIVE;
@@ -61,7 +62,7 @@ void wncs_node_poll(void) {
     wncs_frame_encode(&out, wire);
     wncs_board_uart_write(wire, WNCS_FRAME_LEN);
     /* send stamp t_1pr: the ms of the arrival that triggered the step (the step takes well under 1 ms,
-     * about 4,200 cycles = 0.26 ms on the UNO), so RTTs do not depend on where in the ms it ended */
+     * a few thousand cycles on the UNO), so RTTs do not depend on where in the ms it ended */
     wncs_ctrl_on_sent(&ctl, seq, now * 1000u);
     wncs_board_pwm(counts < 0 ? 0u : (counts > 255 ? 255u : (uint8_t)counts));
   }

@@ -1,13 +1,15 @@
 /* Online delay estimator of section 3.1 / eq. (4) (Table 1). Portable C99, see controller.h. */
 #include "wncs/runtime/controller.h"
 
+typedef char wncs_slots_fit_the_answered_mask[WNCS_RT_SEND_SLOTS <= 32 ? 1 : -1];
+
 static void clear_slots(wncs_estimator* est) {
   size_t i;
   for (i = 0; i < WNCS_RT_SEND_SLOTS; ++i) {
     est->sent[i].seq = WNCS_SEQ_NONE;
-    est->sent[i].answered = 0;
     est->sent[i].t_us = 0;
   }
+  est->answered = 0;
 }
 
 int wncs_estimator_init(wncs_estimator* est, const wncs_estimator_config* cfg) {
@@ -31,18 +33,20 @@ void wncs_estimator_on_send(wncs_estimator* est, uint16_t seq, uint32_t t_us) {
   if (seq == WNCS_SEQ_NONE) return;
   s = &est->sent[seq % WNCS_RT_SEND_SLOTS];
   s->seq = seq;
-  s->answered = 0;
   s->t_us = t_us;
+  est->answered &= ~((uint32_t)1u << (seq % WNCS_RT_SEND_SLOTS));
   est->any_sent = 1;
 }
 
 wncs_recv_status wncs_estimator_on_recv(wncs_estimator* est, uint16_t seq, uint32_t t_us) {
   wncs_send_slot* s;
+  uint32_t bit;
   if (seq == WNCS_SEQ_NONE) return WNCS_RECV_UNMATCHED;
   s = &est->sent[seq % WNCS_RT_SEND_SLOTS];
+  bit = (uint32_t)1u << (seq % WNCS_RT_SEND_SLOTS);
   if (s->seq != seq) return WNCS_RECV_UNMATCHED;
-  if (s->answered) return WNCS_RECV_DUPLICATE;
-  s->answered = 1;
+  if (est->answered & bit) return WNCS_RECV_DUPLICATE;
+  est->answered |= bit;
   /* Unsigned difference: correct across clock wrap-around. */
   est->last_rtt_us = t_us - s->t_us;
   if (est->last_rtt_us > est->cfg.tm_cap_us) est->last_rtt_us = est->cfg.tm_cap_us;

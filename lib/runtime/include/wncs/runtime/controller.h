@@ -6,7 +6,8 @@
  * structure of eq. (13) and the PI controller of eq. (3) exactly as in Algorithm 1.
  *
  * Portability contract (the same source is compiled into the simulator and flashed by codegen on
- * AVR and Cortex-M3): C99, only <stdint.h>, <stddef.h> and <math.h>; float arithmetic, no double;
+ * AVR and Cortex-M3): C99 (GNU C99 on the AVR, for __flash), only <stdint.h> and <stddef.h>; float
+ * + - * / and comparisons only (IEEE-754 binary32 on all three targets, so the same bits), no double;
  * no heap, no printf, no static mutable state. All state lives in structs the caller owns.
  *
  * Units: time stamps are uint32_t microseconds from any free-running clock (wrap-around is harmless,
@@ -30,13 +31,36 @@
 extern "C" {
 #endif
 
+/** Where the configuration lives. On the AVR (avr-gcc, GNU C) the configuration and its tau table
+ *  are read from flash through the `__flash` named address space, so they take no RAM; everywhere
+ *  else (and in C++, which has no named address spaces) this is empty and they are ordinary const
+ *  data. Declare the configuration `static const WNCS_RT_ROM wncs_ctrl_config cfg = {...};`. */
+#if defined(__AVR__) && defined(__FLASH) && !defined(__cplusplus)
+#define WNCS_RT_ROM __flash
+#else
+#define WNCS_RT_ROM
+#endif
+
+/* A firmware folder written by `wncs codegen` has wncs_runtime_sizes.h next to this header, sizing the
+ * arrays below to its predictor (a DFR needs 4 coefficients of 3 tau terms). It is found relative to
+ * this file, so every translation unit of the firmware sees the same sizes; elsewhere the defaults
+ * hold. The results do not depend on the sizes: unused entries are zero and skipped. */
+#if defined(__has_include)
+#if __has_include("wncs_runtime_sizes.h")
+#include "wncs_runtime_sizes.h"
+#endif
+#endif
+#ifndef WNCS_RT_MAX_COEFFS
 /** Maximum number of filter coefficients (powers z^0 .. z^-(MAX-1)) of the predictor G_sp(z). */
 #define WNCS_RT_MAX_COEFFS 8
+#endif
+#ifndef WNCS_RT_MAX_TAU_POWERS
 /** Maximum number of tau powers (tau^0 .. tau^(MAX-1)) in each coefficient polynomial. */
 #define WNCS_RT_MAX_TAU_POWERS 8
+#endif
 /** Number of remembered send stamps (ring indexed by seq % WNCS_RT_SEND_SLOTS); a feedback answering
  *  a message more than this many sends old is treated as unmatched. */
-#define WNCS_RT_SEND_SLOTS 32
+#define WNCS_RT_SEND_SLOTS 32 /* at most 32: wncs_estimator.answered has a bit per slot */
 /** Sequence number meaning "answers no message" (e.g. the plant has not received any drive yet). */
 #define WNCS_SEQ_NONE 0xFFFFu
 
@@ -79,17 +103,18 @@ typedef struct {
   uint32_t tm_cap_us;     /**< the vacant-sampling rule never grows t_m beyond this [us], > 0 */
 } wncs_estimator_config;
 
-/** One remembered send stamp. */
+/** One remembered send stamp (6 bytes on the AVR; whether it was answered is a bit of
+ *  wncs_estimator.answered, so a slot has no padding byte). */
 typedef struct {
-  uint16_t seq;      /**< message sequence number, WNCS_SEQ_NONE = empty slot */
-  uint8_t answered;  /**< 1 once a feedback answering it was measured (duplicates are ignored) */
   uint32_t t_us;     /**< send stamp t_1pr */
+  uint16_t seq;      /**< message sequence number, WNCS_SEQ_NONE = empty slot */
 } wncs_send_slot;
 
 /** The estimator's state (section 3.1, eq. (4)); owned by the caller, usable alone (`wncs estimate`). */
 typedef struct {
   wncs_estimator_config cfg;
   wncs_send_slot sent[WNCS_RT_SEND_SLOTS];
+  uint32_t answered;     /**< bit i: the send in slot i was answered (duplicates are then ignored) */
   uint8_t any_sent;      /**< 1 after the first send */
   uint16_t n_arrivals;   /**< matched arrivals since the last tick (saturates) */
   uint32_t last_rtt_us;  /**< RTT of the most recent matched arrival since the last tick */
@@ -136,7 +161,7 @@ typedef struct {
 
 /** The controller's state. */
 typedef struct {
-  const wncs_ctrl_config* cfg; /**< not owned; must outlive the state */
+  const WNCS_RT_ROM wncs_ctrl_config* cfg; /**< not owned; must outlive the state */
   wncs_estimator est;
   float i_sum;                          /**< integral sum of e2 (Algorithm 1) */
   float b[WNCS_RT_MAX_COEFFS];          /**< current numerator coefficients of G_sp(z), b[k] of z^-k */
@@ -156,7 +181,7 @@ typedef struct {
 /** Validate the configuration and reset the state (Algorithm 1 lines 1-2: I_sum = 0, x = y = 0).
  *  Returns 0, or a negative code naming the first bad field: -1 gains/limits, -2 predictor table,
  *  -3 t_m range, -4 estimator. With a bad config the controller outputs drive_min-clamped zero drive. */
-int wncs_ctrl_init(wncs_controller* ctl, const wncs_ctrl_config* cfg, uint32_t t_us);
+int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg, uint32_t t_us);
 /** Sampling instant: run the estimator rules; the ASP re-evaluates its coefficients when t_m changed. */
 void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us);
 /** A feedback y_d arrived at t_us answering message `seq` (Algorithm 1 lines 4-15 and 18-21):
@@ -170,9 +195,10 @@ void wncs_ctrl_on_sent(wncs_controller* ctl, uint16_t seq, uint32_t t_us);
 /** The estimate t_m [s] as the predictor uses it (clamped to [tm_min_s, tm_max_s] for the ASP). */
 float wncs_ctrl_tm_s(const wncs_controller* ctl);
 
-/** Evaluate a tau table at tau [s] into normalised coefficients b[0..n_num-1], a[0..n_den-1] (a[0] = 1).
- *  Returns 0, or -1 if the normaliser P(den[0], tau) is zero or not finite (outputs untouched). */
-int wncs_tau_table_eval(const wncs_tau_table* table, float tau_s, float* b, float* a);
+/** Evaluate a tau table at tau [s] into normalised coefficients b[0..n_num-1], a[0..n_den-1] (a[0] = 1),
+ *  the rest of b[] and a[] zeroed: one division (1 / P(den[0], tau)), then a product per coefficient.
+ *  Returns 0, or -1 if the normaliser is zero or a result is not finite (outputs untouched). */
+int wncs_tau_table_eval(const WNCS_RT_ROM wncs_tau_table* table, float tau_s, float* b, float* a);
 
 #ifdef __cplusplus
 }

@@ -141,6 +141,15 @@ if(AVR_GCC AND ARM_GCC AND AVR_SIZE AND ARM_SIZE)
 else()
   wncs_fw_skip(firmware.every_variant_compiles_with_Werror "avr-gcc or arm-none-eabi-gcc not found")
 endif()
+# The runtime also builds in strict ISO C99 on the AVR (no __flash there: the configuration is then
+# ordinary const data, see WNCS_RT_ROM), for toolchains or IDEs that do not use GNU C.
+if(AVR_GCC)
+  set(sk ${gen_dir}/uno/wncs_controller)
+  set(strict ${AVR_GCC} -mmcu=atmega328p -Os -std=c99 -pedantic -Wall -Wextra -Werror -I${sk}/src/runtime -c)
+  string(REPLACE ";" " " strict "${strict}")
+  add_test(NAME firmware.uno_runtime_compiles_as_strict_c99
+           COMMAND sh -c "${strict} ${sk}/src/runtime/controller.c -o /dev/null && ${strict} ${sk}/src/runtime/estimator.c -o /dev/null")
+endif()
 
 # The UNO controller in simavr, closed loop with the network and motor, against the host runtime.
 if(AVR_GCC AND SIMAVR_FOUND)

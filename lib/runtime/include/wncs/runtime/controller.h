@@ -35,7 +35,7 @@ extern "C" {
  *  are read from flash through the `__flash` named address space, so they take no RAM; everywhere
  *  else (and in C++, which has no named address spaces) this is empty and they are ordinary const
  *  data. Declare the configuration `static const WNCS_RT_ROM wncs_ctrl_config cfg = {...};`. */
-#if defined(__AVR__) && defined(__FLASH) && !defined(__cplusplus)
+#if defined(__AVR__) && defined(__FLASH) && !defined(__STRICT_ANSI__) && !defined(__cplusplus)
 #define WNCS_RT_ROM __flash
 #else
 #define WNCS_RT_ROM

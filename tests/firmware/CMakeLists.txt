@@ -61,6 +61,13 @@ if(AVR_GCC AND SIMAVR_FOUND)
   add_dependencies(fw_simavr_markers fw_pid_v1_compute)
   add_test(NAME firmware.pid_v1_baseline_cycles COMMAND fw_simavr_markers ${fw_out}/pid_v1_compute.elf)
   set_tests_properties(firmware.pid_v1_baseline_cycles PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "calls 500 ")
+  # What one float / integer operation costs on the ATmega328P (the unit of the cycle budget).
+  avr_elf(avr_op_costs ${fw_dir}/baseline/avr_op_costs.c)
+  add_executable(fw_op_costs avr_op_costs.cpp)
+  target_link_libraries(fw_op_costs PRIVATE fw_avrsim)
+  add_dependencies(fw_op_costs fw_avr_op_costs)
+  add_test(NAME firmware.avr_operation_costs COMMAND fw_op_costs ${fw_out}/avr_op_costs.elf)
+  set_tests_properties(firmware.avr_operation_costs PROPERTIES TIMEOUT 60 PASS_REGULAR_EXPRESSION "ops 10")
   # avr-libc's float +, -, *, / and int->float conversions against the host's IEEE-754 binary32:
   # the reason the UNO's drives can (and must) equal the host run's bit for bit.
   set(AVR_EXTRA_FLAGS -I${fw_dir}/float_ops)

@@ -45,7 +45,7 @@ set(QEMU_CMD ${QEMU_ARM} -M mps2-an385 -nographic -monitor none -serial none
 
 # --- Step 1: toolchain proof ------------------------------------------------------------------------
 if(AVR_GCC AND SIMAVR_FOUND)
-  add_library(fw_avrsim STATIC avr_sim.cpp)
+  add_library(fw_avrsim STATIC ${PROJECT_SOURCE_DIR}/lib/codegen/src/avr_sim.cpp)  # the library's wrapper, compiled alone
   target_link_libraries(fw_avrsim PUBLIC PkgConfig::SIMAVR)
   target_include_directories(fw_avrsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   avr_elf(avr_proof ${fw_dir}/proof/avr_proof.c)

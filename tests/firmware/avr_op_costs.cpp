@@ -1,7 +1,7 @@
 // Cycles per arithmetic operation on the ATmega328P (baseline/avr_op_costs.c in simavr), the block
 // overhead subtracted: the unit in which docs/codegen.md explains the controller's cycle budget.
 // Prints one line per operation and "ops 10"; fails if a block is missing or costs nothing.
-// usage: fw_avr_op_costs avr_op_costs.elf
+// usage: fw_run_avr_op_costs avr_op_costs.elf
 #include <algorithm>
 #include <cstdio>
 #include <vector>

@@ -1,5 +1,5 @@
 // Cycle counts between GPIOR0 markers 1 and 2 of an AVR program that stops by itself (cli + sleep):
-// prints "calls N cycles min/mean/max a/b/c". usage: fw_simavr_markers FIRMWARE.elf
+// prints "calls N cycles min/mean/max a/b/c". usage: fw_run_simavr_markers FIRMWARE.elf
 #include <algorithm>
 #include <cstdio>
 #include <vector>

@@ -2,7 +2,7 @@
 // arithmetic (x86-64 SSE, round to nearest even). Passes when every result in the normal range (and
 // every zero/inf) is bit-identical; results in the subnormal range are only counted: avr-libc rounds
 // those differently, and the runtime never works there (its values are drives, speeds and
-// coefficients between 1e-6 and 1e4). usage: fw_float_ops_check avr_float_ops.elf
+// coefficients between 1e-6 and 1e4). usage: fw_run_float_ops_check avr_float_ops.elf
 #include <cmath>
 #include <cstdio>
 #include <cstring>

@@ -188,3 +188,16 @@ if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
 else()
   wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
 endif()
+
+# The DUE sketches (.ino as C++, .c as GNU C11, Cortex-M3) against a stub of the Arduino SAM core's API
+# (due_sketch/Arduino.h; the core itself is not packaged in Debian), with -Werror, linked.
+if(ARM_GCC)
+  foreach(node controller plant relay)
+    add_test(NAME firmware.due_${node}_sketch_builds_against_sam_api
+             COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due/wncs_${node} ${fw_out}/due_sketch_${node})
+    set_tests_properties(firmware.due_${node}_sketch_builds_against_sam_api PROPERTIES
+                         TIMEOUT 120 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  endforeach()
+else()
+  wncs_fw_skip(firmware.due_controller_sketch_builds_against_sam_api "arm-none-eabi-gcc not found")
+endif()

@@ -1,5 +1,7 @@
 #include "common.hpp"
 
+#include "wncs/core/number.hpp"
+
 #include <fmt/format.h>
 #include <unistd.h>
 
@@ -58,16 +60,9 @@ Config load_config(const Parsed& p) {
 }
 
 double parse_number(const std::string& s, std::string_view what) {
-  std::size_t pos = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &pos);
-  } catch (const std::exception&) {
-    pos = 0;
-  }
-  if (pos == 0 || pos != s.size() || !std::isfinite(v))
-    throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, s));
-  return v;
+  auto v = parse_finite(s);
+  if (!v) throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, s));
+  return *v;
 }
 
 std::vector<double> parse_range(const std::string& s, std::string_view what) {

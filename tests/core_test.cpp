@@ -3,6 +3,7 @@
 
 #include <cmath>
 
+#include "wncs/core/number.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/poly.hpp"
@@ -88,4 +89,12 @@ TEST(Range_Check, NaNAndInfRejected) {
   EXPECT_THROW(require_in_range("tau", INFINITY, Range::non_negative()), InputError);
   EXPECT_NO_THROW(require_in_range("tau", 0.0, Range::non_negative()));
   EXPECT_THROW(require_in_range("tau", 0.0, Range::positive()), InputError);
+}
+
+TEST(ParseFinite, WholeStringFiniteNumbersOnly) {
+  EXPECT_EQ(wncs::parse_finite("0.02"), 0.02);
+  EXPECT_EQ(wncs::parse_finite("-1e3"), -1000.0);
+  EXPECT_EQ(wncs::parse_finite(" 5"), 5.0);  // std::stod skips leading blanks
+  for (const char* bad : {"", "abc", "1.5x", "1 ", "inf", "-inf", "nan", "1e999"})
+    EXPECT_FALSE(wncs::parse_finite(bad).has_value()) << bad;
 }

@@ -1,5 +1,7 @@
 #include "wncs/sim/estimate.hpp"
 
+#include "wncs/core/number.hpp"
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -53,14 +55,9 @@ std::vector<TraceEvent> parse_event_log(const std::string& text, const std::stri
     if (f.size() != 3) throw InputError(fmt::format("{}: expected 3 fields t,event,seq, got '{}'", where(), line));
     TraceEvent e;
     e.line = lineno;
-    std::size_t pos = 0;
-    try {
-      e.t_ms = std::stod(f[0], &pos);
-    } catch (const std::exception&) {
-      pos = 0;
-    }
-    if (f[0].empty() || pos != f[0].size() || !std::isfinite(e.t_ms))
-      throw InputError(fmt::format("{}: t must be a finite number of ms, got '{}'", where(), f[0]));
+    auto t = parse_finite(f[0]);
+    if (!t) throw InputError(fmt::format("{}: t must be a finite number of ms, got '{}'", where(), f[0]));
+    e.t_ms = *t;
     if (e.t_ms < 0) throw InputError(fmt::format("{}: t must be >= 0 ms, got {}", where(), e.t_ms));
     if (e.t_ms > 4294967.0) throw InputError(fmt::format("{}: t must be <= 4294967 ms (the 32-bit us clock), got {}", where(), e.t_ms));
     if (!out.empty() && e.t_ms < last_t)
@@ -76,6 +73,7 @@ std::vector<TraceEvent> parse_event_log(const std::string& text, const std::stri
       throw InputError(fmt::format("{}: event must be send, recv or tick, got '{}'", where(), f[1]));
     if (!f[2].empty() && f[2] != "-1") {
       long v = -1;
+      std::size_t pos = 0;
       try {
         v = std::stol(f[2], &pos);
       } catch (const std::exception&) {

@@ -73,6 +73,8 @@ int cmd_simulate(const Args& args) {
       "network round-trip delay: uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (s; each direction gets half) "
       "or trace:FILE (CSV forward,backward in s)  (default: uniform:0.03:0.13)")(
       "loss", po::value<std::string>()->value_name("P"), "packet loss probability per message and direction, [0, 1] (default: 0)")(
+      "duplicate", po::value<std::string>()->value_name("P"),
+      "probability per message and direction that the network delivers a second copy too, [0, 1] (default: 0)")(
       "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
@@ -89,7 +91,9 @@ int cmd_simulate(const Args& args) {
       "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
       "coefficients follow t_m). The plant node applies the last drive received every T, samples the speed\n"
       "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
-      "direction uniform on half the RTT range) and may be lost; reordering follows from the delays.\n"
+      "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
+      "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
+      "the delays.\n"
       "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
       "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
       "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
@@ -130,6 +134,11 @@ int cmd_simulate(const Args& args) {
     if (!(o.network.loss >= 0 && o.network.loss <= 1))
       throw InputError(fmt::format("--loss must be in [0, 1], got {}", o.network.loss));
   }
+  if (vm.count("duplicate")) {
+    o.network.duplicate = parse_number(vm["duplicate"].as<std::string>(), "--duplicate");
+    if (!(o.network.duplicate >= 0 && o.network.duplicate <= 1))
+      throw InputError(fmt::format("--duplicate must be in [0, 1], got {}", o.network.duplicate));
+  }
   if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
   if (vm.count("duration")) {
     o.duration = parse_number(vm["duration"].as<std::string>(), "--duration");
@@ -166,6 +175,7 @@ int cmd_simulate(const Args& args) {
   head["tm"] = o.predictor == sim::PredictorKind::csp ? nlohmann::ordered_json(o.tm_fixed) : nlohmann::ordered_json(nullptr);
   head["delay"] = one.network;
   head["loss"] = o.network.loss;
+  head["duplicate"] = o.network.duplicate;
   head["setpoint"] = o.setpoint;
   head["duration"] = o.duration;
   head["seed"] = o.seed;
@@ -192,7 +202,8 @@ int cmd_simulate(const Args& args) {
       const auto& c = one.counters;
       j["counters"] = {{"ticks", c.ticks},           {"controller_steps", c.controller_steps},
                        {"drives_sent", c.drives_sent}, {"drives_lost", c.drives_lost},
-                       {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost}};
+                       {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost},
+                       {"drives_duplicated", c.drives_duplicated}, {"feedback_duplicated", c.feedback_duplicated}};
       std::cout << j.dump(2) << "\n";
       return 0;
     }
@@ -210,6 +221,10 @@ int cmd_simulate(const Args& args) {
         {"tail_peak_to_peak", num(m.tail_peak_to_peak)},
         {"drives_lost", fmt::format("{} of {}", one.counters.drives_lost, one.counters.drives_sent)},
         {"feedback_lost", fmt::format("{} of {}", one.counters.feedback_lost, one.counters.feedback_sent)}};
+    if (o.network.duplicate > 0) {
+      rows.push_back({"drives_duplicated", fmt::format("{} of {}", one.counters.drives_duplicated, one.counters.drives_sent)});
+      rows.push_back({"feedback_duplicated", fmt::format("{} of {}", one.counters.feedback_duplicated, one.counters.feedback_sent)});
+    }
     if (parsed->format == Format::csv) {
       render::print_csv(std::cout, {"metric", "value"}, rows);
       return 0;

@@ -84,6 +84,8 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--delay", "uniform:0.5:0.2"}, "MIN must be <= MAX"},
       {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
       {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
+      {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim3.toml", "[sim]\nduplicate = 2\n")}, "sim.duplicate"},
       {{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
       {{"simulate", "--predictor", "smith"}, "none, csp, asp"},
       {{"simulate", "--series", "nope"}, "nope"},

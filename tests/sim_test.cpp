@@ -214,9 +214,66 @@ TEST(Network_Input, BadSpecsGetOneClearError) {
   NetworkOptions n;
   n.loss = 1.5;
   EXPECT_NE(msg([&] { validate(n); }).find("loss must be in [0, 1]"), std::string::npos);
+  n.loss = 0;
+  n.duplicate = -0.1;
+  EXPECT_NE(msg([&] { validate(n); }).find("duplicate must be in [0, 1]"), std::string::npos);
   SimOptions o;
   o.duration = -1;
   EXPECT_NE(msg([&] { simulate(paper(), o); }).find("duration"), std::string::npos);
+}
+
+TEST(Network_Duplicate, CopiesAtTheRateNeverEarlierAndTheOriginalsUnchanged) {
+  NetworkOptions n = parse_delay_spec("uniform:0.2:0.4");
+  n.loss = 0.1;
+  NetworkOptions d = n;
+  d.duplicate = 0.3;
+  Network plain(n, 11), dup(d, 11);
+  int copies = 0, delivered = 0;
+  const int N = 20000;
+  for (int i = 0; i < N; ++i) {
+    double a = plain.backward(), b = dup.backward();
+    ASSERT_EQ(a, b) << i;  // the copies come from streams of their own
+    double c = dup.backward_copy(b);
+    if (b < 0) {
+      EXPECT_LT(c, 0.0);  // a lost message has no copy
+      continue;
+    }
+    ++delivered;
+    if (c < 0) continue;
+    ++copies;
+    EXPECT_GE(c, b);     // never before the original
+    EXPECT_LE(c, 0.2);   // and within the model's range
+  }
+  EXPECT_NEAR(static_cast<double>(copies) / delivered, 0.3, 4 * std::sqrt(0.3 * 0.7 / delivered));
+  EXPECT_LT(Network(n, 11).forward_copy(0.1), 0.0);  // duplicate = 0: never
+}
+
+TEST(Simulator_Duplicate, CopiesAreCountedAndTheLoopStillRegulates) {
+  System sys = paper();
+  SimOptions o = scenario("fig10");
+  o.duration = 20;
+  auto base = simulate(sys, o);
+  o.network.duplicate = 0.3;
+  auto r = simulate(sys, o);
+  // Every plant sample is sent once; about 30 % of them arrive twice, and each arrival is a controller step.
+  EXPECT_EQ(r.counters.feedback_sent, base.counters.feedback_sent);
+  double f = static_cast<double>(r.counters.feedback_duplicated) / static_cast<double>(r.counters.feedback_sent);
+  EXPECT_NEAR(f, 0.3, 4 * std::sqrt(0.3 * 0.7 / static_cast<double>(r.counters.feedback_sent)));
+  EXPECT_GT(r.counters.drives_duplicated, 0u);
+  // Arrivals = sent - lost + copies, less those still in flight when the run ends (sent in the last
+  // rtt_max / 2, an original and a copy each).
+  const auto arrivals = r.counters.feedback_sent - r.counters.feedback_lost + r.counters.feedback_duplicated;
+  const auto in_flight = static_cast<std::uint64_t>(2 * std::ceil(0.5 * o.network.rtt_max / sys.T) + 2);
+  EXPECT_LE(r.counters.controller_steps, arrivals);
+  EXPECT_GE(r.counters.controller_steps + in_flight, arrivals);
+  EXPECT_TRUE(r.metrics.stable);
+  EXPECT_LT(std::fabs(r.metrics.steady_state_error), 0.01 * o.setpoint);
+  // The estimator ignores a repeated answer, so every RTT it reports lies in the network's range + T.
+  for (double v : r.trace.rtt)
+    if (v > 0) {
+      EXPECT_GE(v, o.network.rtt_min - 1e-6);
+      EXPECT_LE(v, o.network.rtt_max + sys.T + 1e-6);
+    }
 }
 
 TEST(Network_Uniform, DelaysStayInTheirRangeAndLossRateMatches) {

@@ -59,7 +59,7 @@ SimOptions scenario(std::string_view name, SimOptions o) {
 
 SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   cfg.require_known_keys("sim", {"predictor", "series", "tm_fixed", "tm_min", "tm_max", "tm_initial", "delay", "loss",
-                                 "duration", "seed"});
+                                 "duplicate", "duration", "seed"});
   if (auto p = cfg.string_opt("sim.predictor")) {
     try {
       o.predictor = predictor_from_name(*p, "sim.predictor");
@@ -82,6 +82,7 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
     }
   }
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
+  o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
   o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
   return o;
@@ -330,6 +331,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
           ++res.counters.drives_lost;
         else
           q.push({m.t + dl, order++, true, s, d});
+        if (double dc = net.forward_copy(dl); dc >= 0) {
+          q.push({m.t + dc, order++, true, s, d});
+          ++res.counters.drives_duplicated;
+        }
       }
     } else if (tc <= tp) {
       wncs_ctrl_on_tick(&ctl, to_us(tc));
@@ -355,6 +360,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         ++res.counters.feedback_lost;
       else
         q.push({tp + dl, order++, false, last_seq, static_cast<float>(y)});
+      if (double dc = net.backward_copy(dl); dc >= 0) {
+        q.push({tp + dc, order++, false, last_seq, static_cast<float>(y)});
+        ++res.counters.feedback_duplicated;
+      }
       if (pm.split) {
         x = pm.first.ad * x + pm.first.bd * applied_at(pm.delay_ticks + 1);
         x = pm.second.ad * x + pm.second.bd * applied_at(pm.delay_ticks);

@@ -1,5 +1,9 @@
 #include "wncs/sim/network.hpp"
 
+#include "wncs/core/number.hpp"
+
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -28,16 +32,9 @@ std::vector<std::string> split(std::string_view s, char sep) {
 }
 
 double to_number(const std::string& s, std::string_view what, std::string_view spec) {
-  std::size_t pos = 0;
-  double v = 0;
-  try {
-    v = std::stod(s, &pos);
-  } catch (const std::exception&) {
-    pos = 0;
-  }
-  if (s.empty() || pos != s.size() || !std::isfinite(v))
-    throw InputError(fmt::format("{} '{}': '{}' is not a finite number", what, spec, s));
-  return v;
+  auto v = parse_finite(s);
+  if (!v) throw InputError(fmt::format("{} '{}': '{}' is not a finite number", what, spec, s));
+  return *v;
 }
 
 std::string trim(std::string s) {
@@ -128,6 +125,7 @@ void validate(const NetworkOptions& o) {
   if (!std::isfinite(o.rtt_max) || o.rtt_max < o.rtt_min)
     bad(fmt::format("network rtt_max must be >= rtt_min ({}), got {}", o.rtt_min, o.rtt_max));
   if (!(o.loss >= 0 && o.loss <= 1)) bad(fmt::format("loss must be in [0, 1], got {}", o.loss));
+  if (!(o.duplicate >= 0 && o.duplicate <= 1)) bad(fmt::format("duplicate must be in [0, 1], got {}", o.duplicate));
   if (o.model == DelayModel::bursty) {
     if (!(o.burst_max >= o.rtt_max)) bad(fmt::format("bursty BURST_MAX must be >= MAX ({}), got {}", o.rtt_max, o.burst_max));
     if (!(o.p_good_to_bad >= 0 && o.p_good_to_bad <= 1)) bad("bursty p_good_to_bad must be in [0, 1]");
@@ -163,6 +161,8 @@ std::uint64_t mix_seed(std::uint64_t seed, std::uint64_t index) {
 Network::Network(const NetworkOptions& opt, std::uint64_t seed) : opt_(opt) {
   fwd_.rng.seed(mix_seed(seed, 0xF0));
   bwd_.rng.seed(mix_seed(seed, 0xB0));
+  fwd_copy_.seed(mix_seed(seed, 0xF1));
+  bwd_copy_.seed(mix_seed(seed, 0xB1));
 }
 
 namespace {
@@ -192,5 +192,15 @@ double Network::draw(Direction& d, const std::vector<double>& trace) {
 
 double Network::forward() { return draw(fwd_, opt_.trace_forward); }
 double Network::backward() { return draw(bwd_, opt_.trace_backward); }
+
+double Network::copy(std::mt19937_64& rng, double delay) {
+  if (!(opt_.duplicate > 0) || delay < 0 || !(unit(rng) < opt_.duplicate)) return -1.0;
+  double other = delay;
+  if (opt_.model == DelayModel::uniform || opt_.model == DelayModel::bursty)
+    other = 0.5 * (opt_.rtt_min + (opt_.rtt_max - opt_.rtt_min) * unit(rng));
+  return std::max(delay, other);
+}
+double Network::forward_copy(double delay) { return copy(fwd_copy_, delay); }
+double Network::backward_copy(double delay) { return copy(bwd_copy_, delay); }
 
 }  // namespace wncs::sim

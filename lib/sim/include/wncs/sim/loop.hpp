@@ -44,7 +44,7 @@ struct SimOptions {
 };
 
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duration, seed). Throws InputError naming the key.
+/// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
@@ -74,6 +74,7 @@ struct Metrics {
 /// Counters of one run.
 struct Counters {
   std::uint64_t drives_sent = 0, drives_lost = 0, feedback_sent = 0, feedback_lost = 0;
+  std::uint64_t drives_duplicated = 0, feedback_duplicated = 0;  ///< extra copies the network delivered
   std::uint64_t controller_steps = 0, ticks = 0;
 };
 

@@ -27,6 +27,7 @@ struct NetworkOptions {
   double p_good_to_bad = 0.02;  ///< bursty: per-message probability of entering a burst, [0, 1]
   double p_bad_to_good = 0.2;   ///< bursty: per-message probability of leaving it, (0, 1]
   double loss = 0.0;            ///< per-message loss probability in each direction, [0, 1]
+  double duplicate = 0.0;       ///< per-message probability, each direction, that a second copy arrives too, [0, 1]
   std::vector<double> trace_forward, trace_backward;  ///< trace model: delays [s], >= 0, same length
   std::string trace_source;     ///< file name, for messages
 };
@@ -48,6 +49,13 @@ class Network {
   double forward();
   /// Delay of the next plant -> controller message [s]; negative means lost.
   double backward();
+  /// After forward() / backward() gave a message the delay `delay` (>= 0): the delay of a duplicate copy
+  /// of it, or a negative value when the network does not duplicate it (probability `duplicate`). The
+  /// copy is never earlier than the original: max(delay, an independent draw of the same model; the
+  /// original's delay for constant and trace). Draws come from streams of their own, so the delays and
+  /// losses of a run do not change with `duplicate`.
+  double forward_copy(double delay);
+  double backward_copy(double delay);
 
  private:
   struct Direction {
@@ -56,8 +64,10 @@ class Network {
     std::size_t index = 0;
   };
   double draw(Direction& d, const std::vector<double>& trace);
+  double copy(std::mt19937_64& rng, double delay);
   NetworkOptions opt_;
   Direction fwd_, bwd_;
+  std::mt19937_64 fwd_copy_, bwd_copy_;
 };
 
 /// A 64-bit mixer (splitmix64): derives independent run seeds from (seed, run index).

@@ -20,8 +20,9 @@ constexpr std::string_view kSynopsis =
 
 constexpr std::string_view kDescription =
     "Write a ready Arduino sketch folder DIR/NAME (NAME.ino, the node's C sources, the runtime of\n"
-    "lib/runtime unchanged in src/runtime/, and wncs_config.h with the gains, T, limits, estimator\n"
-    "settings and the predictor's coefficient polynomials in tau) for one node of the paper's testbed\n"
+    "lib/runtime unchanged in src/runtime/ with wncs_runtime_sizes.h sizing its arrays to the series,\n"
+    "and wncs_config.h with the gains, T, limits, estimator settings and the predictor's coefficient\n"
+    "polynomials in tau, kept in flash on the UNO) for one node of the paper's testbed\n"
     "(Fig. 6): the controller AB1 (delay estimator + adaptive Smith predictor + PI, Algorithm 1), the\n"
     "plant AB2 (encoder counting, speed every T, PWM) or the relay AB3 (random delay of [sim] delay).\n"
     "plain/ holds the same node without the Arduino core (register-level board code, main.c, Makefile).\n"
@@ -31,9 +32,11 @@ constexpr std::string_view kDescription =
     "existing DIR/NAME is refused unless --force. --check DIR compares DIR (the sketch folder or its\n"
     "parent) with what would be generated and exits 3 if anything differs (for CI).\n"
     "--report compiles the node with the target's gcc (avr-gcc or arm-none-eabi-gcc, -Os) and prints\n"
-    "flash and RAM (avr-size / arm-none-eabi-size); for the controller it also runs the firmware on\n"
-    "simulated hardware over a fig12 run and gives the cycles per control step in simavr (uno) or\n"
-    "the instructions per step under qemu-system-arm (due). Nothing is written with --report.\n\n"
+    "flash and RAM of the image (avr-size / arm-none-eabi-size) and of the controller's own code,\n"
+    "configuration and variables (nm -S on the linked ELF); for the controller it also runs the\n"
+    "firmware on simulated hardware over a fig12 run and gives the cycles per control period in\n"
+    "simavr (uno) or the instructions under qemu-system-arm (due), and how many drives differ from\n"
+    "the host run of the same runtime (0 expected). Nothing is written with --report.\n\n"
     "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
     "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1).\n"
     "Exit codes: 0 ok, 1 bad input (nothing written), 2 usage, 3 --check found differences.";

@@ -33,6 +33,16 @@ void wncs_node_init(void) {
   wncs_board_pwm(0u);
 }
 
+/* The sampling instants up to ms `now` that have not run yet: the estimator rules (section 3.1). */
+static void run_due_ticks(uint32_t now) {
+  while ((int32_t)(now - next_tick_ms) >= 0) {
+    wncs_board_marker(WNCS_MARK_TICK_BEGIN);
+    wncs_ctrl_on_tick(&ctl, next_tick_ms * 1000u);
+    wncs_board_marker(WNCS_MARK_TICK_END);
+    next_tick_ms += WNCS_T_MS;
+  }
+}
+
 void wncs_node_poll(void) {
   uint8_t byte;
   wncs_frame in, out;
@@ -41,16 +51,14 @@ void wncs_node_poll(void) {
   float drive;
   int16_t counts;
   uint32_t now = wncs_board_ms();
-  if ((int32_t)(now - next_tick_ms) >= 0) { /* sampling instant: estimator rules (section 3.1) */
-    wncs_board_marker(WNCS_MARK_TICK_BEGIN);
-    wncs_ctrl_on_tick(&ctl, next_tick_ms * 1000u);
-    wncs_board_marker(WNCS_MARK_TICK_END);
-    next_tick_ms += WNCS_T_MS;
-  }
+  run_due_ticks(now);
   while (wncs_board_uart_read(&byte)) {
     if (!wncs_parser_feed(&parser, byte, &in)) continue;
     if (in.type != WNCS_FRAME_SPEED || !wncs_seq_accept_once(&filter, in.seq)) continue;
     now = wncs_board_ms(); /* receive stamp t_2pr */
+    /* A tick that fell due while this frame was arriving runs first: the estimator always sees the
+     * tick of ms t before the arrivals stamped t (the order lib/sim and the host run use). */
+    run_due_ticks(now);
     wncs_board_marker(WNCS_MARK_STEP_BEGIN);
     drive = wncs_ctrl_on_feedback(&ctl, in.ack, (float)in.value * WNCS_SPEED_INV_SCALE, now * 1000u, &seq);
     wncs_board_marker(WNCS_MARK_STEP_END);

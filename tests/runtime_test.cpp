@@ -1,6 +1,8 @@
 // lib/runtime: the embedded controller (C99) — estimator rules and Table 1, PI of Algorithm 1, predictor.
 #include <gtest/gtest.h>
 
+#include <random>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -83,6 +85,29 @@ TEST(Estimator_Table1, AgreesWithEquation4FromThePastStampDifferences) {
     }
   }
   EXPECT_EQ(tick, 9u);
+}
+
+TEST(Estimator_Slots, ReusedSlotForgetsTheOldSendAndItsAnsweredFlag) {
+  // seq s and s + WNCS_RT_SEND_SLOTS share a slot: the newer send replaces the older one, and the
+  // answered flag (one bit per slot) starts clear for it.
+  wncs_estimator est;
+  auto cfg = est_cfg();
+  wncs_estimator_init(&est, &cfg);
+  const uint16_t s = 7, s2 = static_cast<uint16_t>(7 + WNCS_RT_SEND_SLOTS);
+  wncs_estimator_on_send(&est, s, 1000);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, s, 9000), WNCS_RECV_MATCHED);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, s, 9500), WNCS_RECV_DUPLICATE);
+  wncs_estimator_on_send(&est, s2, 50000);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, s, 60000), WNCS_RECV_UNMATCHED);  // forgotten
+  EXPECT_EQ(wncs_estimator_on_recv(&est, s2, 61000), WNCS_RECV_MATCHED);
+  EXPECT_EQ(est.last_rtt_us, 11000u);
+  EXPECT_EQ(wncs_estimator_on_recv(&est, s2, 62000), WNCS_RECV_DUPLICATE);
+  // Every slot answered once and only once: all 32 bits.
+  for (uint16_t k = 100; k < 100 + WNCS_RT_SEND_SLOTS; ++k) wncs_estimator_on_send(&est, k, 1000u * k);
+  for (uint16_t k = 100; k < 100 + WNCS_RT_SEND_SLOTS; ++k)
+    EXPECT_EQ(wncs_estimator_on_recv(&est, k, 1000u * k + 500u), WNCS_RECV_MATCHED) << k;
+  for (uint16_t k = 100; k < 100 + WNCS_RT_SEND_SLOTS; ++k)
+    EXPECT_EQ(wncs_estimator_on_recv(&est, k, 1000u * k + 600u), WNCS_RECV_DUPLICATE) << k;
 }
 
 TEST(Estimator_Rules, NormalRejectionDuplicateReorderLossAndWrap) {
@@ -256,6 +281,57 @@ TEST(Controller_Predictor, AspClampsTmToItsRangeAndReevaluatesOnlyOnChange) {
   float b_before = ctl.b[1];
   wncs_ctrl_on_tick(&ctl, 940000u);  // vacant: estimate grows but the clamped t_m does not change
   EXPECT_FLOAT_EQ(ctl.b[1], b_before);
+}
+
+TEST(TauTable, RandomTablesWithZeroTermsMatchDoublePrecisionToAFewUlp) {
+  // Independent computation: the same rational functions in double. Random tables with about a third
+  // of the terms zero (the evaluation skips them) and random tau in [0, 1].
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> coef(-100.0f, 100.0f), u01(0.0f, 1.0f);
+  float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+  double worst = 0;
+  for (int trial = 0; trial < 500; ++trial) {
+    wncs_tau_table t{};
+    t.n_num = static_cast<uint8_t>(1 + trial % WNCS_RT_MAX_COEFFS);
+    t.n_den = static_cast<uint8_t>(1 + (trial / 3) % WNCS_RT_MAX_COEFFS);
+    t.n_pow = static_cast<uint8_t>(1 + (trial / 7) % 4);
+    for (int k = 0; k < WNCS_RT_MAX_COEFFS; ++k)
+      for (int j = 0; j < t.n_pow; ++j) {
+        t.num[k][j] = u01(rng) < 0.35f ? 0.0f : coef(rng);
+        t.den[k][j] = u01(rng) < 0.35f ? 0.0f : coef(rng);
+      }
+    t.den[0][0] = 50.0f + u01(rng) * 50.0f;  // keep the normaliser away from zero on [0, 1]
+    for (int j = 1; j < t.n_pow; ++j) t.den[0][j] = std::fabs(t.den[0][j]);
+    const float tau = u01(rng);
+    ASSERT_EQ(wncs_tau_table_eval(&t, tau, b, a), 0);
+    auto P = [&](const float* p) {
+      double acc = 0;
+      for (int j = t.n_pow - 1; j >= 0; --j) acc = acc * tau + p[j];
+      return acc;
+    };
+    const double d0 = P(t.den[0]);
+    for (int k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
+      const double eb = k < t.n_num ? P(t.num[k]) / d0 : 0.0;
+      const double ea = k == 0 ? 1.0 : (k < t.n_den ? P(t.den[k]) / d0 : 0.0);
+      // Horner in float: a few roundings per term, relative to the size of the terms summed.
+      double scale_b = 0, scale_a = 0;
+      for (int j = 0; j < t.n_pow; ++j) {
+        scale_b += std::fabs(t.num[k][j]) * std::pow(tau, j) / d0;
+        scale_a += std::fabs(t.den[k][j]) * std::pow(tau, j) / d0;
+      }
+      const double tol = 8 * std::numeric_limits<float>::epsilon();
+      EXPECT_LE(std::fabs(b[k] - eb), tol * (scale_b + std::fabs(eb)) + 1e-30) << trial << " b" << k;
+      if (k > 0) {
+        EXPECT_LE(std::fabs(a[k] - ea), tol * (scale_a + std::fabs(ea)) + 1e-30) << trial << " a" << k;
+      }
+      if (eb == 0.0) {
+        EXPECT_EQ(b[k], 0.0f) << trial << " b" << k;  // a zero row stays exactly zero
+      }
+      worst = std::max(worst, std::fabs(b[k] - eb) / (scale_b + 1e-300));
+    }
+    EXPECT_EQ(a[0], 1.0f);
+  }
+  EXPECT_LT(worst, 8 * std::numeric_limits<float>::epsilon());
 }
 
 TEST(TauTable, EvaluatesRatiosOfPolynomialsInTau) {

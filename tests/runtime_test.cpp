@@ -276,11 +276,15 @@ TEST(Controller_Predictor, AspClampsTmToItsRangeAndReevaluatesOnlyOnChange) {
   wncs_ctrl_on_feedback(&ctl, 0, 50.0f, 900000u, nullptr);  // RTT 0.9 s, beyond tm_max
   wncs_ctrl_on_tick(&ctl, 920000u);
   EXPECT_FLOAT_EQ(wncs_ctrl_tm_s(&ctl), 0.2f);
+  EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.0f);  // the tick only runs the estimator rules
+  wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 50.0f, 925000u, nullptr);  // the step evaluates them
   EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.2f);
   EXPECT_NEAR(ctl.b[1], 0.0831f * 1.2f, 1e-6f);
   float b_before = ctl.b[1];
   wncs_ctrl_on_tick(&ctl, 940000u);  // vacant: estimate grows but the clamped t_m does not change
+  wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 50.0f, 945000u, nullptr);
   EXPECT_FLOAT_EQ(ctl.b[1], b_before);
+  EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.2f);
 }
 
 TEST(TauTable, RandomTablesWithZeroTermsMatchDoublePrecisionToAFewUlp) {

@@ -70,7 +70,7 @@ void wncs_node_poll(void) {
     wncs_frame_encode(&out, wire);
     wncs_board_uart_write(wire, WNCS_FRAME_LEN);
     /* send stamp t_1pr: the ms of the arrival that triggered the step (the step takes well under 1 ms,
-     * a few thousand cycles on the UNO), so RTTs do not depend on where in the ms it ended */
+     * at most ~11,000 cycles = 0.7 ms on the UNO), so RTTs do not depend on where in the ms it ended */
     wncs_ctrl_on_sent(&ctl, seq, now * 1000u);
     wncs_board_pwm(counts < 0 ? 0u : (counts > 255 ? 255u : (uint8_t)counts));
   }

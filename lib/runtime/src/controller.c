@@ -131,12 +131,14 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
   return status;
 }
 
-void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us) {
-  float tm;
-  wncs_estimator_on_tick(&ctl->est, t_us);
-  if (!ctl->config_ok || ctl->cfg->predictor != WNCS_PRED_ASP) return;
-  tm = predictor_tm(ctl);
-  /* Recompute only when t_m changed; on failure the previous coefficients stay in use. */
+void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us) { wncs_estimator_on_tick(&ctl->est, t_us); }
+
+/* The ASP's coefficients for the current t_m, evaluated when a step needs them (Algorithm 1 runs
+ * the ASP inside the step) and only if t_m changed since the last evaluation: t_m changes only at
+ * ticks, so this gives the same coefficients as evaluating at every tick, but a tick with no step
+ * after it costs nothing. On failure the previous coefficients stay in use. */
+static void update_coefficients(wncs_controller* ctl) {
+  float tm = predictor_tm(ctl);
   if (tm != ctl->tm_coeff_s && wncs_tau_table_eval(&ctl->cfg->table, tm, ctl->b, ctl->a) == 0) ctl->tm_coeff_s = tm;
 }
 
@@ -188,6 +190,7 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
   ctl->e2 = e2;
   ctl->drive = drive;
   ++ctl->steps;
+  if (c->predictor == WNCS_PRED_ASP) update_coefficients(ctl);
   if (c->predictor != WNCS_PRED_NONE) predictor_step(ctl, drive);
   return drive;
 }

@@ -68,7 +68,7 @@ extern "C" {
 typedef enum {
   WNCS_PRED_NONE = 0, /**< no predictor: e2 = e1 = r - y_d */
   WNCS_PRED_CSP = 1,  /**< classical Smith predictor: coefficients evaluated once at cfg.tm_fixed_s */
-  WNCS_PRED_ASP = 2   /**< adaptive Smith predictor: coefficients re-evaluated whenever t_m changes */
+  WNCS_PRED_ASP = 2   /**< adaptive Smith predictor: coefficients re-evaluated in the step when t_m changed */
 } wncs_predictor_kind;
 
 /** Which rule of section 3.1 produced the estimate at a tick. */
@@ -182,11 +182,11 @@ typedef struct {
  *  Returns 0, or a negative code naming the first bad field: -1 gains/limits, -2 predictor table,
  *  -3 t_m range, -4 estimator. With a bad config the controller outputs drive_min-clamped zero drive. */
 int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg, uint32_t t_us);
-/** Sampling instant: run the estimator rules; the ASP re-evaluates its coefficients when t_m changed. */
+/** Sampling instant: run the estimator rules of section 3.1 (t_m changes only here). */
 void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us);
 /** A feedback y_d arrived at t_us answering message `seq` (Algorithm 1 lines 4-15 and 18-21):
- *  e1 = r - y_d, e2 = e1 - y, PI in position form with the clamps, then the predictor step with
- *  x[n] = DRIVE. Returns DRIVE, finite and within [drive_min, drive_max]; *out_seq (if not NULL)
+ *  e1 = r - y_d, e2 = e1 - y, PI in position form with the clamps, then (ASP) the coefficients for
+ *  the current t_m if it changed since they were last evaluated, and the predictor step with x[n] = DRIVE. Returns DRIVE, finite and within [drive_min, drive_max]; *out_seq (if not NULL)
  *  receives the sequence number to send it with. A NaN/inf y_d is ignored: the previous drive is
  *  returned again (with a new seq). */
 float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq);

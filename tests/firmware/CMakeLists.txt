@@ -176,15 +176,20 @@ else()
   wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")
 endif()
 
+# sketch_tests(<target> <script> <test suffix> <pass regex> <nodes...>): one test per node that builds the
+# generated sketch folder of <target> with <script> SKETCH_DIR OUT_DIR (exit 77: tool missing, skipped).
+function(sketch_tests target script suffix regex)
+  foreach(node ${ARGN})
+    set(t firmware.${target}_${node}_sketch_${suffix})
+    add_test(NAME ${t} COMMAND sh ${script} ${gen_dir}/${target}/wncs_${node} ${fw_out}/${target}_sketch_${node})
+    set_tests_properties(${t} PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "${regex}")
+  endforeach()
+endfunction()
+
 # The UNO sketches (.ino + C files) through Debian's Arduino core with arduino-mk; the sketch's files
 # with -Werror (needs -DDECIMAL_DIG=__DECIMAL_DIG__ on Debian 12).
 if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
-  foreach(node controller plant)
-    add_test(NAME firmware.uno_${node}_sketch_builds_with_arduino_mk
-             COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno/wncs_${node} ${fw_out}/arduino_mk_${node})
-    set_tests_properties(firmware.uno_${node}_sketch_builds_with_arduino_mk PROPERTIES
-                         TIMEOUT 170 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
-  endforeach()
+  sketch_tests(uno ${fw_dir}/arduino_mk_sketch.sh builds_with_arduino_mk "built with the Arduino core: OK" controller plant)
 else()
   wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
 endif()
@@ -192,12 +197,8 @@ endif()
 # The DUE sketches (.ino as C++, .c as GNU C11, Cortex-M3) against a stub of the Arduino SAM core's API
 # (due_sketch/Arduino.h; the core itself is not packaged in Debian), with -Werror, linked.
 if(ARM_GCC)
-  foreach(node controller plant relay)
-    add_test(NAME firmware.due_${node}_sketch_builds_against_sam_api
-             COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due/wncs_${node} ${fw_out}/due_sketch_${node})
-    set_tests_properties(firmware.due_${node}_sketch_builds_against_sam_api PROPERTIES
-                         TIMEOUT 120 SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
-  endforeach()
+  sketch_tests(due ${fw_dir}/due_sketch/build_due_sketch.sh builds_against_sam_api "against the SAM core API stub: OK"
+               controller plant relay)
 else()
   wncs_fw_skip(firmware.due_controller_sketch_builds_against_sam_api "arm-none-eabi-gcc not found")
 endif()

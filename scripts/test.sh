@@ -5,15 +5,19 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
 jobs=$(nproc)
+start=$SECONDS
+stage() { echo "== $1 (at $((SECONDS - start)) s)" >&2; }
 
-echo "== Release build and tests" >&2
+stage "Release build and tests"
 cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
-echo "== Sanitizer build (ASan+UBSan) and tests" >&2
+stage "Sanitizer build (ASan+UBSan) and tests"
+# -g1 (line tables) is enough for the sanitizers' stack traces and compiles much faster than -g.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON -DWNCS_BUILD_BENCH=OFF \
-      -DWNCS_FIRMWARE_TESTS=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g" >/dev/null
+      -DWNCS_FIRMWARE_TESTS=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" >/dev/null
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs"
+stage "done"

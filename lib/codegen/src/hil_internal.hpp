@@ -41,8 +41,17 @@ Sizes size_of(const std::string& size_tool, const std::vector<std::string>& file
 struct SymbolSizes {
   long flash = 0, ram = 0;
 };
-/// nm_tool -S --defined-only over `objects` for the names, then over `elf` for the linked sizes.
-SymbolSizes linked_sizes(const std::string& nm_tool, const std::string& elf, const std::vector<std::string>& objects);
+/// One symbol of `nm -S --defined-only`: name, size in bytes, type letter.
+struct NmSymbol {
+  std::string name;
+  long size = 0;
+  char type = '?';
+};
+/// nm_tool -S --defined-only over `files` (symbols without a size are skipped).
+std::vector<NmSymbol> nm_symbols(const std::string& nm_tool, const std::vector<std::string>& files);
+/// The sizes in the linked image (`elf`, read once with nm_symbols) of the symbols `objects` define.
+SymbolSizes linked_sizes(const std::vector<NmSymbol>& elf, const std::string& nm_tool,
+                         const std::vector<std::string>& objects);
 
 struct BuiltFirmware {
   std::string sketch;  ///< the written sketch folder

@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -87,12 +86,6 @@ Sizes size_of(const std::string& size_tool, const std::vector<std::string>& file
   return s;
 }
 
-namespace {
-struct NmSymbol {
-  std::string name;
-  long size = 0;
-  char type = '?';
-};
 std::vector<NmSymbol> nm_symbols(const std::string& nm_tool, const std::vector<std::string>& files) {
   std::string cmd = nm_tool + " -S --defined-only";
   for (const auto& f : files) {  // appended piecewise: GCC 12 warns (-Wrestrict, falsely) on " " + s
@@ -112,20 +105,24 @@ std::vector<NmSymbol> nm_symbols(const std::string& nm_tool, const std::vector<s
   }
   return out;
 }
+
+namespace {
+bool in_flash(char type) { return type == 't' || type == 'T' || type == 'r' || type == 'R'; }
+bool in_ram(char type) { return type == 'd' || type == 'D' || type == 'b' || type == 'B'; }
 }  // namespace
 
-SymbolSizes linked_sizes(const std::string& nm_tool, const std::string& elf, const std::vector<std::string>& objects) {
+SymbolSizes linked_sizes(const std::vector<NmSymbol>& elf, const std::string& nm_tool,
+                         const std::vector<std::string>& objects) {
   SymbolSizes s;
   if (objects.empty()) return s;
   std::vector<std::string> names;
   for (const auto& sym : nm_symbols(nm_tool, objects)) names.push_back(sym.name);
   std::sort(names.begin(), names.end());
-  for (const auto& sym : nm_symbols(nm_tool, {elf})) {
+  for (const auto& sym : elf) {
     if (!std::binary_search(names.begin(), names.end(), sym.name)) continue;
-    char t = static_cast<char>(std::tolower(static_cast<unsigned char>(sym.type)));
-    if (t == 'd' || t == 'b')
+    if (in_ram(sym.type))
       s.ram += sym.size;
-    else if (t == 't' || t == 'r')
+    else if (in_flash(sym.type))
       s.flash += sym.size;
   }
   return s;
@@ -174,12 +171,11 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
   b.image = size_of(size_tool, {b.elf});
   std::string nm_tool = fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm";
   require_tool(nm_tool);
-  b.runtime = linked_sizes(nm_tool, b.elf, runtime_objs);
-  b.node = linked_sizes(nm_tool, b.elf, node_objs);
-  for (const auto& sym : nm_symbols(nm_tool, {b.elf})) {
-    char t = static_cast<char>(std::tolower(static_cast<unsigned char>(sym.type)));
-    if (sym.name == "k_cfg" && (t == 't' || t == 'r')) b.node_config_flash = sym.size;
-  }
+  const std::vector<NmSymbol> elf_symbols = nm_symbols(nm_tool, {b.elf});
+  b.runtime = linked_sizes(elf_symbols, nm_tool, runtime_objs);
+  b.node = linked_sizes(elf_symbols, nm_tool, node_objs);
+  for (const auto& sym : elf_symbols)
+    if (sym.name == "k_cfg" && in_flash(sym.type)) b.node_config_flash = sym.size;
   b.sketch = sk.string();
   return b;
 }

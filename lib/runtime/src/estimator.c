@@ -30,21 +30,25 @@ int wncs_estimator_init(wncs_estimator* est, const wncs_estimator_config* cfg) {
 
 void wncs_estimator_on_send(wncs_estimator* est, uint16_t seq, uint32_t t_us) {
   wncs_send_slot* s;
+  uint8_t i;
   if (seq == WNCS_SEQ_NONE) return;
-  s = &est->sent[seq % WNCS_RT_SEND_SLOTS];
+  i = (uint8_t)(seq % WNCS_RT_SEND_SLOTS);
+  s = &est->sent[i];
   s->seq = seq;
   s->t_us = t_us;
-  est->answered &= ~((uint32_t)1u << (seq % WNCS_RT_SEND_SLOTS));
+  est->answered &= ~((uint32_t)1u << i);
   est->any_sent = 1;
 }
 
 wncs_recv_status wncs_estimator_on_recv(wncs_estimator* est, uint16_t seq, uint32_t t_us) {
   wncs_send_slot* s;
   uint32_t bit;
+  uint8_t i;
   if (seq == WNCS_SEQ_NONE) return WNCS_RECV_UNMATCHED;
-  s = &est->sent[seq % WNCS_RT_SEND_SLOTS];
-  bit = (uint32_t)1u << (seq % WNCS_RT_SEND_SLOTS);
+  i = (uint8_t)(seq % WNCS_RT_SEND_SLOTS);
+  s = &est->sent[i];
   if (s->seq != seq) return WNCS_RECV_UNMATCHED;
+  bit = (uint32_t)1u << i;
   if (est->answered & bit) return WNCS_RECV_DUPLICATE;
   est->answered |= bit;
   /* Unsigned difference: correct across clock wrap-around. */

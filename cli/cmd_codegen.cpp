@@ -9,6 +9,8 @@
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/codegen/report.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
 
@@ -92,7 +94,11 @@ int cmd_codegen(const Args& args) {
   opt.node = codegen::node_by_name(vm["node"].as<std::string>());
   if (vm.count("series")) opt.series = vm["series"].as<std::string>();
   if (vm.count("name")) opt.name = vm["name"].as<std::string>();
-  codegen::Firmware fw = codegen::generate(cfg, opt);
+  const System sys = system_from_config(cfg);
+  sim::SimOptions settings = sim::design_settings(cfg, sys);
+  if (!opt.series.empty()) settings.series = opt.series;
+  const design::Design design = sim::make_design(sys, settings, &cfg);
+  codegen::Firmware fw = codegen::generate(design, opt);
   bool json = parsed->format == Format::json;
 
   if (vm.count("check")) {
@@ -120,7 +126,8 @@ int cmd_codegen(const Args& args) {
   }
 
   if (vm["report"].as<bool>()) {
-    codegen::Report r = codegen::measure(fw, cfg);
+    const sim::SimOptions fig12 = sim::scenario("fig12", settings);
+    codegen::Report r = codegen::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
     if (json) {
       std::cout << codegen::report_json(r) << "\n";
     } else {

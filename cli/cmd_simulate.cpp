@@ -108,10 +108,7 @@ int cmd_simulate(const Args& args) {
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
-  sim::SimOptions o;
-  o.setpoint = sys.pi.setpoint;
-  o = sim::sim_options_from_config(cfg, o);
-  o.config = &cfg;
+  sim::SimOptions o = sim::design_settings(cfg, sys);
   std::string scen;
   if (vm.count("scenario")) {
     scen = vm["scenario"].as<std::string>();
@@ -155,7 +152,9 @@ int cmd_simulate(const Args& args) {
   unsigned threads = vm.count("threads") ? vm["threads"].as<unsigned>() : 0u;
 
   // The single run (seed --seed) is always computed: it feeds --csv, --events and --plot, and validates options.
-  const sim::SimResult one = sim::simulate(sys, o);
+  const design::Design design = sim::make_design(sys, o, &cfg);
+  const sim::RunOptions run = sim::run_options(o);
+  const sim::SimResult one = sim::simulate(design, run);
   if (vm.count("csv")) write_file_atomic(vm["csv"].as<std::string>(), write_series_csv(one.trace));
   if (vm.count("events")) write_file_atomic(vm["events"].as<std::string>(), write_events_csv(one.events));
   if (vm.count("plot")) {
@@ -241,7 +240,7 @@ int cmd_simulate(const Args& args) {
     return 0;
   }
 
-  const sim::MonteCarloResult r = sim::monte_carlo(sys, o, runs, threads);
+  const sim::MonteCarloResult r = sim::monte_carlo(design, run, runs, threads);
   std::vector<std::pair<std::string, const sim::Distribution*>> metrics{
       {"iae", &r.iae},
       {"ise", &r.ise},

@@ -16,12 +16,21 @@
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/predictor.hpp"
+#include "wncs/sim/loop.hpp"
 
 using namespace wncs;
 using namespace wncs::codegen;
 namespace fs = std::filesystem;
 
 namespace {
+
+// The design `wncs codegen` builds from a system file: its [sim] settings, the series of `o` applied.
+Firmware generate(const Config& cfg, const FirmwareOptions& o) {
+  const System sys = system_from_config(cfg);
+  sim::SimOptions s = sim::design_settings(cfg, sys);
+  if (!o.series.empty()) s.series = o.series;
+  return codegen::generate(sim::make_design(sys, s, &cfg), o);
+}
 
 const File* find(const Firmware& fw, const std::string& path) {
   for (const auto& f : fw.files)

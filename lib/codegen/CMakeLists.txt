@@ -18,7 +18,7 @@ add_library(wncs_codegen src/codegen.cpp src/files.cpp src/report.cpp src/measur
                          templates/wncs_protocol.c ${codegen_inc})
 target_include_directories(wncs_codegen PUBLIC include
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/templates)
-target_link_libraries(wncs_codegen PUBLIC wncs_core wncs_sim wncs_runtime
+target_link_libraries(wncs_codegen PUBLIC wncs_core wncs_design wncs_runtime_adaptor wncs_sim wncs_runtime
                       PRIVATE wncs_discretize wncs_approx fmt::fmt nlohmann_json::nlohmann_json)
 pkg_check_modules(SIMAVR IMPORTED_TARGET simavr)
 if(SIMAVR_FOUND)

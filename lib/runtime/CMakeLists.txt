@@ -6,3 +6,9 @@ target_include_directories(wncs_runtime PUBLIC include)
 if(NOT MSVC)
   target_link_libraries(wncs_runtime PUBLIC m)
 endif()
+
+# The host <-> runtime bridge (C++, host only; not copied into the firmware): a Design as the runtime's
+# configuration and tau table (adaptor/include/wncs/runtime/adaptor.hpp).
+add_library(wncs_runtime_adaptor adaptor/adaptor.cpp)
+target_include_directories(wncs_runtime_adaptor PUBLIC adaptor/include)
+target_link_libraries(wncs_runtime_adaptor PUBLIC wncs_runtime wncs_design wncs_discretize wncs_core PRIVATE fmt::fmt)

@@ -26,7 +26,6 @@ int main(int argc, char** argv) {
   System sys = system_from_config(cfg);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   so.setpoint = sys.pi.setpoint;
-  so.config = &cfg;
   wncs_ctrl_config cc = sim::runtime_config(sys, so);
   codegen::hil::LoopOptions lo;
   lo.network = so.network;

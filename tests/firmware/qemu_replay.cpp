@@ -22,10 +22,9 @@ int main(int argc, char** argv) {
   System sys = system_from_config(cfg);
   codegen::FirmwareOptions fo;
   fo.target = codegen::Target::due;
-  codegen::Firmware fw = codegen::generate(cfg, fo);
+  codegen::Firmware fw = codegen::generate(sim::make_design(sys, sim::design_settings(cfg, sys), &cfg), fo);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   so.setpoint = sys.pi.setpoint;
-  so.config = &cfg;
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 2 ? std::atof(argv[2]) : 6.0;

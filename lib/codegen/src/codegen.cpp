@@ -1,5 +1,5 @@
 // Firmware generation: pick the templates for (target, node), fill in the board settings and, for the
-// controller, the runtime configuration lib/sim would run (gains, limits, estimator, predictor table).
+// controller, the runtime configuration lib/sim runs for the same design (gains, limits, estimator, predictor table).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -9,13 +9,12 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "wncs/approx/series.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/predictor.hpp"
+#include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
-#include "wncs/sim/loop.hpp"
 
 #ifndef WNCS_VERSION
 #define WNCS_VERSION "0.1.0"
@@ -92,71 +91,40 @@ struct ControllerPart {
   int n_coeffs = 1, n_pow = 1;  // the table's sizes (WNCS_RT_MAX_COEFFS / _TAU_POWERS of the firmware)
 };
 
-// The controller's configuration: exactly what lib/sim's simulate() runs for the same system file.
-ControllerPart controller_part(const Config& cfg, const System& sys, const sim::SimOptions& so) {
+// The controller's configuration: exactly what lib/sim's simulate() runs for the same design
+// (runtime::make_controller_config), written as the WNCS_CTRL_CONFIG_INIT macro.
+ControllerPart controller_part(const design::Design& d) {
+  const System& sys = d.system;
+  const design::PredictorDesign& so = d.predictor;
   ControllerPart out;
-  out.series = so.series;
-  out.predictor = sim::predictor_name(so.predictor);
+  out.series = so.series_name;
+  out.predictor = design::predictor_name(so.kind);
+  const runtime::ControllerSetup setup = runtime::make_controller_config(d);
+  // Float range first: a coefficient beyond FLT_MAX would become inf on the board.
+  runtime::require_float_range(setup, so.series_name);
   std::string comments;
-  if (so.predictor != sim::PredictorKind::none) {
-    auto series = approx::series_by_name(so.series, &cfg);
-    auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
-    // Float range first: a coefficient beyond FLT_MAX would become inf on the board.
-    auto check_range = [&](const std::vector<Poly>& ps, const char* which) {
-      for (std::size_t k = 0; k < ps.size(); ++k)
-        for (std::size_t j = 0; j < ps[k].c.size(); ++j)
-          if (!std::isfinite(ps[k].c[j]) || std::fabs(ps[k].c[j]) > static_cast<double>(FLT_MAX))
-            throw InputError(fmt::format(
-                "series '{}': {} coefficient of z^-{} (tau^{}) is {:.6g}, outside float range (|x| <= {:.6g}); "
-                "the boards compute in float",
-                so.series, which, k, j, ps[k].c[j], static_cast<double>(FLT_MAX)));
-    };
-    check_range(filter.num, "numerator");
-    check_range(filter.den, "denominator");
+  if (setup.filter) {
+    const auto& filter = *setup.filter;
     comments += fmt::format(" * Predictor G_sp(z) = (1 - G_dm(z)) G_hat(z), eqs. (9)-(11), series '{}', T = {} s:\n",
-                            so.series, sys.T);
+                            so.series_name, sys.T);
     for (std::size_t k = 0; k < filter.num.size(); ++k)
       comments += fmt::format(" *   num z^-{}: {}\n", k, poly_text(filter.num[k]));
     for (std::size_t k = 0; k < filter.den.size(); ++k)
       comments += fmt::format(" *   den z^-{}: {}\n", k, poly_text(filter.den[k]));
     comments += " *   (each divided by den z^-0 at the current t_m; the difference equation is eq. (12))\n";
   }
-  wncs_ctrl_config rc = sim::runtime_config(sys, so);
+  const wncs_ctrl_config& rc = setup.config;
   if (rc.drive_min < -32768.0f || rc.drive_max > 32767.0f)
     throw InputError(fmt::format("controller drive range [{}, {}] must lie within int16 [-32768, 32767] "
                                  "(the drive frame carries it as int16){}",
-                                 sys.pi.drive_min, sys.pi.drive_max, cfg.where("controller.drive_max")));
+                                 sys.pi.drive_min, sys.pi.drive_max, d.origin.at("controller.drive_max")));
 
   // Evidence: the runtime's float evaluation against the exact double one on a t_m grid.
-  if (so.predictor != sim::PredictorKind::none) {
-    auto series = approx::series_by_name(so.series, &cfg);
-    auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
-    CoefficientCheck& ch = out.check;
-    ch.tm_lo = so.predictor == sim::PredictorKind::csp ? so.tm_fixed : so.tm_min;
-    ch.tm_hi = so.predictor == sim::PredictorKind::csp ? so.tm_fixed : so.tm_max;
-    ch.points = so.predictor == sim::PredictorKind::csp ? 1 : 201;
-    for (int i = 0; i < ch.points; ++i) {
-      double tau = ch.points == 1 ? ch.tm_lo : ch.tm_lo + (ch.tm_hi - ch.tm_lo) * i / (ch.points - 1);
-      float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
-      if (wncs_tau_table_eval(&rc.table, static_cast<float>(tau), b, a) != 0)
-        throw InputError(fmt::format("series '{}': the predictor's coefficients at t_m = {:.6g} s overflow float "
-                                     "range (or their normaliser vanishes); the boards compute in float",
-                                     so.series, tau));
-      auto exact = discretize::evaluate(filter, tau);
-      for (std::size_t k = 0; k < exact.num.size(); ++k) {
-        ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - exact.num[k]));
-        ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(exact.num[k]));
-      }
-      for (std::size_t k = 0; k < exact.den.size(); ++k) {
-        ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(a[k]) - exact.den[k]));
-        ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(exact.den[k]));
-      }
-    }
-  }
+  out.check = runtime::check_float_table(setup, so);
 
   std::string s = "/* Controller configuration (lib/runtime wncs_ctrl_config), the one `wncs simulate` runs:\n";
   s += fmt::format(" * PI of eq. (3) / Algorithm 1: Kp = {}, Ki = {}, |I_sum| <= {}, drive in [{}, {}], r = {}.\n",
-                   sys.pi.kp, sys.pi.ki, sys.pi.i_thres, sys.pi.drive_min, sys.pi.drive_max, so.setpoint);
+                   sys.pi.kp, sys.pi.ki, sys.pi.i_thres, sys.pi.drive_min, sys.pi.drive_max, d.setpoint);
   s += fmt::format(" * Predictor: {} (t_m clamp [{}, {}] s, CSP t_m = {} s).\n", out.predictor, so.tm_min, so.tm_max,
                    so.tm_fixed);
   s += comments + " */\n";
@@ -233,7 +201,7 @@ FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
   return base;
 }
 
-Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
+Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   const TargetInfo& ti = target_info(opt.target);
   Firmware fw;
   fw.target = opt.target;
@@ -249,31 +217,28 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
     throw InputError(fmt::format("encoder_lines must be in [1, 1000], got {}", opt.encoder_lines));
   if (opt.relay_seed == 0) throw InputError("relay_seed must be nonzero (xorshift32 has no zero state)");
 
-  System sys = system_from_config(cfg);
+  const System& sys = d.system;
   double t_ms = sys.T * 1000.0;
   if (std::fabs(t_ms - std::round(t_ms)) > 1e-9 * std::max(1.0, t_ms) || std::round(t_ms) < 1 || t_ms > 60000)
     throw InputError(fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
                                  "1 ms clock, got {}{}",
-                                 sys.T, cfg.where("sampling.T")));
-  sim::SimOptions so = sim::sim_options_from_config(cfg);
-  so.setpoint = sys.pi.setpoint;
-  so.config = &cfg;
-  if (!opt.series.empty()) so.series = opt.series;
+                                 sys.T, d.origin.at("sampling.T")));
 
-  std::string source = std::filesystem::path(cfg.source()).filename().string();
+  std::string source = std::filesystem::path(d.origin.source).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
-  if (opt.node == Node::controller) command += fmt::format(" --series {}", so.series);
+  if (opt.node == Node::controller) command += fmt::format(" --series {}", d.predictor.series_name);
   if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
 
   // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
   double d_lo = 0, d_hi = 0;
-  switch (so.network.model) {
-    case sim::DelayModel::constant: d_lo = d_hi = so.network.rtt_min / 2; break;
-    case sim::DelayModel::uniform: d_lo = so.network.rtt_min / 2; d_hi = so.network.rtt_max / 2; break;
+  const design::NetworkOptions& net = d.network;
+  switch (net.model) {
+    case design::DelayModel::constant: d_lo = d_hi = net.rtt_min / 2; break;
+    case design::DelayModel::uniform: d_lo = net.rtt_min / 2; d_hi = net.rtt_max / 2; break;
     default:
       if (opt.node == Node::relay)
         throw InputError(fmt::format("the relay node emulates constant or uniform delays; [sim] delay is '{}'{}",
-                                     sim::describe(so.network), cfg.where("sim.delay")));
+                                     design::describe(net), d.origin.at("sim.delay")));
   }
   fw.relay_delay_min_ms = static_cast<std::uint32_t>(std::lround(d_lo * 1000.0));
   fw.relay_delay_max_ms = static_cast<std::uint32_t>(std::lround(d_hi * 1000.0));
@@ -298,14 +263,14 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
   h += fmt::format("#define WNCS_SPEED_INV_SCALE {}  /* 1 / WNCS_SPEED_SCALE: the controller multiplies (a division costs ~500 AVR cycles) */\n",
                    float_lit(static_cast<float>(1.0 / opt.speed_scale)));
   h += fmt::format("#define WNCS_RELAY_DELAY_MIN_MS {}u /* relay: per-frame delay, uniform ([sim] delay {}) */\n",
-                   fw.relay_delay_min_ms, sim::describe(so.network));
+                   fw.relay_delay_min_ms, design::describe(net));
   h += fmt::format("#define WNCS_RELAY_DELAY_MAX_MS {}u\n", fw.relay_delay_max_ms);
   h += fmt::format("#define WNCS_RELAY_LOSS_PER_65536 {}u /* relay: per-frame loss probability * 65536 ([sim] loss) */\n",
-                   std::lround(std::clamp(so.network.loss, 0.0, 1.0) * 65535.0));
+                   std::lround(std::clamp(net.loss, 0.0, 1.0) * 65535.0));
   h += fmt::format("#define WNCS_RELAY_SEED {}u\n\n", opt.relay_seed);
   std::string sizes;  // the controller's wncs_runtime_sizes.h
   if (opt.node == Node::controller) {
-    ControllerPart cp = controller_part(cfg, sys, so);
+    ControllerPart cp = controller_part(d);
     h += cp.init;
     sizes = fmt::format(
         "/* Array sizes of lib/runtime for this firmware: the predictor's series '{}' needs {} filter\n"

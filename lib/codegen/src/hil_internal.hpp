@@ -6,7 +6,6 @@
 
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/codegen/report.hpp"
-#include "wncs/core/config.hpp"
 
 namespace wncs::codegen::detail {
 
@@ -64,8 +63,8 @@ struct BuiltFirmware {
 BuiltFirmware build_plain(const Firmware& fw, const std::filesystem::path& dir);
 
 /// Fill r.per_step, r.tick, r.feedback, r.steps, r.drives_compared/mismatches and r.method.
-void measure_steps(const Firmware& fw, const Config& cfg, const BuiltFirmware& b, const std::filesystem::path& dir,
-                   Report& r);
+void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run,
+                   const BuiltFirmware& b, const std::filesystem::path& dir, Report& r);
 
 }  // namespace wncs::codegen::detail
 
@@ -75,8 +74,6 @@ struct LoopOptions;
 }  // namespace wncs::codegen::hil
 
 namespace wncs::codegen::detail {
-/// The fig12 scenario of [sim] (network, seed, duration) for the measurement runs.
-hil::LoopOptions fig12_options(const Config& cfg);
 /// Cortex-M3: replay the host run's controller events on the runtime under qemu-system-arm and count
 /// instructions per step; fills r like measure_steps.
 void measure_due(const Firmware& fw, const BuiltFirmware& b, const hil::LoopResult& host,

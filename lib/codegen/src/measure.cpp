@@ -7,40 +7,21 @@
 #include "wncs/codegen/hil.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
-#include "wncs/sim/loop.hpp"
+#include "wncs/runtime/adaptor.hpp"
 
 namespace wncs::codegen::detail {
 
-namespace {
-
-/// What generate() configured the controller with (same system file, same series).
-wncs_ctrl_config controller_config(const Firmware& fw, const Config& cfg, const System& sys) {
-  sim::SimOptions so = sim::sim_options_from_config(cfg);
-  so.setpoint = sys.pi.setpoint;
-  so.config = &cfg;
-  if (!fw.series.empty()) so.series = fw.series;
-  return sim::runtime_config(sys, so);
-}
-
-}  // namespace
-
-hil::LoopOptions fig12_options(const Config& cfg) {
-  sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
+void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run,
+                   const BuiltFirmware& b, const std::filesystem::path& dir, Report& r) {
+  const System& sys = d.system;
+  // What generate() configured the controller with: the same design.
+  wncs_ctrl_config cc = runtime::make_controller_config(d).config;
   hil::LoopOptions lo;
-  lo.network = so.network;
-  lo.seed = so.seed;
-  lo.duration = so.duration;
-  return lo;
-}
-
-void measure_steps(const Firmware& fw, const Config& cfg, const BuiltFirmware& b, const std::filesystem::path& dir,
-                   Report& r) {
-  System sys = system_from_config(cfg);
-  wncs_ctrl_config cc = controller_config(fw, cfg, sys);
-  hil::LoopOptions lo = fig12_options(cfg);
-  auto opts = options_from_config(cfg);
-  lo.speed_scale = opts.speed_scale;
-  lo.baud = static_cast<std::uint32_t>(opts.baud);
+  lo.network = run.network;
+  lo.seed = run.seed;
+  lo.duration = run.duration;
+  lo.speed_scale = opt.speed_scale;
+  lo.baud = static_cast<std::uint32_t>(opt.baud);
   hil::LoopResult host = hil::run_host(sys, cc, lo);
   if (fw.target == Target::uno) {
     hil::LoopResult avr = hil::run_avr(b.elf, sys, lo);
@@ -61,7 +42,7 @@ void measure_steps(const Firmware& fw, const Config& cfg, const BuiltFirmware& b
         "{}; cycles: simavr ATmega328P at 16 MHz, GPIOR0 markers around wncs_ctrl_on_tick and "
         "wncs_ctrl_on_feedback, summed per control period T, closed loop with the network ({}) and motor for {} s "
         "(fig12, seed {})",
-        r.method, sim::describe(lo.network), lo.duration, lo.seed);
+        r.method, design::describe(lo.network), lo.duration, lo.seed);
   } else {
     measure_due(fw, b, host, dir, r);
   }

@@ -182,7 +182,7 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
 
 }  // namespace detail
 
-Report measure(const Firmware& fw, const Config& cfg) {
+Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run) {
   detail::TempDir tmp;
   detail::BuiltFirmware b = detail::build_plain(fw, tmp.path);
   Report r;
@@ -200,7 +200,7 @@ Report measure(const Firmware& fw, const Config& cfg) {
                          "flash, variables in RAM)",
                          target_info(fw.target).compiler, fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size",
                          fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm");
-  if (fw.node == Node::controller) detail::measure_steps(fw, cfg, b, tmp.path, r);
+  if (fw.node == Node::controller) detail::measure_steps(fw, d, opt, run, b, tmp.path, r);
   return r;
 }
 

@@ -13,25 +13,8 @@
 
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
-#include "wncs/discretize/predictor.hpp"
 
 namespace wncs::sim {
-
-PredictorKind predictor_from_name(std::string_view name, std::string_view what) {
-  if (name == "none") return PredictorKind::none;
-  if (name == "csp") return PredictorKind::csp;
-  if (name == "asp") return PredictorKind::asp;
-  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
-}
-
-std::string predictor_name(PredictorKind k) {
-  switch (k) {
-    case PredictorKind::none: return "none";
-    case PredictorKind::csp: return "csp";
-    case PredictorKind::asp: return "asp";
-  }
-  return "?";
-}
 
 std::vector<std::string> scenario_names() { return {"fig10", "fig11", "fig12"}; }
 
@@ -88,45 +71,52 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   return o;
 }
 
-wncs_tau_table tau_table(const discretize::TauRationalFilter& f) {
-  wncs_tau_table t{};
-  if (f.num.empty() || f.den.empty() || f.num.size() > WNCS_RT_MAX_COEFFS || f.den.size() > WNCS_RT_MAX_COEFFS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has {} numerator and {} denominator coefficients; "
-                                 "the runtime holds 1..{} each",
-                                 f.series, f.num.size(), f.den.size(), WNCS_RT_MAX_COEFFS));
-  std::size_t pw = 1;
-  for (const auto& p : f.num) pw = std::max(pw, p.c.size());
-  for (const auto& p : f.den) pw = std::max(pw, p.c.size());
-  if (pw > WNCS_RT_MAX_TAU_POWERS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has coefficients of degree {} in tau; the runtime holds "
-                                 "degree <= {}",
-                                 f.series, pw - 1, WNCS_RT_MAX_TAU_POWERS - 1));
-  t.n_num = static_cast<uint8_t>(f.num.size());
-  t.n_den = static_cast<uint8_t>(f.den.size());
-  t.n_pow = static_cast<uint8_t>(pw);
-  for (std::size_t k = 0; k < f.num.size(); ++k)
-    for (std::size_t j = 0; j < f.num[k].c.size(); ++j) t.num[k][j] = static_cast<float>(f.num[k].c[j]);
-  for (std::size_t k = 0; k < f.den.size(); ++k)
-    for (std::size_t j = 0; j < f.den[k].c.size(); ++j) t.den[k][j] = static_cast<float>(f.den[k].c[j]);
-  return t;
+SimOptions design_settings(const Config& cfg, const System& sys) {
+  SimOptions o;
+  o.setpoint = sys.pi.setpoint;
+  return sim_options_from_config(cfg, o);
+}
+
+RunOptions run_options(const SimOptions& o) { return RunOptions{o.duration, o.seed, o.record, o.record_events}; }
+
+design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source) {
+  design::Design d;
+  d.system = sys;
+  d.predictor.kind = o.predictor;
+  d.predictor.series_name = o.series;
+  if (o.predictor != PredictorKind::none) d.predictor.series = approx::series_by_name(o.series, series_source);
+  d.predictor.tm_fixed = o.tm_fixed;
+  d.predictor.tm_min = o.tm_min;
+  d.predictor.tm_max = o.tm_max;
+  d.predictor.tm_initial = o.tm_initial;
+  d.setpoint = o.setpoint;
+  d.network = o.network;
+  if (series_source) {
+    Config cfg = *series_source;
+    d.origin.source = cfg.source();
+    d.origin.where = [cfg](std::string_view key) { return cfg.where(key); };
+  }
+  return d;
 }
 
 namespace {
 
-void validate(const System& sys, const SimOptions& o) {
+void validate(const design::Design& d, const RunOptions& run) {
   auto bad = [](const std::string& m) { throw InputError(m); };
-  if (!(o.duration > 0 && o.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", o.duration));
-  if (!std::isfinite(o.setpoint)) bad(fmt::format("setpoint must be finite, got {}", o.setpoint));
+  const System& sys = d.system;
+  const design::PredictorDesign& o = d.predictor;
+  if (!(run.duration > 0 && run.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!std::isfinite(d.setpoint)) bad(fmt::format("setpoint must be finite, got {}", d.setpoint));
   if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600)) bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
   if (!(o.tm_min >= 0) || !(o.tm_max >= o.tm_min) || !(o.tm_max <= 3600))
     bad(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", o.tm_min, o.tm_max));
   if (!(o.tm_initial >= 0 && o.tm_initial <= 3600)) bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
-  validate(o.network);
+  validate(d.network);
 }
 
-std::uint32_t to_us(double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); }
+using runtime::to_us;
 
 /// The continuous plant in controllable canonical form, stepped exactly (ZOH within pieces).
 struct PlantModel {
@@ -260,26 +250,27 @@ Metrics compute_metrics(const std::vector<double>& y, const std::vector<double>&
 
 /// Everything that does not change between Monte Carlo runs.
 struct Prepared {
-  System sys;
-  SimOptions opt;
+  design::Design design;
+  RunOptions opt;
   wncs_ctrl_config cfg;
   PlantModel plant;
 };
 
-Prepared prepare(const System& sys, const SimOptions& opt) {
-  validate(sys, opt);
-  return Prepared{sys, opt, runtime_config(sys, opt), PlantModel(sys.plant, sys.T)};
+Prepared prepare(const design::Design& d, const RunOptions& run) {
+  validate(d, run);
+  return Prepared{d, run, runtime::make_controller_config(d).config, PlantModel(d.system.plant, d.system.T)};
 }
 
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
-  const System& sys = pr.sys;
-  const SimOptions& opt = pr.opt;
+  const System& sys = pr.design.system;
+  const RunOptions& opt = pr.opt;
   const double T = sys.T;
+  const double setpoint = pr.design.setpoint;
   SimResult res;
-  res.predictor = predictor_name(opt.predictor);
-  res.series = opt.predictor == PredictorKind::none ? "" : opt.series;
-  res.network = describe(opt.network);
-  Network net(opt.network, seed);
+  res.predictor = predictor_name(pr.design.predictor.kind);
+  res.series = pr.design.predictor.kind == PredictorKind::none ? "" : pr.design.predictor.series_name;
+  res.network = describe(pr.design.network);
+  Network net(pr.design.network, seed);
   wncs_controller ctl;
   res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
 
@@ -349,7 +340,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       if (record) {
         res.trace.t.push_back(tp);
         res.trace.y.push_back(y);
-        res.trace.setpoint.push_back(opt.setpoint);
+        res.trace.setpoint.push_back(setpoint);
         res.trace.drive_percent.push_back(duty(last_drive, sys));
         res.trace.rtt.push_back(ctl.est.rtt_us * 1e-6);
         res.trace.tm.push_back(wncs_ctrl_tm_s(&ctl));
@@ -374,44 +365,29 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       ++res.counters.ticks;
     }
   }
-  res.metrics = compute_metrics(ys, drives, opt.setpoint, T, opt.duration, sys);
+  res.metrics = compute_metrics(ys, drives, setpoint, T, opt.duration, sys);
   return res;
 }
 
 }  // namespace
 
 wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
-  wncs_ctrl_config c{};
-  c.kp = static_cast<float>(sys.pi.kp);
-  c.ki = static_cast<float>(sys.pi.ki);
-  c.i_thres = static_cast<float>(sys.pi.i_thres);
-  c.drive_min = static_cast<float>(sys.pi.drive_min);
-  c.drive_max = static_cast<float>(sys.pi.drive_max);
-  c.setpoint = static_cast<float>(opt.setpoint);
-  c.tm_fixed_s = static_cast<float>(opt.tm_fixed);
-  c.tm_min_s = static_cast<float>(opt.tm_min);
-  c.tm_max_s = static_cast<float>(opt.tm_max);
-  c.est.T_us = to_us(sys.T);
-  c.est.tm_initial_us = to_us(opt.tm_initial);
-  c.est.tm_cap_us = to_us(std::max(opt.tm_max, 10.0));
-  switch (opt.predictor) {
-    case PredictorKind::none: c.predictor = WNCS_PRED_NONE; break;
-    case PredictorKind::csp: c.predictor = WNCS_PRED_CSP; break;
-    case PredictorKind::asp: c.predictor = WNCS_PRED_ASP; break;
-  }
-  if (opt.predictor != PredictorKind::none) {
-    auto series = approx::series_by_name(opt.series, opt.config);
-    c.table = tau_table(discretize::predictor_filter(series, sys.plant, sys.T));
-  }
-  return c;
+  return runtime::make_controller_config(make_design(sys, opt)).config;
 }
 
-SimResult simulate(const System& sys, const SimOptions& opt) {
-  Prepared pr = prepare(sys, opt);
-  SimResult r = run(pr, opt.seed, opt.record, opt.record_events);
+SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
+  Prepared pr = prepare(d, run_opt);
+  SimResult r = run(pr, run_opt.seed, run_opt.record, run_opt.record_events);
   if (r.runtime_status != 0)
     throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", r.runtime_status));
   return r;
+}
+
+SimResult simulate(const System& sys, const SimOptions& opt) { return simulate(make_design(sys, opt), run_options(opt)); }
+
+MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
+  if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
+  return monte_carlo(make_design(sys, opt), run_options(opt), runs, threads);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -422,9 +398,9 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(i, v.size() - 1)];
 }
 
-MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int runs, unsigned threads) {
   if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
-  Prepared pr = prepare(sys, opt);
+  Prepared pr = prepare(d, opt);
   {
     wncs_controller probe;
     int st = wncs_ctrl_init(&probe, &pr.cfg, 0);

@@ -13,6 +13,8 @@
 #include <vector>
 
 #include "wncs/core/config.hpp"
+#include "wncs/design/design.hpp"
+#include "wncs/runtime/adaptor.hpp"
 
 namespace wncs::codegen {
 
@@ -39,12 +41,13 @@ Node node_by_name(std::string_view name, std::string_view what = "--node");
 std::string_view node_name(Node n);
 
 /// Options of one generation. The controller's design (predictor, series, t_m clamps, network delay
-/// range for the relay) comes from the system file's [sim] table, read by lib/sim exactly as
-/// `wncs simulate` reads it; the board settings below come from [codegen] (same names) or the CLI.
+/// range for the relay) is the design::Design `wncs simulate` runs (built by the CLI from [sim]; a
+/// [codegen] series / --series is applied to it there); the board settings below come from [codegen]
+/// (same names) or the CLI.
 struct FirmwareOptions {
   Target target = Target::uno;
   Node node = Node::controller;
-  std::string series;            ///< delay approximant; empty: [sim] series (default "dfr")
+  std::string series;            ///< [codegen] series: the caller applies it to the design; empty: [sim] series
   std::string name;              ///< sketch folder/file name; empty: "wncs_<node>"; [A-Za-z_][A-Za-z0-9_]*
   long baud = 115200;            ///< HC-05 UART baud: 9600, 19200, 38400, 57600 or 115200
   int encoder_lines = 20;        ///< HC-020K slots per revolution, in [1, 1000]
@@ -62,14 +65,8 @@ struct File {
   std::string content;
 };
 
-/// Evidence that the float table in wncs_config.h reproduces the exact predictor: the runtime's own
-/// wncs_tau_table_eval (float) against discretize::evaluate (double) on a grid of t_m.
-struct CoefficientCheck {
-  double tm_lo = 0, tm_hi = 0;  ///< s, the grid spans the ASP clamp [tm_min, tm_max] (CSP: tm_fixed)
-  int points = 0;
-  double max_abs_error = 0;     ///< max |float - double| over all normalised coefficients
-  double max_abs_coeff = 0;     ///< largest |coefficient| seen (float range evidence)
-};
+/// Evidence that the float table in wncs_config.h reproduces the exact predictor (runtime adaptor).
+using CoefficientCheck = runtime::TableCheck;
 
 /// A generated sketch folder, not yet written.
 struct Firmware {
@@ -86,7 +83,7 @@ struct Firmware {
 /// Generate the sketch (DIR/NAME/NAME.ino, wncs_*.c/h, wncs_config.h, src/runtime/..., plain/...).
 /// Throws InputError for a bad system file or option, a predictor table that does not fit the runtime
 /// (8 x 8), coefficients outside float range on the t_m grid, or a drive range outside int16.
-Firmware generate(const Config& cfg, const FirmwareOptions& opt);
+Firmware generate(const design::Design& d, const FirmwareOptions& opt);
 
 /// Write `fw` to out_dir/<name> atomically: everything goes to a temporary sibling folder that is
 /// renamed into place only when complete. An existing out_dir/<name> is refused (InputError) unless

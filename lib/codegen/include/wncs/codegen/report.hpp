@@ -10,7 +10,7 @@
 #include <string>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/core/config.hpp"
+#include "wncs/design/design.hpp"
 
 namespace wncs::codegen {
 
@@ -33,9 +33,18 @@ struct Report {
   std::string method;               ///< how it was measured, one line
 };
 
-/// Build `fw` in a temporary folder and measure it (see file comment). `cfg` supplies the system for
-/// the closed-loop run. Throws InputError if a tool is missing or the build fails.
-Report measure(const Firmware& fw, const Config& cfg);
+/// The closed-loop run a controller is measured over: the fig12 scenario over the [sim] settings
+/// (network, seed, duration).
+struct MeasureRun {
+  design::NetworkOptions network;
+  std::uint64_t seed = 1;
+  double duration = 20.0;
+};
+
+/// Build `fw` in a temporary folder and measure it (see file comment). `d` is the design `fw` was
+/// generated from (generate(d, opt)), `run` the closed loop of the cycle count. Throws InputError if a
+/// tool is missing or the build fails.
+Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run);
 
 /// The JSON scripts depend on: {"target", "flash_bytes", "ram_bytes", "controller_flash_bytes",
 /// "cycles": {min, mean, max}} ("instructions" instead of "cycles" for the due), plus the extra fields.

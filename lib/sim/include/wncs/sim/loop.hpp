@@ -12,21 +12,21 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/design/design.hpp"
+#include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/network.hpp"
 
-namespace wncs::discretize {
-struct TauRationalFilter;
-}
-
 namespace wncs::sim {
 
-enum class PredictorKind { none, csp, asp };
-/// "none", "csp", "asp"; throws InputError naming `what`.
-PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
-std::string predictor_name(PredictorKind k);
+// The predictor kinds are part of the design (lib/design); these names keep sim::PredictorKind working.
+using design::PredictorKind;
+using design::predictor_from_name;
+using design::predictor_name;
 
-/// Everything a run needs besides the System. Defaults: the paper's fig12 set-up (ASP with DFR).
+/// The settings of a design and a run by name, as the [sim] table, a scenario and the flags give them
+/// (the series is a name here; make_design resolves it once). Defaults: the paper's fig12 set-up (ASP
+/// with DFR).
 struct SimOptions {
   PredictorKind predictor = PredictorKind::asp;
   std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
@@ -40,8 +40,25 @@ struct SimOptions {
   std::uint64_t seed = 1;
   bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
-  const Config* config = nullptr;  ///< for user series ([approx.series.NAME]); may be null
 };
+
+/// What a run needs besides the Design.
+struct RunOptions {
+  double duration = 20.0;      ///< s, (0, 3600]
+  std::uint64_t seed = 1;
+  bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
+  bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+};
+RunOptions run_options(const SimOptions& o);
+
+/// The design these settings describe for `sys`: the one place the recipe lives (the series is
+/// resolved here, once; a user series [approx.series.NAME] needs `series_source`, which also gives the
+/// design its origin for messages). Throws InputError for an unknown series.
+design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source = nullptr);
+
+/// The design settings of a system file, the one recipe: [controller] setpoint of `sys`, then [sim]
+/// over it. A command applies its scenario and flags to the result, then calls make_design.
+SimOptions design_settings(const Config& cfg, const System& sys);
 
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
 /// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
@@ -99,14 +116,14 @@ struct SimResult {
   int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
 };
 
-/// The runtime's configuration for a System and options: gains and limits, predictor kind, and the
-/// tau table of G_sp(z) from discretize::predictor_filter for the chosen series. Throws InputError if
-/// the filter does not fit the runtime's fixed maximum sizes (8 coefficients x 8 tau powers).
+/// The runtime's configuration for a System and options (built-in series only):
+/// runtime::make_controller_config(make_design(sys, opt)).config (wncs/runtime/adaptor.hpp).
 wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
-/// Convert a TauRationalFilter to the runtime's float table; throws InputError if it does not fit.
-wncs_tau_table tau_table(const discretize::TauRationalFilter& f);
+using runtime::tau_table;
 
 /// Simulate one run (deterministic for a given seed). Throws InputError for invalid options.
+SimResult simulate(const design::Design& d, const RunOptions& run);
+/// simulate(make_design(sys, opt), run_options(opt)) (built-in series only).
 SimResult simulate(const System& sys, const SimOptions& opt);
 
 /// Median / p95 of one metric over runs.
@@ -122,8 +139,10 @@ struct MonteCarloResult {
   std::vector<Metrics> per_run;  ///< in run order
 };
 
-/// `runs` independent runs, run i seeded with mix_seed(opt.seed, i), spread over `threads` std::threads
+/// `runs` independent runs, run i seeded with mix_seed(run.seed, i), spread over `threads` std::threads
 /// (0 = hardware concurrency). The result does not depend on the thread count. runs in [1, 1e6].
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0);
+/// monte_carlo(make_design(sys, opt), run_options(opt), ...) (built-in series only).
 MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
 
 /// Nearest-rank percentile p in [0, 100] of a sample (sorted copy); NaN for an empty sample.

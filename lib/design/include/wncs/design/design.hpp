@@ -1,0 +1,56 @@
+#pragma once
+/// @file design.hpp
+/// One networked control design, built once at the edge (the CLI, from the system file and the flags)
+/// and passed down to every library that needs it: simulation (lib/sim), the runtime's configuration
+/// (lib/runtime's adaptor), firmware generation (lib/codegen) and its measurement (lib/firmware).
+/// Libraries below the CLI take a Design, never the raw Config.
+///
+/// A new predictor kind is added here (PredictorKind, kPredictors) and in the runtime adaptor's switch
+/// (wncs/runtime/adaptor.hpp); a new design setting is a field here.
+#include <functional>
+#include <string>
+#include <string_view>
+
+#include "wncs/approx/series.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/design/network.hpp"
+
+namespace wncs::design {
+
+/// The Smith predictor of the controller node (Algorithm 1): none, the classical one with a fixed
+/// delay t_m (CSP, Figs. 10-11) or the adaptive one whose coefficients follow the estimated t_m (ASP,
+/// eqs. (9)-(12), Fig. 12).
+enum class PredictorKind { none, csp, asp };
+/// "none", "csp", "asp"; throws InputError naming `what`.
+PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
+std::string predictor_name(PredictorKind k);
+
+/// The predictor: its kind, the delay approximant (resolved once) and the t_m limits.
+struct PredictorDesign {
+  PredictorKind kind = PredictorKind::asp;
+  std::string series_name = "dfr";  ///< as the user named it (reports, generated comments)
+  approx::Approximant series;       ///< the approximant of series_name; unset (empty) when kind == none
+  double tm_fixed = 0.06;           ///< s, CSP delay (Figs. 10-11), >= 0
+  double tm_min = 0.0;              ///< s, ASP clamp of the estimate, >= 0
+  double tm_max = 1.0;              ///< s, ASP clamp, >= tm_min
+  double tm_initial = 0.0;          ///< s, estimate before the first measurement (Table 1: 0)
+};
+
+/// Where the design's values came from, for messages: the system file's name and, per key, the
+/// " (in FILE:LINE)" suffix of Config::where ("" when the key was not in a file).
+struct Origin {
+  std::string source;
+  std::function<std::string(std::string_view key)> where;
+  std::string at(std::string_view key) const { return where ? where(key) : std::string(); }
+};
+
+/// Plant, sampling and PI (System), the predictor, the set-point and the network the loop runs over.
+struct Design {
+  System system;
+  PredictorDesign predictor;
+  double setpoint = 100.0;  ///< r (plant output units)
+  NetworkOptions network;
+  Origin origin;
+};
+
+}  // namespace wncs::design

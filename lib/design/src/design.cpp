@@ -1,0 +1,26 @@
+// Predictor kinds of a design and their names.
+#include "wncs/design/design.hpp"
+
+#include <fmt/format.h>
+
+#include "wncs/core/error.hpp"
+
+namespace wncs::design {
+
+PredictorKind predictor_from_name(std::string_view name, std::string_view what) {
+  if (name == "none") return PredictorKind::none;
+  if (name == "csp") return PredictorKind::csp;
+  if (name == "asp") return PredictorKind::asp;
+  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
+}
+
+std::string predictor_name(PredictorKind k) {
+  switch (k) {
+    case PredictorKind::none: return "none";
+    case PredictorKind::csp: return "csp";
+    case PredictorKind::asp: return "asp";
+  }
+  return "?";
+}
+
+}  // namespace wncs::design

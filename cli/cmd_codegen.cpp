@@ -8,7 +8,7 @@
 #include "commands.hpp"
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/codegen/report.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sim/loop.hpp"
 
@@ -127,9 +127,9 @@ int cmd_codegen(const Args& args) {
 
   if (vm["report"].as<bool>()) {
     const sim::SimOptions fig12 = sim::scenario("fig12", settings);
-    codegen::Report r = codegen::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
+    firmware::Report r = firmware::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
     if (json) {
-      std::cout << codegen::report_json(r) << "\n";
+      std::cout << firmware::report_json(r) << "\n";
     } else {
       render::Table t({"quantity", "value"});
       t.add({"target", std::string(codegen::target_info(r.target).name)});

@@ -21,6 +21,9 @@ foreach(src ${test_sources})
   gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# codegen_test builds its designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
+target_link_libraries(codegen_test PRIVATE wncs_sim)
+
 if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()

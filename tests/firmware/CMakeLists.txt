@@ -45,7 +45,7 @@ set(QEMU_CMD ${QEMU_ARM} -M mps2-an385 -nographic -monitor none -serial none
 
 # --- Step 1: toolchain proof ------------------------------------------------------------------------
 if(AVR_GCC AND SIMAVR_FOUND)
-  add_library(fw_avrsim STATIC ${PROJECT_SOURCE_DIR}/lib/codegen/src/avr_sim.cpp)  # the library's wrapper, compiled alone
+  add_library(fw_avrsim STATIC ${PROJECT_SOURCE_DIR}/lib/firmware/src/avr_sim.cpp)  # the library's wrapper, compiled alone
   target_link_libraries(fw_avrsim PUBLIC PkgConfig::SIMAVR)
   target_include_directories(fw_avrsim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   # simavr_test(<test> <program.c> <harness.cpp> <pass regex>): the AVR program, the host harness that
@@ -153,7 +153,8 @@ endif()
 # The UNO controller in simavr, closed loop with the network and motor, against the host runtime.
 if(AVR_GCC AND SIMAVR_FOUND)
   add_executable(fw_hil_closed_loop hil_closed_loop.cpp)
-  target_link_libraries(fw_hil_closed_loop PRIVATE wncs_codegen wncs_sim wncs_core)
+  target_link_libraries(fw_hil_closed_loop PRIVATE wncs_firmware wncs_codegen wncs_sim wncs_core)
+  target_include_directories(fw_hil_closed_loop PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)  # the test harness
   add_dependencies(fw_hil_closed_loop fw_gen_uno_controller)
   add_test(NAME firmware.uno_controller_closed_loop_equals_host
            COMMAND fw_hil_closed_loop ${fw_out}/uno_controller.elf 4 0 0 0 1)
@@ -169,7 +170,8 @@ endif()
 # The runtime on Cortex-M3 under qemu replays the host run bit for bit.
 if(ARM_GCC AND QEMU_ARM)
   add_executable(fw_qemu_replay qemu_replay.cpp)
-  target_link_libraries(fw_qemu_replay PRIVATE wncs_codegen wncs_sim wncs_core)
+  target_link_libraries(fw_qemu_replay PRIVATE wncs_firmware wncs_codegen wncs_sim wncs_core)
+  target_include_directories(fw_qemu_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)  # the test harness
   add_test(NAME firmware.cm3_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work 6)
   set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
 else()

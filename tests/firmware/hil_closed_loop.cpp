@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "wncs/codegen/hil.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sim/loop.hpp"

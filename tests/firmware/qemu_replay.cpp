@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/codegen/hil.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sim/loop.hpp"
 

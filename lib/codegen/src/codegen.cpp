@@ -159,9 +159,7 @@ ControllerPart controller_part(const design::Design& d) {
 
 }  // namespace
 
-namespace detail {
-std::string_view embedded_file(std::string_view path) { return embedded(path); }
-}  // namespace detail
+std::string_view template_file(std::string_view name) { return embedded(fmt::format("template/{}", name)); }
 
 const TargetInfo& target_info(Target t) {
   for (const auto& ti : kTargets)

@@ -85,6 +85,10 @@ struct Firmware {
 /// (8 x 8), coefficients outside float range on the t_m grid, or a drive range outside int16.
 Firmware generate(const design::Design& d, const FirmwareOptions& opt);
 
+/// A board template embedded in the library (templates/NAME, e.g. "qemu/startup.c"), for the firmware
+/// builds of lib/firmware. Throws std::logic_error for a name that is not embedded.
+std::string_view template_file(std::string_view name);
+
 /// Write `fw` to out_dir/<name> atomically: everything goes to a temporary sibling folder that is
 /// renamed into place only when complete. An existing out_dir/<name> is refused (InputError) unless
 /// `force`, in which case it is replaced as a whole. out_dir is created if missing. Returns the path.

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <stdexcept>
 
-namespace wncs::codegen::detail {
+namespace wncs::firmware::detail {
 
 namespace {
 void no_sleep(avr_t*, avr_cycle_count_t) {}
@@ -87,4 +87,4 @@ bool AvrSim::run_until(uint64_t until) {
   return true;
 }
 
-}  // namespace wncs::codegen::detail
+}  // namespace wncs::firmware::detail

@@ -17,7 +17,7 @@ extern "C" {
 #include <simavr/sim_irq.h>
 }
 
-namespace wncs::codegen::detail {
+namespace wncs::firmware::detail {
 
 /// Data-space addresses of the ATmega328P registers the tests read (datasheet, register summary).
 inline constexpr uint16_t kGPIOR0 = 0x3E;
@@ -63,4 +63,4 @@ class AvrSim {
   bool xoff_ = false;
 };
 
-}  // namespace wncs::codegen::detail
+}  // namespace wncs::firmware::detail

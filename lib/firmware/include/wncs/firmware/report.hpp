@@ -1,5 +1,6 @@
 #pragma once
 /// @file report.hpp
+/// lib/firmware: building, measuring and running the generated firmware (lib/codegen writes it).
 /// `wncs codegen --report`: what the generated firmware costs on the board. Flash and RAM come from the
 /// target's size tool on the plain-C build (-Os); for the controller node the cost of one control
 /// step comes from running it on simulated hardware: simavr's cycle counter on the UNO (closed loop
@@ -12,7 +13,16 @@
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/design/design.hpp"
 
-namespace wncs::codegen {
+namespace wncs::firmware {
+
+// The firmware is lib/codegen's (what it generates); these names read naturally here.
+using codegen::Firmware;
+using codegen::FirmwareOptions;
+using codegen::Node;
+using codegen::node_name;
+using codegen::Target;
+using codegen::target_info;
+using codegen::TargetInfo;
 
 struct Stats {
   double min = 0, mean = 0, max = 0;
@@ -50,4 +60,4 @@ Report measure(const Firmware& fw, const design::Design& d, const FirmwareOption
 /// "cycles": {min, mean, max}} ("instructions" instead of "cycles" for the due), plus the extra fields.
 std::string report_json(const Report& r);
 
-}  // namespace wncs::codegen
+}  // namespace wncs::firmware

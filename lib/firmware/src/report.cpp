@@ -10,11 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "hil_internal.hpp"
-#include "wncs/codegen/report.hpp"
+#include "internal.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/core/error.hpp"
 
-namespace wncs::codegen {
+namespace wncs::firmware {
 
 namespace fs = std::filesystem;
 
@@ -226,4 +226,4 @@ std::string report_json(const Report& r) {
   return j.dump(2);
 }
 
-}  // namespace wncs::codegen
+}  // namespace wncs::firmware

@@ -7,15 +7,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "hil_internal.hpp"
-#include "wncs/codegen/hil.hpp"
+#include "internal.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/core/error.hpp"
 
-namespace wncs::codegen {
-
-namespace detail {
-std::string_view embedded_file(std::string_view path);  // codegen.cpp
-}
+namespace wncs::firmware {
 
 namespace hil {
 
@@ -47,7 +43,7 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
   fs::path dir = fs::path(workdir) / "qemu-replay";
   fs::create_directories(dir);
   for (const char* f : {"startup.c", "semihost.h", "mps2_an385.ld", "replay_main.c"})
-    write(dir / f, detail::embedded_file(fmt::format("template/qemu/{}", f)));
+    write(dir / f, codegen::template_file(fmt::format("qemu/{}", f)));
   for (const auto& f : fw.files)
     if (f.path == "wncs_config.h" || f.path.rfind("src/runtime/", 0) == 0) write(dir / f.path, f.content);
   std::string ev = "typedef struct { uint8_t kind; uint32_t t_us; uint16_t ack; uint32_t y_bits; } replay_event;\n";
@@ -144,4 +140,4 @@ void measure_due(const Firmware& fw, const BuiltFirmware&, const hil::LoopResult
 
 }  // namespace detail
 
-}  // namespace wncs::codegen
+}  // namespace wncs::firmware

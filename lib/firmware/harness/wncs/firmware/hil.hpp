@@ -1,5 +1,7 @@
 #pragma once
 /// @file hil.hpp
+/// A test harness of lib/firmware, not a public API (its include folder is harness/, given to the
+/// firmware tests and to lib/firmware's own sources only).
 /// Hardware in the loop, simulated: the generated UNO controller firmware running in libsimavr, in
 /// closed loop with the network of lib/sim (sim::Network, seeded) and the motor (the plant of the
 /// system file, exact ZOH between the plant node's ticks), and the same loop with the host build of
@@ -18,12 +20,12 @@
 #include <string>
 #include <vector>
 
-#include "wncs/codegen/report.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/network.hpp"
 
-namespace wncs::codegen::hil {
+namespace wncs::firmware::hil {
 
 struct LoopOptions {
   double duration = 6.0;          ///< s, simulated time, (0, 600]
@@ -93,4 +95,8 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
 Stats stats(const std::vector<std::uint64_t>& v);
 Stats stats(const std::vector<double>& v);
 
-}  // namespace wncs::codegen::hil
+}  // namespace wncs::firmware::hil
+
+namespace wncs::codegen {
+namespace hil = firmware::hil;  // the harness's former name (it lived in lib/codegen)
+}  // namespace wncs::codegen

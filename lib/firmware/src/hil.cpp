@@ -1,6 +1,6 @@
 // The closed loop of hil.hpp: one world model (plant node, motor, network, faults) on a 1 ms grid, and
 // two controllers behind it — the host build of lib/runtime, and the UNO firmware in libsimavr.
-#include "wncs/codegen/hil.hpp"
+#include "wncs/firmware/hil.hpp"
 
 #include <fmt/format.h>
 
@@ -17,7 +17,7 @@
 #include "avr_sim.hpp"
 #endif
 
-namespace wncs::codegen::hil {
+namespace wncs::firmware::hil {
 
 namespace {
 
@@ -338,4 +338,4 @@ LoopResult run_avr(const std::string& elf, const System& sys, const LoopOptions&
 #endif
 }
 
-}  // namespace wncs::codegen::hil
+}  // namespace wncs::firmware::hil

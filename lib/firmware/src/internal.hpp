@@ -5,9 +5,9 @@
 #include <vector>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/codegen/report.hpp"
+#include "wncs/firmware/report.hpp"
 
-namespace wncs::codegen::detail {
+namespace wncs::firmware::detail {
 
 struct RunResult {
   int status = -1;
@@ -66,16 +66,16 @@ BuiltFirmware build_plain(const Firmware& fw, const std::filesystem::path& dir);
 void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run,
                    const BuiltFirmware& b, const std::filesystem::path& dir, Report& r);
 
-}  // namespace wncs::codegen::detail
+}  // namespace wncs::firmware::detail
 
-namespace wncs::codegen::hil {
+namespace wncs::firmware::hil {
 struct LoopResult;
 struct LoopOptions;
-}  // namespace wncs::codegen::hil
+}  // namespace wncs::firmware::hil
 
-namespace wncs::codegen::detail {
+namespace wncs::firmware::detail {
 /// Cortex-M3: replay the host run's controller events on the runtime under qemu-system-arm and count
 /// instructions per step; fills r like measure_steps.
 void measure_due(const Firmware& fw, const BuiltFirmware& b, const hil::LoopResult& host,
                  const std::filesystem::path& dir, Report& r);
-}  // namespace wncs::codegen::detail
+}  // namespace wncs::firmware::detail

@@ -3,13 +3,13 @@
 
 #include <cmath>
 
-#include "hil_internal.hpp"
-#include "wncs/codegen/hil.hpp"
+#include "internal.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/runtime/adaptor.hpp"
 
-namespace wncs::codegen::detail {
+namespace wncs::firmware::detail {
 
 void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run,
                    const BuiltFirmware& b, const std::filesystem::path& dir, Report& r) {
@@ -48,4 +48,4 @@ void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOp
   }
 }
 
-}  // namespace wncs::codegen::detail
+}  // namespace wncs::firmware::detail

@@ -11,7 +11,7 @@
 #include "commands.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
-#include "wncs/sim/margin.hpp"
+#include "wncs/loop/margin.hpp"
 #include "wncs/tds/crossing.hpp"
 
 namespace wncs::cli {
@@ -68,13 +68,13 @@ int cmd_analyze_tcrit(const Args& args) {
   opt.offset = spec.from_loop ? spec.dead_time : 0.0;
   const tds::CriticalResult r = tds::critical_delay(spec.dde, opt);
   // The loop as actually implemented (issue 4): G(z) by ZOH, the PI of eq. (3), delay in whole samples.
-  std::optional<sim::SampledLoopMargin> sampled;
+  std::optional<loop::SampledLoopMargin> sampled;
   std::string sampled_note;
   if (spec.from_loop) {
     const System sys = system_from_config(cfg);
     const double d = sys.plant.dead_time / sys.T;
     if (std::abs(d - std::round(d)) < 1e-9)
-      sampled = sim::sampled_loop_margin(sys);
+      sampled = loop::sampled_loop_margin(sys);
     else
       sampled_note = "not computed: plant.dead_time is not a whole number of samples";
   }

@@ -1,4 +1,4 @@
-#include "wncs/sim/margin.hpp"
+#include "wncs/loop/margin.hpp"
 
 #include <cmath>
 #include <complex>
@@ -9,7 +9,7 @@
 #include "wncs/core/poly.hpp"
 #include "wncs/discretize/plant.hpp"
 
-namespace wncs::sim {
+namespace wncs::loop {
 
 namespace {
 
@@ -103,4 +103,4 @@ double continuous_delay_margin(const Plant& plant, double kp, double ki) {
   return best;
 }
 
-}  // namespace wncs::sim
+}  // namespace wncs::loop

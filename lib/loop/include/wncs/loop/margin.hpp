@@ -9,7 +9,7 @@
 
 #include "wncs/core/system.hpp"
 
-namespace wncs::sim {
+namespace wncs::loop {
 
 /// Result of sampled_loop_margin.
 struct SampledLoopMargin {
@@ -35,4 +35,4 @@ SampledLoopMargin sampled_loop_margin(const System& sys, int max_delay_samples =
 /// (pi + arg L(jw)) / w, found on a log grid in [1e-4, 1e4] rad/s with bisection. +inf without crossover.
 double continuous_delay_margin(const Plant& plant, double kp, double ki);
 
-}  // namespace wncs::sim
+}  // namespace wncs::loop

@@ -112,8 +112,9 @@ TEST(Plant_Zoh, DeadTimeMultipleOfTIsADelay) {
   auto g0 = discretize_plant(paper_plant(), 0.02, Method::zoh);
   ASSERT_EQ(g.num.size(), g0.num.size() + 3);
   EXPECT_NEAR(g.num[4], g0.num[1], 1e-15);
-  pl.dead_time = 0.05;
-  EXPECT_THROW(discretize_plant(pl, 0.02, Method::zoh), InputError);
+  pl.dead_time = 0.05;  // fractional: zoh takes it (modified z-transform, tests/discretize_c2d_test.cpp), euler not
+  EXPECT_NO_THROW(discretize_plant(pl, 0.02, Method::zoh));
+  EXPECT_THROW(discretize_plant(pl, 0.02, Method::euler), InputError);
 }
 
 TEST(Plant_Tustin, IsTheFrequencyWarpedContinuousResponse) {
@@ -139,7 +140,7 @@ TEST(Plant_BackwardDiff, MatchesClosedFormAndBadInputIsRejected) {
   // A pole at s = 2/T makes Tustin non-causal: 1/(s - 100) at T = 0.02.
   Plant bad{TransferFunction{Poly{1.0}, Poly{-100.0, 1.0}}, 0.0};
   EXPECT_THROW(discretize_plant(bad, 0.02, Method::tustin), InputError);
-  EXPECT_THROW(method_from_name("foh"), InputError);
+  EXPECT_THROW(method_from_name("fooh"), InputError);
   EXPECT_EQ(method_from_name("bilinear"), Method::tustin);
 }
 

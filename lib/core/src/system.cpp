@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/state_space.hpp"
 
 namespace wncs {
 
@@ -15,24 +16,79 @@ Poly read_poly(const Config& cfg, std::string_view key, const Poly& fallback) {
   if (p.is_zero()) cfg.fail(key, "must not be the zero polynomial");
   return p;
 }
+
+// A vector written flat ([1, 0]) or as a one-column/one-row matrix ([[1], [0]] or [[1, 0]]).
+std::vector<double> read_vector(const Config& cfg, std::string_view key) {
+  try {
+    if (auto v = cfg.numbers(key)) return *v;
+  } catch (const InputError&) {
+  }
+  auto m = cfg.matrix(key);
+  std::vector<double> out;
+  if (m && m->size() == 1) return m->front();
+  if (m)
+    for (const auto& row : *m) {
+      if (row.size() != 1) cfg.fail(key, "must be a vector: [1, 0], a column [[1], [0]] or a row [[1, 0]]");
+      out.push_back(row[0]);
+    }
+  return out;
+}
+
+// [plant] A, B, C, D (SISO state space), converted exactly to num/den (wncs/core/state_space.hpp).
+TransferFunction read_state_space(const Config& cfg) {
+  if (cfg.has("plant.num") || cfg.has("plant.den"))
+    cfg.fail("plant.A", "state space (A, B, C, D) and transfer function (num, den) are exclusive: give one form");
+  for (const char* k : {"plant.A", "plant.B", "plant.C"})
+    if (!cfg.has(k)) cfg.fail(k, "is required with plant.A, plant.B, plant.C (state space); D defaults to 0");
+  StateSpace ss;
+  ss.A = *cfg.matrix("plant.A");
+  if (ss.A.empty()) cfg.fail("plant.A", "must have at least one state");
+  ss.B = read_vector(cfg, "plant.B");
+  ss.C = read_vector(cfg, "plant.C");
+  ss.D = cfg.number("plant.D", 0.0, Range::any());
+  const std::size_t n = ss.A.size();
+  if (ss.A.front().size() != n) cfg.fail("plant.A", fmt::format("must be square, got {} x {}", n, ss.A.front().size()));
+  if (ss.B.size() != n) cfg.fail("plant.B", fmt::format("must have {} entries (one per state of A), got {}", n, ss.B.size()));
+  if (ss.C.size() != n) cfg.fail("plant.C", fmt::format("must have {} entries (one per state of A), got {}", n, ss.C.size()));
+  TransferFunction tf;
+  try {
+    tf = ss_to_tf(ss);
+  } catch (const InputError& e) {
+    cfg.fail("plant.A", e.what());
+  }
+  if (tf.num.is_zero()) cfg.fail("plant.C", "gives the zero transfer function (C (sI - A)^-1 B + D = 0)");
+  return tf;
+}
 }  // namespace
 
-System system_from_config(const Config& cfg) {
+System system_from_config(const Config& cfg, bool allow_biproper) {
   // Every top-level table a module reads; anything else is a typo worth reporting.
   cfg.require_known_tables({"plant", "sampling", "controller", "dde", "network", "approx", "predictor",
                             "sim", "sysid", "codegen", "estimator"});
-  cfg.require_known_keys("plant", {"num", "den", "dead_time"});
+  cfg.require_known_keys("plant", {"num", "den", "dead_time", "A", "B", "C", "D"});
   cfg.require_known_keys("sampling", {"T"});
   cfg.require_known_keys("controller", {"kp", "ki", "i_thres", "drive_min", "drive_max", "setpoint"});
 
   System s;
   s.source = cfg.source();
-  s.plant.tf.num = read_poly(cfg, "plant.num", Poly{4.159});
-  s.plant.tf.den = read_poly(cfg, "plant.den", Poly{3.888, 1.0});
-  if (!s.plant.tf.strictly_proper())
+  if (cfg.has("plant.A") || cfg.has("plant.B") || cfg.has("plant.C") || cfg.has("plant.D")) {
+    s.plant.tf = read_state_space(cfg);
+  } else {
+    s.plant.tf.num = read_poly(cfg, "plant.num", Poly{4.159});
+    s.plant.tf.den = read_poly(cfg, "plant.den", Poly{3.888, 1.0});
+  }
+  if (allow_biproper && !s.plant.tf.proper())
+    cfg.fail(cfg.has("plant.den") ? "plant.den" : "plant.A",
+             fmt::format("must give a proper plant (deg num <= deg den), got degrees {} (den) and {} (num)",
+                         s.plant.tf.den.degree(), s.plant.tf.num.degree()));
+  if (!allow_biproper && !s.plant.tf.strictly_proper()) {
+    if (cfg.has("plant.D"))
+      cfg.fail("plant.D", "must be 0 here: this command needs a strictly proper plant (only `discretize plant` "
+                          "takes a direct feed-through)");
     cfg.fail("plant.den", fmt::format("must have a higher degree than plant.num (a strictly proper plant), got "
                                       "degrees {} and {}",
                                       s.plant.tf.den.degree(), s.plant.tf.num.degree()));
+  }
   s.plant.dead_time = cfg.number("plant.dead_time", 0.0, Range::non_negative());
   s.T = cfg.number("sampling.T", 0.02, Range::positive());
   PiController& pi = s.pi;

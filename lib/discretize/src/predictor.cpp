@@ -72,8 +72,11 @@ RPoly exact_series_den(const approx::Approximant& a) {
 ExactPredictor derive_predictor(const approx::Approximant& series, const QRational& ghat, double T,
                                 const PredictorOptions& opt) {
   if (!std::isfinite(T) || !(T > 0)) throw InputError(fmt::format("sample time T must be > 0, got {}", T));
-  if (opt.series_method == Method::zoh)
-    throw InputError("series method must be tustin, euler or backward_diff (the ZOH of G_dm is not rational in tau)");
+  if (opt.series_method != Method::tustin && opt.series_method != Method::euler &&
+      opt.series_method != Method::backward_diff)
+    throw InputError(fmt::format("series method must be tustin, euler or backward_diff (the {} of G_dm is not "
+                                 "rational in tau)",
+                                 method_name(opt.series_method) == "zoh" ? "ZOH" : method_name(opt.series_method)));
   ExactPredictor p;
   p.series = series.name;
   p.T = exact_decimal(T);

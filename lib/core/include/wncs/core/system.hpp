@@ -37,7 +37,10 @@ struct System {
 
 /// Read [plant], [sampling] and [controller] from a config, validating every value.
 /// Keys: plant.num, plant.den (descending powers of s), plant.dead_time; sampling.T;
-/// controller.kp, ki, i_thres, drive_min, drive_max, setpoint.
-System system_from_config(const Config& cfg);
+/// controller.kp, ki, i_thres, drive_min, drive_max, setpoint. Instead of num/den the plant may be
+/// given as SISO state space plant.A (rows), B, C (vectors), D (number, default 0), converted exactly
+/// (wncs/core/state_space.hpp). The plant must be strictly proper unless allow_biproper (then proper:
+/// `discretize plant` accepts a direct feed-through, the loop analyses do not).
+System system_from_config(const Config& cfg, bool allow_biproper = false);
 
 }  // namespace wncs

@@ -42,6 +42,11 @@ target_include_directories(wncs_suitesparse SYSTEM INTERFACE ${UMFPACK_INCLUDE_D
 target_link_libraries(wncs_suitesparse INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
 
+# The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
+configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/version.hpp @ONLY)
+add_library(wncs_version INTERFACE)
+target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
+
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
 foreach(mod tds approx design discretize sysid runtime sim loop codegen firmware)

@@ -10,9 +10,7 @@
 
 #include "commands.hpp"
 
-#ifndef WNCS_VERSION
-#define WNCS_VERSION "unknown"
-#endif
+#include "wncs/version.hpp"
 
 namespace {
 

@@ -16,9 +16,7 @@
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 
-#ifndef WNCS_VERSION
-#define WNCS_VERSION "0.1.0"
-#endif
+#include "wncs/version.hpp"
 
 namespace wncs::codegen {
 

@@ -10,7 +10,7 @@
 #include <random>
 
 #include "wncs/core/error.hpp"
-#include "wncs/discretize/plant.hpp"
+#include "wncs/discretize/stepper.hpp"
 #include "wncs_protocol.h"
 
 #ifdef WNCS_HAVE_SIMAVR
@@ -189,9 +189,9 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
   validate(opt);
   const auto T_ms = static_cast<std::uint32_t>(std::lround(sys.T * 1000.0));
   const auto end_ms = static_cast<std::uint32_t>(std::lround(opt.duration * 1000.0));
-  // Motor: exact ZOH of the plant at T (the plant node's input changes only at its ticks).
-  discretize::DiscreteTf g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
-  std::vector<double> u_hist(g.num.size(), 0.0), y_hist(g.den.size(), 0.0);
+  // Motor: the world model of lib/sim, stepped exactly between the plant node's ticks (its input
+  // changes only there), fractional dead time included.
+  discretize::PlantStepper motor(sys.plant, sys.T);
   sim::Network net(opt.network, opt.seed);
   std::mt19937_64 faults(opt.seed ^ 0x9e3779b97f4a7c15ull);
   std::uniform_real_distribution<double> unif(0.0, 1.0);
@@ -227,7 +227,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
     }
     if (t % T_ms == 0) {
       // Plant tick: y(kT) from the ZOH recursion, then hold u for the next period.
-      double y = y_hist[0];
+      double y = motor.output();
       res.y.push_back(y);
       double scaled = std::round(y * opt.speed_scale);
       wncs_frame f{WNCS_FRAME_SPEED, plant_seq++, have_drive ? applied_seq : static_cast<std::uint16_t>(WNCS_SEQ_NO_ACK),
@@ -257,14 +257,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
         }
       }
       // Advance the motor one period with the drive now applied.
-      double ynew = 0.0;
-      for (std::size_t k = u_hist.size(); k-- > 1;) u_hist[k] = u_hist[k - 1];
-      u_hist[0] = u;
-      for (std::size_t k = 0; k < g.num.size(); ++k) ynew += g.num[k] * (k >= 1 ? u_hist[k - 1] : 0.0);
-      for (std::size_t k = 1; k < g.den.size(); ++k) ynew -= g.den[k] * y_hist[k - 1];
-      // g.num[0] multiplies u(k+1) which is not known yet; a strictly proper plant has g.num[0] == 0.
-      for (std::size_t k = y_hist.size(); k-- > 1;) y_hist[k] = y_hist[k - 1];
-      y_hist[0] = ynew;
+      motor.step(u);
     }
     // The controller's ms t; the host ignores `next`, the firmware starts receiving it.
     auto now = take(t);

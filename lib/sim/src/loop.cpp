@@ -2,17 +2,16 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <limits>
 #include <queue>
 #include <thread>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/discretize/stepper.hpp"
 
 namespace wncs::sim {
 
@@ -118,51 +117,6 @@ void validate(const design::Design& d, const RunOptions& run) {
 
 using runtime::to_us;
 
-/// The continuous plant in controllable canonical form, stepped exactly (ZOH within pieces).
-struct PlantModel {
-  int n = 0;
-  Eigen::VectorXd c;
-  struct Step {
-    Eigen::MatrixXd ad;
-    Eigen::VectorXd bd;
-  };
-  Step full, first, second;  // over T; over [0, frac); over [frac, T)
-  int delay_ticks = 0;       // whole ticks of the plant's own dead time
-  bool split = false;
-
-  static Step make(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double h) {
-    const int n = static_cast<int>(a.rows());
-    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n + 1, n + 1);
-    m.topLeftCorner(n, n) = a * h;
-    m.topRightCorner(n, 1) = b * h;
-    Eigen::MatrixXd e = m.exp();
-    return {e.topLeftCorner(n, n), e.topRightCorner(n, 1)};
-  }
-
-  PlantModel(const Plant& p, double T) {
-    const Poly& den = p.tf.den;
-    const Poly& num = p.tf.num;
-    n = den.degree();
-    double lead = den.lead();
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (int i = 0; i + 1 < n; ++i) a(i, i + 1) = 1.0;
-    for (int j = 0; j < n; ++j) a(n - 1, j) = -den.c[static_cast<std::size_t>(j)] / lead;
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    b(n - 1) = 1.0;
-    c = Eigen::VectorXd::Zero(n);
-    for (int j = 0; j <= num.degree(); ++j) c(j) = num.c[static_cast<std::size_t>(j)] / lead;
-    full = make(a, b, T);
-    double ticks = p.dead_time / T;
-    delay_ticks = static_cast<int>(std::floor(ticks + 1e-12));
-    double frac = p.dead_time - delay_ticks * T;
-    if (frac > 1e-12 * T && frac < T * (1 - 1e-12)) {
-      split = true;
-      first = make(a, b, frac);
-      second = make(a, b, T - frac);
-    }
-  }
-};
-
 struct Msg {
   double t;
   std::uint64_t order;
@@ -253,12 +207,12 @@ struct Prepared {
   design::Design design;
   RunOptions opt;
   wncs_ctrl_config cfg;
-  PlantModel plant;
+  discretize::PlantStepper plant;  // at rest; each run steps its own copy
 };
 
 Prepared prepare(const design::Design& d, const RunOptions& run) {
   validate(d, run);
-  return Prepared{d, run, runtime::make_controller_config(d).config, PlantModel(d.system.plant, d.system.T)};
+  return Prepared{d, run, runtime::make_controller_config(d).config, discretize::PlantStepper(d.system.plant, d.system.T)};
 }
 
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
@@ -274,11 +228,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   wncs_controller ctl;
   res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
 
-  const PlantModel& pm = pr.plant;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(pm.n);
-  // Applied drives, newest last; the plant's own dead time reads older entries.
-  std::vector<double> applied(static_cast<std::size_t>(pm.delay_ticks) + 2, 0.0);
-  auto applied_at = [&](int back) { return applied[applied.size() - 1 - static_cast<std::size_t>(back)]; };
+  discretize::PlantStepper plant = pr.plant;
 
   std::priority_queue<Msg, std::vector<Msg>, std::greater<>> q;
   std::uint64_t order = 0;
@@ -333,9 +283,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       ++ctrl_k;
     } else {
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
-      double y = pm.c.dot(x);
-      applied.erase(applied.begin());
-      applied.push_back(last_drive);
+      double y = plant.output();
       ys.push_back(y);
       if (record) {
         res.trace.t.push_back(tp);
@@ -355,12 +303,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         q.push({tp + dc, order++, false, last_seq, static_cast<float>(y)});
         ++res.counters.feedback_duplicated;
       }
-      if (pm.split) {
-        x = pm.first.ad * x + pm.first.bd * applied_at(pm.delay_ticks + 1);
-        x = pm.second.ad * x + pm.second.bd * applied_at(pm.delay_ticks);
-      } else {
-        x = pm.full.ad * x + pm.full.bd * applied_at(pm.delay_ticks);
-      }
+      plant.step(last_drive);  // the drive applied from this tick on
       ++plant_k;
       ++res.counters.ticks;
     }

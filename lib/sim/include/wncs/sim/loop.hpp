@@ -4,7 +4,8 @@
 /// (one Algorithm 1 step per feedback arrival, estimator rules at its own ticks every T). Plant node:
 /// time-driven every T: applies the last drive received, samples the speed, sends it back tagged with
 /// the sequence number of the drive it applied. The plant is the continuous model integrated exactly
-/// (matrix exponential) between its ticks, the only instants its input changes (plus its own dead time).
+/// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
+/// (plus its own dead time).
 #include <cstdint>
 #include <string>
 #include <string_view>

@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
@@ -53,6 +54,44 @@ void plot_run(const sim::SimResult& r, const sim::SimOptions& o, const std::stri
                                                                  : r.trace.tm,
                           "steps", 2});
   render::plot({speed, duty, delay}, path, 900, 300);
+}
+
+/// The metrics and counters of one run, once: the table, the CSV and the JSON are rendered from it.
+render::Fields run_fields(const sim::SimResult& one, bool duplicates) {
+  using render::Field;
+  using J = nlohmann::ordered_json;
+  const auto& m = one.metrics;
+  const auto& c = one.counters;
+  auto of = [](std::uint64_t a, std::uint64_t b) { return fmt::format("{} of {}", a, b); };
+  render::Fields f{
+      render::verdict("stable", m.stable),
+      render::verdict("oscillating", m.oscillating),
+      render::number("iae", "", m.iae),
+      render::number("ise", "", m.ise),
+      render::number("overshoot_percent", "%", m.overshoot_percent),
+      {"settling_time", "s", m.settling_time, render::num(m.settling_time) + (m.settled ? "" : " (not settled)")},
+      {"settled", "", m.settled, "", Field::Show::json_only},
+      render::number("steady_state_error", "", m.steady_state_error),
+      render::number("duty_min_percent", "%", m.duty_min_percent),
+      render::number("duty_max_percent", "%", m.duty_max_percent),
+      render::number("saturation_percent", "%", m.saturation_percent),
+      {"evidence", "",
+       J{{"tail_peak_to_peak", m.tail_peak_to_peak}, {"prev_peak_to_peak", m.prev_peak_to_peak},
+         {"tail_crossings", m.tail_crossings}},
+       "", Field::Show::json_only},
+      {"tail_peak_to_peak", "", nullptr, render::num(m.tail_peak_to_peak), Field::Show::text_only},
+      {"counters", "",
+       J{{"ticks", c.ticks}, {"controller_steps", c.controller_steps}, {"drives_sent", c.drives_sent},
+         {"drives_lost", c.drives_lost}, {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost},
+         {"drives_duplicated", c.drives_duplicated}, {"feedback_duplicated", c.feedback_duplicated}},
+       "", Field::Show::json_only},
+      {"drives_lost", "", nullptr, of(c.drives_lost, c.drives_sent), Field::Show::text_only},
+      {"feedback_lost", "", nullptr, of(c.feedback_lost, c.feedback_sent), Field::Show::text_only}};
+  if (duplicates) {
+    f.push_back({"drives_duplicated", "", nullptr, of(c.drives_duplicated, c.drives_sent), Field::Show::text_only});
+    f.push_back({"feedback_duplicated", "", nullptr, of(c.feedback_duplicated, c.feedback_sent), Field::Show::text_only});
+  }
+  return f;
 }
 
 }  // namespace
@@ -181,51 +220,13 @@ int cmd_simulate(const Args& args) {
 
   using render::num;
   if (!mc) {
-    const auto& m = one.metrics;
+    const render::Fields fields = run_fields(one, o.network.duplicate > 0);
     if (parsed->format == Format::json) {
-      nlohmann::ordered_json j = head;
-      j["stable"] = m.stable;
-      j["oscillating"] = m.oscillating;
-      j["iae"] = m.iae;
-      j["ise"] = m.ise;
-      j["overshoot_percent"] = m.overshoot_percent;
-      j["settling_time"] = m.settling_time;
-      j["settled"] = m.settled;
-      j["steady_state_error"] = m.steady_state_error;
-      j["duty_min_percent"] = m.duty_min_percent;
-      j["duty_max_percent"] = m.duty_max_percent;
-      j["saturation_percent"] = m.saturation_percent;
-      j["evidence"] = {{"tail_peak_to_peak", m.tail_peak_to_peak},
-                       {"prev_peak_to_peak", m.prev_peak_to_peak},
-                       {"tail_crossings", m.tail_crossings}};
-      const auto& c = one.counters;
-      j["counters"] = {{"ticks", c.ticks},           {"controller_steps", c.controller_steps},
-                       {"drives_sent", c.drives_sent}, {"drives_lost", c.drives_lost},
-                       {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost},
-                       {"drives_duplicated", c.drives_duplicated}, {"feedback_duplicated", c.feedback_duplicated}};
-      std::cout << j.dump(2) << "\n";
+      std::cout << render::to_json(fields, head).dump(2) << "\n";
       return 0;
     }
-    std::vector<std::vector<std::string>> rows{
-        {"stable", m.stable ? "yes" : "no"},
-        {"oscillating", m.oscillating ? "yes" : "no"},
-        {"iae", num(m.iae)},
-        {"ise", num(m.ise)},
-        {"overshoot_percent", num(m.overshoot_percent)},
-        {"settling_time", num(m.settling_time) + (m.settled ? "" : " (not settled)")},
-        {"steady_state_error", num(m.steady_state_error)},
-        {"duty_min_percent", num(m.duty_min_percent)},
-        {"duty_max_percent", num(m.duty_max_percent)},
-        {"saturation_percent", num(m.saturation_percent)},
-        {"tail_peak_to_peak", num(m.tail_peak_to_peak)},
-        {"drives_lost", fmt::format("{} of {}", one.counters.drives_lost, one.counters.drives_sent)},
-        {"feedback_lost", fmt::format("{} of {}", one.counters.feedback_lost, one.counters.feedback_sent)}};
-    if (o.network.duplicate > 0) {
-      rows.push_back({"drives_duplicated", fmt::format("{} of {}", one.counters.drives_duplicated, one.counters.drives_sent)});
-      rows.push_back({"feedback_duplicated", fmt::format("{} of {}", one.counters.feedback_duplicated, one.counters.feedback_sent)});
-    }
     if (parsed->format == Format::csv) {
-      render::print_csv(std::cout, {"metric", "value"}, rows);
+      render::print_csv(std::cout, fields);
       return 0;
     }
     std::cout << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
@@ -234,9 +235,7 @@ int cmd_simulate(const Args& args) {
                              : o.predictor == sim::PredictorKind::csp ? fmt::format(" (t_m = {} s)", o.tm_fixed)
                                                                       : "",
                              one.network, o.network.loss, o.setpoint, o.duration, o.seed);
-    render::Table t({"metric", "value"});
-    for (auto& r : rows) t.add(r);
-    t.print(std::cout);
+    render::print_table(std::cout, fields);
     return 0;
   }
 

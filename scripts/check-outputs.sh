@@ -86,6 +86,7 @@ sim_none_019|wncs simulate --predictor none --delay constant:0.19 --duration 30 
 sim_none_021|wncs simulate --predictor none --delay constant:0.21 --duration 30 --format csv | head -3
 sim_trace|wncs simulate --delay trace:examples/delay-trace.csv --duration 5 --format csv
 sim_bursty|wncs simulate --delay bursty:0.05:0.3:0.6 --loss 0.1 --duration 5 --seed 7 --format json
+sim_dup_table|wncs simulate --duplicate 0.1 --duration 5
 sim_err_loss|wncs simulate --loss 1.5
 sim_err_runs|wncs simulate --runs -1
 sysid_err_restarts|wncs sysid fit examples/motor-step.csv --restarts 99

@@ -1,0 +1,38 @@
+#pragma once
+// Compute, then render from one field list: a command builds its result as Fields (name, unit, value)
+// once, and the same list is written as the table, the CSV and the JSON (issue 10).
+#include <nlohmann/json.hpp>
+#include <ostream>
+#include <string>
+#include <vector>
+
+namespace wncs::cli::render {
+
+/// One result value. `json` is its JSON value (number, bool, string, null or an object of details),
+/// `text` the same for a table/CSV cell; `show` says where it appears (some details are JSON-only,
+/// some human summaries table-only).
+struct Field {
+  enum class Show { all, json_only, text_only };
+  std::string name;
+  std::string unit;  ///< "s", "%", "" (dimensionless or plant units); documentation of the value
+  nlohmann::ordered_json json;
+  std::string text;
+  Show show = Show::all;
+};
+using Fields = std::vector<Field>;
+
+/// A number: JSON number, text num(v).
+Field number(std::string name, std::string unit, double v);
+/// A verdict: JSON bool, text "yes"/"no".
+Field verdict(std::string name, bool v);
+
+/// The text fields as rows {name, text}.
+std::vector<std::vector<std::string>> text_rows(const Fields& f);
+/// Two-column table (headers {key, value}) of the text fields.
+void print_table(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");
+/// CSV key,value of the text fields.
+void print_csv(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");
+/// The JSON fields appended to `head`, in order.
+nlohmann::ordered_json to_json(const Fields& f, nlohmann::ordered_json head = nlohmann::ordered_json::object());
+
+}  // namespace wncs::cli::render

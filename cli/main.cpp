@@ -31,6 +31,7 @@ constexpr std::array kCommands{
     Command{"sysid", "fit", "identify a first-order (+ dead time) plant from logged data (NLopt)", cmd_sysid_fit},
     Command{"analyze", "roots", "rightmost characteristic roots of the delayed loop, one delay or a sweep", cmd_analyze_roots},
     Command{"analyze", "tcrit", "critical delay (delay margin) and every stability crossing", cmd_analyze_tcrit},
+    Command{"analyze", "loop", "the sampled loop with its predictor: poles per constant delay, t_m map", cmd_analyze_loop},
     Command{"approx", "compare", "rational delay approximations and their exact ISE (Table 3)", cmd_approx_compare},
     Command{"approx", "fit", "fit an approximant that minimises the exact ISE (NLopt)", cmd_approx_fit},
     Command{"discretize", "plant", "discretize the plant: zoh, tustin, euler", cmd_discretize_plant},

@@ -22,9 +22,8 @@ std::string quote(const std::string& s) {
   }
   return q + "\"";
 }
-}  // namespace
 
-void plot(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
+void render(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel, const Heatmap* heat) {
   const std::string ext = fs::path(path).extension().string();
   std::string term;
   const int height = height_per_panel * static_cast<int>(panels.size());
@@ -62,6 +61,19 @@ void plot(const std::vector<Panel>& panels, const std::string& path, int width, 
         script += fmt::format("set label {} at graph 0.01,first {} left offset 0,0.6 textcolor rgb '#444444'\n", quote(m.label), m.at);
     }
     std::string plots;
+    if (heat && &p == &panels.front()) {
+      const auto& h = *heat;
+      const fs::path data = dir / fmt::format("d{}.dat", file_no++);
+      std::ofstream out(data);
+      for (std::size_t i = 0; i < h.x.size() && i < h.z.size(); ++i) {
+        for (std::size_t j = 0; j < h.y.size() && j < h.z[i].size(); ++j)
+          out << fmt::format("{:.10g} {:.10g} {:.10g}\n", h.x[i], h.y[j], h.z[i][j]);
+        out << "\n";
+      }
+      script += fmt::format("set cblabel {}\nset cbrange [{}:{}]\nset palette {}\n", quote(h.cblabel),
+                            h.cbmin ? fmt::format("{}", *h.cbmin) : "*", h.cbmax ? fmt::format("{}", *h.cbmax) : "*", h.palette);
+      plots += fmt::format("{} using 1:2:3 with image notitle", quote(data.string()));
+    }
     for (const auto& s : p.series) {
       const fs::path data = dir / fmt::format("d{}.dat", file_no++);
       std::ofstream out(data);
@@ -90,6 +102,17 @@ void plot(const std::vector<Panel>& panels, const std::string& path, int width, 
   fs::rename(tmp_out, target, ec);
   fs::remove_all(dir, ec);
   if (ec) throw InputError(fmt::format("--plot: cannot write '{}': {}", path, ec.message()));
+}
+
+
+}  // namespace
+
+void plot(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
+  render(panels, path, width, height_per_panel, nullptr);
+}
+
+void plot_heatmap(const Panel& panel, const Heatmap& heatmap, const std::string& path, int width, int height) {
+  render({panel}, path, width, height, &heatmap);
 }
 
 }  // namespace wncs::cli::render

@@ -1,0 +1,351 @@
+// wncs analyze loop: the sampled loop of Fig. 6 with its Smith predictor (none, csp, asp, dsp) as a linear
+// discrete-time system in the plant's clock (lib/loop): closed-loop poles and spectral radius per constant
+// round trip, the first instability, and the map over (true delay, model delay).
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "render/plot.hpp"
+#include "render/table.hpp"
+#include "wncs/core/number.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/loop/constant.hpp"
+#include "wncs/loop/margin.hpp"
+
+namespace wncs::cli {
+namespace {
+
+using render::num;
+
+/// One bound of --delays: samples (a bare number, a whole number >= 0) or seconds with a unit (s, ms),
+/// turned into samples as the loop sees them: a round trip in ((d-1)T, dT] acts as d samples.
+int delay_samples(const std::string& s, double T, std::string_view what) {
+  std::string body = s;
+  double scale = 0.0;  // 0: samples
+  if (body.size() > 2 && body.ends_with("ms")) {
+    scale = 1e-3;
+    body.resize(body.size() - 2);
+  } else if (body.size() > 1 && body.ends_with("s")) {
+    scale = 1.0;
+    body.resize(body.size() - 1);
+  }
+  auto v = parse_finite(body);
+  if (!v) throw UsageError(fmt::format("{}: '{}' is not a number of samples or a duration like 0.64s", what, s));
+  if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, s));
+  double d = scale == 0.0 ? *v : std::ceil(*v * scale / T - 1e-9);
+  if (scale == 0.0 && std::abs(d - std::round(d)) > 1e-9)
+    throw InputError(fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, s));
+  if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, s));
+  return static_cast<int>(std::lround(d));
+}
+
+/// --delays: D (= 0:D), A:B or A:B:STEP (STEP in samples).
+std::vector<int> parse_delays(const std::string& s, double T) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  while (true) {
+    auto c = s.find(':', start);
+    parts.push_back(s.substr(start, c == std::string::npos ? std::string::npos : c - start));
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  if (parts.size() > 3 || s.empty()) throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", s));
+  int a = 0, b = 0, step = 1;
+  if (parts.size() == 1) {
+    b = delay_samples(parts[0], T, "--delays");
+  } else {
+    a = delay_samples(parts[0], T, "--delays");
+    b = delay_samples(parts[1], T, "--delays");
+    if (parts.size() == 3) step = delay_samples(parts[2], T, "--delays STEP");
+  }
+  if (step < 1) throw InputError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", s));
+  if (b < a) throw InputError(fmt::format("--delays: the end must be >= the start, got '{}'", s));
+  std::vector<int> d;
+  for (int x = a; x <= b; x += step) d.push_back(x);
+  return d;
+}
+
+double parse_seconds(const std::string& s, std::string_view what) {
+  std::string body = s;
+  double scale = 1.0;
+  if (body.size() > 2 && body.ends_with("ms")) {
+    scale = 1e-3;
+    body.resize(body.size() - 2);
+  } else if (body.size() > 1 && body.ends_with("s")) {
+    body.resize(body.size() - 1);
+  }
+  auto v = parse_finite(body);
+  if (!v) throw UsageError(fmt::format("{} must be a duration in seconds (e.g. 0.06 or 60ms), got '{}'", what, s));
+  return *v * scale;
+}
+
+std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n) {
+  std::string out;
+  for (std::size_t i = 0; i < p.size() && i < n; ++i) {
+    if (i > 0 && std::abs(p[i] - std::conj(p[i - 1])) < 1e-12 && p[i].imag() != 0) continue;
+    if (!out.empty()) out += ", ";
+    out += p[i].imag() == 0.0 ? num(p[i].real(), 5)
+                              : fmt::format("{}{}{}i", num(p[i].real(), 5), "±", num(std::abs(p[i].imag()), 5));
+  }
+  return out;
+}
+
+}  // namespace
+
+int cmd_analyze_loop(const Args& args) {
+  po::options_description desc("Options");
+  desc.add_options()("predictor", po::value<std::string>()->default_value("none")->value_name("KIND"),
+                     "none | csp (fixed --tm) | asp (t_m = the measured delay) | dsp (digital Smith predictor: "
+                     "ZOH model and a delay line)")(
+      "series", po::value<std::string>()->value_name("NAME"), "csp/asp: delay approximant of G_sp (default: dfr)")(
+      "tm", po::value<std::string>()->value_name("SECONDS"), "csp: the fixed model delay t_m (default: 0.06)")(
+      "tm-error", po::value<std::string>()->value_name("SECONDS"),
+      "asp/dsp: the model delay is the true round trip plus this error (default: 0)")(
+      "tm-max", po::value<std::string>()->value_name("SECONDS"),
+      "asp/dsp: clamp of the estimate (runtime tm_max); dsp's delay line has ceil(tm_max / T) samples (default: 1)")(
+      "fractional", "dsp: linear interpolation between whole-sample taps of the delay line")(
+      "model", po::value<std::string>()->value_name("METHOD"), "dsp: plant model discretisation, zoh or euler (default: zoh)")(
+      "delays", po::value<std::string>()->default_value("0:30")->value_name("SPEC"),
+      "constant round trips: D, A:B or A:B:STEP in samples, or with a unit (0:0.64s)")(
+      "search-max", po::value<int>()->value_name("N"),
+      "search the first instability up to N samples (default: max(250, end of --delays))")(
+      "map", "spectral radius over (d, t_m) and the stable t_m interval for each d (csp/asp/dsp)")(
+      "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
+      "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
+      "plot", po::value<std::string>()->value_name("FILE"),
+      "plot (.png/.svg): the map as a heat map with the stability boundary, or the spectral radius over d");
+  auto parsed = parse(
+      args, desc,
+      "[--predictor none|csp|asp|dsp] [--series NAME] [--tm T] [--tm-error E] [--delays SPEC] [--map] [--plot FILE]",
+      "The loop of Fig. 6 as the boards run it, as a linear discrete-time system in the plant's clock: the\n"
+      "ZOH plant G(z) at T, the PI of eq. (3) (integral of past errors), a constant round trip of d whole\n"
+      "samples (a round trip in ((d-1)T, dT] acts as d), and the Smith predictor stepped exactly as\n"
+      "lib/runtime steps it (e2 = r - y_d - y_sp; G_sp(z) from the tau table at t_m for csp/asp, eqs. (9)-(12);\n"
+      "dsp: G_zoh(z)(1 - z^-round(t_m/T))). For asp and dsp t_m is the measured round trip d T (plus\n"
+      "--tm-error), clamped to [0, --tm-max] as the runtime clamps it. The clamps of Algorithm 1 (drive\n"
+      "0..255, integral) are not modelled: stable here means small deviations decay.\n"
+      "For each d: the closed-loop poles, the spectral radius and the verdict; then the first instability\n"
+      "(the largest d with every 0..d stable). With --map: the spectral radius over (d, t_m) and, for each\n"
+      "d, the interval of t_m around the true delay that keeps the loop stable.\n"
+      "JSON keys: predictor, series, delays [{d, tau, tm, spectral_radius, stable}],\n"
+      "max_stable_delay_samples, max_stable_delay, limited; with --map also map {d, tm, spectral_radius}\n"
+      "and tm_interval [{d, tm_min, tm_max}] (null bounds: unstable at the true delay).",
+      "  wncs analyze loop                                   # no predictor: agrees with analyze tcrit's sampled loop\n"
+      "  wncs analyze loop --predictor csp --tm 0.06 --delays 0:20\n"
+      "  wncs analyze loop --predictor asp --series pade --delays 0:0.64s\n"
+      "  wncs analyze loop --predictor asp --tm-error 0.04 --delays 20:30\n"
+      "  wncs analyze loop --predictor dsp --delays 0:60\n"
+      "  wncs analyze loop --predictor asp --map --delays 0:40 --plot asp-map.png\n");
+  if (!parsed) return 0;
+  const auto& vm = parsed->vm;
+  const Config cfg = load_config(*parsed);
+  const System sys = system_from_config(cfg);
+
+  loop::LoopOptions lo;
+  lo.config = &cfg;
+  lo.predictor = loop::predictor_from_name(vm["predictor"].as<std::string>());
+  const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
+  if (vm.count("series")) {
+    if (!has_series) throw UsageError("--series applies to --predictor csp or asp");
+    lo.series = vm["series"].as<std::string>();
+  }
+  if (vm.count("tm")) {
+    if (lo.predictor != loop::Predictor::csp) throw UsageError("--tm applies to --predictor csp (asp/dsp: --tm-error)");
+    lo.tm_fixed = parse_seconds(vm["tm"].as<std::string>(), "--tm");
+    if (lo.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", lo.tm_fixed));
+  }
+  double tm_error = 0.0;
+  if (vm.count("tm-error")) {
+    if (lo.predictor != loop::Predictor::asp && lo.predictor != loop::Predictor::dsp)
+      throw UsageError("--tm-error applies to --predictor asp or dsp");
+    tm_error = parse_seconds(vm["tm-error"].as<std::string>(), "--tm-error");
+  }
+  if (vm.count("tm-max")) {
+    lo.tm_max = parse_seconds(vm["tm-max"].as<std::string>(), "--tm-max");
+    if (!(lo.tm_max >= 0 && lo.tm_max <= 3600)) throw InputError(fmt::format("--tm-max must be in [0, 3600] s, got {}", lo.tm_max));
+  }
+  if (vm.count("fractional")) {
+    if (lo.predictor != loop::Predictor::dsp) throw UsageError("--fractional applies to --predictor dsp");
+    lo.fractional = true;
+  }
+  if (vm.count("model")) {
+    if (lo.predictor != loop::Predictor::dsp) throw UsageError("--model applies to --predictor dsp");
+    const std::string mm = vm["model"].as<std::string>();
+    if (mm != "zoh" && mm != "euler") throw UsageError(fmt::format("--model must be zoh or euler, got '{}'", mm));
+    lo.dsp_model = discretize::method_from_name(mm, "--model");
+  }
+  const std::vector<int> delays = parse_delays(vm["delays"].as<std::string>(), sys.T);
+  int search_max = std::max(250, delays.back());
+  if (vm.count("search-max")) {
+    search_max = vm["search-max"].as<int>();
+    if (search_max < 0 || search_max > 5000) throw InputError(fmt::format("--search-max must be in [0, 5000], got {}", search_max));
+  }
+  const bool want_map = vm.count("map") > 0;
+  if (want_map && lo.predictor == loop::Predictor::none) throw UsageError("--map needs --predictor csp, asp or dsp");
+  if (vm.count("tm-range") && !want_map) throw UsageError("--tm-range applies to --map");
+
+  const loop::LoopModel model(sys, lo);
+  std::vector<loop::DelayPoint> points;
+  for (int d : delays) points.push_back(loop::analyze_delay(model, d, loop::model_delay(model, d, tm_error)));
+  const loop::FirstInstability first = loop::first_instability(model, tm_error, search_max);
+  std::optional<loop::StabilityMap> map;
+  if (want_map) {
+    std::vector<double> tm;
+    if (vm.count("tm-range")) {
+      tm = parse_range(vm["tm-range"].as<std::string>(), "--tm-range");
+      if (tm.front() < 0) throw InputError("--tm-range must start at >= 0 s");
+      if (tm.size() > 2000) throw InputError("--tm-range: more than 2000 model delays");
+    } else {
+      const double top = std::max(2.0 * delays.back() * sys.T, 4 * sys.T);
+      for (int j = 0; j * sys.T / 2 <= top + 1e-12; ++j) tm.push_back(j * sys.T / 2);
+    }
+    if (delays.size() * tm.size() > 400000) throw InputError("--map: more than 400000 (d, t_m) points; narrow --delays or --tm-range");
+    map = loop::stability_map(model, delays, tm);
+  }
+  const std::string pred = loop::predictor_name(lo.predictor);
+  const nlohmann::json series_json = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
+
+  if (vm.count("plot")) {
+    render::Panel p;
+    render::Heatmap h;
+    if (map) {
+      for (int d : map->d) h.x.push_back(d * sys.T);
+      h.y = map->tm;
+      h.z = map->spectral_radius;
+      for (auto& row : h.z)
+        for (auto& v : row) v = std::clamp(v, 0.8, 1.2);
+      h.cblabel = "spectral radius (clipped to [0.8, 1.2]; > 1 unstable)";
+      h.cbmin = 0.8;
+      h.cbmax = 1.2;
+      h.palette = "defined (0.8 '#2166ac', 1.0 '#f7f7f7', 1.2 '#b2182b')";
+      render::Series lo_s{"stable t_m interval: lower edge", {}, {}, "linespoints", 2};
+      render::Series hi_s{"stable t_m interval: upper edge", {}, {}, "linespoints", 2};
+      render::Series truth{"t_m = true delay", {}, {}, "lines", 1};
+      for (const auto& iv : map->intervals) {
+        if (iv.tm_min && !iv.at_grid_min) {
+          lo_s.x.push_back(iv.d * sys.T);
+          lo_s.y.push_back(*iv.tm_min);
+        }
+        if (iv.tm_max && !iv.at_grid_max) {
+          hi_s.x.push_back(iv.d * sys.T);
+          hi_s.y.push_back(*iv.tm_max);
+        }
+        truth.x.push_back(iv.d * sys.T);
+        truth.y.push_back(iv.d * sys.T);
+      }
+      p.series = {lo_s, hi_s, truth};
+      p.title = fmt::format("analyze loop --predictor {}{}: spectral radius over (true delay, model delay)", pred,
+                            has_series ? " (" + lo.series + ")" : "");
+      p.xlabel = "true round trip d T [s]";
+      p.ylabel = "model delay t_m [s]";
+      p.xmin = map->d.front() * sys.T;
+      p.xmax = map->d.back() * sys.T;
+      p.ymin = map->tm.front();
+      p.ymax = map->tm.back();
+      render::plot_heatmap(p, h, vm["plot"].as<std::string>(), 900, 600);
+    } else {
+      render::Series s{"spectral radius", {}, {}, "linespoints", 2};
+      for (const auto& pt : points) {
+        s.x.push_back(pt.tau);
+        s.y.push_back(pt.spectral_radius);
+      }
+      p.series = {s};
+      p.hlines = {{1.0, "stability boundary"}};
+      p.title = fmt::format("analyze loop --predictor {}: spectral radius over the constant round trip", pred);
+      p.xlabel = "round trip d T [s]";
+      p.ylabel = "spectral radius";
+      render::plot({p}, vm["plot"].as<std::string>());
+    }
+  }
+
+  if (parsed->format == Format::json) {
+    nlohmann::ordered_json j;
+    j["predictor"] = pred;
+    j["series"] = series_json;
+    j["T"] = sys.T;
+    if (lo.predictor == loop::Predictor::csp) j["tm"] = lo.tm_fixed;
+    if (lo.predictor == loop::Predictor::asp || lo.predictor == loop::Predictor::dsp) j["tm_error"] = tm_error;
+    j["delays"] = nlohmann::json::array();
+    for (const auto& p : points) {
+      nlohmann::ordered_json e{{"d", p.d}, {"tau", p.tau}, {"tm", p.tm}, {"spectral_radius", p.spectral_radius},
+                               {"stable", p.stable}};
+      e["poles"] = nlohmann::json::array();
+      for (auto z : p.poles) e["poles"].push_back({z.real(), z.imag()});
+      j["delays"].push_back(e);
+    }
+    j["max_stable_delay_samples"] = first.max_stable_delay_samples;
+    j["max_stable_delay"] = first.max_stable_delay;
+    j["limited"] = first.limited;
+    j["search_max"] = search_max;
+    if (map) {
+      j["map"] = {{"d", map->d}, {"tm", map->tm}, {"spectral_radius", map->spectral_radius}};
+      j["tm_interval"] = nlohmann::json::array();
+      for (const auto& iv : map->intervals)
+        j["tm_interval"].push_back({{"d", iv.d},
+                                    {"tm_min", iv.tm_min ? nlohmann::json(*iv.tm_min) : nlohmann::json(nullptr)},
+                                    {"tm_max", iv.tm_max ? nlohmann::json(*iv.tm_max) : nlohmann::json(nullptr)},
+                                    {"tm_min_at_grid_end", iv.at_grid_min},
+                                    {"tm_max_at_grid_end", iv.at_grid_max}});
+    }
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (parsed->format == Format::csv) {
+    std::vector<std::vector<std::string>> rows;
+    if (map) {
+      for (std::size_t i = 0; i < map->d.size(); ++i)
+        for (std::size_t k = 0; k < map->tm.size(); ++k)
+          rows.push_back({std::to_string(map->d[i]), num(map->d[i] * sys.T, 10), num(map->tm[k], 10),
+                          num(map->spectral_radius[i][k], 12)});
+      render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius"}, rows);
+    } else {
+      for (const auto& p : points)
+        rows.push_back({std::to_string(p.d), num(p.tau, 10), num(p.tm, 10), num(p.spectral_radius, 12), p.stable ? "1" : "0"});
+      render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius", "stable"}, rows);
+    }
+    return 0;
+  }
+  std::string what = pred;
+  if (lo.predictor == loop::Predictor::csp) what += fmt::format(" ({}, t_m = {} s)", lo.series, num(lo.tm_fixed));
+  if (lo.predictor == loop::Predictor::asp)
+    what += fmt::format(" ({}, t_m = true delay{})", lo.series, tm_error != 0 ? fmt::format(" {:+} s", tm_error) : "");
+  if (lo.predictor == loop::Predictor::dsp)
+    what += fmt::format(" ({} model, line of {} samples{}, t_m = true delay{})", discretize::method_name(lo.dsp_model),
+                        model.line_length(), lo.fractional ? ", fractional" : "",
+                        tm_error != 0 ? fmt::format(" {:+} s", tm_error) : "");
+  std::cout << fmt::format("Sampled loop of {} with predictor {}: T = {} s, Kp = {}, Ki = {} per sample\n", sys.source, what,
+                           num(sys.T), num(sys.pi.kp), num(sys.pi.ki));
+  render::Table t({"d", "tau [s]", "t_m [s]", "spectral radius", "verdict", "dominant poles"});
+  for (const auto& p : points)
+    t.add({std::to_string(p.d), num(p.tau, 6), lo.predictor == loop::Predictor::none ? "-" : num(p.tm, 6),
+           num(p.spectral_radius, 8), p.stable ? "stable" : "UNSTABLE", poles_text(p.poles, 4)});
+  t.print(std::cout);
+  if (first.max_stable_delay_samples < 0)
+    std::cout << "\nfirst instability: unstable even without delay\n";
+  else if (first.limited)
+    std::cout << fmt::format("\nfirst instability: none up to {} samples ({} s; --search-max)\n", search_max,
+                             num(search_max * sys.T, 6));
+  else
+    std::cout << fmt::format(
+        "\nlargest stable constant delay: {} samples = {} s (every round trip up to it is stable; {} samples unstable,\n"
+        "  spectral radius {}); a round trip in ({} s, {} s] is stable\n",
+        first.max_stable_delay_samples, num(first.max_stable_delay, 6), first.max_stable_delay_samples + 1,
+        num(first.spectral_radius.back(), 8), num(0.0), num(first.max_stable_delay, 6));
+  if (map) {
+    std::cout << fmt::format("\nstable t_m interval around the true delay (t_m grid {}..{} s, {} points; edges by bisection):\n",
+                             num(map->tm.front()), num(map->tm.back()), map->tm.size());
+    render::Table m({"d", "tau [s]", "t_m min [s]", "t_m max [s]"});
+    for (const auto& iv : map->intervals)
+      m.add({std::to_string(iv.d), num(iv.d * sys.T, 6),
+             iv.tm_min ? (iv.at_grid_min && *iv.tm_min > 0 ? "<= " : "") + num(*iv.tm_min, 6) : "unstable",
+             iv.tm_max ? (iv.at_grid_max ? ">= " : "") + num(*iv.tm_max, 6) : "unstable"});
+    m.print(std::cout);
+  }
+  return 0;
+}
+
+}  // namespace wncs::cli

@@ -2,11 +2,17 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <complex>
 #include <string>
 
 #include "wncs/core/error.hpp"
 #include "wncs/core/poly.hpp"
+#include "wncs/approx/series.hpp"
+#include "wncs/discretize/plant.hpp"
+#include "wncs/discretize/predictor.hpp"
+#include "wncs/loop/closed_loop.hpp"
+#include "wncs/loop/constant.hpp"
 #include "wncs/loop/margin.hpp"
 #include "wncs/sim/loop.hpp"
 
@@ -99,6 +105,160 @@ TEST(Simulator_Predictor, AspSteadyStateErrorVanishesWithConstantDelayBeyondTheM
   EXPECT_LT(std::abs(r.metrics.steady_state_error), 1.0);
   auto none = sim::simulate(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
   EXPECT_FALSE(none.metrics.stable);
+}
+
+// ---- analyze loop: the state-space loop against the characteristic polynomial built from transfer functions.
+
+std::vector<double> pmul(const std::vector<double>& a, const std::vector<double>& b) {
+  std::vector<double> r(a.size() + b.size() - 1, 0.0);
+  for (std::size_t i = 0; i < a.size(); ++i)
+    for (std::size_t j = 0; j < b.size(); ++j) r[i + j] += a[i] * b[j];
+  return r;
+}
+std::vector<double> padd(std::vector<double> a, const std::vector<double>& b) {
+  if (b.size() > a.size()) a.resize(b.size(), 0.0);
+  for (std::size_t i = 0; i < b.size(); ++i) a[i] += b[i];
+  return a;
+}
+std::vector<double> shift(const std::vector<double>& a, int d) {
+  std::vector<double> r(static_cast<std::size_t>(d), 0.0);
+  r.insert(r.end(), a.begin(), a.end());
+  return r;
+}
+
+/// Nonzero roots in z of the closed loop from polynomial algebra in q = z^-1, written independently of
+/// lib/loop's state space: G = B/A (ZOH), C = (Kp + (Ki - Kp) q)/(1 - q) (eq. (3): u = Kp e + Ki sum_{i<n} e),
+/// the predictor N/M as the runtime steps it (y_sp(k+1) = (b0 + b1) u(k) + b2 u(k-1) + ... - a1 y_sp(k) ...);
+/// u = C (r - q^d G u - (N/M) u)  =>  (1 - q) A M + (Kp + (Ki - Kp) q) (q^d B M + N A) = 0.
+std::vector<std::complex<double>> poly_roots(const System& sys, int d, const std::vector<double>& N,
+                                             const std::vector<double>& M) {
+  auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+  const double kp = sys.pi.kp, ki = sys.pi.ki;
+  auto ch = padd(pmul(pmul({1.0, -1.0}, g.den), M), pmul({kp, ki - kp}, padd(shift(pmul(g.num, M), d), pmul(N, g.den))));
+  while (!ch.empty() && std::abs(ch.back()) < 1e-300) ch.pop_back();
+  // q-polynomial c0 + c1 q + ... + cn q^n = 0 with q = 1/z  <=>  c0 z^n + ... + cn = 0 (ascending: reversed).
+  std::vector<double> z_asc(ch.rbegin(), ch.rend());
+  std::vector<std::complex<double>> out;
+  for (auto r : Poly(z_asc).roots())
+    if (std::abs(r) > 1e-6) out.push_back(r);
+  return out;
+}
+
+void expect_roots_are_poles(const std::vector<std::complex<double>>& roots, const std::vector<std::complex<double>>& eig,
+                            const std::string& what) {
+  ASSERT_FALSE(roots.empty()) << what;
+  double rho_poly = 0, rho_eig = 0;
+  for (auto r : roots) {
+    rho_poly = std::max(rho_poly, std::abs(r));
+    double best = 1e9;
+    for (auto e : eig) best = std::min(best, std::abs(e - r));
+    EXPECT_LT(best, 1e-5 * std::max(1.0, std::abs(r))) << what << ": polynomial root " << r << " is not a pole";
+  }
+  for (auto e : eig) rho_eig = std::max(rho_eig, std::abs(e));
+  EXPECT_NEAR(rho_eig, rho_poly, 1e-7) << what;
+}
+
+TEST(AnalyzeLoop_None, AgreesWithSampledLoopMarginAndItsPolynomial) {
+  const System sys = paper();
+  loop::LoopModel m(sys, {});
+  const auto margin = sampled_loop_margin(sys);
+  const auto first = first_instability(m, 0.0, 250);
+  EXPECT_EQ(first.max_stable_delay_samples, margin.max_stable_delay_samples);
+  EXPECT_DOUBLE_EQ(first.max_stable_delay, margin.tau_crit);
+  ASSERT_EQ(first.spectral_radius.size(), margin.spectral_radius.size());
+  for (std::size_t d = 0; d < margin.spectral_radius.size(); ++d)
+    EXPECT_NEAR(first.spectral_radius[d], margin.spectral_radius[d], 1e-9) << "d = " << d;
+  for (int d : {0, 3, 11}) expect_roots_are_poles(poly_roots(sys, d, {0.0}, {1.0}), analyze_delay(m, d, 0).poles, "none");
+}
+
+TEST(AnalyzeLoop_Asp, StateSpaceEqualsTransferFunctionLoopForEverySeries) {
+  const System sys = paper();
+  for (std::string series : {"dfr", "pade", "laguerre"}) {
+    LoopOptions o;
+    o.predictor = Predictor::asp;
+    o.series = series;
+    loop::LoopModel m(sys, o);
+    const auto f = discretize::predictor_filter(approx::series_by_name(series), sys.plant, sys.T);
+    for (int d : {0, 7, 25}) {
+      for (double tm : {d * sys.T, d * sys.T + 0.05}) {
+        // The predictor's coefficients straight from lib/discretize, b0 folded one step late by hand.
+        auto c = discretize::evaluate(f, tm);
+        std::vector<double> N(std::max<std::size_t>(c.num.size(), 2), 0.0);
+        for (std::size_t j = 0; j < c.num.size(); ++j) N[j == 0 ? 1 : j] += c.num[j];
+        expect_roots_are_poles(poly_roots(sys, d, N, c.den), analyze_delay(m, d, tm).poles,
+                               series + " d = " + std::to_string(d) + " tm = " + std::to_string(tm));
+      }
+    }
+  }
+}
+
+TEST(AnalyzeLoop_Dsp, ExactModelKeepsTheDelayFreePolesForEveryDelayInTheLine) {
+  // COMMON: dsp's G_sp = G_zoh (1 - z^-d). With t_m = d T the closed-loop poles are the delay-free loop's
+  // and the plant's own (closed form: p = e^{-a T}), for every d up to the line's length.
+  const System sys = paper();
+  LoopOptions o;
+  o.predictor = Predictor::dsp;
+  loop::LoopModel m(sys, o);
+  EXPECT_EQ(m.line_length(), 50);
+  const double p = std::exp(-3.888 * sys.T);
+  const double rho0 = analyze_delay(loop::LoopModel(sys, {}), 0, 0).spectral_radius;
+  for (int d : {0, 1, 13, 50}) {
+    auto pt = analyze_delay(m, d, d * sys.T);
+    EXPECT_NEAR(pt.spectral_radius, std::max(p, rho0), 1e-9) << d;
+    // Against the polynomial with N/M = G (1 - q^d) built here.
+    auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+    std::vector<double> one_minus(static_cast<std::size_t>(d) + 1, 0.0);
+    one_minus[0] += 1.0;
+    one_minus[static_cast<std::size_t>(d)] -= 1.0;
+    expect_roots_are_poles(poly_roots(sys, d, pmul(g.num, one_minus), g.den), pt.poles, "dsp d = " + std::to_string(d));
+  }
+  // A model delay two samples off: the polynomial with q^(d-2) in the predictor.
+  const int d = 20;
+  auto pt = analyze_delay(m, d, (d - 2) * sys.T);
+  auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+  std::vector<double> one_minus(static_cast<std::size_t>(d - 2) + 1, 0.0);
+  one_minus[0] += 1.0;
+  one_minus.back() -= 1.0;
+  expect_roots_are_poles(poly_roots(sys, d, pmul(g.num, one_minus), g.den), pt.poles, "dsp off by 2");
+  // Beyond the line (d > L = 50) the model delay is clamped at L: the mismatch grows until instability.
+  auto fi = first_instability(m, 0.0, 400);
+  EXPECT_GE(fi.max_stable_delay_samples, 50);
+  EXPECT_FALSE(fi.limited);
+}
+
+TEST(AnalyzeLoop_Csp, FixedModelDelayIsAspWithThatDelay) {
+  const System sys = paper();
+  LoopOptions c;
+  c.predictor = Predictor::csp;
+  c.tm_fixed = 0.06;
+  LoopOptions a;
+  a.predictor = Predictor::asp;
+  loop::LoopModel mc(sys, c), ma(sys, a);
+  for (int d : {0, 5, 14, 15})
+    EXPECT_NEAR(analyze_delay(mc, d, model_delay(mc, d)).spectral_radius, analyze_delay(ma, d, 0.06).spectral_radius, 1e-12);
+}
+
+TEST(AnalyzeLoop_Map, IntervalEdgesAreWhereTheSpectralRadiusCrossesOne) {
+  const System sys = paper();
+  LoopOptions a;
+  a.predictor = Predictor::asp;
+  loop::LoopModel m(sys, a);
+  std::vector<double> tm;
+  for (int j = 0; j <= 80; ++j) tm.push_back(j * 0.01);
+  auto map = stability_map(m, {25}, tm);
+  ASSERT_EQ(map.intervals.size(), 1u);
+  const auto& iv = map.intervals[0];
+  ASSERT_TRUE(iv.tm_min && iv.tm_max);
+  EXPECT_LT(*iv.tm_min, 0.5);
+  EXPECT_GT(*iv.tm_max, 0.5);
+  EXPECT_FALSE(iv.at_grid_min);
+  // Just inside each edge stable, just outside unstable (a residual check of the bisection).
+  EXPECT_LT(analyze_delay(m, 25, *iv.tm_min + 1e-6, false).spectral_radius, 1.0);
+  EXPECT_GE(analyze_delay(m, 25, *iv.tm_min - 1e-6, false).spectral_radius, 1.0);
+  if (!iv.at_grid_max) {
+    EXPECT_LT(analyze_delay(m, 25, *iv.tm_max - 1e-6, false).spectral_radius, 1.0);
+    EXPECT_GE(analyze_delay(m, 25, *iv.tm_max + 1e-6, false).spectral_radius, 1.0);
+  }
 }
 
 }  // namespace

@@ -1,0 +1,131 @@
+// wncs analyze loop through the executable: every first instability it reports is confirmed by
+// `wncs simulate --delay constant:X` on both sides (the full nonlinear loop: lib/runtime's float
+// controller, the estimator, the clamps), the JSON contract, and one clear line for bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+
+#include "test_support.hpp"
+
+using wncs::test::count_lines;
+using wncs::test::run_wncs;
+
+namespace {
+
+nlohmann::json run_json(std::vector<std::string> args) {
+  args.push_back("--format");
+  args.push_back("json");
+  auto r = run_wncs(args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
+
+/// simulate with a constant round trip of `rtt` seconds; returns the stable verdict. A small set-point
+/// step (r = 10, drive 0..255) keeps the drive off its clamps on the stable side for the whole run, so
+/// there the simulated loop is the linear one analysed; on the unstable side the oscillation grows until
+/// it hits the drive clamp (the verdict is then "not stable": a limit cycle instead of decay).
+bool simulate_stable(const std::vector<std::string>& predictor, double rtt) {
+  std::vector<std::string> a = {"simulate", "--delay", "constant:" + std::to_string(rtt), "--duration", "200",
+                                "--setpoint", "10"};
+  a.insert(a.end(), predictor.begin(), predictor.end());
+  auto j = run_json(a);
+  return j["stable"].get<bool>();
+}
+
+struct Case {
+  std::vector<std::string> analyze, simulate;
+};
+
+TEST(CliAnalyzeLoop_Boundary, EveryFirstInstabilityIsConfirmedBySimulateOnBothSides) {
+  // A constant RTT in ((d-1)T, dT] acts as d samples: simulate at (D - 0.5) T (D samples, stable) and
+  // (D + 0.5) T (D + 1 samples, unstable). dsp is not in simulate yet (branch dsp): analysed only.
+  const std::vector<Case> cases = {
+      {{"--predictor", "none"}, {"--predictor", "none"}},
+      {{"--predictor", "csp", "--tm", "0.06"}, {"--predictor", "csp", "--tm", "0.06"}},
+      {{"--predictor", "asp"}, {"--predictor", "asp"}},
+      {{"--predictor", "asp", "--series", "pade"}, {"--predictor", "asp", "--series", "pade"}},
+  };
+  for (const auto& c : cases) {
+    std::vector<std::string> a = {"analyze", "loop", "--delays", "0"};
+    a.insert(a.end(), c.analyze.begin(), c.analyze.end());
+    auto j = run_json(a);
+    const int D = j["max_stable_delay_samples"].get<int>();
+    ASSERT_GE(D, 1) << c.analyze[1];
+    ASSERT_FALSE(j["limited"].get<bool>());
+    EXPECT_DOUBLE_EQ(j["max_stable_delay"].get<double>(), D * 0.02);
+    EXPECT_TRUE(simulate_stable(c.simulate, (D - 0.5) * 0.02)) << c.analyze[1] << " D = " << D;
+    EXPECT_FALSE(simulate_stable(c.simulate, (D + 0.5) * 0.02)) << c.analyze[1] << " D + 1 = " << D + 1;
+  }
+}
+
+TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
+  auto j = run_json({"analyze", "loop", "--predictor", "asp", "--delays", "0:0.1s"});
+  EXPECT_EQ(j["predictor"], "asp");
+  EXPECT_EQ(j["series"], "dfr");
+  ASSERT_EQ(j["delays"].size(), 6u);  // 0.1 s = 5 samples: d = 0..5
+  for (const auto& d : j["delays"]) {
+    EXPECT_NEAR(d["tau"].get<double>(), d["d"].get<int>() * 0.02, 1e-12);
+    EXPECT_NEAR(d["tm"].get<double>(), d["tau"].get<double>(), 1e-12);  // asp at the true delay
+    EXPECT_EQ(d["stable"].get<bool>(), d["spectral_radius"].get<double>() < 1.0);
+    double rho = 0;
+    for (const auto& p : d["poles"]) rho = std::max(rho, std::hypot(p[0].get<double>(), p[1].get<double>()));
+    EXPECT_NEAR(rho, d["spectral_radius"].get<double>(), 1e-12);
+  }
+  EXPECT_TRUE(j.contains("max_stable_delay_samples"));
+  EXPECT_TRUE(j.contains("max_stable_delay"));
+  auto m = run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "24:26", "--tm-range", "0:0.8:0.05"});
+  ASSERT_EQ(m["map"]["d"].size(), 3u);
+  ASSERT_EQ(m["map"]["tm"].size(), 17u);
+  ASSERT_EQ(m["map"]["spectral_radius"].size(), 3u);
+  ASSERT_EQ(m["map"]["spectral_radius"][0].size(), 17u);
+  ASSERT_EQ(m["tm_interval"].size(), 3u);
+  for (const auto& iv : m["tm_interval"]) {
+    ASSERT_FALSE(iv["tm_min"].is_null());
+    EXPECT_LT(iv["tm_min"].get<double>(), iv["d"].get<int>() * 0.02);
+    EXPECT_GT(iv["tm_max"].get<double>(), iv["d"].get<int>() * 0.02);
+  }
+}
+
+TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
+  // Under a constant delay the csp with a fixed t_m is the asp with that t_m: simulate csp just inside
+  // and just outside each edge of the stable interval at d = 25 (RTT 0.49 s).
+  auto m = run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "25:25", "--tm-range", "0:1.5:0.02"});
+  const auto& iv = m["tm_interval"][0];
+  const double lo = iv["tm_min"].get<double>(), hi = iv["tm_max"].get<double>();
+  ASSERT_FALSE(iv["tm_max_at_grid_end"].get<bool>());
+  auto sim = [&](double tm) {
+    return simulate_stable({"--predictor", "csp", "--tm", std::to_string(tm)}, 0.49);
+  };
+  EXPECT_TRUE(sim(lo + 0.02));
+  EXPECT_FALSE(sim(lo - 0.02));
+  EXPECT_TRUE(sim(hi - 0.02));
+  EXPECT_FALSE(sim(hi + 0.02));
+}
+
+TEST(CliAnalyzeLoop_Errors, OneClearLine) {
+  struct Bad {
+    std::vector<std::string> args;
+    int code;
+    std::string says;
+  };
+  for (const auto& b : std::vector<Bad>{{{"--predictor", "xyz"}, 1, "unknown predictor"},
+                                       {{"--delays", "1.5"}, 1, "whole number"},
+                                       {{"--delays", "5:2"}, 1, "end must be"},
+                                       {{"--delays", "abc"}, 2, "--delays"},
+                                       {{"--map"}, 2, "--map needs"},
+                                       {{"--series", "dfr"}, 2, "--series applies"},
+                                       {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
+                                       {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
+                                       {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg or .png"}}) {
+    std::vector<std::string> a = {"analyze", "loop"};
+    a.insert(a.end(), b.args.begin(), b.args.end());
+    auto r = run_wncs(a);
+    EXPECT_EQ(r.exit_code, b.code) << b.says << ": " << r.err;
+    EXPECT_EQ(count_lines(r.err), 1) << r.err;
+    EXPECT_NE(r.err.find(b.says), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty() || b.code == 0);
+  }
+}
+
+}  // namespace

@@ -332,7 +332,7 @@ int cmd_analyze_loop(const Args& args) {
   else
     std::cout << fmt::format(
         "\nlargest stable constant delay: {} samples = {} s (every round trip up to it is stable; {} samples unstable,\n"
-        "  spectral radius {}); a round trip in ({} s, {} s] is stable\n",
+        "  spectral radius {}); a constant round trip in [{} s, {} s] is stable\n",
         first.max_stable_delay_samples, num(first.max_stable_delay, 6), first.max_stable_delay_samples + 1,
         num(first.spectral_radius.back(), 8), num(0.0), num(first.max_stable_delay, 6));
   if (map) {

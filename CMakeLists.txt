@@ -44,7 +44,7 @@ find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
 
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
-foreach(mod tds approx discretize sysid runtime sim codegen)
+foreach(mod tds approx discretize freq sysid runtime sim codegen)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
     add_subdirectory(lib/${mod})
   endif()

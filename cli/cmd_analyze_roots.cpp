@@ -203,7 +203,7 @@ int cmd_analyze_roots(const Args& args) {
       "collocation order N >= 2; 0 = raise N until the roots agree")(
       "threads", po::value<int>()->default_value(2)->value_name("N"), "worker threads of a sweep, 1..64")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg or FILE.png");
+      "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg, FILE.png or FILE.pdf");
   auto parsed = parse(
       args, desc, "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--format table|json|csv] [--plot FILE]",
       "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"

@@ -65,7 +65,7 @@ int cmd_approx_compare(const Args& args) {
       "average-over", po::value<std::string>()->value_name("START:STOP:STEP"),
       "delay grid of the average column (default: the --tau list)")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "plot (.svg or .png): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w tau")(
+      "plot (.svg, .png or .pdf): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w tau")(
       "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"), "delay of the step-response panel, > 0");
   auto parsed = parse(
       args, desc, "[--tau LIST] [--series LIST] [--horizon SECONDS|inf] [--plot FILE]",

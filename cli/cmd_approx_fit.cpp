@@ -46,7 +46,7 @@ int cmd_approx_fit(const Args& args) {
       "tau", po::value<std::string>()->default_value("0.04,0.24,1")->value_name("LIST"),
       "delays [s] at which the comparison table is shown (ISE(tau) = tau ISE(1))")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "plot (.svg or .png): step responses at --plot-tau and phase error vs w tau, fit vs Table 2")(
+      "plot (.svg, .png or .pdf): step responses at --plot-tau and phase error vs w tau, fit vs Table 2")(
       "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"), "delay of the step-response panel, > 0");
   auto parsed = parse(
       args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]",

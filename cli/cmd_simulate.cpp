@@ -4,12 +4,14 @@
 
 #include <cmath>
 #include <iostream>
+#include <optional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
 #include "commands.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sim/loop.hpp"
 
@@ -40,7 +42,8 @@ std::string write_events_csv(const std::vector<sim::LogEvent>& ev) {
   return os.str();
 }
 
-void plot_run(const sim::SimResult& r, const sim::SimOptions& o, const std::string& title, const std::string& path) {
+void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions& o, const std::string& title,
+              const std::string& path) {
   render::Panel speed{title, "t [s]", "speed", {}, {}, {}, false, {}, {}, {}, {}};
   speed.series.push_back({"set-point r", r.trace.t, r.trace.setpoint, "lines", 1});
   speed.series.push_back({"speed y", r.trace.t, r.trace.y, "lines", 2});
@@ -52,7 +55,7 @@ void plot_run(const sim::SimResult& r, const sim::SimOptions& o, const std::stri
                           o.predictor == sim::PredictorKind::csp ? std::vector<double>(r.trace.t.size(), o.tm_fixed)
                                                                  : r.trace.tm,
                           "steps", 2});
-  render::plot({speed, duty, delay}, path, 900, 300);
+  render::plot(outputs, {speed, duty, delay}, path, 900, 300);
 }
 
 }  // namespace
@@ -82,7 +85,7 @@ int cmd_simulate(const Args& args) {
       "threads", po::value<unsigned>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
       "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t,event,seq (input of wncs estimate)")(
-      "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg or .png), like Figs. 10-12");
+      "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
   auto parsed = parse(
       args, desc, "[OPTIONS]",
       "Simulate the networked control loop of Fig. 6. The controller node runs the lib/runtime C controller\n"
@@ -155,9 +158,15 @@ int cmd_simulate(const Args& args) {
   unsigned threads = vm.count("threads") ? vm["threads"].as<unsigned>() : 0u;
 
   // The single run (seed --seed) is always computed: it feeds --csv, --events and --plot, and validates options.
+  // Output targets are checked before the work; every output is staged, then all are committed
+  // together at the end (lib/core output.hpp), so a failed run writes none of them.
+  if (vm.count("csv")) check_output_target(vm["csv"].as<std::string>(), "--csv");
+  if (vm.count("events")) check_output_target(vm["events"].as<std::string>(), "--events");
+  if (vm.count("plot")) render::check_plot_path(vm["plot"].as<std::string>());
   const sim::SimResult one = sim::simulate(sys, o);
-  if (vm.count("csv")) write_file_atomic(vm["csv"].as<std::string>(), write_series_csv(one.trace));
-  if (vm.count("events")) write_file_atomic(vm["events"].as<std::string>(), write_events_csv(one.events));
+  OutputSet outputs;
+  if (vm.count("csv")) outputs.add(vm["csv"].as<std::string>(), write_series_csv(one.trace), "--csv");
+  if (vm.count("events")) outputs.add(vm["events"].as<std::string>(), write_events_csv(one.events), "--events");
   if (vm.count("plot")) {
     std::string title = fmt::format("{}{} {} | delay {} | loss {} | r = {}", scen.empty() ? "" : scen + ": ",
                                     sim::predictor_name(o.predictor),
@@ -165,8 +174,12 @@ int cmd_simulate(const Args& args) {
                                     : o.predictor == sim::PredictorKind::csp ? fmt::format("t_m = {} s", o.tm_fixed)
                                                                              : "",
                                     one.network, o.network.loss, o.setpoint);
-    plot_run(one, o, title, vm["plot"].as<std::string>());
+    plot_run(outputs, one, o, title, vm["plot"].as<std::string>());
   }
+
+  std::optional<sim::MonteCarloResult> mc_result;
+  if (mc) mc_result = sim::monte_carlo(sys, o, runs, threads);
+  outputs.commit(&std::cout);
 
   nlohmann::ordered_json head;
   head["scenario"] = scen.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(scen);
@@ -241,7 +254,7 @@ int cmd_simulate(const Args& args) {
     return 0;
   }
 
-  const sim::MonteCarloResult r = sim::monte_carlo(sys, o, runs, threads);
+  const sim::MonteCarloResult& r = *mc_result;
   std::vector<std::pair<std::string, const sim::Distribution*>> metrics{
       {"iae", &r.iae},
       {"ise", &r.ise},

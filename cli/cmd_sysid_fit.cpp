@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "wncs/core/output.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
@@ -61,7 +62,7 @@ int cmd_sysid_fit(const Args& args) {
       "restarts", po::value<int>()->value_name("N"), "extra local searches from perturbed starts (default: 3)")(
       "write-config", po::value<std::string>()->value_name("FILE"),
       "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
-      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg or .png)");
+      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)");
   po::positional_options_description pos;
   pos.add("data", 1);
   auto parsed = parse(args, desc, "DATA.csv [OPTIONS]",
@@ -203,6 +204,8 @@ int cmd_sysid_fit(const Args& args) {
                              num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
   }
 
+  OutputSet outputs;  // --write-config and --plot are committed together (a failed plot writes neither)
+  std::string wrote;
   if (vm.count("write-config")) {
     const std::string out = vm["write-config"].as<std::string>();
     const std::string base = parsed->config_path ? [&] {
@@ -215,9 +218,9 @@ int cmd_sysid_fit(const Args& args) {
         fmt::format("Identified by wncs sysid fit from {} ({} model, fit {:.2f}%).\nG(s) = K e^(-theta s)/(s + a); "
                     "the output offset c = {} is not part of the plant.",
                     path, sysid::model_name(r.model), r.estimation.fit_percent, render::num(r.params.offset)));
-    write_file_atomic(out, text);
-    std::cerr << fmt::format("wrote {} (the system file {} with the identified [plant])\n", out,
-                             parsed->config_path ? *parsed->config_path : "of the paper");
+    outputs.add(out, text, "--write-config");
+    wrote += fmt::format("wrote {} (the system file {} with the identified [plant])\n", out,
+                         parsed->config_path ? *parsed->config_path : "of the paper");
   }
   if (vm.count("plot")) {
     render::Panel p{"Measured and model output", "t [s]", "y", {}, {}, {}, false, {}, {}, {}, {}};
@@ -227,9 +230,11 @@ int cmd_sysid_fit(const Args& args) {
     if (r.estimate_range.last < data.size()) p.vlines.push_back({data.t[r.estimate_range.last - 1], "estimate end"});
     render::Panel pu{"Input (held between samples)", "t [s]", "u", {}, {}, {}, false, {}, {}, {}, {}};
     pu.series.push_back({"u", data.t, data.u, "steps", 2});
-    render::plot({p, pu}, vm["plot"].as<std::string>());
-    std::cerr << fmt::format("wrote {}\n", vm["plot"].as<std::string>());
+    render::plot(outputs, {p, pu}, vm["plot"].as<std::string>());
+    wrote += fmt::format("wrote {}\n", vm["plot"].as<std::string>());
   }
+  outputs.commit(&std::cout);
+  std::cerr << wrote;
   return 0;
 }
 

@@ -1,6 +1,7 @@
 #include "common.hpp"
 
 #include "wncs/core/number.hpp"
+#include "wncs/core/output.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -105,27 +106,9 @@ std::vector<double> parse_number_list(const std::string& s, std::string_view wha
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path tmp = target;
-  tmp += fmt::format(".tmp{}", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(fmt::format("cannot write '{}': write failed", path));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(fmt::format("cannot write '{}': {}", path, ec.message()));
-  }
+  OutputSet set;
+  set.add(path, content);
+  set.commit(&std::cout);
 }
 
 bool stderr_is_terminal() { return ::isatty(2) == 1; }

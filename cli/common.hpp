@@ -48,7 +48,8 @@ std::vector<std::string> parse_word_list(const std::string& s);
 /// A finite number from an option value; throws UsageError naming the option.
 double parse_number(const std::string& s, std::string_view what);
 
-/// Write `content` to `path` atomically (temporary file + rename), so a failure never leaves half a file.
+/// Write `content` to `path` atomically (lib/core output.hpp: regular files only, mkstemp temporary
+/// file + rename, so a failure never leaves half a file); "-" writes to standard output.
 void write_file_atomic(const std::string& path, const std::string& content);
 
 /// True when stderr is a terminal (progress is shown only then).

@@ -165,7 +165,7 @@ TEST(CliAnalyze, PlotWritesAnImageOrFailsCleanly) {
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("<svg"), std::string::npos);
   EXPECT_NE(ss.str().find("crit"), std::string::npos);  // the t_crit marker (gnuplot typesets t_crit)
-  const auto bad = run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.pdf"});
+  const auto bad = run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.eps"});  // .svg, .png and .pdf are written
   EXPECT_EQ(bad.exit_code, 1);
 }
 

@@ -109,7 +109,7 @@ TEST(Cli_Approx, BadInputGetsOneClearError) {
            {{"approx", "compare", "--horizon", "abc"}, 2, "--horizon"},
            {{"approx", "compare", "--config", cfg, "--series", "z"}, 1, "den"},
            {{"approx", "compare", "--config", bad, "--series", "b"}, 1, "den"},
-           {{"approx", "compare", "--plot", "out.pdf"}, 1, ".svg or .png"},
+           {{"approx", "compare", "--plot", "out.eps"}, 1, ".svg, .png or .pdf"},
            {{"approx", "compare", "--nope"}, 2, "nope"},
            {{"approx", "fit", "--order", "0"}, 2, "--order"},
            {{"approx", "fit", "--general", "3,2"}, 2, "--general M"},

@@ -1,95 +1,205 @@
 #include "render/plot.hpp"
 
+#include <fcntl.h>
 #include <fmt/format.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
+#include <cerrno>
+#include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 
+#include "common.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/output.hpp"
+#include "wncs/core/text.hpp"
 
 namespace wncs::cli::render {
 
 namespace fs = std::filesystem;
 
-namespace {
-std::string quote(const std::string& s) {
-  std::string q = "\"";
+std::string gnuplot_string(const std::string& s) {
+  // Inside single quotes gnuplot does no backslash escapes, no `command` and no @macro substitution;
+  // the only special character is the quote itself (written twice). A newline would end the command,
+  // so control characters become spaces.
+  std::string q = "'";
   for (char c : s) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
+    const auto u = static_cast<unsigned char>(c);
+    if (c == '\'') q += "''";
+    else if (u < 0x20 || u == 0x7f) q += ' ';
+    else q += c;
   }
-  return q + "\"";
+  return q + "'";
 }
+
+namespace {
+
+std::string extension(const std::string& path) { return fs::path(path).extension().string(); }
+
+/// A number gnuplot reads as a number (never "inf"/"nan" text that it would parse as a variable).
+std::string num(double v) {
+  if (!std::isfinite(v)) throw InputError("--plot: a value to plot is not finite");
+  return fmt::format("{:.10g}", v);
+}
+
+/// Removes the private folder on every path out.
+struct TempDir {
+  fs::path path;
+  ~TempDir() {
+    std::error_code ec;
+    if (!path.empty()) fs::remove_all(path, ec);
+  }
+};
+
+std::string read_all(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+/// gnuplot's reason in one line: the lines it printed (its error names the script line and says why).
+std::string gnuplot_reason(const std::string& log) {
+  std::string out;
+  std::istringstream in(log);
+  std::string line;
+  while (std::getline(in, line)) {
+    std::size_t a = line.find_first_not_of(" \t^");
+    if (a == std::string::npos) continue;
+    line = line.substr(a);
+    out += (out.empty() ? "" : " | ") + line;
+  }
+  if (out.empty()) return "no message";
+  return echo(out, 300);
+}
+
+/// Run gnuplot on `script` without a shell; stdout and stderr go to `log`. Returns the exit status
+/// (127 when gnuplot is not installed).
+int run_gnuplot(const fs::path& script, const fs::path& log) {
+  const std::string script_s = script.string(), log_s = log.string();
+  const pid_t pid = ::fork();
+  if (pid < 0) throw InputError(fmt::format("--plot: cannot start gnuplot: {}", std::strerror(errno)));
+  if (pid == 0) {
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int out = ::open(log_s.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    if (in >= 0) ::dup2(in, 0);
+    if (out >= 0) {
+      ::dup2(out, 1);
+      ::dup2(out, 2);
+    }
+    char* const argv[] = {const_cast<char*>("gnuplot"), const_cast<char*>(script_s.c_str()), nullptr};
+    ::execvp("gnuplot", argv);
+    ::_exit(127);
+  }
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0)
+    if (errno != EINTR) throw InputError(fmt::format("--plot: waiting for gnuplot: {}", std::strerror(errno)));
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  return 128 + (WIFSIGNALED(status) ? WTERMSIG(status) : 0);
+}
+
 }  // namespace
 
-void plot(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
-  const std::string ext = fs::path(path).extension().string();
+void check_plot_path(const std::string& path) {
+  const std::string ext = extension(path);
+  if (ext != ".svg" && ext != ".png" && ext != ".pdf")
+    throw InputError(fmt::format("--plot: '{}' must end in .svg, .png or .pdf", echo(path)));
+  check_output_target(path, "--plot");
+}
+
+std::string render(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
+  const std::string ext = extension(path);
   std::string term;
   const int height = height_per_panel * static_cast<int>(panels.size());
-  if (ext == ".svg") term = fmt::format("svg size {},{} dynamic enhanced font 'Helvetica,12' background '#ffffff'", width, height);
-  else if (ext == ".png") term = fmt::format("pngcairo size {},{} enhanced font 'Helvetica,10'", width, height);
-  else throw InputError(fmt::format("--plot: '{}' must end in .svg or .png", path));
-  if (std::system("command -v gnuplot >/dev/null 2>&1") != 0)
-    throw InputError("--plot needs gnuplot (apt-get install gnuplot-nox)");
+  // noenhanced: user text is shown as typed (enhanced mode would read ^ _ @ & { } as markup).
+  if (ext == ".svg") term = fmt::format("svg size {},{} dynamic noenhanced font 'Helvetica,12' background '#ffffff'", width, height);
+  else if (ext == ".png") term = fmt::format("pngcairo size {},{} noenhanced font 'Helvetica,10'", width, height);
+  else if (ext == ".pdf") term = fmt::format("pdfcairo size {:.2f}in,{:.2f}in noenhanced font 'Helvetica,8'", width / 100.0, height / 100.0);
+  else throw InputError(fmt::format("--plot: '{}' must end in .svg, .png or .pdf", echo(path)));
 
-  char tmpl[] = "/tmp/wncs-plot-XXXXXX";
-  if (!::mkdtemp(tmpl)) throw InputError("--plot: cannot create a temporary folder");
-  const fs::path dir(tmpl);
-  const fs::path target = fs::absolute(path);
-  const fs::path tmp_out = target.parent_path() / (target.filename().string() + fmt::format(".tmp{}", ::getpid()) + ext);
+  const char* tmpdir_env = std::getenv("TMPDIR");
+  std::string tmpl = std::string(tmpdir_env && *tmpdir_env ? tmpdir_env : "/tmp") + "/wncs-plot-XXXXXX";
+  std::vector<char> buf(tmpl.begin(), tmpl.end());
+  buf.push_back('\0');
+  if (!::mkdtemp(buf.data())) throw InputError(fmt::format("--plot: cannot create a temporary folder: {}", std::strerror(errno)));
+  TempDir dir{fs::path(buf.data())};
+  // gnuplot writes into our private folder under a name we chose; the user's path never reaches it.
+  const fs::path image = dir.path / ("plot" + ext);
 
   std::string script = fmt::format("set terminal {}\nset output {}\nset grid\nset key outside right top\n", term,
-                                   quote(tmp_out.string()));
+                                   gnuplot_string(image.string()));
   if (panels.size() > 1) script += fmt::format("set multiplot layout {},1\n", panels.size());
   int file_no = 0;
   for (const auto& p : panels) {
     script += "unset arrow\nunset label\nunset logscale\nset autoscale\n";
-    script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\n", quote(p.title), quote(p.xlabel), quote(p.ylabel));
+    script += fmt::format("set title {}\nset xlabel {}\nset ylabel {}\n", gnuplot_string(p.title),
+                          gnuplot_string(p.xlabel), gnuplot_string(p.ylabel));
     if (p.logx) script += "set logscale x\n";
     if (p.xmin || p.xmax)
-      script += fmt::format("set xrange [{}:{}]\n", p.xmin ? fmt::format("{}", *p.xmin) : "*", p.xmax ? fmt::format("{}", *p.xmax) : "*");
+      script += fmt::format("set xrange [{}:{}]\n", p.xmin ? num(*p.xmin) : "*", p.xmax ? num(*p.xmax) : "*");
     if (p.ymin || p.ymax)
-      script += fmt::format("set yrange [{}:{}]\n", p.ymin ? fmt::format("{}", *p.ymin) : "*", p.ymax ? fmt::format("{}", *p.ymax) : "*");
+      script += fmt::format("set yrange [{}:{}]\n", p.ymin ? num(*p.ymin) : "*", p.ymax ? num(*p.ymax) : "*");
     for (const auto& m : p.vlines) {
-      script += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", m.at);
-      script += fmt::format("set label {} at {},graph 0.95 left offset 0.5,0 textcolor rgb '#cc0000'\n", quote(m.label), m.at);
+      script += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", num(m.at));
+      script += fmt::format("set label {} at {},graph 0.95 left offset 0.5,0 textcolor rgb '#cc0000'\n",
+                            gnuplot_string(m.label), num(m.at));
     }
     for (const auto& m : p.hlines) {
-      script += fmt::format("set arrow from graph 0,first {0} to graph 1,first {0} nohead dt 3 lw 1 lc rgb '#444444'\n", m.at);
+      script += fmt::format("set arrow from graph 0,first {0} to graph 1,first {0} nohead dt 3 lw 1 lc rgb '#444444'\n", num(m.at));
       if (!m.label.empty())
-        script += fmt::format("set label {} at graph 0.01,first {} left offset 0,0.6 textcolor rgb '#444444'\n", quote(m.label), m.at);
+        script += fmt::format("set label {} at graph 0.01,first {} left offset 0,0.6 textcolor rgb '#444444'\n",
+                              gnuplot_string(m.label), num(m.at));
     }
     std::string plots;
     for (const auto& s : p.series) {
-      const fs::path data = dir / fmt::format("d{}.dat", file_no++);
+      // The style is ours (a fixed word), never user text.
+      if (s.style != "lines" && s.style != "points" && s.style != "steps" && s.style != "linespoints")
+        throw InputError(fmt::format("--plot: unknown series style '{}'", echo(s.style)));
+      const fs::path data = dir.path / fmt::format("d{}.dat", file_no++);
       std::ofstream out(data);
       for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) out << fmt::format("{:.10g} {:.10g}\n", s.x[i], s.y[i]);
       if (s.x.empty()) out << "nan nan\n";
-      plots += fmt::format("{}{} using 1:2 with {} lw {} title {}", plots.empty() ? "" : ", ", quote(data.string()), s.style,
-                           s.width, quote(s.title));
+      out.close();
+      if (!out) throw InputError(fmt::format("--plot: cannot write a temporary data file in {}", echo(dir.path.string())));
+      plots += fmt::format("{}{} using 1:2 with {} lw {} title {}", plots.empty() ? "" : ", ", gnuplot_string(data.string()),
+                           s.style, s.width, gnuplot_string(s.title));
     }
     if (plots.empty()) plots = "NaN notitle";
     script += "plot " + plots + "\n";
   }
   if (panels.size() > 1) script += "unset multiplot\n";
   script += "set output\n";
-  const fs::path script_path = dir / "plot.gp";
-  { std::ofstream(script_path) << script; }
-  const int rc = std::system(fmt::format("gnuplot {} >{} 2>&1", quote(script_path.string()), quote((dir / "log").string())).c_str());
-  std::error_code ec;
-  if (rc != 0) {
-    std::ifstream log(dir / "log");
-    std::string first;
-    std::getline(log, first);
-    fs::remove(tmp_out, ec);
-    fs::remove_all(dir, ec);
-    throw InputError(fmt::format("--plot: gnuplot failed for '{}': {}", path, first));
+  const fs::path script_path = dir.path / "plot.gp";
+  {
+    std::ofstream sf(script_path);
+    sf << script;
+    sf.close();
+    if (!sf) throw InputError(fmt::format("--plot: cannot write a temporary script in {}", echo(dir.path.string())));
   }
-  fs::rename(tmp_out, target, ec);
-  fs::remove_all(dir, ec);
-  if (ec) throw InputError(fmt::format("--plot: cannot write '{}': {}", path, ec.message()));
+  const int rc = run_gnuplot(script_path, dir.path / "log");
+  if (rc == 127) throw InputError("--plot needs gnuplot (apt-get install gnuplot-nox)");
+  const std::string log = read_all(dir.path / "log");
+  if (rc != 0) throw InputError(fmt::format("--plot: gnuplot failed for '{}': {}", echo(path), gnuplot_reason(log)));
+  std::error_code ec;
+  if (!fs::is_regular_file(image, ec) || fs::file_size(image, ec) == 0)
+    throw InputError(fmt::format("--plot: gnuplot wrote no image for '{}': {}", echo(path), gnuplot_reason(log)));
+  return read_all(image);
+}
+
+void plot(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
+  OutputSet out;
+  plot(out, panels, path, width, height_per_panel);
+  out.commit(nullptr);
+}
+
+void plot(OutputSet& outputs, const std::vector<Panel>& panels, const std::string& path, int width,
+          int height_per_panel) {
+  check_plot_path(path);
+  outputs.add(path, render(panels, path, width, height_per_panel), "--plot");
 }
 
 }  // namespace wncs::cli::render

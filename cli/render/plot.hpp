@@ -1,9 +1,17 @@
 #pragma once
-// Plots for people: gnuplot (Debian gnuplot-nox) renders SVG or PNG, chosen by the file extension.
-// The image is written to a temporary file and renamed into place, so a failure leaves nothing behind.
+// Plots for people: gnuplot (Debian gnuplot-nox) renders SVG, PNG or PDF, chosen by the file extension.
+// No user text reaches gnuplot as code: gnuplot runs without a shell on a script in a private
+// temporary folder, writes its image there, and every string (titles, labels, series names) is a
+// single-quoted gnuplot string with quotes doubled and control characters replaced (gnuplot expands
+// backquotes and macros only outside single quotes). The image is then written to the user's path
+// through the one file writer (lib/core output.hpp), so a failure leaves nothing behind.
 #include <optional>
 #include <string>
 #include <vector>
+
+namespace wncs {
+class OutputSet;
+}
 
 namespace wncs::cli::render {
 
@@ -27,8 +35,22 @@ struct Panel {
   std::optional<double> ymin, ymax, xmin, xmax;
 };
 
-/// Render one or more stacked panels to `path` (.svg or .png). Throws InputError for another
-/// extension, a missing gnuplot, or a gnuplot failure.
+/// `s` as a gnuplot single-quoted string literal that gnuplot reads as text only.
+std::string gnuplot_string(const std::string& s);
+
+/// Throws InputError unless `path` ends in .svg, .png or .pdf and can be written (output.hpp).
+void check_plot_path(const std::string& path);
+
+/// The image bytes of the stacked panels in the format of `path`'s extension. Throws InputError for
+/// another extension, a missing gnuplot, or a gnuplot failure (with gnuplot's own message).
+std::string render(const std::vector<Panel>& panels, const std::string& path, int width = 900,
+                   int height_per_panel = 420);
+
+/// Render and write to `path` (.svg, .png or .pdf).
 void plot(const std::vector<Panel>& panels, const std::string& path, int width = 900, int height_per_panel = 420);
+
+/// Render and stage into `outputs` (committed by the caller with the run's other outputs).
+void plot(OutputSet& outputs, const std::vector<Panel>& panels, const std::string& path, int width = 900,
+          int height_per_panel = 420);
 
 }  // namespace wncs::cli::render

@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 #include <regex>
 
 #include "wncs/approx/fit.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/text.hpp"
 
 namespace wncs::approx {
 
@@ -46,7 +48,28 @@ Approximant pade(int m, int n) {
   return {fmt::format("pade({},{})", m, n), SeriesId::pade_mn, Poly(num), Poly(den)};
 }
 
+namespace {
+/// User series names are plain words (letters, digits, '_', '-'; they are also looked up as the
+/// key path approx.series.NAME and shown in tables and plots) and must not shadow a built-in name.
+void check_user_series(const Config* cfg) {
+  if (!cfg) return;
+  for (const auto& k : cfg->keys("approx.series")) {
+    bool plain = !k.empty() && k.size() <= 40;
+    for (char c : k) plain = plain && (std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-');
+    if (!plain)
+      cfg->fail("approx.series", fmt::format("has a series named '{}'; a series name may hold only letters, digits, "
+                                             "'_' and '-' (at most 40)",
+                                             echo(k, 40)));
+    bool builtin = false;
+    for (const auto& a : table2()) builtin = builtin || a.name == k;
+    if (builtin || k == "ise2")
+      cfg->fail("approx.series." + k, fmt::format("clashes with the built-in series '{}'; give it another name", k));
+  }
+}
+}  // namespace
+
 std::vector<std::string> series_names(const Config* cfg) {
+  check_user_series(cfg);
   std::vector<std::string> names;
   for (const auto& a : table2()) names.push_back(a.name);
   if (cfg)
@@ -55,6 +78,7 @@ std::vector<std::string> series_names(const Config* cfg) {
 }
 
 Approximant series_by_name(std::string_view name, const Config* cfg) {
+  check_user_series(cfg);
   for (const auto& a : table2())
     if (a.name == name) return a;
   std::smatch m;
@@ -79,7 +103,7 @@ Approximant series_by_name(std::string_view name, const Config* cfg) {
   }
   std::string list;
   for (const auto& n : series_names(cfg)) list += (list.empty() ? "" : ", ") + n;
-  throw InputError(fmt::format("unknown delay series '{}'; known: {}, pade(m,n), ise2, ise(m,n), ise_allpass(n)", s, list));
+  throw InputError(fmt::format("unknown delay series '{}'; known: {}, pade(m,n), ise2, ise(m,n), ise_allpass(n)", echo(s), list));
 }
 
 }  // namespace wncs::approx

@@ -1,7 +1,7 @@
 #pragma once
-// The firmware tests use lib/codegen's libsimavr wrapper (the one `wncs codegen --report` runs), under
+// The firmware tests use lib/firmware's libsimavr wrapper (the one `wncs codegen --report` runs), under
 // the short name fwtest::AvrSim.
-#include "../../lib/codegen/src/avr_sim.hpp"
+#include "../../lib/firmware/src/avr_sim.hpp"
 
 namespace fwtest {
 using wncs::codegen::detail::AvrSim;

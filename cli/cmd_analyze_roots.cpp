@@ -20,6 +20,9 @@ namespace {
 
 using render::num;
 
+/// |Re s| <= kAxisTol (1 + |s|) counts as on the imaginary axis (the three verdicts of issue 11).
+constexpr double kAxisTol = 1e-9;
+
 /// A delay from the command line: not a number -> usage error (2); NaN, inf or < 0 -> input error (1).
 double parse_tau(const std::string& s, std::string_view what) {
   char* end = nullptr;
@@ -38,35 +41,58 @@ std::string describe(const tds::DdeSpec& spec) {
 
 int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, double tau, const tds::RootsOptions& opt) {
   const tds::RootsResult r = tds::rightmost_roots(d, opt);
-  if (!r.converged) std::cerr << "warning: " << r.message << "\n";
+  // Exit 0 means the requested roots are all there (issue 11): otherwise one line with the reason, exit 1.
+  if (!r.converged || r.roots.empty())
+    throw InputError(fmt::format("analyze roots at tau = {} s: {}", num(tau, 10),
+                                 r.message.empty() ? "no root passed Newton refinement" : r.message));
+  const tds::Stability st = tds::classify(r.roots, kAxisTol, tds::root_unit(d));
+  int found = 0;
+  for (const auto& x : r.roots) found += x.multiplicity;
+  const std::string exhausted_note =
+      r.exhausted ? fmt::format("the system has only {} root{} (with multiplicity) right of Re s = {}: every other "
+                                "eigenvalue of the order-{} discretisation failed Newton refinement",
+                                found, found == 1 ? "" : "s", num(r.roots.back().s.real(), 6), r.order)
+                  : std::string();
   if (p.format == Format::json) {
     nlohmann::ordered_json j;
     j["tau"] = tau;
     j["roots"] = nlohmann::json::array();
-    for (const auto& x : r.roots) j["roots"].push_back({{"re", x.s.real()}, {"im", x.s.imag()}, {"residual", x.residual}});
+    for (const auto& x : r.roots)
+      j["roots"].push_back({{"re", x.s.real()}, {"im", x.s.imag()}, {"multiplicity", x.multiplicity},
+                            {"residual", x.residual}});
     j["order"] = r.order;
+    j["N"] = r.order;
     j["path"] = tds::path_name(r.path);
+    j["method"] = tds::path_name(r.path);
     j["converged"] = r.converged;
+    j["count"] = opt.count;
+    j["found"] = found;
+    j["exhausted"] = r.exhausted;
+    j["verdict"] = tds::verdict_name(st.verdict);
+    j["axis_tolerance"] = st.tolerance;
+    j["axis_tolerance_unit"] = st.unit;
     std::cout << j.dump(2) << "\n";
   } else if (p.format == Format::csv) {
     std::vector<std::vector<std::string>> rows;
     for (const auto& x : r.roots)
-      rows.push_back({num(tau, 10), num(x.s.real(), 15), num(x.s.imag(), 15), num(x.residual, 3)});
-    render::print_csv(std::cout, {"tau", "re", "im", "residual"}, rows);
+      rows.push_back({num(tau, 10), num(x.s.real(), 15), num(x.s.imag(), 15), std::to_string(x.multiplicity),
+                      num(x.residual, 3)});
+    render::print_csv(std::cout, {"tau", "re", "im", "multiplicity", "residual"}, rows);
   } else {
     std::cout << fmt::format("Rightmost roots, {}\n", describe(spec));
-    std::cout << fmt::format("delay tau = {} s{}; collocation order N = {} ({}), {}\n\n", num(tau, 10),
+    std::cout << fmt::format("delay tau = {} s{}; collocation order N = {} ({}), converged\n\n", num(tau, 10),
                              spec.from_loop && spec.dead_time > 0 ? fmt::format(" (+ dead time {} s)", num(spec.dead_time)) : "",
-                             r.order, tds::path_name(r.path), r.converged ? "converged" : "NOT converged");
-    render::Table t({"#", "re", "im", "residual"});
+                             r.order, tds::path_name(r.path));
+    render::Table t({"#", "re [1/s]", "im [rad/s]", "mult.", "residual"});
     int k = 1;
     for (const auto& x : r.roots)
-      t.add({std::to_string(k++), num(x.s.real(), 12), num(x.s.imag(), 12), num(x.residual, 2)});
+      t.add({std::to_string(k++), num(x.s.real(), 12), num(x.s.imag(), 12), std::to_string(x.multiplicity),
+             num(x.residual, 2)});
     t.print(std::cout);
-    if (!r.roots.empty())
-      std::cout << fmt::format("\n{} at tau = {} s (rightmost real part {})\n",
-                               r.roots.front().s.real() < 0 ? "stable" : "UNSTABLE", num(tau, 10),
-                               num(r.roots.front().s.real(), 6));
+    if (!exhausted_note.empty()) std::cout << "\nnote: " << exhausted_note << "\n";
+    std::cout << fmt::format("\n{} at tau = {} s: rightmost real part {} ({}; on the axis means |Re s| <= {} ({} + |s|))\n",
+                             st.verdict == tds::Verdict::unstable ? "UNSTABLE" : tds::verdict_name(st.verdict),
+                             num(tau, 10), num(st.rightmost, 6), st.reason, num(st.tolerance), num(st.unit));
   }
   if (p.vm.count("plot")) {
     // The spectrum: refined roots and the collocation eigenvalues they were refined from.
@@ -211,7 +237,11 @@ int cmd_analyze_roots(const Args& args) {
       "paper's system), or of the [dde] table x' = A0 x + sum_k A_k x(t - tau_k) of the system file.\n"
       "Method: Chebyshev collocation of the DDE's infinitesimal generator (order N, matrix n (N+1)); the\n"
       "rightmost eigenvalues are refined by Newton on det(s I - A0 - sum A_k e^{-s tau_k}) = 0 and kept only\n"
-      "with a residual (normwise backward error) <= 1e-9; N is raised until two orders agree to 1e-10.\n"
+      "with a residual (normwise backward error, evaluated in logs so it cannot overflow into a pass) <= 1e-9;\n"
+      "multiple roots are found with their multiplicity (argument principle) and counted toward --count;\n"
+      "N is raised until two orders agree to 1e-10. Fewer verified roots than requested exit 1 with the\n"
+      "reason, unless the system has no more (then a note says so). Verdict: stable, marginally stable\n"
+      "(simple roots on the axis, none right of it) or unstable, with the tolerance printed.\n"
       "Dense (Eigen) for n (N+1) <= 600, sparse (UMFPACK + Arnoldi) above. Roots are sorted by real part,\n"
       "conjugates both listed. A sweep keeps each root's identity (\"branch\") from one delay to the next.\n"
       "With a plant dead time, --tau is the network delay and the loop delay is tau + dead time.\n"

@@ -220,3 +220,54 @@ TEST(CliAnalyzeTcrit, SampledLoopAgreesWithAnIndependentRootCount) {
   auto t = run_wncs({"analyze", "tcrit"});
   EXPECT_NE(t.out.find("sampled loop as implemented"), std::string::npos) << t.out;
 }
+
+namespace {
+/// x' = -x + y(t - tau), y' = -y: det Delta = (s + 1)^2 at every tau (closed form): the only root is -1, double.
+std::string double_root_file(double tau) {
+  return write_temp_file("double_root_" + std::to_string(static_cast<int>(tau)) + ".toml",
+                         "[dde]\nA0 = [[-1.0, 0.0], [0.0, -1.0]]\nA = [ [[0.0, 1.0], [0.0, 0.0]] ]\ndelays = [" +
+                             std::to_string(tau) + "]\n");
+}
+}  // namespace
+
+TEST(CliAnalyzeRootsIssue11, DoubleRootAtLongDelaysWithMultiplicityOrAClearRefusal) {
+  for (double tau : {10.0, 20.0, 40.0}) {
+    const auto r = run_wncs({"analyze", "roots", "--config", double_root_file(tau), "--format", "json"});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const auto j = nlohmann::json::parse(r.out);
+    ASSERT_EQ(j["roots"].size(), 1u) << r.out;
+    EXPECT_NEAR(j["roots"][0]["re"].get<double>(), -1.0, 1e-6);
+    EXPECT_EQ(j["roots"][0]["im"].get<double>(), 0.0);
+    EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 2);
+    EXPECT_EQ(j["found"].get<int>(), 2);
+    EXPECT_TRUE(j["exhausted"].get<bool>());
+    EXPECT_EQ(j["verdict"], "stable");
+    EXPECT_TRUE(j.contains("method") && j.contains("N"));
+  }
+  // The fixed order that listed -36 +- 48j with residual 0: now one line and exit 1 (only 2 of 4 roots).
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", double_root_file(20), "--order", "200", "--tau", "20"}),
+                        1, "only 2 of 4 roots");
+}
+
+TEST(CliAnalyzeRootsIssue11, MarginalVerdictWithTolerance) {
+  const std::string file = write_temp_file("zero.toml", "[dde]\nA0 = [[0.0]]\nA = [ [[0.0]] ]\ndelays = [1.0]\n");
+  const auto r = run_wncs({"analyze", "roots", "--config", file});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("marginally stable at tau = 1 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("|Re s| <= 1e-09"), std::string::npos) << r.out;
+  EXPECT_EQ(r.out.find("UNSTABLE"), std::string::npos) << r.out;
+  EXPECT_TRUE(r.err.empty()) << r.err;  // no "NOT converged" false alarm
+}
+
+TEST(CliAnalyzeRootsIssue12, HugeDelayRefusedAndManyRootsAreRoots) {
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "1e14"}), 1, "exceeds the bound");
+  const auto r = run_wncs({"analyze", "roots", "--tau", "0.3", "--count", "100", "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GE(j["found"].get<int>(), 100);
+  for (const auto& x : j["roots"]) {  // the quasi-polynomial of eq. (15), evaluated here
+    const std::complex<double> s(x["re"].get<double>(), x["im"].get<double>());
+    const std::complex<double> P = s * s + 3.888 * s, Qe = (1.69 * 4.159 * s + 0.1488 * 4.159) * std::exp(-s * 0.3);
+    EXPECT_LT(std::abs(P + Qe) / (std::abs(P) + std::abs(Qe)), 1e-12) << s;
+  }
+}

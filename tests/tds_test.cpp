@@ -7,6 +7,9 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <cstdlib>
+#include <random>
+#include <sstream>
 #include <vector>
 
 #include "wncs/core/error.hpp"
@@ -442,4 +445,222 @@ TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
     if (std::abs(p.tau - tc) > 1e-3) {
       EXPECT_EQ(p.roots.front().s.real() > 0, p.tau > tc) << p.tau;
     }
+}
+
+// ---- issue 11: wrong answers that looked right ----------------------------------------------------------
+namespace {
+/// x' = -x + y(t - tau), y' = -y: det Delta(s) = (s + 1)^2 for every tau (A1 is nilpotent), so the only root
+/// is s = -1, double. Closed form, independent of the method.
+Dde double_root(double tau) {
+  Dde d;
+  d.A0 = -Eigen::MatrixXd::Identity(2, 2);
+  Eigen::MatrixXd A1 = Eigen::MatrixXd::Zero(2, 2);
+  A1(0, 1) = 1;
+  d.A = {A1};
+  d.delays = {tau};
+  return d;
+}
+}  // namespace
+
+TEST(Issue11_Residual, NeverPassesThroughOverflowOrUnderflow) {
+  const Dde d = double_root(20);
+  // -36 + 48j was reported with residual 0: e^{-Re(s) tau} = e^{720} overflowed the scale. It is no root
+  // (det = (s+1)^2 = 3.5e3 there); the residual must not read as a pass.
+  const cplx fake(-36.0554790806, 47.7293887653);
+  EXPECT_FALSE(root_residual(d, fake) <= 1e-9) << root_residual(d, fake);
+  const NewtonResult nr = newton_refine(d, fake);
+  if (nr.converged) EXPECT_LT(std::abs(nr.root.s + 1.0), 1e-4) << nr.root.s;  // only the true root may be accepted
+  // A root at a large exponent that is representable: s = -1 at tau = 100 (e^{100}): residual stays tiny.
+  EXPECT_LT(root_residual(double_root(100), cplx(-1, 0)), 1e-15);
+  // Non-finite input is never a pass.
+  EXPECT_FALSE(root_residual(d, cplx(NAN, 0)) <= 1.0);
+  EXPECT_FALSE(newton_refine(d, cplx(INFINITY, 1)).converged);
+}
+
+TEST(Issue11_DoubleRoot, FoundWithMultiplicityAtEveryDelayAndNoSpuriousRoot) {
+  for (double tau : {0.5, 8.0, 10.0, 20.0, 40.0, 100.0}) {
+    RootsOptions o;
+    o.count = 2;
+    const RootsResult r = rightmost_roots(double_root(tau), o);
+    ASSERT_TRUE(r.converged) << "tau=" << tau << ": " << r.message;
+    ASSERT_EQ(r.roots.size(), 1u) << "tau=" << tau;
+    EXPECT_EQ(r.roots[0].multiplicity, 2) << "tau=" << tau;
+    EXPECT_LT(std::abs(r.roots[0].s + 1.0), 1e-6) << "tau=" << tau << " " << r.roots[0].s;
+    // Asking for more roots than exist: the same single double root, reported as all there is.
+    const RootsResult r4 = rightmost_roots(double_root(tau), count(4));
+    ASSERT_TRUE(r4.converged) << "tau=" << tau << ": " << r4.message;
+    EXPECT_TRUE(r4.exhausted);
+    ASSERT_EQ(r4.roots.size(), 1u);
+    EXPECT_EQ(r4.roots[0].multiplicity, 2);
+  }
+  // Fixed high orders at long delays returned -36 +- 48j: now only -1 (double) passes, and the short list is
+  // reported as not converged (a fixed order cannot prove there are no more roots).
+  for (auto [N, tau] : {std::pair{200, 20.0}, std::pair{150, 40.0}}) {
+    RootsOptions o = count(4);
+    o.order = N;
+    const RootsResult r = rightmost_roots(double_root(tau), o);
+    EXPECT_FALSE(r.converged);
+    for (const auto& x : r.roots) EXPECT_LT(std::abs(x.s + 1.0), 1e-6) << "N=" << N << " " << x.s;
+  }
+}
+
+TEST(Issue11_Multiplicity, ArgumentPrincipleCountsTheDoubleRoot) {
+  EXPECT_EQ(count_roots_in_circle(double_root(5), cplx(-1, 0), 0.1), 2);
+  EXPECT_EQ(count_roots_in_circle(double_root(5), cplx(-3, 0), 0.5), 0);
+}
+
+TEST(Issue11_Verdicts, StableMarginalUnstableWithTheTolerance) {
+  // x' = 0 x(t - 1): det Delta = s, the single root 0 (simple): marginally stable, not "UNSTABLE".
+  const RootsResult z = rightmost_roots(scalar(0.0, 0.0, 1.0), count(4));
+  ASSERT_TRUE(z.converged) << z.message;
+  ASSERT_EQ(z.roots.size(), 1u);
+  EXPECT_EQ(z.roots[0].s, cplx(0, 0));
+  EXPECT_TRUE(z.exhausted);
+  const Stability st = classify(z.roots, 1e-9);
+  EXPECT_EQ(st.verdict, Verdict::marginal);
+  EXPECT_EQ(st.tolerance, 1e-9);
+  // s = a + b e^{-s tau} with a = -b: s = 0 is a root (simple since 1 + b tau != 0); Lambert W gives the rest.
+  EXPECT_EQ(classify(rightmost_roots(scalar(-1.0, 1.0, 0.5)).roots).verdict, Verdict::marginal);
+  EXPECT_EQ(classify(rightmost_roots(scalar(-1.0, -2.0, 1.0)).roots).verdict,
+            lambert_roots(-1.0, -2.0, 1.0, 3).front().real() < 0 ? Verdict::stable : Verdict::unstable);
+  EXPECT_EQ(classify(rightmost_roots(scalar(0.5, -0.2, 1.0)).roots).verdict, Verdict::unstable);
+  // A double root on the axis is not marginal.
+  std::vector<Root> dbl{Root{cplx(0, 0), 0.0, 1, 2}};
+  EXPECT_EQ(classify(dbl).verdict, Verdict::unstable);
+}
+
+TEST(Issue11_Convergence, NoFalseAlarmOnRightAnswers) {
+  for (double tau : {1.0, 4.0, 8.0}) {
+    const RootsResult r = rightmost_roots(double_root(tau), count(4));
+    EXPECT_TRUE(r.converged) << "tau=" << tau << ": " << r.message;
+  }
+  // A near-double root: A0 = [[-1, 1], [0, -1 - 1e-6]] with the nilpotent A1 above: det = (s + 1)(s + 1 + 1e-6).
+  Dde d = double_root(2.0);
+  d.A0(1, 1) = -1 - 1e-6;
+  d.A0(0, 1) = 1;
+  const RootsResult r = rightmost_roots(d, count(2));
+  ASSERT_TRUE(r.converged) << r.message;
+  int total = 0;
+  for (const auto& x : r.roots) {
+    total += x.multiplicity;
+    EXPECT_LT(std::abs(x.s + 1.0), 1e-5) << x.s;
+  }
+  EXPECT_EQ(total, 2);
+}
+
+TEST(Issue12_Roots, HugeDelayIsRefusedNotAnsweredWrongly) {
+  // At tau = 1e14 the paper's loop has ~1e13 roots just right of the axis (Re s tau ~ 27); the collocation
+  // returned genuine roots that were not the rightmost. Exit with the reason instead.
+  const RootsResult r = rightmost_roots(paper().at(1e14));
+  EXPECT_FALSE(r.converged);
+  EXPECT_NE(r.message.find("exceeds the bound"), std::string::npos) << r.message;
+  // Many roots: whatever is returned is a root to 1e-12 (no residual-0 non-roots).
+  const RootsResult many = rightmost_roots(paper().at(0.3), count(60));
+  for (const auto& x : many.roots) {
+    const cplx s = x.s;
+    const cplx P = s * s + 3.888 * s, Qe = (1.69 * 4.159 * s + 0.1488 * 4.159) * std::exp(-s * 0.3);
+    EXPECT_LT(std::abs(P + Qe) / (std::abs(P) + std::abs(Qe)), 1e-12) << s;
+  }
+}
+
+// ---- issue 11: randomized check against Newton from a grid and the argument principle -------------------
+namespace {
+/// Zeros of det Delta in the rectangle [x0, x1] x [y0, y1]: the winding number of det Delta (as e^{-L} Delta:
+/// the argument is unchanged, nothing overflows), with adaptive steps so that the phase moves < pi/4 a step.
+int rect_count(const Dde& d, double x0, double x1, double y0, double y1) {
+  auto argdet = [&](cplx s) { return std::arg(characteristic_matrix(d, s).determinant()); };
+  const std::vector<cplx> c{{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}, {x0, y0}};
+  double total = 0;
+  for (int e = 0; e < 4; ++e) {
+    cplx a = c[e];
+    double pa = argdet(a);
+    const cplx dir = c[e + 1] - c[e];
+    // Steps short enough that e^{-s tau_k} turns by < 0.3 rad: the phase check below cannot alias.
+    const double hmax = 0.3 / (std::max(d.max_delay(), 1e-3) * std::abs(dir));
+    double t = 0, h = std::min(1.0 / 64, hmax);
+    while (t < 1.0) {
+      h = std::min(h, 1.0 - t);
+      const double pb = argdet(c[e] + dir * (t + h));
+      const double dphi = std::remainder(pb - pa, 2 * pi);
+      if (std::abs(dphi) > pi / 4 && h * std::abs(dir) > 1e-12) {
+        h /= 2;
+        continue;
+      }
+      total += dphi;
+      pa = pb;
+      t += h;
+      h = std::min(1.5 * h, hmax);
+    }
+  }
+  return static_cast<int>(std::lround(total / (2 * pi)));
+}
+}  // namespace
+
+// Seeded (WNCS_SEED overrides the seed, to explore more systems by hand).
+TEST(Issue11_Randomized, RootsMatchGridNewtonAndTheArgumentPrinciple) {
+  std::mt19937 rng(std::getenv("WNCS_SEED") ? std::atoi(std::getenv("WNCS_SEED")) : 20261215);
+  std::uniform_real_distribution<double> u(-1, 1), pos(0, 1);
+  int systems = 0;
+  for (int trial = 0; trial < 8; ++trial) {
+    const int n = 2 + trial % 2;
+    Dde d;
+    // A0 = Q (diag(lambda) + T) Q^T, Q orthogonal, T strictly upper (non-normal, small skew part): one stiff
+    // eigenvalue (down to -1e3) in half of the trials.
+    Eigen::MatrixXd G(n, n), T = Eigen::MatrixXd::Zero(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) G(i, j) = u(rng), T(i, j) = j > i ? 0.5 * u(rng) : 0.0;
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+    for (int i = 0; i < n; ++i) T(i, i) = -0.2 - 2.0 * pos(rng);
+    if (trial % 2 == 1) T(n - 1, n - 1) = -1e3 * (0.5 + 0.5 * pos(rng));
+    d.A0 = Q * T * Q.transpose();
+    const int ndel = 1 + trial % 3;
+    for (int k = 0; k < ndel; ++k) {
+      Eigen::MatrixXd A(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) A(i, j) = 0.3 * u(rng);
+      d.A.push_back(A);
+      d.delays.push_back(k == 0 ? (trial < 4 ? 1.0 + 9.0 * pos(rng) : 100.0 * (0.5 + 0.5 * pos(rng))) : 2.0 * pos(rng));
+    }
+    RootsOptions o = count(4);
+    const RootsResult r = rightmost_roots(d, o);
+    ASSERT_TRUE(r.converged) << "trial " << trial << ": " << r.message;
+    ++systems;
+    std::vector<cplx> ours;
+    std::ostringstream listing;
+    for (const auto& x : r.roots) listing << x.s << " m" << x.multiplicity << "  ";
+    SCOPED_TRACE("trial " + std::to_string(trial) + " roots " + listing.str());
+    for (const auto& x : r.roots) {
+      EXPECT_LT(x.residual, 1e-12) << "trial " << trial;
+      ours.push_back(x.s);
+    }
+    // x0 between two distinct real parts of the list: the roots right of it are all ours.
+    std::size_t inside = 0;
+    double x0 = NAN;
+    for (std::size_t i = 0; i + 1 < r.roots.size(); ++i)
+      if (r.roots[i].s.real() - r.roots[i + 1].s.real() > 1e-6 * (1 + std::abs(r.roots[i].s))) {
+        x0 = 0.5 * (r.roots[i].s.real() + r.roots[i + 1].s.real());
+        inside = 0;
+        for (std::size_t j = 0; j <= i; ++j) inside += static_cast<std::size_t>(r.roots[j].multiplicity);
+      }
+    if (std::isnan(x0)) continue;
+    // Every root right of x0 has, with v its unit eigenvector, s = v^H A0 v + sum e^{-s tau_k} v^H A_k v: so
+    // Re s <= mu(A0) + E and |Im s| <= ||skew(A0)|| + E, E = sum ||A_k||_2 e^{-x0 tau_k} (mu: log-norm).
+    double E = 0;
+    for (std::size_t k = 0; k < d.A.size(); ++k) E += d.A[k].operatorNorm() * std::exp(-x0 * d.delays[k]);
+    const Eigen::MatrixXd sym = 0.5 * (d.A0 + d.A0.transpose()), skew = 0.5 * (d.A0 - d.A0.transpose());
+    const double x1 = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym).eigenvalues().maxCoeff() + E + 1;
+    const double R = skew.operatorNorm() + E + 1;
+    EXPECT_EQ(rect_count(d, x0, x1, -R, R), static_cast<int>(inside)) << "trial " << trial << " x0 " << x0 << " R " << R;
+    // Newton from a grid over the part of the rectangle near the axis: nothing right of x0 that we missed.
+    const double Y = std::min(R, 3.0 + 2.0 * std::abs(ours.front().imag()));
+    for (int i = 0; i <= 12; ++i)
+      for (int j = 0; j <= 12; ++j) {
+        const cplx s0(x0 + (x1 - x0) * i / 12.0, Y * j / 12.0);
+      (void)0;
+        const NewtonResult nr = newton_refine(d, s0);
+        if (!nr.converged || nr.root.residual > 1e-12 || nr.root.s.real() <= x0) continue;
+        EXPECT_TRUE(has_root(ours, nr.root.s, 1e-8)) << "trial " << trial << ": grid Newton found " << nr.root.s;
+      }
+  }
+  EXPECT_GE(systems, 6);
 }

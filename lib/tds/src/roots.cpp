@@ -108,86 +108,203 @@ std::vector<cplx> collocation_eigenvalues(const Dde& d, int order) {
   return {es.eigenvalues().begin(), es.eigenvalues().end()};
 }
 
-double root_residual(const Dde& d, cplx s) {
-  if (d.A0.rows() <= 4) {  // no heap: sigma_min by SVD of the small matrix
-    using Small = Eigen::Matrix<cplx, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
-    Small M = -d.A0.cast<cplx>();
-    M.diagonal().array() += s;
-    double scale = std::abs(s) + d.A0.norm();
-    for (std::size_t k = 0; k < d.A.size(); ++k) {
-      M -= std::exp(-s * d.delays[k]) * d.A[k].cast<cplx>();
-      scale += d.A[k].norm() * std::exp(-s.real() * d.delays[k]);
-    }
-    Eigen::JacobiSVD<Small> svd(M);
-    return svd.singularValues()(svd.singularValues().size() - 1) / std::max(scale, 1e-300);
+namespace {
+
+/// Largest exponent -Re(s) tau_k a root check accepts: beyond it e^{-L} (sI - A0) underflows and the check can
+/// no longer see the undelayed part (issue 11: such residuals read 0 although s is no root).
+constexpr double kMaxExponent = 700.0;
+
+/// L = max(0, max_k -Re(s) tau_k): every matrix below is Delta(s) e^{-L}, so nothing overflows.
+double log_scale(const Dde& d, cplx s) {
+  double L = 0.0;
+  for (double t : d.delays) L = std::max(L, -s.real() * t);
+  return L;
+}
+
+/// e^{-L} Delta(s), e^{-L} Delta'(s) (optional) and e^{-L} (|s| + ||A0|| + sum ||A_k|| |e^{-s tau_k}|).
+/// Returns false when the exponent exceeds kMaxExponent or s is not finite: s cannot be checked.
+template <class Mat>
+bool scaled_characteristic(const Dde& d, cplx s, Mat& M, Mat* Ms, double* scale) {
+  if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return false;
+  const double L = log_scale(d, s);
+  if (!(L <= kMaxExponent)) return false;
+  const double f = std::exp(-L);
+  const auto n = d.A0.rows();
+  M = (-f) * d.A0.cast<cplx>();
+  M.diagonal().array() += f * s;
+  if (Ms) {
+    Ms->setIdentity(n, n);
+    *Ms *= f;
   }
-  const Eigen::MatrixXcd M = characteristic_matrix(d, s);
-  double scale = std::abs(s) + d.A0.norm();
-  for (std::size_t k = 0; k < d.A.size(); ++k) scale += d.A[k].norm() * std::exp(-s.real() * d.delays[k]);
+  double sc = f * (std::abs(s) + d.A0.norm());
+  for (std::size_t k = 0; k < d.A.size(); ++k) {
+    const double tau = d.delays[k];
+    const cplx e = std::exp(cplx(-s.real() * tau - L, -s.imag() * tau));  // e^{-s tau_k - L}, |e| <= 1
+    M -= e * d.A[k].cast<cplx>();
+    if (Ms) *Ms += (tau * e) * d.A[k].cast<cplx>();
+    if (scale) sc += d.A[k].norm() * std::abs(e);
+  }
+  if (scale) *scale = sc;
+  return true;
+}
+
+using Small = Eigen::Matrix<cplx, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>;
+
+template <class Mat>
+double residual_impl(const Dde& d, cplx s) {
+  Mat M;
+  double scale = 0;
+  if (!scaled_characteristic<Mat>(d, s, M, nullptr, &scale)) return INFINITY;
   double smin = 0;
   if (M.rows() <= 16) {
-    Eigen::JacobiSVD<Eigen::MatrixXcd> svd(M);
+    Eigen::JacobiSVD<Mat> svd(M);
     smin = svd.singularValues()(svd.singularValues().size() - 1);
   } else {
     // Inverse iteration on (M^H M)^{-1} with one LU: a few steps suffice near a (simple) root.
-    Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+    Eigen::PartialPivLU<Mat> lu(M);
     Eigen::VectorXcd v = Eigen::VectorXcd::Ones(M.rows()) / std::sqrt(static_cast<double>(M.rows()));
     double nrm = 0;
     for (int it = 0; it < 4; ++it) {
       Eigen::VectorXcd w = lu.adjoint().solve(lu.solve(v));
       nrm = w.norm();
-      if (!(nrm > 0) || !std::isfinite(nrm)) return 0.0;
+      if (!std::isfinite(nrm)) return 0.0;  // M singular to working precision (exponent bounded above)
+      if (!(nrm > 0)) return INFINITY;
       v = w / nrm;
     }
     smin = 1.0 / std::sqrt(nrm);
   }
-  return smin / std::max(scale, 1e-300);
+  if (!(scale > 0)) return smin == 0.0 ? 0.0 : INFINITY;  // A0 = A_k = 0 and s = 0: Delta(0) = 0 exactly
+  return smin / scale;
+}
+
+}  // namespace
+
+double root_residual(const Dde& d, cplx s) {
+  if (d.A0.rows() <= 4) return residual_impl<Small>(d, s);  // no heap: DDE (16) and other small systems
+  return residual_impl<Eigen::MatrixXcd>(d, s);
 }
 
 namespace {
-// Newton on det Delta(s): s <- s - 1 / tr(Delta^{-1} Delta'). Templated on the matrix type so that small
-// systems (n <= 4, e.g. DDE (16)) run without heap allocation.
+
+/// arg det of e^{-L} Delta(s) (the positive scale does not change the argument); false when not computable.
+template <class Mat>
+bool det_arg(const Dde& d, cplx s, double& arg) {
+  Mat M;
+  if (!scaled_characteristic<Mat>(d, s, M, nullptr, nullptr)) return false;
+  Eigen::PartialPivLU<Mat> lu(M);
+  double a = lu.permutationP().determinant() < 0 ? std::numbers::pi : 0.0;
+  for (Eigen::Index i = 0; i < M.rows(); ++i) {
+    const cplx u = lu.matrixLU()(i, i);
+    if (u == 0.0 || !std::isfinite(u.real()) || !std::isfinite(u.imag())) return false;
+    a += std::arg(u);
+  }
+  arg = a;
+  return true;
+}
+
+/// Roots of det Delta inside the circle |z - c| = rho by the argument principle (winding number of det Delta),
+/// -1 when it cannot be computed (a root on the circle, an exponent beyond the bound).
+template <class Mat>
+int winding_count(const Dde& d, cplx c, double rho, int points = 64) {
+  double a0 = 0, prev = 0, total = 0;
+  if (!det_arg<Mat>(d, c + rho, a0)) return -1;
+  prev = a0;
+  for (int i = 1; i <= points; ++i) {
+    const double phi = 2.0 * std::numbers::pi * i / points;
+    double a = 0;
+    if (!det_arg<Mat>(d, c + std::polar(rho, phi), a)) return -1;
+    double da = std::remainder(a - prev, 2.0 * std::numbers::pi);
+    if (std::abs(da) > 0.75 * std::numbers::pi) return -1;  // under-sampled: refuse rather than guess
+    total += da;
+    prev = a;
+  }
+  return static_cast<int>(std::lround(total / (2.0 * std::numbers::pi)));
+}
+
+// Newton on det Delta(s): s <- s - m / tr(Delta^{-1} Delta'), with the multiplicity m estimated from linear
+// convergence (plain Newton contracts by (m - 1) / m at a root of multiplicity m) and confirmed by the argument
+// principle on a small circle. Everything is evaluated as e^{-L} Delta (scaled_characteristic): a non-finite
+// iterate or trace is never "converged". Templated on the matrix type so that small systems (n <= 4, e.g.
+// DDE (16)) run without heap allocation.
 template <class Mat>
 NewtonResult newton_impl(const Dde& d, cplx s0, double tol, int max_iter) {
   NewtonResult r;
+  r.root.s = s0;
+  r.root.residual = INFINITY;
   cplx s = s0;
-  const auto n = d.A0.rows();
-  Mat M(n, n), Ms(n, n);
+  const bool real_start = s0.imag() == 0.0;
+  Mat M, Ms;
+  int m = 1;
+  double prev_step = INFINITY, prev_ratio = -1;
+  cplx best = s;
+  double best_step = INFINITY;
   for (int it = 1; it <= max_iter; ++it) {
-    M = -d.A0.cast<cplx>();
-    M.diagonal().array() += s;
-    Ms.setIdentity();
-    for (std::size_t k = 0; k < d.A.size(); ++k) {
-      const cplx e = std::exp(-s * d.delays[k]);
-      M -= e * d.A[k].cast<cplx>();
-      Ms += (d.delays[k] * e) * d.A[k].cast<cplx>();
-    }
+    r.root.newton_iterations = it;
+    if (!scaled_characteristic<Mat>(d, s, M, &Ms, nullptr)) return r;  // not checkable: not converged
     Eigen::PartialPivLU<Mat> lu(M);
     const cplx tr = lu.solve(Ms).trace();  // (det Delta)' / det Delta
-    r.root.newton_iterations = it;
     if (!std::isfinite(tr.real()) || !std::isfinite(tr.imag()) || std::abs(tr) > 1e300) {
-      r.converged = true;  // Delta(s) numerically singular: s is a root to working precision
+      // Delta(s) singular to working precision: s is a root only if its (bounded, scaled) residual says so.
+      if (log_scale(d, s) <= 300.0 && root_residual(d, s) <= 1e-15) r.converged = true;
+      best = s;
       break;
     }
-    const cplx step = 1.0 / tr;
+    const cplx step = static_cast<double>(m) / tr;
+    const double as = std::abs(step);
+    if (as < best_step) best_step = as, best = s - step;
+    if (m == 1 && std::isfinite(prev_step) && prev_step > 0) {
+      // Linear convergence with a steady ratio: a multiple root. m = 1 / (1 - ratio).
+      const double ratio = as / prev_step;
+      if (ratio > 0.3 && ratio < 0.95 && prev_ratio > 0 && std::abs(ratio - prev_ratio) < 0.05 && it >= 4) {
+        m = std::clamp(static_cast<int>(std::lround(1.0 / (1.0 - ratio))), 2, 8);
+        prev_ratio = -1;
+        prev_step = INFINITY;
+        s -= step * static_cast<double>(m);  // the multiple-root step from here
+        if (real_start) s = cplx(s.real(), 0.0);
+        continue;
+      }
+      prev_ratio = ratio;
+    }
     s -= step;
-    if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) break;
-    if (std::abs(step) <= tol * (1.0 + std::abs(s))) {
+    if (real_start) s = cplx(s.real(), 0.0);
+    if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return r;
+    const double scale = root_unit(d) + std::abs(s);
+    if (as <= tol * scale) {
+      r.converged = true;
+      best = s;
+      break;
+    }
+    // A multiple root is determined only to about eps^{1/m}: stop when the steps stop shrinking there.
+    if (m > 1 && as >= 0.5 * prev_step && best_step <= std::pow(tol, 1.0 / m) * scale * 100.0) {
       r.converged = true;
       break;
     }
+    prev_step = as;
   }
-  if (s0.imag() == 0.0) s = cplx(s.real(), 0.0);
+  s = real_start ? cplx(best.real(), 0.0) : best;
   r.root.s = s;
-  r.root.residual = std::isfinite(s.real()) && std::isfinite(s.imag()) ? root_residual(d, s) : INFINITY;
+  r.root.multiplicity = 1;
+  if (r.converged && m > 1) {
+    // Confirm (and count) with the argument principle on a circle much wider than the cluster's spread.
+    const double rho = std::clamp(1e3 * best_step, 1e-7 * (root_unit(d) + std::abs(s)), 1e-3 * (root_unit(d) + std::abs(s)));
+    const int w = winding_count<Mat>(d, s, rho);
+    if (w < 1) r.converged = false;
+    else r.root.multiplicity = w;
+  }
+  r.root.residual = root_residual(d, s);
+  if (!std::isfinite(r.root.residual)) r.converged = false;
   return r;
 }
 }  // namespace
 
 NewtonResult newton_refine(const Dde& d, cplx s0, double tol, int max_iter) {
-  if (d.A0.rows() <= 4)
-    return newton_impl<Eigen::Matrix<cplx, Eigen::Dynamic, Eigen::Dynamic, 0, 4, 4>>(d, s0, tol, max_iter);
+  if (d.A0.rows() <= 4) return newton_impl<Small>(d, s0, tol, max_iter);
   return newton_impl<Eigen::MatrixXcd>(d, s0, tol, max_iter);
+}
+
+int count_roots_in_circle(const Dde& d, cplx c, double rho, int points) {
+  if (d.A0.rows() <= 4) return winding_count<Small>(d, c, rho, points);
+  return winding_count<Eigen::MatrixXcd>(d, c, rho, points);
 }
 
 namespace {
@@ -197,24 +314,58 @@ bool before(const Root& a, const Root& b) {
   return a.s.imag() > b.s.imag();
 }
 
-/// Refine candidates (upper half plane), drop bad and duplicate ones, add conjugates, sort, cut at K.
-std::vector<Root> refine_candidates(const Dde& d, std::vector<cplx> cand, const RootsOptions& opt) {
+int total_multiplicity(const std::vector<Root>& r) {
+  int t = 0;
+  for (const auto& x : r) t += x.multiplicity;
+  return t;
+}
+
+/// Two refined roots are the same when closer than what their multiplicity allows (eps^{1/m} accuracy).
+bool same_root(const Root& a, const Root& b, double unit) {
+  const double tol = std::max(a.multiplicity, b.multiplicity) > 1 ? 1e-5 : 1e-8;
+  return std::abs(a.s - b.s) <= tol * (unit + std::abs(a.s));
+}
+
+}  // namespace
+
+std::vector<Root> cut_roots(std::vector<Root> all, int count) {
+  std::size_t k = 0;
+  int total = 0;
+  while (k < all.size() && total < count) total += all[k++].multiplicity;
+  if (k > 0 && k < all.size() && all[k - 1].s.imag() > 0 && all[k].s == std::conj(all[k - 1].s)) ++k;
+  all.resize(k);
+  return all;
+}
+
+namespace {
+
+/// Refine candidates (upper half plane), drop bad and duplicate ones, add conjugates, sort, cut at K (counted
+/// with multiplicity). `tried_all` is set when every candidate was refined (none skipped by the early stop).
+std::vector<Root> refine_candidates(const Dde& d, std::vector<cplx> cand, const RootsOptions& opt,
+                                    bool* tried_all = nullptr) {
   std::vector<Root> kept;
+  if (tried_all) *tried_all = true;
   for (cplx c : cand) {
     if (c.imag() < 0) continue;
-    NewtonResult nr = newton_refine(d, c, opt.tol, 30);
+    NewtonResult nr = newton_refine(d, c, opt.tol, 40);
     if (!nr.converged || !(nr.root.residual <= opt.keep_residual)) continue;
     Root r = nr.root;
-    if (std::abs(r.s.imag()) <= 1e-12 * (1.0 + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
+    if (std::abs(r.s.imag()) <= 1e-12 * (root_unit(d) + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
     if (r.s.imag() < 0) r.s = std::conj(r.s);
     bool dup = false;
-    for (const auto& k : kept)
-      if (std::abs(k.s - r.s) <= 1e-8 * (1.0 + std::abs(r.s))) dup = true;
+    for (auto& k : kept)
+      if (same_root(k, r, root_unit(d))) {
+        dup = true;
+        if (r.multiplicity > k.multiplicity) k = r;
+      }
     if (!dup) kept.push_back(r);
-    std::size_t with_conj = 0;
-    for (const auto& k : kept) with_conj += k.s.imag() != 0.0 ? 2 : 1;
+    int with_conj = 0;
+    for (const auto& k : kept) with_conj += (k.s.imag() != 0.0 ? 2 : 1) * k.multiplicity;
     // Candidates come sorted by real part: two beyond K are enough (agreement across orders guards the rest).
-    if (with_conj >= static_cast<std::size_t>(opt.count) + 2) break;
+    if (with_conj >= opt.count + 2) {
+      if (tried_all) *tried_all = false;
+      break;
+    }
   }
   std::vector<Root> all;
   for (const auto& r : kept) {
@@ -226,10 +377,7 @@ std::vector<Root> refine_candidates(const Dde& d, std::vector<cplx> cand, const 
     }
   }
   std::sort(all.begin(), all.end(), before);
-  std::size_t k = std::min(all.size(), static_cast<std::size_t>(opt.count));
-  if (k > 0 && k < all.size() && all[k - 1].s.imag() > 0 && all[k].s == std::conj(all[k - 1].s)) ++k;
-  all.resize(k);
-  return all;
+  return cut_roots(std::move(all), opt.count);
 }
 
 std::vector<cplx> dense_candidates(const Dde& d, int N) {
@@ -241,22 +389,28 @@ std::vector<cplx> dense_candidates(const Dde& d, int N) {
   return up;  // all of them: refine_candidates stops once K + 2 roots are kept
 }
 
-std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, Path path) {
+std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, Path path, bool* tried_all) {
   std::vector<cplx> cand;
   if (path == Path::sparse) {
     int nev = opt.sparse_nev > 0 ? opt.sparse_nev : std::max(3 * opt.count + 6, 16);
     cand = detail::sparse_eigenvalues(d, N, nev, opt.sparse_shift);
     std::sort(cand.begin(), cand.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
-  } else {
-    cand = dense_candidates(d, N);
+    std::vector<Root> r = refine_candidates(d, std::move(cand), opt);
+    if (tried_all) *tried_all = false;  // Arnoldi returns a few eigenvalues only: never proof of "no more roots"
+    return r;
   }
-  return refine_candidates(d, std::move(cand), opt);
+  cand = dense_candidates(d, N);
+  return refine_candidates(d, std::move(cand), opt, tried_all);
 }
 
-bool agree(const std::vector<Root>& a, const std::vector<Root>& b, double tol) {
+/// The requested roots (with multiplicity) agree between two orders.
+bool agree(const std::vector<Root>& a, const std::vector<Root>& b, double tol, double unit) {
   if (a.size() != b.size()) return false;
-  for (std::size_t i = 0; i < a.size(); ++i)
-    if (std::abs(a[i].s - b[i].s) > tol * (1.0 + std::abs(a[i].s))) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].multiplicity != b[i].multiplicity) return false;
+    const double t = a[i].multiplicity > 1 ? std::max(tol, 1e-6) : tol;
+    if (std::abs(a[i].s - b[i].s) > t * (unit + std::abs(a[i].s))) return false;
+  }
   return true;
 }
 
@@ -268,9 +422,80 @@ void check_options(const RootsOptions& opt) {
 
 }  // namespace
 
+double root_unit(const Dde& d) {
+  const double t = d.max_delay();
+  return t > 1.0 ? 1.0 / t : 1.0;
+}
+
+double delay_stiffness(const Dde& d) {
+  const Eigen::VectorXcd ev = d.A0.eigenvalues();
+  double rho = 0;
+  for (const auto& e : ev) rho = std::max(rho, std::abs(e));
+  for (const auto& a : d.A) rho += a.norm();
+  return d.max_delay() * rho;
+}
+
+int automatic_max_order(const Dde& d, const RootsOptions& opt) {
+  // Chebyshev collocation on [-tau_max, 0] resolves a root s when N is a few times |s| tau_max / pi; the roots
+  // of interest have |s| up to about rho(A0) + sum ||A_k||. Raise the bound with tau_max times that, capped by
+  // the matrix size n (N + 1) <= 20000 and N <= 600.
+  const Eigen::VectorXcd ev = d.A0.eigenvalues();
+  double rho = 0;
+  for (const auto& e : ev) rho = std::max(rho, std::abs(e));
+  for (const auto& a : d.A) rho += a.norm();
+  // K roots need about K / n well-resolved eigenvalues per state in the discretisation's upper half plane.
+  const double want = std::max(1.5 * d.max_delay() * rho, 5.0 * opt.count / d.dim()) + 40.0;
+  const int cap = std::max(opt.max_order, std::min(600, 20000 / std::max(1, d.dim()) - 1));
+  return static_cast<int>(std::clamp(want, static_cast<double>(opt.max_order), static_cast<double>(cap)));
+}
+
 Path choose_path(const Dde& d, int N, const RootsOptions& opt) {
   if (opt.path != Path::automatic) return opt.path;
   return d.dim() * (N + 1) > opt.sparse_threshold ? Path::sparse : Path::dense;
+}
+
+const char* verdict_name(Verdict v) {
+  switch (v) {
+    case Verdict::stable: return "stable";
+    case Verdict::marginal: return "marginally stable";
+    case Verdict::unstable: return "unstable";
+  }
+  return "?";
+}
+
+Stability classify(const std::vector<Root>& roots, double tol, double unit) {
+  Stability st;
+  st.tolerance = tol;
+  st.unit = unit;
+  if (roots.empty()) {
+    st.verdict = Verdict::unstable;
+    st.reason = "no roots";
+    return st;
+  }
+  st.rightmost = roots.front().s.real();
+  bool on_axis = false, multiple_on_axis = false, right = false;
+  for (const auto& r : roots) {
+    const double t = tol * (unit + std::abs(r.s));
+    if (r.s.real() > t) right = true;
+    else if (r.s.real() >= -t) {
+      on_axis = true;
+      multiple_on_axis = multiple_on_axis || r.multiplicity > 1;
+    }
+  }
+  if (right) {
+    st.verdict = Verdict::unstable;
+    st.reason = "a root in the right half plane";
+  } else if (multiple_on_axis) {
+    st.verdict = Verdict::unstable;
+    st.reason = "a multiple root on the imaginary axis";
+  } else if (on_axis) {
+    st.verdict = Verdict::marginal;
+    st.reason = "simple roots on the imaginary axis, none right of it";
+  } else {
+    st.verdict = Verdict::stable;
+    st.reason = "every root in the open left half plane";
+  }
+  return st;
 }
 
 RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
@@ -278,42 +503,75 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
   check_options(opt);
   RootsResult res;
   if (d.max_delay() == 0.0) {  // an ODE: the eigenvalues of A0 + sum A_k are the roots
-    RootsOptions o = opt;
-    o.count = std::min(opt.count, d.dim());
-    res.roots = refine_candidates(d, collocation_eigenvalues(d, 2), o);
+    res.roots = refine_candidates(d, collocation_eigenvalues(d, 2), opt);
     res.order = 0;
-    res.converged = true;
+    res.converged = total_multiplicity(res.roots) >= std::min(opt.count, d.dim());
+    res.exhausted = d.dim() < opt.count && res.converged;
+    if (!res.converged)
+      res.message = fmt::format("only {} of the {} eigenvalues passed Newton refinement", total_multiplicity(res.roots),
+                                std::min(opt.count, d.dim()));
+    return res;
+  }
+  if (const double stiff = delay_stiffness(d); !(stiff <= kMaxDelayStiffness)) {
+    // The collocation error grows with tau_max times the size of A0 and A_k: beyond the bound it returns genuine
+    // roots that are not the rightmost ones (the paper's loop at tau = 1e14: issue 12). Refuse instead.
+    res.converged = false;
+    res.message = fmt::format("tau_max (rho(A0) + sum ||A_k||) = {:.3g} exceeds the bound {:.0e} up to which the "
+                              "collocation finds the rightmost roots reliably",
+                              stiff, kMaxDelayStiffness);
     return res;
   }
   if (opt.order > 0) {
     res.path = choose_path(d, opt.order, opt);
-    res.roots = roots_at_order(d, opt.order, opt, res.path);
+    res.roots = roots_at_order(d, opt.order, opt, res.path, nullptr);
     res.order = opt.order;
-    res.converged = static_cast<int>(res.roots.size()) >= opt.count;
+    res.converged = total_multiplicity(res.roots) >= opt.count;
     if (!res.converged)
-      res.message = fmt::format("only {} of {} roots passed Newton refinement at order {}", res.roots.size(), opt.count, opt.order);
+      res.message = fmt::format("only {} of {} roots passed Newton refinement at order {} (the automatic order may "
+                                "find them)",
+                                total_multiplicity(res.roots), opt.count, opt.order);
     return res;
   }
+  const int max_order = automatic_max_order(d, opt);
   int N = opt.min_order;
   res.path = choose_path(d, N, opt);
-  std::vector<Root> prev = roots_at_order(d, N, opt, res.path);
+  bool tried = false;
+  std::vector<Root> prev = roots_at_order(d, N, opt, res.path, &tried);
+  std::vector<Root> before_prev;
+  bool have_before_prev = false;
   while (true) {
     const int next = N + std::max(4, N / 2);
-    if (next > opt.max_order) {
+    if (next > max_order) {
       res.roots = prev;
       res.order = N;
       res.converged = false;
-      res.message = fmt::format("the rightmost roots did not agree between orders up to {}", N);
+      res.message = total_multiplicity(prev) < opt.count
+                        ? fmt::format("only {} of {} roots were found and verified up to collocation order {} "
+                                      "(the bound for this system)",
+                                      total_multiplicity(prev), opt.count, N)
+                        : fmt::format("the rightmost roots did not agree between orders up to {}", N);
       return res;
     }
     res.path = choose_path(d, next, opt);
-    std::vector<Root> cur = roots_at_order(d, next, opt, res.path);
-    if (static_cast<int>(cur.size()) >= opt.count && agree(prev, cur, opt.agree_tol)) {
+    std::vector<Root> cur = roots_at_order(d, next, opt, res.path, &tried);
+    const bool same = agree(prev, cur, opt.agree_tol, root_unit(d));
+    if (same && total_multiplicity(cur) >= opt.count) {
       res.roots = cur;
       res.order = next;
       res.converged = true;
       return res;
     }
+    // Fewer roots than requested: accepted only when three successive orders (the last >= 40, dense, every
+    // eigenvalue of the discretisation refined) give the same list, i.e. the system has no more roots there.
+    if (same && !cur.empty() && tried && next >= 40 && have_before_prev && agree(before_prev, prev, opt.agree_tol, root_unit(d))) {
+      res.roots = cur;
+      res.order = next;
+      res.converged = true;
+      res.exhausted = true;
+      return res;
+    }
+    before_prev = std::move(prev);
+    have_before_prev = true;
     prev = std::move(cur);
     N = next;
   }

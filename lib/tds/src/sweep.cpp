@@ -49,14 +49,6 @@ void match(const std::vector<cplx>& pred, const std::vector<int>& pred_id, Sweep
   }
 }
 
-/// Keep the K rightmost (completing a cut conjugate pair); roots are sorted already.
-std::vector<Root> cut(std::vector<Root> all, int count) {
-  std::size_t k = std::min(all.size(), static_cast<std::size_t>(count));
-  if (k > 0 && k < all.size() && all[k - 1].s.imag() > 0 && all[k].s == std::conj(all[k - 1].s)) ++k;
-  all.resize(k);
-  return all;
-}
-
 /// Newton from the previous delay's roots (upper half plane, linearly extrapolated when `extrapolate`).
 /// Returns an empty list when any root fails, two meet, or fewer than wanted remain: the caller then uses
 /// the spectral method.
@@ -81,10 +73,10 @@ std::vector<Root> continue_roots(const Dde& d, const std::vector<Root>& prev, co
     if (!nr.converged || !(nr.root.residual <= opt.keep_residual)) return {};
     Root r = nr.root;
     if (std::abs(r.s - prev[j].s) > spacing / 3) return {};
-    if (std::abs(r.s.imag()) <= 1e-12 * (1.0 + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
+    if (std::abs(r.s.imag()) <= 1e-12 * (root_unit(d) + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
     if ((r.s.imag() == 0.0) != (prev[j].s.imag() == 0.0)) return {};  // a pair met the real axis: recompute
     for (const auto& u : up)
-      if (std::abs(u.s - r.s) <= 1e-8 * (1.0 + std::abs(r.s))) return {};
+      if (std::abs(u.s - r.s) <= 1e-8 * (root_unit(d) + std::abs(r.s))) return {};
     up.push_back(r);
   }
   std::vector<Root> all;
@@ -159,7 +151,7 @@ SweepResult sweep_roots(const Dde& d, const std::vector<double>& taus, const Swe
           prev = cur;
           SweepPoint& p = res.points[i];
           p.tau = taus[i];
-          p.roots = cut(std::move(cur), ro.count);
+          p.roots = cut_roots(std::move(cur), ro.count);
           p.converged = static_cast<int>(p.roots.size()) >= ro.count;
           const std::size_t k = ++done;
           if (t == 0 && opt.progress) opt.progress(k, total);

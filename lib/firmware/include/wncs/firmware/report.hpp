@@ -1,5 +1,6 @@
 #pragma once
 /// @file report.hpp
+/// lib/firmware: building, measuring and running the generated firmware (lib/codegen writes it).
 /// `wncs codegen --report`: what the generated firmware costs on the board. Flash and RAM come from the
 /// target's size tool on the plain-C build (-Os); for the controller node the cost of one control
 /// step comes from running it on simulated hardware: simavr's cycle counter on the UNO (closed loop
@@ -10,9 +11,18 @@
 #include <string>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/core/config.hpp"
+#include "wncs/design/design.hpp"
 
-namespace wncs::codegen {
+namespace wncs::firmware {
+
+// The firmware is lib/codegen's (what it generates); these names read naturally here.
+using codegen::Firmware;
+using codegen::FirmwareOptions;
+using codegen::Node;
+using codegen::node_name;
+using codegen::Target;
+using codegen::target_info;
+using codegen::TargetInfo;
 
 struct Stats {
   double min = 0, mean = 0, max = 0;
@@ -33,12 +43,21 @@ struct Report {
   std::string method;               ///< how it was measured, one line
 };
 
-/// Build `fw` in a temporary folder and measure it (see file comment). `cfg` supplies the system for
-/// the closed-loop run. Throws InputError if a tool is missing or the build fails.
-Report measure(const Firmware& fw, const Config& cfg);
+/// The closed-loop run a controller is measured over: the fig12 scenario over the [sim] settings
+/// (network, seed, duration).
+struct MeasureRun {
+  design::NetworkOptions network;
+  std::uint64_t seed = 1;
+  double duration = 20.0;
+};
+
+/// Build `fw` in a temporary folder and measure it (see file comment). `d` is the design `fw` was
+/// generated from (generate(d, opt)), `run` the closed loop of the cycle count. Throws InputError if a
+/// tool is missing or the build fails.
+Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run);
 
 /// The JSON scripts depend on: {"target", "flash_bytes", "ram_bytes", "controller_flash_bytes",
 /// "cycles": {min, mean, max}} ("instructions" instead of "cycles" for the due), plus the extra fields.
 std::string report_json(const Report& r);
 
-}  // namespace wncs::codegen
+}  // namespace wncs::firmware

@@ -1,5 +1,6 @@
-// wncs discretize plant: the plant G(s) of the system file discretized at T by ZOH, Tustin, forward or
-// backward Euler (paper eq. (1) -> eq. (2)), with its distance from the paper's printed G(z) = 0.0831/(z - 0.92).
+// wncs discretize plant: the plant G(s) of the system file discretized at T by every c2d method of
+// python-control / scipy (zoh, foh, tustin with prewarp, euler, backward_diff, impulse, matched, gbt; paper
+// eq. (1) -> eq. (2)), with its distance from the paper's printed G(z) = 0.0831/(z - 0.92).
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -12,37 +13,13 @@
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/plant.hpp"
+#include "wncs/freq/format.hpp"
 
 namespace wncs::cli {
 
 namespace {
 
 using discretize::DiscreteTf;
-
-// "0.08318 / (z - 0.92224)": the transfer function in positive powers of z.
-std::string positive_powers(const DiscreteTf& g) {
-  const int n = static_cast<int>(g.den.size()) - 1;
-  auto poly = [&](const std::vector<double>& c) {
-    std::string s;
-    for (int k = 0; k < static_cast<int>(c.size()); ++k) {
-      const double v = c[static_cast<std::size_t>(k)];
-      if (v == 0.0) continue;
-      const int p = n - k;
-      std::string mag = render::num(std::abs(v), 6);
-      std::string zt = p == 0 ? "" : (p == 1 ? "z" : fmt::format("z^{}", p));
-      std::string term = (zt.empty() ? mag : (mag == "1" ? zt : mag + " " + zt));
-      if (s.empty())
-        s = (v < 0 ? "-" : "") + term;
-      else
-        s += (v < 0 ? " - " : " + ") + term;
-    }
-    return s.empty() ? std::string("0") : s;
-  };
-  std::string num = poly(g.num), den = poly(g.den);
-  if (n == 0) return num;
-  const bool several = std::count_if(g.num.begin(), g.num.end(), [](double v) { return v != 0.0; }) > 1;
-  return (several ? "(" + num + ")" : num) + " / (" + den + ")";
-}
 
 // Largest relative difference |G(e^{jwT}) - P(e^{jwT})| / |P| over 400 frequencies up to Nyquist.
 double max_rel_diff(const DiscreteTf& g, const DiscreteTf& p) {
@@ -60,32 +37,73 @@ double max_rel_diff(const DiscreteTf& g, const DiscreteTf& p) {
 int cmd_discretize_plant(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
-                     "zoh | tustin (bilinear) | euler (forward) | backward_diff | all")(
-      "T", po::value<double>()->value_name("SECONDS"), "sample time; default: [sampling] T of the system file (0.02)");
-  auto p = parse(args, desc, "[--method zoh|tustin|euler|backward_diff|all] [--T SECONDS] [--format table|json|csv]",
-                 "Discretize the plant G(s) of the system file ([plant] num/den, paper eq. (1)) at sample time T.\n"
-                 "Prints G(z) in negative powers of z (index k = coefficient of z^-k, den[0] = 1) and in positive\n"
-                 "powers, its poles and DC gain. zoh holds the input (exact for a piecewise-constant drive); tustin\n"
-                 "substitutes s = (2/T)(1 - z^-1)/(1 + z^-1); euler s = (z - 1)/T; backward_diff s = (z - 1)/(T z).\n"
-                 "euler is the default because it is the method that gives the paper's G(z) = 0.0831/(z - 0.92)\n"
-                 "(eq. (2)): 4.159 T = 0.08318, 1 - 3.888 T = 0.92224. For the paper's system the table shows how\n"
-                 "far each method is from eq. (2) (largest relative difference of the frequency response up to\n"
-                 "Nyquist). JSON: {\"method\":..,\"T\":..,\"num\":[..],\"den\":[..]} (--method all: a list of them).",
+                     "zoh | foh | tustin (bilinear) | euler (forward_euler) | backward_diff | impulse | matched | gbt "
+                     "| all")(
+      "T", po::value<double>()->value_name("SECONDS"), "sample time; default: [sampling] T of the system file (0.02)")(
+      "prewarp", po::value<double>()->value_name("W"),
+      "tustin: match the frequency response at W rad/s, 0 < W < pi/T (python-control's prewarp_frequency)")(
+      "alpha", po::value<double>()->value_name("A"),
+      "gbt: s = (z - 1)/(T (A z + 1 - A)), A in [0, 1]: 0 forward Euler, 0.5 tustin, 1 backward Euler (default 0.5)");
+  auto p = parse(args, desc,
+                 "[--method M|all] [--T SECONDS] [--prewarp W] [--alpha A] [--format table|json|csv]",
+                 "Discretize the plant G(s) e^{-theta s} of the system file ([plant] num/den or A, B, C, D; paper\n"
+                 "eq. (1)) at sample time T, with the names and conventions of python-control's c2d and scipy's\n"
+                 "cont2discrete: zoh holds the input (exact for a piecewise-constant drive); foh the triangle\n"
+                 "(first-order, non-causal) hold; tustin s = (2/T)(1 - z^-1)/(1 + z^-1), with --prewarp W\n"
+                 "s = (W/tan(W T/2))(..); euler s = (z - 1)/T; backward_diff s = (z - 1)/(T z); impulse the impulse\n"
+                 "response sampled and scaled by T (MATLAB, scipy); matched maps poles and zeros by e^{sT} and keeps\n"
+                 "the DC gain (python-control); gbt the generalized bilinear transform with --alpha.\n"
+                 "Biproper plants (a direct feed-through, e.g. [plant] D != 0) are accepted (not by impulse). A dead\n"
+                 "time theta = d T becomes z^-d; zoh also takes a fractional one (modified z-transform: one more\n"
+                 "numerator term and a pole at z = 0). Prints G(z) in negative powers of z (index k = coefficient\n"
+                 "of z^-k, den[0] = 1) and in positive powers with T, its poles and DC gain. euler is the default\n"
+                 "because it gives the paper's G(z) = 0.0831/(z - 0.92) (eq. (2)): 4.159 T = 0.08318,\n"
+                 "1 - 3.888 T = 0.92224; for the paper's system the table shows each method's largest relative\n"
+                 "difference from eq. (2) up to Nyquist. JSON: {\"method\":..,\"T\":..,\"num\":[..],\"den\":[..]}\n"
+                 "(gbt adds \"alpha\", tustin with --prewarp \"prewarp\"; --method all: a list of them, methods\n"
+                 "that do not apply to this plant are left out with a note on stderr).",
                  "  wncs discretize plant\n  wncs discretize plant --method all\n"
-                 "  wncs discretize plant --method zoh --T 0.01 --format json\n");
+                 "  wncs discretize plant --method zoh --T 0.01 --format json\n"
+                 "  wncs discretize plant --method tustin --prewarp 5.86\n"
+                 "  wncs discretize plant --method gbt --alpha 0.25\n");
   if (!p) return 0;
   const Config cfg = load_config(*p);
-  const System sys = system_from_config(cfg);
+  const System sys = system_from_config(cfg, /*allow_biproper=*/true);
   const double T = p->vm.count("T") ? p->vm["T"].as<double>() : sys.T;
   const std::string mname = p->vm["method"].as<std::string>();
+  discretize::C2dOptions opt;
+  if (p->vm.count("prewarp")) opt.prewarp = p->vm["prewarp"].as<double>();
+  if (p->vm.count("alpha")) opt.alpha = p->vm["alpha"].as<double>();
   std::vector<discretize::Method> methods;
   if (mname == "all")
-    methods = {discretize::Method::zoh, discretize::Method::tustin, discretize::Method::euler,
-               discretize::Method::backward_diff};
+    methods = {discretize::Method::zoh,     discretize::Method::foh,     discretize::Method::tustin,
+               discretize::Method::euler,   discretize::Method::backward_diff, discretize::Method::impulse,
+               discretize::Method::matched, discretize::Method::gbt};
   else
     methods = {discretize::method_from_name(mname, "--method")};
+  if (p->vm.count("prewarp") && std::find(methods.begin(), methods.end(), discretize::Method::tustin) == methods.end())
+    throw UsageError("--prewarp applies to --method tustin (or all) only");
+  if (p->vm.count("alpha") && std::find(methods.begin(), methods.end(), discretize::Method::gbt) == methods.end())
+    throw UsageError("--alpha applies to --method gbt (or all) only");
   std::vector<DiscreteTf> out;
-  for (auto m : methods) out.push_back(discretize::discretize_plant(sys.plant, T, m));
+  for (auto m : methods) {
+    if (methods.size() == 1) {
+      out.push_back(discretize::discretize_plant(sys.plant, T, m, opt));
+      continue;
+    }
+    try {
+      out.push_back(discretize::discretize_plant(sys.plant, T, m, opt));
+    } catch (const InputError& e) {
+      std::cerr << fmt::format("wncs: note: {} left out: {}\n", discretize::method_name(m), e.what());
+    }
+  }
+  if (out.empty()) throw InputError("no discretization method applies to this plant (see the notes above)");
+  auto label = [&](const DiscreteTf& g) {
+    if (g.method == discretize::Method::gbt) return fmt::format("gbt (alpha {})", render::num(opt.alpha));
+    if (g.method == discretize::Method::tustin && opt.prewarp != 0.0)
+      return fmt::format("tustin (prewarp {} rad/s)", render::num(opt.prewarp));
+    return discretize::method_name(g.method);
+  };
 
   // The paper's printed eq. (2) applies to the paper's own plant and T only.
   const bool paper_system = sys.plant.tf.num == Poly{4.159} && sys.plant.tf.den == Poly{3.888, 1.0} &&
@@ -94,9 +112,12 @@ int cmd_discretize_plant(const Args& args) {
 
   if (p->format == Format::json) {
     nlohmann::json list = nlohmann::json::array();
-    for (const auto& g : out)
-      list.push_back({{"method", discretize::method_name(g.method)}, {"T", g.T}, {"num", g.num},
-                      {"den", g.den}});
+    for (const auto& g : out) {
+      nlohmann::json j{{"method", discretize::method_name(g.method)}, {"T", g.T}, {"num", g.num}, {"den", g.den}};
+      if (g.method == discretize::Method::gbt) j["alpha"] = opt.alpha;
+      if (g.method == discretize::Method::tustin && opt.prewarp != 0.0) j["prewarp"] = opt.prewarp;
+      list.push_back(j);
+    }
     std::cout << (mname == "all" ? list : list[0]).dump(2) << "\n";
     return 0;
   }
@@ -118,7 +139,7 @@ int cmd_discretize_plant(const Args& args) {
       poles += std::abs(z.imag()) < 1e-12 ? render::num(z.real(), 8)
                                           : fmt::format("{}{:+}j", render::num(z.real(), 6), z.imag());
     }
-    std::vector<std::string> row{discretize::method_name(g.method), positive_powers(g), list(g.num), list(g.den),
+    std::vector<std::string> row{label(g), freq::discrete_tf_string(g.num, g.den, g.T), list(g.num), list(g.den),
                                  poles.empty() ? "-" : poles, render::num(g.dc_gain(), 8)};
     if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 4));
     rows.push_back(std::move(row));
@@ -129,7 +150,8 @@ int cmd_discretize_plant(const Args& args) {
   }
   render::Table t(headers);
   for (auto& r : rows) t.add(r);
-  std::cout << fmt::format("Plant G(s) of {} discretized at T = {} s (continuous DC gain {})\n", cfg.source(), T,
+  std::cout << fmt::format("Plant G(s) = {} of {} discretized at T = {} s (continuous DC gain {})\n",
+                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time), cfg.source(), T,
                            render::num(sys.plant.tf.dc_gain(), 8));
   t.print(std::cout);
   if (paper_system)

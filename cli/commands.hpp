@@ -6,6 +6,7 @@ namespace wncs::cli {
 
 int cmd_analyze_roots(const Args& args);
 int cmd_analyze_tcrit(const Args& args);
+int cmd_analyze_margins(const Args& args);
 int cmd_approx_compare(const Args& args);
 int cmd_approx_fit(const Args& args);
 int cmd_discretize_predictor(const Args& args);

@@ -29,7 +29,7 @@ TEST(Cli_Discretize, PlantJsonContractAndClosedForms) {
   EXPECT_NEAR(jz["num"][1].get<double>(), 4.159 / 3.888 * (1 - p), 1e-14);
   auto all = run_wncs({"discretize", "plant", "--method", "all", "--format", "json"});
   ASSERT_EQ(all.exit_code, 0);
-  EXPECT_EQ(json::parse(all.out).size(), 4u);
+  EXPECT_EQ(json::parse(all.out).size(), 8u);  // zoh foh tustin euler backward_diff impulse matched gbt
 }
 
 TEST(Cli_Discretize, PlantTableComparesWithThePaper) {
@@ -114,7 +114,7 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
       {{"discretize", "predictor", "--T", "-0.02", "--tau", "0.1"}, 1, "T must be > 0"},
       {{"discretize", "plant", "--T", "0"}, 1, "T must be > 0"},
       {{"discretize", "predictor", "--series", "nope"}, 1, "unknown delay series 'nope'"},
-      {{"discretize", "plant", "--method", "foh"}, 1, "--method must be one of"},
+      {{"discretize", "plant", "--method", "fooh"}, 1, "--method must be one of"},
       {{"discretize", "predictor", "--emit", "pdf"}, 2, "--emit must be one of"},
       {{"discretize", "predictor", "--series-method", "zoh"}, 1, "not rational in tau"},
       {{"discretize", "predictor", "--emit", "c", "--prefix", "1x"}, 1, "C identifier"},

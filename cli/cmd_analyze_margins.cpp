@@ -1,0 +1,223 @@
+// wncs analyze margins: gain, phase and delay margins of the loop without predictor (paper eq. (15):
+// Gc(s) = Kp + Ki/s times the plant), continuous and as sampled on the boards (ZOH G(z), the PI of eq. (3)),
+// like MATLAB's allmargin; --plot draws the Bode diagram with the margins marked. Calls lib/freq.
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <numbers>
+
+#include "commands.hpp"
+#include "render/plot.hpp"
+#include "render/table.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/discretize/plant.hpp"
+#include "wncs/freq/format.hpp"
+#include "wncs/freq/margins.hpp"
+
+namespace wncs::cli {
+namespace {
+
+using render::num;
+using nlohmann::ordered_json;
+
+ordered_json opt_json(const std::optional<freq::Crossing>& c, bool frequency) {
+  if (!c) return nullptr;
+  return frequency ? c->w : c->margin;
+}
+
+ordered_json margins_json(const freq::Margins& m, std::optional<double> T) {
+  ordered_json j;
+  j["gain_margin"] = opt_json(m.gain, false);
+  j["gain_margin_db"] = m.gain ? ordered_json(20 * std::log10(m.gain->margin)) : ordered_json(nullptr);
+  j["phase_crossover"] = opt_json(m.gain, true);
+  j["phase_margin"] = opt_json(m.phase, false);
+  j["gain_crossover"] = opt_json(m.phase, true);
+  j["delay_margin"] = opt_json(m.delay, false);
+  j["delay_margin_frequency"] = opt_json(m.delay, true);
+  if (T) j["delay_margin_samples"] = m.delay ? ordered_json(m.delay->margin / *T) : ordered_json(nullptr);
+  auto list = [](const std::vector<freq::Crossing>& v) {
+    ordered_json a = ordered_json::array();
+    for (const auto& c : v) a.push_back({{"frequency", c.w}, {"margin", c.margin}});
+    return a;
+  };
+  j["all"] = {{"gain_margins", list(m.all_gain)}, {"phase_margins", list(m.all_phase)},
+              {"delay_margins", list(m.all_delay)}};
+  j["frequency_range"] = {m.w_min, m.w_max};
+  return j;
+}
+
+std::string cell(const std::optional<freq::Crossing>& c, bool frequency, int digits = 6) {
+  if (!c) return frequency ? "-" : "inf";
+  return num(frequency ? c->w : c->margin, digits);
+}
+
+// Closed-loop stability without extra delay: roots of den + num (continuous, no dead time) or in z.
+std::optional<bool> closed_loop_stable(const TransferFunction& L, double dead_time) {
+  if (dead_time != 0.0) return std::nullopt;
+  Poly p = L.den;
+  p.c.resize(std::max(L.den.c.size(), L.num.c.size()), 0.0);
+  for (std::size_t i = 0; i < L.num.c.size(); ++i) p.c[i] += L.num.c[i];
+  for (auto r : Poly(p.c).roots())
+    if (!(r.real() < 0)) return false;
+  return true;
+}
+bool closed_loop_stable(const discretize::DiscreteTf& L) {
+  std::vector<double> p(std::max(L.den.size(), L.num.size()), 0.0);
+  for (std::size_t i = 0; i < L.den.size(); ++i) p[i] += L.den[i];
+  for (std::size_t i = 0; i < L.num.size(); ++i) p[i] += L.num[i];
+  for (auto r : Poly::from_descending(p).roots())
+    if (!(std::abs(r) < 1)) return false;
+  return true;
+}
+
+}  // namespace
+
+int cmd_analyze_margins(const Args& args) {
+  po::options_description desc("Options");
+  desc.add_options()("plot", po::value<std::string>()->value_name("FILE"),
+                     "draw the Bode diagram (magnitude [dB], phase [deg] vs rad/s) with the margins marked to "
+                     "FILE.svg or FILE.png");
+  auto p = parse(
+      args, desc, "[--plot FILE] [--format table|json|csv]",
+      "Gain, phase and delay margins of the loop without predictor, like MATLAB's allmargin, for\n"
+      "  continuous: L(s) = (Kp + Ki/s) G(s) e^{-theta s} (eq. (15), the loop of DDE (16)), and\n"
+      "  sampled:    L(z) = (Kp + Ki/(z - 1)) G_zoh(z) (the boards: the PI of eq. (3) sums Ki e(i) once per\n"
+      "              sample; G(z) the ZOH of the plant at T, a fractional dead time by the modified z-transform).\n"
+      "Phase crossover: arg L = -180 deg, where the gain margin 1/|L| is measured; gain crossover: |L| = 1,\n"
+      "where the phase margin 180 + arg L [deg] and the delay margin (phase margin in rad)/omega [s] are\n"
+      "measured. With several crossings: the smallest gain margin, the phase margin of smallest magnitude, the\n"
+      "smallest delay margin (python-control's stability_margins); the table lists every crossing. The\n"
+      "continuous delay margin equals `analyze tcrit`'s t_crit; the sampled one bounds the whole-sample delay\n"
+      "d: the loop is stable for d T < delay margin. Frequencies in rad/s (sampled: up to Nyquist pi/T).\n"
+      "JSON: gain_margin (ratio), gain_margin_db, phase_crossover, phase_margin [deg], gain_crossover,\n"
+      "delay_margin [s], delay_margin_frequency, all {...}, and sampled {the same keys, delay_margin_samples};\n"
+      "a margin without crossing (infinite) is null.",
+      "  wncs analyze margins\n  wncs analyze margins --format json\n  wncs analyze margins --plot bode.png\n");
+  if (!p) return 0;
+  const Config cfg = load_config(*p);
+  const System sys = system_from_config(cfg);
+  const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki);
+  const freq::Margins mc = freq::continuous_margins(Lc, sys.plant.dead_time);
+  const auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+  const auto Ld = freq::sampled_pi_loop(g, sys.pi.kp, sys.pi.ki);
+  const freq::Margins md = freq::sampled_margins(Ld);
+  const auto stable_c = closed_loop_stable(Lc, sys.plant.dead_time);
+  const bool stable_d = closed_loop_stable(Ld);
+
+  if (p->format == Format::json) {
+    ordered_json j = margins_json(mc, std::nullopt);
+    j["closed_loop_stable"] = stable_c ? ordered_json(*stable_c) : ordered_json(nullptr);
+    j["loop"] = fmt::format("({} + {}/s) G(s)", num(sys.pi.kp), num(sys.pi.ki));
+    j["plant"] = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
+    ordered_json s = margins_json(md, sys.T);
+    s["closed_loop_stable"] = stable_d;
+    s["T"] = sys.T;
+    s["plant"] = freq::discrete_tf_string(g.num, g.den, sys.T);
+    j["sampled"] = s;
+    std::cout << j.dump(2) << "\n";
+  } else {
+    std::vector<std::string> headers{"margin", "continuous (eq. 15)", "sampled (ZOH, eq. (3))"};
+    std::vector<std::vector<std::string>> rows{
+        {"gain margin", cell(mc.gain, false), cell(md.gain, false)},
+        {"gain margin [dB]", mc.gain ? num(20 * std::log10(mc.gain->margin), 6) : "inf",
+         md.gain ? num(20 * std::log10(md.gain->margin), 6) : "inf"},
+        {"phase crossover [rad/s]", cell(mc.gain, true), cell(md.gain, true)},
+        {"phase margin [deg]", cell(mc.phase, false), cell(md.phase, false)},
+        {"gain crossover [rad/s]", cell(mc.phase, true), cell(md.phase, true)},
+        {"delay margin [s]", cell(mc.delay, false), cell(md.delay, false)},
+        {"delay margin [samples]", "-", md.delay ? num(md.delay->margin / sys.T, 6) : "inf"},
+        {"closed loop stable", stable_c ? (*stable_c ? "yes" : "NO") : "-", stable_d ? "yes" : "NO"},
+    };
+    if (p->format == Format::csv) {
+      render::print_csv(std::cout, headers, rows);
+    } else {
+      std::cout << fmt::format("Margins of the loop without predictor of {}:\n", cfg.source());
+      std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}\n", num(sys.pi.kp), num(sys.pi.ki),
+                               freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time));
+      std::cout << fmt::format("  sampled    L(z) = ({} + {}/(z - 1)) G(z),  G(z) = {}\n\n", num(sys.pi.kp),
+                               num(sys.pi.ki), freq::discrete_tf_string(g.num, g.den, sys.T));
+      render::Table t(headers);
+      for (auto& r : rows) t.add(r);
+      t.print(std::cout);
+      auto list = [](const char* what, const std::vector<freq::Crossing>& v, const char* unit) {
+        std::string s;
+        for (const auto& c : v)
+          s += fmt::format("{}{}{}{} at {} rad/s", s.empty() ? "" : "; ", num(c.margin), *unit ? " " : "", unit, num(c.w));
+        return fmt::format("  {}: {}\n", what, s.empty() ? "none" : s);
+      };
+      std::cout << "\nevery crossing (allmargin), continuous:\n"
+                << list("gain margins", mc.all_gain, "") << list("phase margins", mc.all_phase, "deg")
+                << "sampled:\n"
+                << list("gain margins", md.all_gain, "") << list("phase margins", md.all_phase, "deg");
+    }
+  }
+
+  if (p->vm.count("plot")) {
+    // Bode diagram over [w_lo, w_hi] covering every crossing; the sampled loop up to Nyquist.
+    const double nyq = std::numbers::pi / sys.T;
+    double lo = 1e30, hi = 0;
+    for (const auto* m : {&mc, &md})
+      for (const auto& v : {m->all_gain, m->all_phase})
+        for (const auto& c : v) {
+          lo = std::min(lo, c.w);
+          hi = std::max(hi, c.w);
+        }
+    if (hi == 0) lo = hi = 1.0;
+    lo = lo / 100;
+    hi = std::max(hi * 10, nyq);
+    const auto wc = freq::logspace(lo, hi, 800);
+    std::vector<double> wd;
+    for (double w : wc)
+      if (w <= nyq) wd.push_back(w);
+    wd.push_back(nyq * (1 - 1e-9));
+    const auto bc = freq::bode(freq::continuous_response(Lc, sys.plant.dead_time), wc);
+    const auto bd = freq::bode(freq::sampled_response(Ld), wd);
+    render::Panel mag, ph;
+    mag.xlabel = ph.xlabel = "omega [rad/s]";
+    mag.ylabel = "|L| [dB]";
+    ph.ylabel = "arg L [deg]";
+    mag.logx = ph.logx = true;
+    mag.series = {{"continuous L(j omega)", bc.w, bc.mag_db}, {"sampled L(z), z = exp(j omega T)", bd.w, bd.mag_db}};
+    ph.series = {{"continuous", bc.w, bc.phase_deg}, {"sampled", bd.w, bd.phase_deg}};
+    mag.hlines.push_back({0.0, "0 dB"});
+    ph.hlines.push_back({-180.0, "-180 deg"});
+    // Crossover frequencies marked (short labels: the lines can be close), the margins in the titles.
+    auto mark = [&](const freq::Margins& m, const char* tag) {
+      if (m.phase) {
+        mag.vlines.push_back({m.phase->w, *tag == 'c' ? "c" : "   s"});
+        ph.vlines.push_back({m.phase->w, ""});
+      }
+      if (m.gain && m.gain->w < nyq * (1 - 1e-9)) {
+        mag.vlines.push_back({m.gain->w, tag});
+        ph.vlines.push_back({m.gain->w, ""});
+      }
+    };
+    mark(mc, "c");
+    mark(md, "s");
+    mag.vlines.push_back({nyq, "pi/T"});
+    auto summary = [](const freq::Margins& m) {
+      std::string out = m.gain ? fmt::format("GM {} dB, ", num(20 * std::log10(m.gain->margin), 4)) : "";
+      return out + fmt::format("PM {} deg, DM {} s", m.phase ? num(m.phase->margin, 4) : "inf",
+                               m.delay ? num(m.delay->margin, 4) : "inf");
+    };
+    mag.title = fmt::format("c: {};  s: {}",
+                            summary(mc), summary(md));
+    ph.title = "Phase (gain crossover: |L| = 1; phase crossover: arg L = -180 deg)";
+    // Phase axis: the interesting band around -180 deg (the continuous dead time can wind far below).
+    double pmin = -180, pmax = -180;
+    for (const auto* b : {&bc, &bd})
+      for (double v : b->phase_deg) {
+        pmin = std::min(pmin, v);
+        pmax = std::max(pmax, v);
+      }
+    ph.ymin = std::max(pmin, -540.0) - 10;
+    ph.ymax = pmax + 10;
+    render::plot({mag, ph}, p->vm["plot"].as<std::string>());
+  }
+  return 0;
+}
+
+}  // namespace wncs::cli

@@ -5,12 +5,14 @@
 #include <cmath>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/freq/stepinfo.hpp"
 #include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
@@ -78,6 +80,8 @@ int cmd_simulate(const Args& args) {
       "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
+      "settling-band", po::value<double>()->default_value(0.02)->value_name("B"),
+      "step info of the single run (MATLAB stepinfo): settling band, a fraction of the step, in (0, 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
       "threads", po::value<unsigned>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
@@ -97,7 +101,10 @@ int cmd_simulate(const Args& args) {
       "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
       "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
       "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
-      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Defaults: [sim] of the system file.",
+      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info of the single run as\n"
+      "MATLAB's stepinfo defines it (JSON step_info): rise time 10-90 %, settling time in --settling-band\n"
+      "(default 2 % of the step), overshoot, undershoot, peak and peak time, steady-state error r - y_final.\n"
+      "Defaults: [sim] of the system file.",
       "  wncs simulate --scenario fig12 --plot fig12.svg\n"
       "  wncs simulate --scenario fig11 --format json\n"
       "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
@@ -155,6 +162,18 @@ int cmd_simulate(const Args& args) {
   const design::Design design = sim::make_design(sys, o, &cfg);
   const sim::RunOptions run = sim::run_options(o);
   const sim::SimResult one = sim::simulate(design, run);
+  // Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
+  // step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final.
+  freq::StepInfoOptions si_opt;
+  si_opt.settling_band = vm["settling-band"].as<double>();
+  si_opt.target = sys.pi.setpoint;
+  if (!(si_opt.settling_band > 0 && si_opt.settling_band < 1))
+    throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", si_opt.settling_band));
+  std::optional<freq::StepInfo> si;  // none for a run without a step (y ends at 0) or a diverged one
+  try {
+    si = freq::step_info(one.trace.t, one.trace.y, si_opt);
+  } catch (const InputError&) {
+  }
   if (vm.count("csv")) write_file_atomic(vm["csv"].as<std::string>(), write_series_csv(one.trace));
   if (vm.count("events")) write_file_atomic(vm["events"].as<std::string>(), write_events_csv(one.events));
   if (vm.count("plot")) {
@@ -195,6 +214,14 @@ int cmd_simulate(const Args& args) {
       j["duty_min_percent"] = m.duty_min_percent;
       j["duty_max_percent"] = m.duty_max_percent;
       j["saturation_percent"] = m.saturation_percent;
+      if (si) {
+        auto opt_num = [](const std::optional<double>& v) { return v ? nlohmann::ordered_json(*v) : nlohmann::ordered_json(nullptr); };
+        j["step_info"] = {{"settling_band", si_opt.settling_band},   {"rise_time", opt_num(si->rise_time)},
+                          {"settling_time", opt_num(si->settling_time)}, {"overshoot_percent", si->overshoot},
+                          {"undershoot_percent", si->undershoot},     {"peak", si->peak},
+                          {"peak_time", si->peak_time},               {"steady_state_value", si->steady_state_value},
+                          {"steady_state_error", opt_num(si->steady_state_error)}};
+      }
       j["evidence"] = {{"tail_peak_to_peak", m.tail_peak_to_peak},
                        {"prev_peak_to_peak", m.prev_peak_to_peak},
                        {"tail_crossings", m.tail_crossings}};
@@ -217,9 +244,18 @@ int cmd_simulate(const Args& args) {
         {"duty_min_percent", num(m.duty_min_percent)},
         {"duty_max_percent", num(m.duty_max_percent)},
         {"saturation_percent", num(m.saturation_percent)},
-        {"tail_peak_to_peak", num(m.tail_peak_to_peak)},
-        {"drives_lost", fmt::format("{} of {}", one.counters.drives_lost, one.counters.drives_sent)},
-        {"feedback_lost", fmt::format("{} of {}", one.counters.feedback_lost, one.counters.feedback_sent)}};
+        {"tail_peak_to_peak", num(m.tail_peak_to_peak)}};
+    if (si) {
+      auto opt_s = [](const std::optional<double>& v) { return v ? num(*v) : std::string("-"); };
+      rows.push_back({"rise_time (10-90 %)", opt_s(si->rise_time)});
+      rows.push_back({fmt::format("settling_time ({} % band, stepinfo)", num(100 * si_opt.settling_band)),
+                      si->settling_time ? num(*si->settling_time) : std::string("- (not settled)")});
+      rows.push_back({"undershoot_percent", num(si->undershoot)});
+      rows.push_back({"peak", num(si->peak)});
+      rows.push_back({"peak_time", num(si->peak_time)});
+    }
+    rows.push_back({"drives_lost", fmt::format("{} of {}", one.counters.drives_lost, one.counters.drives_sent)});
+    rows.push_back({"feedback_lost", fmt::format("{} of {}", one.counters.feedback_lost, one.counters.feedback_sent)});
     if (o.network.duplicate > 0) {
       rows.push_back({"drives_duplicated", fmt::format("{} of {}", one.counters.drives_duplicated, one.counters.drives_sent)});
       rows.push_back({"feedback_duplicated", fmt::format("{} of {}", one.counters.feedback_duplicated, one.counters.feedback_sent)});

@@ -182,7 +182,7 @@ int cmd_sysid_fit(const Args& args) {
     if (opt.offset) t.add({"offset c", num(r.params.offset), se(r.std_errors.offset), num(r.initial_guess.offset)});
     t.print(std::cout);
     std::cout << fmt::format("\nG(s) = {}{}/(s + {})\n", num(r.params.K),
-                             delay ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
+                             delay && r.params.theta != 0.0 ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
     std::cout << fmt::format("estimation  t in [{}, {}]: {} samples, fit {}%, R^2 {}, RMSE {}\n",
                              num(data.t[r.estimate_range.first]), num(data.t[r.estimate_range.last - 1]),
                              r.estimation.n, num(r.estimation.fit_percent, 5), num(r.estimation.r2, 6),

@@ -5,7 +5,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -113,4 +116,45 @@ TEST(Cli_DiscretizePlant, GbtAlphaPrewarpAndErrors) {
   auto bo = run_wncs({"discretize", "plant", "--config", both});
   EXPECT_EQ(bo.exit_code, 1);
   EXPECT_NE(bo.err.find("exclusive"), std::string::npos) << bo.err;
+}
+
+TEST(Cli_SimulateStepInfo, AgreesWithTheTraceItDescribes) {
+  // The step_info of the single run against the CSV trace of the same run, computed here independently:
+  // peak = max y, overshoot = 100 (peak - y_final)/y_final, the 90 % level first reached at the rise time's end.
+  const std::string csv = wncs::test::temp_dir() + "/run.csv";
+  auto r = run_wncs({"simulate", "--duration", "4", "--format", "json", "--csv", csv});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  auto j = json::parse(r.out);
+  ASSERT_TRUE(j.contains("step_info")) << r.out;
+  const auto& s = j["step_info"];
+  EXPECT_EQ(s["settling_band"].get<double>(), 0.02);
+  std::ifstream in(csv);
+  std::string line;
+  std::getline(in, line);  // header t,setpoint,speed,...
+  std::vector<double> t, y;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string a, b, c;
+    std::getline(ss, a, ',');
+    std::getline(ss, b, ',');
+    std::getline(ss, c, ',');
+    t.push_back(std::stod(a));
+    y.push_back(std::stod(c));
+  }
+  ASSERT_GT(y.size(), 10u);
+  const double yf = y.back(), peak = *std::max_element(y.begin(), y.end());
+  EXPECT_NEAR(s["steady_state_value"].get<double>(), yf, 1e-6 * std::abs(yf));
+  EXPECT_NEAR(s["peak"].get<double>(), peak, 1e-6 * peak);
+  EXPECT_NEAR(s["overshoot_percent"].get<double>(), std::max(0.0, 100 * (peak - yf) / yf), 1e-4);
+  EXPECT_NEAR(s["steady_state_error"].get<double>(), 100.0 - yf, 1e-6 * 100);
+  ASSERT_TRUE(s["rise_time"].is_number());
+  std::size_t k10 = 0, k90 = 0;
+  while (y[k10] < 0.1 * yf) ++k10;
+  while (y[k90] < 0.9 * yf) ++k90;
+  // The interpolated rise time lies within one sample of the sample-based one.
+  const double T = t[1] - t[0];
+  EXPECT_NEAR(s["rise_time"].get<double>(), t[k90] - t[k10], 2 * T + 1e-12);
+  auto bad = run_wncs({"simulate", "--duration", "1", "--settling-band", "1.5"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--settling-band"), std::string::npos);
 }

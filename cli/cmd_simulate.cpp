@@ -4,8 +4,8 @@
 
 #include <cmath>
 #include <iostream>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 
 #include "commands.hpp"
@@ -14,6 +14,7 @@
 #include "render/table.hpp"
 #include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/freq/stepinfo.hpp"
 #include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
@@ -60,7 +61,8 @@ void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions
 }
 
 /// The metrics and counters of one run, once: the table, the CSV and the JSON are rendered from it.
-render::Fields run_fields(const sim::SimResult& one, bool duplicates) {
+render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std::optional<freq::StepInfo>& si,
+                          const freq::StepInfoOptions& si_opt) {
   using render::Field;
   using J = nlohmann::ordered_json;
   const auto& m = one.metrics;
@@ -77,12 +79,35 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates) {
       render::number("steady_state_error", "", m.steady_state_error),
       render::number("duty_min_percent", "%", m.duty_min_percent),
       render::number("duty_max_percent", "%", m.duty_max_percent),
-      render::number("saturation_percent", "%", m.saturation_percent),
+      render::number("saturation_percent", "%", m.saturation_percent)};
+  if (si) {
+    auto opt_num = [](const std::optional<double>& v) { return v ? J(*v) : J(nullptr); };
+    f.push_back({"step_info", "",
+                 J{{"settling_band", si_opt.settling_band}, {"rise_time", opt_num(si->rise_time)},
+                   {"settling_time", opt_num(si->settling_time)}, {"overshoot_percent", si->overshoot},
+                   {"undershoot_percent", si->undershoot}, {"peak", si->peak}, {"peak_time", si->peak_time},
+                   {"steady_state_value", si->steady_state_value},
+                   {"steady_state_error", opt_num(si->steady_state_error)}},
+                 "", Field::Show::json_only});
+  }
+  render::Fields rest{
       {"evidence", "",
        J{{"tail_peak_to_peak", m.tail_peak_to_peak}, {"prev_peak_to_peak", m.prev_peak_to_peak},
          {"tail_crossings", m.tail_crossings}},
        "", Field::Show::json_only},
       {"tail_peak_to_peak", "", nullptr, render::num(m.tail_peak_to_peak), Field::Show::text_only},
+  };
+  if (si) {
+    auto opt_s = [](const std::optional<double>& v) { return v ? render::num(*v) : std::string("-"); };
+    rest.push_back({"rise_time (10-90 %)", "s", nullptr, opt_s(si->rise_time), Field::Show::text_only});
+    rest.push_back({fmt::format("settling_time ({} % band, stepinfo)", render::num(100 * si_opt.settling_band)), "s",
+                    nullptr, si->settling_time ? render::num(*si->settling_time) : std::string("- (not settled)"),
+                    Field::Show::text_only});
+    rest.push_back({"undershoot_percent", "%", nullptr, render::num(si->undershoot), Field::Show::text_only});
+    rest.push_back({"peak", "", nullptr, render::num(si->peak), Field::Show::text_only});
+    rest.push_back({"peak_time", "s", nullptr, render::num(si->peak_time), Field::Show::text_only});
+  }
+  render::Fields tail{
       {"counters", "",
        J{{"ticks", c.ticks}, {"controller_steps", c.controller_steps}, {"drives_sent", c.drives_sent},
          {"drives_lost", c.drives_lost}, {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost},
@@ -90,6 +115,8 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates) {
        "", Field::Show::json_only},
       {"drives_lost", "", nullptr, of(c.drives_lost, c.drives_sent), Field::Show::text_only},
       {"feedback_lost", "", nullptr, of(c.feedback_lost, c.feedback_sent), Field::Show::text_only}};
+  f.insert(f.end(), rest.begin(), rest.end());
+  f.insert(f.end(), tail.begin(), tail.end());
   if (duplicates) {
     f.push_back({"drives_duplicated", "", nullptr, of(c.drives_duplicated, c.drives_sent), Field::Show::text_only});
     f.push_back({"feedback_duplicated", "", nullptr, of(c.feedback_duplicated, c.feedback_sent), Field::Show::text_only});
@@ -120,6 +147,8 @@ int cmd_simulate(const Args& args) {
       "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
+      "settling-band", po::value<double>()->default_value(0.02)->value_name("B"),
+      "step info of the single run (MATLAB stepinfo): settling band, a fraction of the step, in (0, 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
       "threads", po::value<unsigned>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
@@ -139,7 +168,10 @@ int cmd_simulate(const Args& args) {
       "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
       "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
       "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
-      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Defaults: [sim] of the system file.",
+      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info of the single run as\n"
+      "MATLAB's stepinfo defines it (JSON step_info): rise time 10-90 %, settling time in --settling-band\n"
+      "(default 2 % of the step), overshoot, undershoot, peak and peak time, steady-state error r - y_final.\n"
+      "Defaults: [sim] of the system file.",
       "  wncs simulate --scenario fig12 --plot fig12.svg\n"
       "  wncs simulate --scenario fig11 --format json\n"
       "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
@@ -202,6 +234,18 @@ int cmd_simulate(const Args& args) {
   const design::Design design = sim::make_design(sys, o, &cfg);
   const sim::RunOptions run = sim::run_options(o);
   const sim::SimResult one = sim::simulate(design, run);
+  // Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
+  // step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final.
+  freq::StepInfoOptions si_opt;
+  si_opt.settling_band = vm["settling-band"].as<double>();
+  si_opt.target = sys.pi.setpoint;
+  if (!(si_opt.settling_band > 0 && si_opt.settling_band < 1))
+    throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", si_opt.settling_band));
+  std::optional<freq::StepInfo> si;  // none for a run without a step (y ends at 0) or a diverged one
+  try {
+    si = freq::step_info(one.trace.t, one.trace.y, si_opt);
+  } catch (const InputError&) {
+  }
   OutputSet outputs;
   if (vm.count("csv")) outputs.add(vm["csv"].as<std::string>(), write_series_csv(one.trace), "--csv");
   if (vm.count("events")) outputs.add(vm["events"].as<std::string>(), write_events_csv(one.events), "--events");
@@ -233,7 +277,7 @@ int cmd_simulate(const Args& args) {
 
   using render::num;
   if (!mc) {
-    const render::Fields fields = run_fields(one, o.network.duplicate > 0);
+    const render::Fields fields = run_fields(one, o.network.duplicate > 0, si, si_opt);
     if (parsed->format == Format::json) {
       std::cout << render::to_json(fields, head).dump(2) << "\n";
       return 0;

@@ -44,7 +44,7 @@ find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
 
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
-foreach(mod tds approx discretize sysid runtime sim codegen)
+foreach(mod tds approx discretize sysid runtime sim codegen capture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
     add_subdirectory(lib/${mod})
   endif()
@@ -59,3 +59,8 @@ if(WNCS_BUILD_BENCH AND NOT WNCS_SANITIZE)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Install rules, the exported package (find_package(wncs)), pkg-config, completion, man page, .deb.
+include(cmake/install.cmake)
+include(cmake/docs.cmake)
+include(cmake/package.cmake)

@@ -7,7 +7,7 @@ target_link_libraries(wncs_cli_support PUBLIC wncs_core Boost::program_options f
 add_executable(wncs main.cpp ${cmd_sources})
 target_compile_definitions(wncs PRIVATE WNCS_VERSION="${PROJECT_VERSION}")
 target_link_libraries(wncs PRIVATE wncs_cli_support Threads::Threads)
-foreach(mod tds approx discretize sysid runtime sim codegen)
+foreach(mod tds approx discretize sysid runtime sim codegen capture)
   if(TARGET wncs_${mod})
     target_link_libraries(wncs PRIVATE wncs_${mod})
   endif()

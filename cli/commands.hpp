@@ -14,5 +14,6 @@ int cmd_sysid_fit(const Args& args);
 int cmd_simulate(const Args& args);
 int cmd_estimate(const Args& args);
 int cmd_codegen(const Args& args);
+int cmd_capture(const Args& args);
 
 }  // namespace wncs::cli

@@ -38,6 +38,7 @@ constexpr std::array kCommands{
     Command{"simulate", "", "simulate the networked loop of Fig. 6 (estimator, predictor, PI, random delay)", cmd_simulate},
     Command{"estimate", "", "replay a logged event trace through the delay estimator (section 3)", cmd_estimate},
     Command{"codegen", "", "emit Arduino firmware for the UNO (AVR) or the DUE (SAM)", cmd_codegen},
+    Command{"capture", "", "record protocol frames from a serial port into logs for sysid fit and estimate", cmd_capture},
 };
 
 void print_usage(std::ostream& os) {

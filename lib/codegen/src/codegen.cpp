@@ -351,6 +351,9 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
     }
     fw.files.push_back({"src/runtime/wncs/runtime/wncs_runtime_sizes.h", sizes});
   }
+  // What the Arduino users' tools need: arduino-mk (Makefile, compiles src/runtime too) and arduino-cli (sketch.yaml).
+  fw.files.push_back({"Makefile", tpl(fmt::format("arduino/Makefile.{}", ti.name))});
+  fw.files.push_back({"sketch.yaml", tpl(fmt::format("arduino/sketch.yaml.{}", ti.name))});
   fw.files.push_back({"plain/main.c", tpl("plain/main.c")});
   fw.files.push_back({"plain/Makefile", tpl(fmt::format("plain/Makefile.{}", ti.name))});
   fw.files.push_back({fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});

@@ -1,0 +1,69 @@
+#pragma once
+/// @file log.hpp
+/// What `wncs capture` makes of the frames it saw on a serial link: the two logs the other commands read.
+///  - the identification run for `wncs sysid fit` (columns t,u,y): one row per speed frame, t = the plant's
+///    sampling instant seq * T [s] (the plant sends one speed frame per period, seq +1 each, so the
+///    plant's clock is exact where the host's arrival time jitters), u = the drive held from that sample to
+///    the next: the one the NEXT speed frame acknowledges (the value of the drive frame with seq = its ack;
+///    0 for ack 0xFFFF, no drive yet), y = value / speed_scale. The newest sample has no row until the next
+///    speed frame says which drive followed it;
+///  - the controller event log for `wncs estimate` (columns t,event,seq, t in ms of the host clock):
+///    drive frame = send of its seq, speed frame = recv acknowledging its ack, and a tick every T from the
+///    first frame (the link carries no ticks; the estimator's rules need them).
+#include <cstdint>
+#include <map>
+#include <string>
+#include <vector>
+
+#include "wncs/capture/frames.hpp"
+
+namespace wncs::capture {
+
+struct LogOptions {
+  double T = 0.02;            ///< the plant's sampling period [s], > 0
+  double speed_scale = 100.0; ///< speed on the wire = speed * speed_scale
+};
+
+struct LogStats {
+  std::uint64_t speed = 0;       ///< rows of the run (speed frames whose following drive is known)
+  std::uint64_t drive = 0;       ///< drive frames recorded
+  std::uint64_t duplicates = 0;  ///< frames whose seq was seen before (not a new row of the run)
+  std::uint64_t unmatched = 0;   ///< samples followed by a speed frame acknowledging a drive not seen (no row)
+};
+
+class Recorder {
+ public:
+  explicit Recorder(LogOptions opt);  ///< throws InputError for T <= 0 or speed_scale <= 0
+  /// A frame received at host time t_host [s] (non-decreasing).
+  void add(double t_host, const Frame& f);
+  /// The identification run, with a comment header naming units; empty rows are never written.
+  std::string run_csv() const;
+  /// The event log (t in ms, the unit `wncs estimate` reads).
+  std::string events_csv() const;
+  std::size_t run_rows() const { return rows_.size(); }
+  const LogStats& stats() const { return stats_; }
+
+ private:
+  struct Row {
+    double t, u, y;
+  };
+  struct Event {
+    double t_ms;
+    const char* kind;
+    long seq;  ///< -1: empty
+  };
+  LogOptions opt_;
+  std::map<std::uint16_t, std::int16_t> drives_;  ///< drive seq -> value
+  bool have_speed_ = false;
+  std::uint16_t last_speed_seq_ = 0;
+  std::int64_t speed_index_ = 0;  ///< unwrapped seq of the newest speed frame, from 0 at the first
+  bool pending_ = false;          ///< the newest sample, waiting for the drive that followed it
+  double pending_t_ = 0, pending_y_ = 0;
+  bool have_any_ = false;
+  double t0_ = 0, next_tick_ = 0;
+  std::vector<Row> rows_;
+  std::vector<Event> events_;
+  LogStats stats_;
+};
+
+}  // namespace wncs::capture

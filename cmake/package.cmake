@@ -18,7 +18,7 @@ set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
     "gnuplot-nox, gcc-avr, avr-libc, binutils-avr, libeigen3-dev, libfmt-dev, libnlopt-cxx-dev, nlohmann-json3-dev, libtomlplusplus-dev, libsuitesparse-dev, pkg-config")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "arduino-mk, arduino-core-avr, simavr, gcc-arm-none-eabi")
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
-    "From a motor's logged data to firmware: time-delay stability analysis (critical delay, rightmost roots),\n rational delay approximations, exact discretization of the Smith predictor, identification,\n Monte Carlo simulation of the networked loop, and Arduino firmware generation.")
+    "From a motor's logged data to firmware: time-delay stability analysis (critical delay, rightmost roots),\nrational delay approximations, exact discretization of the Smith predictor, identification,\nMonte Carlo simulation of the networked loop, and Arduino firmware generation.")
 set(CPACK_PACKAGE_DESCRIPTION "${CPACK_DEBIAN_PACKAGE_DESCRIPTION}")
 set(CPACK_STRIP_FILES ON)
 include(CPack)

@@ -10,7 +10,8 @@ N of its "# exit N"). A block preceded by the line "<!-- no-doc-test -->" is not
 
   doc_tests.py check --exe build/cli/wncs --work DIR FILE.md...   write DIR/<doc>.t and run cram on them
   doc_tests.py update --exe build/cli/wncs --work DIR FILE.md...  run them and write the actual outputs
-                                                                   back into FILE.md (the docs' regeneration)
+                                                                   back into FILE.md (the docs' regeneration;
+                                                                   review with git diff)
 
 Each document runs in its own fresh folder holding a copy of examples/ (so `examples/paper.toml` and
 friends resolve as in the repository), with the wncs under test first on PATH.
@@ -23,6 +24,7 @@ import subprocess
 import sys
 
 FENCE = re.compile(r"^```")
+CRAM = shutil.which("cram") or shutil.which("cram3")  # Debian's python3-cram installs cram3
 EXIT = re.compile(r"#\s*exit (\d+)\s*(,|$)")
 
 
@@ -113,7 +115,7 @@ def env_for(exe, src_dir):
 
 
 def run_cram(paths, env, work, interactive=False):
-    args = ["cram", "--shell=/bin/bash"] + (["-y", "-i"] if interactive else []) + paths
+    args = [CRAM, "--shell=/bin/bash"] + (["-y", "-i"] if interactive else []) + paths
     return subprocess.run(args, env=env, cwd=work).returncode
 
 
@@ -148,7 +150,7 @@ def main():
     ap.add_argument("--source", default=os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
     ap.add_argument("docs", nargs="+")
     a = ap.parse_args()
-    if shutil.which("cram") is None:
+    if CRAM is None:
         print("doc_tests: cram not installed (Debian python3-cram; scripts/install-deps.sh)", file=sys.stderr)
         return 77
     shutil.rmtree(a.work, ignore_errors=True)
@@ -168,9 +170,11 @@ def main():
         made.append((d, lines, p))
     if a.mode == "check":
         return run_cram([p for _, _, p in made], env, a.work)
-    run_cram([p for _, _, p in made], env, a.work, interactive=True)
+    run_cram([p for _, _, p in made], env, a.work)
     for d, lines, p in made:
-        with open(p, encoding="utf-8") as f:
+        if not os.path.exists(p + ".err"):  # cram writes FILE.t.err with the actual output when it differs
+            continue
+        with open(p + ".err", encoding="utf-8") as f:
             back = parse_cram_back(f.read())
         bl = blocks(lines)
         new = list(lines)
@@ -180,8 +184,6 @@ def main():
             for cmd, out in cmds:
                 body.append("$ " + cmd)
                 if out and re.fullmatch(r"\[\d+\]", out[-1]):
-                    out = out[:-1]
-                while out and out[-1] == "":
                     out = out[:-1]
                 body.extend(out)
             new[s:e] = body

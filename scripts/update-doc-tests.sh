@@ -7,7 +7,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 build=${1:-$root/build}
 list=$build/tests/docs/doc_list.txt
 [ -f "$list" ] || { echo "update-doc-tests: $list missing: configure and build $build first" >&2; exit 1; }
-IFS=';' read -r -a docs < "$list"
+IFS=';' read -r -a docs < "$list" || true  # (the file has no final newline)
 paths=()
 for d in "${docs[@]}"; do paths+=("$root/$d"); done
 python3 "$root/scripts/doc_tests.py" update --exe "$build/cli/wncs" --work "$build/tests/docs/cram-update" "${paths[@]}"

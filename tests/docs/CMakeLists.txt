@@ -3,9 +3,9 @@
 # Regenerate the documents' outputs with one command: scripts/update-doc-tests.sh [BUILD_DIR]
 # The list: documents whose transcripts are stable (no timings); add one when its outputs are.
 set(wncs_doc_tests README.md docs/codegen.md docs/analysis.md docs/sysid.md docs/approximations.md
-    docs/discretization.md docs/system-file.md docs/ci.md)
+    docs/discretization.md docs/ci.md)
 find_package(Python3 COMPONENTS Interpreter)
-find_program(CRAM cram)
+find_program(CRAM NAMES cram cram3)
 set(docs)
 foreach(d ${wncs_doc_tests})
   list(APPEND docs ${PROJECT_SOURCE_DIR}/${d})

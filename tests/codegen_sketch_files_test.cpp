@@ -5,11 +5,20 @@
 
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/config.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/sim/loop.hpp"
 
 using namespace wncs;
 using namespace wncs::codegen;
 
 namespace {
+
+// The design `wncs codegen` builds from the built-in system (as tests/codegen_test.cpp does).
+Firmware generate(const Config& cfg, const FirmwareOptions& o) {
+  const System sys = system_from_config(cfg);
+  const sim::SimOptions s = sim::design_settings(cfg, sys);
+  return codegen::generate(sim::make_design(sys, s, &cfg), o);
+}
 
 const File* find(const Firmware& fw, const std::string& path) {
   for (const auto& f : fw.files)

@@ -22,6 +22,7 @@ CASES = [
     ("analyze roots", ["analyze", "roots", "--format", "csv"], None),
     ("analyze roots --sweep", ["analyze", "roots", "--sweep", "0.1:0.5:0.1", "--format", "csv"], None),
     ("analyze tcrit", ["analyze", "tcrit", "--format", "csv"], None),
+    ("analyze loop", ["analyze", "loop", "--format", "csv"], None),
     ("approx compare", ["approx", "compare", "--tau", "0.5", "--format", "csv"], None),
     ("discretize plant", ["discretize", "plant", "--method", "all", "--format", "csv"], None),
     ("discretize predictor", ["discretize", "predictor", "--format", "csv"], None),
@@ -42,6 +43,10 @@ def is_num(s):
         return False
 
 
+# Columns that hold a yes/no answer: true/false (or empty), not 1/0 or yes/no.
+BOOL_COLUMNS = {"stable", "converged", "destabilizing", "saturated", "stable_at_zero", "unstable"}
+
+
 def check(name, text):
     lines = [l for l in text.splitlines() if not l.startswith("#")]
     rows = list(csv.reader(io.StringIO("\n".join(lines))))
@@ -59,7 +64,9 @@ def check(name, text):
         vals = [row[c] for row in data]
         filled = [v for v in vals if v != ""]
         nums = [v for v in filled if is_num(v)]
-        if nums and len(nums) != len(filled):
+        if col in BOOL_COLUMNS and set(filled) - {"true", "false"}:
+            errs.append(f"{name}: boolean column '{col}' must be true/false/empty, has {sorted(set(filled))[:3]}")
+        elif nums and len(nums) != len(filled):
             bad = sorted({v for v in filled if not is_num(v)})[:3]
             errs.append(f"{name}: column '{col}' is numeric but has {bad}")
         elif not nums and filled and set(filled) - {"true", "false"} and set(filled) & {"yes", "no", "True", "False", "-"}:
@@ -75,6 +82,7 @@ KNOWN = {
     "discretize plant": "polynomial coefficients as one space-separated field (cmd_discretize_plant, plant)",
     "discretize predictor": "several tables in one CSV (cmd_discretize_predictor, reshape)",
     "simulate": "'0 of 990' and 'no' in the value column (cmd_simulate, reshape)",
+    "analyze loop": "stable as 1/0 instead of true/false (cmd_analyze_loop, loop)",
 }
 
 failed = []

@@ -49,7 +49,7 @@ target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generate
 
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware)
+foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
     add_subdirectory(lib/${mod})
   endif()
@@ -64,3 +64,8 @@ if(WNCS_BUILD_BENCH AND NOT WNCS_SANITIZE)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Install rules, the exported package (find_package(wncs)), pkg-config, completion, man page, .deb.
+include(cmake/install.cmake)
+include(cmake/docs.cmake)
+include(cmake/package.cmake)

@@ -361,3 +361,207 @@ TEST(TauTable, EvaluatesRatiosOfPolynomialsInTau) {
 }
 
 }  // namespace
+
+// ---- Digital Smith predictor (WNCS_PRED_DSP, issue 13): G_sp(z) = G_zoh(z) (1 - z^-d) ----
+
+// The paper's plant G(s) = 4.159 / (s + 3.888) (eq. (1)) under a zero-order hold at T: the closed form
+// G_zoh(z) = (K/p)(1 - e^{-pT}) z^-1 / (1 - e^{-pT} z^-1), computed here in double independently of
+// lib/discretize (which the host uses to fill the table).
+struct FirstOrderZoh {
+  double a, b;  // m(k+1) = a m(k) + b x(k)
+};
+FirstOrderZoh paper_zoh(double T = 0.02) {
+  const double K = 4.159, p = 3.888, a = std::exp(-p * T);
+  return {a, K / p * (1.0 - a)};
+}
+
+wncs_ctrl_config dsp_config(const FirstOrderZoh& z, float tm_min = 0.0f, float tm_max = 1.0f, bool fractional = false) {
+  auto c = pi_only(1714.0f);
+  c.predictor = WNCS_PRED_DSP;
+  c.tm_min_s = tm_min;
+  c.tm_max_s = tm_max;
+  c.fractional = fractional ? 1u : 0u;
+  c.table.n_num = 2;
+  c.table.n_den = 2;
+  c.table.n_pow = 1;
+  c.table.num[1][0] = static_cast<float>(z.b);
+  c.table.den[0][0] = 1.0f;
+  c.table.den[1][0] = static_cast<float>(-z.a);
+  return c;
+}
+
+TEST(Controller_Dsp, LineSizeIsCeilOfTmMaxOverTAndInitChecksIt) {
+  auto c = dsp_config(paper_zoh());
+  EXPECT_EQ(wncs_dsp_line_size(&c), 50);  // 1 s / 0.02 s
+  c.tm_max_s = 0.99f;
+  EXPECT_EQ(wncs_dsp_line_size(&c), 50);  // ceil(49.5)
+  c.tm_max_s = 0.5f;
+  EXPECT_EQ(wncs_dsp_line_size(&c), 25);
+  c.tm_max_s = 0.0f;
+  EXPECT_EQ(wncs_dsp_line_size(&c), 1);  // the model's own history m(k-1)
+  c.table.n_den = 4;
+  EXPECT_EQ(wncs_dsp_line_size(&c), 3);
+  c.tm_max_s = -1.0f;
+  EXPECT_EQ(wncs_dsp_line_size(&c), -1);
+  c.tm_max_s = std::numeric_limits<float>::quiet_NaN();
+  EXPECT_EQ(wncs_dsp_line_size(&c), -1);
+
+  wncs_controller ctl;
+  auto good = dsp_config(paper_zoh());
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &good, 0), 0);
+  EXPECT_EQ(ctl.line_len, 50u);
+  EXPECT_EQ(ctl.dsp_L, 50u);
+  EXPECT_NEAR(ctl.b[1], paper_zoh().b, 1e-7);  // evaluated once, normalised
+  EXPECT_NEAR(ctl.a[1], -paper_zoh().a, 1e-7);
+  auto bad = good;
+  bad.tm_max_s = static_cast<float>(WNCS_RT_DSP_LINE + 1) * 0.02f;  // the line would not fit
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &bad, 0), -5);
+  EXPECT_EQ(wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 0.0f, 0, nullptr), 0.0f);  // rejected: zero drive
+  bad = good;
+  bad.table.n_pow = 2;  // a tau-dependent table is not a plant model
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &bad, 0), -2);
+  bad = good;
+  bad.table.den[0][0] = 0.0f;
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &bad, 0), -2);
+  bad = good;
+  bad.tm_min_s = 0.5f;
+  bad.tm_max_s = 0.2f;
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &bad, 0), -3);
+  bad = good;
+  bad.tm_max_s = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &bad, 0), -3);
+  bad = good;
+  bad.est.T_us = 0;
+  EXPECT_NE(wncs_ctrl_init(&ctl, &bad, 0), 0);
+}
+
+// The predictor output against a double-precision reference written from the definition: the model
+// recursion m(k+1) = a m(k) + b x(k) over the drives the controller actually produced, the delay
+// p = clamp(t_m / T, tm_min / T, min(tm_max / T, L)), y = m(k) - m(k - round(p)) or, fractional,
+// m(k) - ((1 - f) m(k - i) + f m(k - i - 1)) with i = floor(p), f = p - i. The estimate is set directly in
+// the caller-owned state (white box) to jump around inside and beyond [tm_min, tm_max].
+void check_against_reference(bool fractional, float tm_min, float tm_max) {
+  const auto z = paper_zoh();
+  auto cfg = dsp_config(z, tm_min, tm_max, fractional);
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  const double T = 0.02;
+  const double L = std::ceil(static_cast<double>(tm_max) / T - 1e-9);
+  std::mt19937 rng(7);
+  std::uniform_int_distribution<uint32_t> tm_dist(0, 1500000);  // 0 .. 1.5 s, beyond tm_max
+  std::uniform_real_distribution<float> y_dist(0.0f, 150.0f);
+  std::vector<double> m = {0.0};  // m[k]: the model output after k drives
+  int changed_delays = 0;
+  double prev_p = -1;
+  for (int n = 0; n < 3000; ++n) {
+    if (n % 7 == 0) ctl.est.tm_us = tm_dist(rng);
+    const uint32_t tm_us = ctl.est.tm_us;
+    float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, y_dist(rng), 0, nullptr);
+    m.push_back(z.a * m.back() + z.b * static_cast<double>(d));
+    const std::size_t k = m.size() - 1;
+    double p = std::clamp(tm_us * 1e-6 / T, static_cast<double>(tm_min) / T, std::min(static_cast<double>(tm_max) / T, L));
+    if (p != prev_p) ++changed_delays;
+    prev_p = p;
+    auto past = [&](double back) { return back <= static_cast<double>(k) ? m[k - static_cast<std::size_t>(back)] : 0.0; };
+    double md;
+    if (fractional) {
+      double i = std::floor(p), f = p - i;
+      md = f == 0.0 ? past(i) : (1.0 - f) * past(i) + f * past(i + 1);
+    } else {
+      md = past(std::floor(p + 0.5));
+    }
+    const double yref = m[k] - md;
+    // The float recursion drifts from the double one by a few ulp of |m| ~ 100 per step, with the pole
+    // at 0.925 bounding the accumulation; 1e-4 relative to the scale of m is far below one drive count.
+    ASSERT_NEAR(ctl.y, yref, 2e-4 * (1.0 + std::fabs(m[k]))) << "step " << n << " t_m " << tm_us << " us";
+  }
+  EXPECT_GT(changed_delays, 100);  // the delay really moved
+}
+
+TEST(Controller_Dsp, OutputMatchesADoublePrecisionReference) { check_against_reference(false, 0.0f, 1.0f); }
+TEST(Controller_Dsp, OutputMatchesTheReferenceWithTheClampAndAShortLine) { check_against_reference(false, 0.1f, 0.33f); }
+TEST(Controller_Dsp, FractionalDelayMatchesLinearInterpolation) { check_against_reference(true, 0.0f, 1.0f); }
+TEST(Controller_Dsp, FractionalDelayWithALineThatIsNotAWholeNumberOfSamples) { check_against_reference(true, 0.05f, 0.33f); }
+
+// At whole-sample estimates the fractional line reads exactly the same entry as the rounded one.
+TEST(Controller_Dsp, FractionalEqualsRoundedAtWholeSamples) {
+  auto ci = dsp_config(paper_zoh()), cf = dsp_config(paper_zoh(), 0.0f, 1.0f, true);
+  wncs_controller a, b;
+  ASSERT_EQ(wncs_ctrl_init(&a, &ci, 0), 0);
+  ASSERT_EQ(wncs_ctrl_init(&b, &cf, 0), 0);
+  for (int n = 0; n < 500; ++n) {
+    a.est.tm_us = b.est.tm_us = 20000u * static_cast<uint32_t>((n / 10) % 60);  // up to 59 samples: clamped at 50
+    float yd = 100.0f - 50.0f * std::exp(-0.01f * static_cast<float>(n));
+    ASSERT_EQ(wncs_ctrl_on_feedback(&a, WNCS_SEQ_NONE, yd, 0, nullptr), wncs_ctrl_on_feedback(&b, WNCS_SEQ_NONE, yd, 0, nullptr));
+    ASSERT_EQ(a.y, b.y) << "step " << n;
+  }
+  EXPECT_EQ(b.dsp_frac, 0.0f);
+}
+
+// A discrete loop with a constant round trip of d samples (all of it before the plant: the plant applies
+// at sample k the drive the controller computed at step k - d; the controller's step k sees y(k)); the
+// plant is exactly the model. Returns the plant outputs y(0..n-1).
+std::vector<double> constant_delay_loop(const wncs_ctrl_config& cfg, const FirstOrderZoh& plant, int d, int n) {
+  wncs_controller ctl;
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  std::vector<double> y(static_cast<std::size_t>(n), 0.0), u(static_cast<std::size_t>(n), 0.0);
+  for (int k = 0; k < n; ++k) {
+    u[static_cast<std::size_t>(k)] = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, static_cast<float>(y[static_cast<std::size_t>(k)]), 0, nullptr);
+    const double applied = k >= d ? u[static_cast<std::size_t>(k - d)] : 0.0;
+    if (k + 1 < n) y[static_cast<std::size_t>(k + 1)] = plant.a * y[static_cast<std::size_t>(k)] + plant.b * applied;
+  }
+  return y;
+}
+
+// The pole property: with the exact model and the right constant estimate t_m = d T the Smith predictor
+// turns e2 into r - m(k), the delay-free loop's error, so the loop's response is the delay-free loop's
+// response delayed by d samples, for every d up to L (and without a predictor the same loop is unstable
+// beyond about 18 samples, the paper's t_crit = 0.369 s).
+TEST(Controller_Dsp, WithAnExactModelTheLoopIsTheDelayFreeLoopDelayed) {
+  const auto z = paper_zoh();
+  // The plant uses the model's own (float) coefficients, so the model is exact.
+  const FirstOrderZoh plant{static_cast<double>(static_cast<float>(z.a)), static_cast<double>(static_cast<float>(z.b))};
+  const int n = 1500;
+  const auto free = constant_delay_loop(pi_only(1714.0f), plant, 0, n);
+  EXPECT_NEAR(free.back(), 100.0, 0.5);  // the delay-free loop settles at the set-point
+  for (int d : {1, 5, 18, 25, 50}) {
+    auto cfg = dsp_config(z);
+    cfg.est.tm_initial_us = 20000u * static_cast<uint32_t>(d);  // no ticks: the estimate stays d T
+    for (int fr = 0; fr < 2; ++fr) {
+      cfg.fractional = static_cast<uint8_t>(fr);
+      const auto y = constant_delay_loop(cfg, plant, d, n);
+      for (int k = 0; k + d < n; ++k)
+        ASSERT_NEAR(y[static_cast<std::size_t>(k + d)], free[static_cast<std::size_t>(k)], 1e-3) << "d " << d << " k " << k;
+    }
+  }
+  const auto unstable = constant_delay_loop(pi_only(1714.0f), plant, 25, n);
+  double tail_lo = 1e300, tail_hi = -1e300;
+  for (int k = n - 200; k < n; ++k) {
+    tail_lo = std::min(tail_lo, unstable[static_cast<std::size_t>(k)]);
+    tail_hi = std::max(tail_hi, unstable[static_cast<std::size_t>(k)]);
+  }
+  EXPECT_GT(tail_hi - tail_lo, 20.0);  // no predictor at d = 25: sustained oscillation
+}
+
+// A wrong estimate (d off by a few samples) leaves the loop different from the delay-free one, and a
+// non-finite model output restarts the line from rest instead of poisoning the drive.
+TEST(Controller_Dsp, WrongEstimateDiffersAndOverflowRestartsTheLine) {
+  const auto z = paper_zoh();
+  const FirstOrderZoh plant{static_cast<double>(static_cast<float>(z.a)), static_cast<double>(static_cast<float>(z.b))};
+  const auto free = constant_delay_loop(pi_only(1714.0f), plant, 0, 400);
+  auto cfg = dsp_config(z);
+  cfg.est.tm_initial_us = 20000u * 20u;
+  const auto y = constant_delay_loop(cfg, plant, 25, 400);
+  double worst = 0;
+  for (int k = 0; k + 25 < 400; ++k) worst = std::max(worst, std::fabs(y[static_cast<std::size_t>(k + 25)] - free[static_cast<std::size_t>(k)]));
+  EXPECT_GT(worst, 1.0);
+
+  auto huge = dsp_config(FirstOrderZoh{0.5, 3e38});
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &huge, 0), 0);
+  for (int k = 0; k < 5; ++k) {
+    float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 0.0f, 0, nullptr);
+    EXPECT_TRUE(std::isfinite(d));
+    EXPECT_TRUE(std::isfinite(ctl.y));
+  }
+}

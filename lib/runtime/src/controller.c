@@ -80,11 +80,34 @@ static float predictor_tm(const wncs_controller* ctl) {
 
 static void reset_filter(wncs_controller* ctl) {
   uint8_t k;
+  uint16_t j;
   for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
     ctl->x[k] = 0.0f;
     ctl->yp[k] = 0.0f;
   }
+  for (j = 0; j < WNCS_RT_DSP_LINE; ++j) ctl->line[j] = 0.0f;
+  ctl->line_head = 0;
   ctl->y = 0.0f;
+}
+
+/* L = ceil(tm_max / T) in samples, in float with the microsecond period (exact for whole multiples:
+ * tm_max = 1 s, T = 20000 us gives 1e6 / 2e4 = 50 exactly); 0xFFFFFFFF if out of range. */
+static uint32_t dsp_line_samples(float tm_max_s, uint32_t T_us) {
+  float q;
+  uint32_t L;
+  if (T_us == 0u || !finite_f(tm_max_s) || !(tm_max_s >= 0.0f)) return 0xFFFFFFFFu;
+  q = tm_max_s * 1e6f / (float)T_us;
+  if (!(q <= 65535.0f)) return 0xFFFFFFFFu;
+  L = (uint32_t)q;
+  if ((float)L < q) ++L;
+  return L;
+}
+
+int32_t wncs_dsp_line_size(const WNCS_RT_ROM wncs_ctrl_config* cfg) {
+  uint32_t L = dsp_line_samples(cfg->tm_max_s, cfg->est.T_us);
+  uint32_t hist = cfg->table.n_den > 1u ? (uint32_t)cfg->table.n_den - 1u : 1u;
+  if (L == 0xFFFFFFFFu) return -1;
+  return (int32_t)(L > hist ? L : hist);
 }
 
 int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg, uint32_t t_us) {
@@ -100,6 +123,12 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
   ctl->steps = 0;
   ctl->rejected_inputs = 0;
   ctl->tm_coeff_s = -1.0f;
+  ctl->line_len = 1;
+  ctl->dsp_L = 0;
+  ctl->dsp_d = 0;
+  ctl->dsp_frac = 0.0f;
+  ctl->dsp_p_lo = ctl->dsp_p_hi = 0.0f;
+  ctl->dsp_tm_us = 0xFFFFFFFFu; /* no delay computed yet */
   for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
     ctl->b[k] = 0.0f;
     ctl->a[k] = 0.0f;
@@ -111,15 +140,35 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
       !finite_f(cfg->drive_min) || !finite_f(cfg->drive_max) || !(cfg->drive_min < cfg->drive_max) ||
       !finite_f(cfg->setpoint))
     status = -1;
-  else if (cfg->predictor != WNCS_PRED_NONE && cfg->predictor != WNCS_PRED_CSP && cfg->predictor != WNCS_PRED_ASP)
+  else if (cfg->predictor != WNCS_PRED_NONE && cfg->predictor != WNCS_PRED_CSP && cfg->predictor != WNCS_PRED_ASP &&
+           cfg->predictor != WNCS_PRED_DSP)
     status = -2;
-  else if (cfg->predictor == WNCS_PRED_ASP &&
+  else if ((cfg->predictor == WNCS_PRED_ASP || cfg->predictor == WNCS_PRED_DSP) &&
            (!finite_f(cfg->tm_min_s) || !finite_f(cfg->tm_max_s) || !(cfg->tm_min_s >= 0.0f) ||
             !(cfg->tm_min_s <= cfg->tm_max_s)))
     status = -3;
   else if (cfg->predictor == WNCS_PRED_CSP && (!finite_f(cfg->tm_fixed_s) || !(cfg->tm_fixed_s >= 0.0f)))
     status = -3;
-  if (status == 0 && cfg->predictor != WNCS_PRED_NONE) {
+  else if (cfg->predictor == WNCS_PRED_DSP && cfg->table.n_pow != 1u)
+    status = -2;
+  else if (cfg->predictor == WNCS_PRED_DSP) {
+    int32_t n = wncs_dsp_line_size(cfg);
+    if (n < 0 || n > WNCS_RT_DSP_LINE)
+      status = -5;
+    else {
+      float T = (float)cfg->est.T_us;
+      ctl->line_len = (uint16_t)n;
+      ctl->dsp_L = (uint16_t)dsp_line_samples(cfg->tm_max_s, cfg->est.T_us);
+      ctl->dsp_p_lo = cfg->tm_min_s * 1e6f / T;
+      ctl->dsp_p_hi = cfg->tm_max_s * 1e6f / T;
+      if (ctl->dsp_p_hi > (float)ctl->dsp_L) ctl->dsp_p_hi = (float)ctl->dsp_L;
+      if (ctl->dsp_p_lo > ctl->dsp_p_hi) ctl->dsp_p_lo = ctl->dsp_p_hi;
+    }
+  }
+  if (status == 0 && cfg->predictor == WNCS_PRED_DSP) {
+    /* The model's coefficients, once: no tau, nothing to update when t_m changes. */
+    if (wncs_tau_table_eval(&cfg->table, 0.0f, ctl->b, ctl->a) != 0) status = -2;
+  } else if (status == 0 && cfg->predictor != WNCS_PRED_NONE) {
     float tm = predictor_tm(ctl);
     if (wncs_tau_table_eval(&cfg->table, tm, ctl->b, ctl->a) != 0)
       status = -2;
@@ -167,6 +216,67 @@ static void predictor_step(wncs_controller* ctl, float drive) {
   ctl->y = acc;
 }
 
+/* DSP: the delay d (and its fraction) for the current estimate, computed only when the estimate
+ * changed (it changes only at ticks): p = t_m / T clamped to [tm_min, tm_max] / T (and to L). */
+static void dsp_update_delay(wncs_controller* ctl) {
+  uint32_t tm_us = ctl->est.tm_us;
+  float p;
+  if (tm_us == ctl->dsp_tm_us) return;
+  ctl->dsp_tm_us = tm_us;
+  p = clampf((float)tm_us / (float)ctl->cfg->est.T_us, ctl->dsp_p_lo, ctl->dsp_p_hi);
+  if (ctl->cfg->fractional) {
+    uint16_t i = (uint16_t)p;
+    float f = p - (float)i;
+    if (i >= ctl->dsp_L) { /* p = L exactly: no entry beyond the line is read */
+      i = ctl->dsp_L;
+      f = 0.0f;
+    }
+    ctl->dsp_d = i;
+    ctl->dsp_frac = f;
+  } else {
+    uint16_t d = (uint16_t)(p + 0.5f); /* round half up; p >= 0 */
+    ctl->dsp_d = d > ctl->dsp_L ? ctl->dsp_L : d;
+    ctl->dsp_frac = 0.0f;
+  }
+}
+
+/* m(k - j) for 1 <= j <= line_len, from the ring (line[line_head] = m(k - 1)). */
+static float dsp_past(const wncs_controller* ctl, uint16_t j) {
+  const uint16_t back = (uint16_t)(j - 1u), h = ctl->line_head;
+  return ctl->line[h >= back ? (uint16_t)(h - back) : (uint16_t)(h + ctl->line_len - back)];
+}
+
+/* One step of the digital Smith predictor after x[n] = DRIVE was shifted in: the model output
+ *   m(k) = b_0 x[n] + sum_{j>=1} b_j x[n+1-j] - sum_{j>=1} a_j m(k-j)   (G_zoh(z), the ASP's indexing)
+ * and y = m(k) - m(k-d) (G_sp(z) = G_zoh(z)(1 - z^-d)); fractional: m(k-d) is replaced by
+ * (1 - f) m(k-d) + f m(k-d-1). Then m(k) enters the line. */
+static void dsp_step(wncs_controller* ctl, float drive) {
+  const uint8_t nb = ctl->cfg->table.n_num, na = ctl->cfg->table.n_den;
+  const uint8_t n = nb > 1u ? (uint8_t)(nb - 1u) : 1u;
+  const uint16_t d = ctl->dsp_d;
+  float m, md;
+  uint8_t k;
+  uint16_t h;
+  for (k = (uint8_t)(n - 1u); k > 0u; --k) ctl->x[k] = ctl->x[k - 1u];
+  ctl->x[0] = drive;
+  m = zero_f(ctl->b[0]) ? 0.0f : ctl->b[0] * ctl->x[0];
+  for (k = 1; k < nb; ++k)
+    if (!zero_f(ctl->b[k])) m += ctl->b[k] * ctl->x[k - 1u];
+  for (k = 1; k < na; ++k)
+    if (!zero_f(ctl->a[k])) m -= ctl->a[k] * dsp_past(ctl, k);
+  md = d == 0u ? m : dsp_past(ctl, d);
+  if (!zero_f(ctl->dsp_frac)) md += ctl->dsp_frac * (dsp_past(ctl, (uint16_t)(d + 1u)) - md);
+  if (!finite_f(m) || !finite_f(m - md)) {
+    reset_filter(ctl); /* never let the predictor poison the loop: restart it from rest */
+    return;
+  }
+  h = (uint16_t)(ctl->line_head + 1u);
+  if (h >= ctl->line_len) h = 0;
+  ctl->line_head = h;
+  ctl->line[h] = m;
+  ctl->y = m - md;
+}
+
 float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq) {
   const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
   float e1, e2, drive;
@@ -190,6 +300,11 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
   ctl->e2 = e2;
   ctl->drive = drive;
   ++ctl->steps;
+  if (c->predictor == WNCS_PRED_DSP) {
+    dsp_update_delay(ctl);
+    dsp_step(ctl, drive);
+    return drive;
+  }
   if (c->predictor == WNCS_PRED_ASP) update_coefficients(ctl);
   if (c->predictor != WNCS_PRED_NONE) predictor_step(ctl, drive);
   return drive;

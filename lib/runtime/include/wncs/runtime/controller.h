@@ -2,7 +2,8 @@
  * @file controller.h
  * The embedded controller of the paper, written once in portable C99 (issue 4): the online delay
  * estimator of section 3 (rules of section 3.1, eq. (4), Table 1), the Smith predictors of section 4
- * (none, classical with a fixed t_m, adaptive with t_m from the estimator, eq. (12)), the error
+ * (none, classical with a fixed t_m, adaptive with t_m from the estimator, eq. (12); and the digital
+ * Smith predictor, a ZOH plant model with a delay line of its outputs, issue 13), the error
  * structure of eq. (13) and the PI controller of eq. (3) exactly as in Algorithm 1.
  *
  * Portability contract (the same source is compiled into the simulator and flashed by codegen on
@@ -58,6 +59,14 @@ extern "C" {
 /** Maximum number of tau powers (tau^0 .. tau^(MAX-1)) in each coefficient polynomial. */
 #define WNCS_RT_MAX_TAU_POWERS 8
 #endif
+#ifndef WNCS_RT_DSP_LINE
+/** Entries of the digital Smith predictor's delay line (past model outputs m(k-1) .. m(k-N)). It must
+ *  hold L = ceil(tm_max_s / T) entries (and the model's own history, n_den - 1): wncs_dsp_line_size()
+ *  gives the number a configuration needs, codegen writes exactly that into wncs_runtime_sizes.h (the
+ *  paper's T = 0.02 s and tm_max = 1 s: 50 floats, 200 bytes) and 1 for the other predictors. The host
+ *  default holds tm_max = 10.24 s at T = 0.02 s. */
+#define WNCS_RT_DSP_LINE 512
+#endif
 /** Number of remembered send stamps (ring indexed by seq % WNCS_RT_SEND_SLOTS); a feedback answering
  *  a message more than this many sends old is treated as unmatched. */
 #define WNCS_RT_SEND_SLOTS 32 /* at most 32: wncs_estimator.answered has a bit per slot */
@@ -68,7 +77,10 @@ extern "C" {
 typedef enum {
   WNCS_PRED_NONE = 0, /**< no predictor: e2 = e1 = r - y_d */
   WNCS_PRED_CSP = 1,  /**< classical Smith predictor: coefficients evaluated once at cfg.tm_fixed_s */
-  WNCS_PRED_ASP = 2   /**< adaptive Smith predictor: coefficients re-evaluated in the step when t_m changed */
+  WNCS_PRED_ASP = 2,  /**< adaptive Smith predictor: coefficients re-evaluated in the step when t_m changed */
+  WNCS_PRED_DSP = 3   /**< digital Smith predictor: G_sp(z) = G_zoh(z) (1 - z^-d), the plant model's output
+                           minus the same output d samples ago from a delay line, d = round(t_m / T) with t_m
+                           from the estimator clamped to [tm_min_s, tm_max_s]; fixed coefficients */
 } wncs_predictor_kind;
 
 /** Which rule of section 3.1 produced the estimate at a tick. */
@@ -87,6 +99,9 @@ typedef enum {
  * with P(p, tau) = p[0] + p[1] tau + ... + p[n_pow-1] tau^(n_pow-1), tau in seconds.
  * Filled by the host (lib/sim from discretize::predictor_filter, or codegen) for the chosen series.
  * For the paper's DFR at T = 0.02 s: n_num = n_den = 4, n_pow = 3 (eq. (11)).
+ * For WNCS_PRED_DSP the table holds the plant model G_zoh(z) itself (the ZOH discretisation of the
+ * plant at T, tau-free): n_pow = 1, num[k][0] / den[k][0] the coefficients of z^-k (the paper's plant at
+ * T = 0.02 s: n_num = n_den = 2, 0.08003 z^-1 / (1 - 0.92519 z^-1)); it is evaluated once, at init.
  */
 typedef struct {
   uint8_t n_num; /**< 1..WNCS_RT_MAX_COEFFS */
@@ -154,9 +169,11 @@ typedef struct {
   wncs_predictor_kind predictor;
   float tm_fixed_s;  /**< CSP delay t_m [s] (paper Figs. 10-11: 0.06) */
   float tm_min_s;    /**< ASP: the estimate is clamped to [tm_min_s, tm_max_s] before use, >= 0 */
-  float tm_max_s;
+  float tm_max_s;       /**< (DSP: also the length of the delay line, L = ceil(tm_max_s / T) samples) */
+  uint8_t fractional;   /**< DSP only: 1 = the delay t_m / T is not rounded: linear (first-order Lagrange)
+                             interpolation between m(k - floor) and m(k - floor - 1) */
   wncs_estimator_config est;
-  wncs_tau_table table; /**< G_sp(z) coefficients as polynomials in tau (CSP and ASP) */
+  wncs_tau_table table; /**< G_sp(z) coefficients as polynomials in tau (CSP and ASP); the model (DSP) */
 } wncs_ctrl_config;
 
 /** The controller's state. */
@@ -170,6 +187,15 @@ typedef struct {
   float yp[WNCS_RT_MAX_COEFFS];         /**< past predictor outputs, yp[0] = newest */
   float y;                              /**< predictor output used by the next step's e2 = e1 - y */
   float tm_coeff_s;                     /**< the t_m [s] the coefficients were evaluated at (-1: none) */
+  /* Digital Smith predictor (DSP) only: */
+  float line[WNCS_RT_DSP_LINE];         /**< ring of past model outputs; line[line_head] = m(k-1), the newest */
+  uint16_t line_len;                    /**< entries in use, wncs_dsp_line_size() (<= WNCS_RT_DSP_LINE) */
+  uint16_t line_head;
+  uint16_t dsp_L;                       /**< L = ceil(tm_max_s / T): the largest delay d, in samples */
+  uint16_t dsp_d;                       /**< current delay: round(t_m / T) (fractional: its floor) */
+  float dsp_frac;                       /**< fractional: t_m / T - dsp_d in [0, 1); else 0 */
+  float dsp_p_lo, dsp_p_hi;             /**< the clamp [tm_min_s, tm_max_s] in samples, hi <= L */
+  uint32_t dsp_tm_us;                   /**< the estimate the delay was computed from (recomputed on change) */
   float e1, e2;                         /**< last errors of eq. (13) */
   float drive;                          /**< last drive computed */
   uint16_t next_seq;                    /**< sequence number of the next drive message */
@@ -179,8 +205,9 @@ typedef struct {
 } wncs_controller;
 
 /** Validate the configuration and reset the state (Algorithm 1 lines 1-2: I_sum = 0, x = y = 0).
- *  Returns 0, or a negative code naming the first bad field: -1 gains/limits, -2 predictor table,
- *  -3 t_m range, -4 estimator. With a bad config the controller outputs drive_min-clamped zero drive. */
+ *  Returns 0, or a negative code naming the first bad field: -1 gains/limits, -2 predictor table
+ *  (DSP: n_pow != 1, or a model whose den[0] vanishes), -3 t_m range, -4 estimator, -5 DSP delay line
+ *  longer than WNCS_RT_DSP_LINE. With a bad config the controller outputs drive_min-clamped zero drive. */
 int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg, uint32_t t_us);
 /** Sampling instant: run the estimator rules of section 3.1 (t_m changes only here). */
 void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us);
@@ -194,6 +221,11 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
 void wncs_ctrl_on_sent(wncs_controller* ctl, uint16_t seq, uint32_t t_us);
 /** The estimate t_m [s] as the predictor uses it (clamped to [tm_min_s, tm_max_s] for the ASP). */
 float wncs_ctrl_tm_s(const wncs_controller* ctl);
+
+/** DSP: the delay line entries a configuration needs, max(L, n_den - 1, 1) with L = ceil(tm_max_s / T)
+ *  computed in float exactly as wncs_ctrl_init does (so codegen sizes WNCS_RT_DSP_LINE with it); -1 if
+ *  tm_max_s is not finite or negative, T_us is 0, or the line would exceed 65535 entries. */
+int32_t wncs_dsp_line_size(const WNCS_RT_ROM wncs_ctrl_config* cfg);
 
 /** Evaluate a tau table at tau [s] into normalised coefficients b[0..n_num-1], a[0..n_den-1] (a[0] = 1),
  *  the rest of b[] and a[] zeroed: one division (1 / P(den[0], tau)), then a product per coefficient.

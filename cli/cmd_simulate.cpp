@@ -55,6 +55,12 @@ void plot_run(const sim::SimResult& r, const sim::SimOptions& o, const std::stri
   render::plot({speed, duty, delay}, path, 900, 300);
 }
 
+/// "zoh model, line 50 samples[, fractional]" for the DSP's headings.
+std::string dsp_label(const sim::SimOptions& o, const System& sys) {
+  return fmt::format("zoh model, line {} samples{}", static_cast<long>(std::ceil(o.tm_max / sys.T - 1e-9)),
+                     o.fractional ? ", fractional" : "");
+}
+
 }  // namespace
 
 int cmd_simulate(const Args& args) {
@@ -63,12 +69,18 @@ int cmd_simulate(const Args& args) {
                      "fig10 (RTT 0.03-0.13 s, ASP), fig11 (0.293-0.389 s, CSP t_m = 0.06 s), fig12 (0.370-0.636 s, ASP-DFR); "
                      "options given explicitly override it")(
       "predictor", po::value<std::string>()->value_name("KIND"),
-      "none | csp (classical, fixed --tm) | asp (adaptive, t_m from the estimator)  (default: asp)")(
+      "none | csp (classical, fixed --tm) | asp (adaptive, t_m from the estimator) | dsp (digital: ZOH plant model and "
+      "a delay line of its outputs, d = round(t_m / T))  (default: asp)")(
       "series", po::value<std::string>()->value_name("NAME"),
       "delay approximant of the predictor: dfr, pade, product, laguerre, paynter, marshall, pade(m,n) or a user series "
       "(default: dfr)")("tm", po::value<std::string>()->value_name("SECONDS"), "CSP fixed delay t_m (default: 0.06)")(
       "tm-initial", po::value<std::string>()->value_name("SECONDS"),
       "ASP: t_m before the first measurement (default: 0, as Table 1; section 7 suggests starting with a delay)")(
+      "tm-max", po::value<std::string>()->value_name("SECONDS"),
+      "ASP/DSP: the estimate is clamped to at most this; DSP: the delay line holds ceil(tm_max / T) samples "
+      "(default: [sim] tm_max, 1)")(
+      "fractional", "DSP: interpolate the line linearly at t_m / T instead of rounding to whole samples "
+      "(default: [predictor] fractional, false)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
       "network round-trip delay: uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (s; each direction gets half) "
       "or trace:FILE (CSV forward,backward in s)  (default: uniform:0.03:0.13)")(
@@ -89,7 +101,9 @@ int cmd_simulate(const Args& args) {
       "(the code the boards run): one Algorithm 1 step per feedback arrival (e1 = r - y_d, e2 = e1 - y,\n"
       "position PI with I_sum clamped at I_thres, drive 0..255), the delay estimator's rules of section 3.1\n"
       "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
-      "coefficients follow t_m). The plant node applies the last drive received every T, samples the speed\n"
+      "coefficients follow t_m; or dsp, the digital predictor G_zoh(z)(1 - z^-d): the plant's ZOH model and a\n"
+      "line of its past outputs, d = round(t_m / T), no approximation of the delay). The plant node applies\n"
+      "the last drive received every T, samples the speed\n"
       "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
       "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
       "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
@@ -101,6 +115,7 @@ int cmd_simulate(const Args& args) {
       "  wncs simulate --scenario fig12 --plot fig12.svg\n"
       "  wncs simulate --scenario fig11 --format json\n"
       "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
+      "  wncs simulate --scenario fig12 --predictor dsp\n"
       "  wncs simulate --predictor none --delay constant:0.15 --duration 30\n"
       "  wncs simulate --scenario fig12 --loss 0.2 --runs 1000 --format json\n"
       "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv\n");
@@ -128,6 +143,12 @@ int cmd_simulate(const Args& args) {
     if (!(o.tm_initial >= 0 && o.tm_initial <= 3600))
       throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", o.tm_initial));
   }
+  if (vm.count("tm-max")) {
+    o.tm_max = parse_number(vm["tm-max"].as<std::string>(), "--tm-max");
+    if (!(o.tm_max >= o.tm_min && o.tm_max <= 3600))
+      throw InputError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
+  }
+  if (vm.count("fractional")) o.fractional = true;
   if (vm.count("delay")) o.network = sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network);
   if (vm.count("loss")) {
     o.network.loss = parse_number(vm["loss"].as<std::string>(), "--loss");
@@ -163,6 +184,7 @@ int cmd_simulate(const Args& args) {
                                     sim::predictor_name(o.predictor),
                                     o.predictor == sim::PredictorKind::asp ? o.series
                                     : o.predictor == sim::PredictorKind::csp ? fmt::format("t_m = {} s", o.tm_fixed)
+                                    : o.predictor == sim::PredictorKind::dsp ? dsp_label(o, sys)
                                                                              : "",
                                     one.network, o.network.loss, o.setpoint);
     plot_run(one, o, title, vm["plot"].as<std::string>());
@@ -171,7 +193,13 @@ int cmd_simulate(const Args& args) {
   nlohmann::ordered_json head;
   head["scenario"] = scen.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(scen);
   head["predictor"] = one.predictor;
-  head["series"] = o.predictor == sim::PredictorKind::none ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(o.series);
+  head["series"] = o.predictor == sim::PredictorKind::none || o.predictor == sim::PredictorKind::dsp
+                       ? nlohmann::ordered_json(nullptr)
+                       : nlohmann::ordered_json(o.series);
+  if (o.predictor == sim::PredictorKind::dsp) {
+    head["line_samples"] = static_cast<long>(std::ceil(o.tm_max / sys.T - 1e-9));
+    head["fractional"] = o.fractional;
+  }
   head["tm"] = o.predictor == sim::PredictorKind::csp ? nlohmann::ordered_json(o.tm_fixed) : nlohmann::ordered_json(nullptr);
   head["delay"] = one.network;
   head["loss"] = o.network.loss;
@@ -233,6 +261,7 @@ int cmd_simulate(const Args& args) {
                              scen.empty() ? "" : scen + ": ", one.predictor,
                              o.predictor == sim::PredictorKind::asp ? " (" + o.series + ")"
                              : o.predictor == sim::PredictorKind::csp ? fmt::format(" (t_m = {} s)", o.tm_fixed)
+                             : o.predictor == sim::PredictorKind::dsp ? " (" + dsp_label(o, sys) + ")"
                                                                       : "",
                              one.network, o.network.loss, o.setpoint, o.duration, o.seed);
     render::Table t({"metric", "value"});

@@ -30,6 +30,26 @@ TEST(Cli_Simulate, JsonCarriesTheContractKeys) {
   EXPECT_GE(j["duty_max_percent"].get<double>(), j["duty_min_percent"].get<double>());
 }
 
+// The digital Smith predictor from the command line and from [sim] predictor / [predictor] fractional.
+TEST(Cli_Simulate, DspFromOptionsAndFromTheSystemFile) {
+  auto j = json_of(run_wncs({"simulate", "--scenario", "fig12", "--predictor", "dsp", "--duration", "10", "--format", "json"}));
+  EXPECT_EQ(j["predictor"], "dsp");
+  EXPECT_TRUE(j["series"].is_null());
+  EXPECT_EQ(j["line_samples"], 50);
+  EXPECT_EQ(j["fractional"], false);
+  EXPECT_EQ(j["stable"], true);
+  auto f = json_of(run_wncs({"simulate", "--scenario", "fig12", "--predictor", "dsp", "--fractional", "--tm-max", "0.8",
+                             "--duration", "10", "--format", "json"}));
+  EXPECT_EQ(f["line_samples"], 40);
+  EXPECT_EQ(f["fractional"], true);
+  EXPECT_NE(f["iae"], j["iae"]);
+  const std::string file = wncs::test::write_temp_file(
+      "dsp.toml", "[sim]\npredictor = \"dsp\"\ntm_max = 0.8\ndelay = \"uniform:0.370:0.636\"\n[predictor]\nfractional = true\n");
+  auto g = json_of(run_wncs({"simulate", "--config", file, "--duration", "10", "--format", "json"}));
+  EXPECT_EQ(g["iae"], f["iae"]);
+  EXPECT_EQ(g["predictor"], "dsp");
+}
+
 TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
   std::vector<std::string> a{"simulate", "--scenario", "fig12", "--duration", "5", "--seed", "3", "--format", "json"};
   auto r1 = run_wncs(a), r2 = run_wncs(a);
@@ -87,7 +107,11 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim3.toml", "[sim]\nduplicate = 2\n")}, "sim.duplicate"},
       {{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
-      {{"simulate", "--predictor", "smith"}, "none, csp, asp"},
+      {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"},
+      {{"simulate", "--predictor", "dsp", "--tm-max", "30"}, "WNCS_RT_DSP_LINE"},
+      {{"simulate", "--tm-max", "-1"}, "--tm-max"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim4.toml", "[predictor]\nfractional = 3\n")},
+       "predictor.fractional"},
       {{"simulate", "--series", "nope"}, "nope"},
       {{"simulate", "--duration", "0"}, "--duration"},
       {{"simulate", "--runs", "0"}, "--runs"},

@@ -138,6 +138,70 @@ TEST(Simulator_Predictor, AspSteadyStateErrorVanishesWithConstantDelayBeyondTheM
   EXPECT_FALSE(none.metrics.stable);
 }
 
+// The DSP's table is the plant's ZOH model: for G(s) = K/(s + p) the closed form is
+// (K/p)(1 - e^{-pT}) z^-1 / (1 - e^{-pT} z^-1) (computed here, not by lib/discretize).
+TEST(Simulator_Dsp, RuntimeConfigHoldsTheZohModelAndTheLineFits) {
+  System sys = paper();
+  SimOptions o;
+  o.predictor = PredictorKind::dsp;
+  o.fractional = true;
+  auto c = runtime_config(sys, o);
+  const double a = std::exp(-3.888 * 0.02), b = 4.159 / 3.888 * (1 - a);
+  EXPECT_EQ(c.predictor, WNCS_PRED_DSP);
+  EXPECT_EQ(c.fractional, 1u);
+  ASSERT_EQ(c.table.n_pow, 1u);
+  ASSERT_EQ(c.table.n_num, 2u);
+  ASSERT_EQ(c.table.n_den, 2u);
+  EXPECT_EQ(c.table.num[0][0], 0.0f);
+  EXPECT_NEAR(c.table.num[1][0], b, 1e-7);
+  EXPECT_NEAR(c.table.den[0][0], 1.0, 1e-12);
+  EXPECT_NEAR(c.table.den[1][0], -a, 1e-7);
+  EXPECT_EQ(wncs_dsp_line_size(&c), 50);
+  o.tm_max = 20.0;  // 1000 samples: beyond the host's line
+  try {
+    runtime_config(sys, o);
+    ADD_FAILURE() << "a line longer than WNCS_RT_DSP_LINE must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("tm_max"), std::string::npos) << e.what();
+  }
+}
+
+// The pole property in the simulator: with the exact model and the delay line pinned at the true round
+// trip (tm_min = tm_max = d T; a constant RTT in ((d-1)T, dT] acts as d samples), the loop is the same
+// loop for every d, delayed: y_d(k + d) = y_1(k + 1). Without a predictor the loop is unstable at d = 25.
+TEST(Simulator_Dsp, ExactLineMakesEveryConstantDelayTheSameLoopDelayed) {
+  System sys = paper();
+  auto pinned = [&](int d) {
+    SimOptions o = constant_delay((d - 0.5) * sys.T, PredictorKind::dsp, 20.0);
+    o.tm_min = o.tm_max = d * sys.T;
+    return simulate(sys, o);
+  };
+  const auto one = pinned(1);
+  const std::size_t n = one.trace.y.size();
+  EXPECT_NEAR(one.trace.y.back(), 100.0, 0.1);
+  for (int d : {5, 18, 25, 50}) {
+    const auto r = pinned(d);
+    ASSERT_EQ(r.trace.y.size(), n);
+    for (std::size_t k = 0; k + static_cast<std::size_t>(d) < n; ++k)
+      ASSERT_NEAR(r.trace.y[k + static_cast<std::size_t>(d)], one.trace.y[k + 1], 2e-3) << "d " << d << " k " << k;
+  }
+  EXPECT_FALSE(simulate(sys, constant_delay(24.5 * sys.T, PredictorKind::none, 20.0)).metrics.stable);
+}
+
+// With the estimator supplying t_m (the default clamp [0, 1] s) the DSP settles at every constant delay
+// up to its line, and beyond the line (t_m clamped at tm_max, d = L too short) it loses the loop.
+TEST(Simulator_Dsp, EstimatedDelayKeepsTheLoopStableUpToTheLine) {
+  System sys = paper();
+  for (double d : {3.5, 18.5, 30.5, 49.5}) {
+    auto r = simulate(sys, constant_delay(d * sys.T, PredictorKind::dsp, 30.0));
+    EXPECT_TRUE(r.metrics.stable) << "RTT " << d << " T";
+    EXPECT_LT(std::abs(r.metrics.steady_state_error), 0.5) << "RTT " << d << " T";
+  }
+  SimOptions o = constant_delay(0.5 * 1.5 * 1.9, PredictorKind::dsp, 30.0);  // RTT 1.425 s, line 0.5 s
+  o.tm_max = 0.5;
+  EXPECT_FALSE(simulate(sys, o).metrics.stable);
+}
+
 TEST(Predictor_Table, FloatTableMatchesTheDiscretizedFilterAndHasZeroDcGain) {
   System sys = paper();
   for (std::string name : {"dfr", "pade"}) {

@@ -13,6 +13,7 @@
 
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
 
 namespace wncs::sim {
@@ -21,7 +22,8 @@ PredictorKind predictor_from_name(std::string_view name, std::string_view what) 
   if (name == "none") return PredictorKind::none;
   if (name == "csp") return PredictorKind::csp;
   if (name == "asp") return PredictorKind::asp;
-  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
+  if (name == "dsp") return PredictorKind::dsp;
+  throw InputError(fmt::format("{} must be one of none, csp, asp, dsp; got '{}'", what, name));
 }
 
 std::string predictor_name(PredictorKind k) {
@@ -29,6 +31,7 @@ std::string predictor_name(PredictorKind k) {
     case PredictorKind::none: return "none";
     case PredictorKind::csp: return "csp";
     case PredictorKind::asp: return "asp";
+    case PredictorKind::dsp: return "dsp";
   }
   return "?";
 }
@@ -85,6 +88,7 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
   o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
+  o.fractional = cfg.boolean("predictor.fractional", o.fractional);
   return o;
 }
 
@@ -277,7 +281,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   const double T = sys.T;
   SimResult res;
   res.predictor = predictor_name(opt.predictor);
-  res.series = opt.predictor == PredictorKind::none ? "" : opt.series;
+  res.series = opt.predictor == PredictorKind::none || opt.predictor == PredictorKind::dsp ? "" : opt.series;
   res.network = describe(opt.network);
   Network net(opt.network, seed);
   wncs_controller ctl;
@@ -398,8 +402,28 @@ wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
     case PredictorKind::none: c.predictor = WNCS_PRED_NONE; break;
     case PredictorKind::csp: c.predictor = WNCS_PRED_CSP; break;
     case PredictorKind::asp: c.predictor = WNCS_PRED_ASP; break;
+    case PredictorKind::dsp: c.predictor = WNCS_PRED_DSP; break;
   }
-  if (opt.predictor != PredictorKind::none) {
+  if (opt.predictor == PredictorKind::dsp) {
+    // The digital Smith predictor (issue 13): the plant model is the exact ZOH discretisation, a
+    // tau-free table (n_pow = 1) evaluated once by the runtime; the delay is a line of its outputs.
+    c.fractional = opt.fractional ? 1u : 0u;
+    const auto zoh = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+    if (zoh.num.size() > WNCS_RT_MAX_COEFFS || zoh.den.size() > WNCS_RT_MAX_COEFFS)
+      throw InputError(fmt::format("the plant's ZOH model has {} numerator and {} denominator coefficients; the runtime "
+                                   "holds 1..{} each",
+                                   zoh.num.size(), zoh.den.size(), WNCS_RT_MAX_COEFFS));
+    c.table.n_num = static_cast<uint8_t>(zoh.num.size());
+    c.table.n_den = static_cast<uint8_t>(zoh.den.size());
+    c.table.n_pow = 1;
+    for (std::size_t k = 0; k < zoh.num.size(); ++k) c.table.num[k][0] = static_cast<float>(zoh.num[k]);
+    for (std::size_t k = 0; k < zoh.den.size(); ++k) c.table.den[k][0] = static_cast<float>(zoh.den[k]);
+    const std::int32_t line = wncs_dsp_line_size(&c);
+    if (line < 0 || line > WNCS_RT_DSP_LINE)
+      throw InputError(fmt::format("tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
+                                   "(WNCS_RT_DSP_LINE)",
+                                   opt.tm_max, std::ceil(opt.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE));
+  } else if (opt.predictor != PredictorKind::none) {
     auto series = approx::series_by_name(opt.series, opt.config);
     c.table = tau_table(discretize::predictor_filter(series, sys.plant, sys.T));
   }

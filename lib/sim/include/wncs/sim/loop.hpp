@@ -21,8 +21,8 @@ struct TauRationalFilter;
 
 namespace wncs::sim {
 
-enum class PredictorKind { none, csp, asp };
-/// "none", "csp", "asp"; throws InputError naming `what`.
+enum class PredictorKind { none, csp, asp, dsp };
+/// "none", "csp", "asp", "dsp"; throws InputError naming `what`.
 PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
 std::string predictor_name(PredictorKind k);
 
@@ -32,7 +32,8 @@ struct SimOptions {
   std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
   double tm_fixed = 0.06;      ///< s, CSP delay (Figs. 10-11), >= 0
   double tm_min = 0.0;         ///< s, ASP clamp of the estimate, >= 0
-  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min
+  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min; DSP: also the delay line, ceil(tm_max / T) samples
+  bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
   double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
@@ -44,7 +45,8 @@ struct SimOptions {
 };
 
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
+/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws InputError
+/// naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
@@ -100,8 +102,10 @@ struct SimResult {
 };
 
 /// The runtime's configuration for a System and options: gains and limits, predictor kind, and the
-/// tau table of G_sp(z) from discretize::predictor_filter for the chosen series. Throws InputError if
-/// the filter does not fit the runtime's fixed maximum sizes (8 coefficients x 8 tau powers).
+/// tau table of G_sp(z) from discretize::predictor_filter for the chosen series (CSP, ASP), or for the
+/// DSP the plant's ZOH discretisation G_zoh(z) (discretize::discretize_plant) as a tau-free table. Throws
+/// InputError if the filter does not fit the runtime's fixed maximum sizes (8 coefficients x 8 tau
+/// powers), or the DSP's delay line ceil(tm_max / T) does not fit WNCS_RT_DSP_LINE.
 wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
 /// Convert a TauRationalFilter to the runtime's float table; throws InputError if it does not fit.
 wncs_tau_table tau_table(const discretize::TauRationalFilter& f);

@@ -15,15 +15,16 @@ namespace wncs::cli {
 namespace {
 
 constexpr std::string_view kSynopsis =
-    "--target uno|due [--node controller|plant|relay] [--series NAME] [--out DIR] [--force]\n"
-    "                    [--check DIR] [--report] [--config FILE] [--format table|json]";
+    "--target uno|due [--node controller|plant|relay] [--predictor KIND] [--series NAME] [--out DIR]\n"
+    "                    [--force] [--check DIR] [--report] [--config FILE] [--format table|json]";
 
 constexpr std::string_view kDescription =
     "Write a ready Arduino sketch folder DIR/NAME (NAME.ino, the node's C sources, the runtime of\n"
     "lib/runtime unchanged in src/runtime/ with wncs_runtime_sizes.h sizing its arrays to the series,\n"
     "and wncs_config.h with the gains, T, limits, estimator settings and the predictor's coefficient\n"
-    "polynomials in tau, kept in flash on the UNO) for one node of the paper's testbed\n"
-    "(Fig. 6): the controller AB1 (delay estimator + adaptive Smith predictor + PI, Algorithm 1), the\n"
+    "polynomials in tau (dsp: the plant's ZOH model and a delay line), kept in flash on the UNO) for one\n"
+    "node of the paper's testbed (Fig. 6): the controller AB1 (delay estimator + adaptive Smith\n"
+    "predictor + PI, Algorithm 1; --predictor dsp: the digital Smith predictor instead), the\n"
     "plant AB2 (encoder counting, speed every T, PWM) or the relay AB3 (random delay of [sim] delay).\n"
     "plain/ holds the same node without the Arduino core (register-level board code, main.c, Makefile).\n"
     "The controller is configured exactly as `wncs simulate` runs it ([controller], [sampling], [sim]).\n"
@@ -45,6 +46,7 @@ constexpr std::string_view kExamples =
     "  wncs codegen --target uno --out firmware            # firmware/wncs_controller/wncs_controller.ino\n"
     "  wncs codegen --target uno --node plant --out firmware\n"
     "  wncs codegen --target due --series pade --out firmware --force\n"
+    "  wncs codegen --target uno --predictor dsp --report\n"
     "  wncs codegen --target uno --out firmware --check firmware   # exit 3 if out of date\n"
     "  wncs codegen --target uno --report --format json";
 
@@ -73,6 +75,9 @@ int cmd_codegen(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("target", po::value<std::string>(), "board: uno (ATmega328P) or due (SAM3X8E) (required)")(
       "node", po::value<std::string>()->default_value("controller"), "controller (AB1), plant (AB2) or relay (AB3)")(
+      "predictor", po::value<std::string>(),
+      "none | csp | asp | dsp (digital Smith predictor: ZOH plant model and a delay line of ceil(tm_max / T) "
+      "samples, no series) (default: [sim] predictor, asp)")(
       "series", po::value<std::string>(), "delay approximant of the predictor (default: [sim] series, dfr)")(
       "name", po::value<std::string>(), "sketch name (default wncs_<node>)")(
       "out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
@@ -91,6 +96,7 @@ int cmd_codegen(const Args& args) {
   opt.target = codegen::target_by_name(vm["target"].as<std::string>());
   opt.node = codegen::node_by_name(vm["node"].as<std::string>());
   if (vm.count("series")) opt.series = vm["series"].as<std::string>();
+  if (vm.count("predictor")) opt.predictor = vm["predictor"].as<std::string>();
   if (vm.count("name")) opt.name = vm["name"].as<std::string>();
   codegen::Firmware fw = codegen::generate(cfg, opt);
   bool json = parsed->format == Format::json;
@@ -156,7 +162,9 @@ int cmd_codegen(const Args& args) {
   }
   std::cerr << fmt::format("wrote {} ({} files): open {}/{}.ino in the Arduino IDE ({}), or build plain/ with make\n",
                            folder, fw.files.size(), folder, fw.name, codegen::target_info(fw.target).board);
-  if (fw.node == codegen::Node::controller && fw.check.points > 0)
+  if (fw.node == codegen::Node::controller && fw.predictor == "dsp")
+    std::cerr << fmt::format("predictor dsp: the float ZOH model matches the double one within {:.3g}\n", fw.check.max_abs_error);
+  else if (fw.node == codegen::Node::controller && fw.check.points > 0)
     std::cerr << fmt::format("predictor '{}' ({}): float table matches the exact coefficients within {:.3g} over "
                              "t_m in [{}, {}] s\n",
                              fw.series, fw.predictor, fw.check.max_abs_error, fw.check.tm_lo, fw.check.tm_hi);

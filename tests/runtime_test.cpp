@@ -409,8 +409,8 @@ TEST(Controller_Dsp, LineSizeIsCeilOfTmMaxOverTAndInitChecksIt) {
   wncs_controller ctl;
   auto good = dsp_config(paper_zoh());
   ASSERT_EQ(wncs_ctrl_init(&ctl, &good, 0), 0);
-  EXPECT_EQ(ctl.line_len, 50u);
-  EXPECT_EQ(ctl.dsp_L, 50u);
+  EXPECT_EQ(ctl.dsp.len, 50u);
+  EXPECT_EQ(ctl.dsp.L, 50u);
   EXPECT_NEAR(ctl.b[1], paper_zoh().b, 1e-7);  // evaluated once, normalised
   EXPECT_NEAR(ctl.a[1], -paper_zoh().a, 1e-7);
   auto bad = good;
@@ -495,7 +495,7 @@ TEST(Controller_Dsp, FractionalEqualsRoundedAtWholeSamples) {
     ASSERT_EQ(wncs_ctrl_on_feedback(&a, WNCS_SEQ_NONE, yd, 0, nullptr), wncs_ctrl_on_feedback(&b, WNCS_SEQ_NONE, yd, 0, nullptr));
     ASSERT_EQ(a.y, b.y) << "step " << n;
   }
-  EXPECT_EQ(b.dsp_frac, 0.0f);
+  EXPECT_EQ(b.dsp.frac, 0.0f);
 }
 
 // A discrete loop with a constant round trip of d samples (all of it before the plant: the plant applies

@@ -13,6 +13,7 @@
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/loop.hpp"
@@ -90,15 +91,27 @@ struct ControllerPart {
   CoefficientCheck check;
   std::string series, predictor;
   int n_coeffs = 1, n_pow = 1;  // the table's sizes (WNCS_RT_MAX_COEFFS / _TAU_POWERS of the firmware)
+  int line = 1;                 // WNCS_RT_DSP_LINE: the DSP's delay line, 1 (unused) for the others
+  wncs_predictor_kind kind = WNCS_PRED_NONE;  // WNCS_RT_ONLY_PREDICTOR
 };
 
 // The controller's configuration: exactly what lib/sim's simulate() runs for the same system file.
 ControllerPart controller_part(const Config& cfg, const System& sys, const sim::SimOptions& so) {
   ControllerPart out;
-  out.series = so.series;
+  const bool dsp = so.predictor == sim::PredictorKind::dsp;
+  out.series = dsp ? "" : so.series;
   out.predictor = sim::predictor_name(so.predictor);
   std::string comments;
-  if (so.predictor != sim::PredictorKind::none) {
+  if (dsp) {
+    const auto zoh = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+    comments += fmt::format(" * Digital Smith predictor G_sp(z) = G_zoh(z) (1 - z^-d), d = round(t_m / T){}; the plant\n"
+                            " * model G_zoh(z) is the ZOH discretisation of [plant] at T = {} s (tau-free, n_pow = 1):\n",
+                            so.fractional ? " or linearly interpolated (fractional)" : "", sys.T);
+    for (std::size_t k = 0; k < zoh.num.size(); ++k) comments += fmt::format(" *   num z^-{}: {:.9g}\n", k, zoh.num[k]);
+    for (std::size_t k = 0; k < zoh.den.size(); ++k) comments += fmt::format(" *   den z^-{}: {:.9g}\n", k, zoh.den[k]);
+    comments += fmt::format(" *   delay line: L = ceil(tm_max / T) = {} samples (wncs_runtime_sizes.h)\n",
+                            static_cast<long>(std::ceil(so.tm_max / sys.T - 1e-9)));
+  } else if (so.predictor != sim::PredictorKind::none) {
     auto series = approx::series_by_name(so.series, &cfg);
     auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
     // Float range first: a coefficient beyond FLT_MAX would become inf on the board.
@@ -127,8 +140,27 @@ ControllerPart controller_part(const Config& cfg, const System& sys, const sim::
                                  "(the drive frame carries it as int16){}",
                                  sys.pi.drive_min, sys.pi.drive_max, cfg.where("controller.drive_max")));
 
-  // Evidence: the runtime's float evaluation against the exact double one on a t_m grid.
-  if (so.predictor != sim::PredictorKind::none) {
+  // Evidence: the runtime's float evaluation against the exact double one on a t_m grid (DSP: the
+  // model's float coefficients, evaluated once at init, against the double ZOH discretisation).
+  if (dsp) {
+    const auto zoh = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+    CoefficientCheck& ch = out.check;
+    ch.tm_lo = so.tm_min;
+    ch.tm_hi = so.tm_max;
+    ch.points = 1;
+    float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+    if (wncs_tau_table_eval(&rc.table, 0.0f, b, a) != 0)
+      throw InputError("the plant's ZOH model overflows float range (or its den z^-0 vanishes); the boards compute in float");
+    for (std::size_t k = 0; k < zoh.num.size(); ++k) {
+      ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - zoh.num[k]));
+      ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(zoh.num[k]));
+    }
+    for (std::size_t k = 0; k < zoh.den.size(); ++k) {
+      ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(a[k]) - zoh.den[k]));
+      ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(zoh.den[k]));
+    }
+    out.line = wncs_dsp_line_size(&rc);
+  } else if (so.predictor != sim::PredictorKind::none) {
     auto series = approx::series_by_name(so.series, &cfg);
     auto filter = discretize::predictor_filter(series, sys.plant, sys.T);
     CoefficientCheck& ch = out.check;
@@ -164,9 +196,13 @@ ControllerPart controller_part(const Config& cfg, const System& sys, const sim::
   s += fmt::format("    .kp = {}, .ki = {}, .i_thres = {}, \\\n", float_lit(rc.kp), float_lit(rc.ki), float_lit(rc.i_thres));
   s += fmt::format("    .drive_min = {}, .drive_max = {}, .setpoint = {}, \\\n", float_lit(rc.drive_min),
                    float_lit(rc.drive_max), float_lit(rc.setpoint));
-  const char* kind = rc.predictor == WNCS_PRED_ASP ? "WNCS_PRED_ASP" : rc.predictor == WNCS_PRED_CSP ? "WNCS_PRED_CSP" : "WNCS_PRED_NONE";
+  const char* kind = rc.predictor == WNCS_PRED_DSP   ? "WNCS_PRED_DSP"
+                     : rc.predictor == WNCS_PRED_ASP ? "WNCS_PRED_ASP"
+                     : rc.predictor == WNCS_PRED_CSP ? "WNCS_PRED_CSP"
+                                                     : "WNCS_PRED_NONE";
   s += fmt::format("    .predictor = {}, .tm_fixed_s = {}, .tm_min_s = {}, .tm_max_s = {}, \\\n", kind,
                    float_lit(rc.tm_fixed_s), float_lit(rc.tm_min_s), float_lit(rc.tm_max_s));
+  if (dsp) s += fmt::format("    .fractional = {}u, \\\n", rc.fractional);
   s += fmt::format("    .est = {{ .T_us = {}u, .tm_initial_us = {}u, .tm_cap_us = {}u }}, \\\n", rc.est.T_us,
                    rc.est.tm_initial_us, rc.est.tm_cap_us);
   s += fmt::format("    .table = {{ .n_num = {}u, .n_den = {}u, .n_pow = {}u, \\\n", rc.table.n_num, rc.table.n_den,
@@ -184,6 +220,7 @@ ControllerPart controller_part(const Config& cfg, const System& sys, const sim::
   if (rc.table.n_den > 0) s += rows("den", rc.table.den, rc.table.n_den);
   s += "    } \\\n  }\n";
   out.init = s;
+  out.kind = rc.predictor;
   out.n_coeffs = std::max<int>(1, std::max(rc.table.n_num, rc.table.n_den));
   out.n_pow = std::max<int>(1, rc.table.n_pow);
   return out;
@@ -259,10 +296,12 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
   so.setpoint = sys.pi.setpoint;
   so.config = &cfg;
   if (!opt.series.empty()) so.series = opt.series;
+  if (!opt.predictor.empty()) so.predictor = sim::predictor_from_name(opt.predictor, "--predictor");
 
   std::string source = std::filesystem::path(cfg.source()).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
-  if (opt.node == Node::controller) command += fmt::format(" --series {}", so.series);
+  if (opt.node == Node::controller && !opt.predictor.empty()) command += fmt::format(" --predictor {}", opt.predictor);
+  if (opt.node == Node::controller && so.predictor != sim::PredictorKind::dsp) command += fmt::format(" --series {}", so.series);
   if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
 
   // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
@@ -307,14 +346,24 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
   if (opt.node == Node::controller) {
     ControllerPart cp = controller_part(cfg, sys, so);
     h += cp.init;
+    const std::string what =
+        so.predictor == sim::PredictorKind::dsp
+            ? fmt::format("the digital Smith\n"
+                          " * predictor's plant model needs {} coefficients (tau-free: 1 term) and its delay line {} entries\n"
+                          " * (wncs_dsp_line_size: ceil(tm_max / T), at least the model's own history)",
+                          cp.n_coeffs, cp.line)
+            : fmt::format("the predictor's series '{}' needs {} filter\n"
+                          " * coefficients with tau polynomials of {} terms, and no delay line (1 unused entry)",
+                          cp.series, cp.n_coeffs, cp.n_pow);
     sizes = fmt::format(
-        "/* Array sizes of lib/runtime for this firmware: the predictor's series '{}' needs {} filter\n"
-        " * coefficients with tau polynomials of {} terms (the host build's defaults are 8 and 8). controller.h\n"
-        " * includes this file from its own folder, so every translation unit sees the same sizes.\n"
+        "/* Array sizes of lib/runtime for this firmware: {}\n"
+        " * (the host build's defaults are 8, 8 and 512). controller.h includes this file from its own\n"
+        " * folder, so every translation unit sees the same sizes.\n"
         " * Generated by wncs codegen: do not edit, regenerate. */\n"
         "#ifndef WNCS_RUNTIME_SIZES_H\n#define WNCS_RUNTIME_SIZES_H\n"
-        "#define WNCS_RT_MAX_COEFFS {}\n#define WNCS_RT_MAX_TAU_POWERS {}\n#endif\n",
-        cp.series, cp.n_coeffs, cp.n_pow, cp.n_coeffs, cp.n_pow);
+        "#define WNCS_RT_MAX_COEFFS {}\n#define WNCS_RT_MAX_TAU_POWERS {}\n#define WNCS_RT_DSP_LINE {}\n"
+        "#define WNCS_RT_ONLY_PREDICTOR {} /* {}: the other predictors' code and state are left out */\n#endif\n",
+        what, cp.n_coeffs, cp.n_pow, cp.line, static_cast<int>(cp.kind), cp.predictor);
     fw.series = cp.series;
     fw.predictor = cp.predictor;
     fw.check = cp.check;

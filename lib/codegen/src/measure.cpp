@@ -19,6 +19,7 @@ wncs_ctrl_config controller_config(const Firmware& fw, const Config& cfg, const 
   so.setpoint = sys.pi.setpoint;
   so.config = &cfg;
   if (!fw.series.empty()) so.series = fw.series;
+  if (!fw.predictor.empty()) so.predictor = sim::predictor_from_name(fw.predictor);
   return sim::runtime_config(sys, so);
 }
 

@@ -80,13 +80,17 @@ static float predictor_tm(const wncs_controller* ctl) {
 
 static void reset_filter(wncs_controller* ctl) {
   uint8_t k;
-  uint16_t j;
   for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
     ctl->x[k] = 0.0f;
     ctl->yp[k] = 0.0f;
   }
-  for (j = 0; j < WNCS_RT_DSP_LINE; ++j) ctl->line[j] = 0.0f;
-  ctl->line_head = 0;
+#if WNCS_RT_WITH_DSP
+  {
+    uint16_t j;
+    for (j = 0; j < WNCS_RT_DSP_LINE; ++j) ctl->dsp.line[j] = 0.0f;
+    ctl->dsp.head = 0;
+  }
+#endif
   ctl->y = 0.0f;
 }
 
@@ -110,9 +114,47 @@ int32_t wncs_dsp_line_size(const WNCS_RT_ROM wncs_ctrl_config* cfg) {
   return (int32_t)(L > hist ? L : hist);
 }
 
+#if WNCS_RT_WITH_DSP
+/* The DSP's model from its tau-free table (n_pow = 1), normalised by den z^-0 once; its delay line
+ * and the clamp in samples. Returns 0, -2 (model) or -5 (line longer than WNCS_RT_DSP_LINE). */
+static int dsp_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg) {
+  const WNCS_RT_ROM wncs_tau_table* t = &cfg->table;
+  wncs_dsp_state* s = &ctl->dsp;
+  const uint8_t nb = t->n_num, na = t->n_den;
+  int32_t n;
+  float inv, T;
+  uint8_t k;
+  if (t->n_pow != 1u || nb < 1u || nb > WNCS_RT_MAX_COEFFS || na < 1u || na > WNCS_RT_MAX_COEFFS) return -2;
+  if (!finite_f(t->den[0][0]) || zero_f(t->den[0][0])) return -2;
+  inv = 1.0f / t->den[0][0];
+  for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
+    float b = k < nb ? t->num[k][0] * inv : 0.0f, a = k == 0u ? 1.0f : (k < na ? t->den[k][0] * inv : 0.0f);
+    if (!finite_f(b) || !finite_f(a)) return -2;
+    ctl->b[k] = b;
+    ctl->a[k] = a;
+  }
+  n = wncs_dsp_line_size(cfg);
+  if (n < 0 || n > WNCS_RT_DSP_LINE) return -5;
+  T = (float)cfg->est.T_us;
+  s->len = (uint16_t)n;
+  s->L = (uint16_t)dsp_line_samples(cfg->tm_max_s, cfg->est.T_us);
+  s->inv_T = 1.0f / T;
+  s->cap_us = (uint32_t)(s->L + 1u) * cfg->est.T_us;
+  s->p_lo = cfg->tm_min_s * 1e6f * s->inv_T;
+  s->p_hi = cfg->tm_max_s * 1e6f * s->inv_T;
+  if (s->p_hi > (float)s->L) s->p_hi = (float)s->L;
+  if (s->p_lo > s->p_hi) s->p_lo = s->p_hi;
+  s->d_lo = (uint16_t)(s->p_lo + 0.5f);
+  s->d_hi = (uint16_t)(s->p_hi + 0.5f);
+  if (s->d_hi > s->L) s->d_hi = s->L;
+  return 0;
+}
+#endif
+
 int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg, uint32_t t_us) {
   uint8_t k;
   int status = 0;
+  const wncs_predictor_kind kind = cfg->predictor;
   wncs_estimator_config est_cfg = cfg->est; /* a RAM copy: the estimator takes a generic pointer */
   (void)t_us;
   ctl->cfg = cfg;
@@ -123,58 +165,52 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
   ctl->steps = 0;
   ctl->rejected_inputs = 0;
   ctl->tm_coeff_s = -1.0f;
-  ctl->line_len = 1;
-  ctl->dsp_L = 0;
-  ctl->dsp_d = 0;
-  ctl->dsp_frac = 0.0f;
-  ctl->dsp_p_lo = ctl->dsp_p_hi = 0.0f;
-  ctl->dsp_tm_us = 0xFFFFFFFFu; /* no delay computed yet */
   for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
     ctl->b[k] = 0.0f;
     ctl->a[k] = 0.0f;
   }
   ctl->a[0] = 1.0f;
+#if WNCS_RT_WITH_DSP
+  {
+    wncs_dsp_state* d = &ctl->dsp;
+    d->len = 1;
+    d->L = d->d = d->d_lo = d->d_hi = d->q = 0;
+    d->q_us = d->cap_us = 0;
+    d->tm_us = 0xFFFFFFFFu; /* no delay computed yet */
+    d->frac = d->p_lo = d->p_hi = d->inv_T = 0.0f;
+  }
+#endif
   reset_filter(ctl);
   if (wncs_estimator_init(&ctl->est, &est_cfg) != 0) status = -4;
   if (!finite_f(cfg->kp) || !finite_f(cfg->ki) || !finite_f(cfg->i_thres) || !(cfg->i_thres > 0.0f) ||
       !finite_f(cfg->drive_min) || !finite_f(cfg->drive_max) || !(cfg->drive_min < cfg->drive_max) ||
       !finite_f(cfg->setpoint))
     status = -1;
-  else if (cfg->predictor != WNCS_PRED_NONE && cfg->predictor != WNCS_PRED_CSP && cfg->predictor != WNCS_PRED_ASP &&
-           cfg->predictor != WNCS_PRED_DSP)
+#ifdef WNCS_RT_ONLY_PREDICTOR
+  else if ((int)kind != WNCS_RT_ONLY_PREDICTOR) /* this firmware was built for another predictor */
     status = -2;
-  else if ((cfg->predictor == WNCS_PRED_ASP || cfg->predictor == WNCS_PRED_DSP) &&
+#endif
+  else if (kind != WNCS_PRED_NONE && kind != WNCS_PRED_CSP && kind != WNCS_PRED_ASP && kind != WNCS_PRED_DSP)
+    status = -2;
+  else if ((kind == WNCS_PRED_ASP || kind == WNCS_PRED_DSP) &&
            (!finite_f(cfg->tm_min_s) || !finite_f(cfg->tm_max_s) || !(cfg->tm_min_s >= 0.0f) ||
             !(cfg->tm_min_s <= cfg->tm_max_s)))
     status = -3;
-  else if (cfg->predictor == WNCS_PRED_CSP && (!finite_f(cfg->tm_fixed_s) || !(cfg->tm_fixed_s >= 0.0f)))
+  else if (kind == WNCS_PRED_CSP && (!finite_f(cfg->tm_fixed_s) || !(cfg->tm_fixed_s >= 0.0f)))
     status = -3;
-  else if (cfg->predictor == WNCS_PRED_DSP && cfg->table.n_pow != 1u)
-    status = -2;
-  else if (cfg->predictor == WNCS_PRED_DSP) {
-    int32_t n = wncs_dsp_line_size(cfg);
-    if (n < 0 || n > WNCS_RT_DSP_LINE)
-      status = -5;
-    else {
-      float T = (float)cfg->est.T_us;
-      ctl->line_len = (uint16_t)n;
-      ctl->dsp_L = (uint16_t)dsp_line_samples(cfg->tm_max_s, cfg->est.T_us);
-      ctl->dsp_p_lo = cfg->tm_min_s * 1e6f / T;
-      ctl->dsp_p_hi = cfg->tm_max_s * 1e6f / T;
-      if (ctl->dsp_p_hi > (float)ctl->dsp_L) ctl->dsp_p_hi = (float)ctl->dsp_L;
-      if (ctl->dsp_p_lo > ctl->dsp_p_hi) ctl->dsp_p_lo = ctl->dsp_p_hi;
-    }
-  }
-  if (status == 0 && cfg->predictor == WNCS_PRED_DSP) {
-    /* The model's coefficients, once: no tau, nothing to update when t_m changes. */
-    if (wncs_tau_table_eval(&cfg->table, 0.0f, ctl->b, ctl->a) != 0) status = -2;
-  } else if (status == 0 && cfg->predictor != WNCS_PRED_NONE) {
+#if WNCS_RT_WITH_DSP
+  else if (kind == WNCS_PRED_DSP)
+    status = dsp_init(ctl, cfg); /* the model's coefficients, once: no tau, nothing to update later */
+#endif
+#if WNCS_RT_WITH_TAU_FILTER
+  if (status == 0 && (kind == WNCS_PRED_CSP || kind == WNCS_PRED_ASP)) {
     float tm = predictor_tm(ctl);
     if (wncs_tau_table_eval(&cfg->table, tm, ctl->b, ctl->a) != 0)
       status = -2;
     else
       ctl->tm_coeff_s = tm;
   }
+#endif
   ctl->config_ok = status == 0;
   if (ctl->config_ok) ctl->drive = clampf(0.0f, cfg->drive_min, cfg->drive_max);
   return status;
@@ -182,6 +218,7 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
 
 void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us) { wncs_estimator_on_tick(&ctl->est, t_us); }
 
+#if WNCS_RT_WITH_TAU_FILTER
 /* The ASP's coefficients for the current t_m, evaluated when a step needs them (Algorithm 1 runs
  * the ASP inside the step) and only if t_m changed since the last evaluation: t_m changes only at
  * ticks, so this gives the same coefficients as evaluating at every tick, but a tick with no step
@@ -215,67 +252,91 @@ static void predictor_step(wncs_controller* ctl, float drive) {
   ctl->yp[0] = acc;
   ctl->y = acc;
 }
+#endif
 
-/* DSP: the delay d (and its fraction) for the current estimate, computed only when the estimate
- * changed (it changes only at ticks): p = t_m / T clamped to [tm_min, tm_max] / T (and to L). */
-static void dsp_update_delay(wncs_controller* ctl) {
-  uint32_t tm_us = ctl->est.tm_us;
-  float p;
-  if (tm_us == ctl->dsp_tm_us) return;
-  ctl->dsp_tm_us = tm_us;
-  p = clampf((float)tm_us / (float)ctl->cfg->est.T_us, ctl->dsp_p_lo, ctl->dsp_p_hi);
-  if (ctl->cfg->fractional) {
+#if WNCS_RT_WITH_DSP
+/* DSP: the delay d (and its fraction) for the current estimate, recomputed only when the estimate
+ * changed (it changes only at ticks). p = t_m / T clamped to [tm_min, tm_max] / T (and to L); d = round(p)
+ * or, fractional, d = floor(p) and the fraction f = p - d. No division: q = floor(t_m / T) and the
+ * remainder r = t_m - q T are tracked in integer microseconds by stepping q from its previous value (the
+ * estimate mostly moves by one T; t_m is first capped at (L + 1) T, so at most L + 1 steps), then
+ * d = q + (2 r >= T) (round half up, as the float round(p) would) clamped to [d_lo, d_hi], or
+ * p = q + r / T in float and clamped. */
+static void dsp_update_delay(wncs_dsp_state* s, const WNCS_RT_ROM wncs_ctrl_config* c, uint32_t tm) {
+  const uint32_t T = c->est.T_us;
+  uint32_t r;
+  if (tm == s->tm_us) return;
+  s->tm_us = tm;
+  if (tm > s->cap_us) tm = s->cap_us;
+  while (tm >= s->q_us + T) {
+    s->q_us += T;
+    ++s->q;
+  }
+  while (tm < s->q_us) {
+    s->q_us -= T;
+    --s->q;
+  }
+  r = tm - s->q_us;
+  if (c->fractional) {
+    float p = clampf((float)s->q + (float)r * s->inv_T, s->p_lo, s->p_hi);
     uint16_t i = (uint16_t)p;
     float f = p - (float)i;
-    if (i >= ctl->dsp_L) { /* p = L exactly: no entry beyond the line is read */
-      i = ctl->dsp_L;
+    if (i >= s->L) { /* p = L exactly: no entry beyond the line is read */
+      i = s->L;
       f = 0.0f;
     }
-    ctl->dsp_d = i;
-    ctl->dsp_frac = f;
+    s->d = i;
+    s->frac = f;
   } else {
-    uint16_t d = (uint16_t)(p + 0.5f); /* round half up; p >= 0 */
-    ctl->dsp_d = d > ctl->dsp_L ? ctl->dsp_L : d;
-    ctl->dsp_frac = 0.0f;
+    uint16_t d = (uint16_t)(s->q + (2u * r >= T ? 1u : 0u));
+    s->d = d < s->d_lo ? s->d_lo : (d > s->d_hi ? s->d_hi : d);
   }
 }
 
-/* m(k - j) for 1 <= j <= line_len, from the ring (line[line_head] = m(k - 1)). */
-static float dsp_past(const wncs_controller* ctl, uint16_t j) {
-  const uint16_t back = (uint16_t)(j - 1u), h = ctl->line_head;
-  return ctl->line[h >= back ? (uint16_t)(h - back) : (uint16_t)(h + ctl->line_len - back)];
+/* The ring index of m(k - j), 1 <= j <= len (line[head] = m(k - 1)). */
+static uint16_t dsp_index(const wncs_dsp_state* s, uint16_t j) {
+  const uint16_t back = (uint16_t)(j - 1u), h = s->head;
+  return h >= back ? (uint16_t)(h - back) : (uint16_t)(h + s->len - back);
 }
 
 /* One step of the digital Smith predictor after x[n] = DRIVE was shifted in: the model output
  *   m(k) = b_0 x[n] + sum_{j>=1} b_j x[n+1-j] - sum_{j>=1} a_j m(k-j)   (G_zoh(z), the ASP's indexing)
  * and y = m(k) - m(k-d) (G_sp(z) = G_zoh(z)(1 - z^-d)); fractional: m(k-d) is replaced by
- * (1 - f) m(k-d) + f m(k-d-1). Then m(k) enters the line. */
-static void dsp_step(wncs_controller* ctl, float drive) {
-  const uint8_t nb = ctl->cfg->table.n_num, na = ctl->cfg->table.n_den;
-  const uint8_t n = nb > 1u ? (uint8_t)(nb - 1u) : 1u;
-  const uint16_t d = ctl->dsp_d;
-  float m, md;
+ * (1 - f) m(k-d) + f m(k-d-1). Then m(k) enters the line. Returns 0, or -1 if m or y is not finite. */
+static int dsp_step(wncs_controller* ctl, float drive) {
+  const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
+  wncs_dsp_state* s = &ctl->dsp;
+  const float* b = ctl->b;
+  const float* a = ctl->a;
+  float* x = ctl->x;
+  const uint8_t nb = c->table.n_num, na = c->table.n_den;
+  uint16_t d, i;
+  float m, md, y;
   uint8_t k;
-  uint16_t h;
-  for (k = (uint8_t)(n - 1u); k > 0u; --k) ctl->x[k] = ctl->x[k - 1u];
-  ctl->x[0] = drive;
-  m = zero_f(ctl->b[0]) ? 0.0f : ctl->b[0] * ctl->x[0];
-  for (k = 1; k < nb; ++k)
-    if (!zero_f(ctl->b[k])) m += ctl->b[k] * ctl->x[k - 1u];
-  for (k = 1; k < na; ++k)
-    if (!zero_f(ctl->a[k])) m -= ctl->a[k] * dsp_past(ctl, k);
-  md = d == 0u ? m : dsp_past(ctl, d);
-  if (!zero_f(ctl->dsp_frac)) md += ctl->dsp_frac * (dsp_past(ctl, (uint16_t)(d + 1u)) - md);
-  if (!finite_f(m) || !finite_f(m - md)) {
-    reset_filter(ctl); /* never let the predictor poison the loop: restart it from rest */
-    return;
+  for (k = (uint8_t)(nb > 2u ? nb - 2u : 0u); k > 0u; --k) x[k] = x[k - 1u];
+  x[0] = drive;
+  m = nb > 1u ? b[1] * drive : 0.0f; /* the ZOH's leading term (b_0 = 0 for a strictly proper plant) */
+  if (!zero_f(b[0])) m += b[0] * drive;
+  for (k = 2; k < nb; ++k)
+    if (!zero_f(b[k])) m += b[k] * x[k - 1u];
+  for (k = 1, i = s->head; k < na; ++k) { /* m(k-1), m(k-2), ... walking back from the newest */
+    if (!zero_f(a[k])) m -= a[k] * s->line[i];
+    i = i > 0u ? (uint16_t)(i - 1u) : (uint16_t)(s->len - 1u);
   }
-  h = (uint16_t)(ctl->line_head + 1u);
-  if (h >= ctl->line_len) h = 0;
-  ctl->line_head = h;
-  ctl->line[h] = m;
-  ctl->y = m - md;
+  dsp_update_delay(s, c, ctl->est.tm_us);
+  d = s->d;
+  md = d == 0u ? m : s->line[dsp_index(s, d)];
+  if (!zero_f(s->frac)) md += s->frac * (s->line[dsp_index(s, (uint16_t)(d + 1u))] - md);
+  y = m - md;
+  if (!finite_f(y)) return -1; /* also catches a non-finite m: inf - x is inf or NaN */
+  i = (uint16_t)(s->head + 1u);
+  if (i >= s->len) i = 0;
+  s->head = i;
+  s->line[i] = m;
+  ctl->y = y;
+  return 0;
 }
+#endif
 
 float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq) {
   const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
@@ -300,13 +361,16 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
   ctl->e2 = e2;
   ctl->drive = drive;
   ++ctl->steps;
+#if WNCS_RT_WITH_DSP
   if (c->predictor == WNCS_PRED_DSP) {
-    dsp_update_delay(ctl);
-    dsp_step(ctl, drive);
+    if (dsp_step(ctl, drive) != 0) reset_filter(ctl); /* never let the predictor poison the loop */
     return drive;
   }
+#endif
+#if WNCS_RT_WITH_TAU_FILTER
   if (c->predictor == WNCS_PRED_ASP) update_coefficients(ctl);
   if (c->predictor != WNCS_PRED_NONE) predictor_step(ctl, drive);
+#endif
   return drive;
 }
 

@@ -45,6 +45,7 @@ struct FirmwareOptions {
   Target target = Target::uno;
   Node node = Node::controller;
   std::string series;            ///< delay approximant; empty: [sim] series (default "dfr")
+  std::string predictor;         ///< none | csp | asp | dsp; empty: [sim] predictor (default "asp")
   std::string name;              ///< sketch folder/file name; empty: "wncs_<node>"; [A-Za-z_][A-Za-z0-9_]*
   long baud = 115200;            ///< HC-05 UART baud: 9600, 19200, 38400, 57600 or 115200
   int encoder_lines = 20;        ///< HC-020K slots per revolution, in [1, 1000]
@@ -78,7 +79,7 @@ struct Firmware {
   Node node = Node::controller;
   std::vector<File> files;      ///< sorted by path
   std::string series;           ///< controller: the series used; else empty
-  std::string predictor;        ///< controller: "asp" | "csp" | "none"
+  std::string predictor;        ///< controller: "asp" | "csp" | "dsp" | "none"
   CoefficientCheck check;       ///< controller only
   std::uint32_t relay_delay_min_ms = 0, relay_delay_max_ms = 0;  ///< relay only
 };

@@ -67,6 +67,20 @@ extern "C" {
  *  default holds tm_max = 10.24 s at T = 0.02 s. */
 #define WNCS_RT_DSP_LINE 512
 #endif
+/* A firmware runs one predictor: its wncs_runtime_sizes.h defines WNCS_RT_ONLY_PREDICTOR to that
+ * kind's number (0 none, 1 CSP, 2 ASP, 3 DSP, the values of wncs_predictor_kind), and the code and
+ * state of the others are left out (init then rejects another kind with -2). Undefined (the host, the
+ * simulator): every predictor is compiled. */
+#if !defined(WNCS_RT_ONLY_PREDICTOR) || WNCS_RT_ONLY_PREDICTOR == 3
+#define WNCS_RT_WITH_DSP 1
+#else
+#define WNCS_RT_WITH_DSP 0
+#endif
+#if !defined(WNCS_RT_ONLY_PREDICTOR) || WNCS_RT_ONLY_PREDICTOR == 1 || WNCS_RT_ONLY_PREDICTOR == 2
+#define WNCS_RT_WITH_TAU_FILTER 1 /* the CSP/ASP filter of eq. (12) from a tau table */
+#else
+#define WNCS_RT_WITH_TAU_FILTER 0
+#endif
 /** Number of remembered send stamps (ring indexed by seq % WNCS_RT_SEND_SLOTS); a feedback answering
  *  a message more than this many sends old is treated as unmatched. */
 #define WNCS_RT_SEND_SLOTS 32 /* at most 32: wncs_estimator.answered has a bit per slot */
@@ -176,6 +190,27 @@ typedef struct {
   wncs_tau_table table; /**< G_sp(z) coefficients as polynomials in tau (CSP and ASP); the model (DSP) */
 } wncs_ctrl_config;
 
+#if WNCS_RT_WITH_DSP
+/** The digital Smith predictor's state (part of wncs_controller; its own struct so that its fields sit
+ *  at small offsets from one pointer, which keeps the AVR code short). */
+typedef struct {
+  uint16_t len;    /**< line entries in use, wncs_dsp_line_size() (<= WNCS_RT_DSP_LINE) */
+  uint16_t head;   /**< line[head] = m(k-1), the newest model output */
+  uint16_t L;      /**< L = ceil(tm_max_s / T): the largest delay d, in samples */
+  uint16_t d;      /**< current delay: round(t_m / T) (fractional: its floor) */
+  uint16_t d_lo, d_hi; /**< the clamp rounded (round() is monotone: round(clamp(p)) = clamp(round(p), d_lo, d_hi)) */
+  uint16_t q;      /**< floor(min(t_m, (L + 1) T) / T) */
+  uint32_t q_us;   /**< q T [us] */
+  uint32_t cap_us; /**< (L + 1) T [us]: estimates beyond it give the same delay */
+  uint32_t tm_us;  /**< the estimate the delay was computed from (recomputed on change) */
+  float frac;      /**< fractional: t_m / T - d in [0, 1); else 0 */
+  float p_lo, p_hi; /**< the clamp [tm_min_s, tm_max_s] in samples, p_hi <= L */
+  float inv_T;     /**< 1 / T_us, for the fraction r / T */
+  float line[WNCS_RT_DSP_LINE]; /**< ring of past model outputs m(k-1) .. m(k-len) */
+
+} wncs_dsp_state;
+#endif
+
 /** The controller's state. */
 typedef struct {
   const WNCS_RT_ROM wncs_ctrl_config* cfg; /**< not owned; must outlive the state */
@@ -187,15 +222,9 @@ typedef struct {
   float yp[WNCS_RT_MAX_COEFFS];         /**< past predictor outputs, yp[0] = newest */
   float y;                              /**< predictor output used by the next step's e2 = e1 - y */
   float tm_coeff_s;                     /**< the t_m [s] the coefficients were evaluated at (-1: none) */
-  /* Digital Smith predictor (DSP) only: */
-  float line[WNCS_RT_DSP_LINE];         /**< ring of past model outputs; line[line_head] = m(k-1), the newest */
-  uint16_t line_len;                    /**< entries in use, wncs_dsp_line_size() (<= WNCS_RT_DSP_LINE) */
-  uint16_t line_head;
-  uint16_t dsp_L;                       /**< L = ceil(tm_max_s / T): the largest delay d, in samples */
-  uint16_t dsp_d;                       /**< current delay: round(t_m / T) (fractional: its floor) */
-  float dsp_frac;                       /**< fractional: t_m / T - dsp_d in [0, 1); else 0 */
-  float dsp_p_lo, dsp_p_hi;             /**< the clamp [tm_min_s, tm_max_s] in samples, hi <= L */
-  uint32_t dsp_tm_us;                   /**< the estimate the delay was computed from (recomputed on change) */
+#if WNCS_RT_WITH_DSP
+  wncs_dsp_state dsp;                   /**< the digital Smith predictor's delay line (DSP only) */
+#endif
   float e1, e2;                         /**< last errors of eq. (13) */
   float drive;                          /**< last drive computed */
   uint16_t next_seq;                    /**< sequence number of the next drive message */

@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -146,6 +147,54 @@ TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {
     EXPECT_EQ(fw.check.points, 201);
     EXPECT_LT(fw.check.max_abs_error, 1e-5 * (1 + fw.check.max_abs_coeff)) << series;
     EXPECT_NE(h.find(".kp = 1.69000006f"), std::string::npos);  // float(1.69) printed to round-trip
+  }
+}
+
+// The digital Smith predictor's controller: its table is the plant's ZOH model in closed form
+// (K/p)(1 - e^{-pT}) z^-1 / (1 - e^{-pT} z^-1) (computed here, independently of lib/discretize), the
+// sizes header gives exactly the line ceil(tm_max / T) and compiles in only that predictor.
+TEST(Codegen_Generate, DspControllerCarriesTheZohModelAndItsLine) {
+  Config cfg = Config::builtin_default();
+  for (Target t : {Target::uno, Target::due}) {
+    FirmwareOptions o;
+    o.target = t;
+    o.predictor = "dsp";
+    Firmware fw = generate(cfg, o);
+    EXPECT_EQ(fw.predictor, "dsp");
+    const std::string h = find(fw, "wncs_config.h")->content;
+    EXPECT_NE(h.find(".predictor = WNCS_PRED_DSP"), std::string::npos);
+    EXPECT_NE(h.find(".fractional = 0u"), std::string::npos);
+    EXPECT_NE(h.find("--predictor dsp"), std::string::npos);  // the regenerate command
+    auto num = table_rows(h, "num"), den = table_rows(h, "den");
+    const double a = std::exp(-3.888 * 0.02), b = 4.159 / 3.888 * (1 - a);
+    ASSERT_EQ(num.size(), 2u);
+    ASSERT_EQ(den.size(), 2u);
+    ASSERT_EQ(num[1].size(), 1u);  // tau-free
+    EXPECT_EQ(num[0][0], 0.0f);
+    EXPECT_NEAR(num[1][0], b, 1e-8);
+    EXPECT_EQ(den[0][0], 1.0f);
+    EXPECT_NEAR(den[1][0], -a, 1e-7);
+    const std::string sizes = find(fw, "src/runtime/wncs/runtime/wncs_runtime_sizes.h")->content;
+    for (const char* line : {"#define WNCS_RT_MAX_COEFFS 2\n", "#define WNCS_RT_MAX_TAU_POWERS 1\n",
+                             "#define WNCS_RT_DSP_LINE 50\n", "#define WNCS_RT_ONLY_PREDICTOR 3 "})
+      EXPECT_NE(sizes.find(line), std::string::npos) << line << sizes;
+    EXPECT_LT(fw.check.max_abs_error, 1e-7);
+  }
+  // A shorter tm_max gives a shorter line; an ASP firmware has none (one unused entry).
+  Firmware fw = generate(Config::from_string("[sim]\npredictor = \"dsp\"\ntm_max = 0.5\n", "dsp.toml"), FirmwareOptions{});
+  EXPECT_NE(find(fw, "src/runtime/wncs/runtime/wncs_runtime_sizes.h")->content.find("#define WNCS_RT_DSP_LINE 25\n"),
+            std::string::npos);
+  Firmware asp = generate(cfg, FirmwareOptions{});
+  const std::string sa = find(asp, "src/runtime/wncs/runtime/wncs_runtime_sizes.h")->content;
+  EXPECT_NE(sa.find("#define WNCS_RT_DSP_LINE 1\n"), std::string::npos) << sa;
+  EXPECT_NE(sa.find("#define WNCS_RT_ONLY_PREDICTOR 2 "), std::string::npos) << sa;
+  FirmwareOptions bad;
+  bad.predictor = "smith";
+  try {
+    generate(cfg, bad);
+    ADD_FAILURE() << "an unknown predictor must be refused";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("--predictor must be one of none, csp, asp, dsp"), std::string::npos) << e.what();
   }
 }
 

@@ -100,9 +100,24 @@ foreach(target uno due)
   endforeach()
 endforeach()
 
+# The digital Smith predictor's controller (issue 13), in its own folders: generated/<target>_dsp/.
+foreach(target uno due)
+  set(stamp ${gen_dir}/${target}_dsp_controller.stamp)
+  add_custom_command(OUTPUT ${stamp}
+    COMMAND $<TARGET_FILE:wncs> codegen --target ${target} --predictor dsp --out ${gen_dir}/${target}_dsp --force
+    COMMAND ${CMAKE_COMMAND} -E touch ${stamp}
+    DEPENDS wncs COMMENT "wncs codegen --target ${target} --predictor dsp" VERBATIM)
+  set(stamp_${target}_dsp_controller ${stamp})
+endforeach()
+
+# plain_elf(<target> <node> [<variant>]): ${fw_out}/<target>[_<variant>]_<node>.elf from generated/<target>[_<variant>]/.
 function(plain_elf target node)
-  set(sk ${gen_dir}/${target}/wncs_${node})
-  set(elf ${fw_out}/${target}_${node}.elf)
+  set(tv ${target})
+  if(ARGC GREATER 2)
+    set(tv ${target}_${ARGV2})
+  endif()
+  set(sk ${gen_dir}/${tv}/wncs_${node})
+  set(elf ${fw_out}/${tv}_${node}.elf)
   set(srcs ${sk}/plain/main.c ${sk}/plain/wncs_board_${target}.c ${sk}/wncs_node.c ${sk}/wncs_protocol.c)
   if(node STREQUAL "controller")
     list(APPEND srcs ${sk}/src/runtime/controller.c ${sk}/src/runtime/estimator.c)
@@ -113,20 +128,22 @@ function(plain_elf target node)
     set(cmd ${ARM_GCC} ${CM3_FLAGS} -I${sk} -I${sk}/src/runtime -o ${elf} ${sk}/plain/startup_due.c ${srcs}
             -nostartfiles --specs=nano.specs --specs=nosys.specs -T ${sk}/plain/sam3x8e.ld -Wl,--gc-sections -lm)
   endif()
-  add_custom_command(OUTPUT ${elf} COMMAND ${cmd} DEPENDS ${stamp_${target}_${node}}
-                     COMMENT "compile generated ${target} ${node} (-Werror)" VERBATIM)
-  add_custom_target(fw_gen_${target}_${node} ALL DEPENDS ${elf})
+  add_custom_command(OUTPUT ${elf} COMMAND ${cmd} DEPENDS ${stamp_${tv}_${node}}
+                     COMMENT "compile generated ${tv} ${node} (-Werror)" VERBATIM)
+  add_custom_target(fw_gen_${tv}_${node} ALL DEPENDS ${elf})
 endfunction()
 
 if(AVR_GCC)
   foreach(node controller plant relay)
     plain_elf(uno ${node})
   endforeach()
+  plain_elf(uno controller dsp)
 endif()
 if(ARM_GCC)
   foreach(node controller plant relay)
     plain_elf(due ${node})
   endforeach()
+  plain_elf(due controller dsp)
 endif()
 
 # Every variant compiled warning-free: a test that checks the ELFs exist and reports their sizes.
@@ -136,7 +153,7 @@ if(AVR_GCC AND ARM_GCC AND AVR_SIZE AND ARM_SIZE)
     list(APPEND all_elves ${fw_out}/${v}.elf)
   endforeach()
   add_test(NAME firmware.every_variant_compiles_with_Werror
-           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf")
+           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf ${fw_out}/uno_dsp_controller.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf ${fw_out}/due_dsp_controller.elf")
 else()
   wncs_fw_skip(firmware.every_variant_compiles_with_Werror "avr-gcc or arm-none-eabi-gcc not found")
 endif()
@@ -147,6 +164,11 @@ if(AVR_GCC)
   set(strict ${AVR_GCC} -mmcu=atmega328p -Os -std=c99 -pedantic -Wall -Wextra -Werror -I${sk}/src/runtime -c)
   string(REPLACE ";" " " strict "${strict}")
   add_test(NAME firmware.uno_runtime_compiles_as_strict_c99
+           COMMAND sh -c "${strict} ${sk}/src/runtime/controller.c -o /dev/null && ${strict} ${sk}/src/runtime/estimator.c -o /dev/null")
+  set(sk ${gen_dir}/uno_dsp/wncs_controller)
+  set(strict ${AVR_GCC} -mmcu=atmega328p -Os -std=c99 -pedantic -Wall -Wextra -Werror -I${sk}/src/runtime -c)
+  string(REPLACE ";" " " strict "${strict}")
+  add_test(NAME firmware.uno_dsp_runtime_compiles_as_strict_c99
            COMMAND sh -c "${strict} ${sk}/src/runtime/controller.c -o /dev/null && ${strict} ${sk}/src/runtime/estimator.c -o /dev/null")
 endif()
 
@@ -159,8 +181,16 @@ if(AVR_GCC AND SIMAVR_FOUND)
            COMMAND fw_hil_closed_loop ${fw_out}/uno_controller.elf 4 0 0 0 1)
   add_test(NAME firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
            COMMAND fw_hil_closed_loop ${fw_out}/uno_controller.elf 4 0.1 0.1 0.1 7)
+  # The digital Smith predictor's firmware (the whole fig12 run of 20 s, as in `codegen --report`).
+  add_dependencies(fw_hil_closed_loop fw_gen_uno_dsp_controller)
+  add_test(NAME firmware.uno_dsp_controller_closed_loop_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_dsp_controller.elf 20 0 0 0 1 dsp)
+  add_test(NAME firmware.uno_dsp_controller_survives_corrupt_dropped_duplicated_frames
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_dsp_controller.elf 4 0.1 0.1 0.1 7 dsp)
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
+                       firmware.uno_dsp_controller_closed_loop_equals_host
+                       firmware.uno_dsp_controller_survives_corrupt_dropped_duplicated_frames
                        PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
 else()
   wncs_fw_skip(firmware.uno_controller_closed_loop_equals_host "avr-gcc or libsimavr not found")
@@ -171,7 +201,9 @@ if(ARM_GCC AND QEMU_ARM)
   add_executable(fw_qemu_replay qemu_replay.cpp)
   target_link_libraries(fw_qemu_replay PRIVATE wncs_codegen wncs_sim wncs_core)
   add_test(NAME firmware.cm3_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work 6)
-  set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
+  add_test(NAME firmware.cm3_dsp_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work_dsp 6 dsp)
+  set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host firmware.cm3_dsp_runtime_in_qemu_equals_host
+                       PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
 else()
   wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")
 endif()
@@ -190,6 +222,10 @@ endfunction()
 # with -Werror (needs -DDECIMAL_DIG=__DECIMAL_DIG__ on Debian 12).
 if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
   sketch_tests(uno ${fw_dir}/arduino_mk_sketch.sh builds_with_arduino_mk "built with the Arduino core: OK" controller plant)
+  add_test(NAME firmware.uno_dsp_controller_sketch_builds_with_arduino_mk
+           COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_dsp/wncs_controller ${fw_out}/uno_sketch_dsp_controller)
+  set_tests_properties(firmware.uno_dsp_controller_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
 else()
   wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
 endif()
@@ -199,6 +235,10 @@ endif()
 if(ARM_GCC)
   sketch_tests(due ${fw_dir}/due_sketch/build_due_sketch.sh builds_against_sam_api "against the SAM core API stub: OK"
                controller plant relay)
+  add_test(NAME firmware.due_dsp_controller_sketch_builds_against_sam_api
+           COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due_dsp/wncs_controller ${fw_out}/due_dsp_sketch_controller)
+  set_tests_properties(firmware.due_dsp_controller_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
 else()
   wncs_fw_skip(firmware.due_controller_sketch_builds_against_sam_api "arm-none-eabi-gcc not found")
 endif()

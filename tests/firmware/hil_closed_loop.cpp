@@ -4,7 +4,8 @@
 // time stamps, fault handling), every drive is identical (avr-libc's float +, -, *, / round like
 // IEEE-754 binary32, fw_avr_float_ops checks it, so the same runtime gives the same bits), and both
 // loops regulate (mean |r - y| over the last quarter below 10 % of r).
-// usage: fw_hil_closed_loop FIRMWARE.elf [duration_s] [drop] [duplicate] [corrupt] [seed]
+// usage: fw_hil_closed_loop FIRMWARE.elf [duration_s] [drop] [duplicate] [corrupt] [seed] [predictor]
+// (predictor: the one the firmware was generated with, when not [sim] predictor, e.g. dsp)
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   so.setpoint = sys.pi.setpoint;
   so.config = &cfg;
+  if (argc > 7) so.predictor = sim::predictor_from_name(argv[7]);
   wncs_ctrl_config cc = sim::runtime_config(sys, so);
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
@@ -38,8 +40,8 @@ int main(int argc, char** argv) {
 
   auto host = codegen::hil::run_host(sys, cc, lo);
   auto avr = codegen::hil::run_avr(argv[1], sys, lo);
-  std::printf("network %s, %.1f s, seed %llu: speed frames %llu (lost %llu, dropped %llu, duplicated %llu, corrupted %llu)\n",
-              sim::describe(lo.network).c_str(), lo.duration, static_cast<unsigned long long>(lo.seed),
+  std::printf("predictor %s, network %s, %.1f s, seed %llu: speed frames %llu (lost %llu, dropped %llu, duplicated %llu, corrupted %llu)\n",
+              sim::predictor_name(so.predictor).c_str(), sim::describe(lo.network).c_str(), lo.duration, static_cast<unsigned long long>(lo.seed),
               static_cast<unsigned long long>(avr.speed_frames), static_cast<unsigned long long>(avr.lost_in_network),
               static_cast<unsigned long long>(avr.dropped), static_cast<unsigned long long>(avr.duplicated),
               static_cast<unsigned long long>(avr.corrupted));

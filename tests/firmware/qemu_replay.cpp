@@ -1,7 +1,7 @@
 // The runtime built for Cortex-M3 (arm-none-eabi-gcc -Os, soft float) under qemu-system-arm matches the
 // host run: the host closed loop's runtime calls (fig12 network, seed 1) are replayed on the board build
 // and every drive must be bit-identical (IEEE-754 single precision on both). Prints instructions per step.
-// usage: fw_qemu_replay WORKDIR [duration_s]
+// usage: fw_qemu_replay WORKDIR [duration_s] [predictor]   (predictor: [sim] predictor by default, or dsp, ...)
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -22,8 +22,10 @@ int main(int argc, char** argv) {
   System sys = system_from_config(cfg);
   codegen::FirmwareOptions fo;
   fo.target = codegen::Target::due;
+  if (argc > 3) fo.predictor = argv[3];
   codegen::Firmware fw = codegen::generate(cfg, fo);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
+  if (argc > 3) so.predictor = sim::predictor_from_name(argv[3]);
   so.setpoint = sys.pi.setpoint;
   so.config = &cfg;
   codegen::hil::LoopOptions lo;
@@ -34,6 +36,7 @@ int main(int argc, char** argv) {
   auto q = codegen::hil::replay_on_qemu(fw, host, 20, argv[1]);
   auto fb = codegen::hil::stats(q.feedback_instructions);
   auto tk = codegen::hil::stats(q.tick_instructions);
+  std::printf("predictor %s: ", fw.predictor.c_str());
   std::printf("replayed %zu runtime calls: %ld drives compared, %ld differ; instructions per feedback step "
               "min/mean/max %.0f/%.0f/%.0f, per tick %.0f/%.0f/%.0f\n",
               host.events.size(), q.compared, q.mismatches, fb.min, fb.mean, fb.max, tk.min, tk.mean, tk.max);

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/codegen/hil.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sim/loop.hpp"
 
@@ -22,12 +22,12 @@ int main(int argc, char** argv) {
   System sys = system_from_config(cfg);
   codegen::FirmwareOptions fo;
   fo.target = codegen::Target::due;
-  if (argc > 3) fo.predictor = argv[3];
-  codegen::Firmware fw = codegen::generate(cfg, fo);
+  sim::SimOptions settings = sim::design_settings(cfg, sys);
+  if (argc > 3) settings.predictor = sim::predictor_from_name(argv[3]);
+  codegen::Firmware fw = codegen::generate(sim::make_design(sys, settings, &cfg), fo);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   if (argc > 3) so.predictor = sim::predictor_from_name(argv[3]);
   so.setpoint = sys.pi.setpoint;
-  so.config = &cfg;
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 2 ? std::atof(argv[2]) : 6.0;

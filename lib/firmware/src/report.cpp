@@ -10,11 +10,11 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
-#include "hil_internal.hpp"
-#include "wncs/codegen/report.hpp"
+#include "internal.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/core/error.hpp"
 
-namespace wncs::codegen {
+namespace wncs::firmware {
 
 namespace fs = std::filesystem;
 
@@ -182,7 +182,7 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
 
 }  // namespace detail
 
-Report measure(const Firmware& fw, const Config& cfg) {
+Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run) {
   detail::TempDir tmp;
   detail::BuiltFirmware b = detail::build_plain(fw, tmp.path);
   Report r;
@@ -200,7 +200,7 @@ Report measure(const Firmware& fw, const Config& cfg) {
                          "flash, variables in RAM)",
                          target_info(fw.target).compiler, fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size",
                          fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm");
-  if (fw.node == Node::controller) detail::measure_steps(fw, cfg, b, tmp.path, r);
+  if (fw.node == Node::controller) detail::measure_steps(fw, d, opt, run, b, tmp.path, r);
   return r;
 }
 
@@ -226,4 +226,4 @@ std::string report_json(const Report& r) {
   return j.dump(2);
 }
 
-}  // namespace wncs::codegen
+}  // namespace wncs::firmware

@@ -39,12 +39,15 @@ struct Case {
 
 TEST(CliAnalyzeLoop_Boundary, EveryFirstInstabilityIsConfirmedBySimulateOnBothSides) {
   // A constant RTT in ((d-1)T, dT] acts as d samples: simulate at (D - 0.5) T (D samples, stable) and
-  // (D + 0.5) T (D + 1 samples, unstable). dsp is not in simulate yet (branch dsp): analysed only.
+  // (D + 0.5) T (D + 1 samples, unstable). dsp (line of 50 samples at the default tm_max = 1 s) first
+  // fails at 60 samples, where the estimate sits at tm_max: beyond the estimator's 32 send slots the
+  // vacant rule runs it up to the clamp, so the simulated t_m equals the analysed clamped one.
   const std::vector<Case> cases = {
       {{"--predictor", "none"}, {"--predictor", "none"}},
       {{"--predictor", "csp", "--tm", "0.06"}, {"--predictor", "csp", "--tm", "0.06"}},
       {{"--predictor", "asp"}, {"--predictor", "asp"}},
       {{"--predictor", "asp", "--series", "pade"}, {"--predictor", "asp", "--series", "pade"}},
+      {{"--predictor", "dsp"}, {"--predictor", "dsp"}},
   };
   for (const auto& c : cases) {
     std::vector<std::string> a = {"analyze", "loop", "--delays", "0"};

@@ -67,6 +67,7 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
   o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
+  o.fractional = cfg.boolean("predictor.fractional", o.fractional);
   return o;
 }
 
@@ -83,7 +84,9 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
   d.system = sys;
   d.predictor.kind = o.predictor;
   d.predictor.series_name = o.series;
-  if (o.predictor != PredictorKind::none) d.predictor.series = approx::series_by_name(o.series, series_source);
+  if (o.predictor != PredictorKind::none && o.predictor != PredictorKind::dsp)  // the DSP needs no series
+    d.predictor.series = approx::series_by_name(o.series, series_source);
+  d.predictor.fractional = o.fractional;
   d.predictor.tm_fixed = o.tm_fixed;
   d.predictor.tm_min = o.tm_min;
   d.predictor.tm_max = o.tm_max;
@@ -222,7 +225,9 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   const double setpoint = pr.design.setpoint;
   SimResult res;
   res.predictor = predictor_name(pr.design.predictor.kind);
-  res.series = pr.design.predictor.kind == PredictorKind::none ? "" : pr.design.predictor.series_name;
+  res.series = pr.design.predictor.kind == PredictorKind::none || pr.design.predictor.kind == PredictorKind::dsp
+                   ? ""
+                   : pr.design.predictor.series_name;
   res.network = describe(pr.design.network);
   Network net(pr.design.network, seed);
   wncs_controller ctl;

@@ -33,7 +33,8 @@ struct SimOptions {
   std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
   double tm_fixed = 0.06;      ///< s, CSP delay (Figs. 10-11), >= 0
   double tm_min = 0.0;         ///< s, ASP clamp of the estimate, >= 0
-  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min
+  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min; DSP: also the delay line, ceil(tm_max / T) samples
+  bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
   double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
@@ -62,7 +63,8 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
 SimOptions design_settings(const Config& cfg, const System& sys);
 
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
+/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws
+/// InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".

@@ -27,10 +27,12 @@ wncs_tau_table tau_table(const discretize::TauRationalFilter& f);
 /// The runtime's configuration for a design, and the exact filter its table was made from.
 struct ControllerSetup {
   wncs_ctrl_config config{};
-  std::optional<discretize::TauRationalFilter> filter;  ///< G_sp(z) in tau; empty for predictor none
+  std::optional<discretize::TauRationalFilter> filter;  ///< G_sp(z) in tau; empty for predictor none and dsp
+  std::optional<discretize::DiscreteTf> model;          ///< dsp: the plant's ZOH model G_zoh(z) (double)
 };
 
-/// Derive the configuration once. Throws InputError if the filter does not fit the runtime's table.
+/// Derive the configuration once. Throws InputError if the filter does not fit the runtime's table, or
+/// (dsp) the model does not, or the delay line ceil(tm_max / T) exceeds the host's WNCS_RT_DSP_LINE.
 ControllerSetup make_controller_config(const design::Design& d);
 
 /// Throw InputError if a coefficient of the exact filter is outside float range (the boards compute in
@@ -45,8 +47,9 @@ struct TableCheck {
   double max_abs_error = 0;     ///< max |float - double| over all normalised coefficients
   double max_abs_coeff = 0;     ///< largest |coefficient| seen (float range evidence)
 };
-/// The check over the predictor's t_m range (zero points for predictor none). Throws InputError if the
-/// float evaluation overflows or its normaliser vanishes at a grid point.
+/// The check over the predictor's t_m range (zero points for predictor none; dsp: one point, the float
+/// model's normalised coefficients against the double ZOH model). Throws InputError if the float
+/// evaluation overflows or its normaliser vanishes at a grid point.
 TableCheck check_float_table(const ControllerSetup& s, const design::PredictorDesign& p);
 
 }  // namespace wncs::runtime

@@ -7,6 +7,7 @@
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <random>
 
 #include "wncs/tds/roots.hpp"
 
@@ -79,6 +80,57 @@ void BM_Chain_Sparse(benchmark::State& st) { chain_roots(st, Path::sparse); }
 void BM_Chain_Dense(benchmark::State& st) { chain_roots(st, Path::dense); }
 BENCHMARK(BM_Chain_Sparse)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Chain_Dense)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+/// Random stable system of issue 11's DDE-BIFTOOL comparison: n states, `ndel` delays in [0.5, 1.5], seeded.
+/// A0 = Q (D + T) Q^T with D = diag(-1 .. -3) and a small strictly upper T; A_k with entries 0.2 / sqrt(n)
+/// uniform in [-1, 1], so that ||A_k||_2 < 0.5 and the system is stable for every delay (|e^{-s tau}| <= 1 on
+/// the right half plane).
+Dde random_stable(int n, int ndel, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1), pos(0, 1);
+  Eigen::MatrixXd G(n, n), T = Eigen::MatrixXd::Zero(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) G(i, j) = u(rng), T(i, j) = j > i ? 0.1 * u(rng) / std::sqrt(n) : 0.0;
+  for (int i = 0; i < n; ++i) T(i, i) = -1.0 - 2.0 * pos(rng);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+  Dde d;
+  d.A0 = Q * T * Q.transpose();
+  for (int k = 0; k < ndel; ++k) {
+    Eigen::MatrixXd A(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) A(i, j) = 0.2 * u(rng) / std::sqrt(n);
+    d.A.push_back(A);
+    d.delays.push_back(0.5 + pos(rng));
+  }
+  return d;
+}
+
+/// 4 rightmost roots of random_stable(n, ndel) with a path; the worst backward error is a counter.
+void random_roots(benchmark::State& st, Path path) {
+  const Dde d = random_stable(static_cast<int>(st.range(0)), static_cast<int>(st.range(1)), 11);
+  RootsOptions o;
+  o.count = 4;
+  o.path = path;
+  double worst = 0;
+  int N = 0;
+  for (auto _ : st) {
+    RootsResult r = rightmost_roots(d, o);
+    benchmark::DoNotOptimize(r);
+    for (const auto& x : r.roots) worst = std::max(worst, x.residual);
+    N = r.order;
+    if (!r.converged) st.SkipWithError(r.message.c_str());
+  }
+  st.counters["worst_residual"] = worst;
+  st.counters["N"] = N;
+}
+void BM_Random_Auto(benchmark::State& st) { random_roots(st, Path::automatic); }
+void BM_Random_Dense(benchmark::State& st) { random_roots(st, Path::dense); }
+// Issue 11's sizes: n = 200 with 1 and 3 delays, n = 1000 with 3 delays; the dense path as the in-run baseline
+// where it is affordable on a shared machine (n = 20, 50).
+BENCHMARK(BM_Random_Auto)->ArgNames({"n", "delays"})->Args({20, 1})->Args({50, 1})->Args({200, 1})->Args({200, 3})
+    ->Args({1000, 3})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Random_Dense)->ArgNames({"n", "delays"})->Args({20, 1})->Args({50, 1})->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 
 }  // namespace
 

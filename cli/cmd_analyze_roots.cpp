@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <iostream>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -115,6 +116,16 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
     }
     panel.series = {ev, rs};
     panel.vlines.push_back({0.0, "Re s = 0"});
+    // Keep the imaginary axis inside the frame, with a margin on both sides of the points.
+    double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
+    for (const auto& sr : panel.series)
+      for (std::size_t i = 0; i < sr.x.size(); ++i)
+        xlo = std::min(xlo, sr.x[i]), xhi = std::max(xhi, sr.x[i]), ylo = std::min(ylo, sr.y[i]), yhi = std::max(yhi, sr.y[i]);
+    const double wx = std::max(xhi - xlo, 1e-3), wy = std::max(yhi - ylo, 1e-3);
+    panel.xmin = xlo - 0.05 * wx;
+    panel.xmax = xhi + 0.1 * wx;
+    panel.ymin = ylo - 0.05 * wy;
+    panel.ymax = yhi + 0.05 * wy;
     render::plot({panel}, p.vm["plot"].as<std::string>());
   }
   return 0;
@@ -178,32 +189,46 @@ int sweep(const Parsed& p, const tds::DdeSpec& spec, const std::vector<double>& 
     t.print(std::cout);
   }
   if (p.vm.count("plot")) {
-    // Fig. 9: real parts of the rightmost roots vs delay, one line per root branch (upper half plane).
+    // Fig. 9: real parts of the 4 rightmost roots vs delay, labelled by rank at each delay (rank k = the k-th
+    // largest real part in the upper half plane; a conjugate pair counts once). Ranked real parts are continuous
+    // in tau, so no line appears or vanishes when two roots swap places (branch numbers would). The plot has
+    // its own sweep with enough roots for 4 ranks, whatever --count is.
+    constexpr int kRanks = 4;
+    tds::SweepOptions popt = opt;
+    popt.roots.count = std::max(ropt.count, 2 * kRanks);
+    popt.progress = nullptr;
+    const tds::SweepResult pr = tds::sweep_roots(spec.at(0.0), loop_taus, popt);
     render::Panel panel;
-    panel.title = "Real parts of the rightmost characteristic roots (Fig. 9)";
-    panel.xlabel = spec.from_loop ? "t_d [s]" : "tau [s]";
+    panel.title = "Real parts of the 4 rightmost characteristic roots, by rank (Fig. 9)";
+    panel.xlabel = spec.from_loop ? "network delay t_d [s]" : "delay tau [s]";
     panel.ylabel = "Re s [1/s]";
-    std::map<int, render::Series> by_branch;
-    for (const auto& pt : r.points)
-      for (std::size_t k = 0; k < pt.roots.size(); ++k) {
-        if (pt.roots[k].s.imag() < 0) continue;
-        auto& s = by_branch[pt.branch[k]];
-        s.x.push_back(pt.tau);
-        s.y.push_back(pt.roots[k].s.real());
+    std::vector<render::Series> ranks(kRanks);
+    for (std::size_t i = 0; i < pr.points.size(); ++i) {
+      std::vector<double> re;
+      for (const auto& x : pr.points[i].roots)
+        if (x.s.imag() >= 0)
+          for (int m = 0; m < x.multiplicity; ++m) re.push_back(x.s.real());
+      std::sort(re.begin(), re.end(), std::greater<>());
+      for (int k = 0; k < kRanks && k < static_cast<int>(re.size()); ++k) {
+        ranks[static_cast<std::size_t>(k)].x.push_back(taus[i]);
+        ranks[static_cast<std::size_t>(k)].y.push_back(re[static_cast<std::size_t>(k)]);
       }
-    int idx = 1;
-    for (auto& [id, s] : by_branch) {
-      s.title = fmt::format("root {}", idx++);
-      s.style = "lines";
-      panel.series.push_back(s);
+    }
+    for (int k = 0; k < kRanks; ++k) {
+      auto& sr = ranks[static_cast<std::size_t>(k)];
+      sr.title = k == 0 ? "rank 1 (rightmost root)" : fmt::format("rank {}", k + 1);
+      sr.style = "lines";
+      if (!sr.x.empty()) panel.series.push_back(sr);
     }
     panel.hlines.push_back({0.0, ""});
-    // Far-left roots (small delays) would flatten the picture: show down to -20 1/s, as Fig. 9 does.
-    double lo = 0, hi = 0;
-    for (const auto& s : panel.series)
-      for (double y : s.y) lo = std::min(lo, y), hi = std::max(hi, y);
-    panel.ymin = std::max(lo, -20.0);
-    panel.ymax = hi + 0.05 * (hi - *panel.ymin) + 0.1;
+    // Far-left roots (small delays) would flatten the picture: the range is set by the rightmost rank, where
+    // the crossing is, with the other ranks shown down to 3 times its depth (at most -20 1/s, as in Fig. 9).
+    double lo1 = 0, hi = 0;
+    for (double y : panel.series.empty() ? std::vector<double>{} : panel.series.front().y) lo1 = std::min(lo1, y);
+    for (const auto& sr : panel.series)
+      for (double y : sr.y) hi = std::max(hi, y);
+    panel.ymin = std::max(3.0 * lo1 - 0.5, -20.0);
+    panel.ymax = hi + 0.08 * (hi - *panel.ymin) + 0.1;
     if (spec.single_delay()) {
       tds::CriticalOptions co;
       co.max_tau = std::max(taus.back(), 1e-9);
@@ -228,10 +253,12 @@ int cmd_analyze_roots(const Args& args) {
       "order,N", po::value<int>()->default_value(0)->value_name("N"),
       "collocation order N >= 2; 0 = raise N until the roots agree")(
       "threads", po::value<int>()->default_value(2)->value_name("N"), "worker threads of a sweep, 1..64")(
+      "method", po::value<std::string>()->default_value("auto")->value_name("M"),
+      "eigenvalue solver: dense (all eigenvalues), sparse (structured shift-invert Arnoldi) or auto")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg or FILE.png");
   auto parsed = parse(
-      args, desc, "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--format table|json|csv] [--plot FILE]",
+      args, desc, "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--method dense|sparse|auto] [--format table|json|csv] [--plot FILE]",
       "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"
       "from the plant and the PI gains: s den(s) + (Kp s + Ki) num(s) e^{-s tau} = 0 (eq. 15; DDE (16) for the\n"
       "paper's system), or of the [dde] table x' = A0 x + sum_k A_k x(t - tau_k) of the system file.\n"
@@ -242,8 +269,9 @@ int cmd_analyze_roots(const Args& args) {
       "N is raised until two orders agree to 1e-10. Fewer verified roots than requested exit 1 with the\n"
       "reason, unless the system has no more (then a note says so). Verdict: stable, marginally stable\n"
       "(simple roots on the axis, none right of it) or unstable, with the tolerance printed.\n"
-      "Dense (Eigen) for n (N+1) <= 600, sparse (UMFPACK + Arnoldi) above. Roots are sorted by real part,\n"
-      "conjugates both listed. A sweep keeps each root's identity (\"branch\") from one delay to the next.\n"
+      "--method auto: dense (Eigen) for n (N+1) <= 600, sparse above (shift-invert Arnoldi whose solves\n"
+      "need one LU of an n x n matrix per shift, from the structure of the collocation).\n"
+      "Roots are sorted by real part, conjugates both listed. A sweep keeps each root's identity (\"branch\") from one delay to the next.\n"
       "With a plant dead time, --tau is the network delay and the loop delay is tau + dead time.\n"
       "Defaults: --count 4, --order 0 (automatic), --threads 2, tau 0.2 s for the loop.",
       "  wncs analyze roots --tau 0.3\n"
@@ -259,6 +287,11 @@ int cmd_analyze_roots(const Args& args) {
   if (opt.count < 1 || opt.count > 1000) throw UsageError(fmt::format("--count must be in [1, 1000], got {}", opt.count));
   if (opt.order != 0 && (opt.order < 2 || opt.order > 2000))
     throw UsageError(fmt::format("--order must be 0 (automatic) or in [2, 2000], got {}", opt.order));
+  const std::string method = vm["method"].as<std::string>();
+  if (method == "dense") opt.path = tds::Path::dense;
+  else if (method == "sparse") opt.path = tds::Path::sparse;
+  else if (method == "auto") opt.path = tds::Path::automatic;
+  else throw UsageError(fmt::format("--method must be dense, sparse or auto, got '{}'", method.substr(0, 80)));
   const int threads = vm["threads"].as<int>();
   if (threads < 1 || threads > 64) throw UsageError(fmt::format("--threads must be in [1, 64], got {}", threads));
 

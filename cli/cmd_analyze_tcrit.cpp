@@ -21,6 +21,9 @@ using render::num;
 
 /// The paper's own figure for DDE (16): its Galerkin estimate read from Fig. 9 (section 5).
 constexpr double kPaperTcrit = 0.369;
+/// Bounds on the work a user can ask for (issue 12): --max-tau 1e308 used to hang, 1e6 printed 932k lines.
+constexpr double kMaxTauBound = 1e6;
+constexpr int kMaxCrossingsListed = 1000;
 
 double parse_positive(const std::string& s, std::string_view what) {
   char* end = nullptr;
@@ -35,7 +38,7 @@ double parse_positive(const std::string& s, std::string_view what) {
 int cmd_analyze_tcrit(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("max-tau", po::value<std::string>()->default_value("2")->value_name("T"),
-                     "list crossings for delays in [0, T] [s], T > 0")(
+                     "list crossings for delays in [0, T] [s], 0 < T <= 1e6 (at most 1000 crossings are listed)")(
       "require-tcrit", po::value<std::string>()->value_name("X"),
       "design requirement: exit 3 (requirement not met) when t_crit < X [s]");
   auto parsed = parse(args, desc, "[--max-tau T] [--require-tcrit X] [--format table|json|csv]",
@@ -60,6 +63,10 @@ int cmd_analyze_tcrit(const Args& args) {
   const auto& vm = parsed->vm;
   tds::CriticalOptions opt;
   opt.max_tau = parse_positive(vm["max-tau"].as<std::string>(), "--max-tau");
+  if (opt.max_tau > kMaxTauBound)
+    throw InputError(fmt::format("--max-tau must be <= {:g} s (the bound on the delays searched), got {}", kMaxTauBound,
+                                 vm["max-tau"].as<std::string>()));
+  opt.max_crossings = kMaxCrossingsListed;
   std::optional<double> require;
   if (vm.count("require-tcrit")) require = parse_positive(vm["require-tcrit"].as<std::string>(), "--require-tcrit");
 
@@ -92,6 +99,8 @@ int cmd_analyze_tcrit(const Args& args) {
                                 {"residual", c.residual}});
     j["stable_at_zero"] = r.stable_at_zero;
     j["max_tau"] = opt.max_tau;
+    j["crossings_truncated"] = r.truncated;
+    j["max_crossings"] = opt.max_crossings;
     j["method"] = r.method;
     if (spec.is_paper) j["paper_tau_crit"] = kPaperTcrit;
     if (sampled)
@@ -138,7 +147,12 @@ int cmd_analyze_tcrit(const Args& args) {
       t.add({num(c.tau, 10), num(c.omega, 10), c.destabilizing ? "destabilizing" : "stabilizing", num(c.re_dsdtau, 4),
              num(c.residual, 2)});
     t.print(std::cout);
+    if (r.truncated)
+      std::cout << fmt::format("(the first {} crossings only: the bound on the crossings listed; t_crit is the first)\n",
+                               opt.max_crossings);
   }
+  if (r.truncated && parsed->format != Format::table)
+    std::cerr << fmt::format("note: the first {} crossings only (the bound on the crossings listed)\n", opt.max_crossings);
 
   if (require) {
     if (!r.tau_crit && opt.max_tau < *require)

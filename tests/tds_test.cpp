@@ -469,7 +469,9 @@ TEST(Issue11_Residual, NeverPassesThroughOverflowOrUnderflow) {
   const cplx fake(-36.0554790806, 47.7293887653);
   EXPECT_FALSE(root_residual(d, fake) <= 1e-9) << root_residual(d, fake);
   const NewtonResult nr = newton_refine(d, fake);
-  if (nr.converged) EXPECT_LT(std::abs(nr.root.s + 1.0), 1e-4) << nr.root.s;  // only the true root may be accepted
+  if (nr.converged) {
+    EXPECT_LT(std::abs(nr.root.s + 1.0), 1e-4) << nr.root.s;  // only the true root may be accepted
+  }
   // A root at a large exponent that is representable: s = -1 at tau = 100 (e^{100}): residual stays tiny.
   EXPECT_LT(root_residual(double_root(100), cplx(-1, 0)), 1e-15);
   // Non-finite input is never a pass.

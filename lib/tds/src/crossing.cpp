@@ -1,6 +1,7 @@
 #include "wncs/tds/crossing.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -43,7 +44,11 @@ double rightmost_re(const Dde& d, const RootsOptions& ro) {
   RootsOptions o = ro;
   o.count = 1;
   RootsResult r = rightmost_roots(d, o);
-  return r.roots.empty() ? -INFINITY : r.roots.front().s.real();
+  // A sign judged from roots that are not all there would be a quiet wrong answer: say why instead.
+  if (!r.converged || r.roots.empty())
+    throw InputError(fmt::format("the rightmost root at delays {} could not be verified: {}",
+                                 fmt::join(d.delays, ", "), r.message.empty() ? "no root found" : r.message));
+  return r.roots.front().s.real();
 }
 
 void single_delay(const Dde& d, const CriticalOptions& opt, CriticalResult& res) {
@@ -67,11 +72,16 @@ void single_delay(const Dde& d, const CriticalOptions& opt, CriticalResult& res)
     const double omega = ev[best].imag();
     if (!(omega > 1e-12)) continue;  // omega < 0 is the mirror of the crossing at 2 pi - theta; 0 is not a crossing
     res.omegas.push_back(omega);
-    for (int k = 0;; ++k) {
+    int listed = 0;
+    for (long k = 0;; ++k) {
       const double tau_dde = (theta + two_pi * k) / omega;
       const double tau = tau_dde - opt.offset;
       if (tau > opt.max_tau) break;
       if (tau < 0) continue;
+      if (listed++ >= opt.max_crossings) {  // every frequency lists at most the bound; cut after sorting
+        res.truncated = true;
+        break;
+      }
       const Dde dk = d.with_delay(tau_dde);
       Crossing c;
       c.tau = tau;
@@ -85,6 +95,10 @@ void single_delay(const Dde& d, const CriticalOptions& opt, CriticalResult& res)
   std::sort(res.omegas.begin(), res.omegas.end());
   std::sort(res.crossings.begin(), res.crossings.end(),
             [](const Crossing& x, const Crossing& y) { return x.tau != y.tau ? x.tau < y.tau : x.omega < y.omega; });
+  if (res.crossings.size() > static_cast<std::size_t>(opt.max_crossings)) {
+    res.crossings.resize(static_cast<std::size_t>(opt.max_crossings));
+    res.truncated = true;
+  }
 }
 
 void several_delays(const Dde& d, const CriticalOptions& opt, CriticalResult& res) {
@@ -138,6 +152,7 @@ CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt) {
     throw InputError(fmt::format("the delay offset (dead time) must be finite and >= 0, got {}", opt.offset));
   if (opt.theta_grid < 64) throw InputError(fmt::format("theta_grid must be >= 64, got {}", opt.theta_grid));
   if (opt.sweep_grid < 8) throw InputError(fmt::format("sweep_grid must be >= 8, got {}", opt.sweep_grid));
+  if (opt.max_crossings < 1) throw InputError(fmt::format("max_crossings must be >= 1, got {}", opt.max_crossings));
   CriticalResult res;
   const Dde start = d.delays.size() == 1 ? d.with_delay(opt.offset) : d.with_delay(0.0);
   res.rightmost_at_zero = rightmost_re(start, opt.roots);

@@ -1,12 +1,12 @@
-// The sparse path: the collocation matrix in compressed columns, (A_N - sigma I) factored once by UMFPACK,
-// and Spectra's shift-invert Arnoldi for the eigenvalues nearest sigma (Spectra's OpType concept).
+// The shift-invert path: Spectra's shift-invert Arnoldi for the eigenvalues of the collocation matrix nearest
+// sigma (Spectra's OpType concept), each solve through the structure of the collocated generator: one LU of an
+// n x n matrix per shift (issue 11; it replaced UMFPACK's sparse LU of the whole n (N + 1) matrix).
 // GCC 12 reports a false -Wuse-after-free inside Eigen's Memory.h when inlining Spectra's Hessenberg code
 // (a known GCC 12 false positive); it must be silenced before Eigen is first included in this file.
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
 #pragma GCC diagnostic ignored "-Wuse-after-free"
 #endif
 #include <fmt/format.h>
-#include <umfpack.h>
 
 #include <Spectra/GenEigsRealShiftSolver.h>
 #include <stdexcept>
@@ -18,67 +18,84 @@ namespace wncs::tds::detail {
 
 namespace {
 
-/// y = (A - sigma I)^{-1} x with UMFPACK's sparse LU (the OpType of Spectra::GenEigsRealShiftSolver).
-class UmfpackShiftSolve {
+/// y = (A_N - sigma I)^{-1} x for the collocation matrix A_N, from its structure (the structure infinite Arnoldi
+/// and TDS-STABIL exploit): block rows 1..N are (D (x) I), so with D^ = D[1:N, 1:N], d0 = D[1:N, 0],
+/// W = (D^ - sigma I)^{-1} and w = W d0, the blocks 1..N of the solution are X = Y W^T - x0 w^T, and block 0
+/// solves the n x n system (A0 - sigma I + sum_k c_k A_k) x0 = y0 - sum_k A_k (Y v_k), c_k = l_0k - l_k^T w,
+/// v_k = W^T l_k (l_k: the Lagrange weights at -tau_k). c_k -> e^{-sigma tau_k} as N grows: the n x n matrix is
+/// the collocated characteristic matrix -Delta_N(sigma). One LU of it per shift, then O(n^2 + n N^2) per solve
+/// (instead of a sparse LU of the whole n (N + 1) matrix, which fills in).
+class StructuredShiftSolve {
  public:
   using Scalar = double;
-  explicit UmfpackShiftSolve(const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& A) : A_(A) {}
-  UmfpackShiftSolve(const UmfpackShiftSolve&) = delete;
-  UmfpackShiftSolve& operator=(const UmfpackShiftSolve&) = delete;
-  ~UmfpackShiftSolve() { release(); }
-
-  Eigen::Index rows() const { return A_.rows(); }
-  Eigen::Index cols() const { return A_.cols(); }
+  StructuredShiftSolve(const Dde& d, int N) : d_(d), N_(N), n_(d.dim()), g_(cheb_grid(N, d.max_delay())) {
+    for (double t : d.delays) {
+      const Eigen::VectorXd l = lagrange_at(g_, -t);
+      l0_.push_back(l[0]);
+      l_.push_back(l.tail(N));
+    }
+  }
+  Eigen::Index rows() const { return static_cast<Eigen::Index>(n_) * (N_ + 1); }
+  Eigen::Index cols() const { return rows(); }
 
   void set_shift(double sigma) {
-    release();
-    Eigen::SparseMatrix<double, Eigen::ColMajor, int> I(A_.rows(), A_.cols());
-    I.setIdentity();
-    S_ = A_ - sigma * I;
-    S_.makeCompressed();
-    void* symbolic = nullptr;
-    int st = umfpack_di_symbolic(static_cast<int>(S_.rows()), static_cast<int>(S_.cols()), S_.outerIndexPtr(),
-                                 S_.innerIndexPtr(), S_.valuePtr(), &symbolic, nullptr, nullptr);
-    if (st != UMFPACK_OK) throw std::runtime_error(fmt::format("UMFPACK symbolic factorisation failed ({})", st));
-    st = umfpack_di_numeric(S_.outerIndexPtr(), S_.innerIndexPtr(), S_.valuePtr(), symbolic, &numeric_, nullptr, nullptr);
-    umfpack_di_free_symbolic(&symbolic);
-    if (st != UMFPACK_OK) {
-      numeric_ = nullptr;
-      throw std::runtime_error(fmt::format("UMFPACK numeric factorisation failed ({}): the shift is an eigenvalue", st));
+    Eigen::MatrixXd Dh = g_.D.bottomRightCorner(N_, N_);
+    Dh.diagonal().array() -= sigma;
+    Eigen::PartialPivLU<Eigen::MatrixXd> dlu(Dh);
+    W_ = dlu.inverse();
+    if (!W_.allFinite()) throw std::runtime_error("the shift is an eigenvalue of the differentiation block");
+    const Eigen::VectorXd w = W_ * g_.D.col(0).tail(N_);
+    wt_ = w.transpose();
+    Eigen::MatrixXd K = d_.A0;
+    K.diagonal().array() -= sigma;
+    v_.clear();
+    for (std::size_t k = 0; k < d_.A.size(); ++k) {
+      const double c = l0_[k] - l_[k].dot(w);
+      K += c * d_.A[k];
+      v_.push_back(W_.transpose() * l_[k]);
     }
+    lu_.compute(K);
+    // A singular block-0 matrix means sigma is (numerically) an eigenvalue: let the caller nudge the shift.
+    const double piv = lu_.matrixLU().diagonal().cwiseAbs().minCoeff();
+    if (!(piv > 1e-14 * std::max(1.0, K.cwiseAbs().maxCoeff())))
+      throw std::runtime_error("the shift is an eigenvalue of the collocation matrix");
+    Wt_ = W_.transpose();
   }
 
   void perform_op(const double* x_in, double* y_out) const {
-    umfpack_di_solve(UMFPACK_A, S_.outerIndexPtr(), S_.innerIndexPtr(), S_.valuePtr(), y_out, x_in, numeric_, nullptr,
-                     nullptr);
+    const Eigen::Map<const Eigen::MatrixXd> Y(x_in, n_, N_ + 1);
+    Eigen::Map<Eigen::MatrixXd> X(y_out, n_, N_ + 1);
+    const auto Yt = Y.rightCols(N_);
+    Eigen::VectorXd rhs = Y.col(0);
+    for (std::size_t k = 0; k < d_.A.size(); ++k) rhs.noalias() -= d_.A[k] * (Yt * v_[k]);
+    X.col(0) = lu_.solve(rhs);
+    X.rightCols(N_).noalias() = Yt * Wt_;
+    X.rightCols(N_).noalias() -= X.col(0) * wt_;
   }
 
  private:
-  void release() {
-    if (numeric_) umfpack_di_free_numeric(&numeric_);
-    numeric_ = nullptr;
-  }
-  const Eigen::SparseMatrix<double, Eigen::ColMajor, int>& A_;
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> S_;
-  void* numeric_ = nullptr;
+  const Dde& d_;
+  int N_, n_;
+  ChebGrid g_;
+  std::vector<double> l0_;
+  std::vector<Eigen::VectorXd> l_, v_;
+  Eigen::MatrixXd W_, Wt_;
+  Eigen::RowVectorXd wt_;
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu_;
 };
 
 }  // namespace
 
 std::vector<cplx> sparse_eigenvalues(const Dde& d, int N, int nev, double sigma) {
   const int size = d.dim() * (N + 1);
-  const auto trip = collocation_triplets(d, N);
-  Eigen::SparseMatrix<double, Eigen::ColMajor, int> A(size, size);
-  A.setFromTriplets(trip.begin(), trip.end());
-  A.makeCompressed();
   nev = std::min(nev, size - 3);
   if (nev < 1) throw InputError(fmt::format("the sparse path needs n (N + 1) >= 4, got {}", size));
   const int ncv = std::min(size, std::max(2 * nev + 1, nev + 20));
-  UmfpackShiftSolve op(A);
+  StructuredShiftSolve op(d, N);
   // Try the requested shift, then nudge it if it happens to be an eigenvalue.
   for (double shift : {sigma, sigma + 1e-3 * (1.0 + std::abs(sigma)), sigma - 0.0137 * (1.0 + std::abs(sigma))}) {
     try {
-      Spectra::GenEigsRealShiftSolver<UmfpackShiftSolve> eigs(op, nev, ncv, shift);
+      Spectra::GenEigsRealShiftSolver<StructuredShiftSolve> eigs(op, nev, ncv, shift);
       eigs.init();
       eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
       if (eigs.info() != Spectra::CompInfo::Successful) continue;

@@ -25,6 +25,7 @@ struct CriticalOptions {
   double offset = 0.0;      ///< >= 0 delay always present (the plant's dead time): DDE delay = tau + offset
   int theta_grid = 2048;    ///< >= 64 points on the unit circle (one delay)
   int sweep_grid = 200;     ///< >= 8 points on the alpha ray (several delays)
+  int max_crossings = 1000; ///< >= 1: at most this many crossings are listed (the smallest delays first)
   RootsOptions roots;       ///< for the stability check at the smallest delay and the several-delay sweep
 };
 
@@ -44,6 +45,7 @@ struct CriticalResult {
   std::vector<Crossing> crossings; ///< sorted by tau
   std::vector<double> omegas;      ///< the distinct crossing frequencies (one delay)
   std::string method;              ///< "exact crossing conditions" or "sweep + bisection"
+  bool truncated = false;          ///< more crossings lie below max_tau than max_crossings: the list is cut
 };
 
 /// Critical delay and crossings of `d` (one or more delays; validated; throws InputError for bad options).

@@ -17,11 +17,13 @@ option(WNCS_FIRMWARE_TESTS "Run the firmware tests (avr-gcc, simavr, arm-none-ea
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(WNCS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # float-cast-overflow: a double out of an integer's range cast to it (e.g. a huge count or horizon) is UB;
+  # it is not part of -fsanitize=undefined in Clang, so it is named.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
   # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++'s <regex> and <functional> once the
   # sanitizers instrument them (GCC's manual warns of this); the Release build keeps the warning on.
   add_compile_options(-Wno-maybe-uninitialized)
-  add_link_options(-fsanitize=address,undefined)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(PkgConfig REQUIRED)

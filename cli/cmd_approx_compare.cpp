@@ -87,7 +87,9 @@ int cmd_approx_compare(const Args& args) {
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
   approx::CompareOptions opt;
-  opt.taus = parse_number_list(vm["tau"].as<std::string>(), "--tau");
+  opt.taus.clear();
+  for (const auto& w : parse_word_list(vm["tau"].as<std::string>())) opt.taus.push_back(parse_duration(w, "--tau"));
+  if (opt.taus.empty()) throw UsageError("--tau must be a comma-separated list of delays");
   for (double t : opt.taus)
     if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
   if (vm.count("series")) {
@@ -106,11 +108,11 @@ int cmd_approx_compare(const Args& args) {
   }
   const std::string h = vm["horizon"].as<std::string>();
   if (h != "inf") {
-    const double hv = parse_number(h, "--horizon");
+    const double hv = parse_duration(h, "--horizon");
     if (!(hv > 0)) throw InputError(fmt::format("--horizon must be > 0 s or inf, got {}", h));
     opt.ise.horizon = hv;
   }
-  opt.ise.fallback_horizon = parse_number(vm["fallback-horizon"].as<std::string>(), "--fallback-horizon");
+  opt.ise.fallback_horizon = parse_duration(vm["fallback-horizon"].as<std::string>(), "--fallback-horizon");
   if (!(opt.ise.fallback_horizon > 0))
     throw InputError(fmt::format("--fallback-horizon must be > 0 s, got {}", opt.ise.fallback_horizon));
   if (vm.count("average-over")) {
@@ -118,7 +120,7 @@ int cmd_approx_compare(const Args& args) {
     for (double t : opt.average_taus)
       if (t < 0) throw InputError(fmt::format("--average-over: every delay must be >= 0 s, got {}", t));
   }
-  const double plot_tau = parse_number(vm["plot-tau"].as<std::string>(), "--plot-tau");
+  const double plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
   if (!(plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", plot_tau));
 
   const approx::CompareResult res = approx::compare(opt, &cfg);

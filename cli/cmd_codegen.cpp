@@ -88,8 +88,8 @@ int cmd_codegen(const Args& args) {
 
   Config cfg = load_config(*parsed);
   codegen::FirmwareOptions opt = codegen::options_from_config(cfg);
-  opt.target = codegen::target_by_name(vm["target"].as<std::string>());
-  opt.node = codegen::node_by_name(vm["node"].as<std::string>());
+  opt.target = usage_choice([&] { return codegen::target_by_name(vm["target"].as<std::string>()); });
+  opt.node = usage_choice([&] { return codegen::node_by_name(vm["node"].as<std::string>()); });
   if (vm.count("series")) opt.series = vm["series"].as<std::string>();
   if (vm.count("name")) opt.name = vm["name"].as<std::string>();
   codegen::Firmware fw = codegen::generate(cfg, opt);

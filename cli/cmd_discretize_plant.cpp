@@ -83,7 +83,7 @@ int cmd_discretize_plant(const Args& args) {
     methods = {discretize::Method::zoh, discretize::Method::tustin, discretize::Method::euler,
                discretize::Method::backward_diff};
   else
-    methods = {discretize::method_from_name(mname, "--method")};
+    methods = {usage_choice([&] { return discretize::method_from_name(mname, "--method"); })};
   std::vector<DiscreteTf> out;
   for (auto m : methods) out.push_back(discretize::discretize_plant(sys.plant, T, m));
 

@@ -82,7 +82,7 @@ int cmd_simulate(const Args& args) {
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
-      "threads", po::value<unsigned>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
+      "threads", po::value<int>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
       "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t,event,seq (input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
@@ -118,16 +118,17 @@ int cmd_simulate(const Args& args) {
   std::string scen;
   if (vm.count("scenario")) {
     scen = vm["scenario"].as<std::string>();
-    o = sim::scenario(scen, o);
+    o = usage_choice([&] { return sim::scenario(scen, o); });
   }
-  if (vm.count("predictor")) o.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
+  if (vm.count("predictor"))
+    o.predictor = usage_choice([&] { return sim::predictor_from_name(vm["predictor"].as<std::string>()); });
   if (vm.count("series")) o.series = vm["series"].as<std::string>();
   if (vm.count("tm")) {
-    o.tm_fixed = parse_number(vm["tm"].as<std::string>(), "--tm");
+    o.tm_fixed = parse_duration(vm["tm"].as<std::string>(), "--tm");
     if (o.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
   }
   if (vm.count("tm-initial")) {
-    o.tm_initial = parse_number(vm["tm-initial"].as<std::string>(), "--tm-initial");
+    o.tm_initial = parse_duration(vm["tm-initial"].as<std::string>(), "--tm-initial");
     if (!(o.tm_initial >= 0 && o.tm_initial <= 3600))
       throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", o.tm_initial));
   }
@@ -144,7 +145,7 @@ int cmd_simulate(const Args& args) {
   }
   if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
   if (vm.count("duration")) {
-    o.duration = parse_number(vm["duration"].as<std::string>(), "--duration");
+    o.duration = parse_duration(vm["duration"].as<std::string>(), "--duration");
     if (!(o.duration > 0 && o.duration <= 3600)) throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
   }
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
@@ -155,7 +156,10 @@ int cmd_simulate(const Args& args) {
     runs = vm["runs"].as<int>();
     if (runs < 1 || runs > 1000000) throw InputError(fmt::format("--runs must be in [1, 1000000], got {}", runs));
   }
-  unsigned threads = vm.count("threads") ? vm["threads"].as<unsigned>() : 0u;
+  const int threads_opt = vm.count("threads") ? vm["threads"].as<int>() : 0;
+  if (threads_opt < 0 || threads_opt > 1024)
+    throw UsageError(fmt::format("--threads must be in [0, 1024] (0: all cores), got {}", threads_opt));
+  const unsigned threads = static_cast<unsigned>(threads_opt);
 
   // The single run (seed --seed) is always computed: it feeds --csv, --events and --plot, and validates options.
   // Output targets are checked before the work; every output is staged, then all are committed
@@ -164,6 +168,18 @@ int cmd_simulate(const Args& args) {
   if (vm.count("events")) check_output_target(vm["events"].as<std::string>(), "--events");
   if (vm.count("plot")) render::check_plot_path(vm["plot"].as<std::string>());
   const sim::SimResult one = sim::simulate(sys, o);
+  {
+    // Backstop (issue 12): a NaN or inf never reaches an output with exit 0.
+    const auto& m = one.metrics;
+    bool finite = true;
+    for (double v : {m.iae, m.ise, m.overshoot_percent, m.settling_time, m.steady_state_error, m.duty_min_percent,
+                     m.duty_max_percent, m.saturation_percent, m.tail_peak_to_peak, m.prev_peak_to_peak})
+      finite = finite && std::isfinite(v);
+    for (double v : one.trace.y) finite = finite && std::isfinite(v);
+    if (!finite)
+      throw InputError("simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
+                       "sampling period is ill-conditioned or the loop diverges beyond double range");
+  }
   OutputSet outputs;
   if (vm.count("csv")) outputs.add(vm["csv"].as<std::string>(), write_series_csv(one.trace), "--csv");
   if (vm.count("events")) outputs.add(vm["events"].as<std::string>(), write_events_csv(one.events), "--events");

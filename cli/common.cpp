@@ -2,6 +2,7 @@
 
 #include "wncs/core/number.hpp"
 #include "wncs/core/output.hpp"
+#include "wncs/core/text.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -62,7 +63,15 @@ Config load_config(const Parsed& p) {
 
 double parse_number(const std::string& s, std::string_view what) {
   auto v = parse_finite(s);
-  if (!v) throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, s));
+  if (!v) throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, echo(s)));
+  return *v;
+}
+
+double parse_duration(const std::string& s, std::string_view what) {
+  auto v = wncs::parse_duration(s);
+  if (!v)
+    throw UsageError(fmt::format("{} must be a duration: seconds, or a number with a unit s, ms or us (20ms), got '{}'",
+                                 what, echo(s)));
   return *v;
 }
 

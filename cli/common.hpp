@@ -47,10 +47,23 @@ std::vector<double> parse_number_list(const std::string& s, std::string_view wha
 std::vector<std::string> parse_word_list(const std::string& s);
 /// A finite number from an option value; throws UsageError naming the option.
 double parse_number(const std::string& s, std::string_view what);
+/// A duration in seconds from an option value ("0.02", "20ms", "500us"); throws UsageError naming the option.
+double parse_duration(const std::string& s, std::string_view what);
 
 /// Write `content` to `path` atomically (lib/core output.hpp: regular files only, mkstemp temporary
 /// file + rename, so a failure never leaves half a file); "-" writes to standard output.
 void write_file_atomic(const std::string& path, const std::string& content);
+
+/// Look up an option's choice (`f` throws InputError for an unknown name): an unknown choice on the
+/// command line is a usage error (exit 2), like any other bad option.
+template <class F>
+auto usage_choice(F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

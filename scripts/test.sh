@@ -20,4 +20,11 @@ cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON -DWNCS_BUIL
 cmake --build build-asan -j"$jobs"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs"
+
+stage "Parser fuzzing under ASan+UBSan (tests/fuzz, about a minute)"
+# Five targets (system file, sysid CSV, event log, delay trace, delay spec) share 60 s; a fresh seed
+# each run (printed, so a failure can be replayed with --seed).
+seed=${WNCS_FUZZ_SEED:-$(date +%s)}
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  build-asan/tests/fuzz/wncs_fuzz --target all --seconds 60 --seed "$seed"
 stage "done"

@@ -24,3 +24,6 @@ endforeach()
 if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
+
+# The parsers' mutation fuzzer (issue 12).
+add_subdirectory(fuzz)

@@ -193,6 +193,36 @@ TEST(Approx_Ise, FiniteHorizonAgreesWithQuadratureAndConvergesToTheInfiniteOne) 
   }
 }
 
+TEST(Approx_Ise, AnyHorizonIsExactOrRefused) {
+  // issue 12: --horizon 1e15 gave a negative ISE for pade (the doubling of e^{F l} over 2^55 pieces lost
+  // every digit) and 1e308 an int overflow. The reference is the quadrature of the step error up to
+  // where its tail is below 1e-18 (quadrature_ise above), independent of both Van Loan and Lyapunov.
+  for (const auto& a : stable_series()) {
+    const double q = quadrature_ise(a, 1.0);
+    for (double h : {1e3, 1e15, 1e300, 1.7e308}) {
+      IseOptions o;
+      o.horizon = h;
+      const IseResult r = ise(a, 1.0, o);
+      ASSERT_TRUE(r.value.has_value()) << a.name << " h=" << h << ": " << r.reason;
+      EXPECT_NEAR(*r.value, q, 1e-9 * q) << a.name << " h=" << h;
+      EXPECT_EQ(r.horizon, h);
+    }
+  }
+  // Marshall is marginal: its ISE grows with h; over a horizon too long to integrate exactly it is refused.
+  IseOptions o;
+  o.horizon = 1e15;
+  const IseResult m = ise(series_by_name("marshall"), 1.0, o);
+  EXPECT_FALSE(m.value.has_value());
+  EXPECT_NE(m.reason.find("too long"), std::string::npos) << m.reason;
+  o.horizon = 1e308;
+  o.fallback_horizon = 1e308;
+  const IseResult mf = ise(series_by_name("marshall"), 1.0, o);
+  EXPECT_FALSE(mf.value.has_value());
+  o.horizon.reset();
+  const IseResult fb = ise(series_by_name("marshall"), 1.0, o);
+  EXPECT_FALSE(fb.finite_value.has_value());  // no inexact fallback value either
+}
+
 TEST(Approx_Ise, ScalesLinearlyInTau) {
   // ISE(tau) = tau ISE(1) for every scale-free series (time scaling t -> t / tau). The left side is
   // computed from G(s) with its coefficients formed in s (num_s, den_s), not from the scaled realisation.

@@ -57,10 +57,10 @@ TEST(Cli_Codegen, WritesRefusesForcesAndChecks) {
 TEST(Cli_Codegen, BadInputWritesNothing) {
   fs::path dir = fs::path(wncs::test::temp_dir()) / "none";
   auto t = run_wncs({"codegen", "--target", "mega", "--out", dir.string()});
-  EXPECT_EQ(t.exit_code, 1);
+  EXPECT_EQ(t.exit_code, 2);  // an unknown choice is a usage error
   EXPECT_NE(t.err.find("uno, due"), std::string::npos);
   auto n = run_wncs({"codegen", "--target", "uno", "--node", "sensor", "--out", dir.string()});
-  EXPECT_EQ(n.exit_code, 1);
+  EXPECT_EQ(n.exit_code, 2);
   EXPECT_NE(n.err.find("controller, plant, relay"), std::string::npos);
   auto missing = run_wncs({"codegen", "--out", dir.string()});
   EXPECT_EQ(missing.exit_code, 2);

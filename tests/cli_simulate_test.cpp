@@ -86,8 +86,6 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
       {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim3.toml", "[sim]\nduplicate = 2\n")}, "sim.duplicate"},
-      {{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
-      {{"simulate", "--predictor", "smith"}, "none, csp, asp"},
       {{"simulate", "--series", "nope"}, "nope"},
       {{"simulate", "--duration", "0"}, "--duration"},
       {{"simulate", "--runs", "0"}, "--runs"},
@@ -102,6 +100,13 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
     EXPECT_EQ(r.exit_code, 1) << c.args.back() << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty());
+  }
+  // An unknown choice on the command line is a usage error (exit 2), like any bad option.
+  for (const Case& c : std::vector<Case>{{{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
+                                         {{"simulate", "--predictor", "smith"}, "none, csp, asp"}}) {
+    auto r = run_wncs(c.args);
+    EXPECT_EQ(r.exit_code, 2) << c.args.back() << ": " << r.err;
+    EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
   }
   std::string dir = wncs::test::temp_dir();
   auto r = run_wncs({"simulate", "--loss", "2", "--csv", dir + "/x.csv"});

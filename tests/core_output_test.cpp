@@ -12,6 +12,7 @@
 
 #include "test_support.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
 #include "wncs/core/output.hpp"
 #include "wncs/core/text.hpp"
 
@@ -148,4 +149,16 @@ TEST(CoreText, EchoShortensAndEscapes) {
   EXPECT_EQ(wncs::echo("a\nb\tc\x01"), "a\\nb\\tc\\x01");
   EXPECT_EQ(wncs::echo(std::string(100, 'x')), std::string(80, 'x') + "...");
   EXPECT_EQ(wncs::echo("plain"), "plain");
+}
+
+TEST(CoreNumber, ParseDurationReadsSecondsAndUnitSuffixes) {
+  using wncs::parse_duration;
+  EXPECT_EQ(*parse_duration("20ms"), 0.02);  // the same double as the literal: 20 / 1000 is correctly rounded
+  EXPECT_EQ(*parse_duration("0.02s"), 0.02);
+  EXPECT_EQ(*parse_duration("20000us"), 0.02);
+  EXPECT_EQ(*parse_duration("20 ms"), 0.02);
+  EXPECT_EQ(*parse_duration("0.02"), 0.02);
+  EXPECT_EQ(*parse_duration("-1s"), -1.0);  // the sign is the caller's range check
+  for (const char* bad : {"", "ms", "s", "20m", "20 parsecs", "20ms5", "1e400ms", "nans", "inf", "20mss"})
+    EXPECT_FALSE(parse_duration(bad).has_value()) << bad;
 }

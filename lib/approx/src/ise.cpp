@@ -46,9 +46,9 @@ struct VanLoan {
 VanLoan van_loan(const Mat& F, const Mat& Q, double L) {
   const Eigen::Index N = F.rows();
   const double norm = F.cwiseAbs().colwise().sum().maxCoeff() * L;
+  // Callers keep norm <= kMaxSpan (ise_ss refuses longer horizons), so k <= 31 and the int cast is exact.
   int k = 0;
-  if (norm > 0.5) k = static_cast<int>(std::ceil(std::log2(norm / 0.5)));
-  k = std::min(k, 60);
+  if (norm > 0.5) k = static_cast<int>(std::ceil(std::log2(std::min(norm, 0.5 * std::ldexp(1.0, 60)) / 0.5)));
   const double l = std::ldexp(L, -k);
   Mat M = Mat::Zero(2 * N, 2 * N);
   M.topLeftCorner(N, N) = -F.transpose() * l;
@@ -70,6 +70,10 @@ void check_tau(double tau) {
   if (!std::isfinite(tau) || tau < 0)
     throw InputError(fmt::format("tau must be a finite delay >= 0 s, got {}", tau));
 }
+
+// The longest span ||F||_1 h integrated by doubling: each of the k = log2(2 ||F|| h) squarings of
+// e^{F l} at most doubles its relative error, so 2^31 eps ~ 5e-7 bounds it.
+constexpr double kMaxSpan = 0.5 * 2147483648.0;
 
 void check_options(const IseOptions& opt) {
   if (opt.horizon && !(*opt.horizon > 0) && !std::isinf(*opt.horizon))
@@ -115,6 +119,8 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
 
   // Finite-horizon value over h (also for unstable or marginal systems): head + Van Loan tail.
   auto finite = [&](double h, double* head_out) {
+    if (!(F.cwiseAbs().colwise().sum().maxCoeff() * std::max(tau, h - tau) <= kMaxSpan))
+      return std::numeric_limits<double>::quiet_NaN();  // not exact: the caller reports no value
     const double h0 = std::min(h, tau);
     VanLoan head = van_loan(F, Cz * Cz.transpose(), h0);
     const double head_v = z0.dot(head.gram * z0);
@@ -128,6 +134,28 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
   };
 
   if (!infinite) {
+    // A stable series whose error has decayed by e^-40 (from its slowest pole) before h: the ISE over
+    // [0, h] equals the infinite-horizon one to far below double precision, which is computed exactly
+    // (Lyapunov) rather than by doubling the exponential over a huge span (that lost all digits at
+    // h = 1e15 s and gave a negative ISE).
+    double alpha = std::numeric_limits<double>::infinity();
+    for (const auto& p : poles) alpha = std::min(alpha, -p.real());
+    if (r.stability == Stability::stable && alpha > 0 && (r.horizon - tau) * alpha > 40.0) {
+      IseOptions inf_opt = opt;
+      inf_opt.horizon.reset();
+      IseResult full = ise_ss(ss, poles, tau, inf_opt);
+      if (full.value) {
+        full.horizon = r.horizon;
+        return full;
+      }
+    }
+    const double span = F.cwiseAbs().colwise().sum().maxCoeff() * std::max(tau, r.horizon - tau);
+    if (!(span <= kMaxSpan)) {
+      r.reason = fmt::format("the ISE over [0, {} s] cannot be computed exactly: the horizon is too long for this "
+                             "series (use --horizon inf, or a horizon below {:.3g} s)",
+                             r.horizon, kMaxSpan / F.cwiseAbs().colwise().sum().maxCoeff());
+      return r;
+    }
     const double v = finite(r.horizon, &r.head);
     if (std::isfinite(v)) r.value = v;
     else r.reason = fmt::format("the ISE over [0, {} s] overflows (an unstable series over a long horizon)", r.horizon);
@@ -154,7 +182,8 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
   if (std::abs(dc - 1.0) > 1e-9) {
     r.reason = fmt::format("DC gain {} != 1: the step error tends to {} and its integral grows without bound", dc, dc - 1.0);
     r.finite_horizon = opt.fallback_horizon;
-    r.finite_value = finite(opt.fallback_horizon, nullptr);
+    const double v = finite(opt.fallback_horizon, nullptr);
+    if (std::isfinite(v)) r.finite_value = v;
     return r;
   }
   if (n == 0) {

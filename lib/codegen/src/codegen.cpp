@@ -58,6 +58,9 @@ std::string replace_all(std::string s, std::string_view from, std::string_view t
 
 /// A float literal that reads back as exactly the same float.
 std::string float_lit(float v) {
+  // Backstop: "inf.0f" does not compile and a flushed-to-zero gain is refused at init (issue 12).
+  if (!std::isfinite(v) || (v != 0.0f && std::fabs(v) < FLT_MIN))
+    throw InputError(fmt::format("a firmware constant ({:.6g}) is not a finite, normal binary32 float", static_cast<double>(v)));
   std::string s = fmt::format("{:.9g}", static_cast<double>(v));
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s + "f";
@@ -259,6 +262,7 @@ Firmware generate(const Config& cfg, const FirmwareOptions& opt) {
   so.setpoint = sys.pi.setpoint;
   so.config = &cfg;
   if (!opt.series.empty()) so.series = opt.series;
+  sim::validate_binary32(sys, so);  // the same float check simulate runs (the boards compute in float)
 
   std::string source = std::filesystem::path(cfg.source()).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));

@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <set>
@@ -54,9 +56,15 @@ std::string write_firmware(const Firmware& fw, const std::string& out_dir, bool 
   if (exists && !force)
     throw InputError(fmt::format("output folder {} exists; refusing to overwrite it (use --force to replace it)",
                                  target.string()));
-  fs::path tmp = unique_sibling(out, fw.name, "tmp");
+  // The staging folder is made by mkdtemp (atomic, never an existing path or a planted symlink).
+  std::string tmpl = (out / fmt::format(".{}.tmp-XXXXXX", fw.name)).string();
+  if (!::mkdtemp(tmpl.data()))
+    throw InputError(fmt::format("cannot create a staging folder in {}: {}", out.string(), std::strerror(errno)));
+  fs::path tmp(tmpl);
   try {
     for (const auto& f : fw.files) write_text(tmp / f.path, f.content);
+    fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
+                             fs::perms::others_read | fs::perms::others_exec);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

@@ -2,12 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <cerrno>
 #include <cmath>
+#include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <toml++/toml.h>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
+#include "wncs/core/text.hpp"
 
 namespace wncs {
 
@@ -60,23 +65,39 @@ Config Config::from_string(std::string_view text, std::string source) {
   bool blank = true;
   for (char ch : text)
     if (!std::isspace(static_cast<unsigned char>(ch))) blank = false;
-  if (blank) throw InputError(fmt::format("{}: the system file is empty", impl->source));
+  if (blank) throw InputError(fmt::format("{}: the system file is empty", echo(impl->source)));
   try {
     impl->root = toml::parse(text, impl->source);
   } catch (const toml::parse_error& e) {
-    throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", impl->source, e.source().begin.line,
-                                 e.source().begin.column, e.description()));
+    throw InputError(fmt::format("{}:{}:{}: malformed TOML: {}", echo(impl->source), e.source().begin.line,
+                                 e.source().begin.column, echo(e.description(), 200)));
   }
   return Config(std::move(impl));
 }
 
 Config Config::from_file(const std::string& path) {
+  // A system file is small: read at most kMaxSystemFile bytes (so --config /dev/zero cannot exhaust
+  // memory), and say what the path is when it is not a regular file.
+  constexpr std::size_t kMaxSystemFile = 4u << 20;
+  std::error_code ec;
+  const auto st = std::filesystem::status(path, ec);
+  if (std::filesystem::is_directory(st))
+    throw InputError(fmt::format("cannot read system file '{}': Is a directory", echo(path)));
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(fmt::format("cannot open system file '{}'", path));
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(fmt::format("cannot read system file '{}'", path));
-  return from_string(ss.str(), path);
+  if (!in) throw InputError(fmt::format("cannot open system file '{}': {}", echo(path), std::strerror(errno)));
+  std::string text;
+  char buf[65536];
+  while (in) {
+    in.read(buf, sizeof buf);
+    text.append(buf, static_cast<std::size_t>(in.gcount()));
+    if (text.size() > kMaxSystemFile)
+      throw InputError(fmt::format("system file '{}' is larger than {} MB; a system file is a short text file",
+                                   echo(path), kMaxSystemFile >> 20));
+  }
+  if (in.bad()) throw InputError(fmt::format("cannot read system file '{}'", echo(path)));
+  if (text.find('\0') != std::string::npos)
+    throw InputError(fmt::format("system file '{}' holds NUL bytes: it is not a text file", echo(path)));
+  return from_string(text, path);
 }
 
 std::string_view Config::builtin_default_text() { return kPaperToml; }
@@ -95,8 +116,8 @@ bool Config::has(std::string_view key) const { return find(impl_->root, key) != 
 
 std::string Config::where(std::string_view key) const {
   const toml::node* n = find(impl_->root, key);
-  if (n && n->source().begin.line > 0) return fmt::format(" (in {}:{})", impl_->source, n->source().begin.line);
-  return fmt::format(" (in {})", impl_->source);
+  if (n && n->source().begin.line > 0) return fmt::format(" (in {}:{})", echo(impl_->source), n->source().begin.line);
+  return fmt::format(" (in {})", echo(impl_->source));
 }
 
 void Config::fail(std::string_view key, std::string_view message) const {
@@ -117,6 +138,29 @@ std::optional<double> Config::number_opt(std::string_view key, const Range& r) c
   double v = as_number(*this, key, *n);
   if (!r.contains(v)) fail(key, fmt::format("{}, got {}", r.describe(), fmt_num(v)));
   return v;
+}
+
+std::optional<double> Config::duration_opt(std::string_view key, const Range& r) const {
+  const toml::node* n = find(impl_->root, key);
+  if (!n) return std::nullopt;
+  double v = 0;
+  if (auto str = n->as_string()) {
+    auto d = parse_duration(str->get());
+    if (!d) fail(key, fmt::format("must be a duration: seconds, or a number with a unit s, ms or us (\"20ms\"), got "
+                                  "'{}'",
+                                  echo(str->get())));
+    v = *d;
+  } else if (n->is_number()) {
+    v = as_number(*this, key, *n);
+  } else {
+    fail(key, "must be a duration: seconds, or a string with a unit s, ms or us (\"20ms\")");
+  }
+  if (!r.contains(v)) fail(key, fmt::format("{} s, got {} s", r.describe(), fmt_num(v)));
+  return v;
+}
+
+double Config::duration(std::string_view key, double fallback, const Range& r) const {
+  return duration_opt(key, r).value_or(fallback);
 }
 
 double Config::number(std::string_view key, double fallback, const Range& r) const {

@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "wncs/core/error.hpp"
 #include "wncs/core/state_space.hpp"
 
@@ -61,6 +64,33 @@ TransferFunction read_state_space(const Config& cfg) {
 }
 }  // namespace
 
+namespace {
+/// Longest duration a key may hold (dead time, sampling period): one day.
+constexpr double kMaxDuration = 86400.0;
+/// Highest plant order: the commands' dense algorithms (collocation, Faddeev-LeVerrier, roots) are
+/// meant for small models; order 200 ran for hours.
+constexpr int kMaxOrder = 20;
+
+/// An ill-conditioned plant gives answers that are wrong without a word (den = [1e-20, 1, 3.888]
+/// has a spurious pole at -1e20 whose ZOH overflows): refuse it with the reason.
+void check_conditioning(const Config& cfg, const TransferFunction& tf) {
+  const char* key = cfg.has("plant.A") ? "plant.A" : "plant.den";
+  if (tf.den.degree() > kMaxOrder)
+    cfg.fail(key, fmt::format("gives a plant of order {}; at most {} is supported", tf.den.degree(), kMaxOrder));
+  double biggest = 0, all = 0;
+  for (double c : tf.den.c) biggest = std::max(biggest, std::abs(c));
+  all = biggest;
+  for (double c : tf.num.c) all = std::max(all, std::abs(c));
+  if (!std::isfinite(all) || all > 1e150)
+    cfg.fail(key, "has coefficients so large that the computations overflow; rescale the plant");
+  const std::size_t n = tf.den.c.size();
+  if (n >= 2 && std::abs(tf.den.lead()) < 1e-12 * biggest)
+    cfg.fail(key, fmt::format("has a negligible leading coefficient ({:.3g} against {:.3g}): the plant is "
+                              "ill-conditioned (a spurious pole near {:.3g} 1/s); drop the term or rescale",
+                              tf.den.lead(), biggest, -tf.den.c[n - 2] / tf.den.lead()));
+}
+}  // namespace
+
 System system_from_config(const Config& cfg, bool allow_biproper) {
   // Every top-level table a module reads; anything else is a typo worth reporting.
   cfg.require_known_tables({"plant", "sampling", "controller", "dde", "network", "approx", "predictor",
@@ -68,6 +98,15 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
   cfg.require_known_keys("plant", {"num", "den", "dead_time", "A", "B", "C", "D"});
   cfg.require_known_keys("sampling", {"T"});
   cfg.require_known_keys("controller", {"kp", "ki", "i_thres", "drive_min", "drive_max", "setpoint"});
+  cfg.require_known_keys("approx", {"series"});
+  // [network] and [estimator] are read by no command (the network and the estimator are set in [sim]):
+  // a key there would be ignored without a word, so it is an error.
+  for (const char* t : {"network", "estimator"})
+    for (const auto& k : cfg.keys(t))
+      cfg.fail(std::string(t) + "." + k, fmt::format("is not read by any command: [{}] holds no keys; the network "
+                                                     "delay, loss and the t_m estimator are set in [sim] (delay, "
+                                                     "loss, duplicate, tm_min, tm_max, tm_initial)",
+                                                     t));
 
   System s;
   s.source = cfg.source();
@@ -89,8 +128,9 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
                                       "degrees {} and {}",
                                       s.plant.tf.den.degree(), s.plant.tf.num.degree()));
   }
-  s.plant.dead_time = cfg.number("plant.dead_time", 0.0, Range::non_negative());
-  s.T = cfg.number("sampling.T", 0.02, Range::positive());
+  check_conditioning(cfg, s.plant.tf);
+  s.plant.dead_time = cfg.duration("plant.dead_time", 0.0, Range::closed(0.0, kMaxDuration));
+  s.T = cfg.duration("sampling.T", 0.02, Range{0.0, kMaxDuration, true, false});
   PiController& pi = s.pi;
   pi.kp = cfg.number("controller.kp", pi.kp, Range::any());
   pi.ki = cfg.number("controller.ki", pi.ki, Range::any());

@@ -5,7 +5,11 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
+#include <cfloat>
 #include <cmath>
+#include <system_error>
+#include <exception>
+#include <mutex>
 #include <limits>
 #include <queue>
 #include <thread>
@@ -68,11 +72,11 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
     }
   }
   o.series = cfg.string("sim.series", o.series);
-  o.tm_fixed = cfg.number("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
-  o.tm_min = cfg.number("sim.tm_min", o.tm_min, Range::closed(0, 3600));
-  o.tm_max = cfg.number("sim.tm_max", o.tm_max, Range::closed(0, 3600));
-  o.tm_initial = cfg.number("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
-  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("sim.tm_max must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
+  o.tm_fixed = cfg.duration("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
+  o.tm_min = cfg.duration("sim.tm_min", o.tm_min, Range::closed(0, 3600));
+  o.tm_max = cfg.duration("sim.tm_max", o.tm_max, Range::closed(0, 3600));
+  o.tm_initial = cfg.duration("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
+  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
   if (auto d = cfg.string_opt("sim.delay")) {
     try {
       o.network = parse_delay_spec(*d, o.network, "sim.delay");
@@ -83,7 +87,7 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   }
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
-  o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
+  o.duration = cfg.duration("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
   return o;
 }
@@ -111,6 +115,28 @@ wncs_tau_table tau_table(const discretize::TauRationalFilter& f) {
   return t;
 }
 
+void validate_binary32(const System& sys, const SimOptions& o) {
+  // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
+  // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).
+  auto check = [](const char* key, double v) {
+    const double a = std::fabs(v);
+    if (v == 0.0 || (a >= static_cast<double>(FLT_MIN) && a <= static_cast<double>(FLT_MAX))) return;
+    throw InputError(fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
+                                 "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
+                                 key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
+  };
+  check("controller.kp", sys.pi.kp);
+  check("controller.ki", sys.pi.ki);
+  check("controller.i_thres", sys.pi.i_thres);
+  check("controller.drive_min", sys.pi.drive_min);
+  check("controller.drive_max", sys.pi.drive_max);
+  check("controller.setpoint", o.setpoint);
+  check("sim.tm_fixed", o.tm_fixed);
+  check("sim.tm_min", o.tm_min);
+  check("sim.tm_max", o.tm_max);
+  check("sim.tm_initial", o.tm_initial);
+}
+
 namespace {
 
 void validate(const System& sys, const SimOptions& o) {
@@ -123,7 +149,29 @@ void validate(const System& sys, const SimOptions& o) {
   if (!(o.tm_initial >= 0 && o.tm_initial <= 3600)) bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
+  // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
+  const double steps = o.duration / sys.T;
+  if (steps > 5e6)
+    bad(fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
+                    "longer sampling.T or a shorter duration",
+                    steps, steps * 48 / 1e6));
   validate(o.network);
+  // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
+  // the usual cause is milliseconds typed as seconds (uniform:30:130).
+  if (o.network.model != DelayModel::trace && o.network.rtt_min >= o.duration)
+    bad(fmt::format("the smallest round-trip delay ({} s) is not shorter than the simulated duration ({} s): no "
+                    "feedback would arrive; delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
+                    o.network.rtt_min, o.duration));
+  // T far beyond the plant's slowest time constant: the sampled loop sees a settled plant every step
+  // (the usual cause: milliseconds typed as seconds, T = 20).
+  double slowest = 0;
+  for (const auto& p : sys.plant.tf.den.roots())
+    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
+  if (slowest > 0 && sys.T > 20 * slowest)
+    bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
+                    "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
+                    sys.T, slowest));
+  validate_binary32(sys, o);
 }
 
 std::uint32_t to_us(double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); }
@@ -406,11 +454,23 @@ wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
   return c;
 }
 
+namespace {
+/// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.
+std::string runtime_rejection(int code) {
+  const char* what = code == -1   ? "the PI fields (controller.kp, ki, i_thres > 0, drive_min < drive_max, setpoint)"
+                     : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
+                     : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
+                     : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
+                                  : "an unknown field";
+  return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
+}
+}  // namespace
+
 SimResult simulate(const System& sys, const SimOptions& opt) {
   Prepared pr = prepare(sys, opt);
   SimResult r = run(pr, opt.seed, opt.record, opt.record_events);
   if (r.runtime_status != 0)
-    throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", r.runtime_status));
+    throw InputError(runtime_rejection(r.runtime_status));
   return r;
 }
 
@@ -428,8 +488,9 @@ MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs,
   {
     wncs_controller probe;
     int st = wncs_ctrl_init(&probe, &pr.cfg, 0);
-    if (st != 0) throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", st));
+    if (st != 0) throw InputError(runtime_rejection(st));
   }
+  if (threads > 1024) throw InputError(fmt::format("threads must be in [0, 1024] (0: all cores), got {}", threads));
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, static_cast<unsigned>(runs));
   MonteCarloResult mc;
@@ -437,14 +498,29 @@ MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs,
   mc.threads = threads;
   mc.per_run.resize(static_cast<std::size_t>(runs));
   std::atomic<int> next{0};
+  std::mutex error_mu;
+  std::exception_ptr error;
   auto worker = [&] {
-    for (int i = next++; i < runs; i = next++)
-      mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+    try {
+      for (int i = next++; i < runs; i = next++)
+        mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mu);
+      if (!error) error = std::current_exception();
+      next = runs;  // the others stop too
+    }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  try {
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  } catch (const std::system_error&) {
+    // A thread that cannot start (resource limits): the threads already running and this one do the
+    // work; the result does not depend on the number of threads.
+  }
+  mc.threads = static_cast<unsigned>(pool.size()) + 1;
   worker();
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   auto dist = [&](double Metrics::*f) {
     std::vector<double> v;
     v.reserve(mc.per_run.size());

@@ -37,6 +37,13 @@ double to_number(const std::string& s, std::string_view what, std::string_view s
   return *v;
 }
 
+/// A delay of a --delay spec: seconds, or with a unit ("30ms"); wncs/core/number.hpp parse_duration.
+double to_duration(const std::string& s, std::string_view what, std::string_view spec) {
+  auto v = parse_duration(s);
+  if (!v) throw InputError(fmt::format("{} '{}': '{}' is not a finite number of seconds (nor a duration with a unit s, ms, us)", what, spec, s));
+  return *v;
+}
+
 std::string trim(std::string s) {
   while (!s.empty() && (s.back() == '\r' || s.back() == ' ' || s.back() == '\t')) s.pop_back();
   std::size_t i = 0;
@@ -86,18 +93,18 @@ NetworkOptions parse_delay_spec(std::string_view spec, NetworkOptions opt, std::
   if (kind == "uniform") {
     want(3, "uniform:MIN:MAX (round-trip delay bounds in s)");
     opt.model = DelayModel::uniform;
-    opt.rtt_min = to_number(parts[1], what, spec);
-    opt.rtt_max = to_number(parts[2], what, spec);
+    opt.rtt_min = to_duration(parts[1], what, spec);
+    opt.rtt_max = to_duration(parts[2], what, spec);
   } else if (kind == "constant") {
     want(2, "constant:RTT (s)");
     opt.model = DelayModel::constant;
-    opt.rtt_min = opt.rtt_max = to_number(parts[1], what, spec);
+    opt.rtt_min = opt.rtt_max = to_duration(parts[1], what, spec);
   } else if (kind == "bursty") {
     want(4, "bursty:MIN:MAX:BURST_MAX (s)");
     opt.model = DelayModel::bursty;
-    opt.rtt_min = to_number(parts[1], what, spec);
-    opt.rtt_max = to_number(parts[2], what, spec);
-    opt.burst_max = to_number(parts[3], what, spec);
+    opt.rtt_min = to_duration(parts[1], what, spec);
+    opt.rtt_max = to_duration(parts[2], what, spec);
+    opt.burst_max = to_duration(parts[3], what, spec);
   } else if (kind == "trace") {
     if (parts.size() < 2 || spec.size() <= 6) throw InputError(fmt::format("{} must be trace:FILE, got '{}'", what, spec));
     opt.model = DelayModel::trace;

@@ -56,6 +56,10 @@ class Config {
 
   double number(std::string_view key, double fallback, const Range& r = Range::any()) const;
   std::optional<double> number_opt(std::string_view key, const Range& r = Range::any()) const;
+  /// A duration in seconds: a number (seconds) or a string with a unit, "20ms", "0.02s", "500us"
+  /// (parse_duration in number.hpp). The range applies to the value in seconds.
+  double duration(std::string_view key, double fallback, const Range& r = Range::non_negative()) const;
+  std::optional<double> duration_opt(std::string_view key, const Range& r = Range::non_negative()) const;
   /// Integer-valued key (TOML integer, or a float with integral value).
   long long integer(std::string_view key, long long fallback, const Range& r = Range::any()) const;
   bool boolean(std::string_view key, bool fallback) const;

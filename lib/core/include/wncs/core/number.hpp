@@ -10,4 +10,9 @@ namespace wncs {
 /// nullopt for an empty string, trailing characters, inf, nan or out of range.
 std::optional<double> parse_finite(const std::string& s);
 
+/// A duration in seconds: a finite number with an optional unit suffix s, ms or us ("20ms", "0.02s",
+/// "500us", "0.02"; no suffix means seconds). nullopt for anything else. The one parser every duration
+/// option and system-file key uses.
+std::optional<double> parse_duration(const std::string& s);
+
 }  // namespace wncs

@@ -6,6 +6,8 @@ namespace wncs::cli {
 
 int cmd_analyze_roots(const Args& args);
 int cmd_analyze_tcrit(const Args& args);
+int cmd_analyze_margins(const Args& args);
+int cmd_analyze_loop(const Args& args);
 int cmd_approx_compare(const Args& args);
 int cmd_approx_fit(const Args& args);
 int cmd_discretize_predictor(const Args& args);
@@ -14,5 +16,6 @@ int cmd_sysid_fit(const Args& args);
 int cmd_simulate(const Args& args);
 int cmd_estimate(const Args& args);
 int cmd_codegen(const Args& args);
+int cmd_capture(const Args& args);
 
 }  // namespace wncs::cli

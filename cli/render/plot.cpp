@@ -111,7 +111,8 @@ void check_plot_path(const std::string& path) {
   check_output_target(path, "--plot");
 }
 
-std::string render(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel) {
+std::string render(const std::vector<Panel>& panels, const std::string& path, int width, int height_per_panel,
+                   const Heatmap* heat) {
   const std::string ext = extension(path);
   std::string term;
   const int height = height_per_panel * static_cast<int>(panels.size());
@@ -155,6 +156,20 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
                               gnuplot_string(m.label), num(m.at));
     }
     std::string plots;
+    if (heat && &p == &panels.front()) {
+      const auto& h = *heat;
+      if (h.palette.find_first_of("`\"\n;@") != std::string::npos) throw InputError("--plot: bad palette");
+      const fs::path data = dir.path / fmt::format("d{}.dat", file_no++);
+      std::ofstream out(data);
+      for (std::size_t i = 0; i < h.x.size() && i < h.z.size(); ++i) {
+        for (std::size_t j = 0; j < h.y.size() && j < h.z[i].size(); ++j)
+          out << num(h.x[i]) << ' ' << num(h.y[j]) << ' ' << num(h.z[i][j]) << '\n';
+        out << "\n";
+      }
+      script += fmt::format("set cblabel {}\nset cbrange [{}:{}]\nset palette {}\n", gnuplot_string(h.cblabel),
+                            h.cbmin ? num(*h.cbmin) : "*", h.cbmax ? num(*h.cbmax) : "*", h.palette);
+      plots += fmt::format("{} using 1:2:3 with image notitle", gnuplot_string(data.string()));
+    }
     for (const auto& s : p.series) {
       // The style is ours (a fixed word), never user text.
       if (s.style != "lines" && s.style != "points" && s.style != "steps" && s.style != "linespoints")
@@ -200,6 +215,13 @@ void plot(OutputSet& outputs, const std::vector<Panel>& panels, const std::strin
           int height_per_panel) {
   check_plot_path(path);
   outputs.add(path, render(panels, path, width, height_per_panel), "--plot");
+}
+
+void plot_heatmap(const Panel& panel, const Heatmap& heatmap, const std::string& path, int width, int height) {
+  check_plot_path(path);
+  OutputSet out;
+  out.add(path, render({panel}, path, width, height, &heatmap), "--plot");
+  out.commit(nullptr);
 }
 
 }  // namespace wncs::cli::render

@@ -27,6 +27,16 @@ struct Marker {
   std::string label;
 };
 
+/// A heat map drawn under a panel's series (e.g. a spectral radius over two parameters). The palette is
+/// ours (a fixed gnuplot "set palette" argument list), never user text.
+struct Heatmap {
+  std::vector<double> x, y;
+  std::vector<std::vector<double>> z;  ///< z[i][j] at (x[i], y[j])
+  std::string cblabel;
+  std::optional<double> cbmin, cbmax;
+  std::string palette = "rgb 33,13,10";
+};
+
 struct Panel {
   std::string title, xlabel, ylabel;
   std::vector<Series> series;
@@ -44,7 +54,7 @@ void check_plot_path(const std::string& path);
 /// The image bytes of the stacked panels in the format of `path`'s extension. Throws InputError for
 /// another extension, a missing gnuplot, or a gnuplot failure (with gnuplot's own message).
 std::string render(const std::vector<Panel>& panels, const std::string& path, int width = 900,
-                   int height_per_panel = 420);
+                   int height_per_panel = 420, const Heatmap* heatmap = nullptr);
 
 /// Render and write to `path` (.svg, .png or .pdf).
 void plot(const std::vector<Panel>& panels, const std::string& path, int width = 900, int height_per_panel = 420);
@@ -52,5 +62,9 @@ void plot(const std::vector<Panel>& panels, const std::string& path, int width =
 /// Render and stage into `outputs` (committed by the caller with the run's other outputs).
 void plot(OutputSet& outputs, const std::vector<Panel>& panels, const std::string& path, int width = 900,
           int height_per_panel = 420);
+
+/// One panel with a heat map under its series, same rules as plot().
+void plot_heatmap(const Panel& panel, const Heatmap& heatmap, const std::string& path, int width = 900,
+                  int height = 600);
 
 }  // namespace wncs::cli::render

@@ -2,40 +2,22 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
-#include <cfloat>
 #include <cmath>
+#include <cfloat>
 #include <system_error>
 #include <exception>
 #include <mutex>
 #include <limits>
 #include <queue>
 #include <thread>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
-#include "wncs/discretize/predictor.hpp"
+#include "wncs/discretize/stepper.hpp"
 
 namespace wncs::sim {
-
-PredictorKind predictor_from_name(std::string_view name, std::string_view what) {
-  if (name == "none") return PredictorKind::none;
-  if (name == "csp") return PredictorKind::csp;
-  if (name == "asp") return PredictorKind::asp;
-  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
-}
-
-std::string predictor_name(PredictorKind k) {
-  switch (k) {
-    case PredictorKind::none: return "none";
-    case PredictorKind::csp: return "csp";
-    case PredictorKind::asp: return "asp";
-  }
-  return "?";
-}
 
 std::vector<std::string> scenario_names() { return {"fig10", "fig11", "fig12"}; }
 
@@ -89,33 +71,41 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
   o.duration = cfg.duration("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
+  o.fractional = cfg.boolean("predictor.fractional", o.fractional);
   return o;
 }
 
-wncs_tau_table tau_table(const discretize::TauRationalFilter& f) {
-  wncs_tau_table t{};
-  if (f.num.empty() || f.den.empty() || f.num.size() > WNCS_RT_MAX_COEFFS || f.den.size() > WNCS_RT_MAX_COEFFS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has {} numerator and {} denominator coefficients; "
-                                 "the runtime holds 1..{} each",
-                                 f.series, f.num.size(), f.den.size(), WNCS_RT_MAX_COEFFS));
-  std::size_t pw = 1;
-  for (const auto& p : f.num) pw = std::max(pw, p.c.size());
-  for (const auto& p : f.den) pw = std::max(pw, p.c.size());
-  if (pw > WNCS_RT_MAX_TAU_POWERS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has coefficients of degree {} in tau; the runtime holds "
-                                 "degree <= {}",
-                                 f.series, pw - 1, WNCS_RT_MAX_TAU_POWERS - 1));
-  t.n_num = static_cast<uint8_t>(f.num.size());
-  t.n_den = static_cast<uint8_t>(f.den.size());
-  t.n_pow = static_cast<uint8_t>(pw);
-  for (std::size_t k = 0; k < f.num.size(); ++k)
-    for (std::size_t j = 0; j < f.num[k].c.size(); ++j) t.num[k][j] = static_cast<float>(f.num[k].c[j]);
-  for (std::size_t k = 0; k < f.den.size(); ++k)
-    for (std::size_t j = 0; j < f.den[k].c.size(); ++j) t.den[k][j] = static_cast<float>(f.den[k].c[j]);
-  return t;
+SimOptions design_settings(const Config& cfg, const System& sys) {
+  SimOptions o;
+  o.setpoint = sys.pi.setpoint;
+  return sim_options_from_config(cfg, o);
 }
 
-void validate_binary32(const System& sys, const SimOptions& o) {
+RunOptions run_options(const SimOptions& o) { return RunOptions{o.duration, o.seed, o.record, o.record_events}; }
+
+design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source) {
+  design::Design d;
+  d.system = sys;
+  d.predictor.kind = o.predictor;
+  d.predictor.series_name = o.series;
+  if (o.predictor != PredictorKind::none && o.predictor != PredictorKind::dsp)  // the DSP needs no series
+    d.predictor.series = approx::series_by_name(o.series, series_source);
+  d.predictor.fractional = o.fractional;
+  d.predictor.tm_fixed = o.tm_fixed;
+  d.predictor.tm_min = o.tm_min;
+  d.predictor.tm_max = o.tm_max;
+  d.predictor.tm_initial = o.tm_initial;
+  d.setpoint = o.setpoint;
+  d.network = o.network;
+  if (series_source) {
+    Config cfg = *series_source;
+    d.origin.source = cfg.source();
+    d.origin.where = [cfg](std::string_view key) { return cfg.where(key); };
+  }
+  return d;
+}
+
+void validate_binary32(const design::Design& d) {
   // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
   // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).
   auto check = [](const char* key, double v) {
@@ -125,24 +115,27 @@ void validate_binary32(const System& sys, const SimOptions& o) {
                                  "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
                                  key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
   };
-  check("controller.kp", sys.pi.kp);
-  check("controller.ki", sys.pi.ki);
-  check("controller.i_thres", sys.pi.i_thres);
-  check("controller.drive_min", sys.pi.drive_min);
-  check("controller.drive_max", sys.pi.drive_max);
-  check("controller.setpoint", o.setpoint);
-  check("sim.tm_fixed", o.tm_fixed);
-  check("sim.tm_min", o.tm_min);
-  check("sim.tm_max", o.tm_max);
-  check("sim.tm_initial", o.tm_initial);
+  const auto& pi = d.system.pi;
+  check("controller.kp", pi.kp);
+  check("controller.ki", pi.ki);
+  check("controller.i_thres", pi.i_thres);
+  check("controller.drive_min", pi.drive_min);
+  check("controller.drive_max", pi.drive_max);
+  check("controller.setpoint", d.setpoint);
+  check("sim.tm_fixed", d.predictor.tm_fixed);
+  check("sim.tm_min", d.predictor.tm_min);
+  check("sim.tm_max", d.predictor.tm_max);
+  check("sim.tm_initial", d.predictor.tm_initial);
 }
 
 namespace {
 
-void validate(const System& sys, const SimOptions& o) {
+void validate(const design::Design& d, const RunOptions& run) {
   auto bad = [](const std::string& m) { throw InputError(m); };
-  if (!(o.duration > 0 && o.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", o.duration));
-  if (!std::isfinite(o.setpoint)) bad(fmt::format("setpoint must be finite, got {}", o.setpoint));
+  const System& sys = d.system;
+  const design::PredictorDesign& o = d.predictor;
+  if (!(run.duration > 0 && run.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!std::isfinite(d.setpoint)) bad(fmt::format("setpoint must be finite, got {}", d.setpoint));
   if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600)) bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
   if (!(o.tm_min >= 0) || !(o.tm_max >= o.tm_min) || !(o.tm_max <= 3600))
     bad(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", o.tm_min, o.tm_max));
@@ -150,18 +143,18 @@ void validate(const System& sys, const SimOptions& o) {
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
   // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
-  const double steps = o.duration / sys.T;
+  const double steps = run.duration / sys.T;
   if (steps > 5e6)
     bad(fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
                     "longer sampling.T or a shorter duration",
                     steps, steps * 48 / 1e6));
-  validate(o.network);
+  validate(d.network);
   // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
   // the usual cause is milliseconds typed as seconds (uniform:30:130).
-  if (o.network.model != DelayModel::trace && o.network.rtt_min >= o.duration)
+  if (d.network.model != DelayModel::trace && d.network.rtt_min >= run.duration)
     bad(fmt::format("the smallest round-trip delay ({} s) is not shorter than the simulated duration ({} s): no "
                     "feedback would arrive; delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
-                    o.network.rtt_min, o.duration));
+                    d.network.rtt_min, run.duration));
   // T far beyond the plant's slowest time constant: the sampled loop sees a settled plant every step
   // (the usual cause: milliseconds typed as seconds, T = 20).
   double slowest = 0;
@@ -171,55 +164,20 @@ void validate(const System& sys, const SimOptions& o) {
     bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
                     "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
                     sys.T, slowest));
-  validate_binary32(sys, o);
+  validate_binary32(d);
 }
 
-std::uint32_t to_us(double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); }
+/// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.
+std::string runtime_rejection(int code) {
+  const char* what = code == -1   ? "the PI fields (controller.kp, ki, i_thres > 0, drive_min < drive_max, setpoint)"
+                     : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
+                     : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
+                     : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
+                                  : "an unknown field";
+  return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
+}
 
-/// The continuous plant in controllable canonical form, stepped exactly (ZOH within pieces).
-struct PlantModel {
-  int n = 0;
-  Eigen::VectorXd c;
-  struct Step {
-    Eigen::MatrixXd ad;
-    Eigen::VectorXd bd;
-  };
-  Step full, first, second;  // over T; over [0, frac); over [frac, T)
-  int delay_ticks = 0;       // whole ticks of the plant's own dead time
-  bool split = false;
-
-  static Step make(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double h) {
-    const int n = static_cast<int>(a.rows());
-    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n + 1, n + 1);
-    m.topLeftCorner(n, n) = a * h;
-    m.topRightCorner(n, 1) = b * h;
-    Eigen::MatrixXd e = m.exp();
-    return {e.topLeftCorner(n, n), e.topRightCorner(n, 1)};
-  }
-
-  PlantModel(const Plant& p, double T) {
-    const Poly& den = p.tf.den;
-    const Poly& num = p.tf.num;
-    n = den.degree();
-    double lead = den.lead();
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (int i = 0; i + 1 < n; ++i) a(i, i + 1) = 1.0;
-    for (int j = 0; j < n; ++j) a(n - 1, j) = -den.c[static_cast<std::size_t>(j)] / lead;
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    b(n - 1) = 1.0;
-    c = Eigen::VectorXd::Zero(n);
-    for (int j = 0; j <= num.degree(); ++j) c(j) = num.c[static_cast<std::size_t>(j)] / lead;
-    full = make(a, b, T);
-    double ticks = p.dead_time / T;
-    delay_ticks = static_cast<int>(std::floor(ticks + 1e-12));
-    double frac = p.dead_time - delay_ticks * T;
-    if (frac > 1e-12 * T && frac < T * (1 - 1e-12)) {
-      split = true;
-      first = make(a, b, frac);
-      second = make(a, b, T - frac);
-    }
-  }
-};
+using runtime::to_us;
 
 struct Msg {
   double t;
@@ -308,34 +266,33 @@ Metrics compute_metrics(const std::vector<double>& y, const std::vector<double>&
 
 /// Everything that does not change between Monte Carlo runs.
 struct Prepared {
-  System sys;
-  SimOptions opt;
+  design::Design design;
+  RunOptions opt;
   wncs_ctrl_config cfg;
-  PlantModel plant;
+  discretize::PlantStepper plant;  // at rest; each run steps its own copy
 };
 
-Prepared prepare(const System& sys, const SimOptions& opt) {
-  validate(sys, opt);
-  return Prepared{sys, opt, runtime_config(sys, opt), PlantModel(sys.plant, sys.T)};
+Prepared prepare(const design::Design& d, const RunOptions& run) {
+  validate(d, run);
+  return Prepared{d, run, runtime::make_controller_config(d).config, discretize::PlantStepper(d.system.plant, d.system.T)};
 }
 
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
-  const System& sys = pr.sys;
-  const SimOptions& opt = pr.opt;
+  const System& sys = pr.design.system;
+  const RunOptions& opt = pr.opt;
   const double T = sys.T;
+  const double setpoint = pr.design.setpoint;
   SimResult res;
-  res.predictor = predictor_name(opt.predictor);
-  res.series = opt.predictor == PredictorKind::none ? "" : opt.series;
-  res.network = describe(opt.network);
-  Network net(opt.network, seed);
+  res.predictor = predictor_name(pr.design.predictor.kind);
+  res.series = pr.design.predictor.kind == PredictorKind::none || pr.design.predictor.kind == PredictorKind::dsp
+                   ? ""
+                   : pr.design.predictor.series_name;
+  res.network = describe(pr.design.network);
+  Network net(pr.design.network, seed);
   wncs_controller ctl;
   res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
 
-  const PlantModel& pm = pr.plant;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(pm.n);
-  // Applied drives, newest last; the plant's own dead time reads older entries.
-  std::vector<double> applied(static_cast<std::size_t>(pm.delay_ticks) + 2, 0.0);
-  auto applied_at = [&](int back) { return applied[applied.size() - 1 - static_cast<std::size_t>(back)]; };
+  discretize::PlantStepper plant = pr.plant;
 
   std::priority_queue<Msg, std::vector<Msg>, std::greater<>> q;
   std::uint64_t order = 0;
@@ -390,14 +347,12 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       ++ctrl_k;
     } else {
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
-      double y = pm.c.dot(x);
-      applied.erase(applied.begin());
-      applied.push_back(last_drive);
+      double y = plant.output();
       ys.push_back(y);
       if (record) {
         res.trace.t.push_back(tp);
         res.trace.y.push_back(y);
-        res.trace.setpoint.push_back(opt.setpoint);
+        res.trace.setpoint.push_back(setpoint);
         res.trace.drive_percent.push_back(duty(last_drive, sys));
         res.trace.rtt.push_back(ctl.est.rtt_us * 1e-6);
         res.trace.tm.push_back(wncs_ctrl_tm_s(&ctl));
@@ -412,66 +367,34 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         q.push({tp + dc, order++, false, last_seq, static_cast<float>(y)});
         ++res.counters.feedback_duplicated;
       }
-      if (pm.split) {
-        x = pm.first.ad * x + pm.first.bd * applied_at(pm.delay_ticks + 1);
-        x = pm.second.ad * x + pm.second.bd * applied_at(pm.delay_ticks);
-      } else {
-        x = pm.full.ad * x + pm.full.bd * applied_at(pm.delay_ticks);
-      }
+      plant.step(last_drive);  // the drive applied from this tick on
       ++plant_k;
       ++res.counters.ticks;
     }
   }
-  res.metrics = compute_metrics(ys, drives, opt.setpoint, T, opt.duration, sys);
+  res.metrics = compute_metrics(ys, drives, setpoint, T, opt.duration, sys);
   return res;
 }
 
 }  // namespace
 
 wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
-  wncs_ctrl_config c{};
-  c.kp = static_cast<float>(sys.pi.kp);
-  c.ki = static_cast<float>(sys.pi.ki);
-  c.i_thres = static_cast<float>(sys.pi.i_thres);
-  c.drive_min = static_cast<float>(sys.pi.drive_min);
-  c.drive_max = static_cast<float>(sys.pi.drive_max);
-  c.setpoint = static_cast<float>(opt.setpoint);
-  c.tm_fixed_s = static_cast<float>(opt.tm_fixed);
-  c.tm_min_s = static_cast<float>(opt.tm_min);
-  c.tm_max_s = static_cast<float>(opt.tm_max);
-  c.est.T_us = to_us(sys.T);
-  c.est.tm_initial_us = to_us(opt.tm_initial);
-  c.est.tm_cap_us = to_us(std::max(opt.tm_max, 10.0));
-  switch (opt.predictor) {
-    case PredictorKind::none: c.predictor = WNCS_PRED_NONE; break;
-    case PredictorKind::csp: c.predictor = WNCS_PRED_CSP; break;
-    case PredictorKind::asp: c.predictor = WNCS_PRED_ASP; break;
-  }
-  if (opt.predictor != PredictorKind::none) {
-    auto series = approx::series_by_name(opt.series, opt.config);
-    c.table = tau_table(discretize::predictor_filter(series, sys.plant, sys.T));
-  }
-  return c;
+  return runtime::make_controller_config(make_design(sys, opt)).config;
 }
 
-namespace {
-/// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.
-std::string runtime_rejection(int code) {
-  const char* what = code == -1   ? "the PI fields (controller.kp, ki, i_thres > 0, drive_min < drive_max, setpoint)"
-                     : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
-                     : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
-                     : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
-                                  : "an unknown field";
-  return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
-}
-}  // namespace
-
-SimResult simulate(const System& sys, const SimOptions& opt) {
-  Prepared pr = prepare(sys, opt);
-  SimResult r = run(pr, opt.seed, opt.record, opt.record_events);
+SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
+  Prepared pr = prepare(d, run_opt);
+  SimResult r = run(pr, run_opt.seed, run_opt.record, run_opt.record_events);
   if (r.runtime_status != 0)
     throw InputError(runtime_rejection(r.runtime_status));
   return r;
+}
+
+SimResult simulate(const System& sys, const SimOptions& opt) { return simulate(make_design(sys, opt), run_options(opt)); }
+
+MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
+  if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
+  return monte_carlo(make_design(sys, opt), run_options(opt), runs, threads);
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -482,9 +405,9 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(i, v.size() - 1)];
 }
 
-MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int runs, unsigned threads) {
   if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
-  Prepared pr = prepare(sys, opt);
+  Prepared pr = prepare(d, opt);
   {
     wncs_controller probe;
     int st = wncs_ctrl_init(&probe, &pr.cfg, 0);

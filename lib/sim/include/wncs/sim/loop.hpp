@@ -4,7 +4,8 @@
 /// (one Algorithm 1 step per feedback arrival, estimator rules at its own ticks every T). Plant node:
 /// time-driven every T: applies the last drive received, samples the speed, sends it back tagged with
 /// the sequence number of the drive it applied. The plant is the continuous model integrated exactly
-/// (matrix exponential) between its ticks, the only instants its input changes (plus its own dead time).
+/// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
+/// (plus its own dead time).
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -12,27 +13,28 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/design/design.hpp"
+#include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/network.hpp"
 
-namespace wncs::discretize {
-struct TauRationalFilter;
-}
-
 namespace wncs::sim {
 
-enum class PredictorKind { none, csp, asp };
-/// "none", "csp", "asp"; throws InputError naming `what`.
-PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
-std::string predictor_name(PredictorKind k);
+// The predictor kinds are part of the design (lib/design); these names keep sim::PredictorKind working.
+using design::PredictorKind;
+using design::predictor_from_name;
+using design::predictor_name;
 
-/// Everything a run needs besides the System. Defaults: the paper's fig12 set-up (ASP with DFR).
+/// The settings of a design and a run by name, as the [sim] table, a scenario and the flags give them
+/// (the series is a name here; make_design resolves it once). Defaults: the paper's fig12 set-up (ASP
+/// with DFR).
 struct SimOptions {
   PredictorKind predictor = PredictorKind::asp;
   std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
   double tm_fixed = 0.06;      ///< s, CSP delay (Figs. 10-11), >= 0
   double tm_min = 0.0;         ///< s, ASP clamp of the estimate, >= 0
-  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min
+  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min; DSP: also the delay line, ceil(tm_max / T) samples
+  bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
   double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
@@ -40,16 +42,34 @@ struct SimOptions {
   std::uint64_t seed = 1;
   bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
-  const Config* config = nullptr;  ///< for user series ([approx.series.NAME]); may be null
 };
 
+/// What a run needs besides the Design.
+struct RunOptions {
+  double duration = 20.0;      ///< s, (0, 3600]
+  std::uint64_t seed = 1;
+  bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
+  bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+};
+RunOptions run_options(const SimOptions& o);
+
+/// The design these settings describe for `sys`: the one place the recipe lives (the series is
+/// resolved here, once; a user series [approx.series.NAME] needs `series_source`, which also gives the
+/// design its origin for messages). Throws InputError for an unknown series.
+design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source = nullptr);
+
+/// The design settings of a system file, the one recipe: [controller] setpoint of `sys`, then [sim]
+/// over it. A command applies its scenario and flags to the result, then calls make_design.
+SimOptions design_settings(const Config& cfg, const System& sys);
+
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
+/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws
+/// InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// Throws InputError naming the key unless every value the runtime receives in float (PI gains and
 /// limits, set-point, t_m settings) is 0 or a finite, normal binary32 number. simulate and codegen run it.
-void validate_binary32(const System& sys, const SimOptions& o);
+void validate_binary32(const design::Design& d);
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
 /// fig10: 0.03-0.13 s, ASP (CSP t_m = 0.06 behaves alike); fig11: 0.293-0.389 s, CSP t_m = 0.06 s;
@@ -103,14 +123,14 @@ struct SimResult {
   int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
 };
 
-/// The runtime's configuration for a System and options: gains and limits, predictor kind, and the
-/// tau table of G_sp(z) from discretize::predictor_filter for the chosen series. Throws InputError if
-/// the filter does not fit the runtime's fixed maximum sizes (8 coefficients x 8 tau powers).
+/// The runtime's configuration for a System and options (built-in series only):
+/// runtime::make_controller_config(make_design(sys, opt)).config (wncs/runtime/adaptor.hpp).
 wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
-/// Convert a TauRationalFilter to the runtime's float table; throws InputError if it does not fit.
-wncs_tau_table tau_table(const discretize::TauRationalFilter& f);
+using runtime::tau_table;
 
 /// Simulate one run (deterministic for a given seed). Throws InputError for invalid options.
+SimResult simulate(const design::Design& d, const RunOptions& run);
+/// simulate(make_design(sys, opt), run_options(opt)) (built-in series only).
 SimResult simulate(const System& sys, const SimOptions& opt);
 
 /// Median / p95 of one metric over runs.
@@ -126,8 +146,10 @@ struct MonteCarloResult {
   std::vector<Metrics> per_run;  ///< in run order
 };
 
-/// `runs` independent runs, run i seeded with mix_seed(opt.seed, i), spread over `threads` std::threads
+/// `runs` independent runs, run i seeded with mix_seed(run.seed, i), spread over `threads` std::threads
 /// (0 = hardware concurrency). The result does not depend on the thread count. runs in [1, 1e6].
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0);
+/// monte_carlo(make_design(sys, opt), run_options(opt), ...) (built-in series only).
 MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
 
 /// Nearest-rank percentile p in [0, 100] of a sample (sorted copy); NaN for an empty sample.

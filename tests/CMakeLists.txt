@@ -31,3 +31,6 @@ add_subdirectory(csv)      # every CSV the commands write has typed columns (tes
 if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
+
+# The parsers' mutation fuzzer (issue 12).
+add_subdirectory(fuzz)

@@ -11,7 +11,8 @@ PredictorKind predictor_from_name(std::string_view name, std::string_view what) 
   if (name == "none") return PredictorKind::none;
   if (name == "csp") return PredictorKind::csp;
   if (name == "asp") return PredictorKind::asp;
-  throw InputError(fmt::format("{} must be one of none, csp, asp; got '{}'", what, name));
+  if (name == "dsp") return PredictorKind::dsp;
+  throw InputError(fmt::format("{} must be one of none, csp, asp, dsp; got '{}'", what, name));
 }
 
 std::string predictor_name(PredictorKind k) {
@@ -19,6 +20,7 @@ std::string predictor_name(PredictorKind k) {
     case PredictorKind::none: return "none";
     case PredictorKind::csp: return "csp";
     case PredictorKind::asp: return "asp";
+    case PredictorKind::dsp: return "dsp";
   }
   return "?";
 }

@@ -14,6 +14,8 @@
 #include "wncs/core/number.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/loop/constant.hpp"
+#include "wncs/loop/jump.hpp"
+#include "wncs/sim/network.hpp"
 #include "wncs/loop/margin.hpp"
 
 namespace wncs::cli {
@@ -94,6 +96,74 @@ std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n
   return out;
 }
 
+int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
+  const auto& vm = parsed.vm;
+  const sim::NetworkOptions net = sim::parse_delay_spec(vm["delay"].as<std::string>());
+  loop::JumpOptions jo;
+  if (vm.count("noise")) {
+    jo.noise = parse_number(vm["noise"].as<std::string>(), "--noise");
+    if (jo.noise < 0) throw InputError(fmt::format("--noise must be >= 0, got {}", jo.noise));
+  }
+  if (vm.count("cost-weights")) {
+    jo.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
+    if (jo.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", jo.rho));
+  }
+  jo.setpoint = vm.count("setpoint") ? parse_number(vm["setpoint"].as<std::string>(), "--setpoint") : sys.pi.setpoint;
+  const loop::RoundTripDistribution dist = loop::round_trip_distribution(net, sys.T);
+  const loop::JumpResult r = loop::analyze_jump(model, dist, jo);
+  const std::string pred = loop::predictor_name(lo.predictor);
+  const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
+  auto jnum = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
+  if (parsed.format == Format::json) {
+    nlohmann::ordered_json j;
+    j["predictor"] = pred;
+    j["series"] = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
+    j["delay"] = sim::describe(net);
+    j["round_trip"] = {{"d", dist.d}, {"p", dist.p}, {"method", dist.method}};
+    j["ms_spectral_radius"] = r.ms_spectral_radius;
+    j["ms_stable"] = r.ms_stable;
+    j["decay_rate"] = jnum(r.decay_rate);
+    j["cost"] = jnum(r.cost);
+    j["cost_parts"] = {{"error", jnum(r.cost_error)}, {"drive", jnum(r.cost_drive)}};
+    j["cost_weights"] = jo.rho;
+    j["setpoint"] = jo.setpoint;
+    j["noise"] = jo.noise;
+    j["variance"] = {{"error", jnum(r.variance_error)}, {"drive", jnum(r.variance_drive)}};
+    j["modes"] = r.modes.size();
+    j["states"] = r.states;
+    j["method"] = r.method;
+    std::cout << j.dump(2) << "\n";
+    return 0;
+  }
+  if (parsed.format == Format::csv) {
+    std::vector<std::vector<std::string>> rows;
+    for (std::size_t i = 0; i < dist.d.size(); ++i)
+      rows.push_back({std::to_string(dist.d[i]), num(dist.d[i] * sys.T, 10), num(dist.p[i], 12)});
+    render::print_csv(std::cout, {"d_samples", "tau_s", "probability"}, rows);
+    return 0;
+  }
+  std::cout << fmt::format("Jump-linear loop of {} with predictor {}{} under delay {}\n", sys.source, pred,
+                           has_series ? " (" + lo.series + ")" : "", sim::describe(net));
+  std::cout << fmt::format("round trip: {} to {} samples ({} to {} s), {}\n", dist.d.front(), dist.d.back(),
+                           num(dist.d.front() * sys.T), num(dist.d.back() * sys.T), dist.method);
+  std::cout << fmt::format("model: {}\n\n", r.method);
+  render::Table t({"quantity", "value"});
+  t.add({"mean-square spectral radius", num(r.ms_spectral_radius, 8)});
+  t.add({"verdict", r.ms_stable ? "mean-square stable" : "NOT mean-square stable"});
+  if (r.ms_stable) {
+    t.add({"decay rate of the RMS envelope [1/s]", num(r.decay_rate, 6)});
+    t.add({fmt::format("expected step cost J (r = {}, rho = {})", num(jo.setpoint), num(jo.rho)), num(r.cost, 8)});
+    t.add({"  E sum e^2 T", num(r.cost_error, 8)});
+    t.add({"  E sum (u - u_ss)^2 T", num(r.cost_drive, 8)});
+    if (jo.noise > 0) {
+      t.add({fmt::format("stationary variance of the error (noise {})", num(jo.noise)), num(r.variance_error, 8)});
+      t.add({"stationary variance of the drive", num(r.variance_drive, 8)});
+    }
+  }
+  t.print(std::cout);
+  return 0;
+}
+
 }  // namespace
 
 int cmd_analyze_loop(const Args& args) {
@@ -116,6 +186,14 @@ int cmd_analyze_loop(const Args& args) {
       "map", "spectral radius over (d, t_m) and the stable t_m interval for each d (csp/asp/dsp)")(
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
+      "delay", po::value<std::string>()->value_name("SPEC"),
+      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX, "
+      "trace:FILE): mean-square stability, expected step cost and variances of the jump-linear loop")(
+      "noise", po::value<std::string>()->value_name("SIGMA"),
+      "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
+      "cost-weights", po::value<std::string>()->value_name("RHO"),
+      "--delay: cost J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
+      "setpoint", po::value<std::string>()->value_name("R"), "--delay: the step of the cost (default: [controller] setpoint)")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot (.png/.svg): the map as a heat map with the stability boundary, or the spectral radius over d");
   auto parsed = parse(
@@ -189,6 +267,14 @@ int cmd_analyze_loop(const Args& args) {
   if (vm.count("tm-range") && !want_map) throw UsageError("--tm-range applies to --map");
 
   const loop::LoopModel model(sys, lo);
+  if (vm.count("delay")) {
+    for (const char* o : {"map", "plot", "tm-range"})
+      if (vm.count(o)) throw UsageError(fmt::format("--{} does not apply with --delay (constant delays only)", o));
+    if (vm.count("tm-error")) throw UsageError("--tm-error does not apply with --delay (t_m is the measured round trip)");
+    return run_jump(*parsed, sys, model, lo);
+  }
+  for (const char* o : {"noise", "cost-weights", "setpoint"})
+    if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay", o));
   std::vector<loop::DelayPoint> points;
   for (int d : delays) points.push_back(loop::analyze_delay(model, d, loop::model_delay(model, d, tm_error)));
   const loop::FirstInstability first = loop::first_instability(model, tm_error, search_max);

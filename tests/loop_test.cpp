@@ -4,6 +4,8 @@
 #include <cmath>
 #include <algorithm>
 #include <complex>
+#include <random>
+#include <map>
 #include <string>
 
 #include "wncs/core/error.hpp"
@@ -13,6 +15,7 @@
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/loop/closed_loop.hpp"
 #include "wncs/loop/constant.hpp"
+#include "wncs/loop/jump.hpp"
 #include "wncs/loop/margin.hpp"
 #include "wncs/sim/loop.hpp"
 
@@ -259,6 +262,115 @@ TEST(AnalyzeLoop_Map, IntervalEdgesAreWhereTheSpectralRadiusCrossesOne) {
     EXPECT_LT(analyze_delay(m, 25, *iv.tm_max - 1e-6, false).spectral_radius, 1.0);
     EXPECT_GE(analyze_delay(m, 25, *iv.tm_max + 1e-6, false).spectral_radius, 1.0);
   }
+}
+
+// ---- jump-linear loop under random delay.
+
+TEST(Jump_Distribution, UniformIsTheNetworksSumOfTwoHalfRangeUniforms) {
+  // Against lib/sim's own Network draws (another computation: sampling), 200000 round trips.
+  const double T = 0.02;
+  auto net = sim::parse_delay_spec("uniform:0.37:0.636");
+  auto dist = round_trip_distribution(net, T);
+  EXPECT_EQ(dist.d.front(), 19);
+  EXPECT_EQ(dist.d.back(), 32);
+  sim::Network nw(net, 7);
+  std::map<int, int> h;
+  const int n = 200000;
+  for (int i = 0; i < n; ++i) ++h[static_cast<int>(std::ceil((nw.forward() + nw.backward()) / T - 1e-9))];
+  for (std::size_t i = 0; i < dist.d.size(); ++i) {
+    const double p = dist.p[i], se = std::sqrt(p * (1 - p) / n);
+    EXPECT_NEAR(static_cast<double>(h[dist.d[i]]) / n, p, 4 * se + 1e-12) << "d = " << dist.d[i];
+  }
+}
+
+TEST(Jump_Operator, MatrixFreeSpectralRadiusEqualsTheDenseKroneckerForm) {
+  const System sys = paper();
+  // Round trips of 3 or 4 samples: small enough for the dense form (asp/dsp: 4 modes of ~12 states).
+  auto dist = round_trip_distribution(sim::parse_delay_spec("uniform:0.05:0.07"), sys.T);
+  ASSERT_EQ(dist.d.size(), 2u);
+  for (auto pred : {Predictor::none, Predictor::csp, Predictor::asp, Predictor::dsp}) {
+    LoopOptions o;
+    o.predictor = pred;
+    o.tm_max = 0.12;
+    loop::LoopModel m(sys, o);
+    const Eigen::MatrixXd D = dense_second_moment_operator(m, dist);
+    const double dense = D.eigenvalues().cwiseAbs().maxCoeff();
+    auto r = analyze_jump(m, dist);
+    EXPECT_NEAR(r.ms_spectral_radius, dense, 1e-8) << predictor_name(pred) << " (" << D.rows() << " unknowns)";
+    // A single mode: the operator's spectral radius is the square of the loop's.
+    RoundTripDistribution one{{4}, {1.0}, "one"};
+    auto r1 = analyze_jump(m, one);
+    const double rho = analyze_delay(m, 4, model_delay(m, 4)).spectral_radius;
+    EXPECT_NEAR(r1.ms_spectral_radius, rho * rho, 1e-8) << predictor_name(pred);
+  }
+}
+
+/// Monte Carlo of the jump-linear model itself (an independent computation of the expected cost: no
+/// operator, no linear solve): x(k+1) = A(sigma_k) x + B r from rest, modes drawn as the model says.
+struct McCost {
+  double mean, se;
+};
+McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, double r, int runs, int steps) {
+  const int lb = dist.d.back();
+  std::vector<std::vector<ClosedLoop>> cl(dist.d.size());  // [d index][tm index]
+  const bool pair = m.options().predictor == Predictor::asp || m.options().predictor == Predictor::dsp;
+  for (std::size_t a = 0; a < dist.d.size(); ++a)
+    for (std::size_t b = 0; b < (pair ? dist.d.size() : 1); ++b) cl[a].push_back(m.closed_loop(dist.d[a], dist.d[b] * m.T(), lb));
+  std::mt19937_64 rng(42);
+  std::discrete_distribution<int> pick(dist.p.begin(), dist.p.end());
+  double sum = 0, sum2 = 0;
+  for (int run = 0; run < runs; ++run) {
+    Eigen::VectorXd x = Eigen::VectorXd::Zero(cl[0][0].A.rows());
+    int prev = pick(rng);
+    double J = 0;
+    for (int k = 0; k < steps; ++k) {
+      const int a = pick(rng);
+      const ClosedLoop& c = cl[static_cast<std::size_t>(a)][pair ? static_cast<std::size_t>(prev) : 0];
+      const double e = (c.Ce * x)(0) + r;
+      J += e * e * m.T();
+      x = c.A * x + c.B * r;
+      prev = a;
+    }
+    sum += J;
+    sum2 += J * J;
+  }
+  const double mean = sum / runs, var = (sum2 - runs * mean * mean) / (runs - 1);
+  return {mean, std::sqrt(var / runs)};
+}
+
+TEST(Jump_Cost, ExpectedStepCostAgreesWithAMonteCarloOfTheJumpModel) {
+  const System sys = paper();
+  for (auto [pred, spec] : std::vector<std::pair<Predictor, std::string>>{{Predictor::none, "uniform:0.03:0.13"},
+                                                                         {Predictor::asp, "uniform:0.37:0.636"}}) {
+    LoopOptions o;
+    o.predictor = pred;
+    loop::LoopModel m(sys, o);
+    auto dist = round_trip_distribution(sim::parse_delay_spec(spec), sys.T);
+    JumpOptions jo;
+    jo.setpoint = 10;
+    auto r = analyze_jump(m, dist, jo);
+    ASSERT_TRUE(r.ms_stable) << spec;
+    auto mc = jump_monte_carlo(m, dist, 10, 300, 1500);  // 300 runs of 30 s
+    EXPECT_NEAR(r.cost_error, mc.mean, 4 * mc.se) << spec << ": analytic " << r.cost_error << " MC " << mc.mean << " +- " << mc.se;
+  }
+}
+
+TEST(Jump_Variance, StationaryVarianceOfOneModeIsTheLyapunovSolution) {
+  // One mode: X = A X A^T + s^2 B B^T, solved here by the doubling algorithm (another method).
+  const System sys = paper();
+  loop::LoopModel m(sys, {});
+  RoundTripDistribution one{{6}, {1.0}, "one"};
+  JumpOptions jo;
+  jo.noise = 0.5;
+  auto r = analyze_jump(m, one, jo);
+  const ClosedLoop c = m.closed_loop(6, 0.0, 6);
+  Eigen::MatrixXd Ak = c.A, X = 0.25 * c.B * c.B.transpose();
+  for (int i = 0; i < 40; ++i) {
+    X += Ak * X * Ak.transpose();
+    Ak = Ak * Ak;
+  }
+  EXPECT_NEAR(r.variance_error, (c.Ce * X * c.Ce.transpose())(0, 0), 1e-9 * r.variance_error);
+  EXPECT_NEAR(r.variance_drive, (c.Cu * X * c.Cu.transpose())(0, 0) + c.Du * c.Du * 0.25, 1e-9 * r.variance_drive);
 }
 
 }  // namespace

@@ -1,0 +1,69 @@
+#pragma once
+/// @file jump.hpp
+/// The loop of closed_loop.hpp under a random round trip: a Markov jump-linear system
+/// x(k+1) = A(sigma_k) x(k), sigma_k the mode of step k. The round trip d_k (whole samples, as
+/// ceil(RTT / T)) is i.i.d. per step with the distribution of lib/sim's network model; for asp and dsp
+/// the mode also carries the model delay, t_m = the round trip measured at the previous step (the
+/// estimator's rule for one arrival per tick; the step uses the t_m of the last tick), so the mode
+/// sigma_k = (d_k, d_{k-1}) is a Markov chain. Mean-square stability, expected step cost and stationary
+/// variances come from the second-moment operator
+///   L(X)_j = sum_i P_ij A_i X_i A_i^T   (X_i = E[x x^T 1{sigma = i}], Costa & Fragoso's MJLS form),
+/// applied matrix-free (sparse A_i), never as the dense Kronecker sum; its spectral radius by Spectra's
+/// Arnoldi, the linear solves by GMRES.
+#include <string>
+#include <vector>
+
+#include "wncs/loop/closed_loop.hpp"
+#include "wncs/sim/network.hpp"
+
+namespace wncs::loop {
+
+/// The distribution of the round trip in whole samples: P(d) = P((d-1) T < t1 + t2 <= d T).
+struct RoundTripDistribution {
+  std::vector<int> d;
+  std::vector<double> p;
+  std::string method;  ///< how it was obtained (exact for uniform and constant, the trace's histogram, ...)
+};
+/// From lib/sim's network options: constant and uniform exactly (each direction uniform on half the RTT
+/// range: the sum's distribution in closed form), trace from its (forward, backward) pairs, bursty as
+/// i.i.d. draws from the Gilbert-Elliott stationary mixture (the burst correlation is not modelled).
+/// Throws InputError for loss or duplication (not modelled) or a distribution wider than max_samples.
+RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples = 2000);
+
+struct JumpMode {
+  int d = 0;         ///< round trip of the step [samples]
+  double tm = 0.0;   ///< model delay the predictor runs with [s]
+  double pi = 0.0;   ///< stationary probability
+};
+
+struct JumpOptions {
+  double rho = 0.0;       ///< weight of the drive deviation in the cost
+  double setpoint = 0.0;  ///< step size r (0: the system's set-point)
+  double noise = 0.0;     ///< standard deviation of a white measurement noise on y_d (0: no variance)
+  double tol = 1e-10;     ///< relative tolerance of the eigen and linear solvers
+};
+
+struct JumpResult {
+  std::vector<JumpMode> modes;
+  int states = 0;                  ///< n of each A_i
+  double ms_spectral_radius = 0;   ///< spectral radius of L
+  bool ms_stable = false;          ///< < 1
+  double decay_rate = 0;           ///< -ln(ms_spectral_radius) / (2 T) [1/s]: the RMS envelope's rate
+  /// J = E sum_k (e_k^2 + rho (u_k - u_ss)^2) T for the step r from rest (u_ss: the final drive); NaN
+  /// when not mean-square stable.
+  double cost = 0;
+  double cost_error = 0, cost_drive = 0;  ///< its two parts, E sum e^2 T and E sum (u - u_ss)^2 T
+  double variance_error = 0, variance_drive = 0;  ///< stationary, under the noise (0 without)
+  int solver_iterations = 0;
+  std::string method;
+};
+
+/// The jump-linear analysis. Throws InputError when the step's equilibrium depends on the mode (a
+/// predictor with a nonzero DC gain) or a solver does not converge.
+JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, const JumpOptions& opt = {});
+
+/// For tests: the dense second-moment matrix (sum over modes of the Kronecker form), dimension
+/// modes * n^2. Only for small cases.
+Eigen::MatrixXd dense_second_moment_operator(const LoopModel& m, const RoundTripDistribution& dist);
+
+}  // namespace wncs::loop

@@ -164,11 +164,11 @@ TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {
 // sizes header gives exactly the line ceil(tm_max / T) and compiles in only that predictor.
 TEST(Codegen_Generate, DspControllerCarriesTheZohModelAndItsLine) {
   Config cfg = Config::builtin_default();
+  const Config dsp = Config::from_string("[sim]\npredictor = \"dsp\"\n", "dsp.toml");
   for (Target t : {Target::uno, Target::due}) {
     FirmwareOptions o;
     o.target = t;
-    o.predictor = "dsp";
-    Firmware fw = generate(cfg, o);
+    Firmware fw = generate(dsp, o);
     EXPECT_EQ(fw.predictor, "dsp");
     const std::string h = find(fw, "wncs_config.h")->content;
     EXPECT_NE(h.find(".predictor = WNCS_PRED_DSP"), std::string::npos);
@@ -197,13 +197,11 @@ TEST(Codegen_Generate, DspControllerCarriesTheZohModelAndItsLine) {
   const std::string sa = find(asp, "src/runtime/wncs/runtime/wncs_runtime_sizes.h")->content;
   EXPECT_NE(sa.find("#define WNCS_RT_DSP_LINE 1\n"), std::string::npos) << sa;
   EXPECT_NE(sa.find("#define WNCS_RT_ONLY_PREDICTOR 2 "), std::string::npos) << sa;
-  FirmwareOptions bad;
-  bad.predictor = "smith";
   try {
-    generate(cfg, bad);
+    generate(Config::from_string("[sim]\npredictor = \"smith\"\n", "bad.toml"), FirmwareOptions{});
     ADD_FAILURE() << "an unknown predictor must be refused";
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("--predictor must be one of none, csp, asp, dsp"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("must be one of none, csp, asp, dsp"), std::string::npos) << e.what();
   }
 }
 

@@ -84,9 +84,8 @@ ControllerSetup make_controller_config(const design::Design& d) {
     const std::int32_t line = wncs_dsp_line_size(&c);
     if (line < 0 || line > WNCS_RT_DSP_LINE)
       throw InputError(fmt::format("tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
-                                   "(WNCS_RT_DSP_LINE){}",
-                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE,
-                                   d.origin.at("sim.tm_max")));
+                                   "(WNCS_RT_DSP_LINE); lower tm_max ([sim] tm_max, --tm-max)",
+                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE));
   } else if (p.kind != design::PredictorKind::none) {
     out.filter = discretize::predictor_filter(p.series, sys.plant, sys.T);
     c.table = tau_table(*out.filter);

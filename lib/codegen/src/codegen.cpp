@@ -16,9 +16,7 @@
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 
-#ifndef WNCS_VERSION
-#define WNCS_VERSION "0.1.0"
-#endif
+#include "wncs/version.hpp"
 
 namespace wncs::codegen {
 
@@ -342,6 +340,9 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     }
     fw.files.push_back({"src/runtime/wncs/runtime/wncs_runtime_sizes.h", sizes});
   }
+  // What the Arduino users' tools need: arduino-mk (Makefile, compiles src/runtime too) and arduino-cli (sketch.yaml).
+  fw.files.push_back({"Makefile", tpl(fmt::format("arduino/Makefile.{}", ti.name))});
+  fw.files.push_back({"sketch.yaml", tpl(fmt::format("arduino/sketch.yaml.{}", ti.name))});
   fw.files.push_back({"plain/main.c", tpl("plain/main.c")});
   fw.files.push_back({"plain/Makefile", tpl(fmt::format("plain/Makefile.{}", ti.name))});
   fw.files.push_back({fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});

@@ -35,6 +35,10 @@ struct ControllerSetup {
 /// (dsp) the model does not, or the delay line ceil(tm_max / T) exceeds the host's WNCS_RT_DSP_LINE.
 ControllerSetup make_controller_config(const design::Design& d);
 
+/// Throws InputError naming the key unless every value the runtime receives in float (PI gains and
+/// limits, set-point, t_m settings) is 0 or a finite, normal binary32 number. simulate and codegen run it.
+void validate_binary32(const design::Design& d);
+
 /// Throw InputError if a coefficient of the exact filter is outside float range (the boards compute in
 /// float: it would become inf); `series` names it in the message.
 void require_float_range(const ControllerSetup& s, std::string_view series);

@@ -239,7 +239,7 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     throw InputError(fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
                                  "1 ms clock, got {}{}",
                                  sys.T, d.origin.at("sampling.T")));
-  sim::validate_binary32(d);  // the same float check simulate runs (the boards compute in float)
+  design::validate_binary32(d);  // the same float check simulate runs (the boards compute in float)
 
   std::string source = std::filesystem::path(d.origin.source).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));

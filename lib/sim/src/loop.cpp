@@ -105,29 +105,6 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
   return d;
 }
 
-void validate_binary32(const design::Design& d) {
-  // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
-  // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).
-  auto check = [](const char* key, double v) {
-    const double a = std::fabs(v);
-    if (v == 0.0 || (a >= static_cast<double>(FLT_MIN) && a <= static_cast<double>(FLT_MAX))) return;
-    throw InputError(fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
-                                 "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
-                                 key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
-  };
-  const auto& pi = d.system.pi;
-  check("controller.kp", pi.kp);
-  check("controller.ki", pi.ki);
-  check("controller.i_thres", pi.i_thres);
-  check("controller.drive_min", pi.drive_min);
-  check("controller.drive_max", pi.drive_max);
-  check("controller.setpoint", d.setpoint);
-  check("sim.tm_fixed", d.predictor.tm_fixed);
-  check("sim.tm_min", d.predictor.tm_min);
-  check("sim.tm_max", d.predictor.tm_max);
-  check("sim.tm_initial", d.predictor.tm_initial);
-}
-
 namespace {
 
 void validate(const design::Design& d, const RunOptions& run) {
@@ -164,7 +141,7 @@ void validate(const design::Design& d, const RunOptions& run) {
     bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
                     "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
                     sys.T, slowest));
-  validate_binary32(d);
+  design::validate_binary32(d);
 }
 
 /// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.

@@ -55,4 +55,9 @@ struct Design {
   Origin origin;
 };
 
+/// Throws InputError naming the key unless every value the runtime receives in float (PI gains and
+/// limits, set-point, t_m settings) is 0 or a finite, normal binary32 number (kp = 1e39 became inf,
+/// i_thres = 1e-50 became 0). simulate and codegen both run it.
+void validate_binary32(const Design& d);
+
 }  // namespace wncs::design

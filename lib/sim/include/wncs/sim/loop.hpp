@@ -67,9 +67,6 @@ SimOptions design_settings(const Config& cfg, const System& sys);
 /// InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
-/// Throws InputError naming the key unless every value the runtime receives in float (PI gains and
-/// limits, set-point, t_m settings) is 0 or a finite, normal binary32 number. simulate and codegen run it.
-void validate_binary32(const design::Design& d);
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
 /// fig10: 0.03-0.13 s, ASP (CSP t_m = 0.06 behaves alike); fig11: 0.293-0.389 s, CSP t_m = 0.06 s;

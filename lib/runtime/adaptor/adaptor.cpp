@@ -84,8 +84,9 @@ ControllerSetup make_controller_config(const design::Design& d) {
     const std::int32_t line = wncs_dsp_line_size(&c);
     if (line < 0 || line > WNCS_RT_DSP_LINE)
       throw InputError(fmt::format("tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
-                                   "(WNCS_RT_DSP_LINE); lower tm_max ([sim] tm_max, --tm-max)",
-                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE));
+                                   "(WNCS_RT_DSP_LINE){}; lower tm_max ([sim] tm_max, --tm-max)",
+                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE,
+                                   d.origin.at("sim.tm_max")));
   } else if (p.kind != design::PredictorKind::none) {
     out.filter = discretize::predictor_filter(p.series, sys.plant, sys.T);
     c.table = tau_table(*out.filter);
@@ -150,29 +151,6 @@ TableCheck check_float_table(const ControllerSetup& s, const design::PredictorDe
     }
   }
   return ch;
-}
-
-void validate_binary32(const design::Design& d) {
-  // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
-  // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).
-  auto check = [](const char* key, double v) {
-    const double a = std::fabs(v);
-    if (v == 0.0 || (a >= static_cast<double>(FLT_MIN) && a <= static_cast<double>(FLT_MAX))) return;
-    throw InputError(fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
-                                 "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
-                                 key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
-  };
-  const auto& pi = d.system.pi;
-  check("controller.kp", pi.kp);
-  check("controller.ki", pi.ki);
-  check("controller.i_thres", pi.i_thres);
-  check("controller.drive_min", pi.drive_min);
-  check("controller.drive_max", pi.drive_max);
-  check("controller.setpoint", d.setpoint);
-  check("sim.tm_fixed", d.predictor.tm_fixed);
-  check("sim.tm_min", d.predictor.tm_min);
-  check("sim.tm_max", d.predictor.tm_max);
-  check("sim.tm_initial", d.predictor.tm_initial);
 }
 
 }  // namespace wncs::runtime

@@ -141,7 +141,7 @@ void validate(const design::Design& d, const RunOptions& run) {
     bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
                     "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
                     sys.T, slowest));
-  runtime::validate_binary32(d);
+  design::validate_binary32(d);
 }
 
 /// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.

@@ -64,6 +64,7 @@ void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions
 std::string dsp_label(const sim::SimOptions& o, const System& sys) {
   return fmt::format("zoh model, line {} samples{}", static_cast<long>(std::ceil(o.tm_max / sys.T - 1e-9)),
                      o.fractional ? ", fractional" : "");
+}
 
 /// The metrics and counters of one run, once: the table, the CSV and the JSON are rendered from it.
 render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std::optional<freq::StepInfo>& si,

@@ -80,7 +80,7 @@ int cmd_discretize_plant(const Args& args) {
                discretize::Method::euler,   discretize::Method::backward_diff, discretize::Method::impulse,
                discretize::Method::matched, discretize::Method::gbt};
   else
-    methods = {discretize::method_from_name(mname, "--method")};
+    methods = {usage_choice([&] { return discretize::method_from_name(mname, "--method"); })};
   if (p->vm.count("prewarp") && std::find(methods.begin(), methods.end(), discretize::Method::tustin) == methods.end())
     throw UsageError("--prewarp applies to --method tustin (or all) only");
   if (p->vm.count("alpha") && std::find(methods.begin(), methods.end(), discretize::Method::gbt) == methods.end())

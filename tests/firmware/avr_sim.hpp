@@ -4,8 +4,8 @@
 #include "../../lib/firmware/src/avr_sim.hpp"
 
 namespace fwtest {
-using wncs::codegen::detail::AvrSim;
-using wncs::codegen::detail::Marker;
-using wncs::codegen::detail::kGPIOR0;
-using wncs::codegen::detail::kOCR2A;
+using wncs::firmware::detail::AvrSim;
+using wncs::firmware::detail::Marker;
+using wncs::firmware::detail::kGPIOR0;
+using wncs::firmware::detail::kOCR2A;
 }  // namespace fwtest

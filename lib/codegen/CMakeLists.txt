@@ -17,4 +17,4 @@ add_library(wncs_codegen src/codegen.cpp src/files.cpp templates/wncs_protocol.c
 target_include_directories(wncs_codegen PUBLIC include
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/templates)
 target_link_libraries(wncs_codegen PUBLIC wncs_core wncs_design wncs_runtime_adaptor wncs_runtime
-                      PRIVATE wncs_discretize wncs_version fmt::fmt)
+                      PRIVATE wncs_discretize wncs_sim wncs_version fmt::fmt)

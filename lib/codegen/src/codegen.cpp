@@ -15,6 +15,7 @@
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
+#include "wncs/sim/loop.hpp"  // sim::validate_binary32, the check simulate runs
 
 #include "wncs/version.hpp"
 

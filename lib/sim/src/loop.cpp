@@ -173,6 +173,7 @@ std::string runtime_rejection(int code) {
                      : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
                      : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
                      : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
+                     : code == -5 ? "the digital Smith predictor's delay line (sim.tm_max / sampling.T beyond WNCS_RT_DSP_LINE)"
                                   : "an unknown field";
   return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
 }

@@ -256,7 +256,7 @@ int cmd_analyze_roots(const Args& args) {
       "method", po::value<std::string>()->default_value("auto")->value_name("M"),
       "eigenvalue solver: dense (all eigenvalues), sparse (structured shift-invert Arnoldi) or auto")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg or FILE.png");
+      "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg, FILE.png or FILE.pdf");
   auto parsed = parse(
       args, desc, "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--method dense|sparse|auto] [--format table|json|csv] [--plot FILE]",
       "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"

@@ -29,7 +29,7 @@ TEST(Cli_Discretize, PlantJsonContractAndClosedForms) {
   EXPECT_NEAR(jz["num"][1].get<double>(), 4.159 / 3.888 * (1 - p), 1e-14);
   auto all = run_wncs({"discretize", "plant", "--method", "all", "--format", "json"});
   ASSERT_EQ(all.exit_code, 0);
-  EXPECT_EQ(json::parse(all.out).size(), 4u);
+  EXPECT_EQ(json::parse(all.out).size(), 8u);  // zoh foh tustin euler backward_diff impulse matched gbt
 }
 
 TEST(Cli_Discretize, PlantTableComparesWithThePaper) {

@@ -16,9 +16,7 @@
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 
-#ifndef WNCS_VERSION
-#define WNCS_VERSION "0.1.0"
-#endif
+#include "wncs/version.hpp"
 
 namespace wncs::codegen {
 
@@ -57,6 +55,9 @@ std::string replace_all(std::string s, std::string_view from, std::string_view t
 
 /// A float literal that reads back as exactly the same float.
 std::string float_lit(float v) {
+  // Backstop: "inf.0f" does not compile and a flushed-to-zero gain is refused at init (issue 12).
+  if (!std::isfinite(v) || (v != 0.0f && std::fabs(v) < FLT_MIN))
+    throw InputError(fmt::format("a firmware constant ({:.6g}) is not a finite, normal binary32 float", static_cast<double>(v)));
   std::string s = fmt::format("{:.9g}", static_cast<double>(v));
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s + "f";
@@ -89,6 +90,8 @@ struct ControllerPart {
   CoefficientCheck check;
   std::string series, predictor;
   int n_coeffs = 1, n_pow = 1;  // the table's sizes (WNCS_RT_MAX_COEFFS / _TAU_POWERS of the firmware)
+  int line = 1;                 // WNCS_RT_DSP_LINE: the DSP's delay line, 1 (unused) for the others
+  wncs_predictor_kind kind = WNCS_PRED_NONE;  // WNCS_RT_ONLY_PREDICTOR
 };
 
 // The controller's configuration: exactly what lib/sim's simulate() runs for the same design
@@ -97,7 +100,7 @@ ControllerPart controller_part(const design::Design& d) {
   const System& sys = d.system;
   const design::PredictorDesign& so = d.predictor;
   ControllerPart out;
-  out.series = so.series_name;
+  out.series = so.kind == design::PredictorKind::dsp ? "" : so.series_name;
   out.predictor = design::predictor_name(so.kind);
   const runtime::ControllerSetup setup = runtime::make_controller_config(d);
   // Float range first: a coefficient beyond FLT_MAX would become inf on the board.
@@ -112,6 +115,16 @@ ControllerPart controller_part(const design::Design& d) {
     for (std::size_t k = 0; k < filter.den.size(); ++k)
       comments += fmt::format(" *   den z^-{}: {}\n", k, poly_text(filter.den[k]));
     comments += " *   (each divided by den z^-0 at the current t_m; the difference equation is eq. (12))\n";
+  }
+  if (setup.model) {
+    const auto& zoh = *setup.model;
+    comments += fmt::format(" * Digital Smith predictor G_sp(z) = G_zoh(z) (1 - z^-d), d = round(t_m / T){}; the plant\n"
+                            " * model G_zoh(z) is the ZOH discretisation of [plant] at T = {} s (tau-free, n_pow = 1):\n",
+                            so.fractional ? " or linearly interpolated (fractional)" : "", sys.T);
+    for (std::size_t k = 0; k < zoh.num.size(); ++k) comments += fmt::format(" *   num z^-{}: {:.9g}\n", k, zoh.num[k]);
+    for (std::size_t k = 0; k < zoh.den.size(); ++k) comments += fmt::format(" *   den z^-{}: {:.9g}\n", k, zoh.den[k]);
+    out.line = wncs_dsp_line_size(&setup.config);
+    comments += fmt::format(" *   delay line: {} samples, ceil(tm_max / T) (wncs_runtime_sizes.h)\n", out.line);
   }
   const wncs_ctrl_config& rc = setup.config;
   if (rc.drive_min < -32768.0f || rc.drive_max > 32767.0f)
@@ -132,9 +145,13 @@ ControllerPart controller_part(const design::Design& d) {
   s += fmt::format("    .kp = {}, .ki = {}, .i_thres = {}, \\\n", float_lit(rc.kp), float_lit(rc.ki), float_lit(rc.i_thres));
   s += fmt::format("    .drive_min = {}, .drive_max = {}, .setpoint = {}, \\\n", float_lit(rc.drive_min),
                    float_lit(rc.drive_max), float_lit(rc.setpoint));
-  const char* kind = rc.predictor == WNCS_PRED_ASP ? "WNCS_PRED_ASP" : rc.predictor == WNCS_PRED_CSP ? "WNCS_PRED_CSP" : "WNCS_PRED_NONE";
+  const char* kind = rc.predictor == WNCS_PRED_DSP   ? "WNCS_PRED_DSP"
+                     : rc.predictor == WNCS_PRED_ASP ? "WNCS_PRED_ASP"
+                     : rc.predictor == WNCS_PRED_CSP ? "WNCS_PRED_CSP"
+                                                     : "WNCS_PRED_NONE";
   s += fmt::format("    .predictor = {}, .tm_fixed_s = {}, .tm_min_s = {}, .tm_max_s = {}, \\\n", kind,
                    float_lit(rc.tm_fixed_s), float_lit(rc.tm_min_s), float_lit(rc.tm_max_s));
+  if (rc.predictor == WNCS_PRED_DSP) s += fmt::format("    .fractional = {}u, \\\n", rc.fractional);
   s += fmt::format("    .est = {{ .T_us = {}u, .tm_initial_us = {}u, .tm_cap_us = {}u }}, \\\n", rc.est.T_us,
                    rc.est.tm_initial_us, rc.est.tm_cap_us);
   s += fmt::format("    .table = {{ .n_num = {}u, .n_den = {}u, .n_pow = {}u, \\\n", rc.table.n_num, rc.table.n_den,
@@ -152,6 +169,7 @@ ControllerPart controller_part(const design::Design& d) {
   if (rc.table.n_den > 0) s += rows("den", rc.table.den, rc.table.n_den);
   s += "    } \\\n  }\n";
   out.init = s;
+  out.kind = rc.predictor;
   out.n_coeffs = std::max<int>(1, std::max(rc.table.n_num, rc.table.n_den));
   out.n_pow = std::max<int>(1, rc.table.n_pow);
   return out;
@@ -221,10 +239,12 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     throw InputError(fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
                                  "1 ms clock, got {}{}",
                                  sys.T, d.origin.at("sampling.T")));
+  sim::validate_binary32(d);  // the same float check simulate runs (the boards compute in float)
 
   std::string source = std::filesystem::path(d.origin.source).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
-  if (opt.node == Node::controller) command += fmt::format(" --series {}", d.predictor.series_name);
+  if (opt.node == Node::controller && d.predictor.kind == design::PredictorKind::dsp) command += " --predictor dsp";
+  else if (opt.node == Node::controller) command += fmt::format(" --series {}", d.predictor.series_name);
   if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
 
   // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
@@ -270,14 +290,24 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   if (opt.node == Node::controller) {
     ControllerPart cp = controller_part(d);
     h += cp.init;
+    const std::string what =
+        cp.kind == WNCS_PRED_DSP
+            ? fmt::format("the digital Smith\n"
+                          " * predictor's plant model needs {} coefficients (tau-free: 1 term) and its delay line {} entries\n"
+                          " * (wncs_dsp_line_size: ceil(tm_max / T), at least the model's own history)",
+                          cp.n_coeffs, cp.line)
+            : fmt::format("the predictor's series '{}' needs {} filter\n"
+                          " * coefficients with tau polynomials of {} terms, and no delay line (1 unused entry)",
+                          cp.series, cp.n_coeffs, cp.n_pow);
     sizes = fmt::format(
-        "/* Array sizes of lib/runtime for this firmware: the predictor's series '{}' needs {} filter\n"
-        " * coefficients with tau polynomials of {} terms (the host build's defaults are 8 and 8). controller.h\n"
-        " * includes this file from its own folder, so every translation unit sees the same sizes.\n"
+        "/* Array sizes of lib/runtime for this firmware: {}\n"
+        " * (the host build's defaults are 8, 8 and 512). controller.h includes this file from its own\n"
+        " * folder, so every translation unit sees the same sizes.\n"
         " * Generated by wncs codegen: do not edit, regenerate. */\n"
         "#ifndef WNCS_RUNTIME_SIZES_H\n#define WNCS_RUNTIME_SIZES_H\n"
-        "#define WNCS_RT_MAX_COEFFS {}\n#define WNCS_RT_MAX_TAU_POWERS {}\n#endif\n",
-        cp.series, cp.n_coeffs, cp.n_pow, cp.n_coeffs, cp.n_pow);
+        "#define WNCS_RT_MAX_COEFFS {}\n#define WNCS_RT_MAX_TAU_POWERS {}\n#define WNCS_RT_DSP_LINE {}\n"
+        "#define WNCS_RT_ONLY_PREDICTOR {} /* {}: the other predictors' code and state are left out */\n#endif\n",
+        what, cp.n_coeffs, cp.n_pow, cp.line, static_cast<int>(cp.kind), cp.predictor);
     fw.series = cp.series;
     fw.predictor = cp.predictor;
     fw.check = cp.check;
@@ -314,6 +344,9 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     }
     fw.files.push_back({"src/runtime/wncs/runtime/wncs_runtime_sizes.h", sizes});
   }
+  // What the Arduino users' tools need: arduino-mk (Makefile, compiles src/runtime too) and arduino-cli (sketch.yaml).
+  fw.files.push_back({"Makefile", tpl(fmt::format("arduino/Makefile.{}", ti.name))});
+  fw.files.push_back({"sketch.yaml", tpl(fmt::format("arduino/sketch.yaml.{}", ti.name))});
   fw.files.push_back({"plain/main.c", tpl("plain/main.c")});
   fw.files.push_back({"plain/Makefile", tpl(fmt::format("plain/Makefile.{}", ti.name))});
   fw.files.push_back({fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});

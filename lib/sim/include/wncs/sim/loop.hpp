@@ -4,7 +4,8 @@
 /// (one Algorithm 1 step per feedback arrival, estimator rules at its own ticks every T). Plant node:
 /// time-driven every T: applies the last drive received, samples the speed, sends it back tagged with
 /// the sequence number of the drive it applied. The plant is the continuous model integrated exactly
-/// (matrix exponential) between its ticks, the only instants its input changes (plus its own dead time).
+/// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
+/// (plus its own dead time).
 #include <cstdint>
 #include <string>
 #include <string_view>
@@ -32,7 +33,8 @@ struct SimOptions {
   std::string series = "dfr";  ///< delay approximant of the predictor (approx::series_by_name)
   double tm_fixed = 0.06;      ///< s, CSP delay (Figs. 10-11), >= 0
   double tm_min = 0.0;         ///< s, ASP clamp of the estimate, >= 0
-  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min
+  double tm_max = 1.0;         ///< s, ASP clamp, >= tm_min; DSP: also the delay line, ceil(tm_max / T) samples
+  bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
   double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
@@ -61,8 +63,13 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
 SimOptions design_settings(const Config& cfg, const System& sys);
 
 /// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed). Throws InputError naming the key.
+/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws
+/// InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
+
+/// Throws InputError naming the key unless every value the runtime receives in float (PI gains and
+/// limits, set-point, t_m settings) is 0 or a finite, normal binary32 number. simulate and codegen run it.
+void validate_binary32(const design::Design& d);
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
 /// fig10: 0.03-0.13 s, ASP (CSP t_m = 0.06 behaves alike); fig11: 0.293-0.389 s, CSP t_m = 0.06 s;

@@ -1,6 +1,6 @@
 // wncs analyze margins and the new forms of wncs discretize plant: JSON contracts, the cross-checks the
 // issue asks for (continuous delay margin = analyze tcrit's tau_crit; sampled delay margin consistent with
-// the sampled loop's whole-sample critical delay of lib/sim/margin), state-space and biproper input,
+// the sampled loop's whole-sample critical delay of lib/loop/margin), state-space and biproper input,
 // fractional dead time, and one clear error for bad input.
 #include <gtest/gtest.h>
 

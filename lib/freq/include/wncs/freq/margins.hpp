@@ -50,7 +50,7 @@ Margins sampled_margins(const discretize::DiscreteTf& L);
 TransferFunction pi_loop(const TransferFunction& plant, double kp, double ki);
 
 /// The sampled loop of eq. (3): C(z) = Kp + Ki z^-1/(1 - z^-1) = Kp + Ki/(z - 1) times the ZOH G(z) at T
-/// (the position-form PI sums Ki e(i) once per sample, i < n: the lib/sim/margin.hpp model).
+/// (the position-form PI sums Ki e(i) once per sample, i < n: the lib/loop/margin.hpp model).
 discretize::DiscreteTf sampled_pi_loop(const discretize::DiscreteTf& g_zoh, double kp, double ki);
 
 /// Bode data of a response: magnitude [dB] and unwrapped phase [deg] at the given frequencies [rad/s].

@@ -1,13 +1,12 @@
 # The wncs executable: main.cpp dispatches, one cmd_<name>.cpp per subcommand, render/ writes output.
 file(GLOB cmd_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cmd_*.cpp)
-add_library(wncs_cli_support STATIC common.cpp render/table.cpp render/plot.cpp)
+add_library(wncs_cli_support STATIC common.cpp render/table.cpp render/plot.cpp render/fields.cpp)
 target_include_directories(wncs_cli_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(wncs_cli_support PUBLIC wncs_core Boost::program_options fmt::fmt nlohmann_json::nlohmann_json)
 
 add_executable(wncs main.cpp ${cmd_sources})
-target_compile_definitions(wncs PRIVATE WNCS_VERSION="${PROJECT_VERSION}")
-target_link_libraries(wncs PRIVATE wncs_cli_support Threads::Threads)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware)
+target_link_libraries(wncs PRIVATE wncs_cli_support wncs_version Threads::Threads)
+foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture)
   if(TARGET wncs_${mod})
     target_link_libraries(wncs PRIVATE wncs_${mod})
   endif()

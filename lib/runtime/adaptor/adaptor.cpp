@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "wncs/core/error.hpp"
+#include "wncs/discretize/plant.hpp"
 
 namespace wncs::runtime {
 
@@ -57,8 +58,35 @@ ControllerSetup make_controller_config(const design::Design& d) {
     case design::PredictorKind::none: c.predictor = WNCS_PRED_NONE; break;
     case design::PredictorKind::csp: c.predictor = WNCS_PRED_CSP; break;
     case design::PredictorKind::asp: c.predictor = WNCS_PRED_ASP; break;
+    case design::PredictorKind::dsp: c.predictor = WNCS_PRED_DSP; break;
   }
-  if (p.kind != design::PredictorKind::none) {
+  if (p.kind == design::PredictorKind::dsp) {
+    // The digital Smith predictor (issue 13): the plant model is the exact ZOH discretisation, a
+    // tau-free table (n_pow = 1) the runtime evaluates once; the delay is a line of its outputs.
+    c.fractional = p.fractional ? 1u : 0u;
+    out.model = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+    const auto& m = *out.model;
+    if (m.num.size() > WNCS_RT_MAX_COEFFS || m.den.size() > WNCS_RT_MAX_COEFFS)
+      throw InputError(fmt::format("the plant's ZOH model has {} numerator and {} denominator coefficients; the runtime "
+                                   "holds 1..{} each",
+                                   m.num.size(), m.den.size(), WNCS_RT_MAX_COEFFS));
+    for (double v : m.num)
+      if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(FLT_MAX))
+        throw InputError(fmt::format("the plant's ZOH model has a coefficient {:.6g} outside float range", v));
+    for (double v : m.den)
+      if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(FLT_MAX))
+        throw InputError(fmt::format("the plant's ZOH model has a coefficient {:.6g} outside float range", v));
+    c.table.n_num = static_cast<uint8_t>(m.num.size());
+    c.table.n_den = static_cast<uint8_t>(m.den.size());
+    c.table.n_pow = 1;
+    for (std::size_t k = 0; k < m.num.size(); ++k) c.table.num[k][0] = static_cast<float>(m.num[k]);
+    for (std::size_t k = 0; k < m.den.size(); ++k) c.table.den[k][0] = static_cast<float>(m.den[k]);
+    const std::int32_t line = wncs_dsp_line_size(&c);
+    if (line < 0 || line > WNCS_RT_DSP_LINE)
+      throw InputError(fmt::format("tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
+                                   "(WNCS_RT_DSP_LINE); lower tm_max ([sim] tm_max, --tm-max)",
+                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE));
+  } else if (p.kind != design::PredictorKind::none) {
     out.filter = discretize::predictor_filter(p.series, sys.plant, sys.T);
     c.table = tau_table(*out.filter);
   }
@@ -82,6 +110,23 @@ void require_float_range(const ControllerSetup& s, std::string_view series) {
 
 TableCheck check_float_table(const ControllerSetup& s, const design::PredictorDesign& p) {
   TableCheck ch;
+  if (p.kind == design::PredictorKind::dsp && s.model) {
+    ch.tm_lo = p.tm_min;
+    ch.tm_hi = p.tm_max;
+    ch.points = 1;
+    float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+    if (wncs_tau_table_eval(&s.config.table, 0.0f, b, a) != 0)
+      throw InputError("the plant's ZOH model overflows float range (or its den z^-0 vanishes); the boards compute in float");
+    for (std::size_t k = 0; k < s.model->num.size(); ++k) {
+      ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - s.model->num[k]));
+      ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(s.model->num[k]));
+    }
+    for (std::size_t k = 0; k < s.model->den.size(); ++k) {
+      ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(a[k]) - s.model->den[k]));
+      ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(s.model->den[k]));
+    }
+    return ch;
+  }
   if (p.kind == design::PredictorKind::none || !s.filter) return ch;
   const bool fixed = p.kind == design::PredictorKind::csp;
   ch.tm_lo = fixed ? p.tm_fixed : p.tm_min;

@@ -2,17 +2,20 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cfloat>
+#include <system_error>
+#include <exception>
+#include <mutex>
 #include <limits>
 #include <queue>
 #include <thread>
-#include <unsupported/Eigen/MatrixFunctions>
 
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/discretize/stepper.hpp"
 
 namespace wncs::sim {
 
@@ -51,11 +54,11 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
     }
   }
   o.series = cfg.string("sim.series", o.series);
-  o.tm_fixed = cfg.number("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
-  o.tm_min = cfg.number("sim.tm_min", o.tm_min, Range::closed(0, 3600));
-  o.tm_max = cfg.number("sim.tm_max", o.tm_max, Range::closed(0, 3600));
-  o.tm_initial = cfg.number("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
-  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("sim.tm_max must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
+  o.tm_fixed = cfg.duration("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
+  o.tm_min = cfg.duration("sim.tm_min", o.tm_min, Range::closed(0, 3600));
+  o.tm_max = cfg.duration("sim.tm_max", o.tm_max, Range::closed(0, 3600));
+  o.tm_initial = cfg.duration("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
+  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
   if (auto d = cfg.string_opt("sim.delay")) {
     try {
       o.network = parse_delay_spec(*d, o.network, "sim.delay");
@@ -66,8 +69,9 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   }
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
-  o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});
+  o.duration = cfg.duration("sim.duration", o.duration, Range{0, 3600, true, false});
   o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
+  o.fractional = cfg.boolean("predictor.fractional", o.fractional);
   return o;
 }
 
@@ -84,7 +88,9 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
   d.system = sys;
   d.predictor.kind = o.predictor;
   d.predictor.series_name = o.series;
-  if (o.predictor != PredictorKind::none) d.predictor.series = approx::series_by_name(o.series, series_source);
+  if (o.predictor != PredictorKind::none && o.predictor != PredictorKind::dsp)  // the DSP needs no series
+    d.predictor.series = approx::series_by_name(o.series, series_source);
+  d.predictor.fractional = o.fractional;
   d.predictor.tm_fixed = o.tm_fixed;
   d.predictor.tm_min = o.tm_min;
   d.predictor.tm_max = o.tm_max;
@@ -97,6 +103,29 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
     d.origin.where = [cfg](std::string_view key) { return cfg.where(key); };
   }
   return d;
+}
+
+void validate_binary32(const design::Design& d) {
+  // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
+  // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).
+  auto check = [](const char* key, double v) {
+    const double a = std::fabs(v);
+    if (v == 0.0 || (a >= static_cast<double>(FLT_MIN) && a <= static_cast<double>(FLT_MAX))) return;
+    throw InputError(fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
+                                 "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
+                                 key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
+  };
+  const auto& pi = d.system.pi;
+  check("controller.kp", pi.kp);
+  check("controller.ki", pi.ki);
+  check("controller.i_thres", pi.i_thres);
+  check("controller.drive_min", pi.drive_min);
+  check("controller.drive_max", pi.drive_max);
+  check("controller.setpoint", d.setpoint);
+  check("sim.tm_fixed", d.predictor.tm_fixed);
+  check("sim.tm_min", d.predictor.tm_min);
+  check("sim.tm_max", d.predictor.tm_max);
+  check("sim.tm_initial", d.predictor.tm_initial);
 }
 
 namespace {
@@ -113,55 +142,42 @@ void validate(const design::Design& d, const RunOptions& run) {
   if (!(o.tm_initial >= 0 && o.tm_initial <= 3600)) bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
+  // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
+  const double steps = run.duration / sys.T;
+  if (steps > 5e6)
+    bad(fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
+                    "longer sampling.T or a shorter duration",
+                    steps, steps * 48 / 1e6));
   validate(d.network);
+  // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
+  // the usual cause is milliseconds typed as seconds (uniform:30:130).
+  if (d.network.model != DelayModel::trace && d.network.rtt_min >= run.duration)
+    bad(fmt::format("the smallest round-trip delay ({} s) is not shorter than the simulated duration ({} s): no "
+                    "feedback would arrive; delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
+                    d.network.rtt_min, run.duration));
+  // T far beyond the plant's slowest time constant: the sampled loop sees a settled plant every step
+  // (the usual cause: milliseconds typed as seconds, T = 20).
+  double slowest = 0;
+  for (const auto& p : sys.plant.tf.den.roots())
+    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
+  if (slowest > 0 && sys.T > 20 * slowest)
+    bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
+                    "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
+                    sys.T, slowest));
+  validate_binary32(d);
+}
+
+/// wncs_ctrl_init's codes (controller.c) in words, naming the keys behind the field it refused.
+std::string runtime_rejection(int code) {
+  const char* what = code == -1   ? "the PI fields (controller.kp, ki, i_thres > 0, drive_min < drive_max, setpoint)"
+                     : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
+                     : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
+                     : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
+                                  : "an unknown field";
+  return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
 }
 
 using runtime::to_us;
-
-/// The continuous plant in controllable canonical form, stepped exactly (ZOH within pieces).
-struct PlantModel {
-  int n = 0;
-  Eigen::VectorXd c;
-  struct Step {
-    Eigen::MatrixXd ad;
-    Eigen::VectorXd bd;
-  };
-  Step full, first, second;  // over T; over [0, frac); over [frac, T)
-  int delay_ticks = 0;       // whole ticks of the plant's own dead time
-  bool split = false;
-
-  static Step make(const Eigen::MatrixXd& a, const Eigen::VectorXd& b, double h) {
-    const int n = static_cast<int>(a.rows());
-    Eigen::MatrixXd m = Eigen::MatrixXd::Zero(n + 1, n + 1);
-    m.topLeftCorner(n, n) = a * h;
-    m.topRightCorner(n, 1) = b * h;
-    Eigen::MatrixXd e = m.exp();
-    return {e.topLeftCorner(n, n), e.topRightCorner(n, 1)};
-  }
-
-  PlantModel(const Plant& p, double T) {
-    const Poly& den = p.tf.den;
-    const Poly& num = p.tf.num;
-    n = den.degree();
-    double lead = den.lead();
-    Eigen::MatrixXd a = Eigen::MatrixXd::Zero(n, n);
-    for (int i = 0; i + 1 < n; ++i) a(i, i + 1) = 1.0;
-    for (int j = 0; j < n; ++j) a(n - 1, j) = -den.c[static_cast<std::size_t>(j)] / lead;
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(n);
-    b(n - 1) = 1.0;
-    c = Eigen::VectorXd::Zero(n);
-    for (int j = 0; j <= num.degree(); ++j) c(j) = num.c[static_cast<std::size_t>(j)] / lead;
-    full = make(a, b, T);
-    double ticks = p.dead_time / T;
-    delay_ticks = static_cast<int>(std::floor(ticks + 1e-12));
-    double frac = p.dead_time - delay_ticks * T;
-    if (frac > 1e-12 * T && frac < T * (1 - 1e-12)) {
-      split = true;
-      first = make(a, b, frac);
-      second = make(a, b, T - frac);
-    }
-  }
-};
 
 struct Msg {
   double t;
@@ -253,12 +269,12 @@ struct Prepared {
   design::Design design;
   RunOptions opt;
   wncs_ctrl_config cfg;
-  PlantModel plant;
+  discretize::PlantStepper plant;  // at rest; each run steps its own copy
 };
 
 Prepared prepare(const design::Design& d, const RunOptions& run) {
   validate(d, run);
-  return Prepared{d, run, runtime::make_controller_config(d).config, PlantModel(d.system.plant, d.system.T)};
+  return Prepared{d, run, runtime::make_controller_config(d).config, discretize::PlantStepper(d.system.plant, d.system.T)};
 }
 
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
@@ -268,17 +284,15 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   const double setpoint = pr.design.setpoint;
   SimResult res;
   res.predictor = predictor_name(pr.design.predictor.kind);
-  res.series = pr.design.predictor.kind == PredictorKind::none ? "" : pr.design.predictor.series_name;
+  res.series = pr.design.predictor.kind == PredictorKind::none || pr.design.predictor.kind == PredictorKind::dsp
+                   ? ""
+                   : pr.design.predictor.series_name;
   res.network = describe(pr.design.network);
   Network net(pr.design.network, seed);
   wncs_controller ctl;
   res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
 
-  const PlantModel& pm = pr.plant;
-  Eigen::VectorXd x = Eigen::VectorXd::Zero(pm.n);
-  // Applied drives, newest last; the plant's own dead time reads older entries.
-  std::vector<double> applied(static_cast<std::size_t>(pm.delay_ticks) + 2, 0.0);
-  auto applied_at = [&](int back) { return applied[applied.size() - 1 - static_cast<std::size_t>(back)]; };
+  discretize::PlantStepper plant = pr.plant;
 
   std::priority_queue<Msg, std::vector<Msg>, std::greater<>> q;
   std::uint64_t order = 0;
@@ -333,9 +347,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       ++ctrl_k;
     } else {
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
-      double y = pm.c.dot(x);
-      applied.erase(applied.begin());
-      applied.push_back(last_drive);
+      double y = plant.output();
       ys.push_back(y);
       if (record) {
         res.trace.t.push_back(tp);
@@ -355,12 +367,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         q.push({tp + dc, order++, false, last_seq, static_cast<float>(y)});
         ++res.counters.feedback_duplicated;
       }
-      if (pm.split) {
-        x = pm.first.ad * x + pm.first.bd * applied_at(pm.delay_ticks + 1);
-        x = pm.second.ad * x + pm.second.bd * applied_at(pm.delay_ticks);
-      } else {
-        x = pm.full.ad * x + pm.full.bd * applied_at(pm.delay_ticks);
-      }
+      plant.step(last_drive);  // the drive applied from this tick on
       ++plant_k;
       ++res.counters.ticks;
     }
@@ -379,7 +386,7 @@ SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
   Prepared pr = prepare(d, run_opt);
   SimResult r = run(pr, run_opt.seed, run_opt.record, run_opt.record_events);
   if (r.runtime_status != 0)
-    throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", r.runtime_status));
+    throw InputError(runtime_rejection(r.runtime_status));
   return r;
 }
 
@@ -404,8 +411,9 @@ MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int
   {
     wncs_controller probe;
     int st = wncs_ctrl_init(&probe, &pr.cfg, 0);
-    if (st != 0) throw InputError(fmt::format("the runtime rejected the controller configuration (code {})", st));
+    if (st != 0) throw InputError(runtime_rejection(st));
   }
+  if (threads > 1024) throw InputError(fmt::format("threads must be in [0, 1024] (0: all cores), got {}", threads));
   if (threads == 0) threads = std::max(1u, std::thread::hardware_concurrency());
   threads = std::min<unsigned>(threads, static_cast<unsigned>(runs));
   MonteCarloResult mc;
@@ -413,14 +421,29 @@ MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int
   mc.threads = threads;
   mc.per_run.resize(static_cast<std::size_t>(runs));
   std::atomic<int> next{0};
+  std::mutex error_mu;
+  std::exception_ptr error;
   auto worker = [&] {
-    for (int i = next++; i < runs; i = next++)
-      mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+    try {
+      for (int i = next++; i < runs; i = next++)
+        mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mu);
+      if (!error) error = std::current_exception();
+      next = runs;  // the others stop too
+    }
   };
   std::vector<std::thread> pool;
-  for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  try {
+    for (unsigned t = 1; t < threads; ++t) pool.emplace_back(worker);
+  } catch (const std::system_error&) {
+    // A thread that cannot start (resource limits): the threads already running and this one do the
+    // work; the result does not depend on the number of threads.
+  }
+  mc.threads = static_cast<unsigned>(pool.size()) + 1;
   worker();
   for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
   auto dist = [&](double Metrics::*f) {
     std::vector<double> v;
     v.reserve(mc.per_run.size());

@@ -92,6 +92,9 @@ sim_err_runs|wncs simulate --runs -1
 sysid_err_restarts|wncs sysid fit examples/motor-step.csv --restarts 99
 sim_err_delay|wncs simulate --delay uniform:0.5:0.1
 sim_err_tm|wncs simulate --predictor csp --tm -1
+sim_cfg_err_predictor|wncs simulate --config sim_predictor.toml
+sim_cfg_err_delay|wncs simulate --config sim_delay.toml
+sim_cfg_err_tm|wncs simulate --config sim_tm.toml
 estimate|wncs estimate examples/table1-trace.csv
 estimate_json|wncs estimate examples/table1-trace.csv --format json
 estimate_csv|wncs estimate examples/table1-trace.csv --format csv
@@ -147,6 +150,9 @@ plant_method = "given"
 ghat_num = [0.0831]
 ghat_den = [1, -0.92]
 EOF
+  printf '[sim]\npredictor = "smith"\n' > sim_predictor.toml
+  printf '[sim]\ndelay = "uniform:0.5:0.1"\n' > sim_delay.toml
+  printf '[sim]\ntm_min = 2.0\ntm_max = 1.0\n' > sim_tm.toml
   printf 't,u,y\n0,0,0\n0.1,1,0.2\n0.1,1,0.3\n' > bad.csv
   printf 't,u,y\n0,0,0\n0.1,0,0\n0.2,0,0\n0.3,0,0\n0.4,0,0\n0.5,0,0\n' > flat.csv
 }

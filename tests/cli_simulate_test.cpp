@@ -94,7 +94,7 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--tm-initial", "-1"}, "--tm-initial"},
       {{"simulate", "--delay", "trace:/nonexistent/trace.csv"}, "cannot read delay trace"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
-       "sim.delay MIN must be <= MAX"},
+       "sim.delay: MIN must be <= MAX"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim2.toml", "[sim]\nlos = 0.1\n")}, "unknown key 'los'"},
   };
   for (const auto& c : cases) {

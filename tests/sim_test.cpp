@@ -80,6 +80,35 @@ TEST(Predictor_Table, FloatTableMatchesTheDiscretizedFilterAndHasZeroDcGain) {
   }
 }
 
+TEST(Runtime_Adaptor, ConfigIsTheDesignAndTheTableEvaluatesToTheExactFilter) {
+  // The adaptor's configuration against the design it came from, and its float table against the
+  // exact double evaluation of the same filter (discretize::evaluate), the independent computation.
+  System sys = paper();
+  SimOptions o = scenario("fig12");
+  o.tm_max = 0.8;
+  const design::Design d = make_design(sys, o);
+  const runtime::ControllerSetup s = runtime::make_controller_config(d);
+  EXPECT_EQ(s.config.kp, static_cast<float>(sys.pi.kp));
+  EXPECT_EQ(s.config.setpoint, static_cast<float>(d.setpoint));
+  EXPECT_EQ(s.config.predictor, WNCS_PRED_ASP);
+  EXPECT_EQ(s.config.est.T_us, 20000u);
+  EXPECT_EQ(s.config.est.tm_cap_us, 10000000u);  // max(tm_max, 10 s)
+  ASSERT_TRUE(s.filter.has_value());
+  for (double tau : {0.0, 0.3, 0.8}) {
+    float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
+    ASSERT_EQ(wncs_tau_table_eval(&s.config.table, static_cast<float>(tau), b, a), 0);
+    auto exact = discretize::evaluate(*s.filter, tau);
+    for (std::size_t k = 0; k < exact.num.size(); ++k) EXPECT_NEAR(b[k], exact.num[k], 1e-5) << tau;
+    for (std::size_t k = 0; k < exact.den.size(); ++k) EXPECT_NEAR(a[k], exact.den[k], 1e-5) << tau;
+  }
+  const runtime::TableCheck ch = runtime::check_float_table(s, d.predictor);
+  EXPECT_EQ(ch.points, 201);
+  EXPECT_DOUBLE_EQ(ch.tm_hi, 0.8);
+  EXPECT_LT(ch.max_abs_error, 1e-5);
+  o.predictor = PredictorKind::none;
+  EXPECT_FALSE(runtime::make_controller_config(make_design(sys, o)).filter.has_value());
+}
+
 TEST(MonteCarlo_Threads, ResultDoesNotDependOnTheThreadCount) {
   System sys = paper();
   SimOptions o = scenario("fig12");

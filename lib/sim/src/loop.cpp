@@ -39,30 +39,31 @@ SimOptions scenario(std::string_view name, SimOptions o) {
   return o;
 }
 
+namespace {
+/// f(), with the file:line of `key` appended to an InputError it throws (its message names the key).
+template <class F>
+auto at_key(const Config& cfg, std::string_view key, F f) {
+  try {
+    return f();
+  } catch (const InputError& e) {
+    throw InputError(std::string(e.what()) + cfg.where(key));
+  }
+}
+}  // namespace
+
 SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   cfg.require_known_keys("sim", {"predictor", "series", "tm_fixed", "tm_min", "tm_max", "tm_initial", "delay", "loss",
                                  "duplicate", "duration", "seed"});
-  if (auto p = cfg.string_opt("sim.predictor")) {
-    try {
-      o.predictor = predictor_from_name(*p, "sim.predictor");
-    } catch (const InputError& e) {
-      cfg.fail("sim.predictor", std::string(e.what()).substr(std::string("sim.predictor ").size()));
-    }
-  }
+  if (auto p = cfg.string_opt("sim.predictor"))
+    o.predictor = at_key(cfg, "sim.predictor", [&] { return predictor_from_name(*p, "sim.predictor"); });
   o.series = cfg.string("sim.series", o.series);
   o.tm_fixed = cfg.number("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
   o.tm_min = cfg.number("sim.tm_min", o.tm_min, Range::closed(0, 3600));
   o.tm_max = cfg.number("sim.tm_max", o.tm_max, Range::closed(0, 3600));
   o.tm_initial = cfg.number("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
-  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("sim.tm_max must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
-  if (auto d = cfg.string_opt("sim.delay")) {
-    try {
-      o.network = parse_delay_spec(*d, o.network, "sim.delay");
-    } catch (const InputError& e) {
-      std::string m = e.what();  // "sim.delay must be ..." / "sim.delay: ..."; fail() names the key itself
-      cfg.fail("sim.delay", m.substr(m.rfind("sim.delay", 0) == 0 ? 9 + (m.size() > 9 && m[9] == ':' ? 1 : 0) + 1 : 0));
-    }
-  }
+  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
+  if (auto d = cfg.string_opt("sim.delay"))
+    o.network = at_key(cfg, "sim.delay", [&] { return parse_delay_spec(*d, o.network, "sim.delay"); });
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
   o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
   o.duration = cfg.number("sim.duration", o.duration, Range{0, 3600, true, false});

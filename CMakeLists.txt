@@ -17,11 +17,13 @@ option(WNCS_FIRMWARE_TESTS "Run the firmware tests (avr-gcc, simavr, arm-none-ea
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 if(WNCS_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  # float-cast-overflow: a double out of an integer's range cast to it (e.g. a huge count or horizon) is UB;
+  # it is not part of -fsanitize=undefined in Clang, so it is named.
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
   # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++'s <regex> and <functional> once the
   # sanitizers instrument them (GCC's manual warns of this); the Release build keeps the warning on.
   add_compile_options(-Wno-maybe-uninitialized)
-  add_link_options(-fsanitize=address,undefined)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
 endif()
 
 find_package(PkgConfig REQUIRED)
@@ -49,7 +51,7 @@ target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generate
 
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware)
+foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
     add_subdirectory(lib/${mod})
   endif()
@@ -64,3 +66,8 @@ if(WNCS_BUILD_BENCH AND NOT WNCS_SANITIZE)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)
 endif()
+
+# Install rules, the exported package (find_package(wncs)), pkg-config, completion, man page, .deb.
+include(cmake/install.cmake)
+include(cmake/docs.cmake)
+include(cmake/package.cmake)

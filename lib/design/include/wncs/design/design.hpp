@@ -19,9 +19,10 @@ namespace wncs::design {
 
 /// The Smith predictor of the controller node (Algorithm 1): none, the classical one with a fixed
 /// delay t_m (CSP, Figs. 10-11) or the adaptive one whose coefficients follow the estimated t_m (ASP,
-/// eqs. (9)-(12), Fig. 12).
-enum class PredictorKind { none, csp, asp };
-/// "none", "csp", "asp"; throws InputError naming `what`.
+/// eqs. (9)-(12), Fig. 12), or the digital one (issue 13): the plant's ZOH model and a delay line of
+/// its outputs, G_sp(z) = G_zoh(z) (1 - z^-round(t_m/T)), no series.
+enum class PredictorKind { none, csp, asp, dsp };
+/// "none", "csp", "asp", "dsp"; throws InputError naming `what`.
 PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
 std::string predictor_name(PredictorKind k);
 
@@ -32,7 +33,8 @@ struct PredictorDesign {
   approx::Approximant series;       ///< the approximant of series_name; unset (empty) when kind == none
   double tm_fixed = 0.06;           ///< s, CSP delay (Figs. 10-11), >= 0
   double tm_min = 0.0;              ///< s, ASP clamp of the estimate, >= 0
-  double tm_max = 1.0;              ///< s, ASP clamp, >= tm_min
+  double tm_max = 1.0;              ///< s, ASP/DSP clamp, >= tm_min; DSP: line of ceil(tm_max / T) samples
+  bool fractional = false;          ///< DSP: linear interpolation of the line at t_m / T ([predictor] fractional)
   double tm_initial = 0.0;          ///< s, estimate before the first measurement (Table 1: 0)
 };
 

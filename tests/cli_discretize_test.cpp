@@ -114,7 +114,7 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
       {{"discretize", "predictor", "--T", "-0.02", "--tau", "0.1"}, 1, "T must be > 0"},
       {{"discretize", "plant", "--T", "0"}, 1, "T must be > 0"},
       {{"discretize", "predictor", "--series", "nope"}, 1, "unknown delay series 'nope'"},
-      {{"discretize", "plant", "--method", "trapezoid"}, 1, "--method must be one of"},
+      {{"discretize", "plant", "--method", "trapezoid"}, 2, "--method must be one of"},
       {{"discretize", "predictor", "--emit", "pdf"}, 2, "--emit must be one of"},
       {{"discretize", "predictor", "--series-method", "zoh"}, 1, "not rational in tau"},
       {{"discretize", "predictor", "--emit", "c", "--prefix", "1x"}, 1, "C identifier"},

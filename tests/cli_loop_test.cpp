@@ -120,7 +120,7 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                                        {{"--series", "dfr"}, 2, "--series applies"},
                                        {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
                                        {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
-                                       {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg or .png"}}) {
+                                       {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
     std::vector<std::string> a = {"analyze", "loop"};
     a.insert(a.end(), b.args.begin(), b.args.end());
     auto r = run_wncs(a);

@@ -19,7 +19,7 @@ TEST(Design_Predictor, NamesRoundTripAndABadNameNamesTheOption) {
     predictor_from_name("smith", "sim.predictor");
     FAIL() << "no error";
   } catch (const InputError& e) {
-    EXPECT_EQ(std::string(e.what()), "sim.predictor must be one of none, csp, asp; got 'smith'");
+    EXPECT_EQ(std::string(e.what()), "sim.predictor must be one of none, csp, asp, dsp; got 'smith'");
   }
 }
 

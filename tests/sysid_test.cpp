@@ -517,13 +517,13 @@ TEST(WriteConfig, ReadsBackExactlyAndKeepsTheOtherSections) {
 }
 
 TEST(WriteConfig, AddsAMissingPlantTableAndSkipsMatrixRows) {
-  const std::string in = "[sampling]\nT = 0.01\n\n[network]\nm = [\n  [1, 2],\n  [3, 4],\n]\n";
+  const std::string in = "[sampling]\nT = 0.01\n\n[dde]\nA0 = [\n  [1, 2],\n  [3, 4],\n]\n";
   const FirstOrder p{2, 4, 0, 0};
   const std::string text = replace_plant_section(in, p, "");
   const Config back = Config::from_string(text, "written");
   EXPECT_EQ(system_from_config(back).plant.tf.num, (Poly{2.0}));
   EXPECT_EQ(system_from_config(back).T, 0.01);
-  EXPECT_EQ(back.matrix("network.m")->size(), 2u);
+  EXPECT_EQ(back.matrix("dde.A0")->size(), 2u);  // the other table's matrix rows are kept whole
   EXPECT_NE(text.find("num = [2.0]"), std::string::npos);  // a TOML float, not an integer
 }
 

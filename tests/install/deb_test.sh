@@ -17,7 +17,7 @@ grep -q '^Package: wncs$' "$work/control" || { echo "bad Package"; exit 1; }
 grep -q '^Version: [0-9]' "$work/control" || { echo "bad Version"; exit 1; }
 depends=$(sed -n 's/^Depends: //p' "$work/control")
 [ -n "$depends" ] || { echo "no Depends"; exit 1; }
-for lib in libc6 libstdc++6 libboost-program-options libfmt libnlopt libumfpack; do
+for lib in libc6 libstdc++6 libboost-program-options libfmt libnlopt; do  # (lib/tds no longer needs UMFPACK: its shift-invert solves one n x n LU)
   echo "$depends" | grep -q "$lib" || { echo "Depends lacks $lib"; exit 1; }
 done
 # every Depends entry names a package Debian knows (installed here, since the build linked to it)

@@ -225,7 +225,7 @@ int cmd_analyze_loop(const Args& args) {
 
   loop::LoopOptions lo;
   lo.config = &cfg;
-  lo.predictor = loop::predictor_from_name(vm["predictor"].as<std::string>());
+  lo.predictor = usage_choice([&] { return loop::predictor_from_name(vm["predictor"].as<std::string>()); });
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
   if (vm.count("series")) {
     if (!has_series) throw UsageError("--series applies to --predictor csp or asp");

@@ -112,7 +112,7 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
     int code;
     std::string says;
   };
-  for (const auto& b : std::vector<Bad>{{{"--predictor", "xyz"}, 1, "unknown predictor"},
+  for (const auto& b : std::vector<Bad>{{{"--predictor", "xyz"}, 2, "--predictor must be one of none, csp, asp, dsp"},
                                        {{"--delays", "1.5"}, 1, "whole number"},
                                        {{"--delays", "5:2"}, 1, "end must be"},
                                        {{"--delays", "abc"}, 2, "--delays"},

@@ -5,5 +5,5 @@
 file(GLOB loop_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(wncs_loop ${loop_sources})
 target_include_directories(wncs_loop PUBLIC include)
-target_link_libraries(wncs_loop PUBLIC wncs_sim wncs_discretize wncs_approx wncs_core
+target_link_libraries(wncs_loop PUBLIC wncs_design wncs_sim wncs_discretize wncs_approx wncs_core
                                 Eigen3::Eigen PRIVATE fmt::fmt)

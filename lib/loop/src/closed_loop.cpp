@@ -38,24 +38,6 @@ QTf to_q(const discretize::DiscreteTf& g) { return {g.num, g.den}; }
 
 }  // namespace
 
-Predictor predictor_from_name(std::string_view name, std::string_view what) {
-  if (name == "none") return Predictor::none;
-  if (name == "csp") return Predictor::csp;
-  if (name == "asp") return Predictor::asp;
-  if (name == "dsp") return Predictor::dsp;
-  throw InputError(fmt::format("{}: unknown predictor '{}' (known: none, csp, asp, dsp)", what, name));
-}
-
-std::string predictor_name(Predictor p) {
-  switch (p) {
-    case Predictor::none: return "none";
-    case Predictor::csp: return "csp";
-    case Predictor::asp: return "asp";
-    case Predictor::dsp: return "dsp";
-  }
-  return "none";
-}
-
 LoopModel::LoopModel(const System& sys, const LoopOptions& opt) : sys_(sys), opt_(opt) {
   if (!(sys.T > 0) || !std::isfinite(sys.T)) throw InputError(fmt::format("sampling.T must be > 0, got {}", sys.T));
   if (!(opt.tm_fixed >= 0) || !std::isfinite(opt.tm_fixed))

@@ -24,15 +24,16 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/design/design.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
 
 namespace wncs::loop {
 
-enum class Predictor { none, csp, asp, dsp };
-/// "none", "csp", "asp", "dsp"; throws InputError naming `what`.
-Predictor predictor_from_name(std::string_view name, std::string_view what = "--predictor");
-std::string predictor_name(Predictor p);
+/// The predictor kinds are the design's (lib/design): one enum and one name table for every module.
+using Predictor = design::PredictorKind;
+using design::predictor_from_name;
+using design::predictor_name;
 
 struct LoopOptions {
   Predictor predictor = Predictor::none;

@@ -25,7 +25,12 @@ endforeach()
 target_link_libraries(codegen_test PRIVATE wncs_sim)
 target_link_libraries(codegen_sketch_files_test PRIVATE wncs_sim)
 
-add_subdirectory(install)  # install tree + consumer project, the .deb (tests/install/)
+# install tree + consumer project, the .deb (tests/install/). Not in the sanitizer build: the installed static
+# libraries would carry ASan/UBSan instrumentation that a plain consumer build cannot link; the packaging is
+# tested by the Release stage.
+if(NOT WNCS_SANITIZE)
+  add_subdirectory(install)
+endif()
 add_subdirectory(docs)     # the transcripts of README.md and docs/*.md, run with cram (tests/docs/)
 add_subdirectory(csv)      # every CSV the commands write has typed columns (tests/csv/)
 if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)

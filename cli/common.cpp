@@ -1,6 +1,8 @@
 #include "common.hpp"
 
 #include "wncs/core/number.hpp"
+#include "wncs/core/output.hpp"
+#include "wncs/core/text.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -61,7 +63,15 @@ Config load_config(const Parsed& p) {
 
 double parse_number(const std::string& s, std::string_view what) {
   auto v = parse_finite(s);
-  if (!v) throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, s));
+  if (!v) throw UsageError(fmt::format("{} must be a finite number, got '{}'", what, echo(s)));
+  return *v;
+}
+
+double parse_duration(const std::string& s, std::string_view what) {
+  auto v = wncs::parse_duration(s);
+  if (!v)
+    throw UsageError(fmt::format("{} must be a duration: seconds, or a number with a unit s, ms or us (20ms), got '{}'",
+                                 what, echo(s)));
   return *v;
 }
 
@@ -105,27 +115,9 @@ std::vector<double> parse_number_list(const std::string& s, std::string_view wha
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
-  namespace fs = std::filesystem;
-  fs::path target(path);
-  fs::path tmp = target;
-  tmp += fmt::format(".tmp{}", ::getpid());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw InputError(fmt::format("cannot write '{}': {}", path, std::strerror(errno)));
-    out << content;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw InputError(fmt::format("cannot write '{}': write failed", path));
-    }
-  }
-  std::error_code ec;
-  fs::rename(tmp, target, ec);
-  if (ec) {
-    fs::remove(tmp, ec);
-    throw InputError(fmt::format("cannot write '{}': {}", path, ec.message()));
-  }
+  OutputSet set;
+  set.add(path, content);
+  set.commit(&std::cout);
 }
 
 bool stderr_is_terminal() { return ::isatty(2) == 1; }

@@ -10,9 +10,7 @@
 
 #include "commands.hpp"
 
-#ifndef WNCS_VERSION
-#define WNCS_VERSION "unknown"
-#endif
+#include "wncs/version.hpp"
 
 namespace {
 
@@ -31,14 +29,16 @@ constexpr std::array kCommands{
     Command{"sysid", "fit", "identify a first-order (+ dead time) plant from logged data (NLopt)", cmd_sysid_fit},
     Command{"analyze", "roots", "rightmost characteristic roots of the delayed loop, one delay or a sweep", cmd_analyze_roots},
     Command{"analyze", "tcrit", "critical delay (delay margin) and every stability crossing", cmd_analyze_tcrit},
+    Command{"analyze", "margins", "gain, phase and delay margins, continuous and sampled (allmargin, Bode plot)", cmd_analyze_margins},
     Command{"analyze", "loop", "the sampled loop with its predictor: poles per constant delay, t_m map", cmd_analyze_loop},
     Command{"approx", "compare", "rational delay approximations and their exact ISE (Table 3)", cmd_approx_compare},
     Command{"approx", "fit", "fit an approximant that minimises the exact ISE (NLopt)", cmd_approx_fit},
-    Command{"discretize", "plant", "discretize the plant: zoh, tustin, euler", cmd_discretize_plant},
+    Command{"discretize", "plant", "discretize the plant: zoh, foh, tustin, euler, impulse, matched, gbt ...", cmd_discretize_plant},
     Command{"discretize", "predictor", "exact symbolic Smith-predictor coefficients in the delay (eqs. 10-12)", cmd_discretize_predictor},
     Command{"simulate", "", "simulate the networked loop of Fig. 6 (estimator, predictor, PI, random delay)", cmd_simulate},
     Command{"estimate", "", "replay a logged event trace through the delay estimator (section 3)", cmd_estimate},
     Command{"codegen", "", "emit Arduino firmware for the UNO (AVR) or the DUE (SAM)", cmd_codegen},
+    Command{"capture", "", "record protocol frames from a serial port into logs for sysid fit and estimate", cmd_capture},
 };
 
 void print_usage(std::ostream& os) {

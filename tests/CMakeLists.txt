@@ -21,6 +21,16 @@ foreach(src ${test_sources})
   gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
 
+# codegen_test builds its designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
+target_link_libraries(codegen_test PRIVATE wncs_sim)
+target_link_libraries(codegen_sketch_files_test PRIVATE wncs_sim)
+
+add_subdirectory(install)  # install tree + consumer project, the .deb (tests/install/)
+add_subdirectory(docs)     # the transcripts of README.md and docs/*.md, run with cram (tests/docs/)
+add_subdirectory(csv)      # every CSV the commands write has typed columns (tests/csv/)
 if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeLists.txt)
   add_subdirectory(firmware)
 endif()
+
+# The parsers' mutation fuzzer (issue 12).
+add_subdirectory(fuzz)

@@ -74,6 +74,20 @@ TEST(Config_Errors, MalformedEmptyUnknownWrongType) {
   EXPECT_NE(error_of("[bogus]\nx = 1\n").find("unknown table"), std::string::npos);
 }
 
+// Found by tests/fuzz (seed 12345, 60 s): sim.seed = 1e39 reached a double -> long long conversion
+// outside its range (undefined behaviour, a UBSan report). Whole numbers beyond 2^53 are refused.
+TEST(Config_Integer, HugeWholeNumbersRefusedNotWrapped) {
+  Config huge = Config::from_string("[sim]\nseed = 1e39\n", "s.toml");
+  try {
+    (void)huge.integer("sim.seed", 1, Range::non_negative());
+    FAIL() << "1e39 accepted as a whole number";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 2^53"), std::string::npos) << e.what();
+  }
+  Config edge = Config::from_string("[sim]\nseed = 9007199254740992\n", "s.toml");
+  EXPECT_EQ(edge.integer("sim.seed", 1, Range::non_negative()), 9007199254740992LL);
+}
+
 TEST(Config_Matrix, RaggedRowsRejected) {
   Config c = Config::from_string("[dde]\nA0 = [[1, 2], [3]]\n", "m.toml");
   EXPECT_THROW(c.matrix("dde.A0"), InputError);

@@ -173,6 +173,11 @@ long long Config::integer(std::string_view key, long long fallback, const Range&
   double v = as_number(*this, key, *n);
   if (v != std::floor(v)) fail(key, fmt::format("must be a whole number, got {}", fmt_num(v)));
   if (!r.contains(v)) fail(key, fmt::format("{}, got {}", r.describe(), fmt_num(v)));
+  // A double holds every whole number up to 2^53 exactly; beyond that (and far beyond, where the
+  // conversion to long long is undefined) the value is refused rather than rounded or wrapped.
+  constexpr double kExact = 9007199254740992.0;  // 2^53
+  if (std::fabs(v) > kExact)
+    fail(key, fmt::format("must be a whole number of magnitude at most 2^53, got {}", fmt_num(v)));
   return static_cast<long long>(v);
 }
 

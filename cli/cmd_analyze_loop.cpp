@@ -12,6 +12,7 @@
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/number.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
@@ -26,20 +27,13 @@ using render::num;
 /// One bound of --delays: samples (a bare number, a whole number >= 0) or seconds with a unit (s, ms),
 /// turned into samples as the loop sees them: a round trip in ((d-1)T, dT] acts as d samples.
 int delay_samples(const std::string& s, double T, std::string_view what) {
-  std::string body = s;
-  double scale = 0.0;  // 0: samples
-  if (body.size() > 2 && body.ends_with("ms")) {
-    scale = 1e-3;
-    body.resize(body.size() - 2);
-  } else if (body.size() > 1 && body.ends_with("s")) {
-    scale = 1.0;
-    body.resize(body.size() - 1);
-  }
-  auto v = parse_finite(body);
-  if (!v) throw UsageError(fmt::format("{}: '{}' is not a number of samples or a duration like 0.64s", what, s));
-  if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, s));
-  double d = scale == 0.0 ? *v : std::ceil(*v * scale / T - 1e-9);
-  if (scale == 0.0 && std::abs(d - std::round(d)) > 1e-9)
+  // A unit suffix (s, ms, us: lib/core parse_duration) means seconds; a bare number means samples.
+  const bool with_unit = !s.empty() && s.back() == 's';
+  auto v = with_unit ? wncs::parse_duration(s) : parse_finite(s);
+  if (!v) throw UsageError(fmt::format("{}: '{}' is not a number of samples or a duration like 0.64s", what, echo(s)));
+  if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
+  double d = with_unit ? std::ceil(*v / T - 1e-9) : *v;
+  if (!with_unit && std::abs(d - std::round(d)) > 1e-9)
     throw InputError(fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, s));
   if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, s));
   return static_cast<int>(std::lround(d));
@@ -71,19 +65,7 @@ std::vector<int> parse_delays(const std::string& s, double T) {
   return d;
 }
 
-double parse_seconds(const std::string& s, std::string_view what) {
-  std::string body = s;
-  double scale = 1.0;
-  if (body.size() > 2 && body.ends_with("ms")) {
-    scale = 1e-3;
-    body.resize(body.size() - 2);
-  } else if (body.size() > 1 && body.ends_with("s")) {
-    body.resize(body.size() - 1);
-  }
-  auto v = parse_finite(body);
-  if (!v) throw UsageError(fmt::format("{} must be a duration in seconds (e.g. 0.06 or 60ms), got '{}'", what, s));
-  return *v * scale;
-}
+double parse_seconds(const std::string& s, std::string_view what) { return parse_duration(s, what); }
 
 std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n) {
   std::string out;
@@ -99,6 +81,7 @@ std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n
 int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
   const auto& vm = parsed.vm;
   const sim::NetworkOptions net = sim::parse_delay_spec(vm["delay"].as<std::string>());
+  implausible(design::implausible_delays(net, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
   loop::JumpOptions jo;
   if (vm.count("noise")) {
     jo.noise = parse_number(vm["noise"].as<std::string>(), "--noise");
@@ -194,6 +177,7 @@ int cmd_analyze_loop(const Args& args) {
       "cost-weights", po::value<std::string>()->value_name("RHO"),
       "--delay: cost J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
       "setpoint", po::value<std::string>()->value_name("R"), "--delay: the step of the cost (default: [controller] setpoint)")(
+      "allow-implausible", "--delay: proceed (with a warning) when the delays look like ms typed as seconds")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot (.png/.svg): the map as a heat map with the stability boundary, or the spectral radius over d");
   auto parsed = parse(
@@ -282,7 +266,7 @@ int cmd_analyze_loop(const Args& args) {
   if (want_map) {
     std::vector<double> tm;
     if (vm.count("tm-range")) {
-      tm = parse_range(vm["tm-range"].as<std::string>(), "--tm-range");
+      tm = parse_duration_range(vm["tm-range"].as<std::string>(), "--tm-range");
       if (tm.front() < 0) throw InputError("--tm-range must start at >= 0 s");
       if (tm.size() > 2000) throw InputError("--tm-range: more than 2000 model delays");
     } else {

@@ -26,10 +26,8 @@ constexpr double kAxisTol = 1e-9;
 
 /// A delay from the command line: not a number -> usage error (2); NaN, inf or < 0 -> input error (1).
 double parse_tau(const std::string& s, std::string_view what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) throw UsageError(fmt::format("{} must be a number, got '{}'", what, s));
-  if (!std::isfinite(v) || v < 0) throw InputError(fmt::format("{} must be finite and >= 0, got {}", what, s));
+  const double v = parse_duration(s, what);  // seconds or with a unit (300ms)
+  if (v < 0) throw InputError(fmt::format("{} must be >= 0 s, got {:g} s", what, v));
   return v;
 }
 
@@ -298,7 +296,7 @@ int cmd_analyze_roots(const Args& args) {
   const Config cfg = load_config(*parsed);
   const tds::DdeSpec spec = tds::dde_from_config(cfg);
   if (vm.count("sweep")) {
-    const std::vector<double> taus = parse_range(vm["sweep"].as<std::string>(), "--sweep");
+    const std::vector<double> taus = parse_duration_range(vm["sweep"].as<std::string>(), "--sweep");
     if (taus.front() < 0) throw InputError(fmt::format("--sweep: delays must be >= 0, got START = {}", taus.front()));
     return sweep(*parsed, spec, taus, opt, threads);
   }

@@ -26,10 +26,8 @@ constexpr double kMaxTauBound = 1e6;
 constexpr int kMaxCrossingsListed = 1000;
 
 double parse_positive(const std::string& s, std::string_view what) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size()) throw UsageError(fmt::format("{} must be a number, got '{}'", what, s));
-  if (!std::isfinite(v) || !(v > 0)) throw InputError(fmt::format("{} must be finite and > 0, got {}", what, s));
+  const double v = parse_duration(s, what);  // seconds or with a unit (300ms)
+  if (!(v > 0)) throw InputError(fmt::format("{} must be > 0 s, got {:g} s", what, v));
   return v;
 }
 

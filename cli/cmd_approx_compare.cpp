@@ -116,7 +116,7 @@ int cmd_approx_compare(const Args& args) {
   if (!(opt.ise.fallback_horizon > 0))
     throw InputError(fmt::format("--fallback-horizon must be > 0 s, got {}", opt.ise.fallback_horizon));
   if (vm.count("average-over")) {
-    opt.average_taus = parse_range(vm["average-over"].as<std::string>(), "--average-over");
+    opt.average_taus = parse_duration_range(vm["average-over"].as<std::string>(), "--average-over");
     for (double t : opt.average_taus)
       if (t < 0) throw InputError(fmt::format("--average-over: every delay must be >= 0 s, got {}", t));
   }

@@ -76,10 +76,10 @@ int cmd_approx_fit(const Args& args) {
     opt.n = parse_order(vm["order"].as<std::string>(), "--order", 1, 6);
     opt.m = opt.n;
   }
-  const std::vector<double> taus = parse_number_list(vm["tau"].as<std::string>(), "--tau");
+  const std::vector<double> taus = parse_duration_list(vm["tau"].as<std::string>(), "--tau");
   for (double t : taus)
     if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
-  const double plot_tau = parse_number(vm["plot-tau"].as<std::string>(), "--plot-tau");
+  const double plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
   if (!(plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", plot_tau));
 
   const approx::FitResult r = approx::fit(opt);

@@ -88,7 +88,7 @@ constexpr std::string_view kDescription =
     "--out RUN.csv: the identification run for `wncs sysid fit` (columns t,u,y: t = the plant's sample\n"
     "instants seq x T [s], u = the drive each speed frame acknowledges [PWM counts], y = speed [rps] =\n"
     "the wire value / [codegen] speed_scale). --events LOG.csv: the controller event log for\n"
-    "`wncs estimate` (t,event,seq: t = host time [ms], drive frame = send, speed frame = recv, and a\n"
+    "`wncs estimate` (t_ms,event,seq: t_ms = host time [ms], drive frame = send, speed frame = recv, and a\n"
     "tick every T, which the link does not carry). On a terminal, progress (bytes, frames, bad frames)\n"
     "is shown on stderr; --quiet silences it. The summary (table or json) goes to stdout.\n"
     "Exit codes: 0 ok, 1 the port cannot be used or no frame arrived (nothing written), 2 usage.";
@@ -106,7 +106,7 @@ int cmd_capture(const Args& args) {
       "baud", po::value<long>()->value_name("B"), "baud rate (default: [codegen] baud of the system, 115200)")(
       "duration", po::value<std::string>()->value_name("S"), "stop after S seconds (default: until Ctrl-C or the port closes)")(
       "out", po::value<std::string>()->value_name("RUN.csv"), "write the identification run (t,u,y) for sysid fit")(
-      "events", po::value<std::string>()->value_name("LOG.csv"), "write the event log (t,event,seq) for estimate")(
+      "events", po::value<std::string>()->value_name("LOG.csv"), "write the event log (t_ms,event,seq) for estimate")(
       "quiet,q", "no progress on stderr");
   auto parsed = parse(args, desc, "--port DEV [--baud B] [--duration S] [--out RUN.csv] [--events LOG.csv]",
                       kDescription, kExamples);
@@ -117,7 +117,7 @@ int cmd_capture(const Args& args) {
   if (parsed->format == Format::csv) throw UsageError("--format csv: the CSV files are --out and --events; use table or json");
   double duration = -1;
   if (vm.count("duration")) {
-    duration = parse_number(vm["duration"].as<std::string>(), "--duration");
+    duration = parse_duration(vm["duration"].as<std::string>(), "--duration");
     if (!(duration > 0)) throw UsageError(fmt::format("--duration must be > 0 s, got {}", duration));
   }
   const Config cfg = load_config(*parsed);

@@ -39,7 +39,7 @@ int cmd_discretize_plant(const Args& args) {
   desc.add_options()("method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
                      "zoh | foh | tustin (bilinear) | euler (forward_euler) | backward_diff | impulse | matched | gbt "
                      "| all")(
-      "T", po::value<double>()->value_name("SECONDS"), "sample time; default: [sampling] T of the system file (0.02)")(
+      "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T of the system file (0.02)")(
       "prewarp", po::value<double>()->value_name("W"),
       "tustin: match the frequency response at W rad/s, 0 < W < pi/T (python-control's prewarp_frequency)")(
       "alpha", po::value<double>()->value_name("A"),
@@ -69,7 +69,7 @@ int cmd_discretize_plant(const Args& args) {
   if (!p) return 0;
   const Config cfg = load_config(*p);
   const System sys = system_from_config(cfg, /*allow_biproper=*/true);
-  const double T = p->vm.count("T") ? p->vm["T"].as<double>() : sys.T;
+  const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
   const std::string mname = p->vm["method"].as<std::string>();
   discretize::C2dOptions opt;
   if (p->vm.count("prewarp")) opt.prewarp = p->vm["prewarp"].as<double>();

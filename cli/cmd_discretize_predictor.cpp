@@ -49,10 +49,10 @@ int cmd_discretize_predictor(const Args& args) {
   desc.add_options()("series,s", po::value<std::string>()->value_name("NAME"),
                      "delay series: pade, marshall, product, laguerre, paynter, dfr (Table 2), pade(m,n), a fitted "
                      "ise2, or [approx.series.NAME] of the system file; default: [predictor] series, else dfr")(
-      "T", po::value<double>()->value_name("SECONDS"), "sample time; default: [sampling] T (0.02)")(
+      "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T (0.02)")(
       "emit,e", po::value<std::string>()->value_name("KIND"),
       "text (default) | json | c | latex: the symbolic derivation")(
-      "tau,t", po::value<double>()->value_name("SECONDS"),
+      "tau,t", po::value<std::string>()->value_name("SECONDS"),
       "print the numeric coefficients at this delay instead (table, or --format json|csv)")(
       "series-method", po::value<std::string>()->value_name("M"),
       "how G_dm is discretized: tustin (default, as in the paper), euler, backward_diff")(
@@ -85,7 +85,7 @@ int cmd_discretize_predictor(const Args& args) {
   cfg.require_known_keys("predictor",
                          {"series", "series_method", "plant_method", "ghat_num", "ghat_den", "c_prefix"});
   const System sys = system_from_config(cfg);
-  const double T = p->vm.count("T") ? p->vm["T"].as<double>() : sys.T;
+  const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
   const std::string series_name = choose(p->vm, "series", cfg, "predictor.series", "dfr");
   const auto series = approx::series_by_name(series_name, &cfg);
   discretize::PredictorOptions opt;
@@ -120,7 +120,7 @@ int cmd_discretize_predictor(const Args& args) {
   if (p->vm.count("tau")) {
     if (p->vm.count("emit") && emit != "json")
       throw UsageError("--tau prints numeric coefficients; combine it with --format (or --emit json), not --emit " + emit);
-    const double tau = p->vm["tau"].as<double>();
+    const double tau = parse_duration(p->vm["tau"].as<std::string>(), "--tau");
     const auto c = discretize::evaluate(discretize::to_filter(ex), tau);
     if (p->format == Format::json || emit == "json") {
       nlohmann::json j{{"series", ex.series}, {"T", T}, {"tau", tau}, {"num", c.num}, {"den", c.den}};

@@ -39,7 +39,7 @@ std::string write_series_csv(const sim::Trace& tr) {
 
 std::string write_events_csv(const std::vector<sim::LogEvent>& ev) {
   std::ostringstream os;
-  os << "t,event,seq\n";
+  os << "t_ms,event,seq\n";
   for (const auto& e : ev) os << render::num(e.t_ms, 12) << "," << e.event << "," << (e.seq < 0 ? std::string() : std::to_string(e.seq)) << "\n";
   return os.str();
 }
@@ -159,12 +159,13 @@ int cmd_simulate(const Args& args) {
       "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
+      "allow-implausible", "proceed (with a warning) when the delays look like ms typed as seconds")(
       "settling-band", po::value<double>()->default_value(0.02)->value_name("B"),
       "step info of the single run (MATLAB stepinfo): settling band, a fraction of the step, in (0, 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
       "threads", po::value<int>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
-      "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t,event,seq (input of wncs estimate)")(
+      "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
   auto parsed = parse(
       args, desc, "[OPTIONS]",
@@ -216,7 +217,7 @@ int cmd_simulate(const Args& args) {
       throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", o.tm_initial));
   }
   if (vm.count("tm-max")) {
-    o.tm_max = parse_number(vm["tm-max"].as<std::string>(), "--tm-max");
+    o.tm_max = parse_duration(vm["tm-max"].as<std::string>(), "--tm-max");
     if (!(o.tm_max >= o.tm_min && o.tm_max <= 3600))
       throw InputError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
   }
@@ -237,6 +238,10 @@ int cmd_simulate(const Args& args) {
     o.duration = parse_duration(vm["duration"].as<std::string>(), "--duration");
     if (!(o.duration > 0 && o.duration <= 3600)) throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
   }
+  // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
+  // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
+  if (o.network.model == sim::DelayModel::trace || o.network.rtt_min < o.duration)
+    implausible(design::implausible_delays(o.network, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
   o.record_events = vm.count("events") > 0;
   const bool mc = vm.count("runs") > 0;

@@ -13,6 +13,7 @@
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/sysid/fit.hpp"
 
 namespace wncs::cli {
@@ -23,8 +24,8 @@ sysid::Window parse_window(const std::string& s, std::string_view what) {
   if (c == std::string::npos || s.find(':', c + 1) != std::string::npos)
     throw UsageError(fmt::format("{} must be START:STOP (seconds), got '{}'", what, s));
   sysid::Window w;
-  w.start = parse_number(s.substr(0, c), what);
-  w.stop = parse_number(s.substr(c + 1), what);
+  w.start = parse_duration(s.substr(0, c), what);
+  w.stop = parse_duration(s.substr(c + 1), what);
   if (!(w.stop > w.start)) throw UsageError(fmt::format("{}: STOP must be > START, got '{}'", what, s));
   return w;
 }
@@ -48,7 +49,9 @@ int cmd_sysid_fit(const Args& args) {
   desc.add_options()("data", po::value<std::string>()->value_name("DATA.csv"), "the logged data (CSV with a header)")(
       "model,m", po::value<std::string>()->value_name("MODEL"),
       "first-order: K/(s+a);  first-order-delay: K e^{-theta s}/(s+a)  (default: [sysid] model, else first-order)")(
-      "time-col", po::value<std::string>()->default_value("t")->value_name("NAME"), "time column [s]")(
+      "time-col", po::value<std::string>()->default_value("t")->value_name("NAME"), "time column [s] (see --time-unit)")(
+      "time-unit", po::value<std::string>()->value_name("s|ms"), "unit of the time column (default: s)")(
+      "allow-implausible", "proceed (with a warning) when the samples are 100 or more times T apart")(
       "input-col", po::value<std::string>()->default_value("u")->value_name("NAME"), "input column (held between samples)")(
       "output-col", po::value<std::string>()->default_value("y")->value_name("NAME"), "measured output column")(
       "estimate", po::value<std::string>()->value_name("START:STOP"), "time window fitted [s] (default: all samples)")(
@@ -101,12 +104,24 @@ int cmd_sysid_fit(const Args& args) {
     opt.validate = parse_window(vm["validate"].as<std::string>(), "--validate");
     opt.has_validate = true;
   }
-  const double T = vm.count("T") ? parse_number(vm["T"].as<std::string>(), "--T") : sys.T;
+  const double T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : sys.T;
   if (!(T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", T));
 
   const std::string path = vm["data"].as<std::string>();
-  const sysid::IoData data = sysid::read_csv_file(
+  sysid::IoData data = sysid::read_csv_file(
       path, {vm["time-col"].as<std::string>(), vm["input-col"].as<std::string>(), vm["output-col"].as<std::string>()});
+  if (vm.count("time-unit")) {
+    const std::string u = vm["time-unit"].as<std::string>();
+    if (u == "ms")
+      for (double& t : data.t) t /= 1000.0;
+    else if (u != "s")
+      throw UsageError(fmt::format("--time-unit must be s or ms, got '{}'", echo(u)));
+  }
+  if (auto odd = sysid::check_sampling_interval(data, T)) {
+    if (!vm.count("allow-implausible"))
+      throw InputError(fmt::format("{}: {}; --allow-implausible proceeds anyway", echo(path), *odd));
+    std::cerr << "warning: " << echo(path) << ": " << *odd << "\n";
+  }
   const sysid::FitResult r = sysid::fit(data, opt);
   if (opt.has_validate && r.validation.n == 0)
     throw InputError(fmt::format("--validate {}: no samples of {} in that window (t = {} .. {})",

@@ -44,6 +44,8 @@ std::optional<Parsed> parse(const Args& args, po::options_description& desc, std
     po::store(parser.run(), p.vm);
     if (p.vm.count("help")) {
       std::cout << "Usage: " << args.command << " " << synopsis << "\n\n" << description << "\n\n" << all;
+      std::cout << "\nDurations (a delay, a period, a time) are seconds; every duration option also takes a unit\n"
+                   "suffix: 20ms, 0.02s, 20000us.\n";
       if (!examples.empty()) std::cout << "\nExamples:\n" << examples;
       std::cout << std::flush;
       return std::nullopt;
@@ -75,21 +77,39 @@ double parse_duration(const std::string& s, std::string_view what) {
   return *v;
 }
 
-std::vector<double> parse_range(const std::string& s, std::string_view what) {
+namespace {
+template <class Parse>
+std::vector<double> range_of(const std::string& s, std::string_view what, Parse one) {
   auto a = s.find(':');
   auto b = a == std::string::npos ? a : s.find(':', a + 1);
   if (a == std::string::npos || b == std::string::npos)
-    throw UsageError(fmt::format("{} must be START:STOP:STEP, got '{}'", what, s));
-  double start = parse_number(s.substr(0, a), what);
-  double stop = parse_number(s.substr(a + 1, b - a - 1), what);
-  double step = parse_number(s.substr(b + 1), what);
-  if (!(step > 0)) throw UsageError(fmt::format("{}: STEP must be > 0, got '{}'", what, s));
-  if (!(stop >= start)) throw UsageError(fmt::format("{}: STOP must be >= START, got '{}'", what, s));
+    throw UsageError(fmt::format("{} must be START:STOP:STEP, got '{}'", what, echo(s)));
+  double start = one(s.substr(0, a), what);
+  double stop = one(s.substr(a + 1, b - a - 1), what);
+  double step = one(s.substr(b + 1), what);
+  if (!(step > 0)) throw UsageError(fmt::format("{}: STEP must be > 0, got '{}'", what, echo(s)));
+  if (!(stop >= start)) throw UsageError(fmt::format("{}: STOP must be >= START, got '{}'", what, echo(s)));
   const double n = std::floor((stop - start) / step + 1e-9);
-  if (n > 1e6) throw UsageError(fmt::format("{}: more than a million points, got '{}'", what, s));
+  if (!(n <= 1e6)) throw UsageError(fmt::format("{}: more than a million points, got '{}'", what, echo(s)));
   std::vector<double> grid;
   for (long i = 0; i <= static_cast<long>(n); ++i) grid.push_back(start + static_cast<double>(i) * step);
   return grid;
+}
+}  // namespace
+
+std::vector<double> parse_range(const std::string& s, std::string_view what) {
+  return range_of(s, what, [](const std::string& w, std::string_view wh) { return parse_number(w, wh); });
+}
+
+std::vector<double> parse_duration_range(const std::string& s, std::string_view what) {
+  return range_of(s, what, [](const std::string& w, std::string_view wh) { return parse_duration(w, wh); });
+}
+
+std::vector<double> parse_duration_list(const std::string& s, std::string_view what) {
+  std::vector<double> out;
+  for (const auto& w : parse_word_list(s)) out.push_back(parse_duration(w, what));
+  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of durations, got '{}'", what, echo(s)));
+  return out;
 }
 
 std::vector<std::string> parse_word_list(const std::string& s) {
@@ -110,7 +130,7 @@ std::vector<std::string> parse_word_list(const std::string& s) {
 std::vector<double> parse_number_list(const std::string& s, std::string_view what) {
   std::vector<double> out;
   for (const auto& w : parse_word_list(s)) out.push_back(parse_number(w, what));
-  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of numbers, got '{}'", what, s));
+  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of numbers, got '{}'", what, echo(s)));
   return out;
 }
 
@@ -118,6 +138,19 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   OutputSet set;
   set.add(path, content);
   set.commit(&std::cout);
+}
+
+void implausible(const std::optional<std::string>& problem, bool allow) {
+  if (!problem) return;
+  if (!allow) throw InputError(*problem + "; --allow-implausible proceeds anyway");
+  std::cerr << "warning: " << *problem << "\n";
+}
+
+double slowest_time_constant(const System& sys) {
+  double slowest = 0;
+  for (const auto& p : sys.plant.tf.den.roots())
+    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
+  return slowest;
 }
 
 bool stderr_is_terminal() { return ::isatty(2) == 1; }

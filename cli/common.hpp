@@ -8,6 +8,7 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/system.hpp"
 
 namespace wncs::cli {
 
@@ -41,6 +42,10 @@ Format parse_format(const std::string& s);
 
 /// Parse "START:STOP:STEP" into a grid (inclusive of STOP within rounding); throws UsageError naming `what`.
 std::vector<double> parse_range(const std::string& s, std::string_view what);
+/// The same with durations: seconds or a unit suffix on each of START, STOP, STEP ("0:1s:10ms").
+std::vector<double> parse_duration_range(const std::string& s, std::string_view what);
+/// A comma-separated list of durations ("0.04,240ms,1s").
+std::vector<double> parse_duration_list(const std::string& s, std::string_view what);
 /// Parse a comma-separated list of numbers ("0.04,0.24,1").
 std::vector<double> parse_number_list(const std::string& s, std::string_view what);
 /// Parse a comma-separated list of words.
@@ -64,6 +69,12 @@ auto usage_choice(F&& f) -> decltype(f()) {
     throw UsageError(e.what());
   }
 }
+
+/// The plausibility checks of issue 12 (a unit mistake caught before it gives a quiet wrong answer): an
+/// error (InputError naming --allow-implausible) unless `allow`, then a one-line warning on stderr.
+void implausible(const std::optional<std::string>& problem, bool allow);
+/// The plant's slowest time constant 1/|p| over its nonzero poles [s] (0: none).
+double slowest_time_constant(const System& sys);
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

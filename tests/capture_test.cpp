@@ -197,7 +197,7 @@ TEST(Capture_Recorder, RunRowsUseThePlantClockAndTheDriveHeldAfterEachSample) {
   EXPECT_NE(csv.find("t,u,y\n0.000000,200,0\n0.020000,40,1.5\n"), std::string::npos) << csv;
   EXPECT_EQ(csv.find("0.060000"), std::string::npos) << csv;
   const std::string ev = r.events_csv();
-  EXPECT_NE(ev.find("t,event,seq\n0.000,tick,\n0.000,recv,\n1.000,send,10\n20.000,tick,\n20.000,recv,10\n"),
+  EXPECT_NE(ev.find("t_ms,event,seq\n0.000,tick,\n0.000,recv,\n1.000,send,10\n20.000,tick,\n20.000,recv,10\n"),
             std::string::npos)
       << ev;
 }

@@ -204,8 +204,8 @@ TEST(Cli_Capture, EventLogReplaysTheLinkDelayThroughTheEstimator) {
     ++measured;
     // 40 ms of sleep between the two writes, plus scheduling on a loaded machine (never less than ~40 ms,
     // but the read of the drive frame can itself be late, so allow 10 ms below)
-    EXPECT_GE(t["tm"].get<double>(), 30.0) << t.dump();
-    EXPECT_LE(t["tm"].get<double>(), 400.0) << t.dump();
+    EXPECT_GE(t["tm_s"].get<double>(), 0.030) << t.dump();
+    EXPECT_LE(t["tm_s"].get<double>(), 0.400) << t.dump();
   }
   EXPECT_GE(measured, 10) << est.out.substr(0, 2000);
 }

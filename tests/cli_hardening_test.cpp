@@ -2,7 +2,9 @@
 // or crashed, before; now it is exact or refused with one line naming the input.
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "test_support.hpp"
@@ -17,6 +19,13 @@ struct Case {
   int code;
   std::string needle;
 };
+
+/// t [s] as a time in ms with the digits of the original (0.0213 -> "21.3").
+std::string fmt_ms(double t) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "%.10g", t * 1000.0);
+  return buf;
+}
 
 void expect_refused(const Case& c) {
   const auto r = run_wncs(c.args);
@@ -150,4 +159,132 @@ TEST(Cli_Hardening, DurationsTakeUnitsAndImplausibleUnitsAreCaught) {
            {{"simulate", "--duration", "5 fortnights"}, 2, "--duration must be a duration"},
        })
     expect_refused(c);
+}
+
+namespace {
+std::string join(const std::vector<std::string>& a) {
+  std::string s;
+  for (const auto& w : a) s += w + " ";
+  return s;
+}
+}  // namespace
+
+// Every duration flag of every command takes a unit suffix through the one parser (lib/core
+// parse_duration): the run with "20ms" prints exactly what the run with "0.02" prints, and a bad unit
+// is a usage error (exit 2) naming the flag. {command words, flag, value with a unit, the same in seconds}.
+TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
+  const std::string log = std::string(WNCS_SOURCE_DIR) + "/examples/table1-trace.csv";
+  const std::string step = std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv";
+  struct Flag {
+    std::vector<std::string> cmd;
+    std::string flag, with_unit, seconds;
+  };
+  const std::vector<Flag> flags{
+      {{"analyze", "roots"}, "--tau", "300ms", "0.3"},
+      {{"analyze", "roots"}, "--sweep", "0:100ms:50000us", "0:0.1:0.05"},
+      {{"analyze", "tcrit"}, "--max-tau", "500ms", "0.5"},
+      {{"analyze", "tcrit"}, "--require-tcrit", "100ms", "0.1"},
+      {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3"}, "--tm", "60ms", "0.06"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-error", "20ms", "0.02"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-max", "500ms", "0.5"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2", "--map"}, "--tm-range", "0:40ms:20ms", "0:0.04:0.02"},
+      {{"analyze", "loop"}, "--delays", "0:100000us", "0:0.1s"},
+      {{"analyze", "loop", "--predictor", "asp"}, "--delay", "uniform:30ms:130ms", "uniform:0.03:0.13"},
+      {{"approx", "compare"}, "--tau", "240ms,1s", "0.24,1"},
+      {{"approx", "compare"}, "--horizon", "20000ms", "20"},
+      {{"approx", "compare"}, "--fallback-horizon", "10s", "10"},
+      {{"approx", "compare"}, "--average-over", "0:1s:500ms", "0:1:0.5"},
+      {{"approx", "compare"}, "--plot-tau", "500ms", "0.5"},
+      {{"approx", "fit"}, "--tau", "240ms", "0.24"},
+      {{"approx", "fit"}, "--plot-tau", "500ms", "0.5"},
+      {{"discretize", "plant", "--method", "zoh"}, "--T", "10ms", "0.01"},
+      {{"discretize", "predictor"}, "--T", "10ms", "0.01"},
+      {{"discretize", "predictor"}, "--tau", "240ms", "0.24"},
+      {{"estimate", log}, "--T", "20ms", "0.02"},
+      {{"estimate", log}, "--tm-initial", "30ms", "0.03"},
+      {{"simulate"}, "--duration", "1000ms", "1"},
+      {{"simulate", "--duration", "1", "--predictor", "csp"}, "--tm", "60ms", "0.06"},
+      {{"simulate", "--duration", "1"}, "--tm-initial", "40ms", "0.04"},
+      {{"simulate", "--duration", "1"}, "--tm-max", "800ms", "0.8"},
+      {{"simulate", "--duration", "1"}, "--delay", "uniform:30ms:130ms", "uniform:0.03:0.13"},
+      {{"sysid", "fit", step}, "--T", "10ms", "0.01"},
+      {{"sysid", "fit", step}, "--estimate", "0s:3000ms", "0:3"},
+      {{"sysid", "fit", step}, "--validate", "1000ms:3s", "1:3"},
+  };
+  for (const auto& f : flags) {
+    auto a = f.cmd, b = f.cmd, bad = f.cmd;
+    a.insert(a.end(), {f.flag, f.with_unit, "--format", "json"});
+    b.insert(b.end(), {f.flag, f.seconds, "--format", "json"});
+    // a --delay spec is checked by lib/design's parser (exit 1, an input error naming --delay)
+    const bool spec = f.flag == "--delay";
+    bad.insert(bad.end(), {f.flag, spec ? "uniform:20 parsecs:1" : "20 parsecs"});
+    const auto ra = run_wncs(a), rb = run_wncs(b);
+    EXPECT_EQ(ra.exit_code, rb.exit_code) << join(a) << "\n" << ra.err << rb.err;
+    EXPECT_TRUE(ra.exit_code == 0 || ra.exit_code == 3) << join(a) << "\n" << ra.err;
+    EXPECT_EQ(ra.out, rb.out) << join(a);
+    EXPECT_FALSE(ra.out.empty()) << join(a);
+    const auto rbad = run_wncs(bad);
+    EXPECT_EQ(rbad.exit_code, spec ? 1 : 2) << join(bad) << "\n" << rbad.err;
+    EXPECT_NE(rbad.err.find(f.flag), std::string::npos) << join(bad) << "\n" << rbad.err;
+    EXPECT_EQ(wncs::test::count_lines(rbad.err), 1) << join(bad) << "\n" << rbad.err;
+  }
+  // capture's --duration needs a serial port; its value is parsed by the same function before the port
+  // is opened.
+  const auto cap = run_wncs({"capture", "--port", "/nonexistent-port", "--out", "x.csv", "--duration", "20 parsecs"});
+  EXPECT_EQ(cap.exit_code, 2) << cap.err;
+  EXPECT_NE(cap.err.find("--duration must be a duration"), std::string::npos) << cap.err;
+}
+
+// Plausibility checks (issue 12): the usual unit mistakes are refused with a message naming the fix
+// (exit 1); --allow-implausible proceeds with a one-line warning.
+TEST(Cli_Hardening, UnitMistakesAreCaughtWithAFlagToProceed) {
+  // A sysid log whose time column is in ms: the same samples with t x 1000. The fit that used to print
+  // G = 0.00416/(s + 0.00389), "fit 98.8 %" is refused; with --time-unit ms it is the fit in seconds.
+  const std::string step = std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv";
+  std::ifstream in(step);
+  std::string line, ms_text;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#' || line[0] == 't') {
+      ms_text += line + "\n";
+      continue;
+    }
+    const auto c = line.find(',');
+    ms_text += fmt_ms(std::stod(line.substr(0, c))) + line.substr(c) + "\n";
+  }
+  const auto ms_csv = write_temp_file("ms-step.csv", ms_text);
+  const auto ref = run_wncs({"sysid", "fit", step, "--format", "json"});
+  ASSERT_EQ(ref.exit_code, 0) << ref.err;
+  const auto refused = run_wncs({"sysid", "fit", ms_csv});
+  EXPECT_EQ(refused.exit_code, 1) << refused.out;
+  EXPECT_NE(refused.err.find("a time column in ms read as seconds"), std::string::npos) << refused.err;
+  EXPECT_NE(refused.err.find("--time-unit ms"), std::string::npos) << refused.err;
+  EXPECT_EQ(wncs::test::count_lines(refused.err), 1) << refused.err;
+  const auto fixed = run_wncs({"sysid", "fit", ms_csv, "--time-unit", "ms", "--format", "json"});
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  const auto jr = nlohmann::json::parse(ref.out), jf = nlohmann::json::parse(fixed.out);
+  EXPECT_NEAR(jf["K"].get<double>(), jr["K"].get<double>(), 1e-6 * jr["K"].get<double>());
+  EXPECT_NEAR(jf["a"].get<double>(), jr["a"].get<double>(), 1e-6 * jr["a"].get<double>());
+  const auto forced = run_wncs({"sysid", "fit", ms_csv, "--allow-implausible", "--format", "json"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_NE(forced.err.find("warning:"), std::string::npos) << forced.err;
+
+  // --delay uniform:30:130 (ms typed as seconds) was reported "stable" by analyze loop, and simulate ran
+  // an hour of a loop whose feedback arrives after 30 s.
+  for (const auto& args : std::vector<std::vector<std::string>>{
+           {"analyze", "loop", "--delay", "uniform:30:130"},
+           {"simulate", "--delay", "uniform:30:130", "--duration", "3600"}}) {
+    const auto r = run_wncs(args);
+    EXPECT_EQ(r.exit_code, 1) << join(args) << r.out.substr(0, 200);
+    EXPECT_NE(r.err.find("delays are in seconds (write 30ms"), std::string::npos) << join(args) << r.err;
+    EXPECT_NE(r.err.find("--allow-implausible"), std::string::npos) << r.err;
+    EXPECT_EQ(wncs::test::count_lines(r.err), 1) << r.err;
+  }
+  const auto sim_forced =
+      run_wncs({"simulate", "--delay", "uniform:30:130", "--duration", "100", "--allow-implausible", "--format", "json"});
+  EXPECT_EQ(sim_forced.exit_code, 0) << sim_forced.err;
+  EXPECT_NE(sim_forced.err.find("warning: the smallest round trip is 30 s"), std::string::npos) << sim_forced.err;
+  // The paper's own delays (30..130 ms) and fig12's (0.37..0.64 s) pass without a word.
+  const auto ok = run_wncs({"analyze", "loop", "--delay", "uniform:0.37:0.64", "--predictor", "asp", "--format", "json"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
 }

@@ -88,7 +88,7 @@ TEST(Cli_Simulate, WritesTheTimeSeriesAndAnEventLogThatEstimateReplays) {
   ASSERT_EQ(est.exit_code, 0) << est.err;
   auto j = nlohmann::json::parse(est.out);
   ASSERT_FALSE(j["ticks"].empty());
-  double tm_log = j["ticks"].back()["tm"].get<double>() / 1000.0;
+  double tm_log = j["ticks"].back()["tm_s"].get<double>();  // seconds, read from the log's t_ms column
   double tm_sim = std::stod(last.substr(last.rfind(',') + 1));
   EXPECT_NEAR(tm_log, tm_sim, 1e-6);
   std::filesystem::remove_all(dir);

@@ -131,7 +131,7 @@ void csv_target(const std::string& text) {
 
 void events_target(const std::string& text) {
   auto ev = wncs::sim::parse_event_log(text, "fuzz-events.csv");
-  if (ev.size() < 2000) (void)wncs::sim::replay_estimator(ev, 20.0, 0.0);
+  if (ev.events.size() < 2000) (void)wncs::sim::replay_estimator(ev.events, 0.02, 0.0);
 }
 
 void trace_target(const std::string& text) {

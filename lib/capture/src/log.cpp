@@ -80,9 +80,9 @@ std::string Recorder::run_csv() const {
 
 std::string Recorder::events_csv() const {
   std::string s =
-      "# controller event log captured by wncs capture: t = host time [ms] since the first frame, event send\n"
+      "# controller event log captured by wncs capture: t_ms = host time [ms] since the first frame, event send\n"
       "# (drive frame), recv (speed frame; seq = the drive it acknowledges) or tick (every T from the first frame)\n"
-      "t,event,seq\n";
+      "t_ms,event,seq\n";
   for (const auto& e : events_) {
     s += fmt::format("{:.3f},{},", e.t_ms, e.kind);
     if (e.seq >= 0) s += std::to_string(e.seq);

@@ -160,4 +160,18 @@ std::string describe(const NetworkOptions& o) {
   return "?";
 }
 
+std::optional<std::string> implausible_delays(const NetworkOptions& opt, double T, double slowest_tc) {
+  double rtt_min = opt.rtt_min;
+  if (opt.model == DelayModel::trace) {
+    rtt_min = 1e308;
+    for (std::size_t i = 0; i < opt.trace_forward.size() && i < opt.trace_backward.size(); ++i)
+      rtt_min = std::min(rtt_min, opt.trace_forward[i] + opt.trace_backward[i]);
+    if (opt.trace_forward.empty()) return std::nullopt;
+  }
+  if (!(T > 0) || !(rtt_min >= 1000 * T) || !(rtt_min >= 100 * slowest_tc)) return std::nullopt;
+  return fmt::format("the smallest round trip is {:g} s, {:g} sampling periods and {:g} times the plant's slowest time "
+                     "constant ({:.3g} s): delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
+                     rtt_min, rtt_min / T, slowest_tc > 0 ? rtt_min / slowest_tc : 0.0, slowest_tc);
+}
+
 }  // namespace wncs::design

@@ -108,6 +108,14 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   const int K = static_cast<int>(dist.d.size());
   Jump j;
   j.n = m.states(lb);
+  // Bound on the work (issue 12): the second moments are modes x n^2 doubles and the Arnoldi iteration
+  // keeps about 30 such vectors; uniform:3:13 (a few hundred samples) used to run out of memory.
+  const double modes = pair ? static_cast<double>(K) * K : K;
+  const double size = modes * j.n * j.n;
+  if (size > 2e6)
+    throw InputError(fmt::format("the jump-linear analysis needs {:.3g} second moments ({:.0f} modes x {} states^2; at "
+                                 "most 2e6, about 0.5 GB): narrow the delay range or use a longer sampling period",
+                                 size, modes, j.n));
   auto add = [&](int d, double tm, double pi) {
     const ClosedLoop cl = m.closed_loop(d, tm, lb);
     j.A.push_back(cl.A.sparseView());

@@ -4,11 +4,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <sstream>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/runtime/controller.h"
 
 namespace wncs::sim {
@@ -20,23 +22,43 @@ std::string trim(std::string s) {
   while (i < s.size() && (s[i] == ' ' || s[i] == '\t')) ++i;
   return s.substr(i);
 }
+const char* unit_name(TimeUnit u) { return u == TimeUnit::ms ? "ms" : "s"; }
 }  // namespace
 
-std::vector<TraceEvent> parse_event_log(const std::string& text, const std::string& source) {
+TimeUnit time_unit_from_name(const std::string& name) {
+  if (name == "s") return TimeUnit::s;
+  if (name == "ms") return TimeUnit::ms;
+  throw InputError(fmt::format("time unit must be s or ms, got '{}'", echo(name)));
+}
+
+EventLog parse_event_log(const std::string& text, const std::string& source, std::optional<TimeUnit> unit) {
   std::istringstream in(text);
   std::string line;
   int lineno = 0;
   bool header = false;
-  std::vector<TraceEvent> out;
+  EventLog log;
+  log.unit = unit.value_or(TimeUnit::s);
+  std::vector<TraceEvent>& out = log.events;
   double last_t = 0;
+  // The 32-bit microsecond clock of the runtime: 4294.967 s = 4294967 ms.
+  auto bound = [&] { return log.unit == TimeUnit::ms ? 4294967.0 : 4294.967; };
   while (std::getline(in, line)) {
     ++lineno;
     line = trim(line);
     if (line.empty() || line[0] == '#') continue;
     auto where = [&] { return fmt::format("{}:{}", source, lineno); };
     if (!header) {
-      if (line != "t,event,seq")
-        throw InputError(fmt::format("{}: header must be 't,event,seq' (t in ms), got '{}'", where(), line));
+      std::optional<TimeUnit> named;
+      if (line == "t_ms,event,seq") named = TimeUnit::ms;
+      else if (line == "t_s,event,seq") named = TimeUnit::s;
+      else if (line != "t,event,seq")
+        throw InputError(fmt::format(
+            "{}: header must be 't,event,seq' or 't_s,event,seq' (t in seconds) or 't_ms,event,seq' (t in ms), got '{}'",
+            where(), echo(line)));
+      if (named && unit && *named != *unit)
+        throw InputError(fmt::format("{}: the header names the time unit {} but the time unit {} was asked for", where(),
+                                     unit_name(*named), unit_name(*unit)));
+      if (named) log.unit = *named;
       header = true;
       continue;
     }
@@ -52,17 +74,18 @@ std::vector<TraceEvent> parse_event_log(const std::string& text, const std::stri
     }
     f.push_back(trim(cur));
     if (f.size() == 2) f.push_back("");
-    if (f.size() != 3) throw InputError(fmt::format("{}: expected 3 fields t,event,seq, got '{}'", where(), line));
+    if (f.size() != 3) throw InputError(fmt::format("{}: expected 3 fields t,event,seq, got '{}'", where(), echo(line)));
     TraceEvent e;
     e.line = lineno;
+    const char* u = unit_name(log.unit);
     auto t = parse_finite(f[0]);
-    if (!t) throw InputError(fmt::format("{}: t must be a finite number of ms, got '{}'", where(), f[0]));
-    e.t_ms = *t;
-    if (e.t_ms < 0) throw InputError(fmt::format("{}: t must be >= 0 ms, got {}", where(), e.t_ms));
-    if (e.t_ms > 4294967.0) throw InputError(fmt::format("{}: t must be <= 4294967 ms (the 32-bit us clock), got {}", where(), e.t_ms));
-    if (!out.empty() && e.t_ms < last_t)
-      throw InputError(fmt::format("{}: events must be in time order, t = {} after {}", where(), e.t_ms, last_t));
-    last_t = e.t_ms;
+    if (!t) throw InputError(fmt::format("{}: t must be a finite number of {}, got '{}'", where(), u, echo(f[0])));
+    if (*t < 0) throw InputError(fmt::format("{}: t must be >= 0 {}, got {}", where(), u, *t));
+    if (*t > bound()) throw InputError(fmt::format("{}: t must be <= {} {} (the 32-bit us clock), got {}", where(), bound(), u, *t));
+    if (!out.empty() && *t < last_t)
+      throw InputError(fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_t, u));
+    last_t = *t;
+    e.t = log.unit == TimeUnit::ms ? *t / 1000.0 : *t;
     if (f[1] == "send")
       e.kind = EventKind::send;
     else if (f[1] == "recv")
@@ -70,7 +93,7 @@ std::vector<TraceEvent> parse_event_log(const std::string& text, const std::stri
     else if (f[1] == "tick")
       e.kind = EventKind::tick;
     else
-      throw InputError(fmt::format("{}: event must be send, recv or tick, got '{}'", where(), f[1]));
+      throw InputError(fmt::format("{}: event must be send, recv or tick, got '{}'", where(), echo(f[1])));
     if (!f[2].empty() && f[2] != "-1") {
       long v = -1;
       std::size_t pos = 0;
@@ -80,37 +103,62 @@ std::vector<TraceEvent> parse_event_log(const std::string& text, const std::stri
         pos = 0;
       }
       if (pos != f[2].size() || v < 0 || v > 65534)
-        throw InputError(fmt::format("{}: seq must be an integer in [0, 65534] (or empty for none), got '{}'", where(), f[2]));
+        throw InputError(fmt::format("{}: seq must be an integer in [0, 65534] (or empty for none), got '{}'", where(), echo(f[2])));
       e.seq = v;
     }
     if (e.kind == EventKind::send && e.seq < 0) throw InputError(fmt::format("{}: a send needs its seq", where()));
     out.push_back(e);
   }
-  if (!header) throw InputError(fmt::format("{}: empty event log (expected header 't,event,seq')", source));
-  return out;
+  if (!header)
+    throw InputError(fmt::format("{}: empty event log (expected header 't,event,seq' or 't_ms,event,seq')", source));
+  return log;
 }
 
-std::vector<TraceEvent> read_event_log(const std::string& path) {
+EventLog read_event_log(const std::string& path, std::optional<TimeUnit> unit) {
   std::ifstream in(path);
-  if (!in) throw InputError(fmt::format("cannot read event log '{}'", path));
+  if (!in) throw InputError(fmt::format("cannot read event log '{}'", echo(path)));
   std::stringstream ss;
   ss << in.rdbuf();
-  return parse_event_log(ss.str(), path);
+  return parse_event_log(ss.str(), path, unit);
 }
 
-std::vector<TickEstimate> replay_estimator(const std::vector<TraceEvent>& events, double T_ms, double tm_initial_ms) {
-  if (!(T_ms > 0 && T_ms <= 60000)) throw InputError(fmt::format("sampling period T must be in (0, 60000] ms, got {}", T_ms));
-  if (!(tm_initial_ms >= 0 && tm_initial_ms <= 3.6e6))
-    throw InputError(fmt::format("initial t_m must be in [0, 3600000] ms, got {}", tm_initial_ms));
-  auto us = [](double ms) { return static_cast<std::uint32_t>(std::llround(ms * 1000.0)); };
-  wncs_estimator_config cfg{us(T_ms), us(tm_initial_ms), 3600000000u};
+std::optional<std::string> check_tick_spacing(const EventLog& log, double T) {
+  std::vector<double> dt;
+  double prev = -1;
+  for (const auto& e : log.events) {
+    if (e.kind != EventKind::tick) continue;
+    if (prev >= 0) dt.push_back(e.t - prev);
+    prev = e.t;
+  }
+  if (dt.empty() || !(T > 0)) return std::nullopt;
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  const double median = dt[dt.size() / 2];
+  if (!(median > 0)) return std::nullopt;
+  const double ratio = median / T;
+  if (ratio >= 100)
+    return fmt::format("the ticks are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time column "
+                       "in ms read as seconds? (name the column t_ms, or pass --time-unit ms)",
+                       median, ratio, T);
+  if (ratio <= 0.01)
+    return fmt::format("the ticks are {:g} s apart (median) but the sampling period T is {:g} s, {:g} times more: T typed "
+                       "in ms? (T is in seconds; write --T {:g}ms)",
+                       median, T, 1 / ratio, T);
+  return std::nullopt;
+}
+
+std::vector<TickEstimate> replay_estimator(const std::vector<TraceEvent>& events, double T, double tm_initial) {
+  if (!(T > 0 && T <= 60)) throw InputError(fmt::format("sampling period T must be in (0, 60] s, got {}", T));
+  if (!(tm_initial >= 0 && tm_initial <= 3600))
+    throw InputError(fmt::format("initial t_m must be in [0, 3600] s, got {}", tm_initial));
+  auto us = [](double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); };
+  wncs_estimator_config cfg{us(T), us(tm_initial), 3600000000u};
   wncs_estimator est;
   wncs_estimator_init(&est, &cfg);
   static const char* names[] = {"initial", "normal", "vacant", "rejection", "delayed"};
   std::vector<TickEstimate> out;
   TickEstimate cur;
   for (const auto& e : events) {
-    const std::uint32_t t = us(e.t_ms);
+    const std::uint32_t t = us(e.t);
     switch (e.kind) {
       case EventKind::send: wncs_estimator_on_send(&est, static_cast<std::uint16_t>(e.seq), t); break;
       case EventKind::recv: {
@@ -122,8 +170,8 @@ std::vector<TickEstimate> replay_estimator(const std::vector<TraceEvent>& events
       }
       case EventKind::tick: {
         std::uint32_t tm = wncs_estimator_on_tick(&est, t);
-        cur.t_ms = e.t_ms;
-        cur.tm_ms = tm / 1000.0;
+        cur.t = e.t;
+        cur.tm = tm / 1e6;
         cur.rule = names[static_cast<int>(est.rule)];
         out.push_back(cur);
         cur = TickEstimate{};

@@ -130,4 +130,18 @@ IndexRange select(const IoData& d, const Window& w) {
   return r;
 }
 
+std::optional<std::string> check_sampling_interval(const IoData& d, double T) {
+  if (d.size() < 2 || !(T > 0)) return std::nullopt;
+  std::vector<double> dt;
+  dt.reserve(d.size() - 1);
+  for (std::size_t i = 1; i < d.size(); ++i) dt.push_back(d.t[i] - d.t[i - 1]);
+  std::nth_element(dt.begin(), dt.begin() + static_cast<std::ptrdiff_t>(dt.size() / 2), dt.end());
+  const double median = dt[dt.size() / 2];
+  const double ratio = median / T;
+  if (!(ratio >= 100)) return std::nullopt;
+  return fmt::format("the samples are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time "
+                     "column in ms read as seconds? (pass --time-unit ms, or --T for a slowly sampled plant)",
+                     median, ratio, T);
+}
+
 }  // namespace wncs::sysid

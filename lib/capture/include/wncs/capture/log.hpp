@@ -7,7 +7,7 @@
 ///    the next: the one the NEXT speed frame acknowledges (the value of the drive frame with seq = its ack;
 ///    0 for ack 0xFFFF, no drive yet), y = value / speed_scale. The newest sample has no row until the next
 ///    speed frame says which drive followed it;
-///  - the controller event log for `wncs estimate` (columns t,event,seq, t in ms of the host clock):
+///  - the controller event log for `wncs estimate` (columns t_ms,event,seq, t in ms of the host clock):
 ///    drive frame = send of its seq, speed frame = recv acknowledging its ack, and a tick every T from the
 ///    first frame (the link carries no ticks; the estimator's rules need them).
 #include <cstdint>
@@ -38,7 +38,7 @@ class Recorder {
   void add(double t_host, const Frame& f);
   /// The identification run, with a comment header naming units; empty rows are never written.
   std::string run_csv() const;
-  /// The event log (t in ms, the unit `wncs estimate` reads).
+  /// The event log (column t_ms: ms, a unit `wncs estimate` reads from the header).
   std::string events_csv() const;
   std::size_t run_rows() const { return rows_.size(); }
   const LogStats& stats() const { return stats_; }

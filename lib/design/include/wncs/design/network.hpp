@@ -5,6 +5,7 @@
 /// duplicate probabilities, and the delay spec syntax of --delay / [sim] delay. A value type: the
 /// seeded random source that draws from it is sim::Network (lib/sim), the board that emulates it is the
 /// relay node (lib/codegen).
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -38,6 +39,11 @@ struct NetworkOptions {
 NetworkOptions parse_delay_spec(std::string_view spec, NetworkOptions opt = {}, std::string_view what = "--delay");
 /// Validate every field (ranges above); throws InputError naming the field.
 void validate(const NetworkOptions& opt);
+/// Plausibility (issue 12): a smallest round trip of 1000 or more sampling periods T and 100 or more times
+/// the plant's slowest time constant `slowest_tc` [s] (0: none known) is milliseconds typed as seconds
+/// (uniform:30:130 for 30..130 ms). Returns a one-line description, or nullopt when plausible. Trace
+/// delays: their smallest round trip forward + backward.
+std::optional<std::string> implausible_delays(const NetworkOptions& opt, double T, double slowest_tc);
 /// "uniform:0.03:0.13" etc., for reports.
 std::string describe(const NetworkOptions& opt);
 

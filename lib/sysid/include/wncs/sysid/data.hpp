@@ -5,6 +5,7 @@
 /// u(t) = u_i for t_i <= t < t_{i+1}.
 #include <cstddef>
 #include <istream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,6 +34,12 @@ struct CsvColumns {
 IoData read_csv(std::istream& in, const std::string& source, const CsvColumns& cols = {});
 /// Read a CSV file (throws InputError when it cannot be opened).
 IoData read_csv_file(const std::string& path, const CsvColumns& cols = {});
+
+/// The plausibility check of the time column against the sampling period T [s] the model is for
+/// (issue 12): a median sampling interval 100 or more times T is a time column in ms read as seconds
+/// (20 "seconds" between samples of a plant with a 0.26 s time constant fits G = 0.00416/(s + 0.00389)
+/// at "98.8 %"). Returns a one-line description, or nullopt when plausible.
+std::optional<std::string> check_sampling_interval(const IoData& d, double T);
 
 /// A time window [start, stop] (inclusive); an empty window means "all samples".
 struct Window {

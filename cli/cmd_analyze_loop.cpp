@@ -34,8 +34,8 @@ int delay_samples(const std::string& s, double T, std::string_view what) {
   if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
   double d = with_unit ? std::ceil(*v / T - 1e-9) : *v;
   if (!with_unit && std::abs(d - std::round(d)) > 1e-9)
-    throw InputError(fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, s));
-  if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, s));
+    throw InputError(fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, echo(s)));
+  if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
   return static_cast<int>(std::lround(d));
 }
 
@@ -49,7 +49,7 @@ std::vector<int> parse_delays(const std::string& s, double T) {
     if (c == std::string::npos) break;
     start = c + 1;
   }
-  if (parts.size() > 3 || s.empty()) throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", s));
+  if (parts.size() > 3 || s.empty()) throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", echo(s)));
   int a = 0, b = 0, step = 1;
   if (parts.size() == 1) {
     b = delay_samples(parts[0], T, "--delays");
@@ -58,8 +58,8 @@ std::vector<int> parse_delays(const std::string& s, double T) {
     b = delay_samples(parts[1], T, "--delays");
     if (parts.size() == 3) step = delay_samples(parts[2], T, "--delays STEP");
   }
-  if (step < 1) throw InputError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", s));
-  if (b < a) throw InputError(fmt::format("--delays: the end must be >= the start, got '{}'", s));
+  if (step < 1) throw InputError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(s)));
+  if (b < a) throw InputError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(s)));
   std::vector<int> d;
   for (int x = a; x <= b; x += step) d.push_back(x);
   return d;
@@ -177,7 +177,8 @@ int cmd_analyze_loop(const Args& args) {
       "cost-weights", po::value<std::string>()->value_name("RHO"),
       "--delay: cost J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
       "setpoint", po::value<std::string>()->value_name("R"), "--delay: the step of the cost (default: [controller] setpoint)")(
-      "allow-implausible", "--delay: proceed (with a warning) when the delays look like ms typed as seconds")(
+      "allow-implausible", "proceed (with a warning) when the --delay delays look like ms typed as seconds, or T is more than 20 "
+      "times the plant's slowest time constant")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot (.png/.svg): the map as a heat map with the stability boundary, or the spectral radius over d");
   auto parsed = parse(
@@ -206,6 +207,7 @@ int cmd_analyze_loop(const Args& args) {
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
+  implausible(implausible_sampling(sys, sys.T, "sampling.T"), vm.count("allow-implausible") > 0);
 
   loop::LoopOptions lo;
   lo.config = &cfg;
@@ -237,7 +239,7 @@ int cmd_analyze_loop(const Args& args) {
   if (vm.count("model")) {
     if (lo.predictor != loop::Predictor::dsp) throw UsageError("--model applies to --predictor dsp");
     const std::string mm = vm["model"].as<std::string>();
-    if (mm != "zoh" && mm != "euler") throw UsageError(fmt::format("--model must be zoh or euler, got '{}'", mm));
+    if (mm != "zoh" && mm != "euler") throw UsageError(fmt::format("--model must be zoh or euler, got '{}'", echo(mm)));
     lo.dsp_model = discretize::method_from_name(mm, "--model");
   }
   const std::vector<int> delays = parse_delays(vm["delays"].as<std::string>(), sys.T);

@@ -77,7 +77,7 @@ bool closed_loop_stable(const discretize::DiscreteTf& L) {
 
 int cmd_analyze_margins(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("plot", po::value<std::string>()->value_name("FILE"),
+  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("plot", po::value<std::string>()->value_name("FILE"),
                      "draw the Bode diagram (magnitude [dB], phase [deg] vs rad/s) with the margins marked to "
                      "FILE.svg or FILE.png");
   auto p = parse(
@@ -99,6 +99,7 @@ int cmd_analyze_margins(const Args& args) {
   if (!p) return 0;
   const Config cfg = load_config(*p);
   const System sys = system_from_config(cfg);
+  implausible(implausible_sampling(sys, sys.T, "sampling.T"), p->vm.count("allow-implausible") > 0);
   const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki);
   const freq::Margins mc = freq::continuous_margins(Lc, sys.plant.dead_time);
   const auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);

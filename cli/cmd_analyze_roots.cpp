@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/tds/crossing.hpp"
 #include "wncs/tds/roots.hpp"
 
@@ -289,7 +290,7 @@ int cmd_analyze_roots(const Args& args) {
   if (method == "dense") opt.path = tds::Path::dense;
   else if (method == "sparse") opt.path = tds::Path::sparse;
   else if (method == "auto") opt.path = tds::Path::automatic;
-  else throw UsageError(fmt::format("--method must be dense, sparse or auto, got '{}'", method.substr(0, 80)));
+  else throw UsageError(fmt::format("--method must be dense, sparse or auto, got '{}'", echo(method)));
   const int threads = vm["threads"].as<int>();
   if (threads < 1 || threads > 64) throw UsageError(fmt::format("--threads must be in [1, 64], got {}", threads));
 

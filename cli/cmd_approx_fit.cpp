@@ -9,6 +9,7 @@
 #include "commands.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/approx/compare.hpp"
 #include "wncs/approx/fit.hpp"
 
@@ -21,7 +22,7 @@ namespace {
 int parse_order(const std::string& s, std::string_view what, int lo, int hi) {
   const double v = parse_number(s, what);
   if (v != std::floor(v) || v < lo || v > hi)
-    throw UsageError(fmt::format("{} must be an integer in [{}, {}], got '{}'", what, lo, hi, s));
+    throw UsageError(fmt::format("{} must be an integer in [{}, {}], got '{}'", what, lo, hi, echo(s)));
   return static_cast<int>(v);
 }
 
@@ -68,7 +69,7 @@ int cmd_approx_fit(const Args& args) {
   if (vm.count("general")) {
     if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
     const auto w = parse_word_list(vm["general"].as<std::string>());
-    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", vm["general"].as<std::string>()));
+    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", echo(vm["general"].as<std::string>())));
     opt.all_pass = false;
     opt.n = parse_order(w[1], "--general N", 1, 6);
     opt.m = parse_order(w[0], "--general M", 0, opt.n);

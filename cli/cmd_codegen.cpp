@@ -100,6 +100,8 @@ int cmd_codegen(const Args& args) {
   if (vm.count("series")) opt.series = vm["series"].as<std::string>();
   if (vm.count("name")) opt.name = vm["name"].as<std::string>();
   const System sys = system_from_config(cfg);
+  // As simulate refuses it (lib/sim validate): firmware sampling a settled plant cannot control it.
+  implausible(implausible_sampling(sys, sys.T, "sampling.T"), false);
   sim::SimOptions settings = sim::design_settings(cfg, sys);
   if (!opt.series.empty()) settings.series = opt.series;
   if (vm.count("predictor")) settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());

@@ -36,7 +36,7 @@ double max_rel_diff(const DiscreteTf& g, const DiscreteTf& p) {
 
 int cmd_discretize_plant(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
+  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
                      "zoh | foh | tustin (bilinear) | euler (forward_euler) | backward_diff | impulse | matched | gbt "
                      "| all")(
       "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T of the system file (0.02)")(
@@ -70,6 +70,7 @@ int cmd_discretize_plant(const Args& args) {
   const Config cfg = load_config(*p);
   const System sys = system_from_config(cfg, /*allow_biproper=*/true);
   const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
+  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"), p->vm.count("allow-implausible") > 0);
   const std::string mname = p->vm["method"].as<std::string>();
   discretize::C2dOptions opt;
   if (p->vm.count("prewarp")) opt.prewarp = p->vm["prewarp"].as<double>();

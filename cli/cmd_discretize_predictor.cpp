@@ -9,6 +9,7 @@
 
 #include "commands.hpp"
 #include "render/table.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/approx/series.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/emit.hpp"
@@ -46,7 +47,7 @@ std::string choose(const po::variables_map& vm, const char* opt, const Config& c
 
 int cmd_discretize_predictor(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("series,s", po::value<std::string>()->value_name("NAME"),
+  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("series,s", po::value<std::string>()->value_name("NAME"),
                      "delay series: pade, marshall, product, laguerre, paynter, dfr (Table 2), pade(m,n), a fitted "
                      "ise2, or [approx.series.NAME] of the system file; default: [predictor] series, else dfr")(
       "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T (0.02)")(
@@ -86,6 +87,7 @@ int cmd_discretize_predictor(const Args& args) {
                          {"series", "series_method", "plant_method", "ghat_num", "ghat_den", "c_prefix"});
   const System sys = system_from_config(cfg);
   const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
+  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"), p->vm.count("allow-implausible") > 0);
   const std::string series_name = choose(p->vm, "series", cfg, "predictor.series", "dfr");
   const auto series = approx::series_by_name(series_name, &cfg);
   discretize::PredictorOptions opt;
@@ -116,7 +118,7 @@ int cmd_discretize_predictor(const Args& args) {
   std::string text;
   const std::string emit = p->vm.count("emit") ? p->vm["emit"].as<std::string>() : "text";
   if (emit != "text" && emit != "json" && emit != "c" && emit != "latex")
-    throw UsageError(fmt::format("--emit must be one of text, json, c, latex; got '{}'", emit));
+    throw UsageError(fmt::format("--emit must be one of text, json, c, latex; got '{}'", echo(emit)));
   if (p->vm.count("tau")) {
     if (p->vm.count("emit") && emit != "json")
       throw UsageError("--tau prints numeric coefficients; combine it with --format (or --emit json), not --emit " + emit);

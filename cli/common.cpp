@@ -21,7 +21,7 @@ Format parse_format(const std::string& s) {
   if (s == "table") return Format::table;
   if (s == "json") return Format::json;
   if (s == "csv") return Format::csv;
-  throw UsageError(fmt::format("--format must be one of table, json, csv; got '{}'", s));
+  throw UsageError(fmt::format("--format must be one of table, json, csv; got '{}'", echo(s)));
 }
 
 std::optional<Parsed> parse(const Args& args, po::options_description& desc, std::string_view synopsis,
@@ -151,6 +151,14 @@ double slowest_time_constant(const System& sys) {
   for (const auto& p : sys.plant.tf.den.roots())
     if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
   return slowest;
+}
+
+std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what) {
+  const double slowest = slowest_time_constant(sys);
+  if (!(slowest > 0 && T > 20 * slowest)) return std::nullopt;
+  return fmt::format("{} = {:g} s is more than 20 times the plant's slowest time constant ({:.3g} s): the sampled loop "
+                     "cannot follow the plant; durations are in seconds (write 20ms for 20 milliseconds)",
+                     what, T, slowest);
 }
 
 bool stderr_is_terminal() { return ::isatty(2) == 1; }

@@ -73,6 +73,9 @@ auto usage_choice(F&& f) -> decltype(f()) {
 /// The plausibility checks of issue 12 (a unit mistake caught before it gives a quiet wrong answer): an
 /// error (InputError naming --allow-implausible) unless `allow`, then a one-line warning on stderr.
 void implausible(const std::optional<std::string>& problem, bool allow);
+/// T [s] more than 20 times the plant's slowest time constant (the sampled loop sees a settled plant each
+/// step; the usual cause: milliseconds typed as seconds, T = 20), as simulate refuses it; else nullopt.
+std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what);
 /// The plant's slowest time constant 1/|p| over its nonzero poles [s] (0: none).
 double slowest_time_constant(const System& sys);
 

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 
+#include "wncs/core/text.hpp"
 #include "wncs/version.hpp"
 
 namespace {
@@ -78,7 +79,7 @@ int dispatch(int argc, char** argv) {
     if (words.size() >= 2 && c.name == words[1])
       return c.run(Args{fmt::format("wncs {} {}", c.group, c.name), {words.begin() + 2, words.end()}});
   }
-  if (!group_known) throw UsageError(fmt::format("unknown command '{}' (see 'wncs --help')", words[0]));
+  if (!group_known) throw UsageError(fmt::format("unknown command '{}' (see 'wncs --help')", wncs::echo(words[0])));
   std::string subs;
   for (const auto& c : kCommands)
     if (c.group == words[0]) subs += (subs.empty() ? "" : ", ") + std::string(c.name);
@@ -96,20 +97,24 @@ int dispatch(int argc, char** argv) {
 
 }  // namespace
 
+/// Every message is one line (issue 12): control characters in it (from echoed input) are escaped
+/// at this one place too, and a runaway message is cut.
+constexpr std::size_t kMessageMax = 1000;
+
 int main(int argc, char** argv) {
   try {
     return dispatch(argc, argv);
   } catch (const UsageError& e) {
-    std::cerr << "wncs: usage error: " << e.what() << "\n";
+    std::cerr << "wncs: usage error: " << wncs::echo(e.what(), kMessageMax) << "\n";
     return static_cast<int>(ExitCode::usage);
   } catch (const InputError& e) {
-    std::cerr << "wncs: error: " << e.what() << "\n";
+    std::cerr << "wncs: error: " << wncs::echo(e.what(), kMessageMax) << "\n";
     return static_cast<int>(ExitCode::error);
   } catch (const std::bad_alloc&) {
-    std::cerr << "wncs: error: out of memory (is the problem too large? try a smaller --order)\n";
+    std::cerr << "wncs: error: out of memory: the problem is too large for this machine (a smaller order, grid or duration)\n";
     return static_cast<int>(ExitCode::error);
   } catch (const std::exception& e) {
-    std::cerr << "wncs: error: " << e.what() << "\n";
+    std::cerr << "wncs: error: " << wncs::echo(e.what(), kMessageMax) << "\n";
     return static_cast<int>(ExitCode::error);
   }
 }

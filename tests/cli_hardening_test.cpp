@@ -288,3 +288,87 @@ TEST(Cli_Hardening, UnitMistakesAreCaughtWithAFlagToProceed) {
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_EQ(ok.err, "");
 }
+
+// Plant order 200 (as num/den, as a 200-state A, or a 200-state [dde]) hung every command; now every
+// command that reads the plant refuses it at once with the bound, naming the key and file:line.
+TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
+  const int n = 200;
+  std::string den = "[plant]\nnum = [1]\nden = [1";
+  for (int i = 0; i < n; ++i) den += ", 1";
+  const auto tf = write_temp_file("o200.toml", den + "]\n");
+  auto square = [&](const char* diag) {
+    std::string m = "[";
+    for (int i = 0; i < n; ++i) {
+      m += i ? ",[" : "[";
+      for (int j = 0; j < n; ++j) m += std::string(j ? "," : "") + (i == j ? diag : "0");
+      m += "]";
+    }
+    return m + "]";
+  };
+  std::string ones = "[1";
+  for (int i = 1; i < n; ++i) ones += ",1";
+  ones += "]";
+  const auto ss = write_temp_file("ss200.toml", "[plant]\nA = " + square("-1") + "\nB = " + ones + "\nC = " + ones + "\n");
+  const auto dde = write_temp_file("dde200.toml", "[dde]\nA0 = " + square("-1") + "\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
+  const std::string log = std::string(WNCS_SOURCE_DIR) + "/examples/table1-trace.csv";
+  const std::string step = std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv";
+  const std::vector<std::vector<std::string>> commands{
+      {"simulate"},          {"analyze", "roots"},      {"analyze", "tcrit"},
+      {"analyze", "loop"},   {"analyze", "margins"},    {"discretize", "plant"},
+      {"discretize", "predictor"}, {"codegen", "--target", "uno", "--out", wncs::test::temp_dir()},
+      {"estimate", log},     {"sysid", "fit", step}};
+  for (const auto& c : commands) {
+    for (const auto& [cfg, needle] : std::vector<std::pair<std::string, std::string>>{
+             {tf, "plant.den gives a plant of order 200; at most 20"}, {ss, "plant.A has 200 states"}}) {
+      auto a = c;
+      a.insert(a.end(), {"--config", cfg});
+      expect_refused({a, 1, needle});
+    }
+  }
+  for (const char* c : {"roots", "tcrit"}) expect_refused({{"analyze", c, "--config", dde}, 1, "dde.A0 has 200 states; at most 20"});
+}
+
+// Messages (issue 12): one line, the echoed input at most ~80 characters with control characters escaped,
+// whatever the command and whatever the bad value (a terminal escape, a tab, a newline, 300 characters).
+TEST(Cli_Hardening, EchoedInputIsShortAndEscaped) {
+  const std::string hostile = "a\x1b[2J\tb\nc" + std::string(300, 'x');
+  const std::vector<std::vector<std::string>> runs{
+      {"analyze", "roots", "--method", hostile},  {"simulate", "--predictor", hostile},
+      {"simulate", "--scenario", hostile},        {"simulate", "--series", hostile},
+      {"codegen", "--target", hostile},           {"discretize", "plant", "--method", hostile},
+      {"discretize", "predictor", "--emit", hostile}, {"sysid", "fit", "x.csv", "--model", hostile},
+      {"analyze", "loop", "--delays", hostile},   {"analyze", "loop", "--model", hostile, "--predictor", "dsp"},
+      {"approx", "fit", "--general", hostile},    {"estimate", "x.csv", "--T", hostile},
+      {"simulate", "--format", hostile},          {hostile}};
+  for (const auto& a : runs) {
+    const auto r = run_wncs(a);
+    EXPECT_NE(r.exit_code, 0) << join(a);
+    EXPECT_EQ(wncs::test::count_lines(r.err), 1) << join(a) << "\n" << r.err;
+    EXPECT_EQ(r.err.find('\x1b'), std::string::npos) << join(a) << "\n" << r.err;
+    EXPECT_EQ(r.err.find('\t'), std::string::npos) << join(a) << "\n" << r.err;
+    EXPECT_LT(r.err.size(), 400u) << join(a) << "\n" << r.err;
+    EXPECT_NE(r.err.find("a\\x1b[2J\\tb\\nc"), std::string::npos) << join(a) << "\n" << r.err;
+  }
+}
+
+// T = 20 (ms typed as seconds) for a plant whose time constant is 0.26 s: simulate refused it, but
+// codegen wrote firmware and analyze loop/margins and discretize printed a loop of a settled plant.
+TEST(Cli_Hardening, SamplingFarBeyondThePlantsTimeConstantIsCaught) {
+  const auto slow = write_temp_file("slow.toml", "[sampling]\nT = 20\n");
+  const std::string out = wncs::test::temp_dir();
+  for (const auto& a : std::vector<std::vector<std::string>>{{"codegen", "--target", "uno", "--out", out, "--config", slow},
+                                                             {"analyze", "loop", "--config", slow},
+                                                             {"analyze", "margins", "--config", slow},
+                                                             {"discretize", "plant", "--config", slow},
+                                                             {"discretize", "predictor", "--config", slow}})
+    expect_refused({a, 1, "sampling.T = 20 s is more than 20 times the plant's slowest time constant (0.257 s)"});
+  expect_refused({{"discretize", "plant", "--method", "zoh", "--T", "20"}, 1, "--T = 20 s is more than 20 times"});
+  EXPECT_FALSE(fs::exists(out + "/wncs_controller"));
+  const auto forced = run_wncs({"discretize", "plant", "--method", "zoh", "--T", "20", "--allow-implausible"});
+  EXPECT_EQ(forced.exit_code, 0) << forced.err;
+  EXPECT_NE(forced.err.find("warning: --T = 20 s"), std::string::npos) << forced.err;
+  // T = 20 ms is fine and silent.
+  const auto ok = run_wncs({"discretize", "plant", "--method", "zoh", "--T", "20ms"});
+  EXPECT_EQ(ok.exit_code, 0) << ok.err;
+  EXPECT_EQ(ok.err, "");
+}

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <stdexcept>
 
+#include "wncs/core/text.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
@@ -188,13 +189,13 @@ const TargetInfo& target_info(Target t) {
 Target target_by_name(std::string_view name, std::string_view what) {
   for (const auto& ti : kTargets)
     if (ti.name == name) return ti.id;
-  throw InputError(fmt::format("{} must be one of uno, due; got '{}'", what, name));
+  throw InputError(fmt::format("{} must be one of uno, due; got '{}'", what, echo(name)));
 }
 
 Node node_by_name(std::string_view name, std::string_view what) {
   for (std::size_t i = 0; i < kNodes.size(); ++i)
     if (kNodes[i] == name) return static_cast<Node>(i);
-  throw InputError(fmt::format("{} must be one of controller, plant, relay; got '{}'", what, name));
+  throw InputError(fmt::format("{} must be one of controller, plant, relay; got '{}'", what, echo(name)));
 }
 
 std::string_view node_name(Node n) { return kNodes.at(static_cast<std::size_t>(n)); }
@@ -211,7 +212,7 @@ FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
   base.relay_seed = static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
   if (auto s = cfg.string_opt("codegen.series")) base.series = *s;
   if (auto s = cfg.string_opt("codegen.name")) {
-    if (!valid_name(*s)) cfg.fail("codegen.name", fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", *s));
+    if (!valid_name(*s)) cfg.fail("codegen.name", fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(*s)));
     base.name = *s;
   }
   return base;
@@ -224,7 +225,7 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   fw.node = opt.node;
   fw.name = opt.name.empty() ? fmt::format("wncs_{}", node_name(opt.node)) : opt.name;
   if (!valid_name(fw.name))
-    throw InputError(fmt::format("--name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", fw.name));
+    throw InputError(fmt::format("--name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(fw.name)));
   if (!std::isfinite(opt.speed_scale) || opt.speed_scale <= 0 || opt.speed_scale > 1e4)
     throw InputError(fmt::format("speed_scale must be in (0, 1e4], got {}", opt.speed_scale));
   if (std::find(kBauds.begin(), kBauds.end(), opt.baud) == kBauds.end())

@@ -50,6 +50,8 @@ TransferFunction read_state_space(const Config& cfg) {
   ss.C = read_vector(cfg, "plant.C");
   ss.D = cfg.number("plant.D", 0.0, Range::any());
   const std::size_t n = ss.A.size();
+  // The order bound (kMaxOrder below) before the exact conversion, which is what took minutes for 200 states.
+  if (n > 20) cfg.fail("plant.A", fmt::format("has {} states: a plant of order {}; at most 20 is supported", n, n));
   if (ss.A.front().size() != n) cfg.fail("plant.A", fmt::format("must be square, got {} x {}", n, ss.A.front().size()));
   if (ss.B.size() != n) cfg.fail("plant.B", fmt::format("must have {} entries (one per state of A), got {}", n, ss.B.size()));
   if (ss.C.size() != n) cfg.fail("plant.C", fmt::format("must have {} entries (one per state of A), got {}", n, ss.C.size()));

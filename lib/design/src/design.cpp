@@ -1,4 +1,5 @@
 // Predictor kinds of a design and their names.
+#include "wncs/core/text.hpp"
 #include "wncs/design/design.hpp"
 
 #include <cfloat>
@@ -15,7 +16,7 @@ PredictorKind predictor_from_name(std::string_view name, std::string_view what) 
   if (name == "csp") return PredictorKind::csp;
   if (name == "asp") return PredictorKind::asp;
   if (name == "dsp") return PredictorKind::dsp;
-  throw InputError(fmt::format("{} must be one of none, csp, asp, dsp; got '{}'", what, name));
+  throw InputError(fmt::format("{} must be one of none, csp, asp, dsp; got '{}'", what, echo(name)));
 }
 
 std::string predictor_name(PredictorKind k) {

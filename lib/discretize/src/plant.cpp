@@ -1,3 +1,4 @@
+#include "wncs/core/text.hpp"
 #include "wncs/discretize/plant.hpp"
 
 #include <fmt/format.h>
@@ -21,7 +22,7 @@ Method method_from_name(std::string_view name, std::string_view what) {
   if (name == "gbt") return Method::gbt;
   throw InputError(fmt::format("{} must be one of zoh, foh, tustin (bilinear), euler (forward_euler), "
                                "backward_diff (backward_euler), impulse, matched, gbt; got '{}'",
-                               what, name));
+                               what, echo(name)));
 }
 
 std::string method_name(Method m) {

@@ -1,3 +1,4 @@
+#include "wncs/core/text.hpp"
 #include "wncs/sim/loop.hpp"
 
 #include <fmt/format.h>
@@ -38,7 +39,7 @@ SimOptions scenario(std::string_view name, SimOptions o) {
     o.predictor = PredictorKind::asp;
     o.series = "dfr";
   } else {
-    throw InputError(fmt::format("scenario must be one of fig10, fig11, fig12; got '{}'", name));
+    throw InputError(fmt::format("scenario must be one of fig10, fig11, fig12; got '{}'", echo(name)));
   }
   return o;
 }

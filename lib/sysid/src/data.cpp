@@ -7,6 +7,7 @@
 #include <cstring>
 #include <fstream>
 
+#include "wncs/core/text.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/sysid/data.hpp"
 
@@ -94,9 +95,9 @@ IoData read_csv(std::istream& in, const std::string& source, const CsvColumns& c
         ec = r.ec;
       }
       if (s.empty() || ec != std::errc() || ptr != s.data() + s.size())
-        throw InputError(fmt::format("{}:{}: column '{}' must be a number, got '{}'", source, lineno, name, s));
+        throw InputError(fmt::format("{}:{}: column '{}' must be a number, got '{}'", source, lineno, name, echo(s)));
       if (!std::isfinite(v))
-        throw InputError(fmt::format("{}:{}: column '{}' must be finite, got '{}'", source, lineno, name, s));
+        throw InputError(fmt::format("{}:{}: column '{}' must be finite, got '{}'", source, lineno, name, echo(s)));
       return v;
     };
     double t = number(it, cols.time), u = number(iu, cols.input), y = number(iy, cols.output);

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "engine.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/sysid/fit.hpp"
 
@@ -197,7 +198,7 @@ std::string_view model_name(Model m) {
 Model parse_model(std::string_view name) {
   for (const auto& r : kModels)
     if (r.name == name) return r.model;
-  throw InputError(fmt::format("model must be one of first-order, first-order-delay; got '{}'", name));
+  throw InputError(fmt::format("model must be one of first-order, first-order-delay; got '{}'", echo(name)));
 }
 
 std::string_view algorithm_name(Algorithm a) { return a == Algorithm::lbfgs ? "LD_LBFGS" : "LN_BOBYQA"; }
@@ -205,7 +206,7 @@ std::string_view algorithm_name(Algorithm a) { return a == Algorithm::lbfgs ? "L
 Algorithm parse_algorithm(std::string_view name) {
   if (name == "lbfgs" || name == "LD_LBFGS") return Algorithm::lbfgs;
   if (name == "bobyqa" || name == "LN_BOBYQA") return Algorithm::bobyqa;
-  throw InputError(fmt::format("algorithm must be one of lbfgs, bobyqa; got '{}'", name));
+  throw InputError(fmt::format("algorithm must be one of lbfgs, bobyqa; got '{}'", echo(name)));
 }
 
 std::string_view initial_name(Initial i) { return i == Initial::rest ? "rest" : "steady"; }
@@ -213,7 +214,7 @@ std::string_view initial_name(Initial i) { return i == Initial::rest ? "rest" : 
 Initial parse_initial(std::string_view name) {
   if (name == "rest") return Initial::rest;
   if (name == "steady") return Initial::steady;
-  throw InputError(fmt::format("initial state must be one of rest, steady; got '{}'", name));
+  throw InputError(fmt::format("initial state must be one of rest, steady; got '{}'", echo(name)));
 }
 
 std::vector<double> simulate(const FirstOrder& p, const IoData& d, Initial init) {

@@ -1,5 +1,6 @@
 #include <fmt/format.h>
 
+#include "wncs/core/text.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/sysid/fit.hpp"
@@ -15,7 +16,7 @@ FitOptions fit_options_from_config(const Config& cfg) {
     try {
       return parse(*s);
     } catch (const InputError&) {
-      cfg.fail(key, fmt::format("must be one of {}, got '{}'", choices, *s));
+      cfg.fail(key, fmt::format("must be one of {}, got '{}'", choices, echo(*s)));
     }
   };
   o.model = named("sysid.model", parse_model, o.model, "first-order, first-order-delay");

@@ -120,9 +120,10 @@ TEST(CliAnalyze, ThreeStateExampleFromFile) {
 }
 
 TEST(CliAnalyze, BadInputGetsOneClearLineAndItsExitCode) {
-  expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 1, "--tau must be finite and >= 0");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "nan"}), 1, "--tau must be finite and >= 0");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "abc"}), 2, "--tau must be a number");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 1, "--tau must be >= 0 s");
+  // not a finite duration: a usage error, from the one duration parser every duration flag uses (issue 12)
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "nan"}), 2, "--tau must be a duration");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "abc"}), 2, "--tau must be a duration");
   expect_one_line_error(run_wncs({"analyze", "roots", "--sweep=-0.2:0.1:0.1"}), 1, "--sweep");
   expect_one_line_error(run_wncs({"analyze", "roots", "--bogus"}), 2, "bogus");
   expect_one_line_error(run_wncs({"analyze", "tcrit", "--max-tau", "0"}), 1, "--max-tau");

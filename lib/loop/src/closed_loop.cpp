@@ -202,6 +202,7 @@ ClosedLoop LoopModel::closed_loop(int d, double tm, int buffer) const {
   cl.Ce = -cy;
   cl.Cu = u;
   cl.Du = ur;
+  cl.yd_state = d == 0 ? 0 : w0 + d - 1;
   return cl;
 }
 

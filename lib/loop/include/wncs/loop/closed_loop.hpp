@@ -59,6 +59,10 @@ struct ClosedLoop {
   Eigen::VectorXd B;
   Eigen::RowVectorXd Ce, Cu;
   double Du = 0.0;
+  /// The state y_d reads (the buffer entry w_d, or the plant output for d = 0). The round trip enters
+  /// the loop only there: e2 = r - y_d - y_sp, so A = F - B e_yd^T with F independent of d (B is also
+  /// the state's sensitivity to e2). lib/loop's jump-linear operator uses this structure.
+  long yd_state = 0;
 };
 
 /// The loop's blocks, built once: the ZOH plant, the predictor's tau filter (csp/asp) or model (dsp).

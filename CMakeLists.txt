@@ -51,7 +51,7 @@ target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generate
 
 # One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
 add_subdirectory(lib/core)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture)
+foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
     add_subdirectory(lib/${mod})
   endif()

@@ -390,7 +390,7 @@ int cmd_analyze_loop(const Args& args) {
       render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius"}, rows);
     } else {
       for (const auto& p : points)
-        rows.push_back({std::to_string(p.d), num(p.tau, 10), num(p.tm, 10), num(p.spectral_radius, 12), p.stable ? "1" : "0"});
+        rows.push_back({std::to_string(p.d), num(p.tau, 10), num(p.tm, 10), num(p.spectral_radius, 12), p.stable ? "true" : "false"});
       render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius", "stable"}, rows);
     }
     return 0;

@@ -17,5 +17,6 @@ int cmd_simulate(const Args& args);
 int cmd_estimate(const Args& args);
 int cmd_codegen(const Args& args);
 int cmd_capture(const Args& args);
+int cmd_design_pi(const Args& args);
 
 }  // namespace wncs::cli

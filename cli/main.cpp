@@ -31,6 +31,7 @@ constexpr std::array kCommands{
     Command{"analyze", "tcrit", "critical delay (delay margin) and every stability crossing", cmd_analyze_tcrit},
     Command{"analyze", "margins", "gain, phase and delay margins, continuous and sampled (allmargin, Bode plot)", cmd_analyze_margins},
     Command{"analyze", "loop", "the sampled loop with its predictor: poles per constant delay, t_m map", cmd_analyze_loop},
+    Command{"design", "pi", "tune Kp, Ki for the delay the loop will meet: delay margin, expected cost, IAE (NLopt)", cmd_design_pi},
     Command{"approx", "compare", "rational delay approximations and their exact ISE (Table 3)", cmd_approx_compare},
     Command{"approx", "fit", "fit an approximant that minimises the exact ISE (NLopt)", cmd_approx_fit},
     Command{"discretize", "plant", "discretize the plant: zoh, foh, tustin, euler, impulse, matched, gbt ...", cmd_discretize_plant},

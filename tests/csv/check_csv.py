@@ -82,7 +82,6 @@ KNOWN = {
     "discretize plant": "polynomial coefficients as one space-separated field (cmd_discretize_plant, plant)",
     "discretize predictor": "several tables in one CSV (cmd_discretize_predictor, reshape)",
     "simulate": "'0 of 990' and 'no' in the value column (cmd_simulate, reshape)",
-    "analyze loop": "stable as 1/0 instead of true/false (cmd_analyze_loop, loop)",
 }
 
 failed = []

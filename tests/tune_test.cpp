@@ -1,0 +1,129 @@
+// lib/tune: PI tuning (issue 14, `wncs design pi`). Every designed figure is checked by another
+// computation: the delay margin by the characteristic polynomial's roots (lib/loop's margin.hpp, not the
+// state-space eigenvalues the tuner uses), the nominal cost by stepping the linear loop, the cost optimum by
+// perturbing the designed gains, the IAE by lib/sim's Monte Carlo of the full loop with the same seeds.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "wncs/core/config.hpp"
+#include "wncs/core/error.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/loop/jump.hpp"
+#include "wncs/loop/margin.hpp"
+#include "wncs/sim/loop.hpp"
+#include "wncs/tune/pi.hpp"
+
+namespace {
+
+using namespace wncs;
+
+System paper() { return system_from_config(Config::builtin_default()); }
+
+/// E sum e^2 T of the step r at a constant round trip of 0, by stepping the loop 5000 samples from rest.
+double stepped_nominal_cost(const System& s, double r) {
+  loop::LoopModel m(s, {});
+  const loop::ClosedLoop c = m.closed_loop(0, 0.0, 0);
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(c.A.rows());
+  double J = 0;
+  for (int k = 0; k < 5000; ++k) {
+    const double e = (c.Ce * x)(0) + r;
+    J += e * e * s.T;
+    x = c.A * x + c.B * r;
+  }
+  return J;
+}
+
+TEST(TunePi_DelayMargin, LargerMarginThanThePapersGainsConfirmedByTheCharacteristicPolynomial) {
+  const System sys = paper();
+  tune::TuneOptions o;
+  o.objective = tune::Objective::delay_margin;
+  o.loop.predictor = loop::Predictor::none;
+  o.starts = 2;
+  o.max_evals = 30;
+  const auto r = tune::tune_pi(sys, o);
+  ASSERT_TRUE(r.feasible);
+  System d = sys;
+  d.pi.kp = r.designed.kp;
+  d.pi.ki = r.designed.ki;
+  // The margins from the roots of (z - 1) A(z) z^d + (Kp (z - 1) + Ki) B(z) (sampled_loop_margin).
+  const auto ref = loop::sampled_loop_margin(sys), des = loop::sampled_loop_margin(d);
+  EXPECT_EQ(ref.max_stable_delay_samples, 10);  // analyze tcrit's sampled loop (README)
+  EXPECT_EQ(des.max_stable_delay_samples, r.designed.margin_samples);
+  EXPECT_GT(des.max_stable_delay_samples, ref.max_stable_delay_samples);
+  // The constraint held: nominal cost within 25 % of the paper gains', computed by stepping the loop.
+  const double j_ref = stepped_nominal_cost(sys, 100), j_des = stepped_nominal_cost(d, 100);
+  EXPECT_NEAR(r.reference.nominal_cost, j_ref, 1e-6 * j_ref);
+  EXPECT_NEAR(r.designed.nominal_cost, j_des, 1e-6 * j_des);
+  EXPECT_LE(j_des, 1.25 * j_ref * (1 + 1e-9));
+  EXPECT_LE(r.designed.kp * 100, sys.pi.drive_max);  // the drive range
+}
+
+TEST(TunePi_Cost, DesignedCostIsALocalMinimumAndBeatsThePapersGainsInSimulatedIae) {
+  const System sys = paper();
+  tune::TuneOptions o;
+  o.objective = tune::Objective::cost;
+  o.loop.predictor = loop::Predictor::none;
+  sim::SimOptions so;
+  so.predictor = sim::PredictorKind::none;
+  so.network = sim::parse_delay_spec("uniform:0.03:0.13");  // fig10's delays, without predictor
+  o.delay = loop::round_trip_distribution(so.network, sys.T);
+  o.starts = 2;
+  o.max_evals = 40;
+  const auto r = tune::tune_pi(sys, o);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.designed.ms_stable);
+  EXPECT_LT(r.designed.cost, r.reference.cost);
+  // A local minimum: 3 % steps in either gain do not lower J (a check independent of NLopt's path).
+  for (double fk : {0.97, 1.03})
+    for (double fi : {0.97, 1.0, 1.03}) {
+      const auto f = tune::evaluate(sys, o, r.designed.kp * fk, r.designed.ki * fi);
+      EXPECT_GE(f.cost, r.designed.cost * (1 - 1e-4)) << fk << " " << fi;
+    }
+  // The full nonlinear loop (clamps, estimator) over 200 runs, the same seeds for both gain pairs.
+  so.setpoint = 100;
+  auto mc = [&](double kp, double ki) {
+    System s = sys;
+    s.pi.kp = kp;
+    s.pi.ki = ki;
+    so.record = false;
+    return sim::monte_carlo(s, so, 200);
+  };
+  const auto ref = mc(r.reference.kp, r.reference.ki), des = mc(r.designed.kp, r.designed.ki);
+  EXPECT_LT(des.iae.median, ref.iae.median) << "designed " << des.iae.median << " paper " << ref.iae.median;
+}
+
+TEST(TunePi_Infeasible, NoStabilisingGainInTheBoundsIsReported) {
+  const System sys = paper();
+  tune::TuneOptions o;
+  o.objective = tune::Objective::cost;
+  o.loop.predictor = loop::Predictor::none;
+  o.delay = loop::round_trip_distribution(sim::parse_delay_spec("uniform:0.9:1.0"), sys.T);
+  o.kp_min = 2.0;
+  o.kp_max = 2.5;
+  o.ki_min = 0.5;
+  o.ki_max = 2.0;
+  o.starts = 1;
+  o.max_evals = 10;
+  const auto r = tune::tune_pi(sys, o);
+  EXPECT_FALSE(r.feasible);
+  EXPECT_FALSE(r.designed.ms_stable);
+  o.kp_min = 3;  // above the drive range's Kp <= 255 / 100
+  o.kp_max = 4;
+  EXPECT_THROW(tune::tune_pi(sys, o), InputError);
+}
+
+TEST(TunePi_WriteConfig, ReplacedGainsAreReadBackAndTheRestIsKept) {
+  const std::string base(Config::builtin_default_text());
+  const std::string text = tune::replace_gains(base, 1.2345678901234567, 0.0987654321, "designed");
+  const System s = system_from_config(Config::from_string(text, "tuned.toml"));
+  EXPECT_DOUBLE_EQ(s.pi.kp, 1.2345678901234567);
+  EXPECT_DOUBLE_EQ(s.pi.ki, 0.0987654321);
+  const System p = paper();
+  EXPECT_EQ(s.pi.drive_max, p.pi.drive_max);
+  EXPECT_EQ(s.T, p.T);
+  EXPECT_EQ(s.pi.i_thres, p.pi.i_thres);
+  EXPECT_THROW(tune::replace_gains("[plant]\nnum = [1]\n", 1, 1, "x"), InputError);
+}
+
+}  // namespace

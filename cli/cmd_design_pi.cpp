@@ -258,7 +258,7 @@ int cmd_design_pi(const Args& args) {
     return fmt::format("{}{} samples = {} s", f.margin_limited ? ">= " : "", f.margin_samples, num(f.margin, 6));
   };
   row("largest stable constant delay", margin(r.reference), margin(r.designed));
-  row(fmt::format("nominal step cost (round trip 0, r = {})", num(t.setpoint)), num(r.reference.nominal_cost, 6),
+  row(fmt::format("nominal step cost (no delay, r = {})", num(t.setpoint)), num(r.reference.nominal_cost, 6),
       num(r.designed.nominal_cost, 6));
   if (have_delay) {
     row("mean-square spectral radius", num(r.reference.ms_spectral_radius, 6), num(r.designed.ms_spectral_radius, 6));

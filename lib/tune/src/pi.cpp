@@ -26,8 +26,11 @@ System with_gains(const System& sys, double kp, double ki) {
   return s;
 }
 
-/// Nominal step cost: one mode, constant round trip 0 (E sum e^2 T of the step r).
-double nominal_cost(const loop::LoopModel& m, double r) {
+/// Nominal step cost: the delay-free loop (round trip 0, no predictor: an exact Smith predictor's output
+/// vanishes without delay, while csp/asp's tau filters at t_m = 0 keep a marginal pole at z = -1), one
+/// mode, E sum e^2 T of the step r.
+double nominal_cost(const loop::LoopModel& with_predictor, double r) {
+  const loop::LoopModel m(with_predictor.system(), loop::LoopOptions{});
   loop::RoundTripDistribution zero{{0}, {1.0}, "constant 0"};
   loop::JumpOptions jo;
   jo.setpoint = r;

@@ -54,7 +54,7 @@ struct Figures {
   int margin_samples = -1;        ///< largest stable constant round trip [samples] (-1: unstable at 0)
   double margin = 0;              ///< = margin_samples T [s]
   bool margin_limited = false;    ///< stable up to search_max
-  double nominal_cost = 0;        ///< step cost at a constant round trip of 0 (E sum e^2 T, r = setpoint)
+  double nominal_cost = 0;        ///< step cost of the delay-free loop (round trip 0, no predictor; E sum e^2 T)
   bool has_delay = false;         ///< the random-delay figures below are set
   double ms_spectral_radius = 0;  ///< under the random delay
   bool ms_stable = false;

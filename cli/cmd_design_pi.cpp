@@ -270,8 +270,8 @@ int cmd_design_pi(const Args& args) {
   row("  settling time median [s]", num(cref.settling_time.median, 4), num(cdes.settling_time.median, 4));
   row("  stable runs [%]", num(100 * cref.stable_share, 4), num(100 * cdes.stable_share, 4));
   tb.print(std::cout);
-  std::cout << fmt::format("(simulate: {} runs of {} s, seed {}, the same seeds for both gain pairs)\n", runs, num(o.duration),
-                           o.seed);
+  std::cout << fmt::format("(simulate: {} runs of {} s under delay {}, seed {}, the same seeds for both gain pairs)\n", runs,
+                           num(o.duration), sim::describe(o.network), o.seed);
   std::cout << wrote;
   return 0;
 }

@@ -132,3 +132,37 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
 }
 
 }  // namespace
+
+namespace {
+
+// issue 14 part 1: the jump-linear verdict of `analyze loop --delay` agrees with `simulate --runs N` (the
+// full nonlinear loop: float controller, estimator, clamps; N = 50 runs of 20 s, seed 1, set-point step 10)
+// away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013 (at least 0.01 from 1), and the
+// simulation's verdict is unanimous (stable share 1 or 0). The stationary variance cannot be compared yet:
+// simulate has no measurement noise (lib/sim), so that half of the check is not done.
+TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
+  struct Case {
+    std::vector<std::string> pred;
+    std::string delay;
+  };
+  for (const Case& c : std::vector<Case>{{{"none"}, "uniform:0.03:0.13"},
+                                         {{"none"}, "uniform:0.37:0.636"},
+                                         {{"asp"}, "uniform:0.37:0.636"},
+                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"}}) {
+    std::vector<std::string> a = {"analyze", "loop", "--predictor"};
+    a.insert(a.end(), c.pred.begin(), c.pred.end());
+    a.insert(a.end(), {"--delay", c.delay});
+    const auto j = run_json(a);
+    const double rho = j["ms_spectral_radius"].get<double>();
+    ASSERT_GT(std::abs(rho - 1.0), 0.01) << c.delay << ": too near the boundary for this test";
+    std::vector<std::string> s = {"simulate", "--predictor"};
+    s.insert(s.end(), c.pred.begin(), c.pred.end());
+    s.insert(s.end(), {"--delay", c.delay, "--runs", "50", "--setpoint", "10", "--seed", "1"});
+    const auto m = run_json(s);
+    const double share = m["stable_share"].get<double>();
+    EXPECT_EQ(j["ms_stable"].get<bool>(), share == 1.0) << c.pred[0] << " " << c.delay << ": rho " << rho << ", stable share " << share;
+    EXPECT_TRUE(share == 0.0 || share == 1.0) << c.pred[0] << " " << c.delay << ": stable share " << share;
+  }
+}
+
+}  // namespace

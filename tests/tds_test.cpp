@@ -666,3 +666,80 @@ TEST(Issue11_Randomized, RootsMatchGridNewtonAndTheArgumentPrinciple) {
   }
   EXPECT_GE(systems, 6);
 }
+
+namespace {
+/// x' = Q diag(a) Q^T x + Q diag(b) Q^T x(t - tau), Q a seeded random orthogonal matrix: dense coupling in the
+/// given basis, yet det Delta(s) = prod_i (s - a_i - b_i e^{-s tau}), so every root is a Lambert W root.
+Dde rotated_scalars(const std::vector<double>& a, const std::vector<double>& b, double tau, unsigned seed) {
+  const int n = static_cast<int>(a.size());
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> u(-1, 1);
+  Eigen::MatrixXd G(n, n);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) G(i, j) = u(rng);
+  const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(G).householderQ();
+  Eigen::VectorXd da(n), db(n);
+  for (int i = 0; i < n; ++i) da[i] = a[i], db[i] = b[i];
+  Dde d;
+  d.A0 = Q * da.asDiagonal() * Q.transpose();
+  d.A = {Q * db.asDiagonal() * Q.transpose()};
+  d.delays = {tau};
+  return d;
+}
+}  // namespace
+
+// Issue 11: systems above 16 states refine from Arnoldi's eigenpairs (Rayleigh functional, inverse iteration with
+// one frozen LU) instead of Newton on det Delta. Checked against the Lambert W roots of 40 decoupled scalar DDEs
+// hidden by a random rotation, on the sparse path at the automatic order, and against the dense
+// path with Newton at a fixed order.
+TEST(Roots_EigenpairPath, RotatedScalarsMatchLambertWAndTheDensePath) {
+  const int n = 40;
+  const double tau = 0.7;
+  std::vector<double> a(n), b(n);
+  for (int i = 0; i < n; ++i) a[i] = -1.0 - 0.05 * i, b[i] = (i % 2 ? 0.6 : -0.9) * (1.0 + 0.01 * i);
+  const Dde d = rotated_scalars(a, b, tau, 5);
+  std::vector<cplx> exact;
+  for (int i = 0; i < n; ++i)
+    for (cplx s : lambert_roots(a[i], b[i], tau, 2)) exact.push_back(s);
+  std::sort(exact.begin(), exact.end(), [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
+  RootsOptions o;
+  o.count = 6;
+  o.path = Path::sparse;
+  const RootsResult r = rightmost_roots(d, o);
+  ASSERT_TRUE(r.converged) << r.message;
+  ASSERT_GE(r.roots.size(), 6u);
+  for (std::size_t i = 0; i < r.roots.size(); ++i) {
+    EXPECT_LT(std::abs(r.roots[i].s - exact[i]), 1e-11 * (1 + std::abs(exact[i]))) << i << ": " << r.roots[i].s << " vs " << exact[i];
+    EXPECT_LE(r.roots[i].residual, 1e-13) << i;
+    EXPECT_EQ(r.roots[i].multiplicity, 1) << i;
+    // The pair's backward error bounds the one from the smallest singular value (root_residual) from above.
+    EXPECT_LE(root_residual(d, r.roots[i].s), r.roots[i].residual * (1 + 1e-6) + 1e-300) << i;
+  }
+  RootsOptions od = o;
+  od.order = 12;  // n (N + 1) = 520
+  od.path = Path::dense;
+  const RootsResult dense = rightmost_roots(d, od);
+  ASSERT_EQ(dense.roots.size(), r.roots.size());
+  for (std::size_t i = 0; i < r.roots.size(); ++i) EXPECT_LT(std::abs(dense.roots[i].s - r.roots[i].s), 1e-10) << i;
+}
+
+// Two equal scalar blocks give a semisimple double root of det Delta: Arnoldi returns it twice with good
+// eigenvectors, and the pair path must not merge them into a simple root (Newton on det Delta and the argument
+// principle decide the multiplicity).
+TEST(Roots_EigenpairPath, RepeatedBlockIsADoubleRoot) {
+  const int n = 24;
+  const double tau = 0.7;
+  std::vector<double> a(n), b(n);
+  for (int i = 0; i < n; ++i) a[i] = -2.0 - 0.1 * i, b[i] = -0.5;
+  a[1] = a[0] = -0.5;  // the rightmost scalar equation, twice
+  const Dde d = rotated_scalars(a, b, tau, 9);
+  const std::vector<cplx> exact = lambert_roots(-0.5, -0.5, tau, 1);
+  RootsOptions o;
+  o.count = 2;
+  o.path = Path::sparse;
+  const RootsResult r = rightmost_roots(d, o);
+  ASSERT_TRUE(r.converged) << r.message;
+  ASSERT_FALSE(r.roots.empty());
+  EXPECT_LT(std::abs(r.roots[0].s - exact[0]), 1e-6) << r.roots[0].s << " vs " << exact[0];
+  EXPECT_EQ(r.roots[0].multiplicity, 2) << r.roots[0].s;
+}

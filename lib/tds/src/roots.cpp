@@ -309,6 +309,154 @@ int count_roots_in_circle(const Dde& d, cplx c, double rho, int points) {
 
 namespace {
 
+// Refinement of a large system's root from the Arnoldi eigenpair (issue 11: n = 1000 spent 90 % of its time in
+// the n x n complex LUs and n right-hand sides of Newton on det Delta). The eigenvector v makes every step O(n^2):
+// s from the Rayleigh functional v^H Delta(s) v = 0 (a scalar equation), and the backward error of the pair
+// ||Delta(s) v|| / (scale ||v||), which bounds sigma_min(Delta(s)) / scale (Root::residual) from above. Only when
+// that is not yet small does one complex LU at the Arnoldi value serve inverse iteration with a frozen shift
+// v <- Delta(sigma)^{-1} Delta'(s) v, which converges linearly at a rate O(|sigma - s|).
+
+/// A0 v and A_k v for the current v, with v^H v and the norms of the scale.
+struct PairProducts {
+  Eigen::VectorXcd v, A0v;
+  std::vector<Eigen::VectorXcd> Akv;
+  double a0_norm = 0;
+  std::vector<double> ak_norm;
+};
+
+Eigen::VectorXcd apply_real(const Eigen::MatrixXd& A, const Eigen::VectorXcd& v) {
+  Eigen::VectorXcd y(A.rows());
+  y.real() = A * v.real();
+  y.imag() = A * v.imag();
+  return y;
+}
+
+void set_vector(const Dde& d, PairProducts& p, Eigen::VectorXcd v) {
+  p.v = std::move(v);
+  p.A0v = apply_real(d.A0, p.v);
+  p.Akv.resize(d.A.size());
+  for (std::size_t k = 0; k < d.A.size(); ++k) p.Akv[k] = apply_real(d.A[k], p.v);
+}
+
+/// e^{-L} Delta(s) v (L = log_scale(d, s)); false when not computable (as scaled_characteristic).
+bool scaled_apply(const Dde& d, const PairProducts& p, cplx s, Eigen::VectorXcd& r, double* scale) {
+  if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return false;
+  const double L = log_scale(d, s);
+  if (!(L <= kMaxExponent)) return false;
+  const double f = std::exp(-L);
+  r = (f * s) * p.v - f * p.A0v;
+  double sc = f * (std::abs(s) + p.a0_norm);
+  for (std::size_t k = 0; k < d.A.size(); ++k) {
+    const double tau = d.delays[k];
+    const cplx e = std::exp(cplx(-s.real() * tau - L, -s.imag() * tau));
+    r -= e * p.Akv[k];
+    sc += p.ak_norm[k] * std::abs(e);
+  }
+  if (scale) *scale = sc;
+  return true;
+}
+
+/// e^{-L} Delta'(s) v = e^{-L} (v + sum_k tau_k e^{-s tau_k} A_k v); false when not computable.
+bool scaled_apply_derivative(const Dde& d, const PairProducts& p, cplx s, Eigen::VectorXcd& r) {
+  if (!std::isfinite(s.real()) || !std::isfinite(s.imag())) return false;
+  const double L = log_scale(d, s);
+  if (!(L <= kMaxExponent)) return false;
+  r = std::exp(-L) * p.v;
+  for (std::size_t k = 0; k < d.A.size(); ++k) {
+    const double tau = d.delays[k];
+    r += (tau * std::exp(cplx(-s.real() * tau - L, -s.imag() * tau))) * p.Akv[k];
+  }
+  return true;
+}
+
+/// Backward error of the pair (s, v); +inf when not computable.
+double pair_residual(const Dde& d, const PairProducts& p, cplx s) {
+  Eigen::VectorXcd r;
+  double scale = 0;
+  if (!scaled_apply(d, p, s, r, &scale)) return INFINITY;
+  const double vn = p.v.norm();
+  if (!(scale > 0) || !(vn > 0)) return INFINITY;
+  const double e = r.norm() / (scale * vn);
+  return std::isfinite(e) ? e : INFINITY;
+}
+
+/// s <- the root near s of the Rayleigh functional g(s) = v^H Delta(s) v (scalar Newton, everything scaled by
+/// e^{-L}); kept real when `real`. False when it does not settle.
+bool rayleigh_update(const Dde& d, const PairProducts& p, cplx& s, bool real) {
+  const cplx b = p.v.squaredNorm();
+  const cplx a0 = p.v.dot(p.A0v);  // v^H A0 v
+  std::vector<cplx> ak(d.A.size());
+  for (std::size_t k = 0; k < d.A.size(); ++k) ak[k] = p.v.dot(p.Akv[k]);
+  for (int it = 0; it < 30; ++it) {
+    const double L = log_scale(d, s);
+    if (!(L <= kMaxExponent)) return false;
+    const double f = std::exp(-L);
+    cplx g = f * (s * b - a0), dg = f * b;
+    for (std::size_t k = 0; k < d.A.size(); ++k) {
+      const double tau = d.delays[k];
+      const cplx e = std::exp(cplx(-s.real() * tau - L, -s.imag() * tau));
+      g -= e * ak[k];
+      dg += tau * e * ak[k];
+    }
+    if (!(std::abs(dg) > 0)) return false;
+    cplx step = g / dg;
+    if (real) step = cplx(step.real(), 0.0);
+    if (!std::isfinite(step.real()) || !std::isfinite(step.imag())) return false;
+    s -= step;
+    if (std::abs(step) <= 4e-16 * (root_unit(d) + std::abs(s))) return true;
+  }
+  return false;
+}
+
+/// The pair path's answer for one candidate: converged when its backward error is at most `keep`.
+NewtonResult refine_pair(const Dde& d, const detail::EigenPair& pair, double keep) {
+  NewtonResult out;
+  out.root.s = pair.value;
+  out.root.residual = INFINITY;
+  const double unit = root_unit(d);
+  const bool real = std::abs(pair.value.imag()) <= 1e-10 * (unit + std::abs(pair.value));
+  cplx s = real ? cplx(pair.value.real(), 0.0) : pair.value;
+  const double vn = pair.x0.norm();
+  if (!(vn > 0) || !pair.x0.allFinite()) return out;
+  PairProducts p;
+  p.a0_norm = d.A0.norm();
+  for (const auto& a : d.A) p.ak_norm.push_back(a.norm());
+  set_vector(d, p, pair.x0 / vn);
+  if (!rayleigh_update(d, p, s, real)) return out;
+  // Close to the floor of double precision: no LU needed.
+  constexpr double target = 1e-14;
+  double eta = pair_residual(d, p, s);
+  int it = 0;
+  if (eta > target) {
+    const cplx sigma = s;
+    Eigen::MatrixXcd M;
+    if (!scaled_characteristic<Eigen::MatrixXcd>(d, sigma, M, nullptr, nullptr)) return out;
+    const Eigen::PartialPivLU<Eigen::MatrixXcd> lu(M);
+    for (it = 1; it <= 12 && eta > target; ++it) {
+      // Inverse iteration with the frozen shift: v <- Delta(sigma)^{-1} Delta'(s) v (scaled; only the direction
+      // matters). Not the residual form v - Delta(sigma)^{-1} Delta(s) v, which cancels to noise when s = sigma.
+      Eigen::VectorXcd dv;
+      if (!scaled_apply_derivative(d, p, s, dv)) break;
+      const Eigen::VectorXcd w = lu.solve(dv);
+      const double wn = w.norm();
+      if (!(wn > 0) || !w.allFinite()) break;
+      set_vector(d, p, w / wn);
+      cplx s_new = s;
+      const double eta_new = rayleigh_update(d, p, s_new, real) ? pair_residual(d, p, s_new) : INFINITY;
+      if (!(eta_new < eta)) break;  // no progress: keep the best (s, eta)
+      const bool stalled = eta_new > 0.5 * eta && it >= 3;
+      s = s_new, eta = eta_new;
+      if (stalled) break;
+    }
+  }
+  out.root.s = s;
+  out.root.residual = eta;
+  out.root.newton_iterations = it;
+  out.root.multiplicity = 1;
+  out.converged = std::isfinite(eta) && eta <= keep;
+  return out;
+}
+
 bool before(const Root& a, const Root& b) {
   if (a.s.real() != b.s.real()) return a.s.real() > b.s.real();
   return a.s.imag() > b.s.imag();
@@ -340,24 +488,43 @@ std::vector<Root> cut_roots(std::vector<Root> all, int count) {
 namespace {
 
 /// Refine candidates (upper half plane), drop bad and duplicate ones, add conjugates, sort, cut at K (counted
-/// with multiplicity). `tried_all` is set when every candidate was refined (none skipped by the early stop).
-std::vector<Root> refine_candidates(const Dde& d, std::vector<cplx> cand, const RootsOptions& opt,
-                                    bool* tried_all = nullptr) {
+/// with multiplicity). `refine(i)` refines candidate i; `from_pair` says it used the eigenpair path, whose roots
+/// are simple by construction: a second candidate landing near a kept one then gets the argument principle on a
+/// small circle around both, which counts the multiplicity (a double root shows up in Arnoldi as two close
+/// eigenvalues, 1e-8 apart when defective). `tried_all` is set when
+/// every candidate was refined (none skipped by the early stop).
+template <class Refine>
+std::vector<Root> refine_each(const Dde& d, const std::vector<cplx>& cand, const RootsOptions& opt, Refine refine,
+                              bool from_pair, bool* tried_all) {
   std::vector<Root> kept;
+  const double unit = root_unit(d);
   if (tried_all) *tried_all = true;
-  for (cplx c : cand) {
-    if (c.imag() < 0) continue;
-    NewtonResult nr = newton_refine(d, c, opt.tol, 40);
+  for (std::size_t i = 0; i < cand.size(); ++i) {
+    if (cand[i].imag() < 0) continue;
+    NewtonResult nr = refine(i);
     if (!nr.converged || !(nr.root.residual <= opt.keep_residual)) continue;
     Root r = nr.root;
-    if (std::abs(r.s.imag()) <= 1e-12 * (root_unit(d) + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
+    if (std::abs(r.s.imag()) <= 1e-12 * (unit + std::abs(r.s))) r.s = cplx(r.s.real(), 0.0);
     if (r.s.imag() < 0) r.s = std::conj(r.s);
     bool dup = false;
-    for (auto& k : kept)
-      if (same_root(k, r, root_unit(d))) {
+    for (auto& k : kept) {
+      const double gap = std::abs(k.s - r.s);
+      if (from_pair && k.multiplicity == 1 && gap <= 1e-5 * (unit + std::abs(r.s))) {
+        // Two eigenpairs at (nearly) one point: count the roots of det Delta there (argument principle).
+        const double rho = std::max(10.0 * gap, 1e-7 * (unit + std::abs(r.s)));
+        const int w = count_roots_in_circle(d, 0.5 * (k.s + r.s), rho);
+        if (w >= 1) {
+          if (r.residual < k.residual) k.s = r.s, k.residual = r.residual;
+          k.multiplicity = w;
+          dup = true;
+          break;
+        }
+      }
+      if (same_root(k, r, unit)) {
         dup = true;
         if (r.multiplicity > k.multiplicity) k = r;
       }
+    }
     if (!dup) kept.push_back(r);
     int with_conj = 0;
     for (const auto& k : kept) with_conj += (k.s.imag() != 0.0 ? 2 : 1) * k.multiplicity;
@@ -380,6 +547,19 @@ std::vector<Root> refine_candidates(const Dde& d, std::vector<cplx> cand, const 
   return cut_roots(std::move(all), opt.count);
 }
 
+/// Newton on det Delta from each candidate.
+std::vector<Root> refine_candidates(const Dde& d, const std::vector<cplx>& cand, const RootsOptions& opt,
+                                    bool* tried_all = nullptr) {
+  return refine_each(d, cand, opt, [&](std::size_t i) { return newton_refine(d, cand[i], opt.tol, 40); }, false,
+                     tried_all);
+}
+
+/// Systems above this many states refine from Arnoldi's eigenpairs (O(n^2) steps) rather than by Newton on det
+/// Delta (an n x n complex LU and n solves per step); small systems keep Newton, whose cost is negligible there.
+constexpr int kPairRefineStates = 16;
+/// First order of the automatic search on the sparse path.
+constexpr int kSparseFirstOrder = 10;
+
 std::vector<cplx> dense_candidates(const Dde& d, int N) {
   std::vector<cplx> ev = collocation_eigenvalues(d, N);
   std::vector<cplx> up;
@@ -393,14 +573,25 @@ std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, P
   std::vector<cplx> cand;
   if (path == Path::sparse) {
     int nev = opt.sparse_nev > 0 ? opt.sparse_nev : std::max(3 * opt.count + 6, 16);
-    cand = detail::sparse_eigenvalues(d, N, nev, opt.sparse_shift);
-    std::sort(cand.begin(), cand.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
-    std::vector<Root> r = refine_candidates(d, std::move(cand), opt);
+    std::vector<detail::EigenPair> pairs = detail::sparse_eigenpairs(d, N, nev, opt.sparse_shift);
+    std::sort(pairs.begin(), pairs.end(), [](const detail::EigenPair& a, const detail::EigenPair& b) {
+      return a.value.real() != b.value.real() ? a.value.real() > b.value.real() : a.value.imag() > b.value.imag();
+    });
+    for (const auto& p : pairs) cand.push_back(p.value);
+    std::vector<Root> r;
+    if (d.dim() > kPairRefineStates) {
+      r = refine_each(d, cand, opt, [&](std::size_t i) {
+            NewtonResult pr = refine_pair(d, pairs[i], opt.keep_residual);
+            return pr.converged ? pr : newton_refine(d, cand[i], opt.tol, 40);
+          }, true, nullptr);
+    } else {
+      r = refine_candidates(d, cand, opt);
+    }
     if (tried_all) *tried_all = false;  // Arnoldi returns a few eigenvalues only: never proof of "no more roots"
     return r;
   }
   cand = dense_candidates(d, N);
-  return refine_candidates(d, std::move(cand), opt, tried_all);
+  return refine_candidates(d, cand, opt, tried_all);
 }
 
 /// The requested roots (with multiplicity) agree between two orders.
@@ -428,9 +619,7 @@ double root_unit(const Dde& d) {
 }
 
 double delay_stiffness(const Dde& d) {
-  const Eigen::VectorXcd ev = d.A0.eigenvalues();
-  double rho = 0;
-  for (const auto& e : ev) rho = std::max(rho, std::abs(e));
+  double rho = detail::spectral_radius(d.A0);
   for (const auto& a : d.A) rho += a.norm();
   return d.max_delay() * rho;
 }
@@ -439,9 +628,7 @@ int automatic_max_order(const Dde& d, const RootsOptions& opt) {
   // Chebyshev collocation on [-tau_max, 0] resolves a root s when N is a few times |s| tau_max / pi; the roots
   // of interest have |s| up to about rho(A0) + sum ||A_k||. Raise the bound with tau_max times that, capped by
   // the matrix size n (N + 1) <= 20000 and N <= 600.
-  const Eigen::VectorXcd ev = d.A0.eigenvalues();
-  double rho = 0;
-  for (const auto& e : ev) rho = std::max(rho, std::abs(e));
+  double rho = detail::spectral_radius(d.A0);
   for (const auto& a : d.A) rho += a.norm();
   // K roots need about K / n well-resolved eigenvalues per state in the discretisation's upper half plane.
   const double want = std::max(1.5 * d.max_delay() * rho, 5.0 * opt.count / d.dim()) + 40.0;
@@ -535,6 +722,9 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
   const int max_order = automatic_max_order(d, opt);
   int N = opt.min_order;
   res.path = choose_path(d, N, opt);
+  // The sparse path's cost is Arnoldi's products with the A_k, nearly independent of N (O(n^2 K + n N^2) per
+  // solve): start it where the eigenpairs are accurate enough to need no LU in refine_pair (issue 11).
+  if (res.path == Path::sparse) N = std::max(N, kSparseFirstOrder);
   bool tried = false;
   std::vector<Root> prev = roots_at_order(d, N, opt, res.path, &tried);
   std::vector<Root> before_prev;

@@ -9,6 +9,8 @@
 #include <fmt/format.h>
 
 #include <Spectra/GenEigsRealShiftSolver.h>
+#include <Spectra/GenEigsSolver.h>
+#include <Spectra/MatOp/DenseGenMatProd.h>
 #include <stdexcept>
 
 #include "spectral.hpp"
@@ -86,26 +88,51 @@ class StructuredShiftSolve {
 
 }  // namespace
 
-std::vector<cplx> sparse_eigenvalues(const Dde& d, int N, int nev, double sigma) {
+std::vector<EigenPair> sparse_eigenpairs(const Dde& d, int N, int nev, double sigma) {
   const int size = d.dim() * (N + 1);
   nev = std::min(nev, size - 3);
   if (nev < 1) throw InputError(fmt::format("the sparse path needs n (N + 1) >= 4, got {}", size));
-  const int ncv = std::min(size, std::max(2 * nev + 1, nev + 20));
+  const int ncv = std::min(size, std::max(3 * nev + 1, nev + 40));
   StructuredShiftSolve op(d, N);
   // Try the requested shift, then nudge it if it happens to be an eigenvalue.
   for (double shift : {sigma, sigma + 1e-3 * (1.0 + std::abs(sigma)), sigma - 0.0137 * (1.0 + std::abs(sigma))}) {
     try {
       Spectra::GenEigsRealShiftSolver<StructuredShiftSolve> eigs(op, nev, ncv, shift);
       eigs.init();
-      eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-12);
+      eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-10);
       if (eigs.info() != Spectra::CompInfo::Successful) continue;
       const Eigen::VectorXcd ev = eigs.eigenvalues();
-      return {ev.begin(), ev.end()};
+      // Block 0 of a Ritz vector is the collocated function at theta = 0: the DDE's eigenvector v, Delta(s) v = 0.
+      const Eigen::MatrixXcd vec = eigs.eigenvectors();
+      std::vector<EigenPair> out;
+      out.reserve(static_cast<std::size_t>(ev.size()));
+      for (Eigen::Index i = 0; i < ev.size(); ++i) out.push_back({ev[i], vec.col(i).head(d.dim())});
+      return out;
     } catch (const std::runtime_error&) {
       continue;
     }
   }
   return {};
+}
+
+double spectral_radius(const Eigen::MatrixXd& A) {
+  const auto n = A.rows();
+  if (n == 0) return 0.0;
+  if (n > 64) {
+    // Arnoldi for the few eigenvalues of largest magnitude: O(n^2) per step instead of the O(10 n^3) of a full
+    // Hessenberg QR (about 3 s at n = 1000, issue 11). If it does not converge, the 1-norm bounds rho from above.
+    try {
+      Spectra::DenseGenMatProd<double> op(A);
+      const int nev = 3;
+      Spectra::GenEigsSolver<Spectra::DenseGenMatProd<double>> eigs(op, nev, static_cast<int>(std::min<Eigen::Index>(n, 30)));
+      eigs.init();
+      eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-8);
+      if (eigs.info() == Spectra::CompInfo::Successful) return eigs.eigenvalues().cwiseAbs().maxCoeff();
+    } catch (const std::exception&) {
+    }
+    return A.cwiseAbs().colwise().sum().maxCoeff();
+  }
+  return A.eigenvalues().cwiseAbs().maxCoeff();
 }
 
 }  // namespace wncs::tds::detail

@@ -17,8 +17,16 @@ ChebGrid cheb_grid(int N, double tau);
 Eigen::VectorXd lagrange_at(const ChebGrid& g, double theta);
 /// Nonzeros of the collocation matrix of order N (size n (N + 1)).
 std::vector<Eigen::Triplet<double>> collocation_triplets(const Dde& d, int N);
-/// nev eigenvalues of the collocation matrix nearest the real shift sigma: UMFPACK LU + Spectra Arnoldi.
-std::vector<cplx> sparse_eigenvalues(const Dde& d, int N, int nev, double sigma);
+/// An eigenvalue of the collocation matrix with block 0 of its eigenvector (the DDE eigenvector it approximates).
+struct EigenPair {
+  cplx value;
+  Eigen::VectorXcd x0;  ///< n entries
+};
+/// nev eigenpairs of the collocation matrix nearest the real shift sigma: Spectra's shift-invert Arnoldi with
+/// each solve through the generator's structure (one n x n LU per shift); empty when Arnoldi fails.
+std::vector<EigenPair> sparse_eigenpairs(const Dde& d, int N, int nev, double sigma);
+/// max |eigenvalue| of A: dense for n <= 64, Arnoldi above (the 1-norm, an upper bound, if Arnoldi fails).
+double spectral_radius(const Eigen::MatrixXd& A);
 
 }  // namespace wncs::tds::detail
 

@@ -5,7 +5,8 @@
 /// Method: Chebyshev collocation of the infinitesimal generator on [-tau_max, 0] (Breda, Maset, Vermiglio;
 /// the same family as the paper's Legendre-tau Galerkin refs [11, 30]) gives a matrix of size n (N + 1) whose
 /// rightmost eigenvalues approximate the rightmost roots; each candidate is refined by Newton on
-/// det Delta(s) = 0, s <- s - 1 / tr(Delta(s)^{-1} Delta'(s)), and kept only with a small residual.
+/// det Delta(s) = 0, s <- s - 1 / tr(Delta(s)^{-1} Delta'(s)) (large systems on the sparse path: from the
+/// Arnoldi eigenpair, O(n^2) per step), and kept only with a small residual.
 /// With order = 0 the order N is raised until the requested roots agree between two successive orders.
 #include <functional>
 #include <string>
@@ -19,7 +20,8 @@ namespace wncs::tds {
 enum class Path {
   automatic,  ///< dense when n (N + 1) <= RootsOptions::sparse_threshold, sparse otherwise
   dense,      ///< Eigen::EigenSolver on the full matrix: O((nN)^3)
-  sparse      ///< UMFPACK sparse LU of (A_N - sigma I) + Spectra shift-invert Arnoldi
+  sparse      ///< Spectra shift-invert Arnoldi, each solve through one n x n LU (the generator's structure);
+              ///< systems above 16 states refine from the eigenpairs (docs/analysis.md)
 };
 const char* path_name(Path p);
 
@@ -43,7 +45,9 @@ struct RootsOptions {
 struct Root {
   cplx s;                   ///< the root
   double residual = 0.0;    ///< sigma_min(Delta(s)) / (|s| + ||A0|| + sum ||A_k|| |e^{-s tau_k}|): normwise backward error
-  int newton_iterations = 0;
+                            ///< (on the sparse path above 16 states: ||Delta(s) v|| / (scale ||v||) for the computed
+                            ///< eigenvector v, an upper bound of it)
+  int newton_iterations = 0;  ///< Newton steps, or inverse-iteration steps on the eigenpair path (0: none needed)
   int multiplicity = 1;     ///< roots of det Delta counted inside a small circle (argument principle), >= 1
 };
 

@@ -27,5 +27,5 @@ stage "Parser fuzzing under ASan+UBSan (tests/fuzz, about a minute)"
 seed=${WNCS_FUZZ_SEED:-$(date +%s)}
 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   build-asan/tests/fuzz/wncs_fuzz --target all --seconds 60 --seed "$seed" \
-  || echo "== FUZZ: a sanitizer report above (seed $seed); a known open finding of issue 12, reported, not yet fixed" >&2
+  || { echo "== FUZZ: a finding above; replay it with WNCS_FUZZ_SEED=$seed" >&2; exit 1; }
 stage "done"

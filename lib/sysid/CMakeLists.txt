@@ -3,7 +3,7 @@
 file(GLOB sysid_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(wncs_sysid ${sysid_sources})
 target_include_directories(wncs_sysid PUBLIC include)
-target_link_libraries(wncs_sysid PUBLIC wncs_core Eigen3::Eigen PRIVATE NLopt::nlopt fmt::fmt)
+target_link_libraries(wncs_sysid PUBLIC wncs_core Eigen3::Eigen PRIVATE wncs_discretize NLopt::nlopt fmt::fmt)
 
 # The generator of examples/motor-step.csv (fixed seed, depends on nothing but the C++ library):
 #   cmake --build build --target wncs_gen_motor_log && build/lib/sysid/wncs_gen_motor_log > examples/motor-step.csv

@@ -8,6 +8,8 @@
 
 #include "engine.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/system.hpp"
+#include "wncs/discretize/plant.hpp"
 #include "wncs/sysid/fit.hpp"
 
 namespace wncs::sysid {
@@ -245,17 +247,20 @@ Quality quality(const std::vector<double>& y, const std::vector<double>& yhat, I
 
 Discrete discretize(const FirstOrder& p, double T) {
   if (!(T > 0) || !std::isfinite(T)) throw InputError(fmt::format("T must be > 0, got {}", T));
+  // The ZOH of K e^{-theta s}/(s + a) is lib/discretize's (the modified z-transform for a fractional dead
+  // time): num = z^-(d+1) (b1 + b2 z^-1), den = 1 - p z^-1 (times z^-1 when l > 0, a pole at z = 0).
+  const Plant plant{TransferFunction{Poly{p.K}, Poly{p.a, 1.0}}, p.theta};
+  const discretize::DiscreteTf g = discretize::discretize_plant(plant, T, discretize::Method::zoh);
   Discrete z;
   z.T = T;
-  const double r = p.theta / T;
-  z.d = static_cast<int>(std::floor(r + 1e-12));
-  z.l = std::max(0.0, r - z.d);
-  if (z.l < 1e-12) z.l = 0;
-  auto phi = [&](double h) { return std::abs(p.a * h) < 1e-12 ? h : -std::expm1(-p.a * h) / p.a; };
-  z.p_zoh = std::exp(-p.a * T);
-  const double e1 = std::exp(-p.a * (1 - z.l) * T);
-  z.b1_zoh = p.K * phi((1 - z.l) * T);
-  z.b2_zoh = p.K * e1 * phi(z.l * T);  // K/a (e^{-a(1-l)T} - e^{-aT})
+  std::size_t first = 0;
+  while (first < g.num.size() && g.num[first] == 0.0) ++first;
+  z.d = first > 0 ? static_cast<int>(first) - 1 : 0;
+  z.l = std::max(0.0, p.theta / T - z.d);
+  if (g.den.size() < 3) z.l = 0;  // a whole number of samples (lib/discretize snaps within 1e-9)
+  z.p_zoh = -g.den[1];
+  z.b1_zoh = first < g.num.size() ? g.num[first] : 0.0;
+  z.b2_zoh = first + 1 < g.num.size() ? g.num[first + 1] : 0.0;
   z.p_euler = 1 - p.a * T;
   z.b_euler = p.K * T;
   return z;

@@ -86,7 +86,9 @@ struct Discrete {
   /// (4.159/(s+3.888) at T = 0.02 gives 0.0832/(z - 0.922); ZOH gives 0.0800/(z - 0.925)).
   double p_euler = 0, b_euler = 0;
 };
-/// T > 0. Throws InputError otherwise.
+/// T > 0. The ZOH part is lib/discretize's `discretize_plant(.., Method::zoh)` (the one plant
+/// discretisation of the project) read back as b1, b2, p, d, l. Throws InputError for T <= 0 and for a
+/// dead time beyond 1000 T (lib/discretize's bound).
 Discrete discretize(const FirstOrder& p, double T);
 
 /// The result of fit(), with its evidence.

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/approx/compare.hpp"
@@ -41,6 +42,9 @@ std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approxim
 
 namespace {
 
+using render::Field;
+using render::Fields;
+
 nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 nlohmann::json complex_list(const std::vector<std::complex<double>>& z) {
   nlohmann::json j = nlohmann::json::array();
@@ -48,6 +52,204 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& z) {
   return j;
 }
 std::string opt_num(const std::optional<double>& v, int sig = 6) { return v ? render::num(*v, sig) : "-"; }
+
+/// The options of `approx compare` (the plot delay beside the library's CompareOptions).
+struct CompareArgs {
+  approx::CompareOptions opt;
+  double plot_tau = 1.0;
+};
+
+/// "pade(2,2)" contains a comma: the words of a --series list re-joined where split inside parentheses.
+std::vector<std::string> series_list(const std::string& text) {
+  std::vector<std::string> joined;
+  for (const auto& w : parse_word_list(text)) {
+    if (!joined.empty() && std::count(joined.back().begin(), joined.back().end(), '(') >
+                               std::count(joined.back().begin(), joined.back().end(), ')'))
+      joined.back() = fmt::format("{},{}", joined.back(), w);
+    else
+      joined.push_back(w);
+  }
+  if (joined.empty()) throw UsageError("--series must name at least one series");
+  return joined;
+}
+
+CompareArgs compare_args(const po::variables_map& vm) {
+  CompareArgs a;
+  approx::CompareOptions& opt = a.opt;
+  opt.taus.clear();
+  for (const auto& w : parse_word_list(vm["tau"].as<std::string>())) opt.taus.push_back(parse_duration(w, "--tau"));
+  if (opt.taus.empty()) throw UsageError("--tau must be a comma-separated list of delays");
+  for (double t : opt.taus)
+    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
+  if (vm.count("series")) opt.series = series_list(vm["series"].as<std::string>());
+  const std::string h = vm["horizon"].as<std::string>();
+  if (h != "inf") {
+    const double hv = parse_duration(h, "--horizon");
+    if (!(hv > 0)) throw InputError(fmt::format("--horizon must be > 0 s or inf, got {}", h));
+    opt.ise.horizon = hv;
+  }
+  opt.ise.fallback_horizon = parse_duration(vm["fallback-horizon"].as<std::string>(), "--fallback-horizon");
+  if (!(opt.ise.fallback_horizon > 0))
+    throw InputError(fmt::format("--fallback-horizon must be > 0 s, got {}", opt.ise.fallback_horizon));
+  if (vm.count("average-over")) {
+    opt.average_taus = parse_range(vm["average-over"].as<std::string>(), "--average-over");
+    for (double t : opt.average_taus)
+      if (t < 0) throw InputError(fmt::format("--average-over: every delay must be >= 0 s, got {}", t));
+  }
+  a.plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
+  if (!(a.plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", a.plot_tau));
+  return a;
+}
+
+// ---- The field lists of one series: head (who it is), one list per delay, tail (average and rank).
+// The JSON is head + "ise": [cells] + tail; the CSV has one row per (series, delay): head + cell + tail.
+
+Fields series_head(const approx::CompareRow& r) {
+  const auto& a = r.analysis;
+  return {render::text_only("series", r.approximant.name),
+          render::json_only("name", r.approximant.name),
+          render::json_only("stable", a.stability == approx::Stability::stable),
+          render::text("stability", approx::to_string(a.stability)),
+          render::json_only("num", r.approximant.num.c),
+          render::json_only("den", r.approximant.den.c),
+          render::json_only("dc_gain", a.dc_gain),
+          render::json_only("all_pass", a.all_pass),
+          render::json_only("poles_x", complex_list(a.poles)),
+          render::json_only("zeros_x", complex_list(a.zeros)),
+          render::json_only("phase_bandwidth_5deg_wtau", opt_json(r.wtau_5deg))};
+}
+
+Fields cell_fields(const approx::CompareCell& c) {
+  Fields f{render::number("tau", "s", c.tau, 10),
+           render::json_only("value", opt_json(c.ise.value)),
+           render::text_only("ise", render::number("", "", c.ise.value, 10).text),
+           render::text_only("finite_horizon_ise", render::number("", "", c.ise.finite_value, 10).text),
+           render::number("paper", "", c.paper, 10),
+           render::number("ratio", "", c.ratio, 6)};
+  if (!c.ise.value) {
+    f.push_back(render::json_only("reason", c.ise.reason));
+    f.push_back(render::json_only("finite_value", opt_json(c.ise.finite_value)));
+    f.push_back(render::json_only("finite_horizon", c.ise.finite_horizon));
+  }
+  return f;
+}
+
+Fields series_tail(const approx::CompareRow& r) {
+  Fields f{render::json_only("average", opt_json(r.average)),
+           render::text_only("average", render::number("", "", r.average ? r.average : r.average_finite, 10).text)};
+  if (!r.average) f.push_back(render::json_only("average_finite", opt_json(r.average_finite)));
+  f.push_back(render::number("paper_average", "", r.paper_average, 10));
+  f.push_back(Field{"rank", "", r.rank, std::to_string(r.rank), Field::Show::all});
+  f.push_back(r.paper_rank ? Field{"paper_rank", "", *r.paper_rank, std::to_string(*r.paper_rank), Field::Show::all}
+                           : render::number("paper_rank", "", std::nullopt, 0));
+  return f;
+}
+
+struct Rankings {
+  std::vector<std::string> exact, paper;
+};
+
+Rankings rankings(const approx::CompareResult& res) {
+  Rankings k;
+  k.exact.resize(res.rows.size());
+  for (const auto& r : res.rows) k.exact[static_cast<std::size_t>(r.rank - 1)] = r.approximant.name;
+  std::vector<std::pair<int, std::string>> pr;
+  for (const auto& r : res.rows)
+    if (r.paper_rank) pr.emplace_back(*r.paper_rank, r.approximant.name);
+  std::sort(pr.begin(), pr.end());
+  for (auto& p : pr) k.paper.push_back(p.second);
+  return k;
+}
+
+void print_json(const approx::CompareOptions& opt, const approx::CompareResult& res, const Rankings& k) {
+  nlohmann::ordered_json series = nlohmann::ordered_json::array();
+  for (const auto& r : res.rows) {
+    nlohmann::ordered_json s = render::to_json(series_head(r));
+    s["ise"] = nlohmann::ordered_json::array();
+    for (const auto& c : r.cells) s["ise"].push_back(render::to_json(cell_fields(c)));
+    series.push_back(render::to_json(series_tail(r), s));
+  }
+  const Fields top{render::json_only("horizon", opt.ise.horizon ? nlohmann::json(*opt.ise.horizon) : nlohmann::json("inf")),
+                   render::json_only("fallback_horizon", opt.ise.fallback_horizon),
+                   render::json_only("taus", res.taus),
+                   render::json_only("average_taus", res.average_taus),
+                   render::json_only("series", series),
+                   render::json_only("ranking", k.exact),
+                   render::json_only("paper_ranking", k.paper),
+                   render::json_only("ranking_differs", res.ranking_differs)};
+  std::cout << render::to_json(top).dump(2) << "\n";
+}
+
+void print_csv(const approx::CompareResult& res) {
+  std::vector<Fields> records;
+  for (const auto& r : res.rows)
+    for (const auto& c : r.cells) {
+      Fields rec = series_head(r);
+      for (auto& f : cell_fields(c)) rec.push_back(std::move(f));
+      for (auto& f : series_tail(r)) rec.push_back(std::move(f));
+      records.push_back(std::move(rec));
+    }
+  render::print_csv(std::cout, records);
+}
+
+/// The table: one row per series, the delays across (the human view of the same result, 5 digits).
+std::vector<std::string> table_row(const approx::CompareRow& r) {
+  auto bracketed = [](const std::optional<double>& v, const std::optional<double>& finite) {
+    return v ? render::num(*v, 5) : (finite ? fmt::format("[{}]", render::num(*finite, 5)) : "none");
+  };
+  std::vector<std::string> row{r.approximant.name, approx::to_string(r.analysis.stability)};
+  for (const auto& c : r.cells) {
+    row.push_back(bracketed(c.ise.value, c.ise.finite_value));
+    row.push_back(opt_num(c.paper, 5));
+    row.push_back(c.ratio ? render::num(*c.ratio, 4) : "-");
+  }
+  row.push_back(bracketed(r.average, r.average_finite));
+  row.push_back(opt_num(r.paper_average, 5));
+  row.push_back(std::to_string(r.rank));
+  row.push_back(r.paper_rank ? std::to_string(*r.paper_rank) : "-");
+  row.push_back(opt_num(r.wtau_5deg, 4));
+  return row;
+}
+
+void print_table(const approx::CompareOptions& opt, const approx::CompareResult& res, const Rankings& k) {
+  const std::string hz = opt.ise.horizon ? fmt::format("[0, {} s]", *opt.ise.horizon) : "[0, inf)";
+  std::cout << fmt::format("Exact ISE of the unit-step response vs H(t - tau) over {} (paper Table 3 beside)\n\n", hz);
+  std::vector<std::string> head{"series", "stability"};
+  for (double t : res.taus) {
+    head.push_back(fmt::format("tau={}", render::num(t)));
+    head.push_back("paper");
+    head.push_back("ratio");
+  }
+  for (const auto& x : {"average", "paper", "rank", "paper", "wtau@5deg"}) head.push_back(x);
+  render::Table table(head);
+  std::vector<std::string> notes;
+  for (const auto& r : res.rows) {
+    table.add(table_row(r));
+    for (const auto& c : r.cells)
+      if (!c.ise.value) {
+        notes.push_back(fmt::format("[..] {}: no infinite-horizon ISE ({}); shown over [0, {} s]", r.approximant.name,
+                                    c.ise.reason, c.ise.finite_horizon));
+        break;
+      }
+  }
+  table.print(std::cout);
+  std::cout << "\n";
+  for (const auto& n : notes) std::cout << n << "\n";
+  auto join = [](const std::vector<std::string>& v) {
+    std::string s;
+    for (const auto& w : v) s += (s.empty() ? "" : " < ") + w;
+    return s;
+  };
+  std::cout << fmt::format("average over {} delay(s) from {} to {} s\n", res.average_taus.size(),
+                           render::num(*std::min_element(res.average_taus.begin(), res.average_taus.end())),
+                           render::num(*std::max_element(res.average_taus.begin(), res.average_taus.end())));
+  std::cout << "ranking (exact): " << join(k.exact) << "\n";
+  if (!k.paper.empty()) {
+    std::cout << "ranking (paper): " << join(k.paper) << "\n";
+    std::cout << (res.ranking_differs ? "the exact figures change the paper's ranking\n"
+                                      : "the exact figures keep the paper's ranking\n");
+  }
+}
 
 }  // namespace
 
@@ -86,172 +288,22 @@ int cmd_approx_compare(const Args& args) {
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
-  approx::CompareOptions opt;
-  opt.taus.clear();
-  for (const auto& w : parse_word_list(vm["tau"].as<std::string>())) opt.taus.push_back(parse_duration(w, "--tau"));
-  if (opt.taus.empty()) throw UsageError("--tau must be a comma-separated list of delays");
-  for (double t : opt.taus)
-    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
-  if (vm.count("series")) {
-    opt.series = parse_word_list(vm["series"].as<std::string>());
-    // "pade(2,2)" contains a comma: re-join words split inside parentheses.
-    std::vector<std::string> joined;
-    for (const auto& w : opt.series) {
-      if (!joined.empty() && std::count(joined.back().begin(), joined.back().end(), '(') >
-                                 std::count(joined.back().begin(), joined.back().end(), ')'))
-        joined.back() = fmt::format("{},{}", joined.back(), w);
-      else
-        joined.push_back(w);
-    }
-    opt.series = joined;
-    if (opt.series.empty()) throw UsageError("--series must name at least one series");
-  }
-  const std::string h = vm["horizon"].as<std::string>();
-  if (h != "inf") {
-    const double hv = parse_duration(h, "--horizon");
-    if (!(hv > 0)) throw InputError(fmt::format("--horizon must be > 0 s or inf, got {}", h));
-    opt.ise.horizon = hv;
-  }
-  opt.ise.fallback_horizon = parse_duration(vm["fallback-horizon"].as<std::string>(), "--fallback-horizon");
-  if (!(opt.ise.fallback_horizon > 0))
-    throw InputError(fmt::format("--fallback-horizon must be > 0 s, got {}", opt.ise.fallback_horizon));
-  if (vm.count("average-over")) {
-    opt.average_taus = parse_range(vm["average-over"].as<std::string>(), "--average-over");
-    for (double t : opt.average_taus)
-      if (t < 0) throw InputError(fmt::format("--average-over: every delay must be >= 0 s, got {}", t));
-  }
-  const double plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
-  if (!(plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", plot_tau));
-
-  const approx::CompareResult res = approx::compare(opt, &cfg);
+  const CompareArgs a = compare_args(vm);
+  const approx::CompareResult res = approx::compare(a.opt, &cfg);
   // The plot first: a plot error then leaves neither a half file nor printed data.
   if (vm.count("plot")) {
     std::vector<approx::Approximant> s;
     for (const auto& r : res.rows) s.push_back(r.approximant);
-    render::plot(approx_plot_panels(s, plot_tau), vm["plot"].as<std::string>());
+    render::plot(approx_plot_panels(s, a.plot_tau), vm["plot"].as<std::string>());
     std::cerr << "wrote " << vm["plot"].as<std::string>() << "\n";
   }
-
-  std::vector<std::string> ranking(res.rows.size()), paper_ranking;
-  for (const auto& r : res.rows) ranking[static_cast<std::size_t>(r.rank - 1)] = r.approximant.name;
-  {
-    std::vector<std::pair<int, std::string>> pr;
-    for (const auto& r : res.rows)
-      if (r.paper_rank) pr.emplace_back(*r.paper_rank, r.approximant.name);
-    std::sort(pr.begin(), pr.end());
-    for (auto& p : pr) paper_ranking.push_back(p.second);
-  }
-
-  if (parsed->format == Format::json) {
-    nlohmann::ordered_json j;
-    j["horizon"] = opt.ise.horizon ? nlohmann::json(*opt.ise.horizon) : nlohmann::json("inf");
-    j["fallback_horizon"] = opt.ise.fallback_horizon;
-    j["taus"] = res.taus;
-    j["average_taus"] = res.average_taus;
-    j["series"] = nlohmann::json::array();
-    for (const auto& r : res.rows) {
-      nlohmann::ordered_json s;
-      s["name"] = r.approximant.name;
-      s["stable"] = r.analysis.stability == approx::Stability::stable;
-      s["stability"] = approx::to_string(r.analysis.stability);
-      s["num"] = r.approximant.num.c;
-      s["den"] = r.approximant.den.c;
-      s["dc_gain"] = r.analysis.dc_gain;
-      s["all_pass"] = r.analysis.all_pass;
-      s["poles_x"] = complex_list(r.analysis.poles);
-      s["zeros_x"] = complex_list(r.analysis.zeros);
-      s["phase_bandwidth_5deg_wtau"] = opt_json(r.wtau_5deg);
-      s["ise"] = nlohmann::json::array();
-      for (const auto& c : r.cells) {
-        nlohmann::ordered_json e;
-        e["tau"] = c.tau;
-        e["value"] = opt_json(c.ise.value);
-        e["paper"] = opt_json(c.paper);
-        e["ratio"] = opt_json(c.ratio);
-        if (!c.ise.value) {
-          e["reason"] = c.ise.reason;
-          e["finite_value"] = opt_json(c.ise.finite_value);
-          e["finite_horizon"] = c.ise.finite_horizon;
-        }
-        s["ise"].push_back(e);
-      }
-      s["average"] = opt_json(r.average);
-      if (!r.average) s["average_finite"] = opt_json(r.average_finite);
-      s["paper_average"] = opt_json(r.paper_average);
-      s["rank"] = r.rank;
-      s["paper_rank"] = r.paper_rank ? nlohmann::json(*r.paper_rank) : nlohmann::json(nullptr);
-      j["series"].push_back(s);
-    }
-    j["ranking"] = ranking;
-    j["paper_ranking"] = paper_ranking;
-    j["ranking_differs"] = res.ranking_differs;
-    std::cout << j.dump(2) << "\n";
-  } else if (parsed->format == Format::csv) {
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& r : res.rows)
-      for (const auto& c : r.cells)
-        rows.push_back({r.approximant.name, approx::to_string(r.analysis.stability), render::num(c.tau, 10),
-                        opt_num(c.ise.value, 10), opt_num(c.ise.finite_value, 10), opt_num(c.paper, 10),
-                        opt_num(c.ratio, 6), opt_num(r.average ? r.average : r.average_finite, 10),
-                        opt_num(r.paper_average, 10), std::to_string(r.rank),
-                        r.paper_rank ? std::to_string(*r.paper_rank) : "-"});
-    render::print_csv(std::cout,
-                      {"series", "stability", "tau", "ise", "finite_horizon_ise", "paper", "ratio", "average",
-                       "paper_average", "rank", "paper_rank"},
-                      rows);
-  } else {
-    const std::string hz = opt.ise.horizon ? fmt::format("[0, {} s]", *opt.ise.horizon) : "[0, inf)";
-    std::cout << fmt::format("Exact ISE of the unit-step response vs H(t - tau) over {} (paper Table 3 beside)\n\n", hz);
-    std::vector<std::string> head{"series", "stability"};
-    for (double t : res.taus) {
-      head.push_back(fmt::format("tau={}", render::num(t)));
-      head.push_back("paper");
-      head.push_back("ratio");
-    }
-    for (const auto& x : {"average", "paper", "rank", "paper", "wtau@5deg"}) head.push_back(x);
-    render::Table table(head);
-    std::vector<std::string> notes;
-    for (const auto& r : res.rows) {
-      std::vector<std::string> row{r.approximant.name, approx::to_string(r.analysis.stability)};
-      for (const auto& c : r.cells) {
-        row.push_back(c.ise.value ? render::num(*c.ise.value, 5)
-                                  : (c.ise.finite_value ? fmt::format("[{}]", render::num(*c.ise.finite_value, 5)) : "none"));
-        row.push_back(opt_num(c.paper, 5));
-        row.push_back(c.ratio ? render::num(*c.ratio, 4) : "-");
-      }
-      row.push_back(r.average ? render::num(*r.average, 5)
-                              : (r.average_finite ? fmt::format("[{}]", render::num(*r.average_finite, 5)) : "none"));
-      row.push_back(opt_num(r.paper_average, 5));
-      row.push_back(std::to_string(r.rank));
-      row.push_back(r.paper_rank ? std::to_string(*r.paper_rank) : "-");
-      row.push_back(opt_num(r.wtau_5deg, 4));
-      table.add(row);
-      for (const auto& c : r.cells)
-        if (!c.ise.value) {
-          notes.push_back(fmt::format("[..] {}: no infinite-horizon ISE ({}); shown over [0, {} s]", r.approximant.name,
-                                      c.ise.reason, c.ise.finite_horizon));
-          break;
-        }
-    }
-    table.print(std::cout);
-    std::cout << "\n";
-    for (const auto& n : notes) std::cout << n << "\n";
-    auto join = [](const std::vector<std::string>& v) {
-      std::string s;
-      for (const auto& w : v) s += (s.empty() ? "" : " < ") + w;
-      return s;
-    };
-    std::cout << fmt::format("average over {} delay(s) from {} to {} s\n", res.average_taus.size(),
-                             render::num(*std::min_element(res.average_taus.begin(), res.average_taus.end())),
-                             render::num(*std::max_element(res.average_taus.begin(), res.average_taus.end())));
-    std::cout << "ranking (exact): " << join(ranking) << "\n";
-    if (!paper_ranking.empty()) {
-      std::cout << "ranking (paper): " << join(paper_ranking) << "\n";
-      std::cout << (res.ranking_differs ? "the exact figures change the paper's ranking\n"
-                                        : "the exact figures keep the paper's ranking\n");
-    }
-  }
-
+  const Rankings k = rankings(res);
+  if (parsed->format == Format::json)
+    print_json(a.opt, res, k);
+  else if (parsed->format == Format::csv)
+    print_csv(res);
+  else
+    print_table(a.opt, res, k);
   return 0;
 }
 

@@ -1,4 +1,5 @@
 // wncs approx compare|fit: JSON contract, agreement with the library, bad input, help, plots.
+#include <algorithm>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,6 +71,17 @@ TEST(Cli_Approx, CompareFiniteHorizonTableAndCsv) {
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_EQ(wncs::test::count_lines(c.out), 1 + 6 * 2);
   EXPECT_EQ(c.out.rfind("series,stability,tau,ise", 0), 0u);
+  // A missing value is an empty CSV field, not "-": Marshall has no infinite-horizon ISE (its ise field is
+  // empty, its finite_horizon_ise filled), ise2 is not in Table 3 (paper, ratio, paper_average, paper_rank empty).
+  auto m = run_wncs({"approx", "compare", "--format", "csv", "--tau", "1", "--series", "marshall,ise2"});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(m.out.find(",-"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("\nmarshall,marginal,1,,4"), std::string::npos) << m.out;
+  const auto ise2 = m.out.find("\nise2,stable,1,0.1");
+  ASSERT_NE(ise2, std::string::npos) << m.out;
+  const std::string row = m.out.substr(ise2 + 1, m.out.find('\n', ise2 + 1) - ise2 - 1);
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), 10) << row;
+  EXPECT_EQ(row.substr(row.size() - 1), ",") << row;  // paper_rank: empty
 }
 
 TEST(Cli_Approx, FitBeatsTable2AndIsUsableAsASeries) {

@@ -24,6 +24,7 @@ CASES = [
     ("analyze tcrit", ["analyze", "tcrit", "--format", "csv"], None),
     ("analyze loop", ["analyze", "loop", "--format", "csv"], None),
     ("approx compare", ["approx", "compare", "--tau", "0.5", "--format", "csv"], None),
+    ("approx compare ise2", ["approx", "compare", "--series", "dfr,marshall,ise2", "--tau", "1", "--format", "csv"], None),
     ("discretize plant", ["discretize", "plant", "--method", "all", "--format", "csv"], None),
     ("discretize predictor", ["discretize", "predictor", "--format", "csv"], None),
     ("simulate", ["simulate", "--scenario", "fig12", "--format", "csv"], None),
@@ -78,7 +79,6 @@ def check(name, text):
 # renderer is being rebuilt as a field-list renderer by the reshape of issue 10). Their errors are
 # printed but do not fail the test; remove an entry when its writer is fixed (the test says so).
 KNOWN = {
-    "approx compare": "'-' for a missing ISE / paper value (cmd_approx_compare, reshape)",
     "discretize plant": "polynomial coefficients as one space-separated field (cmd_discretize_plant, plant)",
     "discretize predictor": "several tables in one CSV (cmd_discretize_predictor, reshape)",
     "simulate": "'0 of 990' and 'no' in the value column (cmd_simulate, reshape)",

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "wncs/core/output.hpp"
+#include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
@@ -39,7 +40,168 @@ auto choice(const po::variables_map& vm, const char* opt, F parse) {
   }
 }
 
-nlohmann::json num_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+using render::Field;
+using render::Fields;
+
+/// The result's field list: names are the JSON keys; the text (10 significant digits, 8 for the fit
+/// figures) is the CSV's value column. JSON-only fields are the details (the search, the discrete model
+/// as an object); text-only fields are the CSV's flat rows of the same values.
+Fields result_fields(const sysid::FitResult& r, const sysid::FitOptions& opt, const sysid::Discrete& z) {
+  const auto& P = r.params;
+  Fields f{render::json_only("model", sysid::model_name(r.model)),
+           render::number("K", "", P.K, 10),
+           render::number("a", "1/s", P.a, 10),
+           render::number("time_constant", "s", 1.0 / P.a, 10),
+           render::number("theta", "s", P.theta, 10),
+           render::number("offset", "", P.offset, 10),
+           render::number("fit_percent", "%", r.estimation.fit_percent, 8),
+           render::number("r2", "", r.estimation.r2, 8),
+           render::json_only("rmse", r.estimation.rmse),
+           render::json_only("n_estimation", r.estimation.n)};
+  if (opt.has_validate) {
+    f.push_back(render::json_only("validation", {{"fit_percent", r.validation.fit_percent},
+                                                 {"r2", r.validation.r2},
+                                                 {"rmse", r.validation.rmse},
+                                                 {"n", r.validation.n}}));
+    f.push_back(render::text_only("validation_fit_percent", render::num(r.validation.fit_percent, 8)));
+    f.push_back(render::text_only("validation_r2", render::num(r.validation.r2, 8)));
+  }
+  const Fields se{render::number("K", "", r.std_errors.K, 4), render::number("a", "", r.std_errors.a, 4),
+                  render::number("theta", "", r.std_errors.theta, 4),
+                  render::number("offset", "", r.std_errors.offset, 4)};
+  f.push_back(render::json_only("std_errors", render::to_json(se)));
+  f.push_back(render::json_only("termination", r.termination));
+  f.push_back(render::json_only("algorithm", sysid::algorithm_name(opt.algorithm)));
+  f.push_back(render::json_only("evaluations", r.evaluations));
+  f.push_back(render::json_only("local_searches", r.local_searches));
+  f.push_back(render::json_only("initial", sysid::initial_name(opt.initial)));
+  const auto& g = r.initial_guess;
+  f.push_back(render::json_only("initial_guess", {{"K", g.K}, {"a", g.a}, {"theta", g.theta}, {"offset", g.offset}}));
+  f.push_back(render::json_only(
+      "discrete", {{"T", z.T},
+                   {"zoh", {{"b1", z.b1_zoh}, {"b2", z.b2_zoh}, {"p", z.p_zoh}, {"d", z.d}, {"l", z.l}}},
+                   {"paper_form", {{"b", z.b_euler}, {"p", z.p_euler}}}}));
+  f.push_back(render::text_only("zoh_b1", render::num(z.b1_zoh, 10)));
+  f.push_back(render::text_only("zoh_b2", render::num(z.b2_zoh, 10)));
+  f.push_back(render::text_only("zoh_p", render::num(z.p_zoh, 10)));
+  f.push_back(render::text_only("zoh_d", std::to_string(z.d)));
+  f.push_back(render::text_only("paper_form_b", render::num(z.b_euler, 10)));
+  f.push_back(render::text_only("paper_form_p", render::num(z.p_euler, 10)));
+  return f;
+}
+
+/// The standard error of each estimated quantity (text, 4 digits; empty when not estimated).
+std::string std_error_text(const sysid::FitResult& r, const std::string& name) {
+  const auto& e = r.std_errors;
+  const double a = r.params.a;
+  if (name == "K") return render::number("", "", e.K, 4).text;
+  if (name == "a") return render::number("", "", e.a, 4).text;
+  if (name == "time_constant") return render::number("", "", e.a / (a * a), 4).text;
+  if (name == "theta") return render::number("", "", e.theta, 4).text;
+  if (name == "offset") return render::number("", "", e.offset, 4).text;
+  return "";
+}
+
+/// CSV: one record per text field, {quantity, value, std_error}.
+void print_fit_csv(const Fields& f, const sysid::FitResult& r) {
+  std::vector<Fields> records;
+  for (const auto& x : f)
+    if (x.show != Field::Show::json_only)
+      records.push_back({render::text("quantity", x.name), render::text("value", x.text),
+                         render::text("std_error", std_error_text(r, x.name))});
+  render::print_csv(std::cout, records);
+}
+
+/// The human view: the parameter table with the initial guess, the fit figures, the discrete model.
+void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, const sysid::Discrete& z,
+                     const sysid::IoData& data, const std::string& path, double T) {
+  using render::num;
+  const bool delay = opt.model == sysid::Model::first_order_delay;
+  std::cout << fmt::format("{}: {} samples, t = {} .. {} s; model {}{}, NLopt {} ({} evaluations in {} searches)\n\n",
+                           path, data.size(), num(data.t.front()), num(data.t.back()), sysid::model_name(r.model),
+                           opt.offset ? " + offset" : "", sysid::algorithm_name(opt.algorithm), r.evaluations,
+                           r.local_searches);
+  render::Table t({"parameter", "value", "std error", "initial guess"});
+  auto se = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("-"); };
+  t.add({"K", num(r.params.K), se(r.std_errors.K), num(r.initial_guess.K)});
+  t.add({"a [1/s]", num(r.params.a), se(r.std_errors.a), num(r.initial_guess.a)});
+  t.add({"1/a [s]", num(1 / r.params.a), se(r.std_errors.a / (r.params.a * r.params.a)), num(1 / r.initial_guess.a)});
+  if (delay) t.add({"theta [s]", num(r.params.theta), se(r.std_errors.theta), num(r.initial_guess.theta)});
+  if (opt.offset) t.add({"offset c", num(r.params.offset), se(r.std_errors.offset), num(r.initial_guess.offset)});
+  t.print(std::cout);
+  std::cout << fmt::format("\nG(s) = {}{}/(s + {})\n", num(r.params.K),
+                           delay && r.params.theta != 0.0 ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
+  auto window = [&](const char* what, const sysid::IndexRange& w, const sysid::Quality& q) {
+    std::cout << fmt::format("{}  t in [{}, {}]: {} samples, fit {}%, R^2 {}, RMSE {}\n", what, num(data.t[w.first]),
+                             num(data.t[w.last - 1]), q.n, num(q.fit_percent, 5), num(q.r2, 6), num(q.rmse, 4));
+  };
+  window("estimation", r.estimate_range, r.estimation);
+  if (opt.has_validate) window("validation", r.validate_range, r.validation);
+  std::cout << fmt::format("termination {}\n\n", r.termination);
+  std::cout << fmt::format("Discrete model at T = {} s (paper eq. (2)):\n", num(T));
+  if (z.d == 0 && z.l == 0)
+    std::cout << fmt::format("  ZOH (exact)               G(z) = {}/(z - {})\n", num(z.b1_zoh), num(z.p_zoh));
+  else
+    std::cout << fmt::format("  ZOH (exact)               G(z) = ({} z + {})/(z^{} (z - {}))   [theta = {} T + {} T]\n",
+                             num(z.b1_zoh), num(z.b2_zoh), z.d + 1, num(z.p_zoh), z.d, num(z.l, 4));
+  std::cout << fmt::format("  paper's form (fwd Euler)  G(z) = {}/(z - {})   [b = K T, p = 1 - a T{}]\n",
+                           num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
+}
+
+/// The fit options: the [sysid] table of the system file, then the flags.
+sysid::FitOptions fit_options(const po::variables_map& vm, const Config& cfg) {
+  sysid::FitOptions opt = sysid::fit_options_from_config(cfg);
+  if (vm.count("model")) opt.model = choice(vm, "model", sysid::parse_model);
+  if (vm.count("no-offset")) opt.offset = false;
+  if (vm.count("initial")) opt.initial = choice(vm, "initial", sysid::parse_initial);
+  if (vm.count("algorithm")) opt.algorithm = choice(vm, "algorithm", sysid::parse_algorithm);
+  if (vm.count("restarts")) {
+    opt.restarts = vm["restarts"].as<int>();
+    if (opt.restarts < 0 || opt.restarts > 50) throw UsageError(fmt::format("--restarts must be in [0, 50], got {}", opt.restarts));
+  }
+  if (vm.count("estimate")) opt.estimate = parse_window(vm["estimate"].as<std::string>(), "--estimate");
+  if (vm.count("validate")) {
+    opt.validate = parse_window(vm["validate"].as<std::string>(), "--validate");
+    opt.has_validate = true;
+  }
+  return opt;
+}
+
+/// --write-config and --plot, committed together (a failed plot writes neither).
+void write_outputs(const po::variables_map& vm, const Parsed& parsed, const sysid::FitResult& r,
+                   const sysid::IoData& data, const std::string& path) {
+  OutputSet outputs;
+  std::string wrote;
+  if (vm.count("write-config")) {
+    const std::string out = vm["write-config"].as<std::string>();
+    const std::string base = parsed.config_path ? [&] {
+      std::ifstream in(*parsed.config_path);
+      return std::string(std::istreambuf_iterator<char>(in), {});
+    }()
+                                                : std::string(Config::builtin_default_text());
+    const std::string text = sysid::replace_plant_section(
+        base, r.params,
+        fmt::format("Identified by wncs sysid fit from {} ({} model, fit {:.2f}%).\nG(s) = K e^(-theta s)/(s + a); "
+                    "the output offset c = {} is not part of the plant.",
+                    path, sysid::model_name(r.model), r.estimation.fit_percent, render::num(r.params.offset)));
+    outputs.add(out, text, "--write-config");
+    wrote += fmt::format("wrote {} (the system file {} with the identified [plant])\n", out,
+                         parsed.config_path ? *parsed.config_path : "of the paper");
+  }
+  if (vm.count("plot")) {
+    render::Panel p{"Measured and model output", "t [s]", "y", {}, {}, {}, false, {}, {}, {}, {}};
+    p.series.push_back({"measured", data.t, data.y, "points", 1});
+    p.series.push_back({fmt::format("model ({:.2f}% fit)", r.estimation.fit_percent), data.t, r.yhat, "lines", 2});
+    if (r.estimate_range.first > 0) p.vlines.push_back({data.t[r.estimate_range.first], "estimate"});
+    if (r.estimate_range.last < data.size()) p.vlines.push_back({data.t[r.estimate_range.last - 1], "estimate end"});
+    render::Panel pu{"Input (held between samples)", "t [s]", "u", {}, {}, {}, false, {}, {}, {}, {}};
+    pu.series.push_back({"u", data.t, data.u, "steps", 2});
+    render::plot(outputs, {p, pu}, vm["plot"].as<std::string>());
+    wrote += fmt::format("wrote {}\n", vm["plot"].as<std::string>());
+  }
+  outputs.commit(&std::cout);
+  std::cerr << wrote;
+}
 
 }  // namespace
 
@@ -86,21 +248,8 @@ int cmd_sysid_fit(const Args& args) {
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");
   const Config cfg = load_config(*parsed);
-  sysid::FitOptions opt = sysid::fit_options_from_config(cfg);
+  const sysid::FitOptions opt = fit_options(vm, cfg);
   const System sys = system_from_config(cfg);
-  if (vm.count("model")) opt.model = choice(vm, "model", sysid::parse_model);
-  if (vm.count("no-offset")) opt.offset = false;
-  if (vm.count("initial")) opt.initial = choice(vm, "initial", sysid::parse_initial);
-  if (vm.count("algorithm")) opt.algorithm = choice(vm, "algorithm", sysid::parse_algorithm);
-  if (vm.count("restarts")) {
-    opt.restarts = vm["restarts"].as<int>();
-    if (opt.restarts < 0 || opt.restarts > 50) throw UsageError(fmt::format("--restarts must be in [0, 50], got {}", opt.restarts));
-  }
-  if (vm.count("estimate")) opt.estimate = parse_window(vm["estimate"].as<std::string>(), "--estimate");
-  if (vm.count("validate")) {
-    opt.validate = parse_window(vm["validate"].as<std::string>(), "--validate");
-    opt.has_validate = true;
-  }
   const double T = vm.count("T") ? parse_number(vm["T"].as<std::string>(), "--T") : sys.T;
   if (!(T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", T));
 
@@ -113,128 +262,14 @@ int cmd_sysid_fit(const Args& args) {
                                  vm["validate"].as<std::string>(), path, data.t.front(), data.t.back()));
   if (!r.converged) throw InputError(fmt::format("{}: {}", path, r.message));
   const sysid::Discrete z = sysid::discretize(r.params, T);
-  const bool delay = opt.model == sysid::Model::first_order_delay;
 
-  if (parsed->format == Format::json) {
-    nlohmann::ordered_json j;
-    j["model"] = sysid::model_name(r.model);
-    j["K"] = r.params.K;
-    j["a"] = r.params.a;
-    j["time_constant"] = 1.0 / r.params.a;
-    j["theta"] = r.params.theta;
-    j["offset"] = r.params.offset;
-    j["fit_percent"] = r.estimation.fit_percent;
-    j["r2"] = r.estimation.r2;
-    j["rmse"] = r.estimation.rmse;
-    j["n_estimation"] = r.estimation.n;
-    if (opt.has_validate) {
-      j["validation"] = {{"fit_percent", r.validation.fit_percent}, {"r2", r.validation.r2},
-                         {"rmse", r.validation.rmse}, {"n", r.validation.n}};
-    }
-    j["std_errors"] = {{"K", num_or_null(r.std_errors.K)},
-                       {"a", num_or_null(r.std_errors.a)},
-                       {"theta", num_or_null(r.std_errors.theta)},
-                       {"offset", num_or_null(r.std_errors.offset)}};
-    j["termination"] = r.termination;
-    j["algorithm"] = sysid::algorithm_name(opt.algorithm);
-    j["evaluations"] = r.evaluations;
-    j["local_searches"] = r.local_searches;
-    j["initial"] = sysid::initial_name(opt.initial);
-    j["initial_guess"] = {{"K", r.initial_guess.K}, {"a", r.initial_guess.a}, {"theta", r.initial_guess.theta},
-                          {"offset", r.initial_guess.offset}};
-    j["discrete"] = {{"T", z.T},
-                     {"zoh", {{"b1", z.b1_zoh}, {"b2", z.b2_zoh}, {"p", z.p_zoh}, {"d", z.d}, {"l", z.l}}},
-                     {"paper_form", {{"b", z.b_euler}, {"p", z.p_euler}}}};
-    std::cout << j.dump(2) << "\n";
-  } else if (parsed->format == Format::csv) {
-    using render::num;
-    auto se = [](double v) { return std::isfinite(v) ? num(v, 4) : std::string(); };
-    std::vector<std::vector<std::string>> rows{
-        {"K", num(r.params.K, 10), se(r.std_errors.K)},
-        {"a", num(r.params.a, 10), se(r.std_errors.a)},
-        {"time_constant", num(1 / r.params.a, 10), se(r.std_errors.a / (r.params.a * r.params.a))},
-        {"theta", num(r.params.theta, 10), se(r.std_errors.theta)},
-        {"offset", num(r.params.offset, 10), se(r.std_errors.offset)},
-        {"fit_percent", num(r.estimation.fit_percent, 8), ""},
-        {"r2", num(r.estimation.r2, 8), ""}};
-    if (opt.has_validate) {
-      rows.push_back({"validation_fit_percent", num(r.validation.fit_percent, 8), ""});
-      rows.push_back({"validation_r2", num(r.validation.r2, 8), ""});
-    }
-    rows.push_back({"zoh_b1", num(z.b1_zoh, 10), ""});
-    rows.push_back({"zoh_b2", num(z.b2_zoh, 10), ""});
-    rows.push_back({"zoh_p", num(z.p_zoh, 10), ""});
-    rows.push_back({"zoh_d", std::to_string(z.d), ""});
-    rows.push_back({"paper_form_b", num(z.b_euler, 10), ""});
-    rows.push_back({"paper_form_p", num(z.p_euler, 10), ""});
-    render::print_csv(std::cout, {"quantity", "value", "std_error"}, rows);
-  } else {
-    using render::num;
-    std::cout << fmt::format("{}: {} samples, t = {} .. {} s; model {}{}, NLopt {} ({} evaluations in {} searches)\n\n",
-                             path, data.size(), num(data.t.front()), num(data.t.back()), sysid::model_name(r.model),
-                             opt.offset ? " + offset" : "", sysid::algorithm_name(opt.algorithm), r.evaluations,
-                             r.local_searches);
-    render::Table t({"parameter", "value", "std error", "initial guess"});
-    auto se = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("-"); };
-    t.add({"K", num(r.params.K), se(r.std_errors.K), num(r.initial_guess.K)});
-    t.add({"a [1/s]", num(r.params.a), se(r.std_errors.a), num(r.initial_guess.a)});
-    t.add({"1/a [s]", num(1 / r.params.a), se(r.std_errors.a / (r.params.a * r.params.a)), num(1 / r.initial_guess.a)});
-    if (delay) t.add({"theta [s]", num(r.params.theta), se(r.std_errors.theta), num(r.initial_guess.theta)});
-    if (opt.offset) t.add({"offset c", num(r.params.offset), se(r.std_errors.offset), num(r.initial_guess.offset)});
-    t.print(std::cout);
-    std::cout << fmt::format("\nG(s) = {}{}/(s + {})\n", num(r.params.K),
-                             delay && r.params.theta != 0.0 ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
-    std::cout << fmt::format("estimation  t in [{}, {}]: {} samples, fit {}%, R^2 {}, RMSE {}\n",
-                             num(data.t[r.estimate_range.first]), num(data.t[r.estimate_range.last - 1]),
-                             r.estimation.n, num(r.estimation.fit_percent, 5), num(r.estimation.r2, 6),
-                             num(r.estimation.rmse, 4));
-    if (opt.has_validate)
-      std::cout << fmt::format("validation  t in [{}, {}]: {} samples, fit {}%, R^2 {}, RMSE {}\n",
-                               num(data.t[r.validate_range.first]), num(data.t[r.validate_range.last - 1]),
-                               r.validation.n, num(r.validation.fit_percent, 5), num(r.validation.r2, 6),
-                               num(r.validation.rmse, 4));
-    std::cout << fmt::format("termination {}\n\n", r.termination);
-    std::cout << fmt::format("Discrete model at T = {} s (paper eq. (2)):\n", num(T));
-    if (z.d == 0 && z.l == 0)
-      std::cout << fmt::format("  ZOH (exact)               G(z) = {}/(z - {})\n", num(z.b1_zoh), num(z.p_zoh));
-    else
-      std::cout << fmt::format("  ZOH (exact)               G(z) = ({} z + {})/(z^{} (z - {}))   [theta = {} T + {} T]\n",
-                               num(z.b1_zoh), num(z.b2_zoh), z.d + 1, num(z.p_zoh), z.d, num(z.l, 4));
-    std::cout << fmt::format("  paper's form (fwd Euler)  G(z) = {}/(z - {})   [b = K T, p = 1 - a T{}]\n",
-                             num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
-  }
-
-  OutputSet outputs;  // --write-config and --plot are committed together (a failed plot writes neither)
-  std::string wrote;
-  if (vm.count("write-config")) {
-    const std::string out = vm["write-config"].as<std::string>();
-    const std::string base = parsed->config_path ? [&] {
-      std::ifstream in(*parsed->config_path);
-      return std::string(std::istreambuf_iterator<char>(in), {});
-    }()
-                                                 : std::string(Config::builtin_default_text());
-    const std::string text = sysid::replace_plant_section(
-        base, r.params,
-        fmt::format("Identified by wncs sysid fit from {} ({} model, fit {:.2f}%).\nG(s) = K e^(-theta s)/(s + a); "
-                    "the output offset c = {} is not part of the plant.",
-                    path, sysid::model_name(r.model), r.estimation.fit_percent, render::num(r.params.offset)));
-    outputs.add(out, text, "--write-config");
-    wrote += fmt::format("wrote {} (the system file {} with the identified [plant])\n", out,
-                         parsed->config_path ? *parsed->config_path : "of the paper");
-  }
-  if (vm.count("plot")) {
-    render::Panel p{"Measured and model output", "t [s]", "y", {}, {}, {}, false, {}, {}, {}, {}};
-    p.series.push_back({"measured", data.t, data.y, "points", 1});
-    p.series.push_back({fmt::format("model ({:.2f}% fit)", r.estimation.fit_percent), data.t, r.yhat, "lines", 2});
-    if (r.estimate_range.first > 0) p.vlines.push_back({data.t[r.estimate_range.first], "estimate"});
-    if (r.estimate_range.last < data.size()) p.vlines.push_back({data.t[r.estimate_range.last - 1], "estimate end"});
-    render::Panel pu{"Input (held between samples)", "t [s]", "u", {}, {}, {}, false, {}, {}, {}, {}};
-    pu.series.push_back({"u", data.t, data.u, "steps", 2});
-    render::plot(outputs, {p, pu}, vm["plot"].as<std::string>());
-    wrote += fmt::format("wrote {}\n", vm["plot"].as<std::string>());
-  }
-  outputs.commit(&std::cout);
-  std::cerr << wrote;
+  if (parsed->format == Format::json)
+    std::cout << render::to_json(result_fields(r, opt, z)).dump(2) << "\n";
+  else if (parsed->format == Format::csv)
+    print_fit_csv(result_fields(r, opt, z), r);
+  else
+    print_fit_table(r, opt, z, data, path, T);
+  write_outputs(vm, *parsed, r, data, path);
   return 0;
 }
 

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "render/fields.hpp"
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/firmware/report.hpp"
@@ -71,6 +72,43 @@ nlohmann::json summary_json(const codegen::Firmware& fw, const std::string& fold
   return j;
 }
 
+/// The --report figures as one field list: the JSON keys (sorted, as scripts read them: {"target",
+/// "flash_bytes", "ram_bytes", "controller_flash_bytes", "cycles": {min, mean, max}}, "instructions"
+/// for the due) and the table's rows (a human label where the key is terse).
+render::Fields report_fields(const firmware::Report& r) {
+  using render::Field;
+  auto count = [](std::string name, long v, std::string label = {}, Field::Show show = Field::Show::all) {
+    return Field{std::move(name), "", v, std::to_string(v), show, std::move(label)};
+  };
+  render::Fields f{render::text("target", std::string(codegen::target_info(r.target).name)),
+                   render::text("node", std::string(codegen::node_name(r.node))),
+                   count("flash_bytes", r.flash_bytes), count("ram_bytes", r.ram_bytes),
+                   count("controller_flash_bytes", r.controller_flash_bytes),
+                   count("controller_ram_bytes", r.controller_ram_bytes)};
+  const std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
+  auto stats = [](const firmware::Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
+  if (r.node == codegen::Node::controller) {
+    f.push_back(render::json_only(unit, stats(r.per_step)));
+    f.push_back(render::json_only("tick_" + unit, stats(r.tick)));
+    f.push_back(render::json_only("feedback_" + unit, stats(r.feedback)));
+  }
+  if (r.steps > 0) {
+    f.push_back(render::text_only(unit + " min", render::num(r.per_step.min)));
+    f.push_back(render::text_only(unit + " mean", render::num(r.per_step.mean)));
+    f.push_back(render::text_only(unit + " max", render::num(r.per_step.max)));
+  }
+  if (r.node == codegen::Node::controller || r.steps > 0) {
+    const Field::Show show = r.node != codegen::Node::controller ? Field::Show::text_only
+                             : r.steps > 0                       ? Field::Show::all
+                                                                 : Field::Show::json_only;
+    f.push_back(count("steps", r.steps, "control periods measured", show));
+    f.push_back(count("drives_compared", r.drives_compared, "drives compared with the host run", show));
+    f.push_back(count("drive_mismatches", r.drive_mismatches, "of which differ", show));
+  }
+  f.push_back(render::json_only("method", r.method));
+  return f;
+}
+
 }  // namespace
 
 int cmd_codegen(const Args& args) {
@@ -134,27 +172,11 @@ int cmd_codegen(const Args& args) {
   if (vm["report"].as<bool>()) {
     const sim::SimOptions fig12 = sim::scenario("fig12", settings);
     firmware::Report r = firmware::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
-    if (json) {
-      std::cout << firmware::report_json(r) << "\n";
-    } else {
-      render::Table t({"quantity", "value"});
-      t.add({"target", std::string(codegen::target_info(r.target).name)});
-      t.add({"node", std::string(codegen::node_name(fw.node))});
-      t.add({"flash_bytes", std::to_string(r.flash_bytes)});
-      t.add({"ram_bytes", std::to_string(r.ram_bytes)});
-      t.add({"controller_flash_bytes", std::to_string(r.controller_flash_bytes)});
-      t.add({"controller_ram_bytes", std::to_string(r.controller_ram_bytes)});
-      if (r.steps > 0) {
-        std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
-        t.add({unit + " min", render::num(r.per_step.min)});
-        t.add({unit + " mean", render::num(r.per_step.mean)});
-        t.add({unit + " max", render::num(r.per_step.max)});
-        t.add({"control periods measured", std::to_string(r.steps)});
-        t.add({"drives compared with the host run", std::to_string(r.drives_compared)});
-        t.add({"of which differ", std::to_string(r.drive_mismatches)});
-      }
-      t.print(std::cout);
-    }
+    const render::Fields f = report_fields(r);
+    if (json)
+      std::cout << nlohmann::json(render::to_json(f)).dump(2) << "\n";  // nlohmann::json: keys sorted
+    else
+      render::print_table(std::cout, f, "quantity", "value");
     std::cerr << "method: " << r.method << "\n";
     return 0;
   }

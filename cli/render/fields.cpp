@@ -39,7 +39,8 @@ std::vector<std::vector<std::string>> text_rows(const Fields& f) {
 
 void print_table(std::ostream& os, const Fields& f, const std::string& key, const std::string& value) {
   Table t({key, value});
-  for (auto& r : text_rows(f)) t.add(r);
+  for (const auto& x : f)
+    if (x.show != Field::Show::json_only) t.add({x.label.empty() ? x.name : x.label, x.text});
   t.print(os);
 }
 

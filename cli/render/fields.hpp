@@ -14,11 +14,17 @@ namespace wncs::cli::render {
 /// some human summaries table-only).
 struct Field {
   enum class Show { all, json_only, text_only };
+  Field() = default;
+  Field(std::string name_, std::string unit_, nlohmann::ordered_json json_, std::string text_, Show show_ = Show::all,
+        std::string label_ = {})
+      : name(std::move(name_)), unit(std::move(unit_)), json(std::move(json_)), text(std::move(text_)), show(show_),
+        label(std::move(label_)) {}
   std::string name;
   std::string unit;  ///< "s", "%", "" (dimensionless or plant units); documentation of the value
   nlohmann::ordered_json json;
   std::string text;
   Show show = Show::all;
+  std::string label;  ///< the table's row label when it is not the name (a human phrase); CSV and JSON use name
 };
 using Fields = std::vector<Field>;
 
@@ -38,7 +44,7 @@ Field text_only(std::string name, std::string v);
 
 /// The text fields as rows {name, text}.
 std::vector<std::vector<std::string>> text_rows(const Fields& f);
-/// Two-column table (headers {key, value}) of the text fields.
+/// Two-column table (headers {key, value}) of the text fields, each row labelled by its label (else name).
 void print_table(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");
 /// CSV key,value of the text fields.
 void print_csv(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");

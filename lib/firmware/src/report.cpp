@@ -204,26 +204,4 @@ Report measure(const Firmware& fw, const design::Design& d, const FirmwareOption
   return r;
 }
 
-std::string report_json(const Report& r) {
-  nlohmann::json j;
-  j["target"] = target_info(r.target).name;
-  j["node"] = node_name(r.node);
-  j["flash_bytes"] = r.flash_bytes;
-  j["ram_bytes"] = r.ram_bytes;
-  j["controller_flash_bytes"] = r.controller_flash_bytes;
-  j["controller_ram_bytes"] = r.controller_ram_bytes;
-  if (r.node == Node::controller) {
-    auto stats = [](const Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
-    std::string unit = r.target == Target::uno ? "cycles" : "instructions";
-    j[unit] = stats(r.per_step);
-    j["tick_" + unit] = stats(r.tick);
-    j["feedback_" + unit] = stats(r.feedback);
-    j["steps"] = r.steps;
-    j["drives_compared"] = r.drives_compared;
-    j["drive_mismatches"] = r.drive_mismatches;
-  }
-  j["method"] = r.method;
-  return j.dump(2);
-}
-
 }  // namespace wncs::firmware

@@ -56,8 +56,5 @@ struct MeasureRun {
 /// tool is missing or the build fails.
 Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run);
 
-/// The JSON scripts depend on: {"target", "flash_bytes", "ram_bytes", "controller_flash_bytes",
-/// "cycles": {min, mean, max}} ("instructions" instead of "cycles" for the due), plus the extra fields.
-std::string report_json(const Report& r);
 
 }  // namespace wncs::firmware

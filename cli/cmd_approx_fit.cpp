@@ -112,7 +112,7 @@ int cmd_approx_fit(const Args& args) {
     for (double t : taus) j["ise"].push_back({{"tau", t}, {"value", *approx::ise(r.approximant, t).value}});
     j["start"] = start.name;
     j["start_ise_tau1"] = r.start_ise;
-    j["status"] = r.status;
+    j["status"] = termination_name(r.status);
     j["evaluations"] = r.evaluations;
     j["restarts"] = r.restarts;
     j["gradient_norm"] = r.gradient_norm;
@@ -153,7 +153,7 @@ int cmd_approx_fit(const Args& args) {
                              render::num(r.params[0], 8), render::num(r.params[1], 8));
   std::cout << fmt::format("  ISE(tau) = {} * tau   (start {}: {} * tau)\n", render::num(r.ise, 8), start.name,
                            render::num(r.start_ise, 8));
-  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", r.status,
+  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", termination_name(r.status),
                            r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
   std::cout << fmt::format("  poles (x): ");
   for (std::size_t i = 0; i < an.poles.size(); ++i)

@@ -70,7 +70,7 @@ Fields result_fields(const sysid::FitResult& r, const sysid::FitOptions& opt, co
                   render::number("theta", "", r.std_errors.theta, 4),
                   render::number("offset", "", r.std_errors.offset, 4)};
   f.push_back(render::json_only("std_errors", render::to_json(se)));
-  f.push_back(render::json_only("termination", r.termination));
+  f.push_back(render::json_only("termination", termination_name(r.termination)));
   f.push_back(render::json_only("algorithm", sysid::algorithm_name(opt.algorithm)));
   f.push_back(render::json_only("evaluations", r.evaluations));
   f.push_back(render::json_only("local_searches", r.local_searches));
@@ -137,7 +137,7 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
   };
   window("estimation", r.estimate_range, r.estimation);
   if (opt.has_validate) window("validation", r.validate_range, r.validation);
-  std::cout << fmt::format("termination {}\n\n", r.termination);
+  std::cout << fmt::format("termination {}\n\n", termination_name(r.termination));
   std::cout << fmt::format("Discrete model at T = {} s (paper eq. (2)):\n", num(T));
   if (z.d == 0 && z.l == 0)
     std::cout << fmt::format("  ZOH (exact)               G(z) = {}/(z - {})\n", num(z.b1_zoh), num(z.p_zoh));
@@ -260,7 +260,7 @@ int cmd_sysid_fit(const Args& args) {
   if (opt.has_validate && r.validation.n == 0)
     throw InputError(fmt::format("--validate {}: no samples of {} in that window (t = {} .. {})",
                                  vm["validate"].as<std::string>(), path, data.t.front(), data.t.back()));
-  if (!r.converged) throw InputError(fmt::format("{}: {}", path, r.message));
+  if (!r.converged()) throw InputError(fmt::format("{}: {}", path, sysid::describe(r)));
   const sysid::Discrete z = sysid::discretize(r.params, T);
 
   if (parsed->format == Format::json)

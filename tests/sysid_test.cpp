@@ -222,7 +222,7 @@ TEST_P(FitRecovery, WithinOnePercentAtOnePercentNoise) {
   FitOptions o;
   o.model = c.theta > 0 ? Model::first_order_delay : Model::first_order;
   FitResult r = fit(d, o);
-  ASSERT_TRUE(r.converged) << r.message;
+  ASSERT_TRUE(r.converged()) << describe(r);
   EXPECT_LT(rel(r.params.K, c.K), 0.01) << r.params.K;
   EXPECT_LT(rel(r.params.a, c.a), 0.01) << r.params.a;
   if (c.theta > 0) {
@@ -230,7 +230,7 @@ TEST_P(FitRecovery, WithinOnePercentAtOnePercentNoise) {
   }
   EXPECT_GT(r.estimation.fit_percent, 95.0);
   EXPECT_NEAR(r.estimation.r2, 1 - std::pow(1 - r.estimation.fit_percent / 100, 2), 1e-12);
-  EXPECT_FALSE(r.termination.empty());
+  EXPECT_TRUE(reached(r.termination)) << termination_name(r.termination);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -254,7 +254,7 @@ TEST(Fit, NoiseFreeDataRecoveredToHighAccuracyEvenFromBobyqa) {
     o.model = Model::first_order_delay;
     o.algorithm = alg;
     FitResult r = fit(d, o);
-    ASSERT_TRUE(r.converged);
+    ASSERT_TRUE(r.converged());
     EXPECT_LT(rel(r.params.K, s.K), 1e-5) << algorithm_name(alg);
     EXPECT_LT(rel(r.params.a, s.a), 1e-5);
     EXPECT_LT(std::abs(r.params.theta - s.theta), 1e-6);
@@ -273,7 +273,7 @@ TEST(Fit, FivePercentNoiseStillWithinFivePercent) {
   FitOptions o;
   o.model = Model::first_order_delay;
   FitResult r = fit(d, o);
-  ASSERT_TRUE(r.converged);
+  ASSERT_TRUE(r.converged());
   EXPECT_LT(rel(r.params.K, s.K), 0.05);
   EXPECT_LT(rel(r.params.a, s.a), 0.05);
   EXPECT_LT(rel(r.params.theta, s.theta), 0.05);
@@ -292,7 +292,7 @@ TEST(Fit, DeadTimeModelNotWorseThanPlainOnDelayFreeData) {
       FitResult plain = fit(d, o);
       o.model = Model::first_order_delay;
       FitResult dead = fit(d, o);
-      ASSERT_TRUE(plain.converged && dead.converged);
+      ASSERT_TRUE(plain.converged() && dead.converged());
       EXPECT_LE(dead.estimation.sse, plain.estimation.sse * (1 + 1e-9));
       EXPECT_GE(dead.estimation.fit_percent, plain.estimation.fit_percent - 1e-7);
       EXPECT_GE(dead.params.theta, 0.0);
@@ -311,7 +311,7 @@ TEST(Fit, StandardErrorsMatchAFiniteDifferenceJacobian) {
   FitOptions o;
   o.model = Model::first_order_delay;
   FitResult r = fit(d, o);
-  ASSERT_TRUE(r.converged);
+  ASSERT_TRUE(r.converged());
   // Independent Jacobian: central differences of simulate() in K, a, theta, c.
   const FirstOrder p = r.params;
   Eigen::MatrixXd J(d.size(), 4);
@@ -350,7 +350,7 @@ TEST(Fit, StandardErrorsCoverTheTruthAt95PercentOverSeeds) {
     o.model = Model::first_order_delay;
     o.restarts = 1;
     FitResult r = fit(d, o);
-    ASSERT_TRUE(r.converged);
+    ASSERT_TRUE(r.converged());
     cover_K += std::abs(r.params.K - s.K) <= 1.96 * r.std_errors.K;
     cover_a += std::abs(r.params.a - s.a) <= 1.96 * r.std_errors.a;
     cover_theta += std::abs(r.params.theta - s.theta) <= 1.96 * r.std_errors.theta;
@@ -371,7 +371,7 @@ TEST(Fit, ValidationWindowIsSimulatedFromTheRecordStart) {
   o.validate = {10, 1e9};
   o.has_validate = true;
   FitResult r = fit(d, o);
-  ASSERT_TRUE(r.converged);
+  ASSERT_TRUE(r.converged());
   EXPECT_GT(r.validation.n, 0u);
   EXPECT_EQ(r.estimation.n + r.validation.n, d.size());
   EXPECT_GT(r.validation.fit_percent, 99.99);
@@ -414,15 +414,15 @@ TEST(Fit, DivergingFitsAreReportedNotReturnedAsAnswers) {
   integ.y[0] = 0;
   for (std::size_t i = 1; i < d.size(); ++i) integ.y[i] = integ.y[i - 1] + d.u[i - 1] * (d.t[i] - d.t[i - 1]);
   FitResult r1 = fit(integ);
-  EXPECT_FALSE(r1.converged);
-  EXPECT_NE(r1.message.find("diverged"), std::string::npos);
+  EXPECT_EQ(r1.status, FitStatus::pole_at_slow_bound) << fit_status_name(r1.status);
+  EXPECT_NE(describe(r1).find("diverged"), std::string::npos);
   // A static gain on the held input, y(t_i) = 2 u(t_i^-) = 2 u_{i-1}: the pole runs to infinity.
   IoData stat = d;
   stat.y[0] = 0;
   for (std::size_t i = 1; i < d.size(); ++i) stat.y[i] = 2 * d.u[i - 1];
   FitResult r2 = fit(stat);
-  EXPECT_FALSE(r2.converged) << r2.params.K << " " << r2.params.a;
-  EXPECT_NE(r2.message.find("diverged"), std::string::npos);
+  EXPECT_EQ(r2.status, FitStatus::pole_too_fast) << fit_status_name(r2.status) << " " << r2.params.K << " " << r2.params.a;
+  EXPECT_NE(describe(r2).find("diverged"), std::string::npos);
 }
 
 namespace {
@@ -482,7 +482,7 @@ TEST(Example, DelayLogFitFindsTheDeadTimeAndBeatsThePlainModel) {
   FitOptions o;
   o.model = Model::first_order_delay;
   FitResult r = fit(d, o);
-  ASSERT_TRUE(r.converged);
+  ASSERT_TRUE(r.converged());
   EXPECT_LE(std::abs(r.params.theta - 0.0537), 4 * r.std_errors.theta);
   EXPECT_LE(std::abs(r.params.K - 4.159), 4 * r.std_errors.K);
   EXPECT_LE(std::abs(r.params.a - 3.888), 4 * r.std_errors.a);
@@ -494,7 +494,7 @@ TEST(Example, MotorLogFitCoversTheGeneratingModel) {
   const wncs_examples::MotorLogSpec spec;
   IoData d = read_csv_file(std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv");
   FitResult r = fit(d);
-  ASSERT_TRUE(r.converged);
+  ASSERT_TRUE(r.converged());
   EXPECT_LE(std::abs(r.params.K - spec.K), 4 * r.std_errors.K);
   EXPECT_LE(std::abs(r.params.a - spec.a), 4 * r.std_errors.a);
   EXPECT_NEAR(r.estimation.rmse, spec.noise_sd, 0.15 * spec.noise_sd);  // residuals are the noise

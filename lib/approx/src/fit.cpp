@@ -108,7 +108,7 @@ FitResult fit(const FitOptions& opt) {
       res = nlopt::ROUNDOFF_LIMITED;
       f = form.objective(y);
     }
-    r.status = nlopt_result_to_string(static_cast<nlopt_result>(res));
+    r.status = static_cast<Termination>(res);  // the same codes (wncs/core/status.hpp)
     if (run > 0) ++r.restarts;
     const bool improved = f < best * (1 - 1e-12);
     if (f <= best) {

@@ -131,27 +131,10 @@ double objective(unsigned n, const double* q, double* g, void* data) {
   return f;
 }
 
-std::string result_name(nlopt_result r) {
-  switch (r) {
-    case NLOPT_SUCCESS: return "SUCCESS";
-    case NLOPT_STOPVAL_REACHED: return "STOPVAL_REACHED";
-    case NLOPT_FTOL_REACHED: return "FTOL_REACHED";
-    case NLOPT_XTOL_REACHED: return "XTOL_REACHED";
-    case NLOPT_MAXEVAL_REACHED: return "MAXEVAL_REACHED";
-    case NLOPT_MAXTIME_REACHED: return "MAXTIME_REACHED";
-    case NLOPT_FAILURE: return "FAILURE";
-    case NLOPT_INVALID_ARGS: return "INVALID_ARGS";
-    case NLOPT_OUT_OF_MEMORY: return "OUT_OF_MEMORY";
-    case NLOPT_ROUNDOFF_LIMITED: return "ROUNDOFF_LIMITED";
-    case NLOPT_FORCED_STOP: return "FORCED_STOP";
-    default: return fmt::format("NLOPT_RESULT_{}", static_cast<int>(r));
-  }
-}
-
 struct LocalResult {
   FirstOrder p;
   double f = HUGE_VAL;
-  std::string termination;
+  Termination termination = Termination::failure;
   int evals = 0;
 };
 
@@ -180,7 +163,7 @@ LocalResult local_search(Search& s, const FirstOrder& start, const FitOptions& o
   nlopt_result res = nlopt_optimize(o, q.data(), &f);
   nlopt_destroy(o);
   LocalResult out;
-  out.termination = result_name(res);
+  out.termination = static_cast<Termination>(res);  // the same codes (wncs/core/status.hpp)
   out.evals = s.evals - before;
   out.f = s.best_f;  // the best point seen, also when NLopt stopped on a failure
   out.p = s.best;
@@ -319,15 +302,16 @@ ArxGuess arx_guess(const IoData& d, IndexRange r, bool offset, int max_delay, In
   return best;
 }
 
-FitResult fit(const IoData& d, const FitOptions& opt) {
-  const auto row = std::find_if(std::begin(kModels), std::end(kModels), [&](const ModelRow& r) { return r.model == opt.model; });
-  const bool delay = row->delay;
-  FitResult res;
-  res.model = opt.model;
-  res.n_params = 2 + (delay ? 1 : 0) + (opt.offset ? 1 : 0);
+namespace {
+
+// ---- fit(), in its steps: check the data, search (plain model, then the dead time), evidence, status.
+
+void check_options(const FitOptions& opt) {
   if (opt.restarts < 0) throw InputError(fmt::format("restarts must be >= 0, got {}", opt.restarts));
   if (opt.max_evaluations < 1) throw InputError(fmt::format("max evaluations must be >= 1, got {}", opt.max_evaluations));
-  const std::string src = d.source.empty() ? std::string("data") : d.source;
+}
+
+void check_samples(const IoData& d, const std::string& src) {
   if (d.u.size() != d.t.size() || d.y.size() != d.t.size())
     throw InputError(fmt::format("{}: t, u and y must have the same length, got {}, {}, {}", src, d.t.size(),
                                  d.u.size(), d.y.size()));
@@ -338,42 +322,51 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
     if (i > 0 && !(d.t[i] > d.t[i - 1]))
       throw InputError(fmt::format("{}: time must be strictly increasing ({})", src, where(d, i)));
   }
-  const IndexRange r = select(d, opt.estimate);
-  res.estimate_range = r;
+}
+
+/// The estimation window identifies the model: enough samples, a varying input and output.
+void check_window(const IoData& d, const FitOptions& opt, IndexRange r, int n_params, const std::string& src) {
   const bool whole = opt.estimate.start <= d.t.front() && opt.estimate.stop >= d.t.back();
-  if (r.size() < static_cast<std::size_t>(res.n_params + 1))
+  if (r.size() < static_cast<std::size_t>(n_params + 1))
     throw InputError(fmt::format(
         "{}: too few samples: {} {}, but the {} model{} has {} parameters and needs at least {}", src, r.size(),
         whole ? std::string("in the data") : fmt::format("in the estimation window [{}, {}]", opt.estimate.start,
                                                           opt.estimate.stop),
-        model_name(opt.model), opt.offset ? " with offset" : "", res.n_params, res.n_params + 1));
-  {
-    const double first = opt.initial == Initial::rest ? 0.0 : d.u[0];
-    bool varies = false;
-    for (std::size_t i = 0; i < r.last && !varies; ++i) varies = d.u[i] != first;
-    if (!varies)
-      throw InputError(fmt::format(
-          "{}: the input is constant (u = {} on every sample up to {}{}): K and a are unidentifiable; the data "
-          "need a step, PWM levels or PRBS",
-          src, d.u[0], where(d, r.last - 1),
-          opt.initial == Initial::rest ? ", starting from rest" : ", and --initial steady holds it before t_0 too"));
-  }
-  {
-    bool varies = false;
-    for (std::size_t i = r.first + 1; i < r.last && !varies; ++i) varies = d.y[i] != d.y[r.first];
-    if (!varies)
-      throw InputError(fmt::format("{}: the output is constant (y = {} from {} to {}): nothing to identify",
-                                   src, d.y[r.first], where(d, r.first), where(d, r.last - 1)));
-  }
-  const double dur = d.t[r.last - 1] - d.t[0];
-  const double h = median_step(d, r);
-  if (opt.has_validate) res.validate_range = select(d, opt.validate);
+        model_name(opt.model), opt.offset ? " with offset" : "", n_params, n_params + 1));
+  const double first = opt.initial == Initial::rest ? 0.0 : d.u[0];
+  bool u_varies = false;
+  for (std::size_t i = 0; i < r.last && !u_varies; ++i) u_varies = d.u[i] != first;
+  if (!u_varies)
+    throw InputError(fmt::format(
+        "{}: the input is constant (u = {} on every sample up to {}{}): K and a are unidentifiable; the data "
+        "need a step, PWM levels or PRBS",
+        src, d.u[0], where(d, r.last - 1),
+        opt.initial == Initial::rest ? ", starting from rest" : ", and --initial steady holds it before t_0 too"));
+  bool y_varies = false;
+  for (std::size_t i = r.first + 1; i < r.last && !y_varies; ++i) y_varies = d.y[i] != d.y[r.first];
+  if (!y_varies)
+    throw InputError(fmt::format("{}: the output is constant (y = {} from {} to {}): nothing to identify", src,
+                                 d.y[r.first], where(d, r.first), where(d, r.last - 1)));
+}
 
+/// The searches of one fit: the box, the starts, the local searches with their restarts.
+struct Fitter {
+  const IoData& d;
+  const FitOptions& opt;
+  IndexRange r;
+  SearchBounds b;
   Search s;
-  s.d = &d;
-  s.init = opt.initial;
-  s.r = r;
-  {
+  FitResult& res;
+
+  Fitter(const IoData& d_, const FitOptions& opt_, IndexRange r_, FitResult& res_) : d(d_), opt(opt_), r(r_), res(res_) {
+    const double dur = d.t[r.last - 1] - d.t[0];
+    b.step = median_step(d, r);
+    b.a_min = 1e-3 / dur;
+    b.a_max = 100.0 / b.step;
+    b.theta_max = 0.5 * dur;
+    s.d = &d;
+    s.init = opt.initial;
+    s.r = r;
     double mean = 0, sst = 0;
     for (std::size_t i = r.first; i < r.last; ++i) mean += d.y[i];
     mean /= static_cast<double>(r.size());
@@ -382,42 +375,46 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
     s.Cs = std::max(std::sqrt(sst / static_cast<double>(r.size())), std::abs(mean));
     if (!(s.Cs > 0)) s.Cs = 1;
   }
-  const double a_lo = 1e-3 / dur, a_hi = 100.0 / h;
-  const double theta_hi = 0.5 * dur;
 
-  // Initial guesses: ARX without delay (plain model) and with the best whole-sample delay.
-  const int max_d = delay ? static_cast<int>(std::min<double>(std::floor(theta_hi / h), 100.0)) : 0;
-  ArxGuess g0 = arx_guess(d, r, opt.offset, 0, opt.initial);
-  auto sane = [&](FirstOrder p) {
-    if (!(p.a > a_lo && p.a < a_hi) || !std::isfinite(p.a)) p.a = std::clamp(5.0 / dur, a_lo, a_hi);
-    p.theta = std::clamp(p.theta, 0.0, theta_hi);
+  /// A start inside the box, with K and c by least squares for its a and theta.
+  FirstOrder sane(FirstOrder p) const {
+    const double dur = d.t[r.last - 1] - d.t[0];
+    if (!(p.a > b.a_min && p.a < b.a_max) || !std::isfinite(p.a)) p.a = std::clamp(5.0 / dur, b.a_min, b.a_max);
+    p.theta = std::clamp(p.theta, 0.0, b.theta_max);
     if (!opt.offset) p.offset = 0;
     linear_gain_offset(p, d, opt.initial, r, opt.offset);
     if (!std::isfinite(p.K) || p.K == 0) p.K = 1;
     if (!std::isfinite(p.offset)) p.offset = 0;
     return p;
-  };
-  FirstOrder start0 = sane(g0.params);
-  start0.theta = 0;
-  res.initial_guess = start0;
+  }
 
-  auto run_searches = [&](const std::vector<FirstOrder>& starts, bool with_delay) {
+  /// Restarts: the pole moved by factors around the guess, the DC gain K/a kept.
+  FirstOrder perturbed(const FirstOrder& p, int k) const {
+    static constexpr double factors[] = {0.3, 3.0, 0.1, 10.0, 0.5, 2.0};
+    FirstOrder q = p;
+    const double f = factors[k % 6] * (k >= 6 ? 0.7 : 1.0);
+    q.a = std::clamp(p.a * f, b.a_min * 1.01, b.a_max * 0.99);
+    q.K = p.K * q.a / p.a;
+    return q;
+  }
+
+  /// Local searches from `starts` in order; they stop early once one lands on the best minimum found so
+  /// far (it is confirmed).
+  LocalResult search(const std::vector<FirstOrder>& starts, bool with_delay) {
     s.active = {0, 1};
     if (with_delay) s.active.push_back(2);
     if (opt.offset) s.active.push_back(3);
     s.base = FirstOrder{1, 1, 0, 0};
     s.Ks = std::max(std::abs(starts.front().K), 1e-300);
-    s.Ts = std::max(h, 1e-300);
+    s.Ts = std::max(b.step, 1e-300);
     std::vector<double> lo, hi;
     for (int k : s.active) {
       switch (k) {
-        case 0: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;
-        case 1: lo.push_back(std::log(a_lo)); hi.push_back(std::log(a_hi)); break;
-        case 2: lo.push_back(0.0); hi.push_back(theta_hi / s.Ts); break;
-        default: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;
+        case 1: lo.push_back(std::log(b.a_min)); hi.push_back(std::log(b.a_max)); break;
+        case 2: lo.push_back(0.0); hi.push_back(b.theta_max / s.Ts); break;
+        default: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;  // K, c free
       }
     }
-    // Restarts stop early once one lands on the best minimum found so far (it is confirmed).
     LocalResult best;
     for (std::size_t k = 0; k < starts.size(); ++k) {
       LocalResult lr = local_search(s, starts[k], opt, lo, hi);
@@ -428,97 +425,142 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
       if (same) break;
     }
     return best;
-  };
-  // Restarts: the pole moved by factors around the guess, the DC gain K/a kept.
-  const double factors[] = {0.3, 3.0, 0.1, 10.0, 0.5, 2.0};
-  auto perturbed = [&](const FirstOrder& p, int k) {
-    FirstOrder q = p;
-    const double f = factors[k % 6] * (k >= 6 ? 0.7 : 1.0);
-    q.a = std::clamp(p.a * f, a_lo * 1.01, a_hi * 0.99);
-    q.K = p.K * q.a / p.a;
-    return q;
-  };
-  std::vector<FirstOrder> starts{start0};
-  for (int k = 0; k < opt.restarts; ++k) starts.push_back(perturbed(start0, k));
-  LocalResult best = run_searches(starts, false);
-  if (delay) {
-    // Start the dead-time search from the plain optimum (so the delay model is never worse than the plain
-    // one) and from the ARX's best whole-sample delay; restarts perturb the latter.
-    ArxGuess gd = arx_guess(d, r, opt.offset, max_d, opt.initial);
+  }
+
+  /// The plain model from the ARX guess without delay; with a dead time, the search of theta starts from
+  /// the plain optimum (so the delay model is never worse than the plain one), from the ARX's best
+  /// whole-sample delay and the plain optimum shifted by it; restarts perturb the ARX start.
+  LocalResult run(bool delay) {
+    const FirstOrder start0 = [&] {
+      FirstOrder p = sane(arx_guess(d, r, opt.offset, 0, opt.initial).params);
+      p.theta = 0;
+      return p;
+    }();
+    res.initial_guess = start0;
+    std::vector<FirstOrder> starts{start0};
+    for (int k = 0; k < opt.restarts; ++k) starts.push_back(perturbed(start0, k));
+    LocalResult best = search(starts, false);
+    if (!delay) return best;
+    const int max_d = static_cast<int>(std::min<double>(std::floor(b.theta_max / b.step), 100.0));
+    const ArxGuess gd = arx_guess(d, r, opt.offset, max_d, opt.initial);
     res.arx_delay = gd.d;
-    FirstOrder sd = sane(gd.params);
+    const FirstOrder sd = sane(gd.params);
     res.initial_guess = sd;
     FirstOrder plain = best.p;
     plain.theta = 0;
     FirstOrder plain_shift = best.p;
-    plain_shift.theta = gd.d * h;
+    plain_shift.theta = gd.d * b.step;
     std::vector<FirstOrder> ds{plain, sd, sane(plain_shift)};
     for (int k = 0; k < opt.restarts; ++k) ds.push_back(perturbed(sd, k));
-    best = run_searches(ds, true);
+    return search(ds, true);
   }
-  res.params = best.p;
-  res.termination = best.termination;
-  if (!opt.offset) res.params.offset = 0;
-  if (!delay) res.params.theta = 0;
+};
 
-  // Evidence: the output, the quality, the standard errors.
+/// The model output, the quality on both windows and the standard errors at res.params.
+void evidence(FitResult& res, const IoData& d, const FitOptions& opt, IndexRange r, bool delay) {
   std::vector<detail::Vec4> jac(d.size());
   res.yhat.assign(d.size(), 0.0);
   detail::run<2>(res.params, d, opt.initial, d.size(), {0, d.size()}, &res.yhat, nullptr, &jac);
   res.estimation = quality(d.y, res.yhat, r);
   if (opt.has_validate) res.validation = quality(d.y, res.yhat, res.validate_range);
-  std::vector<int> act{0, 1};
+  std::vector<std::size_t> act{0, 1};
   if (delay) act.push_back(2);
   if (opt.offset) act.push_back(3);
   const int np = static_cast<int>(act.size());
   Eigen::MatrixXd JtJ = Eigen::MatrixXd::Zero(np, np);
   for (std::size_t i = r.first; i < r.last; ++i)
     for (int p = 0; p < np; ++p)
-      for (int q = 0; q < np; ++q) JtJ(p, q) += jac[i][static_cast<std::size_t>(act[static_cast<std::size_t>(p)])] *
-                                                   jac[i][static_cast<std::size_t>(act[static_cast<std::size_t>(q)])];
+      for (int q = 0; q < np; ++q)
+        JtJ(p, q) += jac[i][act[static_cast<std::size_t>(p)]] * jac[i][act[static_cast<std::size_t>(q)]];
   res.std_errors = FirstOrder{kNaN, kNaN, kNaN, kNaN};
   const double s2 = res.estimation.sse / static_cast<double>(r.size() - static_cast<std::size_t>(np));
   // Scale to unit diagonal before inverting (the columns differ by orders of magnitude).
   Eigen::VectorXd dsc = JtJ.diagonal().cwiseSqrt();
-  if ((dsc.array() > 0).all()) {
-    Eigen::MatrixXd Jn = dsc.cwiseInverse().asDiagonal() * JtJ * dsc.cwiseInverse().asDiagonal();
-    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jn);
-    const auto& sv = svd.singularValues();
-    if (sv(np - 1) > 1e-13 * sv(0)) {
-      Eigen::MatrixXd cov = Jn.inverse();
-      double* se[4] = {&res.std_errors.K, &res.std_errors.a, &res.std_errors.theta, &res.std_errors.offset};
-      for (int p = 0; p < np; ++p) *se[act[static_cast<std::size_t>(p)]] = std::sqrt(cov(p, p) * s2) / dsc(p);
-    }
-  }
+  if (!(dsc.array() > 0).all()) return;
+  Eigen::MatrixXd Jn = dsc.cwiseInverse().asDiagonal() * JtJ * dsc.cwiseInverse().asDiagonal();
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(Jn);
+  const auto& sv = svd.singularValues();
+  if (!(sv(np - 1) > 1e-13 * sv(0))) return;
+  Eigen::MatrixXd cov = Jn.inverse();
+  double* se[4] = {&res.std_errors.K, &res.std_errors.a, &res.std_errors.theta, &res.std_errors.offset};
+  for (int p = 0; p < np; ++p) *se[act[static_cast<std::size_t>(p)]] = std::sqrt(cov(p, p) * s2) / dsc(p);
+}
 
-  // Divergence: a non-finite result, or the pole (or dead time) at the edge of the search box.
+/// Divergence: a non-finite result, or the pole (or dead time) at the edge of the search box.
+FitStatus classify(const FitResult& res, bool delay, double best_f) {
   const auto& P = res.params;
-  res.converged = true;
+  const auto& b = res.bounds;
   if (!std::isfinite(P.K) || !std::isfinite(P.a) || !std::isfinite(P.theta) || !std::isfinite(P.offset) ||
-      !std::isfinite(res.estimation.sse)) {
-    res.converged = false;
-    res.message = "the fit diverged: the model output is not finite";
-  } else if (P.a <= a_lo * (1 + 1e-6)) {
-    res.converged = false;
-    res.message = fmt::format(
-        "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1000 x the record length); the data "
-        "do not determine a (no settling visible, or an integrating process)",
-        1 / a_lo);
-  } else if (P.a * h > 5.0) {
-    // e^{-a h} < 0.7 %: the output forgets the state within one step; the objective is flat in a.
-    res.converged = false;
-    res.message = fmt::format(
-        "the fit diverged: the time constant 1/a = {:.3g} s is under a fifth of the sampling step {:.3g} s; the data "
-        "do not resolve the dynamics (a static gain, or sample faster)",
-        1 / P.a, h);
-  } else if (delay && P.theta >= theta_hi * (1 - 1e-6)) {
-    res.converged = false;
-    res.message = fmt::format("the fit diverged: the dead time ran to the search bound {:.6g} s (half the record)",
-                              theta_hi);
-  } else if (best.f == HUGE_VAL) {
-    res.converged = false;
-    res.message = "the fit diverged: no finite objective value was found";
+      !std::isfinite(res.estimation.sse))
+    return FitStatus::output_not_finite;
+  if (P.a <= b.a_min * (1 + 1e-6)) return FitStatus::pole_at_slow_bound;
+  // e^{-a h} < 0.7 %: the output forgets the state within one step; the objective is flat in a.
+  if (P.a * b.step > 5.0) return FitStatus::pole_too_fast;
+  if (delay && P.theta >= b.theta_max * (1 - 1e-6)) return FitStatus::dead_time_at_bound;
+  if (best_f == HUGE_VAL) return FitStatus::no_finite_objective;
+  return FitStatus::converged;
+}
+
+}  // namespace
+
+std::string_view fit_status_name(FitStatus s) {
+  switch (s) {
+    case FitStatus::converged: return "converged";
+    case FitStatus::output_not_finite: return "output-not-finite";
+    case FitStatus::pole_at_slow_bound: return "pole-at-slow-bound";
+    case FitStatus::pole_too_fast: return "pole-too-fast";
+    case FitStatus::dead_time_at_bound: return "dead-time-at-bound";
+    case FitStatus::no_finite_objective: return "no-finite-objective";
   }
+  return "?";
+}
+
+std::string describe(const FitResult& r) {
+  const auto& b = r.bounds;
+  switch (r.status) {
+    case FitStatus::converged: return "";
+    case FitStatus::output_not_finite: return "the fit diverged: the model output is not finite";
+    case FitStatus::pole_at_slow_bound:
+      return fmt::format(
+          "the fit diverged: the time constant 1/a ran to the search bound {:.6g} s (1000 x the record length); the "
+          "data do not determine a (no settling visible, or an integrating process)",
+          1 / b.a_min);
+    case FitStatus::pole_too_fast:
+      return fmt::format(
+          "the fit diverged: the time constant 1/a = {:.3g} s is under a fifth of the sampling step {:.3g} s; the "
+          "data do not resolve the dynamics (a static gain, or sample faster)",
+          1 / r.params.a, b.step);
+    case FitStatus::dead_time_at_bound:
+      return fmt::format("the fit diverged: the dead time ran to the search bound {:.6g} s (half the record)",
+                         b.theta_max);
+    case FitStatus::no_finite_objective: return "the fit diverged: no finite objective value was found";
+  }
+  return "";
+}
+
+FitResult fit(const IoData& d, const FitOptions& opt) {
+  const auto row = std::find_if(std::begin(kModels), std::end(kModels), [&](const ModelRow& m) { return m.model == opt.model; });
+  const bool delay = row->delay;
+  FitResult res;
+  res.model = opt.model;
+  res.n_params = 2 + (delay ? 1 : 0) + (opt.offset ? 1 : 0);
+  check_options(opt);
+  const std::string src = d.source.empty() ? std::string("data") : d.source;
+  check_samples(d, src);
+  const IndexRange r = select(d, opt.estimate);
+  res.estimate_range = r;
+  check_window(d, opt, r, res.n_params, src);
+  if (opt.has_validate) res.validate_range = select(d, opt.validate);
+
+  Fitter fitter(d, opt, r, res);
+  res.bounds = fitter.b;
+  const LocalResult best = fitter.run(delay);
+  res.params = best.p;
+  res.termination = best.termination;
+  if (!opt.offset) res.params.offset = 0;
+  if (!delay) res.params.theta = 0;
+  evidence(res, d, opt, r, delay);
+  res.status = classify(res, delay, best.f);
   return res;
 }
 

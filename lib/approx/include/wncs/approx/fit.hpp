@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "wncs/approx/series.hpp"
+#include "wncs/core/status.hpp"
 
 namespace wncs::approx {
 
@@ -26,7 +27,7 @@ struct FitResult {
   double ise = 0.0;              ///< exact infinite-horizon ISE at tau = 1 (multiply by tau)
   double start_ise = 0.0;        ///< the Pade(m,n) start's ISE at tau = 1
   std::vector<double> params;    ///< the free coefficients (den's a1..an; for general forms num's p1..pm first)
-  std::string status;            ///< NLopt's termination reason of the last run ("XTOL_REACHED", ...)
+  Termination status = Termination::failure;  ///< how NLopt's last run ended (termination_name: "XTOL_REACHED", ...)
   int evaluations = 0;           ///< ISE evaluations, all runs
   int restarts = 0;              ///< Nelder-Mead restarts from the previous optimum
   double gradient_norm = 0.0;    ///< central-difference |grad ISE| at the optimum (evidence of a minimum)

@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "wncs/core/status.hpp"
 #include "wncs/sysid/data.hpp"
 
 namespace wncs::sysid {
@@ -91,6 +92,26 @@ struct Discrete {
 /// dead time beyond 1000 T (lib/discretize's bound).
 Discrete discretize(const FirstOrder& p, double T);
 
+/// How a fit ended, numerically (data that cannot identify the model are thrown as InputError before).
+enum class FitStatus {
+  converged,
+  output_not_finite,    ///< the parameters or the model output are not finite
+  pole_at_slow_bound,   ///< 1/a ran to the search bound (1000 x the record): no settling visible, an integrator
+  pole_too_fast,        ///< 1/a under a fifth of the sampling step: the data do not resolve the dynamics
+  dead_time_at_bound,   ///< theta ran to the search bound (half the record)
+  no_finite_objective,  ///< no search found a finite objective value
+};
+/// "converged", "output-not-finite", "pole-at-slow-bound", "pole-too-fast", "dead-time-at-bound",
+/// "no-finite-objective".
+std::string_view fit_status_name(FitStatus s);
+
+/// The search box of the fit (evidence for a pole or dead time at its edge).
+struct SearchBounds {
+  double a_min = 0, a_max = 0;  ///< 1e-3 / record length, 100 / median step [1/s]
+  double theta_max = 0;         ///< half the record [s]
+  double step = 0;              ///< the median sampling step h [s]
+};
+
 /// The result of fit(), with its evidence.
 struct FitResult {
   Model model = Model::first_order;
@@ -104,18 +125,22 @@ struct FitResult {
   IndexRange estimate_range, validate_range;
   FirstOrder initial_guess;    ///< the ARX least-squares guess
   int arx_delay = 0;           ///< the ARX's whole-sample delay (first-order-delay)
-  std::string termination;     ///< NLopt's reason of the best local search ("XTOL_REACHED", ...)
+  Termination termination = Termination::failure;  ///< how NLopt's best local search ended
   int evaluations = 0;         ///< objective evaluations over all local searches
   int local_searches = 0;
-  bool converged = false;      ///< false: the fit diverged (see message)
-  std::string message;         ///< why it did not converge; empty when converged
+  FitStatus status = FitStatus::converged;
+  SearchBounds bounds;
   std::vector<double> yhat;    ///< model output on every sample (for plots)
+  bool converged() const { return status == FitStatus::converged; }
 };
+
+/// Why a fit did not converge, one sentence with the figures ("the fit diverged: ..."); empty when it did.
+std::string describe(const FitResult& r);
 
 /// Identify K, a (theta, c) from data. Throws InputError for data that cannot identify the model:
 /// fewer samples in the estimation window than n_params + 1, a constant input, a window without samples.
-/// Numerical failure (non-finite cost, a pole at the search bound) is reported in the result
-/// (converged = false, message), never thrown.
+/// Numerical failure (non-finite cost, a pole at the search bound) is reported in the result's status,
+/// never thrown.
 FitResult fit(const IoData& d, const FitOptions& opt = {});
 
 /// The ARX initial guess alone: y[k+1] = alpha y[k] + beta u[k-d] + gamma by linear least squares on

@@ -141,7 +141,7 @@ int cmd_codegen(const Args& args) {
   sim::SimOptions settings = sim::design_settings(cfg, sys);
   if (!opt.series.empty()) settings.series = opt.series;
   if (vm.count("predictor")) settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
-  const design::Design design = sim::make_design(sys, settings, &cfg);
+  const design::Design design = sim::make_design(sys, settings, sim::design_source(cfg));
   codegen::Firmware fw = codegen::generate(design, opt);
   bool json = parsed->format == Format::json;
 

@@ -256,7 +256,7 @@ int cmd_simulate(const Args& args) {
   if (vm.count("csv")) check_output_target(vm["csv"].as<std::string>(), "--csv");
   if (vm.count("events")) check_output_target(vm["events"].as<std::string>(), "--events");
   if (vm.count("plot")) render::check_plot_path(vm["plot"].as<std::string>());
-  const design::Design design = sim::make_design(sys, o, &cfg);
+  const design::Design design = sim::make_design(sys, o, sim::design_source(cfg));
   const sim::RunOptions run = sim::run_options(o);
   const sim::SimResult one = sim::simulate(design, run);
   {

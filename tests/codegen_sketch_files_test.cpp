@@ -17,7 +17,7 @@ namespace {
 Firmware generate(const Config& cfg, const FirmwareOptions& o) {
   const System sys = system_from_config(cfg);
   const sim::SimOptions s = sim::design_settings(cfg, sys);
-  return codegen::generate(sim::make_design(sys, s, &cfg), o);
+  return codegen::generate(sim::make_design(sys, s, sim::design_source(cfg)), o);
 }
 
 const File* find(const Firmware& fw, const std::string& path) {

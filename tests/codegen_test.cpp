@@ -30,7 +30,7 @@ Firmware generate(const Config& cfg, const FirmwareOptions& o) {
   const System sys = system_from_config(cfg);
   sim::SimOptions s = sim::design_settings(cfg, sys);
   if (!o.series.empty()) s.series = o.series;
-  return codegen::generate(sim::make_design(sys, s, &cfg), o);
+  return codegen::generate(sim::make_design(sys, s, sim::design_source(cfg)), o);
 }
 
 const File* find(const Firmware& fw, const std::string& path) {

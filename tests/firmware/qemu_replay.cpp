@@ -24,7 +24,7 @@ int main(int argc, char** argv) {
   fo.target = codegen::Target::due;
   sim::SimOptions settings = sim::design_settings(cfg, sys);
   if (argc > 3) settings.predictor = sim::predictor_from_name(argv[3]);
-  codegen::Firmware fw = codegen::generate(sim::make_design(sys, settings, &cfg), fo);
+  codegen::Firmware fw = codegen::generate(sim::make_design(sys, settings, sim::design_source(cfg)), fo);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   if (argc > 3) so.predictor = sim::predictor_from_name(argv[3]);
   so.setpoint = sys.pi.setpoint;

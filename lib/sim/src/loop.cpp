@@ -84,13 +84,13 @@ SimOptions design_settings(const Config& cfg, const System& sys) {
 
 RunOptions run_options(const SimOptions& o) { return RunOptions{o.duration, o.seed, o.record, o.record_events}; }
 
-design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source) {
+design::Design make_design(const System& sys, const SimOptions& o, const DesignSource& src) {
   design::Design d;
   d.system = sys;
   d.predictor.kind = o.predictor;
   d.predictor.series_name = o.series;
   if (o.predictor != PredictorKind::none && o.predictor != PredictorKind::dsp)  // the DSP needs no series
-    d.predictor.series = approx::series_by_name(o.series, series_source);
+    d.predictor.series = src.series ? src.series(o.series) : approx::series_by_name(o.series);
   d.predictor.fractional = o.fractional;
   d.predictor.tm_fixed = o.tm_fixed;
   d.predictor.tm_min = o.tm_min;
@@ -98,12 +98,16 @@ design::Design make_design(const System& sys, const SimOptions& o, const Config*
   d.predictor.tm_initial = o.tm_initial;
   d.setpoint = o.setpoint;
   d.network = o.network;
-  if (series_source) {
-    Config cfg = *series_source;
-    d.origin.source = cfg.source();
-    d.origin.where = [cfg](std::string_view key) { return cfg.where(key); };
-  }
+  d.origin = src.origin;
   return d;
+}
+
+DesignSource design_source(const Config& cfg) {
+  DesignSource src;
+  src.series = [cfg](std::string_view name) { return approx::series_by_name(name, &cfg); };
+  src.origin.source = cfg.source();
+  src.origin.where = [cfg](std::string_view key) { return cfg.where(key); };
+  return src;
 }
 
 namespace {

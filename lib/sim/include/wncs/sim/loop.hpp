@@ -7,6 +7,7 @@
 /// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
 /// (plus its own dead time).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -53,10 +54,20 @@ struct RunOptions {
 };
 RunOptions run_options(const SimOptions& o);
 
+/// What a design takes from its system file besides the settings: the series by name (the user series
+/// [approx.series.NAME] beside the built-in ones; empty: approx::series_by_name's built-in names) and
+/// where each key is (design::Origin, for messages). make_design sees no Config.
+struct DesignSource {
+  std::function<approx::Approximant(std::string_view name)> series;
+  design::Origin origin;
+};
+/// The DesignSource of a system file: its series and its key locations.
+DesignSource design_source(const Config& cfg);
+
 /// The design these settings describe for `sys`: the one place the recipe lives (the series is
-/// resolved here, once; a user series [approx.series.NAME] needs `series_source`, which also gives the
-/// design its origin for messages). Throws InputError for an unknown series.
-design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source = nullptr);
+/// resolved here, once, through `src.series`; the design's origin is `src.origin`). Throws InputError
+/// for an unknown series.
+design::Design make_design(const System& sys, const SimOptions& o, const DesignSource& src = {});
 
 /// The design settings of a system file, the one recipe: [controller] setpoint of `sys`, then [sim]
 /// over it. A command applies its scenario and flags to the result, then calls make_design.

@@ -15,6 +15,7 @@
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/sysid/fit.hpp"
+#include "wncs/sysid/options.hpp"
 
 namespace wncs::cli {
 namespace {
@@ -28,16 +29,6 @@ sysid::Window parse_window(const std::string& s, std::string_view what) {
   w.stop = parse_number(s.substr(c + 1), what);
   if (!(w.stop > w.start)) throw UsageError(fmt::format("{}: STOP must be > START, got '{}'", what, s));
   return w;
-}
-
-/// A named choice from an option value; a bad name is a usage error.
-template <class F>
-auto choice(const po::variables_map& vm, const char* opt, F parse) {
-  try {
-    return parse(vm[opt].as<std::string>());
-  } catch (const InputError& e) {
-    throw UsageError(fmt::format("--{}: {}", opt, e.what()));
-  }
 }
 
 using render::Field;
@@ -148,16 +139,39 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
                            num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
 }
 
-/// The fit options: the [sysid] table of the system file, then the flags.
+/// A row of the option table as a flag of `desc`.
+void add_flag(po::options_description& desc, const sysid::FitOptionSpec& s) {
+  using Type = sysid::FitOptionSpec::Type;
+  if (s.type == Type::boolean)
+    desc.add_options()(s.flag, s.help);
+  else if (s.type == Type::integer)
+    desc.add_options()(s.flag, po::value<long long>()->value_name(s.value_name), s.help);
+  else
+    desc.add_options()(s.flag, po::value<std::string>()->value_name(s.value_name), s.help);
+}
+
+/// The fit options: the [sysid] table of the system file, then the flags of the option table (a bad
+/// flag value is a usage error; the range is the table's), then the windows.
 sysid::FitOptions fit_options(const po::variables_map& vm, const Config& cfg) {
+  using Type = sysid::FitOptionSpec::Type;
   sysid::FitOptions opt = sysid::fit_options_from_config(cfg);
-  if (vm.count("model")) opt.model = choice(vm, "model", sysid::parse_model);
-  if (vm.count("no-offset")) opt.offset = false;
-  if (vm.count("initial")) opt.initial = choice(vm, "initial", sysid::parse_initial);
-  if (vm.count("algorithm")) opt.algorithm = choice(vm, "algorithm", sysid::parse_algorithm);
-  if (vm.count("restarts")) {
-    opt.restarts = vm["restarts"].as<int>();
-    if (opt.restarts < 0 || opt.restarts > 50) throw UsageError(fmt::format("--restarts must be in [0, 50], got {}", opt.restarts));
+  for (const auto& s : sysid::fit_option_table()) {
+    const std::string name = sysid::flag_name(s);
+    if (name.empty() || !vm.count(name)) continue;
+    try {
+      switch (s.type) {
+        case Type::choice: s.set(opt, vm[name].as<std::string>()); break;
+        case Type::boolean: opt.*s.boolean_member = !(sysid::FitOptions{}.*s.boolean_member); break;  // --no-offset
+        case Type::integer: {
+          const long long v = vm[name].as<long long>();
+          sysid::check_range(s, v, "--" + name);
+          opt.*s.integer_member = static_cast<int>(v);
+          break;
+        }
+      }
+    } catch (const InputError& e) {
+      throw UsageError(s.type == Type::choice ? fmt::format("--{}: {}", name, e.what()) : std::string(e.what()));
+    }
   }
   if (vm.count("estimate")) opt.estimate = parse_window(vm["estimate"].as<std::string>(), "--estimate");
   if (vm.count("validate")) {
@@ -207,21 +221,22 @@ void write_outputs(const po::variables_map& vm, const Parsed& parsed, const sysi
 
 int cmd_sysid_fit(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("data", po::value<std::string>()->value_name("DATA.csv"), "the logged data (CSV with a header)")(
-      "model,m", po::value<std::string>()->value_name("MODEL"),
-      "first-order: K/(s+a);  first-order-delay: K e^{-theta s}/(s+a)  (default: [sysid] model, else first-order)")(
+  const auto table = sysid::fit_option_table();
+  auto table_flag = [&](const char* key) {  // a row of the option table (lib/sysid/options.hpp) as a flag
+    for (const auto& s : table)
+      if (std::string_view(s.key) == key && s.flag) add_flag(desc, s);
+  };
+  desc.add_options()("data", po::value<std::string>()->value_name("DATA.csv"), "the logged data (CSV with a header)");
+  table_flag("model");
+  desc.add_options()(
       "time-col", po::value<std::string>()->default_value("t")->value_name("NAME"), "time column [s]")(
       "input-col", po::value<std::string>()->default_value("u")->value_name("NAME"), "input column (held between samples)")(
       "output-col", po::value<std::string>()->default_value("y")->value_name("NAME"), "measured output column")(
       "estimate", po::value<std::string>()->value_name("START:STOP"), "time window fitted [s] (default: all samples)")(
       "validate", po::value<std::string>()->value_name("START:STOP"), "time window for the validation fit % [s]")(
-      "T", po::value<std::string>()->value_name("SECONDS"), "sampling period of the discrete model (default: [sampling] T)")(
-      "no-offset", "no output offset c (default: y = model output + c, c estimated)")(
-      "initial", po::value<std::string>()->value_name("STATE"),
-      "rest: x(t0) = 0, u = 0 before t0;  steady: in steady state with u(t0)  (default: rest)")(
-      "algorithm", po::value<std::string>()->value_name("ALG"),
-      "lbfgs (NLopt LD_LBFGS, exact gradient) or bobyqa (LN_BOBYQA)  (default: lbfgs)")(
-      "restarts", po::value<int>()->value_name("N"), "extra local searches from perturbed starts (default: 3)")(
+      "T", po::value<std::string>()->value_name("SECONDS"), "sampling period of the discrete model (default: [sampling] T)");
+  for (const char* key : {"offset", "initial", "algorithm", "restarts"}) table_flag(key);
+  desc.add_options()(
       "write-config", po::value<std::string>()->value_name("FILE"),
       "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)");

@@ -3,7 +3,10 @@
 // library's segment-by-segment recurrence), from known K, a, theta, on irregular samples.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <random>
@@ -15,6 +18,7 @@
 #include "wncs/core/system.hpp"
 #include "wncs/sysid/data.hpp"
 #include "wncs/sysid/fit.hpp"
+#include "wncs/sysid/options.hpp"
 
 using namespace wncs;
 using namespace wncs::sysid;
@@ -540,6 +544,39 @@ TEST(Options, SysidTableSetsDefaultsAndRejectsTypos) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("s.toml:2"), std::string::npos) << e.what();
   }
+}
+
+// The option table (issue 10 item 5) is the one place a setting's range lives: the [sysid] reader and
+// the flag check (check_range) accept exactly the table's bounds, and every row's key is a known key.
+TEST(Options, OneTableDrivesTheReaderAndTheFlagCheck) {
+  const auto table = fit_option_table();
+  ASSERT_FALSE(table.empty());
+  for (const auto& s : table) {
+    if (s.type != FitOptionSpec::Type::integer) continue;
+    const auto lo = static_cast<long long>(s.lo), hi = static_cast<long long>(s.hi);
+    auto file = [&](long long v) {
+      return fit_options_from_config(Config::from_string(fmt::format("[sysid]\n{} = {}\n", s.key, v), "t.toml"));
+    };
+    EXPECT_EQ(file(lo).*s.integer_member, lo) << s.key;
+    EXPECT_EQ(file(hi).*s.integer_member, hi) << s.key;
+    EXPECT_THROW(file(lo - 1), InputError) << s.key;
+    EXPECT_THROW(file(hi + 1), InputError) << s.key;
+    EXPECT_NO_THROW(check_range(s, lo, s.key));
+    EXPECT_NO_THROW(check_range(s, hi, s.key));
+    EXPECT_THROW(check_range(s, lo - 1, s.key), InputError);
+    EXPECT_THROW(check_range(s, hi + 1, s.key), InputError);
+  }
+  // restarts: [0, 50] in both (the CLI's --restarts 51 and [sysid] restarts = 51 are refused alike).
+  const auto r = std::find_if(table.begin(), table.end(), [](const FitOptionSpec& s) { return std::string(s.key) == "restarts"; });
+  ASSERT_NE(r, table.end());
+  EXPECT_EQ(r->lo, 0);
+  EXPECT_EQ(r->hi, 50);
+  EXPECT_EQ(flag_name(*r), "restarts");
+  // A choice row parses its names through the library's parser.
+  FitOptions o;
+  table[0].set(o, "first-order-delay");
+  EXPECT_EQ(o.model, Model::first_order_delay);
+  EXPECT_THROW(table[0].set(o, "second"), InputError);
 }
 
 TEST(Fit, ProgrammaticDataIsValidatedToo) {

@@ -41,7 +41,7 @@ void BM_ControllerStep(benchmark::State& st) {
   sim::SimOptions o;
   o.predictor = static_cast<sim::PredictorKind>(st.range(0));
   static wncs_ctrl_config cfg;
-  cfg = sim::runtime_config(paper(), o);
+  cfg = runtime::make_controller_config(sim::make_design(paper(), o)).config;
   wncs_controller ctl;
   wncs_ctrl_init(&ctl, &cfg, 0);
   std::uint32_t t = 0;
@@ -65,7 +65,7 @@ void BM_MonteCarloFig12(benchmark::State& st) {
   sim::SimOptions o = sim::scenario("fig12");
   o.duration = 30;
   for (auto _ : st) {
-    auto r = sim::monte_carlo(paper(), o, 1000, static_cast<unsigned>(st.range(0)));
+    auto r = sim::monte_carlo(sim::make_design(paper(), o), sim::run_options(o), 1000, static_cast<unsigned>(st.range(0)));
     benchmark::DoNotOptimize(r.stable_share);
   }
   st.SetItemsProcessed(st.iterations() * 1000);

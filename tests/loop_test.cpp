@@ -26,6 +26,11 @@ using namespace wncs::loop;
 using wncs::sim::PredictorKind;
 using wncs::sim::SimOptions;
 
+// A run from settings by name (the library takes the Design and RunOptions).
+wncs::sim::SimResult simulate_settings(const System& sys, const SimOptions& o) {
+  return wncs::sim::simulate(wncs::sim::make_design(sys, o), wncs::sim::run_options(o));
+}
+
 System paper() { return system_from_config(Config::builtin_default()); }
 
 SimOptions constant_delay(double rtt, PredictorKind p, double duration = 20.0) {
@@ -89,8 +94,8 @@ TEST(Simulator_ConstantDelay, AgreesWithTheSampledLoopAnalysis) {
   auto m = sampled_loop_margin(sys);
   const int d = m.max_stable_delay_samples;
   // A constant RTT in ((d-1)T, dT] acts as d whole samples (the plant applies drives at its ticks).
-  auto stable = sim::simulate(sys, constant_delay((d - 0.5) * sys.T, PredictorKind::none, 30.0));
-  auto unstable = sim::simulate(sys, constant_delay((d + 0.5) * sys.T, PredictorKind::none, 30.0));
+  auto stable = simulate_settings(sys, constant_delay((d - 0.5) * sys.T, PredictorKind::none, 30.0));
+  auto unstable = simulate_settings(sys, constant_delay((d + 0.5) * sys.T, PredictorKind::none, 30.0));
   EXPECT_TRUE(stable.metrics.stable) << "d = " << d << " p2p " << stable.metrics.tail_peak_to_peak;
   EXPECT_FALSE(unstable.metrics.stable) << "d + 1 = " << d + 1 << " p2p " << unstable.metrics.tail_peak_to_peak;
   EXPECT_TRUE(unstable.metrics.oscillating);
@@ -103,10 +108,10 @@ TEST(Simulator_Predictor, AspSteadyStateErrorVanishesWithConstantDelayBeyondTheM
   // state (otherwise e2 = r - y_d - y would leave an offset y).
   System sys = paper();
   auto m = sampled_loop_margin(sys);
-  auto r = sim::simulate(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::asp, 30.0));
+  auto r = simulate_settings(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::asp, 30.0));
   EXPECT_TRUE(r.metrics.stable);
   EXPECT_LT(std::abs(r.metrics.steady_state_error), 1.0);
-  auto none = sim::simulate(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
+  auto none = simulate_settings(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
   EXPECT_FALSE(none.metrics.stable);
 }
 

@@ -18,6 +18,15 @@ using namespace wncs::sim;
 
 System paper() { return system_from_config(Config::builtin_default()); }
 
+// The tests' settings-by-name calls: the library's API takes a Design and RunOptions only.
+SimResult simulate(const System& sys, const SimOptions& o) { return sim::simulate(make_design(sys, o), run_options(o)); }
+MonteCarloResult monte_carlo(const System& sys, const SimOptions& o, int runs, unsigned threads) {
+  return sim::monte_carlo(make_design(sys, o), run_options(o), runs, threads);
+}
+wncs_ctrl_config runtime_config(const System& sys, const SimOptions& o) {
+  return runtime::make_controller_config(make_design(sys, o)).config;
+}
+
 TEST(Simulator_Seed, IsDeterministicPerSeedAndVariesAcrossSeeds) {
   System sys = paper();
   SimOptions o = scenario("fig12");

@@ -28,7 +28,7 @@ int main(int argc, char** argv) {
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   so.setpoint = sys.pi.setpoint;
   if (argc > 7) so.predictor = sim::predictor_from_name(argv[7]);
-  wncs_ctrl_config cc = sim::runtime_config(sys, so);
+  wncs_ctrl_config cc = runtime::make_controller_config(sim::make_design(sys, so)).config;
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 2 ? std::atof(argv[2]) : 4.0;

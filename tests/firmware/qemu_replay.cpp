@@ -31,7 +31,7 @@ int main(int argc, char** argv) {
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 2 ? std::atof(argv[2]) : 6.0;
-  auto host = codegen::hil::run_host(sys, sim::runtime_config(sys, so), lo);
+  auto host = codegen::hil::run_host(sys, runtime::make_controller_config(sim::make_design(sys, so)).config, lo);
   std::filesystem::create_directories(argv[1]);
   auto q = codegen::hil::replay_on_qemu(fw, host, 20, argv[1]);
   auto fb = codegen::hil::stats(q.feedback_instructions);

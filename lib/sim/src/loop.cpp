@@ -361,23 +361,12 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
 
 }  // namespace
 
-wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt) {
-  return runtime::make_controller_config(make_design(sys, opt)).config;
-}
-
 SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
   Prepared pr = prepare(d, run_opt);
   SimResult r = run(pr, run_opt.seed, run_opt.record, run_opt.record_events);
   if (r.runtime_status != 0)
     throw InputError(runtime_rejection(r.runtime_status));
   return r;
-}
-
-SimResult simulate(const System& sys, const SimOptions& opt) { return simulate(make_design(sys, opt), run_options(opt)); }
-
-MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads) {
-  if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
-  return monte_carlo(make_design(sys, opt), run_options(opt), runs, threads);
 }
 
 double percentile(std::vector<double> v, double p) {

@@ -131,15 +131,10 @@ struct SimResult {
   int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
 };
 
-/// The runtime's configuration for a System and options (built-in series only):
-/// runtime::make_controller_config(make_design(sys, opt)).config (wncs/runtime/adaptor.hpp).
-wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
 using runtime::tau_table;
 
 /// Simulate one run (deterministic for a given seed). Throws InputError for invalid options.
 SimResult simulate(const design::Design& d, const RunOptions& run);
-/// simulate(make_design(sys, opt), run_options(opt)) (built-in series only).
-SimResult simulate(const System& sys, const SimOptions& opt);
 
 /// Median / p95 of one metric over runs.
 struct Distribution {
@@ -157,8 +152,6 @@ struct MonteCarloResult {
 /// `runs` independent runs, run i seeded with mix_seed(run.seed, i), spread over `threads` std::threads
 /// (0 = hardware concurrency). The result does not depend on the thread count. runs in [1, 1e6].
 MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0);
-/// monte_carlo(make_design(sys, opt), run_options(opt), ...) (built-in series only).
-MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
 
 /// Nearest-rank percentile p in [0, 100] of a sample (sorted copy); NaN for an empty sample.
 double percentile(std::vector<double> v, double p);

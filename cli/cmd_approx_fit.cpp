@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/approx/compare.hpp"
@@ -33,6 +34,125 @@ std::string poly_text(const Poly& p) {
     else s += fmt::format(" {} {} x{}", c < 0 ? "-" : "+", render::num(std::abs(c), 10), k > 1 ? fmt::format("^{}", k) : "");
   }
   return s;
+}
+
+}  // namespace
+
+namespace {
+
+using render::Field;
+using render::Fields;
+
+struct FitArgs {
+  approx::FitOptions opt;
+  std::vector<double> taus;
+  double plot_tau = 1.0;
+};
+
+FitArgs fit_args(const po::variables_map& vm) {
+  FitArgs f;
+  approx::FitOptions& opt = f.opt;
+  if (vm.count("general")) {
+    if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
+    const auto w = parse_word_list(vm["general"].as<std::string>());
+    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", vm["general"].as<std::string>()));
+    opt.all_pass = false;
+    opt.n = parse_order(w[1], "--general N", 1, 6);
+    opt.m = parse_order(w[0], "--general M", 0, opt.n);
+  } else {
+    opt.n = parse_order(vm["order"].as<std::string>(), "--order", 1, 6);
+    opt.m = opt.n;
+  }
+  f.taus = parse_number_list(vm["tau"].as<std::string>(), "--tau");
+  for (double t : f.taus)
+    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
+  f.plot_tau = parse_number(vm["plot-tau"].as<std::string>(), "--plot-tau");
+  if (!(f.plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", f.plot_tau));
+  return f;
+}
+
+/// One series of the comparison (the fit, then Table 2) at tau = 1 and at each --tau: JSON {name,
+/// ise_tau1, ratio_to_fit}; CSV the same plus one ise_tau_<tau> column per delay. Missing: null / empty.
+Fields comparison_fields(const approx::Approximant& a, const approx::IseResult& e, double fit_ise,
+                         const std::vector<double>& taus) {
+  std::optional<double> ratio;
+  if (e.value) ratio = *e.value / fit_ise;
+  Fields f{render::text_only("series", a.name), render::json_only("name", a.name),
+           render::number("ise_tau1", "s", e.value, 10), render::number("ratio_to_fit", "", ratio, 6)};
+  for (double t : taus)
+    f.push_back(render::text_only(fmt::format("ise_tau_{}", render::num(t)),
+                                  render::number("", "s", approx::ise(a, t).value, 10).text));
+  return f;
+}
+
+using Comparison = std::vector<std::pair<approx::Approximant, approx::IseResult>>;
+
+void print_fit_json(const FitArgs& f, const approx::FitResult& r, const approx::Analysis& an,
+                    const approx::Approximant& start, const Comparison& cmp) {
+  const auto& opt = f.opt;
+  nlohmann::ordered_json ise = nlohmann::ordered_json::array();
+  for (double t : f.taus) ise.push_back({{"tau", t}, {"value", *approx::ise(r.approximant, t).value}});
+  nlohmann::json poles = nlohmann::json::array();
+  for (const auto& p : an.poles) poles.push_back({p.real(), p.imag()});
+  nlohmann::ordered_json comparison = nlohmann::ordered_json::array();
+  for (const auto& [a, e] : cmp) comparison.push_back(render::to_json(comparison_fields(a, e, r.ise, {})));
+  Fields top{render::json_only("name", r.approximant.name),
+             render::json_only("form", opt.all_pass ? "allpass" : "general"),
+             render::json_only("m", r.approximant.num.degree()),
+             render::json_only("n", r.approximant.den.degree()),
+             render::json_only("num", r.approximant.num.c),
+             render::json_only("den", r.approximant.den.c)};
+  if (opt.all_pass && opt.n == 2) top.push_back(render::json_only("coefficients", {{"a", r.params[0]}, {"b", r.params[1]}}));
+  for (auto&& x : {render::json_only("ise_tau1", r.ise), render::json_only("ise", ise),
+                   render::json_only("start", start.name), render::json_only("start_ise_tau1", r.start_ise),
+                   render::json_only("status", termination_name(r.status)),
+                   render::json_only("evaluations", r.evaluations), render::json_only("restarts", r.restarts),
+                   render::json_only("gradient_norm", r.gradient_norm),
+                   render::json_only("stable", an.stability == approx::Stability::stable),
+                   render::json_only("poles_x", poles), render::json_only("comparison", comparison)})
+    top.push_back(x);
+  std::cout << render::to_json(top).dump(2) << "\n";
+}
+
+void print_fit_csv(const FitArgs& f, const approx::FitResult& r, const Comparison& cmp) {
+  std::vector<Fields> records;
+  for (const auto& [a, e] : cmp) records.push_back(comparison_fields(a, e, r.ise, f.taus));
+  render::print_csv(std::cout, records);
+}
+
+void print_fit_table(const FitArgs& f, const approx::FitResult& r, const approx::Analysis& an,
+                     const approx::Approximant& start, const Comparison& cmp) {
+  const auto& opt = f.opt;
+  std::cout << fmt::format("{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
+                           opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
+  std::cout << "  num(x) = " << poly_text(r.approximant.num) << "\n";
+  std::cout << "  den(x) = " << poly_text(r.approximant.den) << "\n";
+  if (opt.all_pass && opt.n == 2)
+    std::cout << fmt::format("  a = {}, b = {}   (Table 2's DFR: a = 0.49, b = 0.0954; Pade: 0.5, 1/12)\n",
+                             render::num(r.params[0], 8), render::num(r.params[1], 8));
+  std::cout << fmt::format("  ISE(tau) = {} * tau   (start {}: {} * tau)\n", render::num(r.ise, 8), start.name,
+                           render::num(r.start_ise, 8));
+  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", termination_name(r.status),
+                           r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
+  std::cout << fmt::format("  poles (x): ");
+  for (std::size_t i = 0; i < an.poles.size(); ++i)
+    std::cout << (i ? ", " : "") << fmt::format("{}{:+.6g}j", render::num(an.poles[i].real(), 6), an.poles[i].imag());
+  std::cout << fmt::format("   ({})\n\n", approx::to_string(an.stability));
+  std::vector<std::string> head{"series", "ISE(1)", "vs fit"};
+  for (double t : f.taus) head.push_back(fmt::format("tau={}", render::num(t)));
+  render::Table table(head);
+  for (const auto& [a, e] : cmp) {
+    std::vector<std::string> row{a.name, e.value ? render::num(*e.value, 6) : "none",
+                                 e.value ? fmt::format("{:+.1f}%", (*e.value / r.ise - 1) * 100) : "-"};
+    for (double t : f.taus) {
+      const approx::IseResult v = approx::ise(a, t);
+      row.push_back(v.value ? render::num(*v.value, 5) : "none");
+    }
+    table.add(row);
+  }
+  table.print(std::cout);
+  std::cout << fmt::format("\nuse it as: --series {}   (none = no infinite-horizon ISE: marginally stable)\n",
+                           r.approximant.name);
 }
 
 }  // namespace
@@ -64,116 +184,28 @@ int cmd_approx_fit(const Args& args) {
       "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
-  approx::FitOptions opt;
-  if (vm.count("general")) {
-    if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
-    const auto w = parse_word_list(vm["general"].as<std::string>());
-    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", vm["general"].as<std::string>()));
-    opt.all_pass = false;
-    opt.n = parse_order(w[1], "--general N", 1, 6);
-    opt.m = parse_order(w[0], "--general M", 0, opt.n);
-  } else {
-    opt.n = parse_order(vm["order"].as<std::string>(), "--order", 1, 6);
-    opt.m = opt.n;
-  }
-  const std::vector<double> taus = parse_number_list(vm["tau"].as<std::string>(), "--tau");
-  for (double t : taus)
-    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
-  const double plot_tau = parse_number(vm["plot-tau"].as<std::string>(), "--plot-tau");
-  if (!(plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", plot_tau));
-
-  const approx::FitResult r = approx::fit(opt);
+  const FitArgs f = fit_args(vm);
+  const approx::FitResult r = approx::fit(f.opt);
   const approx::Analysis an = approx::analyse(r.approximant);
   // How it compares: the fit and every Table 2 series at tau = 1 (exact ISE; ISE(tau) = tau ISE(1)).
-  std::vector<std::pair<approx::Approximant, approx::IseResult>> cmp;
+  Comparison cmp;
   cmp.emplace_back(r.approximant, approx::ise(r.approximant, 1.0));
   for (const auto& a : approx::table2()) cmp.emplace_back(a, approx::ise(a, 1.0));
-  const approx::Approximant start = approx::pade(opt.all_pass ? opt.n : opt.m, opt.n);
+  const approx::Approximant start = approx::pade(f.opt.all_pass ? f.opt.n : f.opt.m, f.opt.n);
 
   if (vm.count("plot")) {
     std::vector<approx::Approximant> s{r.approximant, start};
     for (const auto& a : approx::table2())
       if (a.name == "dfr" || a.name == "product") s.push_back(a);
-    render::plot(approx_plot_panels(s, plot_tau), vm["plot"].as<std::string>());
+    render::plot(approx_plot_panels(s, f.plot_tau), vm["plot"].as<std::string>());
     std::cerr << "wrote " << vm["plot"].as<std::string>() << "\n";
   }
-
-  if (parsed->format == Format::json) {
-    nlohmann::ordered_json j;
-    j["name"] = r.approximant.name;
-    j["form"] = opt.all_pass ? "allpass" : "general";
-    j["m"] = r.approximant.num.degree();
-    j["n"] = r.approximant.den.degree();
-    j["num"] = r.approximant.num.c;
-    j["den"] = r.approximant.den.c;
-    if (opt.all_pass && opt.n == 2) j["coefficients"] = {{"a", r.params[0]}, {"b", r.params[1]}};
-    j["ise_tau1"] = r.ise;
-    j["ise"] = nlohmann::json::array();
-    for (double t : taus) j["ise"].push_back({{"tau", t}, {"value", *approx::ise(r.approximant, t).value}});
-    j["start"] = start.name;
-    j["start_ise_tau1"] = r.start_ise;
-    j["status"] = termination_name(r.status);
-    j["evaluations"] = r.evaluations;
-    j["restarts"] = r.restarts;
-    j["gradient_norm"] = r.gradient_norm;
-    j["stable"] = an.stability == approx::Stability::stable;
-    nlohmann::json poles = nlohmann::json::array();
-    for (const auto& p : an.poles) poles.push_back({p.real(), p.imag()});
-    j["poles_x"] = poles;
-    j["comparison"] = nlohmann::json::array();
-    for (const auto& [a, e] : cmp)
-      j["comparison"].push_back({{"name", a.name},
-                                 {"ise_tau1", e.value ? nlohmann::json(*e.value) : nlohmann::json(nullptr)},
-                                 {"ratio_to_fit", e.value ? nlohmann::json(*e.value / r.ise) : nlohmann::json(nullptr)}});
-    std::cout << j.dump(2) << "\n";
-    return 0;
-  }
-  if (parsed->format == Format::csv) {
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& [a, e] : cmp) {
-      std::vector<std::string> row{a.name, e.value ? render::num(*e.value, 10) : "-",
-                                   e.value ? render::num(*e.value / r.ise, 6) : "-"};
-      for (double t : taus) {
-        const approx::IseResult v = approx::ise(a, t);
-        row.push_back(v.value ? render::num(*v.value, 10) : "-");
-      }
-      rows.push_back(row);
-    }
-    std::vector<std::string> head{"series", "ise_tau1", "ratio_to_fit"};
-    for (double t : taus) head.push_back(fmt::format("ise_tau_{}", render::num(t)));
-    render::print_csv(std::cout, head, rows);
-    return 0;
-  }
-  std::cout << fmt::format("{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
-                           opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
-  std::cout << "  num(x) = " << poly_text(r.approximant.num) << "\n";
-  std::cout << "  den(x) = " << poly_text(r.approximant.den) << "\n";
-  if (opt.all_pass && opt.n == 2)
-    std::cout << fmt::format("  a = {}, b = {}   (Table 2's DFR: a = 0.49, b = 0.0954; Pade: 0.5, 1/12)\n",
-                             render::num(r.params[0], 8), render::num(r.params[1], 8));
-  std::cout << fmt::format("  ISE(tau) = {} * tau   (start {}: {} * tau)\n", render::num(r.ise, 8), start.name,
-                           render::num(r.start_ise, 8));
-  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", termination_name(r.status),
-                           r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
-  std::cout << fmt::format("  poles (x): ");
-  for (std::size_t i = 0; i < an.poles.size(); ++i)
-    std::cout << (i ? ", " : "") << fmt::format("{}{:+.6g}j", render::num(an.poles[i].real(), 6), an.poles[i].imag());
-  std::cout << fmt::format("   ({})\n\n", approx::to_string(an.stability));
-  std::vector<std::string> head{"series", "ISE(1)", "vs fit"};
-  for (double t : taus) head.push_back(fmt::format("tau={}", render::num(t)));
-  render::Table table(head);
-  for (const auto& [a, e] : cmp) {
-    std::vector<std::string> row{a.name, e.value ? render::num(*e.value, 6) : "none",
-                                 e.value ? fmt::format("{:+.1f}%", (*e.value / r.ise - 1) * 100) : "-"};
-    for (double t : taus) {
-      const approx::IseResult v = approx::ise(a, t);
-      row.push_back(v.value ? render::num(*v.value, 5) : "none");
-    }
-    table.add(row);
-  }
-  table.print(std::cout);
-  std::cout << fmt::format("\nuse it as: --series {}   (none = no infinite-horizon ISE: marginally stable)\n",
-                           r.approximant.name);
+  if (parsed->format == Format::json)
+    print_fit_json(f, r, an, start, cmp);
+  else if (parsed->format == Format::csv)
+    print_fit_csv(f, r, cmp);
+  else
+    print_fit_table(f, r, an, start, cmp);
   return 0;
 }
 

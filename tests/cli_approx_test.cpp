@@ -1,5 +1,6 @@
 // wncs approx compare|fit: JSON contract, agreement with the library, bad input, help, plots.
 #include <algorithm>
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -82,6 +83,24 @@ TEST(Cli_Approx, CompareFiniteHorizonTableAndCsv) {
   const std::string row = m.out.substr(ise2 + 1, m.out.find('\n', ise2 + 1) - ise2 - 1);
   EXPECT_EQ(std::count(row.begin(), row.end(), ','), 10) << row;
   EXPECT_EQ(row.substr(row.size() - 1), ",") << row;  // paper_rank: empty
+}
+
+TEST(Cli_Approx, FitCsvLeavesMissingValuesEmpty) {
+  // Marshall has no infinite-horizon ISE: its fields are empty (not "-"); the fit's own ratio is 1.
+  auto c = run_wncs({"approx", "fit", "--tau", "1", "--format", "csv"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(c.out.rfind("series,ise_tau1,ratio_to_fit,ise_tau_1\n", 0), 0u) << c.out;
+  EXPECT_NE(c.out.find("\nmarshall,,,\n"), std::string::npos) << c.out;
+  // The fit's row: ISE(1) twice (ise_tau1 and the tau = 1 column, ISE(tau) = tau ISE(1)), ratio 1.
+  const auto at = c.out.find("\nise2,");
+  ASSERT_NE(at, std::string::npos) << c.out;
+  std::vector<std::string> cells;
+  std::stringstream row(c.out.substr(at + 1, c.out.find('\n', at + 1) - at - 1));
+  for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 4u) << c.out;
+  EXPECT_EQ(cells[1], cells[3]);
+  EXPECT_EQ(cells[2], "1");
+  EXPECT_EQ(c.out.find('-'), std::string::npos) << c.out;
 }
 
 TEST(Cli_Approx, FitBeatsTable2AndIsUsableAsASeries) {

@@ -25,6 +25,7 @@ CASES = [
     ("analyze loop", ["analyze", "loop", "--format", "csv"], None),
     ("approx compare", ["approx", "compare", "--tau", "0.5", "--format", "csv"], None),
     ("approx compare ise2", ["approx", "compare", "--series", "dfr,marshall,ise2", "--tau", "1", "--format", "csv"], None),
+    ("approx fit", ["approx", "fit", "--tau", "0.24,1", "--format", "csv"], None),
     ("discretize plant", ["discretize", "plant", "--method", "all", "--format", "csv"], None),
     ("discretize predictor", ["discretize", "predictor", "--format", "csv"], None),
     ("simulate", ["simulate", "--scenario", "fig12", "--format", "csv"], None),

@@ -24,14 +24,14 @@ int main(int argc, char** argv) {
   fo.target = codegen::Target::due;
   sim::SimOptions settings = sim::design_settings(cfg, sys);
   if (argc > 3) settings.predictor = sim::predictor_from_name(argv[3]);
-  codegen::Firmware fw = codegen::generate(sim::make_design(sys, settings, &cfg), fo);
+  codegen::Firmware fw = codegen::generate(sim::make_design(sys, settings, sim::design_source(cfg)), fo);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   if (argc > 3) so.predictor = sim::predictor_from_name(argv[3]);
   so.setpoint = sys.pi.setpoint;
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 2 ? std::atof(argv[2]) : 6.0;
-  auto host = codegen::hil::run_host(sys, sim::runtime_config(sys, so), lo);
+  auto host = codegen::hil::run_host(sys, runtime::make_controller_config(sim::make_design(sys, so)).config, lo);
   std::filesystem::create_directories(argv[1]);
   auto q = codegen::hil::replay_on_qemu(fw, host, 20, argv[1]);
   auto fb = codegen::hil::stats(q.feedback_instructions);

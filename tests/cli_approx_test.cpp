@@ -1,4 +1,6 @@
 // wncs approx compare|fit: JSON contract, agreement with the library, bad input, help, plots.
+#include <algorithm>
+#include <sstream>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -70,6 +72,35 @@ TEST(Cli_Approx, CompareFiniteHorizonTableAndCsv) {
   ASSERT_EQ(c.exit_code, 0) << c.err;
   EXPECT_EQ(wncs::test::count_lines(c.out), 1 + 6 * 2);
   EXPECT_EQ(c.out.rfind("series,stability,tau,ise", 0), 0u);
+  // A missing value is an empty CSV field, not "-": Marshall has no infinite-horizon ISE (its ise field is
+  // empty, its finite_horizon_ise filled), ise2 is not in Table 3 (paper, ratio, paper_average, paper_rank empty).
+  auto m = run_wncs({"approx", "compare", "--format", "csv", "--tau", "1", "--series", "marshall,ise2"});
+  ASSERT_EQ(m.exit_code, 0) << m.err;
+  EXPECT_EQ(m.out.find(",-"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("\nmarshall,marginal,1,,4"), std::string::npos) << m.out;
+  const auto ise2 = m.out.find("\nise2,stable,1,0.1");
+  ASSERT_NE(ise2, std::string::npos) << m.out;
+  const std::string row = m.out.substr(ise2 + 1, m.out.find('\n', ise2 + 1) - ise2 - 1);
+  EXPECT_EQ(std::count(row.begin(), row.end(), ','), 10) << row;
+  EXPECT_EQ(row.substr(row.size() - 1), ",") << row;  // paper_rank: empty
+}
+
+TEST(Cli_Approx, FitCsvLeavesMissingValuesEmpty) {
+  // Marshall has no infinite-horizon ISE: its fields are empty (not "-"); the fit's own ratio is 1.
+  auto c = run_wncs({"approx", "fit", "--tau", "1", "--format", "csv"});
+  ASSERT_EQ(c.exit_code, 0) << c.err;
+  EXPECT_EQ(c.out.rfind("series,ise_tau1,ratio_to_fit,ise_tau_1\n", 0), 0u) << c.out;
+  EXPECT_NE(c.out.find("\nmarshall,,,\n"), std::string::npos) << c.out;
+  // The fit's row: ISE(1) twice (ise_tau1 and the tau = 1 column, ISE(tau) = tau ISE(1)), ratio 1.
+  const auto at = c.out.find("\nise2,");
+  ASSERT_NE(at, std::string::npos) << c.out;
+  std::vector<std::string> cells;
+  std::stringstream row(c.out.substr(at + 1, c.out.find('\n', at + 1) - at - 1));
+  for (std::string cell; std::getline(row, cell, ',');) cells.push_back(cell);
+  ASSERT_EQ(cells.size(), 4u) << c.out;
+  EXPECT_EQ(cells[1], cells[3]);
+  EXPECT_EQ(cells[2], "1");
+  EXPECT_EQ(c.out.find('-'), std::string::npos) << c.out;
 }
 
 TEST(Cli_Approx, FitBeatsTable2AndIsUsableAsASeries) {

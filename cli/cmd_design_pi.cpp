@@ -165,7 +165,7 @@ int cmd_design_pi(const Args& args) {
   if (t.max_evals < 4) throw InputError("--max-evals must be >= 4");
   t.runs = positive_int(vm, "iae-runs", t.runs, 100000);
   const int runs = positive_int(vm, "runs", 200, 1000000);
-  const design::Design d = sim::make_design(sys, o, &cfg);
+  const design::Design d = sim::make_design(sys, o, sim::design_source(cfg));
   t.sim = d;
 
   const tune::TuneResult r = tune::tune_pi(sys, t);

@@ -87,7 +87,7 @@ TEST(TunePi_Cost, DesignedCostIsALocalMinimumAndBeatsThePapersGainsInSimulatedIa
     s.pi.kp = kp;
     s.pi.ki = ki;
     so.record = false;
-    return sim::monte_carlo(s, so, 200);
+    return sim::monte_carlo(sim::make_design(s, so), sim::run_options(so), 200);
   };
   const auto ref = mc(r.reference.kp, r.reference.ki), des = mc(r.designed.kp, r.designed.ki);
   EXPECT_LT(des.iae.median, ref.iae.median) << "designed " << des.iae.median << " paper " << ref.iae.median;

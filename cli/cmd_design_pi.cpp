@@ -73,7 +73,9 @@ int cmd_design_pi(const Args& args) {
       "max-evals", po::value<int>()->value_name("N"), "evaluations per start (default: 40)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "seed of the random starts and of every simulation (default: 1)")(
       "runs", po::value<int>()->value_name("N"), "runs of the simulate check of both gain pairs, same seeds (default: 200)")(
-      "iae-runs", po::value<int>()->value_name("N"), "iae: runs per evaluation, common random numbers (default: 40)")(
+      "iae-runs", po::value<int>()->value_name("N"), "iae and --max-overshoot: runs per evaluation, common random numbers (default: 40)")(
+      "max-overshoot", po::value<std::string>()->value_name("PERCENT"),
+      "requirement for any objective: the median overshoot of --iae-runs simulations <= PERCENT")(
       "write-config", po::value<std::string>()->value_name("FILE"),
       "write the system file (--config, or the paper's) with the designed [controller] kp and ki");
   auto parsed = parse(
@@ -89,7 +91,8 @@ int cmd_design_pi(const Args& args) {
       "                --delay), subject to mean-square stability;\n"
       "  iae           minimise the median IAE of --iae-runs simulations of the full loop (clamps, estimator),\n"
       "                the same seeds for every candidate.\n"
-      "Constraints: the gain bounds and the drive range (the step's first drive Kp r <= drive_max).\n"
+      "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max) and, with\n"
+      "--max-overshoot, the median overshoot of --iae-runs simulations.\n"
       "The report puts the reference (system file's, by default the paper's) gains and the designed ones side\n"
       "by side: largest stable constant delay, nominal cost, mean-square spectral radius and J under --delay,\n"
       "and a check by `simulate --runs N` with the same seeds (IAE, overshoot and settling medians).\n"
@@ -164,6 +167,11 @@ int cmd_design_pi(const Args& args) {
   t.max_evals = positive_int(vm, "max-evals", t.max_evals, 10000);
   if (t.max_evals < 4) throw InputError("--max-evals must be >= 4");
   t.runs = positive_int(vm, "iae-runs", t.runs, 100000);
+  if (vm.count("max-overshoot")) {
+    t.max_overshoot = parse_number(vm["max-overshoot"].as<std::string>(), "--max-overshoot");
+    if (!(t.max_overshoot > 0 && t.max_overshoot <= 1e6))
+      throw InputError(fmt::format("--max-overshoot must be a percentage > 0, got {}", t.max_overshoot));
+  }
   const int runs = positive_int(vm, "runs", 200, 1000000);
   const design::Design d = sim::make_design(sys, o, sim::design_source(cfg));
   t.sim = d;
@@ -173,7 +181,8 @@ int cmd_design_pi(const Args& args) {
     std::cerr << fmt::format("wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
                              num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
                              tune::objective_name(t.objective),
-                             t.objective == tune::Objective::cost ? "mean-square stable under the delay"
+                             t.max_overshoot > 0 ? "with the overshoot requirement"
+                             : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
                              : t.objective == tune::Objective::iae ? "stable in every run"
                                                                    : "stable at round trip 0, nominal cost kept",
                              r.evaluations);
@@ -244,11 +253,12 @@ int cmd_design_pi(const Args& args) {
                            has_series ? " (" + o.series + ")" : "", have_delay ? ", delay " + sim::describe(o.network) : "",
                            tune::objective_name(t.objective));
   std::cout << fmt::format("{}; {} evaluations, last start {}\n", r.algorithm, r.evaluations, r.termination);
-  std::cout << fmt::format("constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}\n\n", num(t.kp_min),
+  std::cout << fmt::format("constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}\n\n", num(t.kp_min),
                            num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(t.ki_min), num(t.ki_max),
                            t.objective == tune::Objective::delay_margin
                                ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))
-                               : "");
+                               : "",
+                           t.max_overshoot > 0 ? fmt::format(", simulated overshoot median <= {} %", num(t.max_overshoot)) : "");
   render::Table tb({"figure", "reference gains", "designed gains"});
   auto row = [&](const std::string& name, const std::string& a, const std::string& b) { tb.add({name, a, b}); };
   row("Kp", num(r.reference.kp, 6), num(r.designed.kp, 6));

@@ -93,6 +93,38 @@ TEST(TunePi_Cost, DesignedCostIsALocalMinimumAndBeatsThePapersGainsInSimulatedIa
   EXPECT_LT(des.iae.median, ref.iae.median) << "designed " << des.iae.median << " paper " << ref.iae.median;
 }
 
+TEST(TunePi_MaxOvershoot, TheDesignedGainsMeetTheOvershootRequirementInTheirOwnRuns) {
+  // iae with --max-overshoot 5 under fig10's delays without predictor: the paper's gains overshoot ~27 %.
+  const System sys = paper();
+  sim::SimOptions so;
+  so.predictor = sim::PredictorKind::none;
+  so.network = sim::parse_delay_spec("uniform:0.03:0.13");
+  tune::TuneOptions o;
+  o.objective = tune::Objective::iae;
+  o.loop.predictor = loop::Predictor::none;
+  o.sim = sim::make_design(sys, so);
+  o.max_overshoot = 5;
+  o.runs = 30;
+  o.starts = 2;
+  o.max_evals = 30;
+  const auto r = tune::tune_pi(sys, o);
+  ASSERT_TRUE(r.feasible);
+  // The same 30 runs (seed 1) of the full loop, computed here: median overshoot within the requirement.
+  auto runs = [&](double kp, double ki) {
+    design::Design d = *o.sim;
+    d.system.pi.kp = kp;
+    d.system.pi.ki = ki;
+    sim::RunOptions run;
+    run.record = false;
+    return sim::monte_carlo(d, run, 30);
+  };
+  const auto des = runs(r.designed.kp, r.designed.ki), ref = runs(sys.pi.kp, sys.pi.ki);
+  EXPECT_LE(des.overshoot_percent.median, 5.0);
+  EXPECT_GT(ref.overshoot_percent.median, 5.0);
+  EXPECT_NEAR(r.designed.objective, des.iae.median, 1e-9 * des.iae.median);  // the objective is that median
+  EXPECT_EQ(des.stable_share, 1.0);
+}
+
 TEST(TunePi_Infeasible, NoStabilisingGainInTheBoundsIsReported) {
   const System sys = paper();
   tune::TuneOptions o;

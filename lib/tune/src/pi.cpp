@@ -53,6 +53,18 @@ double objective_value(Context& c, double kp, double ki) {
   const System s = with_gains(*c.sys, kp, ki);
   ++c.evals;
   try {
+    if (o.max_overshoot > 0) {
+      // The overshoot requirement, by simulation of the full loop (the same seeds for every candidate).
+      design::Design d = *o.sim;
+      d.system.pi.kp = kp;
+      d.system.pi.ki = ki;
+      sim::RunOptions run;
+      run.duration = o.duration;
+      run.seed = o.seed;
+      run.record = false;
+      const double ov = sim::monte_carlo(d, run, o.runs).overshoot_percent.median;
+      if (ov > o.max_overshoot) return kInfeasible * (1 + ov / o.max_overshoot);
+    }
     const loop::LoopModel m(s, o.loop);
     switch (o.objective) {
       case Objective::delay_margin: {
@@ -168,7 +180,8 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
     throw InputError(fmt::format("gain bounds must satisfy 0 < min <= max (finite): Kp in [{}, {}], Ki in [{}, {}]", opt.kp_min,
                                  opt.kp_max, opt.ki_min, opt.ki_max));
   if (opt.objective == Objective::cost && !opt.delay) throw InputError("--objective cost needs --delay DIST");
-  if (opt.objective == Objective::iae && !opt.sim) throw InputError("--objective iae needs the simulated design");
+  if ((opt.objective == Objective::iae || opt.max_overshoot > 0) && !opt.sim)
+    throw InputError("--objective iae and --max-overshoot need the simulated design");
   if (opt.starts < 1 || opt.max_evals < 4) throw InputError("tuning needs >= 1 start and >= 4 evaluations per start");
   if (!(opt.setpoint != 0) || !std::isfinite(opt.setpoint)) throw InputError("the step r must be finite and nonzero");
   TuneResult res;

@@ -46,6 +46,9 @@ struct TuneOptions {
   std::uint64_t seed = 1;                 ///< random starts; the iae objective's runs
   int runs = 40;                          ///< iae: Monte Carlo runs per evaluation
   double duration = 20.0;                 ///< iae: s per run
+  /// When > 0: the median overshoot [%] of `runs` simulations (the iae objective's runs, the same seeds)
+  /// must not exceed it, for any objective (needs `sim`).
+  double max_overshoot = 0.0;
 };
 
 /// Every figure of one pair of gains.

@@ -263,7 +263,7 @@ int cmd_sysid_fit(const Args& args) {
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");
   const Config cfg = load_config(*parsed);
-  const sysid::FitOptions opt = fit_options(vm, cfg);
+  sysid::FitOptions opt = fit_options(vm, cfg);
   const System sys = system_from_config(cfg);
   const double T = vm.count("T") ? parse_number(vm["T"].as<std::string>(), "--T") : sys.T;
   if (!(T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", T));

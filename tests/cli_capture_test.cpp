@@ -93,6 +93,22 @@ pid_t spawn(const std::vector<std::string>& args, const std::string& out, const 
   return pid;
 }
 
+/// Waits (at most `seconds`) until process `pid` holds `path` open (its /proc/PID/fd links): a loaded machine
+/// can take longer than any fixed sleep to start wncs and open the port.
+bool wait_until_open(pid_t pid, const std::string& path, double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd/";
+  while (std::chrono::steady_clock::now() < until) {
+    for (int fd = 0; fd < 64; ++fd) {
+      char buf[512];
+      const ssize_t n = ::readlink((fd_dir + std::to_string(fd)).c_str(), buf, sizeof buf - 1);
+      if (n > 0 && std::string(buf, static_cast<std::size_t>(n)) == path) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
+}
+
 std::string slurp(const std::string& p) {
   std::ifstream in(p);
   std::stringstream ss;
@@ -180,9 +196,12 @@ TEST(Cli_Capture, EventLogReplaysTheLinkDelayThroughTheEstimator) {
   Pty pty;
   ASSERT_GE(pty.slave, 0);
   const std::string dir = wncs::test::temp_dir();
-  const pid_t pid = spawn({"capture", "--port", pty.name, "--duration", "1.6", "--events", dir + "/log.csv"},
+  // Ended by Ctrl-C after the last frame (a fixed --duration raced the writes on a loaded machine: frames
+  // buffered before wncs opened the port carried arrival stamps 0 ms apart); --duration only bounds it.
+  const pid_t pid = spawn({"capture", "--port", pty.name, "--duration", "60", "--events", dir + "/log.csv"},
                           dir + "/out", dir + "/err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // wncs has opened the port
+  ASSERT_TRUE(wait_until_open(pid, pty.name, 20.0)) << "wncs capture did not open " << pty.name;
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));  // past open(): termios set up, reading
   for (int k = 0; k < 20; ++k) {
     const auto d = encode({kDrive, static_cast<std::uint16_t>(k), kNoAck, 100});
     pty.write({d.begin(), d.end()});
@@ -191,6 +210,8 @@ TEST(Cli_Capture, EventLogReplaysTheLinkDelayThroughTheEstimator) {
     pty.write({y.begin(), y.end()});
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the last frames read and logged
+  ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);
   ASSERT_TRUE(WIFEXITED(status));
@@ -218,7 +239,8 @@ TEST(Cli_Capture, CtrlCEndsTheCaptureWithTheFileComplete) {
   const auto stream = motor_stream(100, corrupted);
   pty.write(stream);
   const pid_t pid = spawn({"capture", "--port", pty.name, "--out", dir + "/run.csv"}, dir + "/out", dir + "/err");
-  std::this_thread::sleep_for(std::chrono::milliseconds(800));
+  ASSERT_TRUE(wait_until_open(pid, pty.name, 20.0)) << "wncs capture did not open " << pty.name;
+  std::this_thread::sleep_for(std::chrono::milliseconds(800));  // the buffered frames read
   ::kill(pid, SIGINT);
   int status = 0;
   ASSERT_EQ(::waitpid(pid, &status, 0), pid);

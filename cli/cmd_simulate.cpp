@@ -22,7 +22,7 @@ namespace {
 
 nlohmann::ordered_json dist_json(const sim::Distribution& d) {
   auto v = [](double x) { return std::isfinite(x) ? nlohmann::ordered_json(x) : nlohmann::ordered_json(nullptr); };
-  return {{"median", v(d.median)}, {"p95", v(d.p95)}, {"min", v(d.min)}, {"max", v(d.max)}};
+  return {{"median", v(d.median)}, {"p95", v(d.p95)}, {"min", v(d.min)}, {"max", v(d.max)}, {"runs", d.count}};
 }
 
 std::string write_series_csv(const sim::Trace& tr) {
@@ -160,7 +160,7 @@ int cmd_simulate(const Args& args) {
       "duration", po::value<std::string>()->value_name("S"), "simulated time [s], (0, 3600] (default: 20)")(
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
       "settling-band", po::value<double>()->default_value(0.02)->value_name("B"),
-      "step info of the single run (MATLAB stepinfo): settling band, a fraction of the step, in (0, 1)")(
+      "step info (MATLAB stepinfo) of the run and of each Monte Carlo run: settling band, a fraction of the step, in (0, 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
       "threads", po::value<int>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
@@ -182,9 +182,10 @@ int cmd_simulate(const Args& args) {
       "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
       "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
       "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
-      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info of the single run as\n"
-      "MATLAB's stepinfo defines it (JSON step_info): rise time 10-90 %, settling time in --settling-band\n"
-      "(default 2 % of the step), overshoot, undershoot, peak and peak time, steady-state error r - y_final.\n"
+      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info as MATLAB's stepinfo\n"
+      "defines it (JSON step_info; Monte Carlo: the step_* rows, over the runs where each is defined): rise\n"
+      "time 10-90 %, settling time in --settling-band (default 2 % of the step), overshoot, undershoot, peak\n"
+      "and peak time, steady-state error r - y_final.\n"
       "Defaults: [sim] of the system file.",
       "  wncs simulate --scenario fig12 --plot fig12.svg\n"
       "  wncs simulate --scenario fig11 --format json\n"
@@ -238,6 +239,9 @@ int cmd_simulate(const Args& args) {
     if (!(o.duration > 0 && o.duration <= 3600)) throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
   }
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
+  o.settling_band = vm["settling-band"].as<double>();
+  if (!(o.settling_band > 0 && o.settling_band < 1))
+    throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", o.settling_band));
   o.record_events = vm.count("events") > 0;
   const bool mc = vm.count("runs") > 0;
   int runs = 1;
@@ -274,10 +278,8 @@ int cmd_simulate(const Args& args) {
   // Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
   // step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final.
   freq::StepInfoOptions si_opt;
-  si_opt.settling_band = vm["settling-band"].as<double>();
+  si_opt.settling_band = o.settling_band;
   si_opt.target = sys.pi.setpoint;
-  if (!(si_opt.settling_band > 0 && si_opt.settling_band < 1))
-    throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", si_opt.settling_band));
   std::optional<freq::StepInfo> si;  // none for a run without a step (y ends at 0) or a diverged one
   try {
     si = freq::step_info(one.trace.t, one.trace.y, si_opt);
@@ -351,25 +353,45 @@ int cmd_simulate(const Args& args) {
       {"duty_min_percent", &r.duty_min_percent},
       {"duty_max_percent", &r.duty_max_percent},
       {"saturation_percent", &r.saturation_percent}};
+  // Step information (lib/sim step.hpp) over the runs where each quantity is defined.
+  const std::vector<std::pair<std::string, const sim::Distribution*>> step{
+      {"rise_time", &r.step.rise_time},
+      {"settling_time", &r.step.settling_time},
+      {"overshoot_percent", &r.step.overshoot_percent},
+      {"undershoot_percent", &r.step.undershoot_percent},
+      {"peak", &r.step.peak},
+      {"peak_time", &r.step.peak_time},
+      {"steady_state_error", &r.step.steady_state_error}};
   if (parsed->format == Format::json) {
     nlohmann::ordered_json j = head;
     j["runs"] = r.runs;
     j["stable_share"] = r.stable_share;
     j["oscillating_share"] = r.oscillating_share;
     for (auto& [name, d] : metrics) j[name] = dist_json(*d);
+    nlohmann::ordered_json sj;
+    sj["settling_band"] = r.step.settling_band;
+    for (auto& [name, d] : step) sj[name] = dist_json(*d);
+    j["step_info"] = sj;
     std::cout << j.dump(2) << "\n";
     return 0;
   }
   std::vector<std::vector<std::string>> rows;
-  for (auto& [name, d] : metrics) rows.push_back({name, num(d->median), num(d->p95), num(d->min), num(d->max)});
+  // An undefined statistic (no run has the quantity) is an empty cell in the CSV, "-" in the table.
+  auto cell = [&](double x) { return std::isfinite(x) ? num(x) : std::string(parsed->format == Format::csv ? "" : "-"); };
+  auto add_row = [&](const std::string& name, const sim::Distribution& d) {
+    rows.push_back({name, cell(d.median), cell(d.p95), cell(d.min), cell(d.max), std::to_string(d.count)});
+  };
+  for (auto& [name, d] : metrics) add_row(name, *d);
+  for (auto& [name, d] : step) add_row("step_" + name, *d);
   if (parsed->format == Format::csv) {
-    render::print_csv(std::cout, {"metric", "median", "p95", "min", "max"}, rows);
+    render::print_csv(std::cout, {"metric", "median", "p95", "min", "max", "runs"}, rows);
     return 0;
   }
   std::cout << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n", scen.empty() ? "" : scen + ": ",
                            one.predictor, one.network, o.network.loss, o.setpoint, o.duration, r.runs, o.seed);
-  std::cout << fmt::format("stable in {} % of runs, oscillating in {} %\n\n", num(100 * r.stable_share), num(100 * r.oscillating_share));
-  render::Table t({"metric", "median", "p95", "min", "max"});
+  std::cout << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
+                           num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));
+  render::Table t({"metric", "median", "p95", "min", "max", "runs"});
   for (auto& row : rows) t.add(row);
   t.print(std::cout);
   return 0;

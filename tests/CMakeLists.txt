@@ -24,6 +24,8 @@ endforeach()
 # codegen_test builds its designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
 target_link_libraries(codegen_test PRIVATE wncs_sim)
 target_link_libraries(codegen_sketch_files_test PRIVATE wncs_sim)
+# sim_stepinfo_test checks lib/sim's step metrics against lib/freq's step_info on the same trajectories.
+target_link_libraries(sim_stepinfo_test PRIVATE wncs_freq)
 
 # install tree + consumer project, the .deb (tests/install/). Not in the sanitizer build: the installed static
 # libraries would carry ASan/UBSan instrumentation that a plain consumer build cannot link; the packaging is

@@ -67,6 +67,44 @@ TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
   EXPECT_EQ(one_thread.out, run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}).out);
 }
 
+// Monte Carlo step information (issue 16): JSON step_info per quantity, the CSV/table step_* rows; the numbers
+// themselves are checked against lib/freq's step_info per run in tests/sim_stepinfo_test.cpp. Here: the band
+// reaches the runs (a wider band settles no later), and with --runs 1 the summary is that one run's value
+// (median = p95 = min = max).
+TEST(Cli_Simulate, MonteCarloCarriesStepInfo) {
+  auto mc = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
+  ASSERT_TRUE(mc.contains("step_info"));
+  const auto& si = mc["step_info"];
+  EXPECT_EQ(si["settling_band"], 0.02);
+  for (const char* k : {"rise_time", "settling_time", "overshoot_percent", "undershoot_percent", "peak", "peak_time",
+                        "steady_state_error"}) {
+    ASSERT_TRUE(si.contains(k)) << k;
+    EXPECT_EQ(si[k]["runs"], 6) << k;
+    EXPECT_LE(si[k]["min"].get<double>(), si[k]["median"].get<double>()) << k;
+    EXPECT_LE(si[k]["median"].get<double>(), si[k]["p95"].get<double>()) << k;
+    EXPECT_LE(si[k]["p95"].get<double>(), si[k]["max"].get<double>()) << k;
+  }
+  // The overshoot of stepinfo (relative to y_final) and the other one (relative to r) agree up to y_final - r
+  // (about 0.1 % of r after 5 s, i.e. 0.25 points at 145 %).
+  EXPECT_NEAR(si["overshoot_percent"]["median"].get<double>(), mc["overshoot_percent"]["median"].get<double>(), 1.0);
+  auto wide = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--settling-band",
+                                "0.1", "--format", "json"}));
+  EXPECT_EQ(wide["step_info"]["settling_band"], 0.1);
+  EXPECT_LE(wide["step_info"]["settling_time"]["max"].get<double>(), si["settling_time"]["max"].get<double>());
+  auto one = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "1", "--format", "json"}));
+  const auto& r1 = one["step_info"]["rise_time"];
+  EXPECT_EQ(r1["median"], r1["min"]);
+  EXPECT_EQ(r1["p95"], r1["max"]);
+  auto csv = run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "csv"});
+  ASSERT_EQ(csv.exit_code, 0) << csv.err;
+  EXPECT_NE(csv.out.find("metric,median,p95,min,max,runs\n"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\nstep_rise_time,"), std::string::npos) << csv.out;
+  EXPECT_NE(csv.out.find("\nstep_peak_time,"), std::string::npos) << csv.out;
+  auto bad = run_wncs({"simulate", "--runs", "2", "--settling-band", "1.5"});
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.err.find("--settling-band"), std::string::npos) << bad.err;
+}
+
 TEST(Cli_Simulate, WritesTheTimeSeriesAndAnEventLogThatEstimateReplays) {
   std::string dir = wncs::test::temp_dir();
   std::string csv = dir + "/run.csv", ev = dir + "/events.csv";

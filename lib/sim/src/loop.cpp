@@ -82,7 +82,9 @@ SimOptions design_settings(const Config& cfg, const System& sys) {
   return sim_options_from_config(cfg, o);
 }
 
-RunOptions run_options(const SimOptions& o) { return RunOptions{o.duration, o.seed, o.record, o.record_events}; }
+RunOptions run_options(const SimOptions& o) {
+  return RunOptions{o.duration, o.seed, o.record, o.record_events, o.settling_band};
+}
 
 design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source) {
   design::Design d;
@@ -113,6 +115,8 @@ void validate(const design::Design& d, const RunOptions& run) {
   const System& sys = d.system;
   const design::PredictorDesign& o = d.predictor;
   if (!(run.duration > 0 && run.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!(run.settling_band > 0 && run.settling_band < 1))
+    bad(fmt::format("settling band must be in (0, 1), got {}", run.settling_band));
   if (!std::isfinite(d.setpoint)) bad(fmt::format("setpoint must be finite, got {}", d.setpoint));
   if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600)) bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
   if (!(o.tm_min >= 0) || !(o.tm_max >= o.tm_min) || !(o.tm_max <= 3600))
@@ -352,6 +356,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
     }
   }
   res.metrics = compute_metrics(ys, drives, setpoint, T, opt.duration, sys);
+  res.metrics.step = step_metrics(ys, T, setpoint, opt.settling_band);
   return res;
 }
 
@@ -423,17 +428,40 @@ MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int
   worker();
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
-  auto dist = [&](double Metrics::*f) {
-    std::vector<double> v;
-    v.reserve(mc.per_run.size());
-    for (const auto& m : mc.per_run) v.push_back(m.*f);
+  auto dist_of = [](std::vector<double> v) {
+    v.erase(std::remove_if(v.begin(), v.end(), [](double x) { return !std::isfinite(x); }), v.end());
     Distribution d;
+    d.count = static_cast<int>(v.size());
+    if (v.empty()) {
+      d.median = d.p95 = d.min = d.max = std::numeric_limits<double>::quiet_NaN();
+      return d;
+    }
     d.median = percentile(v, 50);
     d.p95 = percentile(v, 95);
     d.min = *std::min_element(v.begin(), v.end());
     d.max = *std::max_element(v.begin(), v.end());
     return d;
   };
+  auto dist = [&](double Metrics::*f) {
+    std::vector<double> v;
+    v.reserve(mc.per_run.size());
+    for (const auto& m : mc.per_run) v.push_back(m.*f);
+    return dist_of(std::move(v));
+  };
+  auto step_dist = [&](double StepMetrics::*f) {
+    std::vector<double> v;
+    v.reserve(mc.per_run.size());
+    for (const auto& m : mc.per_run) v.push_back(m.step.*f);  // NaN where undefined: left out
+    return dist_of(std::move(v));
+  };
+  mc.step.settling_band = opt.settling_band;
+  mc.step.rise_time = step_dist(&StepMetrics::rise_time);
+  mc.step.settling_time = step_dist(&StepMetrics::settling_time);
+  mc.step.overshoot_percent = step_dist(&StepMetrics::overshoot_percent);
+  mc.step.undershoot_percent = step_dist(&StepMetrics::undershoot_percent);
+  mc.step.peak = step_dist(&StepMetrics::peak);
+  mc.step.peak_time = step_dist(&StepMetrics::peak_time);
+  mc.step.steady_state_error = step_dist(&StepMetrics::steady_state_error);
   mc.iae = dist(&Metrics::iae);
   mc.ise = dist(&Metrics::ise);
   mc.overshoot_percent = dist(&Metrics::overshoot_percent);

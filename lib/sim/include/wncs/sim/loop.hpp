@@ -17,6 +17,7 @@
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/network.hpp"
+#include "wncs/sim/step.hpp"
 
 namespace wncs::sim {
 
@@ -42,6 +43,7 @@ struct SimOptions {
   std::uint64_t seed = 1;
   bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+  double settling_band = 0.02; ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
 };
 
 /// What a run needs besides the Design.
@@ -50,6 +52,7 @@ struct RunOptions {
   std::uint64_t seed = 1;
   bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+  double settling_band = 0.02; ///< step info's settling band (step.hpp), (0, 1)
 };
 RunOptions run_options(const SimOptions& o);
 
@@ -90,6 +93,7 @@ struct Metrics {
   int tail_crossings = 0;         ///< crossings between r +- 2 % in the last half (evidence)
   bool oscillating = false;       ///< >= 4 crossings of the +-2 % band in the last half
   bool stable = false;            ///< tail peak-to-peak < 5 % of |r|, or shrinking (< 0.8 of the previous quarter)
+  StepMetrics step;               ///< stepinfo of the run (step.hpp), at RunOptions::settling_band
 };
 
 /// Counters of one run.
@@ -130,9 +134,16 @@ SimResult simulate(const design::Design& d, const RunOptions& run);
 /// simulate(make_design(sys, opt), run_options(opt)) (built-in series only).
 SimResult simulate(const System& sys, const SimOptions& opt);
 
-/// Median / p95 of one metric over runs.
+/// Median / p95 of one metric over the runs where it is defined (`count` of them; all NaN if none).
 struct Distribution {
   double median = 0, p95 = 0, min = 0, max = 0;
+  int count = 0;
+};
+/// The step information (StepMetrics) over the runs: each quantity over the runs where it is defined
+/// (rise_time: the runs that reached 90 %; all: the runs with a step, y_final != 0).
+struct StepSummary {
+  double settling_band = 0.02;
+  Distribution rise_time, settling_time, overshoot_percent, undershoot_percent, peak, peak_time, steady_state_error;
 };
 struct MonteCarloResult {
   int runs = 0;
@@ -140,6 +151,7 @@ struct MonteCarloResult {
   double stable_share = 0, oscillating_share = 0;
   Distribution iae, ise, overshoot_percent, settling_time, steady_state_error, duty_min_percent,
       duty_max_percent, saturation_percent;
+  StepSummary step;
   std::vector<Metrics> per_run;  ///< in run order
 };
 

@@ -61,7 +61,9 @@ int cmd_discretize_plant(const Args& args) {
                  "1 - 3.888 T = 0.92224; for the paper's system the table shows each method's largest relative\n"
                  "difference from eq. (2) up to Nyquist. JSON: {\"method\":..,\"T\":..,\"num\":[..],\"den\":[..]}\n"
                  "(gbt adds \"alpha\", tustin with --prewarp \"prewarp\"; --method all: a list of them, methods\n"
-                 "that do not apply to this plant are left out with a note on stderr).",
+                 "that do not apply to this plant are left out with a note on stderr). CSV: one row per method,\n"
+                 "columns method,T,alpha,prewarp_rad_per_s,num_0..,den_0..,pole_1_re,pole_1_im,..,dc_gain (empty\n"
+                 "where a value does not apply; max_rel_diff_vs_eq2 for the paper's system).",
                  "  wncs discretize plant\n  wncs discretize plant --method all\n"
                  "  wncs discretize plant --method zoh --T 0.01 --format json\n"
                  "  wncs discretize plant --method tustin --prewarp 5.86\n"
@@ -121,6 +123,46 @@ int cmd_discretize_plant(const Args& args) {
     std::cout << (mname == "all" ? list : list[0]).dump(2) << "\n";
     return 0;
   }
+  if (p->format == Format::csv) {
+    // One column per number (issue 15): num_k / den_k the coefficients of z^-k, pole_i_re / pole_i_im, the
+    // method's parameters in their own columns (empty where they do not apply).
+    std::size_t nn = 0, nd = 0, np = 0;
+    for (const auto& g : out) {
+      nn = std::max(nn, g.num.size());
+      nd = std::max(nd, g.den.size());
+      np = std::max(np, g.poles().size());
+    }
+    std::vector<std::string> headers{"method", "T", "alpha", "prewarp_rad_per_s"};
+    for (std::size_t k = 0; k < nn; ++k) headers.push_back(fmt::format("num_{}", k));
+    for (std::size_t k = 0; k < nd; ++k) headers.push_back(fmt::format("den_{}", k));
+    for (std::size_t i = 1; i <= np; ++i) {
+      headers.push_back(fmt::format("pole_{}_re", i));
+      headers.push_back(fmt::format("pole_{}_im", i));
+    }
+    headers.push_back("dc_gain");
+    if (paper_system) headers.push_back("max_rel_diff_vs_eq2");
+    std::vector<std::vector<std::string>> rows;
+    for (const auto& g : out) {
+      std::vector<std::string> row{discretize::method_name(g.method), render::num(g.T, 12),
+                                   g.method == discretize::Method::gbt ? render::num(opt.alpha, 12) : "",
+                                   g.method == discretize::Method::tustin && opt.prewarp != 0.0
+                                       ? render::num(opt.prewarp, 12)
+                                       : ""};
+      // Coefficients beyond a polynomial's length are zero (a shorter numerator), not missing.
+      for (std::size_t k = 0; k < nn; ++k) row.push_back(k < g.num.size() ? render::num(g.num[k], 12) : "0");
+      for (std::size_t k = 0; k < nd; ++k) row.push_back(k < g.den.size() ? render::num(g.den[k], 12) : "0");
+      const auto poles = g.poles();
+      for (std::size_t i = 0; i < np; ++i) {
+        row.push_back(i < poles.size() ? render::num(poles[i].real(), 12) : "");
+        row.push_back(i < poles.size() ? render::num(poles[i].imag(), 12) : "");
+      }
+      row.push_back(render::num(g.dc_gain(), 12));
+      if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 6));
+      rows.push_back(std::move(row));
+    }
+    render::print_csv(std::cout, headers, rows);
+    return 0;
+  }
   std::vector<std::string> headers{"method", "G(z)", "num (z^-k)", "den (z^-k)", "poles", "DC gain"};
   if (paper_system) headers.push_back("max rel diff vs eq. (2)");
   std::vector<std::vector<std::string>> rows;
@@ -143,10 +185,6 @@ int cmd_discretize_plant(const Args& args) {
                                  poles.empty() ? "-" : poles, render::num(g.dc_gain(), 8)};
     if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 4));
     rows.push_back(std::move(row));
-  }
-  if (p->format == Format::csv) {
-    render::print_csv(std::cout, headers, rows);
-    return 0;
   }
   render::Table t(headers);
   for (auto& r : rows) t.add(r);

@@ -36,6 +36,33 @@ nlohmann::json constants(const discretize::QPoly& q) {
   return a;
 }
 
+/// The symbolic result as one long-format CSV table (issue 15: one table, numbers only in numeric columns):
+/// filter (gdm | ghat | sp), part (num | den), k (the coefficient of z^-k), tau_power j, coefficient of tau^j
+/// (the same numbers as the JSON's gdm/ghat/num/den arrays).
+std::string symbolic_csv(const discretize::ExactPredictor& ex) {
+  std::vector<std::vector<std::string>> rows;
+  auto add = [&](const char* filter, const char* part, const discretize::QPoly& q, bool constant) {
+    for (int k = 0; k <= q.degree(); ++k) {
+      if (constant) {
+        rows.push_back({filter, part, std::to_string(k), "0", render::num(q.at(k).eval(0.0), 12)});
+        continue;
+      }
+      const auto c = q.at(k).to_double().c;
+      for (std::size_t j = 0; j < c.size(); ++j)
+        rows.push_back({filter, part, std::to_string(k), std::to_string(j), render::num(c[j], 12)});
+    }
+  };
+  add("gdm", "num", ex.gdm.num, false);
+  add("gdm", "den", ex.gdm.den, false);
+  add("ghat", "num", ex.ghat.num, true);
+  add("ghat", "den", ex.ghat.den, true);
+  add("sp", "num", ex.sp.num, false);
+  add("sp", "den", ex.sp.den, false);
+  std::ostringstream os;
+  render::print_csv(os, {"filter", "part", "k", "tau_power", "coefficient"}, rows);
+  return os.str();
+}
+
 std::string choose(const po::variables_map& vm, const char* opt, const Config& cfg, const char* key,
                    const std::string& fallback) {
   if (vm.count(opt)) return vm[opt].as<std::string>();
@@ -75,6 +102,8 @@ int cmd_discretize_predictor(const Args& args) {
       "--emit c gives C99 functions computing the coefficients for a tau with D computed once (what the\n"
       "embedded controller uses). With --tau it prints the numbers at one delay; JSON keys\n"
       "{\"series\",\"T\",\"tau\",\"num\":[b0,b1,..],\"den\":[1,a1,..]}, index k the coefficient of z^-k.\n"
+      "--format csv without --tau: one table filter,part,k,tau_power,coefficient (filter gdm, ghat or sp;\n"
+      "part num or den; the coefficient of tau^tau_power in the coefficient of z^-k).\n"
       "System file keys ([predictor]): series, series_method, plant_method, ghat_num, ghat_den, c_prefix.",
       "  wncs discretize predictor --series dfr\n"
       "  wncs discretize predictor --series pade --tau 0.24 --format json\n"
@@ -143,6 +172,8 @@ int cmd_discretize_predictor(const Args& args) {
       }
       text = os.str();
     }
+  } else if (emit == "text" && p->format == Format::csv) {
+    text = symbolic_csv(ex);
   } else if (emit == "text") {
     text = discretize::emit_text(ex);
   } else if (emit == "latex") {

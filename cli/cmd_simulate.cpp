@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <functional>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -58,6 +59,31 @@ void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions
                                                                  : r.trace.tm,
                           "steps", 2});
   render::plot(outputs, {speed, duty, delay}, path, 900, 300);
+}
+
+/// The single run as a one-row CSV (issue 15: every column typed, as pandas reads it): the JSON form
+/// flattened, nested objects' keys joined by '_' (evidence_tail_crossings, counters_drives_lost,
+/// step_info_rise_time), booleans true/false, null an empty cell.
+void print_csv_row(std::ostream& os, const nlohmann::ordered_json& j) {
+  std::vector<std::string> head, row;
+  auto cell = [](const nlohmann::ordered_json& v) -> std::string {
+    if (v.is_null()) return "";
+    if (v.is_boolean()) return v.get<bool>() ? "true" : "false";
+    if (v.is_number_integer() || v.is_number_unsigned()) return v.dump();
+    if (v.is_number()) return render::num(v.get<double>());
+    return v.get<std::string>();
+  };
+  std::function<void(const std::string&, const nlohmann::ordered_json&)> add = [&](const std::string& prefix,
+                                                                               const nlohmann::ordered_json& v) {
+    if (v.is_object()) {
+      for (auto it = v.begin(); it != v.end(); ++it) add(prefix.empty() ? it.key() : prefix + "_" + it.key(), it.value());
+      return;
+    }
+    head.push_back(prefix);
+    row.push_back(cell(v));
+  };
+  add("", j);
+  render::print_csv(os, head, {row});
 }
 
 /// "zoh model, line 50 samples[, fractional]" for the DSP's headings.
@@ -186,6 +212,8 @@ int cmd_simulate(const Args& args) {
       "defines it (JSON step_info; Monte Carlo: the step_* rows, over the runs where each is defined): rise\n"
       "time 10-90 %, settling time in --settling-band (default 2 % of the step), overshoot, undershoot, peak\n"
       "and peak time, steady-state error r - y_final.\n"
+      "--format csv: the single run as one row (its JSON flattened: counters_drives_lost, step_info_rise_time,\n"
+      "booleans true/false, empty for null); --runs: metric,median,p95,min,max,runs.\n"
       "Defaults: [sim] of the system file.",
       "  wncs simulate --scenario fig12 --plot fig12.svg\n"
       "  wncs simulate --scenario fig11 --format json\n"
@@ -329,7 +357,9 @@ int cmd_simulate(const Args& args) {
       return 0;
     }
     if (parsed->format == Format::csv) {
-      render::print_csv(std::cout, fields);
+      nlohmann::ordered_json row = render::to_json(fields);
+      row.update(head);  // the run's settings after its results
+      print_csv_row(std::cout, row);
       return 0;
     }
     std::cout << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",

@@ -26,7 +26,10 @@ CASES = [
     ("approx compare", ["approx", "compare", "--tau", "0.5", "--format", "csv"], None),
     ("discretize plant", ["discretize", "plant", "--method", "all", "--format", "csv"], None),
     ("discretize predictor", ["discretize", "predictor", "--format", "csv"], None),
+    ("discretize predictor --tau", ["discretize", "predictor", "--tau", "0.1", "--format", "csv"], None),
+    ("discretize plant (tustin --prewarp)", ["discretize", "plant", "--method", "tustin", "--prewarp", "5", "--format", "csv"], None),
     ("simulate", ["simulate", "--scenario", "fig12", "--format", "csv"], None),
+    ("simulate --duplicate", ["simulate", "--scenario", "fig12", "--duplicate", "0.1", "--format", "csv"], None),
     ("simulate --runs", ["simulate", "--scenario", "fig12", "--runs", "8", "--format", "csv"], None),
     ("simulate --csv", ["simulate", "--scenario", "fig12", "--csv", w("sim.csv")], w("sim.csv")),
     ("simulate --events", ["simulate", "--scenario", "fig12", "--events", w("ev.csv")], w("ev.csv")),
@@ -44,7 +47,8 @@ def is_num(s):
 
 
 # Columns that hold a yes/no answer: true/false (or empty), not 1/0 or yes/no.
-BOOL_COLUMNS = {"stable", "converged", "destabilizing", "saturated", "stable_at_zero", "unstable"}
+BOOL_COLUMNS = {"stable", "converged", "destabilizing", "saturated", "stable_at_zero", "unstable", "oscillating",
+                "settled", "fractional"}
 
 
 def check(name, text):
@@ -79,9 +83,6 @@ def check(name, text):
 # printed but do not fail the test; remove an entry when its writer is fixed (the test says so).
 KNOWN = {
     "approx compare": "'-' for a missing ISE / paper value (cmd_approx_compare, reshape)",
-    "discretize plant": "polynomial coefficients as one space-separated field (cmd_discretize_plant, plant)",
-    "discretize predictor": "several tables in one CSV (cmd_discretize_predictor, reshape)",
-    "simulate": "'0 of 990' and 'no' in the value column (cmd_simulate, reshape)",
     "analyze loop": "stable as 1/0 instead of true/false (cmd_analyze_loop, loop)",
 }
 

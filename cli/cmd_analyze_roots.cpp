@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/tds/crossing.hpp"
@@ -136,16 +137,16 @@ int sweep(const Parsed& p, const tds::DdeSpec& spec, const std::vector<double>& 
   tds::SweepOptions opt;
   opt.roots = ropt;
   opt.threads = threads;
-  const bool progress = stderr_is_terminal() && taus.size() >= 200;
-  if (progress)
-    opt.progress = [](std::size_t done, std::size_t total) {
-      if (done % 50 == 0 || done == total) std::cerr << fmt::format("\rsweep: {}/{} delays", done, total) << std::flush;
+  Progress progress(p.vm.count("quiet") > 0);  // one line on a terminal once the sweep runs over 1 s
+  if (progress.enabled())
+    opt.progress = [&progress](std::size_t done, std::size_t total) {
+      progress.update(fmt::format("analyze roots: {}/{} delays", done, total));
     };
   const double offset = spec.from_loop ? spec.dead_time : 0.0;  // loop delay = network delay + dead time
   std::vector<double> loop_taus = taus;
   for (double& t : loop_taus) t += offset;
   tds::SweepResult r = tds::sweep_roots(spec.at(0.0), loop_taus, opt);
-  if (progress) std::cerr << "\r" << std::string(40, ' ') << "\r" << std::flush;
+  progress.done();
   for (std::size_t i = 0; i < r.points.size(); ++i) r.points[i].tau = taus[i];  // report the delays as given
   if (!r.converged) std::cerr << "warning: some delays have fewer than the requested roots\n";
   if (p.format == Format::json) {
@@ -253,6 +254,7 @@ int cmd_analyze_roots(const Args& args) {
       "order,N", po::value<int>()->default_value(0)->value_name("N"),
       "collocation order N >= 2; 0 = raise N until the roots agree")(
       "threads", po::value<int>()->default_value(2)->value_name("N"), "worker threads of a sweep, 1..64")(
+      "quiet,q", "no progress line on stderr for a sweep (shown only on a terminal, after 1 s)")(
       "method", po::value<std::string>()->default_value("auto")->value_name("M"),
       "eigenvalue solver: dense (all eigenvalues), sparse (structured shift-invert Arnoldi) or auto")(
       "plot", po::value<std::string>()->value_name("FILE"),

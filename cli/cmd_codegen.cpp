@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/firmware/report.hpp"
@@ -85,7 +86,8 @@ int cmd_codegen(const Args& args) {
       "out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
       "force", po::bool_switch(), "replace an existing DIR/NAME")(
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
-      "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)");
+      "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
+      "quiet,q", po::bool_switch(), "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
   auto parsed = parse(args, desc, kSynopsis, kDescription, kExamples);
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
@@ -133,7 +135,19 @@ int cmd_codegen(const Args& args) {
 
   if (vm["report"].as<bool>()) {
     const sim::SimOptions fig12 = sim::scenario("fig12", settings);
-    firmware::Report r = firmware::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
+    Progress progress(vm["quiet"].as<bool>());
+    firmware::MeasureRun mrun{fig12.network, fig12.seed, fig12.duration, {}};
+    mrun.progress = [&](const std::string& stage, double t) {
+      if (!progress.enabled()) return;
+      if (stage == "build")
+        progress.update(fmt::format("codegen --report: building with {}", codegen::target_info(fw.target).compiler));
+      else if (stage == "qemu")
+        progress.update("codegen --report: counting instructions under qemu-system-arm");
+      else
+        progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
+    };
+    firmware::Report r = firmware::measure(fw, design, opt, mrun);
+    progress.done();
     if (json) {
       std::cout << firmware::report_json(r) << "\n";
     } else {

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
@@ -189,6 +190,7 @@ int cmd_simulate(const Args& args) {
       "step info (MATLAB stepinfo) of the run and of each Monte Carlo run: settling band, a fraction of the step, in (0, 1)")(
       "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
       "threads", po::value<int>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
+      "quiet,q", "no progress line on stderr (it is shown only on a terminal, for a Monte Carlo running over 1 s)")(
       "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
       "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t,event,seq (input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
@@ -328,7 +330,12 @@ int cmd_simulate(const Args& args) {
   }
 
   std::optional<sim::MonteCarloResult> mc_result;
-  if (mc) mc_result = sim::monte_carlo(design, run, runs, threads);
+  if (mc) {
+    Progress progress(vm.count("quiet") > 0);
+    mc_result = sim::monte_carlo(design, run, runs, threads, [&](int done, int total) {
+      if (progress.enabled()) progress.update(fmt::format("simulate: {}/{} runs", done, total));
+    });
+  }
   outputs.commit(&std::cout);
 
   nlohmann::ordered_json head;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "wncs/core/output.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
@@ -62,7 +63,8 @@ int cmd_sysid_fit(const Args& args) {
       "restarts", po::value<int>()->value_name("N"), "extra local searches from perturbed starts (default: 3)")(
       "write-config", po::value<std::string>()->value_name("FILE"),
       "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
-      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)");
+      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)")(
+      "quiet,q", "no progress line on stderr (shown only on a terminal, for a fit running over 1 s)");
   po::positional_options_description pos;
   pos.add("data", 1);
   auto parsed = parse(args, desc, "DATA.csv [OPTIONS]",
@@ -107,7 +109,13 @@ int cmd_sysid_fit(const Args& args) {
   const std::string path = vm["data"].as<std::string>();
   const sysid::IoData data = sysid::read_csv_file(
       path, {vm["time-col"].as<std::string>(), vm["input-col"].as<std::string>(), vm["output-col"].as<std::string>()});
+  Progress progress(vm.count("quiet") > 0);
+  if (progress.enabled())
+    opt.progress = [&](int evals) {
+      progress.update(fmt::format("sysid fit: {} samples, {} model evaluations", data.size(), evals));
+    };
   const sysid::FitResult r = sysid::fit(data, opt);
+  progress.done();
   if (opt.has_validate && r.validation.n == 0)
     throw InputError(fmt::format("--validate {}: no samples of {} in that window (t = {} .. {})",
                                  vm["validate"].as<std::string>(), path, data.t.front(), data.t.back()));

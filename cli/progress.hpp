@@ -2,8 +2,10 @@
 // Progress on stderr for jobs that can take more than about a second (issue 15): one line rewritten in
 // place ("\r"), shown only when stderr is a terminal, only once the job has run for `delay` (a job that
 // ends sooner prints nothing), at most 4 times a second, and erased by done(). --quiet turns it off.
-// Header-only; every command uses this one helper.
+// Header-only; every command uses this one helper. WNCS_PROGRESS_DELAY_MS (an integer >= 0) overrides
+// the delay (the pty tests and demos use 0 to see it on a short job).
 #include <chrono>
+#include <cstdlib>
 #include <iostream>
 #include <string>
 #include <string_view>
@@ -17,7 +19,7 @@ class Progress {
   using clock = std::chrono::steady_clock;
   /// `quiet`: the command's --quiet. Shown iff !quiet and stderr is a terminal.
   explicit Progress(bool quiet, std::chrono::milliseconds delay = std::chrono::milliseconds(1000))
-      : enabled_(!quiet && stderr_is_terminal()), start_(clock::now()), delay_(delay) {}
+      : enabled_(!quiet && stderr_is_terminal()), start_(clock::now()), delay_(delay_from_env(delay)) {}
   ~Progress() { done(); }
   Progress(const Progress&) = delete;
   Progress& operator=(const Progress&) = delete;
@@ -45,6 +47,13 @@ class Progress {
   }
 
  private:
+  static std::chrono::milliseconds delay_from_env(std::chrono::milliseconds fallback) {
+    const char* e = std::getenv("WNCS_PROGRESS_DELAY_MS");
+    if (!e || !*e) return fallback;
+    char* end = nullptr;
+    const long v = std::strtol(e, &end, 10);
+    return (*end == '\0' && v >= 0 && v <= 3600000) ? std::chrono::milliseconds(v) : fallback;
+  }
   bool enabled_;
   clock::time_point start_, last_{};
   std::chrono::milliseconds delay_;

@@ -215,6 +215,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
   };
 
   for (std::uint32_t t = 0; t <= end_ms; ++t) {
+    if (opt.on_progress && t % 100 == 0) opt.on_progress(t * 1e-3);
     // Drive frames reaching the plant node: newest seq wins (serial-number order).
     for (auto it = to_plant.begin(); it != to_plant.end() && it->first <= t;) {
       auto [seq, drive] = it->second;

@@ -22,8 +22,10 @@ void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOp
   lo.duration = run.duration;
   lo.speed_scale = opt.speed_scale;
   lo.baud = static_cast<std::uint32_t>(opt.baud);
+  if (run.progress) lo.on_progress = [&](double t) { run.progress("host run", t); };
   hil::LoopResult host = hil::run_host(sys, cc, lo);
   if (fw.target == Target::uno) {
+    if (run.progress) lo.on_progress = [&](double t) { run.progress("simavr", t); };
     hil::LoopResult avr = hil::run_avr(b.elf, sys, lo);
     if (!avr.firmware_error.empty()) throw InputError(fmt::format("simavr run failed: {}", avr.firmware_error));
     std::vector<std::uint64_t> periods;  // control periods with work in them (the first has none)
@@ -44,6 +46,7 @@ void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOp
         "(fig12, seed {})",
         r.method, design::describe(lo.network), lo.duration, lo.seed);
   } else {
+    if (run.progress) run.progress("qemu", 0.0);
     measure_due(fw, b, host, dir, r);
   }
 }

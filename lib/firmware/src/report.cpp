@@ -184,6 +184,7 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
 
 Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run) {
   detail::TempDir tmp;
+  if (run.progress) run.progress("build", 0.0);
   detail::BuiltFirmware b = detail::build_plain(fw, tmp.path);
   Report r;
   r.target = fw.target;

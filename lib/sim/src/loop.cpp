@@ -389,7 +389,8 @@ double percentile(std::vector<double> v, double p) {
   return v[std::min(i, v.size() - 1)];
 }
 
-MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int runs, unsigned threads) {
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int runs, unsigned threads,
+                             const ProgressFn& progress) {
   if (runs < 1 || runs > 1000000) throw InputError(fmt::format("runs must be in [1, 1000000], got {}", runs));
   Prepared pr = prepare(d, opt);
   {
@@ -404,13 +405,17 @@ MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int
   mc.runs = runs;
   mc.threads = threads;
   mc.per_run.resize(static_cast<std::size_t>(runs));
-  std::atomic<int> next{0};
+  std::atomic<int> next{0}, completed{0};
   std::mutex error_mu;
   std::exception_ptr error;
+  const auto caller = std::this_thread::get_id();
   auto worker = [&] {
     try {
-      for (int i = next++; i < runs; i = next++)
+      for (int i = next++; i < runs; i = next++) {
         mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+        const int done = ++completed;
+        if (progress && std::this_thread::get_id() == caller) progress(done, runs);
+      }
     } catch (...) {
       std::lock_guard<std::mutex> lock(error_mu);
       if (!error) error = std::current_exception();

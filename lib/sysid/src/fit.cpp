@@ -3,6 +3,7 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
+#include <functional>
 #include <cmath>
 #include <limits>
 
@@ -73,6 +74,7 @@ struct Search {
   std::vector<int> active;  // indices into K, a, theta, c
   double Ks = 1, Ts = 1, Cs = 1, sst = 1;
   int evals = 0;
+  const std::function<void(int)>* progress = nullptr;  // FitOptions::progress
   double best_f = HUGE_VAL;
   FirstOrder best;
   FirstOrder base;  // values of inactive parameters
@@ -104,6 +106,7 @@ struct Search {
 double objective(unsigned n, const double* q, double* g, void* data) {
   auto& s = *static_cast<Search*>(data);
   ++s.evals;
+  if (s.progress && *s.progress) (*s.progress)(s.evals);
   const FirstOrder p = s.from_q(q);
   detail::Vec4 gr{};
   double sse = detail::run<1>(p, *s.d, s.init, s.r.last, s.r, nullptr, &gr, nullptr);
@@ -365,6 +368,7 @@ FitResult fit(const IoData& d, const FitOptions& opt) {
   if (opt.has_validate) res.validate_range = select(d, opt.validate);
 
   Search s;
+  s.progress = &opt.progress;
   s.d = &d;
   s.init = opt.initial;
   s.r = r;

@@ -17,6 +17,7 @@
 /// dropped, duplicated (sent again the next ms) or corrupted (one byte XOR-ed; the firmware must reject
 /// it by CRC, the host run never sees it).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct LoopOptions {
   double corrupt = 0.0;           ///< per speed frame, [0, 1]
   double speed_scale = 100.0;     ///< as in the firmware's WNCS_SPEED_SCALE
   std::uint32_t baud = 115200;    ///< firmware UART baud (for byte timing)
+  std::function<void(double simulated_s)> on_progress;  ///< every 0.1 s of simulated time (may be empty)
 };
 
 /// One controller step as seen on the wire.

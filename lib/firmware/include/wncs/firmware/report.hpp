@@ -8,6 +8,7 @@
 /// the Cortex-M3 (the runtime replaying the host run's events). Needs the toolchains of
 /// scripts/install-deps.sh; a missing tool is an InputError naming it.
 #include <cstdint>
+#include <functional>
 #include <string>
 
 #include "wncs/codegen/codegen.hpp"
@@ -49,6 +50,9 @@ struct MeasureRun {
   design::NetworkOptions network;
   std::uint64_t seed = 1;
   double duration = 20.0;
+  /// Called (may be empty) with the stage ("build", "host run", "simavr", "qemu") and the simulated time
+  /// reached in it [s] (0 for a stage without one), for the caller's progress line.
+  std::function<void(const std::string& stage, double simulated_s)> progress;
 };
 
 /// Build `fw` in a temporary folder and measure it (see file comment). `d` is the design `fw` was

@@ -7,6 +7,7 @@
 /// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
 /// (plus its own dead time).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -157,7 +158,11 @@ struct MonteCarloResult {
 
 /// `runs` independent runs, run i seeded with mix_seed(run.seed, i), spread over `threads` std::threads
 /// (0 = hardware concurrency). The result does not depend on the thread count. runs in [1, 1e6].
-MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0);
+/// `progress` (may be empty) is called with (runs done, runs) on the calling thread only, after each run
+/// that thread completes (the caller shows it; libraries never print).
+using ProgressFn = std::function<void(int done, int total)>;
+MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0,
+                             const ProgressFn& progress = {});
 /// monte_carlo(make_design(sys, opt), run_options(opt), ...) (built-in series only).
 MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
 

@@ -12,6 +12,7 @@
 #include <array>
 #include <string>
 #include <string_view>
+#include <functional>
 #include <vector>
 
 #include "wncs/sysid/data.hpp"
@@ -61,6 +62,7 @@ struct FitOptions {
   Window estimate;               ///< samples whose error is minimised (default: all)
   Window validate;               ///< samples for the validation fit % (default: none)
   bool has_validate = false;
+  std::function<void(int evaluations)> progress;  ///< after each objective evaluation (may be empty)
 };
 
 /// Fit quality on a set of samples.

@@ -119,6 +119,15 @@ def run_cram(paths, env, work, interactive=False):
     return subprocess.run(args, env=env, cwd=work).returncode
 
 
+def unescape(line):
+    """cram writes a line with non-ASCII bytes as its Python-escaped form plus " (esc)": the document gets
+    the text itself (cram matches the literal UTF-8 line too)."""
+    if not line.endswith(" (esc)"):
+        return line
+    raw = line[: -len(" (esc)")].encode("ascii", "backslashreplace").decode("unicode_escape").encode("latin-1")
+    return raw.decode("utf-8", errors="replace")
+
+
 def parse_cram_back(t_text):
     """The patched .t -> [(block index, [(command, [output lines])])]."""
     res, cur = [], None
@@ -136,7 +145,7 @@ def parse_cram_back(t_text):
         if line.startswith("  $ "):
             cur[1].append((line[4:], []))
         elif line.startswith("  ") and cur[1]:
-            cur[1][-1][1].append(line[2:])
+            cur[1][-1][1].append(unescape(line[2:]))
         elif line == "" and cur[1]:
             pass
     return res

@@ -13,8 +13,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots
   gnuplot-nox
-  # man page (help2man from --help), doc transcript tests (cram), the .deb's Depends (dpkg-shlibdeps)
-  help2man python3 python3-cram dpkg-dev
+  # man page (help2man from --help), doc transcript tests (cram; jq in the documented commands), the .deb's Depends (dpkg-shlibdeps)
+  help2man python3 python3-cram dpkg-dev jq
   # firmware: AVR (UNO) and Cortex-M3 (DUE) toolchains, simulators, Arduino core
   gcc-avr avr-libc binutils-avr simavr libsimavr-dev libelf-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi binutils-arm-none-eabi qemu-system-arm

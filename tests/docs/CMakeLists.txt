@@ -2,10 +2,11 @@
 # documents are run with cram (Debian python3-cram) by scripts/doc_tests.py; a changed output fails here.
 # Regenerate the documents' outputs with one command: scripts/update-doc-tests.sh [BUILD_DIR]
 # The list: documents whose transcripts are exact (no timings, no "..." elisions: cram matches whole
-# outputs; a varying line may end in " (re)" or " (glob)"). docs/analysis.md, sysid.md, approximations.md
-# and ci.md still elide output with "..." or use files their text does not create:
-# add each here once its blocks are exact transcripts (or marked <!-- no-doc-test -->).
-set(wncs_doc_tests README.md docs/codegen.md docs/discretization.md docs/simulation.md)
+# outputs; a varying line may end in " (re)" or " (glob)"; a block that cannot be exact, e.g. one needing
+# files its text does not create, is marked <!-- no-doc-test -->). docs/system-file.md has no checkable
+# block (its error examples need files it only describes); the other docs show no commands.
+set(wncs_doc_tests README.md docs/codegen.md docs/discretization.md docs/simulation.md docs/analysis.md
+                   docs/approximations.md docs/sysid.md docs/ci.md)
 find_package(Python3 COMPONENTS Interpreter)
 find_program(CRAM NAMES cram cram3)
 set(docs)

@@ -158,6 +158,7 @@ int cmd_codegen(const Args& args) {
       t.add({"ram_bytes", std::to_string(r.ram_bytes)});
       t.add({"controller_flash_bytes", std::to_string(r.controller_flash_bytes)});
       t.add({"controller_ram_bytes", std::to_string(r.controller_ram_bytes)});
+      if (r.node == codegen::Node::controller) t.add({"log ([codegen] log)", r.log ? "on" : "off"});
       if (r.steps > 0) {
         std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
         t.add({unit + " min", render::num(r.per_step.min)});

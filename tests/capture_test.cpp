@@ -208,3 +208,30 @@ TEST(Capture_Recorder, RejectsBadOptions) {
 }
 
 }  // namespace
+
+// [codegen] log = true (docs/protocol.md, "Event log"): the 32-bit quantity is ack (low 16 bits) and value
+// (high 16 bits); the events are the controller's, in its clock, and replace the link-derived ones.
+TEST(Capture_Recorder, FirmwareLogFramesGiveTheControllersEventsAndTm) {
+  auto log = [](std::uint8_t type, std::uint16_t seq, std::uint32_t x) {
+    return Frame{type, seq, static_cast<std::uint16_t>(x & 0xFFFF), static_cast<std::int16_t>(static_cast<std::uint16_t>(x >> 16))};
+  };
+  const std::uint32_t big = 70000;  // > 65535 ms: the high half is used
+  std::vector<std::uint8_t> wire;
+  for (const Frame& f : {log(kLogTick, kNoAck, big), log(kLogTm, kNoAck, 123456), log(kLogRecv, 7, big + 3),
+                         log(kLogSend, 8, big + 3), Frame{kDrive, 8, kNoAck, 40}})
+    for (auto b : encode(f)) wire.push_back(b);
+  Decoder d;
+  std::vector<Frame> frames;
+  d.feed(wire, frames);
+  ASSERT_EQ(frames.size(), 5u);
+  EXPECT_EQ(log_value(frames[0]), big);
+  EXPECT_EQ(log_value(frames[1]), 123456u);
+  Recorder r({0.02, 100.0});
+  for (const auto& f : frames) r.add(1.0, f);
+  ASSERT_TRUE(r.has_firmware_log());
+  const std::string ev = r.events_csv();
+  EXPECT_NE(ev.find("t,event,seq\n70000,tick,\n70003,recv,7\n70003,send,8\n"), std::string::npos) << ev;
+  ASSERT_EQ(r.firmware_tm().size(), 1u);
+  EXPECT_EQ(r.firmware_tm()[0].t_ms, 70000.0);
+  EXPECT_NEAR(r.firmware_tm()[0].tm_s, 0.123456, 1e-15);
+}

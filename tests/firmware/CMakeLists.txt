@@ -110,6 +110,13 @@ foreach(target uno due)
   set(stamp_${target}_dsp_controller ${stamp})
 endforeach()
 
+# [codegen] log = true (issue 15): the UNO controller streaming its event log, in generated/uno_log/.
+set(stamp_uno_log_controller ${gen_dir}/uno_log_controller.stamp)
+add_custom_command(OUTPUT ${stamp_uno_log_controller}
+  COMMAND $<TARGET_FILE:wncs> codegen --target uno --config ${fw_dir}/log.toml --out ${gen_dir}/uno_log --force
+  COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_log_controller}
+  DEPENDS wncs ${fw_dir}/log.toml COMMENT "wncs codegen --target uno ([codegen] log = true)" VERBATIM)
+
 # plain_elf(<target> <node> [<variant>]): ${fw_out}/<target>[_<variant>]_<node>.elf from generated/<target>[_<variant>]/.
 function(plain_elf target node)
   set(tv ${target})
@@ -188,6 +195,18 @@ if(AVR_GCC AND SIMAVR_FOUND)
            COMMAND fw_hil_closed_loop ${fw_out}/uno_dsp_controller.elf 20 0 0 0 1 dsp)
   add_test(NAME firmware.uno_dsp_controller_survives_corrupt_dropped_duplicated_frames
            COMMAND fw_hil_closed_loop ${fw_out}/uno_dsp_controller.elf 4 0.1 0.1 0.1 7 dsp)
+  # [codegen] log = true: the firmware's streamed log, through a pty into wncs capture, replays through
+  # wncs estimate to the t_m the firmware computed (tests/firmware/log_capture.cpp).
+  plain_elf(uno controller log)
+  add_executable(fw_log_capture log_capture.cpp)
+  target_link_libraries(fw_log_capture PRIVATE wncs_firmware wncs_codegen wncs_capture wncs_sim wncs_core)
+  target_include_directories(fw_log_capture PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
+  add_dependencies(fw_log_capture fw_gen_uno_log_controller wncs)
+  add_dependencies(fw_hil_closed_loop fw_gen_uno_log_controller)
+  add_test(NAME firmware.uno_log_controller_closed_loop_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_log_controller.elf 4 0 0 0 1)
+  add_test(NAME firmware.uno_log_streams_through_capture_to_estimate
+           COMMAND fw_log_capture ${fw_out}/uno_log_controller.elf $<TARGET_FILE:wncs> ${fw_out} 4)
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host

@@ -42,7 +42,8 @@ void Decoder::feed(std::span<const std::uint8_t> bytes, std::vector<Frame>& out)
       f.ack = static_cast<std::uint16_t>(buf_[4] | (buf_[5] << 8));
       f.value = static_cast<std::int16_t>(static_cast<std::uint16_t>(buf_[6] | (buf_[7] << 8)));
       n_ = 0;
-      if (f.type == kDrive || f.type == kSpeed) {
+      if (f.type == kDrive || f.type == kSpeed || f.type == kLogTick || f.type == kLogRecv || f.type == kLogSend ||
+          f.type == kLogTm) {
         ++stats_.frames;
         out.push_back(f);
       } else {

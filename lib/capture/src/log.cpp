@@ -15,6 +15,18 @@ Recorder::Recorder(LogOptions opt) : opt_(opt) {
 }
 
 void Recorder::add(double t_host, const Frame& f) {
+  if (f.type == kLogTick || f.type == kLogRecv || f.type == kLogSend) {
+    const double t_ms = log_value(f);
+    const long seq = f.seq == kNoAck ? -1 : static_cast<long>(f.seq);
+    if (f.type == kLogTick) last_fw_tick_ms_ = t_ms;
+    fw_events_.push_back({t_ms, f.type == kLogTick ? "tick" : f.type == kLogRecv ? "recv" : "send",
+                          f.type == kLogTick ? -1 : seq});
+    return;
+  }
+  if (f.type == kLogTm) {
+    fw_tm_.push_back({last_fw_tick_ms_, log_value(f) * 1e-6});
+    return;
+  }
   if (!have_any_) {
     have_any_ = true;
     t0_ = t_host;
@@ -79,6 +91,18 @@ std::string Recorder::run_csv() const {
 }
 
 std::string Recorder::events_csv() const {
+  if (!fw_events_.empty()) {
+    std::string s =
+        "# controller event log streamed by the controller ([codegen] log = true), captured by wncs capture:\n"
+        "# t = the controller's clock [ms], event tick, recv (seq = the drive it acknowledges) or send (seq = the drive)\n"
+        "t,event,seq\n";
+    for (const auto& e : fw_events_) {
+      s += fmt::format("{:.0f},{},", e.t_ms, e.kind);
+      if (e.seq >= 0) s += std::to_string(e.seq);
+      s += '\n';
+    }
+    return s;
+  }
   std::string s =
       "# controller event log captured by wncs capture: t = host time [ms] since the first frame, event send\n"
       "# (drive frame), recv (speed frame; seq = the drive it acknowledges) or tick (every T from the first frame)\n"

@@ -200,7 +200,8 @@ Node node_by_name(std::string_view name, std::string_view what) {
 std::string_view node_name(Node n) { return kNodes.at(static_cast<std::size_t>(n)); }
 
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
-  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name"});
+  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name", "log"});
+  base.log = cfg.boolean("codegen.log", base.log);
   base.baud = static_cast<long>(cfg.integer("codegen.baud", base.baud, Range::positive()));
   if (std::find(kBauds.begin(), kBauds.end(), base.baud) == kBauds.end())
     cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
@@ -285,7 +286,9 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   h += fmt::format("#define WNCS_RELAY_DELAY_MAX_MS {}u\n", fw.relay_delay_max_ms);
   h += fmt::format("#define WNCS_RELAY_LOSS_PER_65536 {}u /* relay: per-frame loss probability * 65536 ([sim] loss) */\n",
                    std::lround(std::clamp(net.loss, 0.0, 1.0) * 65535.0));
-  h += fmt::format("#define WNCS_RELAY_SEED {}u\n\n", opt.relay_seed);
+  h += fmt::format("#define WNCS_RELAY_SEED {}u\n", opt.relay_seed);
+  h += fmt::format("#define WNCS_LOG {}  /* [codegen] log: the controller streams tick/recv/send and t_m frames (docs/protocol.md) */\n\n",
+                   opt.log && opt.node == Node::controller ? 1 : 0);
   std::string sizes;  // the controller's wncs_runtime_sizes.h
   if (opt.node == Node::controller) {
     ControllerPart cp = controller_part(d);

@@ -17,6 +17,24 @@ static wncs_parser parser;
 static wncs_seq_filter filter;
 static uint32_t next_tick_ms;
 
+#if WNCS_LOG
+/* [codegen] log = true: one frame per event (docs/protocol.md, "Event log"): what `wncs capture --events`
+ * writes as the log `wncs estimate` replays. The 32-bit value x travels in ack (low) and value (high). */
+static void wncs_log_frame(uint8_t type, uint16_t seq, uint32_t x) {
+  wncs_frame f;
+  uint8_t wire[WNCS_FRAME_LEN];
+  f.type = type;
+  f.seq = seq;
+  f.ack = (uint16_t)(x & 0xFFFFu);
+  f.value = (int16_t)(uint16_t)(x >> 16);
+  wncs_frame_encode(&f, wire);
+  wncs_board_uart_write(wire, WNCS_FRAME_LEN);
+}
+#define WNCS_LOG_EVENT(type, seq, x) wncs_log_frame((type), (seq), (x))
+#else
+#define WNCS_LOG_EVENT(type, seq, x) ((void)0)
+#endif
+
 static int16_t to_counts(float drive) {
   /* round half away from zero; the drive is already clamped to [drive_min, drive_max] */
   return (int16_t)(drive >= 0.0f ? drive + 0.5f : drive - 0.5f);
@@ -39,6 +57,8 @@ static void run_due_ticks(uint32_t now) {
     wncs_board_marker(WNCS_MARK_TICK_BEGIN);
     wncs_ctrl_on_tick(&ctl, next_tick_ms * 1000u);
     wncs_board_marker(WNCS_MARK_TICK_END);
+    WNCS_LOG_EVENT(WNCS_FRAME_LOG_TICK, WNCS_SEQ_NO_ACK, next_tick_ms);
+    WNCS_LOG_EVENT(WNCS_FRAME_LOG_TM, WNCS_SEQ_NO_ACK, ctl.est.tm_us);
     next_tick_ms += WNCS_T_MS;
   }
 }
@@ -59,6 +79,7 @@ void wncs_node_poll(void) {
     /* A tick that fell due while this frame was arriving runs first: the estimator always sees the
      * tick of ms t before the arrivals stamped t (the order lib/sim and the host run use). */
     run_due_ticks(now);
+    WNCS_LOG_EVENT(WNCS_FRAME_LOG_RECV, in.ack, now);
     wncs_board_marker(WNCS_MARK_STEP_BEGIN);
     drive = wncs_ctrl_on_feedback(&ctl, in.ack, (float)in.value * WNCS_SPEED_INV_SCALE, now * 1000u, &seq);
     wncs_board_marker(WNCS_MARK_STEP_END);
@@ -72,6 +93,7 @@ void wncs_node_poll(void) {
     /* send stamp t_1pr: the ms of the arrival that triggered the step (the step takes well under 1 ms,
      * at most ~11,000 cycles = 0.7 ms on the UNO), so RTTs do not depend on where in the ms it ended */
     wncs_ctrl_on_sent(&ctl, seq, now * 1000u);
+    WNCS_LOG_EVENT(WNCS_FRAME_LOG_SEND, seq, now);
     wncs_board_pwm(counts < 0 ? 0u : (counts > 255 ? 255u : (uint8_t)counts));
   }
 }

@@ -13,6 +13,13 @@ extern "C" {
 #define WNCS_FRAME_LEN 9u      /**< sync, type, seq (2), ack (2), value (2), crc8 */
 #define WNCS_FRAME_DRIVE 0x44u /**< 'D': controller -> plant, value = drive (actuator counts) */
 #define WNCS_FRAME_SPEED 0x59u /**< 'Y': plant -> controller, value = speed * WNCS_SPEED_SCALE */
+/* Event log of the controller ([codegen] log = true; ignored by the plant and the relay): the event's seq in
+ * seq (0xFFFF: none), the controller's clock in ms in ack (low 16 bits) and value (high 16 bits); 'M' carries
+ * the estimate t_m in microseconds the same way, sent after each tick. */
+#define WNCS_FRAME_LOG_TICK 0x54u /**< 'T': a sampling instant (the estimator's rules ran) */
+#define WNCS_FRAME_LOG_RECV 0x52u /**< 'R': a speed frame accepted; seq = the drive it acknowledges */
+#define WNCS_FRAME_LOG_SEND 0x53u /**< 'S': a drive sent; seq = its seq */
+#define WNCS_FRAME_LOG_TM 0x4Du   /**< 'M': t_m [us] after the tick of the preceding 'T' */
 #define WNCS_SEQ_NO_ACK 0xFFFFu /**< ack of a speed frame sent before any drive was applied */
 
 /** One decoded frame. Multi-byte fields are little-endian on the wire. */

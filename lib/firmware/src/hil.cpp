@@ -111,6 +111,7 @@ class AvrController final : public ControllerUnderTest {
       std::uint64_t cyc = sim_.uart_out_cycle[out_index_++];
       sim_.uart_out.pop_front();
       (void)cyc;
+      res_.uart_out.push_back(b);
       wncs_frame f{};
       if (wncs_parser_feed(&out_parser_, b, &f) && f.type == WNCS_FRAME_DRIVE) {
         // The drive belongs to the ms its step began in (STEP_BEGIN markers, in step order).

@@ -189,6 +189,7 @@ Report measure(const Firmware& fw, const design::Design& d, const FirmwareOption
   Report r;
   r.target = fw.target;
   r.node = fw.node;
+  r.log = opt.log && fw.node == Node::controller;
   r.flash_bytes = b.image.text + b.image.data;
   r.ram_bytes = b.image.data + b.image.bss;
   // The controller: lib/runtime's code and constants, plus the node's configuration (k_cfg, the
@@ -213,6 +214,7 @@ std::string report_json(const Report& r) {
   j["ram_bytes"] = r.ram_bytes;
   j["controller_flash_bytes"] = r.controller_flash_bytes;
   j["controller_ram_bytes"] = r.controller_ram_bytes;
+  j["log"] = r.log;
   if (r.node == Node::controller) {
     auto stats = [](const Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
     std::string unit = r.target == Target::uno ? "cycles" : "instructions";

@@ -16,6 +16,12 @@ inline constexpr std::size_t kFrameLen = 9;
 inline constexpr std::uint8_t kDrive = 0x44;   ///< 'D' controller -> plant, value = drive (PWM counts)
 inline constexpr std::uint8_t kSpeed = 0x59;   ///< 'Y' plant -> controller, value = speed * speed_scale
 inline constexpr std::uint16_t kNoAck = 0xFFFF;
+// The controller's event log ([codegen] log = true; docs/protocol.md): seq = the event's seq (kNoAck: none),
+// a 32-bit quantity x in ack (low 16 bits) and value (high 16 bits): the controller's clock [ms], or t_m [us].
+inline constexpr std::uint8_t kLogTick = 0x54;  ///< 'T' a sampling instant
+inline constexpr std::uint8_t kLogRecv = 0x52;  ///< 'R' a speed frame accepted, seq = the drive it acknowledges
+inline constexpr std::uint8_t kLogSend = 0x53;  ///< 'S' a drive sent, seq = its seq
+inline constexpr std::uint8_t kLogTm = 0x4D;    ///< 'M' t_m [us] after the preceding tick
 
 struct Frame {
   std::uint8_t type = 0;
@@ -24,6 +30,10 @@ struct Frame {
   std::int16_t value = 0;
   bool operator==(const Frame&) const = default;
 };
+/// The 32-bit quantity of a log frame (ack low, value high).
+inline std::uint32_t log_value(const Frame& f) {
+  return static_cast<std::uint32_t>(f.ack) | (static_cast<std::uint32_t>(static_cast<std::uint16_t>(f.value)) << 16);
+}
 
 /// CRC-8/SMBUS: polynomial 0x07, initial 0, no reflection, no final xor.
 std::uint8_t crc8(std::span<const std::uint8_t> bytes);

@@ -9,7 +9,9 @@
 ///    speed frame says which drive followed it;
 ///  - the controller event log for `wncs estimate` (columns t,event,seq, t in ms of the host clock):
 ///    drive frame = send of its seq, speed frame = recv acknowledging its ack, and a tick every T from the
-///    first frame (the link carries no ticks; the estimator's rules need them).
+///    first frame (the link carries no ticks; the estimator's rules need them). When the controller streams its
+///    own log ([codegen] log = true: 'T', 'R', 'S' frames), the event log is that one instead, in the
+///    controller's clock, and its 'M' frames give the t_m it computed at each tick (firmware_tm()).
 #include <cstdint>
 #include <map>
 #include <string>
@@ -41,6 +43,13 @@ class Recorder {
   /// The event log (t in ms, the unit `wncs estimate` reads).
   std::string events_csv() const;
   std::size_t run_rows() const { return rows_.size(); }
+  /// The controller's own log was on the link ('T'/'R'/'S' frames seen).
+  bool has_firmware_log() const { return !fw_events_.empty(); }
+  /// t_m [s] the controller reported after each tick, with the tick's time [ms].
+  struct TmSample {
+    double t_ms, tm_s;
+  };
+  const std::vector<TmSample>& firmware_tm() const { return fw_tm_; }
   const LogStats& stats() const { return stats_; }
 
  private:
@@ -63,6 +72,9 @@ class Recorder {
   double t0_ = 0, next_tick_ = 0;
   std::vector<Row> rows_;
   std::vector<Event> events_;
+  std::vector<Event> fw_events_;  ///< from the controller's own log frames
+  std::vector<TmSample> fw_tm_;
+  double last_fw_tick_ms_ = 0;
   LogStats stats_;
 };
 

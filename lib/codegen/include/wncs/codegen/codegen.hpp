@@ -53,9 +53,10 @@ struct FirmwareOptions {
   int encoder_lines = 20;        ///< HC-020K slots per revolution, in [1, 1000]
   double speed_scale = 100.0;    ///< speed on the wire = round(speed * scale), int16; in (0, 1e4]
   std::uint32_t relay_seed = 1;  ///< relay's xorshift32 seed, nonzero
+  bool log = false;              ///< [codegen] log: the controller streams its event log (docs/protocol.md)
 };
 
-/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name) over `base`.
+/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name, log) over `base`.
 /// Throws InputError naming the key for an unknown key or a value out of range.
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
 

@@ -69,6 +69,7 @@ struct LoopResult {
   std::vector<std::uint64_t> tick_cycles, feedback_cycles;  ///< one per wncs_ctrl_on_tick / on_feedback
   std::vector<std::uint64_t> period_cycles;                 ///< per control period T: sum of both
   std::string firmware_error;  ///< empty, or why the firmware run stopped early
+  std::vector<std::uint8_t> uart_out;  ///< firmware only: every byte its UART transmitted, in order
 };
 
 /// The loop with the host build of lib/runtime as the controller.

@@ -42,6 +42,7 @@ struct Report {
   long drives_compared = 0;         ///< drives checked against the host runtime in the same run
   long drive_mismatches = 0;        ///< of those, how many differed (0 expected)
   std::string method;               ///< how it was measured, one line
+  bool log = false;                 ///< built with [codegen] log = true (its frames are in the sizes and cycles)
 };
 
 /// The closed-loop run a controller is measured over: the fig12 scenario over the [sim] settings

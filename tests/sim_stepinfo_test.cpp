@@ -130,8 +130,8 @@ TEST(Sim_StepMetrics, BadSettlingBandIsRefused) {
   o.duration = 1;
   for (double b : {0.0, 1.0, -0.1}) {
     o.settling_band = b;
-    EXPECT_THROW(simulate(sys, o), InputError) << b;
-    EXPECT_THROW(monte_carlo(sys, o, 2, 1), InputError) << b;
+    EXPECT_THROW(simulate(make_design(sys, o), run_options(o)), InputError) << b;
+    EXPECT_THROW(monte_carlo(make_design(sys, o), run_options(o), 2, 1), InputError) << b;
   }
 }
 

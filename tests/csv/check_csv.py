@@ -24,6 +24,8 @@ CASES = [
     ("analyze tcrit", ["analyze", "tcrit", "--format", "csv"], None),
     ("analyze loop", ["analyze", "loop", "--format", "csv"], None),
     ("approx compare", ["approx", "compare", "--tau", "0.5", "--format", "csv"], None),
+    ("approx compare ise2", ["approx", "compare", "--series", "dfr,marshall,ise2", "--tau", "1", "--format", "csv"], None),
+    ("approx fit", ["approx", "fit", "--tau", "0.24,1", "--format", "csv"], None),
     ("discretize plant", ["discretize", "plant", "--method", "all", "--format", "csv"], None),
     ("discretize predictor", ["discretize", "predictor", "--format", "csv"], None),
     ("discretize predictor --tau", ["discretize", "predictor", "--tau", "0.1", "--format", "csv"], None),
@@ -82,7 +84,6 @@ def check(name, text):
 # renderer is being rebuilt as a field-list renderer by the reshape of issue 10). Their errors are
 # printed but do not fail the test; remove an entry when its writer is fixed (the test says so).
 KNOWN = {
-    "approx compare": "'-' for a missing ISE / paper value (cmd_approx_compare, reshape)",
     "analyze loop": "stable as 1/0 instead of true/false (cmd_analyze_loop, loop)",
 }
 

@@ -74,7 +74,7 @@ int main(int argc, char** argv) {
   System sys = system_from_config(cfg);
   sim::SimOptions so = sim::scenario("fig12", sim::sim_options_from_config(cfg));
   so.setpoint = sys.pi.setpoint;
-  wncs_ctrl_config cc = sim::runtime_config(sys, so);
+  wncs_ctrl_config cc = runtime::make_controller_config(sim::make_design(sys, so)).config;
   codegen::hil::LoopOptions lo;
   lo.network = so.network;
   lo.duration = argc > 4 ? std::atof(argv[4]) : 4.0;

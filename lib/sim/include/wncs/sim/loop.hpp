@@ -57,10 +57,20 @@ struct RunOptions {
 };
 RunOptions run_options(const SimOptions& o);
 
+/// What a design takes from its system file besides the settings: the series by name (the user series
+/// [approx.series.NAME] beside the built-in ones; empty: approx::series_by_name's built-in names) and
+/// where each key is (design::Origin, for messages). make_design sees no Config.
+struct DesignSource {
+  std::function<approx::Approximant(std::string_view name)> series;
+  design::Origin origin;
+};
+/// The DesignSource of a system file: its series and its key locations.
+DesignSource design_source(const Config& cfg);
+
 /// The design these settings describe for `sys`: the one place the recipe lives (the series is
-/// resolved here, once; a user series [approx.series.NAME] needs `series_source`, which also gives the
-/// design its origin for messages). Throws InputError for an unknown series.
-design::Design make_design(const System& sys, const SimOptions& o, const Config* series_source = nullptr);
+/// resolved here, once, through `src.series`; the design's origin is `src.origin`). Throws InputError
+/// for an unknown series.
+design::Design make_design(const System& sys, const SimOptions& o, const DesignSource& src = {});
 
 /// The design settings of a system file, the one recipe: [controller] setpoint of `sys`, then [sim]
 /// over it. A command applies its scenario and flags to the result, then calls make_design.
@@ -125,15 +135,10 @@ struct SimResult {
   int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
 };
 
-/// The runtime's configuration for a System and options (built-in series only):
-/// runtime::make_controller_config(make_design(sys, opt)).config (wncs/runtime/adaptor.hpp).
-wncs_ctrl_config runtime_config(const System& sys, const SimOptions& opt);
 using runtime::tau_table;
 
 /// Simulate one run (deterministic for a given seed). Throws InputError for invalid options.
 SimResult simulate(const design::Design& d, const RunOptions& run);
-/// simulate(make_design(sys, opt), run_options(opt)) (built-in series only).
-SimResult simulate(const System& sys, const SimOptions& opt);
 
 /// Median / p95 of one metric over the runs where it is defined (`count` of them; all NaN if none).
 struct Distribution {
@@ -163,8 +168,6 @@ struct MonteCarloResult {
 using ProgressFn = std::function<void(int done, int total)>;
 MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& run, int runs, unsigned threads = 0,
                              const ProgressFn& progress = {});
-/// monte_carlo(make_design(sys, opt), run_options(opt), ...) (built-in series only).
-MonteCarloResult monte_carlo(const System& sys, const SimOptions& opt, int runs, unsigned threads = 0);
 
 /// Nearest-rank percentile p in [0, 100] of a sample (sorted copy); NaN for an empty sample.
 double percentile(std::vector<double> v, double p);

@@ -84,7 +84,6 @@ def check(name, text):
 # renderer is being rebuilt as a field-list renderer by the reshape of issue 10). Their errors are
 # printed but do not fail the test; remove an entry when its writer is fixed (the test says so).
 KNOWN = {
-    "analyze loop": "stable as 1/0 instead of true/false (cmd_analyze_loop, loop)",
 }
 
 failed = []

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
@@ -85,6 +86,8 @@ render::Fields report_fields(const firmware::Report& r) {
                    count("flash_bytes", r.flash_bytes), count("ram_bytes", r.ram_bytes),
                    count("controller_flash_bytes", r.controller_flash_bytes),
                    count("controller_ram_bytes", r.controller_ram_bytes)};
+  if (r.node == codegen::Node::controller)  // [codegen] log: its frames are in the sizes and cycles above
+    f.push_back(Field{"log", "", r.log, r.log ? "on" : "off", Field::Show::all, "log ([codegen] log)"});
   const std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
   auto stats = [](const firmware::Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
   if (r.node == codegen::Node::controller) {
@@ -123,7 +126,8 @@ int cmd_codegen(const Args& args) {
       "out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
       "force", po::bool_switch(), "replace an existing DIR/NAME")(
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
-      "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)");
+      "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
+      "quiet,q", po::bool_switch(), "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
   auto parsed = parse(args, desc, kSynopsis, kDescription, kExamples);
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
@@ -173,7 +177,19 @@ int cmd_codegen(const Args& args) {
 
   if (vm["report"].as<bool>()) {
     const sim::SimOptions fig12 = sim::scenario("fig12", settings);
-    firmware::Report r = firmware::measure(fw, design, opt, {fig12.network, fig12.seed, fig12.duration});
+    Progress progress(vm["quiet"].as<bool>());
+    firmware::MeasureRun mrun{fig12.network, fig12.seed, fig12.duration, {}};
+    mrun.progress = [&](const std::string& stage, double t) {
+      if (!progress.enabled()) return;
+      if (stage == "build")
+        progress.update(fmt::format("codegen --report: building with {}", codegen::target_info(fw.target).compiler));
+      else if (stage == "qemu")
+        progress.update("codegen --report: counting instructions under qemu-system-arm");
+      else
+        progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
+    };
+    firmware::Report r = firmware::measure(fw, design, opt, mrun);
+    progress.done();
     const render::Fields f = report_fields(r);
     if (json)
       std::cout << nlohmann::json(render::to_json(f)).dump(2) << "\n";  // nlohmann::json: keys sorted

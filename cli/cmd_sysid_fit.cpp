@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "wncs/core/output.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
@@ -242,7 +243,8 @@ int cmd_sysid_fit(const Args& args) {
   desc.add_options()(
       "write-config", po::value<std::string>()->value_name("FILE"),
       "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
-      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)");
+      "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)")(
+      "quiet,q", "no progress line on stderr (shown only on a terminal, for a fit running over 1 s)");
   po::positional_options_description pos;
   pos.add("data", 1);
   auto parsed = parse(args, desc, "DATA.csv [OPTIONS]",
@@ -266,7 +268,7 @@ int cmd_sysid_fit(const Args& args) {
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");
   const Config cfg = load_config(*parsed);
-  sysid::FitOptions opt = fit_options(vm, cfg);
+  sysid::FitOptions opt = fit_options(vm, cfg);  // not const: the progress callback is set below
   const System sys = system_from_config(cfg);
   const double T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : sys.T;
   if (!(T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", T));
@@ -286,7 +288,13 @@ int cmd_sysid_fit(const Args& args) {
       throw InputError(fmt::format("{}: {}; --allow-implausible proceeds anyway", echo(path), *odd));
     std::cerr << "warning: " << echo(path) << ": " << *odd << "\n";
   }
+  Progress progress(vm.count("quiet") > 0);
+  if (progress.enabled())
+    opt.progress = [&](int evals) {
+      progress.update(fmt::format("sysid fit: {} samples, {} model evaluations", data.size(), evals));
+    };
   const sysid::FitResult r = sysid::fit(data, opt);
+  progress.done();
   if (opt.has_validate && r.validation.n == 0)
     throw InputError(fmt::format("--validate {}: no samples of {} in that window (t = {} .. {})",
                                  vm["validate"].as<std::string>(), path, data.t.front(), data.t.back()));

@@ -111,6 +111,7 @@ class AvrController final : public ControllerUnderTest {
       std::uint64_t cyc = sim_.uart_out_cycle[out_index_++];
       sim_.uart_out.pop_front();
       (void)cyc;
+      res_.uart_out.push_back(b);
       wncs_frame f{};
       if (wncs_parser_feed(&out_parser_, b, &f) && f.type == WNCS_FRAME_DRIVE) {
         // The drive belongs to the ms its step began in (STEP_BEGIN markers, in step order).
@@ -215,6 +216,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
   };
 
   for (std::uint32_t t = 0; t <= end_ms; ++t) {
+    if (opt.on_progress && t % 100 == 0) opt.on_progress(t * 1e-3);
     // Drive frames reaching the plant node: newest seq wins (serial-number order).
     for (auto it = to_plant.begin(); it != to_plant.end() && it->first <= t;) {
       auto [seq, drive] = it->second;

@@ -184,10 +184,12 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
 
 Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run) {
   detail::TempDir tmp;
+  if (run.progress) run.progress("build", 0.0);
   detail::BuiltFirmware b = detail::build_plain(fw, tmp.path);
   Report r;
   r.target = fw.target;
   r.node = fw.node;
+  r.log = opt.log && fw.node == Node::controller;
   r.flash_bytes = b.image.text + b.image.data;
   r.ram_bytes = b.image.data + b.image.bss;
   // The controller: lib/runtime's code and constants, plus the node's configuration (k_cfg, the

@@ -17,6 +17,7 @@
 /// dropped, duplicated (sent again the next ms) or corrupted (one byte XOR-ed; the firmware must reject
 /// it by CRC, the host run never sees it).
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,7 @@ struct LoopOptions {
   double corrupt = 0.0;           ///< per speed frame, [0, 1]
   double speed_scale = 100.0;     ///< as in the firmware's WNCS_SPEED_SCALE
   std::uint32_t baud = 115200;    ///< firmware UART baud (for byte timing)
+  std::function<void(double simulated_s)> on_progress;  ///< every 0.1 s of simulated time (may be empty)
 };
 
 /// One controller step as seen on the wire.
@@ -67,6 +69,7 @@ struct LoopResult {
   std::vector<std::uint64_t> tick_cycles, feedback_cycles;  ///< one per wncs_ctrl_on_tick / on_feedback
   std::vector<std::uint64_t> period_cycles;                 ///< per control period T: sum of both
   std::string firmware_error;  ///< empty, or why the firmware run stopped early
+  std::vector<std::uint8_t> uart_out;  ///< firmware only: every byte its UART transmitted, in order
 };
 
 /// The loop with the host build of lib/runtime as the controller.

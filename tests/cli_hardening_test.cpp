@@ -325,7 +325,26 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
       expect_refused({a, 1, needle});
     }
   }
-  for (const char* c : {"roots", "tcrit"}) expect_refused({{"analyze", c, "--config", dde}, 1, "dde.A0 has 200 states; at most 20"});
+  // A 200-state [dde] is work analyze roots does in a fraction of a second (issue 11); the crossing scan of
+  // analyze tcrit (n^3 per point) refuses it at once, and the reader refuses more than 1000 states.
+  expect_refused({{"analyze", "tcrit", "--config", dde}, 1, "at most 50 states (this DDE has 200)"});
+  // 200 decoupled states x_i' = -(1 + i/100) x_i + 0.5 x_i(t - 0.1): the rightmost root is real and simple,
+  // s = -1 + 0.5 e^{-0.1 s} (i = 0); the fixed point iteration s <- -1 + 0.5 e^{-0.1 s} contracts (factor 0.05).
+  std::string a0 = "[";
+  for (int i = 0; i < n; ++i) {
+    a0 += i ? ",[" : "[";
+    for (int j = 0; j < n; ++j) a0 += std::string(j ? "," : "") + (i == j ? std::to_string(-1.0 - i / 100.0) : "0");
+    a0 += "]";
+  }
+  const auto distinct = write_temp_file("dde200d.toml", "[dde]\nA0 = " + a0 + "]\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
+  const auto roots = run_wncs({"analyze", "roots", "--config", distinct, "--format", "json"});
+  ASSERT_EQ(roots.exit_code, 0) << roots.err;
+  double s = -0.5;
+  for (int it = 0; it < 200; ++it) s = -1.0 + 0.5 * std::exp(-0.1 * s);
+  const auto j = nlohmann::json::parse(roots.out);
+  EXPECT_NEAR(j["roots"][0]["re"].get<double>(), s, 1e-10) << roots.out.substr(0, 400);
+  EXPECT_EQ(j["roots"][0]["im"].get<double>(), 0.0) << roots.out.substr(0, 400);
+  EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 1) << roots.out.substr(0, 400);
 }
 
 // Messages (issue 12): one line, the echoed input at most ~80 characters with control characters escaped,

@@ -146,6 +146,10 @@ void several_delays(const Dde& d, const CriticalOptions& opt, CriticalResult& re
 
 CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt) {
   validate(d);
+  if (d.dim() > kMaxCrossingStates)
+    throw InputError(fmt::format("the crossing scan solves an n x n eigenproblem at each of thousands of points: at "
+                                 "most {} states (this DDE has {}); analyze roots --tau handles up to {}",
+                                 kMaxCrossingStates, d.dim(), kMaxDdeStates));
   if (!(opt.max_tau > 0) || !std::isfinite(opt.max_tau))
     throw InputError(fmt::format("max-tau must be finite and > 0, got {}", opt.max_tau));
   if (!(opt.offset >= 0) || !std::isfinite(opt.offset))

@@ -119,9 +119,12 @@ DdeSpec dde_from_config(const Config& cfg, double default_tau) {
     d.A0 = to_matrix(*a0);
     if (d.A0.rows() != d.A0.cols())
       cfg.fail("dde.A0", fmt::format("must be square, got {}x{}", d.A0.rows(), d.A0.cols()));
-    // Bounds on the work (issue 12): the collocation matrix is n (N + 1) square, one LU per shift.
-    if (d.A0.rows() > 20) cfg.fail("dde.A0", fmt::format("has {} states; at most 20 are supported", d.A0.rows()));
-    if (a->size() > 20) cfg.fail("dde.A", fmt::format("holds {} delay matrices; at most 20 are supported", a->size()));
+    // Bounds on the work (issue 12): analyze roots handles n = 1000 in seconds (structured shift-invert, issue 11);
+    // analyze tcrit, whose scan costs n^3 per point, has its own, lower bound (kMaxCrossingStates).
+    if (d.A0.rows() > kMaxDdeStates)
+      cfg.fail("dde.A0", fmt::format("has {} states; at most {} are supported", d.A0.rows(), kMaxDdeStates));
+    if (a->size() > kMaxDdeDelays)
+      cfg.fail("dde.A", fmt::format("holds {} delay matrices; at most {} are supported", a->size(), kMaxDdeDelays));
     if (a->empty()) cfg.fail("dde.A", "must hold at least one matrix");
     for (std::size_t k = 0; k < a->size(); ++k) {
       const auto& mk = (*a)[k];

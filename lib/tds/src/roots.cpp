@@ -557,6 +557,8 @@ std::vector<Root> refine_candidates(const Dde& d, const std::vector<cplx>& cand,
 /// Systems above this many states refine from Arnoldi's eigenpairs (O(n^2) steps) rather than by Newton on det
 /// Delta (an n x n complex LU and n solves per step); small systems keep Newton, whose cost is negligible there.
 constexpr int kPairRefineStates = 16;
+/// Largest collocation matrix the dense path factors.
+constexpr long kMaxDenseSize = 2500;
 /// First order of the automatic search on the sparse path.
 constexpr int kSparseFirstOrder = 10;
 
@@ -590,6 +592,11 @@ std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, P
     if (tried_all) *tried_all = false;  // Arnoldi returns a few eigenvalues only: never proof of "no more roots"
     return r;
   }
+  // Bounded work (issue 12): Eigen's dense eigenvalues cost O((n (N + 1))^3), about 0.4 s at 550 and minutes
+  // beyond a few thousand; the automatic path never goes dense above sparse_threshold (600).
+  if (const long size = static_cast<long>(d.dim()) * (N + 1); size > kMaxDenseSize)
+    throw InputError(fmt::format("the dense path at n (N + 1) = {} exceeds {} (its cost grows as the cube of that); use "
+                                 "--method sparse or a lower --order", size, kMaxDenseSize));
   cand = dense_candidates(d, N);
   return refine_candidates(d, cand, opt, tried_all);
 }

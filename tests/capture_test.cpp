@@ -230,7 +230,7 @@ TEST(Capture_Recorder, FirmwareLogFramesGiveTheControllersEventsAndTm) {
   for (const auto& f : frames) r.add(1.0, f);
   ASSERT_TRUE(r.has_firmware_log());
   const std::string ev = r.events_csv();
-  EXPECT_NE(ev.find("t,event,seq\n70000,tick,\n70003,recv,7\n70003,send,8\n"), std::string::npos) << ev;
+  EXPECT_NE(ev.find("t_ms,event,seq\n70000,tick,\n70003,recv,7\n70003,send,8\n"), std::string::npos) << ev;
   ASSERT_EQ(r.firmware_tm().size(), 1u);
   EXPECT_EQ(r.firmware_tm()[0].t_ms, 70000.0);
   EXPECT_NEAR(r.firmware_tm()[0].tm_s, 0.123456, 1e-15);

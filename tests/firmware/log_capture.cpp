@@ -143,10 +143,10 @@ int main(int argc, char** argv) {
     std::size_t c = 0, pos = 0;
     std::string h = line + ",";
     for (std::size_t q; (q = h.find(',', pos)) != std::string::npos; pos = q + 1, ++c)
-      if (h.substr(pos, q - pos).rfind("tm", 0) == 0) return c;
+      if (h.substr(pos, q - pos) == "tm_s") return c;
     return std::string::npos;
   }();
-  if (tm_col == std::string::npos) return fail("no tm column in estimate's CSV: " + line);
+  if (tm_col == std::string::npos) return fail("no tm_s column in estimate's CSV: " + line);
   while (std::getline(es, line)) {
     std::vector<std::string> f;
     std::string cur;
@@ -158,7 +158,7 @@ int main(int argc, char** argv) {
         cur += ch;
       }
     }
-    if (f.size() > tm_col) est_tm_ms.push_back(std::atof(f[tm_col].c_str()));
+    if (f.size() > tm_col) est_tm_ms.push_back(1e3 * std::atof(f[tm_col].c_str()));  // estimate prints seconds
   }
   const auto& fw = rec.firmware_tm();
   // The run may end between a tick's 'T' frame and its 'M' frame (still in the UART): one tick less.

@@ -94,8 +94,9 @@ std::string Recorder::events_csv() const {
   if (!fw_events_.empty()) {
     std::string s =
         "# controller event log streamed by the controller ([codegen] log = true), captured by wncs capture:\n"
-        "# t = the controller's clock [ms], event tick, recv (seq = the drive it acknowledges) or send (seq = the drive)\n"
-        "t,event,seq\n";
+        "# t_ms = the controller's clock [ms], event tick, recv (seq = the drive it acknowledges) or send (seq = the\n"
+        "# drive)\n"
+        "t_ms,event,seq\n";
     for (const auto& e : fw_events_) {
       s += fmt::format("{:.0f},{},", e.t_ms, e.kind);
       if (e.seq >= 0) s += std::to_string(e.seq);

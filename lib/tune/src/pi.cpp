@@ -48,6 +48,18 @@ struct Context {
   double best_kp = 0, best_ki = 0;
 };
 
+/// The full nonlinear loop with gains (kp, ki): o.runs Monte Carlo runs, the same seeds for every candidate.
+auto simulate_gains(const TuneOptions& o, double kp, double ki) {
+  design::Design d = *o.sim;
+  d.system.pi.kp = kp;
+  d.system.pi.ki = ki;
+  sim::RunOptions run;
+  run.duration = o.duration;
+  run.seed = o.seed;
+  run.record = false;
+  return sim::monte_carlo(d, run, o.runs);
+}
+
 double objective_value(Context& c, double kp, double ki) {
   const TuneOptions& o = *c.opt;
   const System s = with_gains(*c.sys, kp, ki);
@@ -55,14 +67,7 @@ double objective_value(Context& c, double kp, double ki) {
   try {
     if (o.max_overshoot > 0) {
       // The overshoot requirement, by simulation of the full loop (the same seeds for every candidate).
-      design::Design d = *o.sim;
-      d.system.pi.kp = kp;
-      d.system.pi.ki = ki;
-      sim::RunOptions run;
-      run.duration = o.duration;
-      run.seed = o.seed;
-      run.record = false;
-      const double ov = sim::monte_carlo(d, run, o.runs).overshoot_percent.median;
+      const double ov = simulate_gains(o, kp, ki).overshoot_percent.median;
       if (ov > o.max_overshoot) return kInfeasible * (1 + ov / o.max_overshoot);
     }
     const loop::LoopModel m(s, o.loop);
@@ -86,14 +91,7 @@ double objective_value(Context& c, double kp, double ki) {
         return r.cost;
       }
       case Objective::iae: {
-        design::Design d = *o.sim;
-        d.system.pi.kp = kp;
-        d.system.pi.ki = ki;
-        sim::RunOptions run;
-        run.duration = o.duration;
-        run.seed = o.seed;
-        run.record = false;
-        const auto mc = sim::monte_carlo(d, run, o.runs);
+        const auto mc = simulate_gains(o, kp, ki);
         if (mc.stable_share < 1.0) return kInfeasible * (2 - mc.stable_share);
         return mc.iae.median;
       }

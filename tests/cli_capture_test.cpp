@@ -9,6 +9,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cstdint>
@@ -219,16 +220,20 @@ TEST(Cli_Capture, EventLogReplaysTheLinkDelayThroughTheEstimator) {
   auto est = run_wncs({"estimate", dir + "/log.csv", "--format", "json"});
   ASSERT_EQ(est.exit_code, 0) << est.err;
   const auto e = nlohmann::json::parse(est.out);
-  int measured = 0;
+  // Host stamps of frames read over a pty: a slow reader (a sanitizer build on a loaded machine) can get a drive
+  // and its answer in one read, so single ticks may see a round trip near 0. The link delay itself shows in
+  // the median of the measured t_m: 40 ms of sleep between the writes, plus scheduling.
+  std::vector<double> tm;
   for (const auto& t : e["ticks"]) {
     if (t["rule"] != "delayed" && t["rule"] != "normal" && t["rule"] != "rejection") continue;
-    ++measured;
-    // 40 ms of sleep between the two writes, plus scheduling on a loaded machine (never less than ~40 ms,
-    // but the read of the drive frame can itself be late, so allow 10 ms below)
-    EXPECT_GE(t["tm_s"].get<double>(), 0.030) << t.dump();
-    EXPECT_LE(t["tm_s"].get<double>(), 0.400) << t.dump();
+    tm.push_back(t["tm_s"].get<double>());
   }
-  EXPECT_GE(measured, 10) << est.out.substr(0, 2000);
+  const int measured = static_cast<int>(tm.size());
+  ASSERT_GE(measured, 10) << est.out.substr(0, 2000);
+  std::sort(tm.begin(), tm.end());
+  const double median = tm[tm.size() / 2];
+  EXPECT_GE(median, 0.030) << est.out.substr(0, 2000);
+  EXPECT_LE(median, 0.400) << est.out.substr(0, 2000);
 }
 
 TEST(Cli_Capture, CtrlCEndsTheCaptureWithTheFileComplete) {

@@ -65,12 +65,19 @@ void BM_MonteCarloFig12(benchmark::State& st) {
   sim::SimOptions o = sim::scenario("fig12");
   o.duration = 30;
   for (auto _ : st) {
-    auto r = sim::monte_carlo(sim::make_design(paper(), o), sim::run_options(o), 1000, static_cast<unsigned>(st.range(0)));
+    auto r =
+        sim::monte_carlo(sim::make_design(paper(), o), sim::run_options(o), 1000, static_cast<unsigned>(st.range(0)));
     benchmark::DoNotOptimize(r.stable_share);
   }
   st.SetItemsProcessed(st.iterations() * 1000);
 }
-BENCHMARK(BM_MonteCarloFig12)->Arg(1)->Arg(2)->ArgNames({"threads"})->Unit(benchmark::kMillisecond)->UseRealTime()->Iterations(2);
+BENCHMARK(BM_MonteCarloFig12)
+    ->Arg(1)
+    ->Arg(2)
+    ->ArgNames({"threads"})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(2);
 
 }  // namespace
 

@@ -45,7 +45,12 @@ void BM_Fit(benchmark::State& st) {
   }
   st.counters["evaluations"] = evals;
 }
-BENCHMARK(BM_Fit)->Args({10000, 0})->Args({100000, 0})->Args({10000, 1})->Args({100000, 1})->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Fit)
+    ->Args({10000, 0})
+    ->Args({100000, 0})
+    ->Args({10000, 1})
+    ->Args({100000, 1})
+    ->Unit(benchmark::kMillisecond);
 
 void BM_ArxGuess(benchmark::State& st) {
   const IoData d = make(static_cast<std::size_t>(st.range(0)), 0.0);

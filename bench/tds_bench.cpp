@@ -128,12 +128,30 @@ void BM_Random_Dense(benchmark::State& st) { random_roots(st, Path::dense); }
 void BM_Random_Sparse(benchmark::State& st) { random_roots(st, Path::sparse); }
 // Issue 11's sizes: n = 200 with 1 and 3 delays, n = 1000 with 3 delays; the dense path as the in-run baseline
 // where it is affordable on a shared machine (n = 20, 50).
-BENCHMARK(BM_Random_Auto)->ArgNames({"n", "delays"})->Args({20, 1})->Args({50, 1})->Args({200, 1})->Args({200, 3})
-    ->Args({400, 3})->Args({1000, 3})->Unit(benchmark::kMillisecond)->Iterations(1);
+BENCHMARK(BM_Random_Auto)
+    ->ArgNames({"n", "delays"})
+    ->Args({20, 1})
+    ->Args({50, 1})
+    ->Args({200, 1})
+    ->Args({200, 3})
+    ->Args({400, 3})
+    ->Args({1000, 3})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
 // Both paths at the sizes where the automatic choice switches between them (RootsOptions::sparse_threshold).
-BENCHMARK(BM_Random_Sparse)->ArgNames({"n", "delays"})->Args({10, 1})->Args({20, 1})->Args({50, 1})
-    ->Unit(benchmark::kMillisecond)->Iterations(1);
-BENCHMARK(BM_Random_Dense)->ArgNames({"n", "delays"})->Args({10, 1})->Args({20, 1})->Args({50, 1})->Unit(benchmark::kMillisecond)
+BENCHMARK(BM_Random_Sparse)
+    ->ArgNames({"n", "delays"})
+    ->Args({10, 1})
+    ->Args({20, 1})
+    ->Args({50, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+BENCHMARK(BM_Random_Dense)
+    ->ArgNames({"n", "delays"})
+    ->Args({10, 1})
+    ->Args({20, 1})
+    ->Args({50, 1})
+    ->Unit(benchmark::kMillisecond)
     ->Iterations(1);
 
 }  // namespace

@@ -12,12 +12,12 @@
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/number.hpp"
-#include "wncs/core/text.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
-#include "wncs/sim/network.hpp"
 #include "wncs/loop/margin.hpp"
+#include "wncs/sim/network.hpp"
 
 namespace wncs::cli {
 namespace {
@@ -34,7 +34,8 @@ int delay_samples(const std::string& s, double T, std::string_view what) {
   if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
   double d = with_unit ? std::ceil(*v / T - 1e-9) : *v;
   if (!with_unit && std::abs(d - std::round(d)) > 1e-9)
-    throw InputError(fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, echo(s)));
+    throw InputError(
+        fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, echo(s)));
   if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
   return static_cast<int>(std::lround(d));
 }
@@ -49,7 +50,8 @@ std::vector<int> parse_delays(const std::string& s, double T) {
     if (c == std::string::npos) break;
     start = c + 1;
   }
-  if (parts.size() > 3 || s.empty()) throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", echo(s)));
+  if (parts.size() > 3 || s.empty())
+    throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", echo(s)));
   int a = 0, b = 0, step = 1;
   if (parts.size() == 1) {
     b = delay_samples(parts[0], T, "--delays");
@@ -153,15 +155,16 @@ int cmd_analyze_loop(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("predictor", po::value<std::string>()->default_value("none")->value_name("KIND"),
                      "none | csp (fixed --tm) | asp (t_m = the measured delay) | dsp (digital Smith predictor: "
-                     "ZOH model and a delay line)")(
-      "series", po::value<std::string>()->value_name("NAME"), "csp/asp: delay approximant of G_sp (default: dfr)")(
+                     "ZOH model and a delay line)")("series", po::value<std::string>()->value_name("NAME"),
+                                                    "csp/asp: delay approximant of G_sp (default: dfr)")(
       "tm", po::value<std::string>()->value_name("SECONDS"), "csp: the fixed model delay t_m (default: 0.06)")(
       "tm-error", po::value<std::string>()->value_name("SECONDS"),
       "asp/dsp: the model delay is the true round trip plus this error (default: 0)")(
       "tm-max", po::value<std::string>()->value_name("SECONDS"),
       "asp/dsp: clamp of the estimate (runtime tm_max); dsp's delay line has ceil(tm_max / T) samples (default: 1)")(
       "fractional", "dsp: linear interpolation between whole-sample taps of the delay line")(
-      "model", po::value<std::string>()->value_name("METHOD"), "dsp: plant model discretisation, zoh or euler (default: zoh)")(
+      "model", po::value<std::string>()->value_name("METHOD"),
+      "dsp: plant model discretisation, zoh or euler (default: zoh)")(
       "delays", po::value<std::string>()->default_value("0:30")->value_name("SPEC"),
       "constant round trips: D, A:B or A:B:STEP in samples, or with a unit (0:0.64s)")(
       "search-max", po::value<int>()->value_name("N"),
@@ -176,8 +179,10 @@ int cmd_analyze_loop(const Args& args) {
       "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
       "--delay: cost J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
-      "setpoint", po::value<std::string>()->value_name("R"), "--delay: the step of the cost (default: [controller] setpoint)")(
-      "allow-implausible", "proceed (with a warning) when the --delay delays look like ms typed as seconds, or T is more than 20 "
+      "setpoint", po::value<std::string>()->value_name("R"),
+      "--delay: the step of the cost (default: [controller] setpoint)")(
+      "allow-implausible",
+      "proceed (with a warning) when the --delay delays look like ms typed as seconds, or T is more than 20 "
       "times the plant's slowest time constant")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot (.png/.svg): the map as a heat map with the stability boundary, or the spectral radius over d");
@@ -230,7 +235,8 @@ int cmd_analyze_loop(const Args& args) {
   }
   if (vm.count("tm-max")) {
     lo.tm_max = parse_seconds(vm["tm-max"].as<std::string>(), "--tm-max");
-    if (!(lo.tm_max >= 0 && lo.tm_max <= 3600)) throw InputError(fmt::format("--tm-max must be in [0, 3600] s, got {}", lo.tm_max));
+    if (!(lo.tm_max >= 0 && lo.tm_max <= 3600))
+      throw InputError(fmt::format("--tm-max must be in [0, 3600] s, got {}", lo.tm_max));
   }
   if (vm.count("fractional")) {
     if (lo.predictor != loop::Predictor::dsp) throw UsageError("--fractional applies to --predictor dsp");
@@ -246,7 +252,8 @@ int cmd_analyze_loop(const Args& args) {
   int search_max = std::max(250, delays.back());
   if (vm.count("search-max")) {
     search_max = vm["search-max"].as<int>();
-    if (search_max < 0 || search_max > 5000) throw InputError(fmt::format("--search-max must be in [0, 5000], got {}", search_max));
+    if (search_max < 0 || search_max > 5000)
+      throw InputError(fmt::format("--search-max must be in [0, 5000], got {}", search_max));
   }
   const bool want_map = vm.count("map") > 0;
   if (want_map && lo.predictor == loop::Predictor::none) throw UsageError("--map needs --predictor csp, asp or dsp");
@@ -256,7 +263,8 @@ int cmd_analyze_loop(const Args& args) {
   if (vm.count("delay")) {
     for (const char* o : {"map", "plot", "tm-range"})
       if (vm.count(o)) throw UsageError(fmt::format("--{} does not apply with --delay (constant delays only)", o));
-    if (vm.count("tm-error")) throw UsageError("--tm-error does not apply with --delay (t_m is the measured round trip)");
+    if (vm.count("tm-error"))
+      throw UsageError("--tm-error does not apply with --delay (t_m is the measured round trip)");
     return run_jump(*parsed, sys, model, lo);
   }
   for (const char* o : {"noise", "cost-weights", "setpoint"})
@@ -275,7 +283,8 @@ int cmd_analyze_loop(const Args& args) {
       const double top = std::max(2.0 * delays.back() * sys.T, 4 * sys.T);
       for (int j = 0; j * sys.T / 2 <= top + 1e-12; ++j) tm.push_back(j * sys.T / 2);
     }
-    if (delays.size() * tm.size() > 400000) throw InputError("--map: more than 400000 (d, t_m) points; narrow --delays or --tm-range");
+    if (delays.size() * tm.size() > 400000)
+      throw InputError("--map: more than 400000 (d, t_m) points; narrow --delays or --tm-range");
     map = loop::stability_map(model, delays, tm);
   }
   const std::string pred = loop::predictor_name(lo.predictor);
@@ -343,8 +352,8 @@ int cmd_analyze_loop(const Args& args) {
     if (lo.predictor == loop::Predictor::asp || lo.predictor == loop::Predictor::dsp) j["tm_error"] = tm_error;
     j["delays"] = nlohmann::json::array();
     for (const auto& p : points) {
-      nlohmann::ordered_json e{{"d", p.d}, {"tau", p.tau}, {"tm", p.tm}, {"spectral_radius", p.spectral_radius},
-                               {"stable", p.stable}};
+      nlohmann::ordered_json e{
+          {"d", p.d}, {"tau", p.tau}, {"tm", p.tm}, {"spectral_radius", p.spectral_radius}, {"stable", p.stable}};
       e["poles"] = nlohmann::json::array();
       for (auto z : p.poles) e["poles"].push_back({z.real(), z.imag()});
       j["delays"].push_back(e);
@@ -376,7 +385,8 @@ int cmd_analyze_loop(const Args& args) {
       render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius"}, rows);
     } else {
       for (const auto& p : points)
-        rows.push_back({std::to_string(p.d), num(p.tau, 10), num(p.tm, 10), num(p.spectral_radius, 12), p.stable ? "true" : "false"});
+        rows.push_back({std::to_string(p.d), num(p.tau, 10), num(p.tm, 10), num(p.spectral_radius, 12),
+                        p.stable ? "true" : "false"});
       render::print_csv(std::cout, {"d_samples", "tau_s", "tm_s", "spectral_radius", "stable"}, rows);
     }
     return 0;
@@ -389,8 +399,8 @@ int cmd_analyze_loop(const Args& args) {
     what += fmt::format(" ({} model, line of {} samples{}, t_m = true delay{})", discretize::method_name(lo.dsp_model),
                         model.line_length(), lo.fractional ? ", fractional" : "",
                         tm_error != 0 ? fmt::format(" {:+} s", tm_error) : "");
-  std::cout << fmt::format("Sampled loop of {} with predictor {}: T = {} s, Kp = {}, Ki = {} per sample\n", sys.source, what,
-                           num(sys.T), num(sys.pi.kp), num(sys.pi.ki));
+  std::cout << fmt::format("Sampled loop of {} with predictor {}: T = {} s, Kp = {}, Ki = {} per sample\n", sys.source,
+                           what, num(sys.T), num(sys.pi.kp), num(sys.pi.ki));
   render::Table t({"d", "tau [s]", "t_m [s]", "spectral radius", "verdict", "dominant poles"});
   for (const auto& p : points)
     t.add({std::to_string(p.d), num(p.tau, 6), lo.predictor == loop::Predictor::none ? "-" : num(p.tm, 6),
@@ -403,13 +413,15 @@ int cmd_analyze_loop(const Args& args) {
                              num(search_max * sys.T, 6));
   else
     std::cout << fmt::format(
-        "\nlargest stable constant delay: {} samples = {} s (every round trip up to it is stable; {} samples unstable,\n"
+        "\nlargest stable constant delay: {} samples = {} s (every round trip up to it is stable; {} samples "
+        "unstable,\n"
         "  spectral radius {}); a constant round trip in [{} s, {} s] is stable\n",
         first.max_stable_delay_samples, num(first.max_stable_delay, 6), first.max_stable_delay_samples + 1,
         num(first.spectral_radius.back(), 8), num(0.0), num(first.max_stable_delay, 6));
   if (map) {
-    std::cout << fmt::format("\nstable t_m interval around the true delay (t_m grid {}..{} s, {} points; edges by bisection):\n",
-                             num(map->tm.front()), num(map->tm.back()), map->tm.size());
+    std::cout << fmt::format(
+        "\nstable t_m interval around the true delay (t_m grid {}..{} s, {} points; edges by bisection):\n",
+        num(map->tm.front()), num(map->tm.back()), map->tm.size());
     render::Table m({"d", "tau [s]", "t_m min [s]", "t_m max [s]"});
     for (const auto& iv : map->intervals)
       m.add({std::to_string(iv.d), num(iv.d * sys.T, 6),

@@ -20,8 +20,8 @@
 namespace wncs::cli {
 namespace {
 
-using render::num;
 using nlohmann::ordered_json;
+using render::num;
 
 ordered_json opt_json(const std::optional<freq::Crossing>& c, bool frequency) {
   if (!c) return nullptr;
@@ -43,8 +43,8 @@ ordered_json margins_json(const freq::Margins& m, std::optional<double> T) {
     for (const auto& c : v) a.push_back({{"frequency", c.w}, {"margin", c.margin}});
     return a;
   };
-  j["all"] = {{"gain_margins", list(m.all_gain)}, {"phase_margins", list(m.all_phase)},
-              {"delay_margins", list(m.all_delay)}};
+  j["all"] = {
+      {"gain_margins", list(m.all_gain)}, {"phase_margins", list(m.all_phase)}, {"delay_margins", list(m.all_delay)}};
   j["frequency_range"] = {m.w_min, m.w_max};
   return j;
 }
@@ -77,9 +77,11 @@ bool closed_loop_stable(const discretize::DiscreteTf& L) {
 
 int cmd_analyze_margins(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("plot", po::value<std::string>()->value_name("FILE"),
-                     "draw the Bode diagram (magnitude [dB], phase [deg] vs rad/s) with the margins marked to "
-                     "FILE.svg or FILE.png");
+  desc.add_options()("allow-implausible",
+                     "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")(
+      "plot", po::value<std::string>()->value_name("FILE"),
+      "draw the Bode diagram (magnitude [dB], phase [deg] vs rad/s) with the margins marked to "
+      "FILE.svg or FILE.png");
   auto p = parse(
       args, desc, "[--plot FILE] [--format table|json|csv]",
       "Gain, phase and delay margins of the loop without predictor, like MATLAB's allmargin, for\n"
@@ -146,12 +148,12 @@ int cmd_analyze_margins(const Args& args) {
       auto list = [](const char* what, const std::vector<freq::Crossing>& v, const char* unit) {
         std::string s;
         for (const auto& c : v)
-          s += fmt::format("{}{}{}{} at {} rad/s", s.empty() ? "" : "; ", num(c.margin), *unit ? " " : "", unit, num(c.w));
+          s += fmt::format("{}{}{}{} at {} rad/s", s.empty() ? "" : "; ", num(c.margin), *unit ? " " : "", unit,
+                           num(c.w));
         return fmt::format("  {}: {}\n", what, s.empty() ? "none" : s);
       };
       std::cout << "\nevery crossing (allmargin), continuous:\n"
-                << list("gain margins", mc.all_gain, "") << list("phase margins", mc.all_phase, "deg")
-                << "sampled:\n"
+                << list("gain margins", mc.all_gain, "") << list("phase margins", mc.all_phase, "deg") << "sampled:\n"
                 << list("gain margins", md.all_gain, "") << list("phase margins", md.all_phase, "deg");
     }
   }
@@ -204,8 +206,7 @@ int cmd_analyze_margins(const Args& args) {
       return out + fmt::format("PM {} deg, DM {} s", m.phase ? num(m.phase->margin, 4) : "inf",
                                m.delay ? num(m.delay->margin, 4) : "inf");
     };
-    mag.title = fmt::format("c: {};  s: {}",
-                            summary(mc), summary(md));
+    mag.title = fmt::format("c: {};  s: {}", summary(mc), summary(md));
     ph.title = "Phase (gain crossover: |L| = 1; phase crossover: arg L = -180 deg)";
     // Phase axis: the interesting band around -180 deg (the continuous dead time can wind far below).
     double pmin = -180, pmax = -180;

@@ -36,8 +36,7 @@ double parse_tau(const std::string& s, std::string_view what) {
 std::string describe(const tds::DdeSpec& spec) {
   if (!spec.from_loop)
     return fmt::format("[dde] of {}: n = {}, {} delay(s)", spec.source, spec.dde.dim(), spec.dde.delays.size());
-  return fmt::format("loop without predictor (eq. 14) of {}{}", spec.source,
-                     spec.is_paper ? ": DDE (16)" : "");
+  return fmt::format("loop without predictor (eq. 14) of {}{}", spec.source, spec.is_paper ? ": DDE (16)" : "");
 }
 
 int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, double tau, const tds::RootsOptions& opt) {
@@ -50,17 +49,18 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
   int found = 0;
   for (const auto& x : r.roots) found += x.multiplicity;
   const std::string exhausted_note =
-      r.exhausted ? fmt::format("the system has only {} root{} (with multiplicity) right of Re s = {}: every other "
-                                "eigenvalue of the order-{} discretisation failed Newton refinement",
-                                found, found == 1 ? "" : "s", num(r.roots.back().s.real(), 6), r.order)
+      r.exhausted ? fmt::format(
+                        "the system has only {} root{} (with multiplicity) right of Re s = {}: every other "
+                        "eigenvalue of the order-{} discretisation failed Newton refinement",
+                        found, found == 1 ? "" : "s", num(r.roots.back().s.real(), 6), r.order)
                   : std::string();
   if (p.format == Format::json) {
     nlohmann::ordered_json j;
     j["tau"] = tau;
     j["roots"] = nlohmann::json::array();
     for (const auto& x : r.roots)
-      j["roots"].push_back({{"re", x.s.real()}, {"im", x.s.imag()}, {"multiplicity", x.multiplicity},
-                            {"residual", x.residual}});
+      j["roots"].push_back(
+          {{"re", x.s.real()}, {"im", x.s.imag()}, {"multiplicity", x.multiplicity}, {"residual", x.residual}});
     j["order"] = r.order;
     j["N"] = r.order;
     j["path"] = tds::path_name(r.path);
@@ -76,14 +76,15 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
   } else if (p.format == Format::csv) {
     std::vector<std::vector<std::string>> rows;
     for (const auto& x : r.roots)
-      rows.push_back({num(tau, 10), num(x.s.real(), 15), num(x.s.imag(), 15), std::to_string(x.multiplicity),
-                      num(x.residual, 3)});
+      rows.push_back(
+          {num(tau, 10), num(x.s.real(), 15), num(x.s.imag(), 15), std::to_string(x.multiplicity), num(x.residual, 3)});
     render::print_csv(std::cout, {"tau", "re", "im", "multiplicity", "residual"}, rows);
   } else {
     std::cout << fmt::format("Rightmost roots, {}\n", describe(spec));
-    std::cout << fmt::format("delay tau = {} s{}; collocation order N = {} ({}), converged\n\n", num(tau, 10),
-                             spec.from_loop && spec.dead_time > 0 ? fmt::format(" (+ dead time {} s)", num(spec.dead_time)) : "",
-                             r.order, tds::path_name(r.path));
+    std::cout << fmt::format(
+        "delay tau = {} s{}; collocation order N = {} ({}), converged\n\n", num(tau, 10),
+        spec.from_loop && spec.dead_time > 0 ? fmt::format(" (+ dead time {} s)", num(spec.dead_time)) : "", r.order,
+        tds::path_name(r.path));
     render::Table t({"#", "re [1/s]", "im [rad/s]", "mult.", "residual"});
     int k = 1;
     for (const auto& x : r.roots)
@@ -91,9 +92,10 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
              num(x.residual, 2)});
     t.print(std::cout);
     if (!exhausted_note.empty()) std::cout << "\nnote: " << exhausted_note << "\n";
-    std::cout << fmt::format("\n{} at tau = {} s: rightmost real part {} ({}; on the axis means |Re s| <= {} ({} + |s|))\n",
-                             st.verdict == tds::Verdict::unstable ? "UNSTABLE" : tds::verdict_name(st.verdict),
-                             num(tau, 10), num(st.rightmost, 6), st.reason, num(st.tolerance), num(st.unit));
+    std::cout << fmt::format(
+        "\n{} at tau = {} s: rightmost real part {} ({}; on the axis means |Re s| <= {} ({} + |s|))\n",
+        st.verdict == tds::Verdict::unstable ? "UNSTABLE" : tds::verdict_name(st.verdict), num(tau, 10),
+        num(st.rightmost, 6), st.reason, num(st.tolerance), num(st.unit));
   }
   if (p.vm.count("plot")) {
     // The spectrum: refined roots and the collocation eigenvalues they were refined from.
@@ -120,7 +122,8 @@ int one_delay(const Parsed& p, const tds::DdeSpec& spec, const tds::Dde& d, doub
     double xlo = 0, xhi = 0, ylo = 0, yhi = 0;
     for (const auto& sr : panel.series)
       for (std::size_t i = 0; i < sr.x.size(); ++i)
-        xlo = std::min(xlo, sr.x[i]), xhi = std::max(xhi, sr.x[i]), ylo = std::min(ylo, sr.y[i]), yhi = std::max(yhi, sr.y[i]);
+        xlo = std::min(xlo, sr.x[i]), xhi = std::max(xhi, sr.x[i]), ylo = std::min(ylo, sr.y[i]),
+        yhi = std::max(yhi, sr.y[i]);
     const double wx = std::max(xhi - xlo, 1e-3), wy = std::max(yhi - ylo, 1e-3);
     panel.xmin = xlo - 0.05 * wx;
     panel.xmax = xhi + 0.1 * wx;
@@ -180,10 +183,10 @@ int sweep(const Parsed& p, const tds::DdeSpec& spec, const std::vector<double>& 
     for (const auto& pt : r.points) {
       std::vector<std::string> row{num(pt.tau, 8)};
       for (std::size_t k = 0; k < width; ++k)
-        row.push_back(k < pt.roots.size() ? fmt::format("{}{}{}i", num(pt.roots[k].s.real(), 7),
-                                                        pt.roots[k].s.imag() < 0 ? "-" : "+",
-                                                        num(std::abs(pt.roots[k].s.imag()), 7))
-                                          : "");
+        row.push_back(k < pt.roots.size()
+                          ? fmt::format("{}{}{}i", num(pt.roots[k].s.real(), 7), pt.roots[k].s.imag() < 0 ? "-" : "+",
+                                        num(std::abs(pt.roots[k].s.imag()), 7))
+                          : "");
       t.add(row);
     }
     t.print(std::cout);
@@ -258,41 +261,49 @@ int cmd_analyze_roots(const Args& args) {
       "eigenvalue solver: dense (all eigenvalues), sparse (structured shift-invert Arnoldi) or auto")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "draw the spectrum (one delay) or Fig. 9 (sweep, t_crit marked) to FILE.svg, FILE.png or FILE.pdf");
-  auto parsed = parse(
-      args, desc, "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--method dense|sparse|auto] [--format table|json|csv] [--plot FILE]",
-      "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"
-      "from the plant and the PI gains: s den(s) + (Kp s + Ki) num(s) e^{-s tau} = 0 (eq. 15; DDE (16) for the\n"
-      "paper's system), or of the [dde] table x' = A0 x + sum_k A_k x(t - tau_k) of the system file.\n"
-      "Method: Chebyshev collocation of the DDE's infinitesimal generator (order N, matrix n (N+1)); the\n"
-      "rightmost eigenvalues are refined by Newton on det(s I - A0 - sum A_k e^{-s tau_k}) = 0 and kept only\n"
-      "with a residual (normwise backward error, evaluated in logs so it cannot overflow into a pass) <= 1e-9;\n"
-      "multiple roots are found with their multiplicity (argument principle) and counted toward --count;\n"
-      "N is raised until two orders agree to 1e-10. Fewer verified roots than requested exit 1 with the\n"
-      "reason, unless the system has no more (then a note says so). Verdict: stable, marginally stable\n"
-      "(simple roots on the axis, none right of it) or unstable, with the tolerance printed.\n"
-      "--method auto: dense (Eigen) for n (N+1) <= 600, sparse above (shift-invert Arnoldi whose solves\n"
-      "need one LU of an n x n matrix per shift, from the structure of the collocation).\n"
-      "Roots are sorted by real part, conjugates both listed. A sweep keeps each root's identity (\"branch\") from one delay to the next.\n"
-      "With a plant dead time, --tau is the network delay and the loop delay is tau + dead time.\n"
-      "Defaults: --count 4, --order 0 (automatic), --threads 2, tau 0.2 s for the loop.",
-      "  wncs analyze roots --tau 0.3\n"
-      "  wncs analyze roots --sweep 0.001:1:0.001 --format json > fig9.json\n"
-      "  wncs analyze roots --sweep 0:1:0.01 --plot fig9.svg\n"
-      "  wncs analyze roots --config examples/dde-3state.toml --format csv\n");
+  auto parsed =
+      parse(args, desc,
+            "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--method dense|sparse|auto] [--format "
+            "table|json|csv] [--plot FILE]",
+            "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"
+            "from the plant and the PI gains: s den(s) + (Kp s + Ki) num(s) e^{-s tau} = 0 (eq. 15; DDE (16) for the\n"
+            "paper's system), or of the [dde] table x' = A0 x + sum_k A_k x(t - tau_k) of the system file.\n"
+            "Method: Chebyshev collocation of the DDE's infinitesimal generator (order N, matrix n (N+1)); the\n"
+            "rightmost eigenvalues are refined by Newton on det(s I - A0 - sum A_k e^{-s tau_k}) = 0 and kept only\n"
+            "with a residual (normwise backward error, evaluated in logs so it cannot overflow into a pass) <= 1e-9;\n"
+            "multiple roots are found with their multiplicity (argument principle) and counted toward --count;\n"
+            "N is raised until two orders agree to 1e-10. Fewer verified roots than requested exit 1 with the\n"
+            "reason, unless the system has no more (then a note says so). Verdict: stable, marginally stable\n"
+            "(simple roots on the axis, none right of it) or unstable, with the tolerance printed.\n"
+            "--method auto: dense (Eigen) for n (N+1) <= 600, sparse above (shift-invert Arnoldi whose solves\n"
+            "need one LU of an n x n matrix per shift, from the structure of the collocation).\n"
+            "Roots are sorted by real part, conjugates both listed. A sweep keeps each root's identity (\"branch\") "
+            "from one delay to the next.\n"
+            "With a plant dead time, --tau is the network delay and the loop delay is tau + dead time.\n"
+            "Defaults: --count 4, --order 0 (automatic), --threads 2, tau 0.2 s for the loop.",
+            "  wncs analyze roots --tau 0.3\n"
+            "  wncs analyze roots --sweep 0.001:1:0.001 --format json > fig9.json\n"
+            "  wncs analyze roots --sweep 0:1:0.01 --plot fig9.svg\n"
+            "  wncs analyze roots --config examples/dde-3state.toml --format csv\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (vm.count("tau") && vm.count("sweep")) throw UsageError("give either --tau or --sweep, not both");
   tds::RootsOptions opt;
   opt.count = vm["count"].as<int>();
   opt.order = vm["order"].as<int>();
-  if (opt.count < 1 || opt.count > 1000) throw UsageError(fmt::format("--count must be in [1, 1000], got {}", opt.count));
+  if (opt.count < 1 || opt.count > 1000)
+    throw UsageError(fmt::format("--count must be in [1, 1000], got {}", opt.count));
   if (opt.order != 0 && (opt.order < 2 || opt.order > 2000))
     throw UsageError(fmt::format("--order must be 0 (automatic) or in [2, 2000], got {}", opt.order));
   const std::string method = vm["method"].as<std::string>();
-  if (method == "dense") opt.path = tds::Path::dense;
-  else if (method == "sparse") opt.path = tds::Path::sparse;
-  else if (method == "auto") opt.path = tds::Path::automatic;
-  else throw UsageError(fmt::format("--method must be dense, sparse or auto, got '{}'", echo(method)));
+  if (method == "dense")
+    opt.path = tds::Path::dense;
+  else if (method == "sparse")
+    opt.path = tds::Path::sparse;
+  else if (method == "auto")
+    opt.path = tds::Path::automatic;
+  else
+    throw UsageError(fmt::format("--method must be dense, sparse or auto, got '{}'", echo(method)));
   const int threads = vm["threads"].as<int>();
   if (threads < 1 || threads > 64) throw UsageError(fmt::format("--threads must be in [1, 64], got {}", threads));
 

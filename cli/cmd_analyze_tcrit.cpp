@@ -39,24 +39,25 @@ int cmd_analyze_tcrit(const Args& args) {
                      "list crossings for delays in [0, T] [s], 0 < T <= 1e6 (at most 1000 crossings are listed)")(
       "require-tcrit", po::value<std::string>()->value_name("X"),
       "design requirement: exit 3 (requirement not met) when t_crit < X [s]");
-  auto parsed = parse(args, desc, "[--max-tau T] [--require-tcrit X] [--format table|json|csv]",
-                      "The critical delay t_crit (delay margin) of the loop without predictor (paper eq. 14): the\n"
-                      "smallest delay at which a characteristic root reaches the imaginary axis, and every crossing\n"
-                      "up to --max-tau with its direction. One delay: exact crossing conditions; s = i omega is a root\n"
-                      "at delay tau iff i omega is an eigenvalue of A0 + A1 e^{-i theta} with omega tau = theta + 2 pi k\n"
-                      "(for P(s) + Q(s) e^{-s tau}: |P(i omega)| = |Q(i omega)|); the direction is the sign of\n"
-                      "Re ds/dtau. Several delays ([dde] with more delays): all delays scaled together, sweep of the\n"
-                      "rightmost real part plus bisection. For the paper's system the exact t_crit is printed beside\n"
-                      "the paper's Galerkin estimate (0.369 s, Fig. 9). Default: --max-tau 2.\n\n"
-                      "Also reported: the critical delay of the loop as implemented on the boards (JSON key\n"
-                      "sampled_loop): G(z) by ZOH at T, the PI of eq. (3) summing errors per sample, and a round-trip\n"
-                      "delay of d whole samples; the largest d for which every closed-loop pole is inside the unit\n"
-                      "circle, and tau_crit = d T. It differs from DDE (16), which uses Ki as a continuous gain\n"
-                      "(docs/paper-errata.md).",
-                      "  wncs analyze tcrit\n"
-                      "  wncs analyze tcrit --format json\n"
-                      "  wncs analyze tcrit --config examples/dde-3state.toml --max-tau 5\n"
-                      "  wncs analyze tcrit --require-tcrit 0.3 && echo 'delay margin ok'   # exit 3 if not\n");
+  auto parsed =
+      parse(args, desc, "[--max-tau T] [--require-tcrit X] [--format table|json|csv]",
+            "The critical delay t_crit (delay margin) of the loop without predictor (paper eq. 14): the\n"
+            "smallest delay at which a characteristic root reaches the imaginary axis, and every crossing\n"
+            "up to --max-tau with its direction. One delay: exact crossing conditions; s = i omega is a root\n"
+            "at delay tau iff i omega is an eigenvalue of A0 + A1 e^{-i theta} with omega tau = theta + 2 pi k\n"
+            "(for P(s) + Q(s) e^{-s tau}: |P(i omega)| = |Q(i omega)|); the direction is the sign of\n"
+            "Re ds/dtau. Several delays ([dde] with more delays): all delays scaled together, sweep of the\n"
+            "rightmost real part plus bisection. For the paper's system the exact t_crit is printed beside\n"
+            "the paper's Galerkin estimate (0.369 s, Fig. 9). Default: --max-tau 2.\n\n"
+            "Also reported: the critical delay of the loop as implemented on the boards (JSON key\n"
+            "sampled_loop): G(z) by ZOH at T, the PI of eq. (3) summing errors per sample, and a round-trip\n"
+            "delay of d whole samples; the largest d for which every closed-loop pole is inside the unit\n"
+            "circle, and tau_crit = d T. It differs from DDE (16), which uses Ki as a continuous gain\n"
+            "(docs/paper-errata.md).",
+            "  wncs analyze tcrit\n"
+            "  wncs analyze tcrit --format json\n"
+            "  wncs analyze tcrit --config examples/dde-3state.toml --max-tau 5\n"
+            "  wncs analyze tcrit --require-tcrit 0.3 && echo 'delay margin ok'   # exit 3 if not\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   tds::CriticalOptions opt;
@@ -115,10 +116,12 @@ int cmd_analyze_tcrit(const Args& args) {
                       num(c.re_dsdtau, 6), num(c.residual, 3)});
     render::print_csv(std::cout, {"tau", "omega", "direction", "re_dsdtau", "residual"}, rows);
   } else {
-    std::cout << fmt::format("Critical delay of {}\n",
-                             spec.from_loop ? fmt::format("the loop without predictor (eq. 14) of {}{}", spec.source,
-                                                          spec.is_paper ? ", DDE (16)" : "")
-                                            : fmt::format("[dde] of {} ({} delay{})", spec.source, spec.dde.delays.size(), spec.dde.delays.size() == 1 ? "" : "s"));
+    std::cout << fmt::format(
+        "Critical delay of {}\n",
+        spec.from_loop
+            ? fmt::format("the loop without predictor (eq. 14) of {}{}", spec.source, spec.is_paper ? ", DDE (16)" : "")
+            : fmt::format("[dde] of {} ({} delay{})", spec.source, spec.dde.delays.size(),
+                          spec.dde.delays.size() == 1 ? "" : "s"));
     std::cout << fmt::format("method: {}\n", r.method);
     std::cout << fmt::format("stable at tau = 0: {} (rightmost real part {})\n", r.stable_at_zero ? "yes" : "no",
                              num(r.rightmost_at_zero, 6));
@@ -146,16 +149,17 @@ int cmd_analyze_tcrit(const Args& args) {
              num(c.residual, 2)});
     t.print(std::cout);
     if (r.truncated)
-      std::cout << fmt::format("(the first {} crossings only: the bound on the crossings listed; t_crit is the first)\n",
-                               opt.max_crossings);
+      std::cout << fmt::format(
+          "(the first {} crossings only: the bound on the crossings listed; t_crit is the first)\n", opt.max_crossings);
   }
   if (r.truncated && parsed->format != Format::table)
-    std::cerr << fmt::format("note: the first {} crossings only (the bound on the crossings listed)\n", opt.max_crossings);
+    std::cerr << fmt::format("note: the first {} crossings only (the bound on the crossings listed)\n",
+                             opt.max_crossings);
 
   if (require) {
     if (!r.tau_crit && opt.max_tau < *require)
-      throw InputError(fmt::format("--require-tcrit {} is beyond --max-tau {}: raise --max-tau to check it", *require,
-                                   opt.max_tau));
+      throw InputError(
+          fmt::format("--require-tcrit {} is beyond --max-tau {}: raise --max-tau to check it", *require, opt.max_tau));
     if (r.tau_crit && *r.tau_crit < *require) {
       std::cerr << fmt::format("requirement not met: t_crit = {} s < --require-tcrit {} s\n", num(*r.tau_crit, 6),
                                num(*require));

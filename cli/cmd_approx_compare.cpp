@@ -4,10 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <iostream>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 
 #include "commands.hpp"
 #include "render/fields.hpp"
@@ -21,13 +21,31 @@ namespace wncs::cli {
 /// exact delayed step, and the phase error against the exact delay over w tau (degrees, log axis).
 std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approximant>& series, double tau) {
   render::Panel step{fmt::format("Unit-step responses at tau = {} s vs the exact delayed step H(t - tau)", tau),
-                     "t [s]", "y(t)", {}, {}, {}, false, {}, {}, {}, {}};
+                     "t [s]",
+                     "y(t)",
+                     {},
+                     {},
+                     {},
+                     false,
+                     {},
+                     {},
+                     {},
+                     {}};
   std::vector<double> t;
   for (int i = 0; i <= 400; ++i) t.push_back(4.0 * tau * i / 400.0);
   step.series.push_back({"exact delay", {0.0, tau, tau, 4.0 * tau}, {0.0, 0.0, 1.0, 1.0}, "lines", 3});
   for (const auto& a : series) step.series.push_back({a.name, t, approx::step_response(a, tau, t)});
-  render::Panel phase{"Phase error arg G(jw) + w tau against the exact delay", "w tau [rad]", "phase error [deg]",
-                      {}, {}, {}, true, -180.0, 180.0, {}, {}};
+  render::Panel phase{"Phase error arg G(jw) + w tau against the exact delay",
+                      "w tau [rad]",
+                      "phase error [deg]",
+                      {},
+                      {},
+                      {},
+                      true,
+                      -180.0,
+                      180.0,
+                      {},
+                      {}};
   std::vector<double> x;
   for (int i = 0; i <= 300; ++i) x.push_back(0.01 * std::pow(10.0, 3.0 * i / 300.0));
   phase.series.push_back({"exact delay", {x.front(), x.back()}, {0.0, 0.0}, "lines", 3});  // same colours as above
@@ -169,14 +187,15 @@ void print_json(const approx::CompareOptions& opt, const approx::CompareResult& 
     for (const auto& c : r.cells) s["ise"].push_back(render::to_json(cell_fields(c)));
     series.push_back(render::to_json(series_tail(r), s));
   }
-  const Fields top{render::json_only("horizon", opt.ise.horizon ? nlohmann::json(*opt.ise.horizon) : nlohmann::json("inf")),
-                   render::json_only("fallback_horizon", opt.ise.fallback_horizon),
-                   render::json_only("taus", res.taus),
-                   render::json_only("average_taus", res.average_taus),
-                   render::json_only("series", series),
-                   render::json_only("ranking", k.exact),
-                   render::json_only("paper_ranking", k.paper),
-                   render::json_only("ranking_differs", res.ranking_differs)};
+  const Fields top{
+      render::json_only("horizon", opt.ise.horizon ? nlohmann::json(*opt.ise.horizon) : nlohmann::json("inf")),
+      render::json_only("fallback_horizon", opt.ise.fallback_horizon),
+      render::json_only("taus", res.taus),
+      render::json_only("average_taus", res.average_taus),
+      render::json_only("series", series),
+      render::json_only("ranking", k.exact),
+      render::json_only("paper_ranking", k.paper),
+      render::json_only("ranking_differs", res.ranking_differs)};
   std::cout << render::to_json(top).dump(2) << "\n";
 }
 
@@ -267,8 +286,9 @@ int cmd_approx_compare(const Args& args) {
       "average-over", po::value<std::string>()->value_name("START:STOP:STEP"),
       "delay grid of the average column (default: the --tau list)")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "plot (.svg, .png or .pdf): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w tau")(
-      "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"), "delay of the step-response panel, > 0");
+      "plot (.svg, .png or .pdf): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w "
+      "tau")("plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"),
+             "delay of the step-response panel, > 0");
   auto parsed = parse(
       args, desc, "[--tau LIST] [--series LIST] [--horizon SECONDS|inf] [--plot FILE]",
       "Table 3 of the paper recomputed exactly. For each rational approximant G_dm(s) = num(s tau)/den(s tau) of\n"

@@ -10,9 +10,9 @@
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
-#include "wncs/core/text.hpp"
 #include "wncs/approx/compare.hpp"
 #include "wncs/approx/fit.hpp"
+#include "wncs/core/text.hpp"
 
 namespace wncs::cli {
 
@@ -31,8 +31,11 @@ std::string poly_text(const Poly& p) {
   std::string s;
   for (std::size_t k = 0; k < p.c.size(); ++k) {
     const double c = p.c[k];
-    if (k == 0) s = render::num(c, 10);
-    else s += fmt::format(" {} {} x{}", c < 0 ? "-" : "+", render::num(std::abs(c), 10), k > 1 ? fmt::format("^{}", k) : "");
+    if (k == 0)
+      s = render::num(c, 10);
+    else
+      s += fmt::format(" {} {} x{}", c < 0 ? "-" : "+", render::num(std::abs(c), 10),
+                       k > 1 ? fmt::format("^{}", k) : "");
   }
   return s;
 }
@@ -56,7 +59,8 @@ FitArgs fit_args(const po::variables_map& vm) {
   if (vm.count("general")) {
     if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
     const auto w = parse_word_list(vm["general"].as<std::string>());
-    if (w.size() != 2) throw UsageError(fmt::format("--general must be M,N, got '{}'", echo(vm["general"].as<std::string>())));
+    if (w.size() != 2)
+      throw UsageError(fmt::format("--general must be M,N, got '{}'", echo(vm["general"].as<std::string>())));
     opt.all_pass = false;
     opt.n = parse_order(w[1], "--general N", 1, 6);
     opt.m = parse_order(w[0], "--general M", 0, opt.n);
@@ -103,14 +107,15 @@ void print_fit_json(const FitArgs& f, const approx::FitResult& r, const approx::
              render::json_only("n", r.approximant.den.degree()),
              render::json_only("num", r.approximant.num.c),
              render::json_only("den", r.approximant.den.c)};
-  if (opt.all_pass && opt.n == 2) top.push_back(render::json_only("coefficients", {{"a", r.params[0]}, {"b", r.params[1]}}));
-  for (auto&& x : {render::json_only("ise_tau1", r.ise), render::json_only("ise", ise),
-                   render::json_only("start", start.name), render::json_only("start_ise_tau1", r.start_ise),
-                   render::json_only("status", termination_name(r.status)),
-                   render::json_only("evaluations", r.evaluations), render::json_only("restarts", r.restarts),
-                   render::json_only("gradient_norm", r.gradient_norm),
-                   render::json_only("stable", an.stability == approx::Stability::stable),
-                   render::json_only("poles_x", poles), render::json_only("comparison", comparison)})
+  if (opt.all_pass && opt.n == 2)
+    top.push_back(render::json_only("coefficients", {{"a", r.params[0]}, {"b", r.params[1]}}));
+  for (auto&& x :
+       {render::json_only("ise_tau1", r.ise), render::json_only("ise", ise), render::json_only("start", start.name),
+        render::json_only("start_ise_tau1", r.start_ise), render::json_only("status", termination_name(r.status)),
+        render::json_only("evaluations", r.evaluations), render::json_only("restarts", r.restarts),
+        render::json_only("gradient_norm", r.gradient_norm),
+        render::json_only("stable", an.stability == approx::Stability::stable), render::json_only("poles_x", poles),
+        render::json_only("comparison", comparison)})
     top.push_back(x);
   std::cout << render::to_json(top).dump(2) << "\n";
 }
@@ -124,8 +129,9 @@ void print_fit_csv(const FitArgs& f, const approx::FitResult& r, const Compariso
 void print_fit_table(const FitArgs& f, const approx::FitResult& r, const approx::Analysis& an,
                      const approx::Approximant& start, const Comparison& cmp) {
   const auto& opt = f.opt;
-  std::cout << fmt::format("{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
-                           opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
+  std::cout << fmt::format(
+      "{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
+      opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
   std::cout << "  num(x) = " << poly_text(r.approximant.num) << "\n";
   std::cout << "  den(x) = " << poly_text(r.approximant.den) << "\n";
   if (opt.all_pass && opt.n == 2)
@@ -133,8 +139,8 @@ void print_fit_table(const FitArgs& f, const approx::FitResult& r, const approx:
                              render::num(r.params[0], 8), render::num(r.params[1], 8));
   std::cout << fmt::format("  ISE(tau) = {} * tau   (start {}: {} * tau)\n", render::num(r.ise, 8), start.name,
                            render::num(r.start_ise, 8));
-  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n", termination_name(r.status),
-                           r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
+  std::cout << fmt::format("  NLopt LN_NELDERMEAD: {}, {} evaluations, {} restart(s), |grad ISE| = {}\n",
+                           termination_name(r.status), r.evaluations, r.restarts, render::num(r.gradient_norm, 2));
   std::cout << fmt::format("  poles (x): ");
   for (std::size_t i = 0; i < an.poles.size(); ++i)
     std::cout << (i ? ", " : "") << fmt::format("{}{:+.6g}j", render::num(an.poles[i].real(), 6), an.poles[i].imag());
@@ -168,21 +174,22 @@ int cmd_approx_fit(const Args& args) {
       "delays [s] at which the comparison table is shown (ISE(tau) = tau ISE(1))")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot (.svg, .png or .pdf): step responses at --plot-tau and phase error vs w tau, fit vs Table 2")(
-      "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"), "delay of the step-response panel, > 0");
-  auto parsed = parse(
-      args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]",
-      "Fit the coefficients of a rational approximant of e^{-s tau} that minimise the exact infinite-horizon\n"
-      "ISE of its unit-step response against H(t - tau) (the closed-form ISE of `wncs approx compare`).\n"
-      "The ISE scales exactly as tau ISE(1), so the fit is done once at tau = 1 and holds for every delay.\n"
-      "Default: the second-order all-pass form (1 - a s tau + b s^2 tau^2)/(1 + a s tau + b s^2 tau^2) of\n"
-      "Table 2. NLopt Nelder-Mead (LN_NELDERMEAD) from the Pade start, restarted from its own optimum until\n"
-      "it stops improving; unstable candidates are rejected. Prints the coefficients, the ISE, NLopt's\n"
-      "termination reason, the evaluations, the gradient norm at the optimum (evidence of a minimum) and\n"
-      "a comparison with every series of Table 2. The result is usable wherever a series is named:\n"
-      "--series ise2 (all-pass, n = 2), ise_allpass(N), ise(M,N) (fitted on first use, deterministic).",
-      "  wncs approx fit                                  # the minimum-ISE all-pass 2nd-order series (ise2)\n"
-      "  wncs approx fit --general 2,2 --format json\n"
-      "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n");
+      "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"),
+      "delay of the step-response panel, > 0");
+  auto parsed =
+      parse(args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]",
+            "Fit the coefficients of a rational approximant of e^{-s tau} that minimise the exact infinite-horizon\n"
+            "ISE of its unit-step response against H(t - tau) (the closed-form ISE of `wncs approx compare`).\n"
+            "The ISE scales exactly as tau ISE(1), so the fit is done once at tau = 1 and holds for every delay.\n"
+            "Default: the second-order all-pass form (1 - a s tau + b s^2 tau^2)/(1 + a s tau + b s^2 tau^2) of\n"
+            "Table 2. NLopt Nelder-Mead (LN_NELDERMEAD) from the Pade start, restarted from its own optimum until\n"
+            "it stops improving; unstable candidates are rejected. Prints the coefficients, the ISE, NLopt's\n"
+            "termination reason, the evaluations, the gradient norm at the optimum (evidence of a minimum) and\n"
+            "a comparison with every series of Table 2. The result is usable wherever a series is named:\n"
+            "--series ise2 (all-pass, n = 2), ise_allpass(N), ise(M,N) (fitted on first use, deterministic).",
+            "  wncs approx fit                                  # the minimum-ISE all-pass 2nd-order series (ise2)\n"
+            "  wncs approx fit --general 2,2 --format json\n"
+            "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const FitArgs f = fit_args(vm);

@@ -104,7 +104,8 @@ int cmd_capture(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("port", po::value<std::string>()->value_name("DEV"), "serial port to read (required)")(
       "baud", po::value<long>()->value_name("B"), "baud rate (default: [codegen] baud of the system, 115200)")(
-      "duration", po::value<std::string>()->value_name("S"), "stop after S seconds (default: until Ctrl-C or the port closes)")(
+      "duration", po::value<std::string>()->value_name("S"),
+      "stop after S seconds (default: until Ctrl-C or the port closes)")(
       "out", po::value<std::string>()->value_name("RUN.csv"), "write the identification run (t,u,y) for sysid fit")(
       "events", po::value<std::string>()->value_name("LOG.csv"), "write the event log (t_ms,event,seq) for estimate")(
       "quiet,q", "no progress on stderr");
@@ -113,8 +114,10 @@ int cmd_capture(const Args& args) {
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (!vm.count("port")) throw UsageError("missing --port DEV (see --help)");
-  if (!vm.count("out") && !vm.count("events")) throw UsageError("nothing to write: give --out RUN.csv and/or --events LOG.csv");
-  if (parsed->format == Format::csv) throw UsageError("--format csv: the CSV files are --out and --events; use table or json");
+  if (!vm.count("out") && !vm.count("events"))
+    throw UsageError("nothing to write: give --out RUN.csv and/or --events LOG.csv");
+  if (parsed->format == Format::csv)
+    throw UsageError("--format csv: the CSV files are --out and --events; use table or json");
   double duration = -1;
   if (vm.count("duration")) {
     duration = parse_duration(vm["duration"].as<std::string>(), "--duration");
@@ -131,7 +134,8 @@ int cmd_capture(const Args& args) {
 
   Port port(port_path, baud);
   g_stop = 0;
-  struct sigaction sa {}, old_int {}, old_term {};
+  struct sigaction sa {
+  }, old_int{}, old_term{};
   sa.sa_handler = on_sigint;
   sigemptyset(&sa.sa_mask);
   ::sigaction(SIGINT, &sa, &old_int);
@@ -191,17 +195,25 @@ int cmd_capture(const Args& args) {
   }
   if (vm.count("events")) write_file_atomic(vm["events"].as<std::string>(), rec.events_csv());
   if (parsed->format == Format::json) {
-    nlohmann::json j{{"port", port_path},  {"baud", baud},           {"ended", ended},
-                     {"bytes", s.bytes},   {"frames", s.frames},     {"bad_frames", s.bad_crc},
-                     {"unknown_frames", s.unknown}, {"skipped_bytes", s.skipped}, {"speed_frames", ls.speed},
-                     {"drive_frames", ls.drive},    {"duplicates", ls.duplicates}, {"unmatched", ls.unmatched},
+    nlohmann::json j{{"port", port_path},
+                     {"baud", baud},
+                     {"ended", ended},
+                     {"bytes", s.bytes},
+                     {"frames", s.frames},
+                     {"bad_frames", s.bad_crc},
+                     {"unknown_frames", s.unknown},
+                     {"skipped_bytes", s.skipped},
+                     {"speed_frames", ls.speed},
+                     {"drive_frames", ls.drive},
+                     {"duplicates", ls.duplicates},
+                     {"unmatched", ls.unmatched},
                      {"run_rows", rec.run_rows()}};
     std::cout << j.dump(2) << "\n";
   } else {
-    std::cout << fmt::format("captured {} at {} baud ({}): {} bytes, {} frames ({} drive, {} speed), {} bad frames, "
-                             "{} skipped bytes, {} duplicates\n",
-                             port_path, baud, ended, s.bytes, s.frames, ls.drive, s.frames - ls.drive,
-                             s.bad_crc, s.skipped, ls.duplicates);
+    std::cout << fmt::format(
+        "captured {} at {} baud ({}): {} bytes, {} frames ({} drive, {} speed), {} bad frames, "
+        "{} skipped bytes, {} duplicates\n",
+        port_path, baud, ended, s.bytes, s.frames, ls.drive, s.frames - ls.drive, s.bad_crc, s.skipped, ls.duplicates);
     if (vm.count("out"))
       std::cout << fmt::format("wrote {} ({} rows t,u,y)\n", vm["out"].as<std::string>(), rec.run_rows());
     if (vm.count("events")) std::cout << fmt::format("wrote {}\n", vm["events"].as<std::string>());

@@ -10,8 +10,8 @@
 #include "render/fields.hpp"
 #include "render/table.hpp"
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/firmware/report.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
@@ -65,8 +65,11 @@ nlohmann::json summary_json(const codegen::Firmware& fw, const std::string& fold
   if (fw.node == codegen::Node::controller) {
     j["predictor"] = fw.predictor;
     j["series"] = fw.series;
-    j["coefficient_check"] = {{"tm_min", fw.check.tm_lo}, {"tm_max", fw.check.tm_hi}, {"points", fw.check.points},
-                              {"max_abs_error", fw.check.max_abs_error}, {"max_abs_coeff", fw.check.max_abs_coeff}};
+    j["coefficient_check"] = {{"tm_min", fw.check.tm_lo},
+                              {"tm_max", fw.check.tm_hi},
+                              {"points", fw.check.points},
+                              {"max_abs_error", fw.check.max_abs_error},
+                              {"max_abs_coeff", fw.check.max_abs_coeff}};
   }
   if (fw.node == codegen::Node::relay)
     j["relay_delay_ms"] = {{"min", fw.relay_delay_min_ms}, {"max", fw.relay_delay_max_ms}};
@@ -83,13 +86,16 @@ render::Fields report_fields(const firmware::Report& r) {
   };
   render::Fields f{render::text("target", std::string(codegen::target_info(r.target).name)),
                    render::text("node", std::string(codegen::node_name(r.node))),
-                   count("flash_bytes", r.flash_bytes), count("ram_bytes", r.ram_bytes),
+                   count("flash_bytes", r.flash_bytes),
+                   count("ram_bytes", r.ram_bytes),
                    count("controller_flash_bytes", r.controller_flash_bytes),
                    count("controller_ram_bytes", r.controller_ram_bytes)};
   if (r.node == codegen::Node::controller)  // [codegen] log: its frames are in the sizes and cycles above
     f.push_back(Field{"log", "", r.log, r.log ? "on" : "off", Field::Show::all, "log ([codegen] log)"});
   const std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
-  auto stats = [](const firmware::Stats& s) { return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}}; };
+  auto stats = [](const firmware::Stats& s) {
+    return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}};
+  };
   if (r.node == codegen::Node::controller) {
     f.push_back(render::json_only(unit, stats(r.per_step)));
     f.push_back(render::json_only("tick_" + unit, stats(r.tick)));
@@ -166,9 +172,10 @@ int cmd_codegen(const Args& args) {
       if (!diffs.empty()) t.print(std::cout);
     }
     if (!diffs.empty()) {
-      std::cerr << fmt::format("{} differs from what wncs codegen would generate ({} file(s)); regenerate with "
-                               "--out ... --force\n",
-                               vm["check"].as<std::string>(), diffs.size());
+      std::cerr << fmt::format(
+          "{} differs from what wncs codegen would generate ({} file(s)); regenerate with "
+          "--out ... --force\n",
+          vm["check"].as<std::string>(), diffs.size());
       return static_cast<int>(ExitCode::requirement_not_met);
     }
     std::cerr << fmt::format("{} is up to date\n", vm["check"].as<std::string>());
@@ -210,11 +217,13 @@ int cmd_codegen(const Args& args) {
   std::cerr << fmt::format("wrote {} ({} files): open {}/{}.ino in the Arduino IDE ({}), or build plain/ with make\n",
                            folder, fw.files.size(), folder, fw.name, codegen::target_info(fw.target).board);
   if (fw.node == codegen::Node::controller && fw.predictor == "dsp")
-    std::cerr << fmt::format("predictor dsp: the float ZOH model matches the double one within {:.3g}\n", fw.check.max_abs_error);
+    std::cerr << fmt::format("predictor dsp: the float ZOH model matches the double one within {:.3g}\n",
+                             fw.check.max_abs_error);
   else if (fw.node == codegen::Node::controller && fw.check.points > 0)
-    std::cerr << fmt::format("predictor '{}' ({}): float table matches the exact coefficients within {:.3g} over "
-                             "t_m in [{}, {}] s\n",
-                             fw.series, fw.predictor, fw.check.max_abs_error, fw.check.tm_lo, fw.check.tm_hi);
+    std::cerr << fmt::format(
+        "predictor '{}' ({}): float table matches the exact coefficients within {:.3g} over "
+        "t_m in [{}, {}] s\n",
+        fw.series, fw.predictor, fw.check.max_abs_error, fw.check.tm_lo, fw.check.tm_hi);
   return 0;
 }
 

@@ -55,25 +55,33 @@ int cmd_design_pi(const Args& args) {
   desc.add_options()("objective", po::value<std::string>()->default_value("delay-margin")->value_name("NAME"),
                      "delay-margin (largest stable constant round trip, nominal step cost kept), cost (expected step "
                      "cost J under --delay, mean-square stable), iae (median IAE of --iae-runs simulations)")(
-      "scenario", po::value<std::string>()->value_name("NAME"), "fig10, fig11 or fig12: predictor and delay as simulate's")(
-      "predictor", po::value<std::string>()->value_name("KIND"), "none | csp | asp | dsp (default: the system file's [sim], asp)")(
+      "scenario", po::value<std::string>()->value_name("NAME"),
+      "fig10, fig11 or fig12: predictor and delay as simulate's")(
+      "predictor", po::value<std::string>()->value_name("KIND"),
+      "none | csp | asp | dsp (default: the system file's [sim], asp)")(
       "series", po::value<std::string>()->value_name("NAME"), "csp/asp: the delay approximant (default: dfr)")(
       "tm", po::value<std::string>()->value_name("SECONDS"), "csp: the fixed model delay (default: 0.06)")(
-      "tm-max", po::value<std::string>()->value_name("SECONDS"), "asp/dsp: clamp of the estimate; dsp's line length (default: 1)")(
+      "tm-max", po::value<std::string>()->value_name("SECONDS"),
+      "asp/dsp: clamp of the estimate; dsp's line length (default: 1)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
       "the random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:..., trace:FILE); required "
       "for cost, and adds the mean-square figures to the report")(
       "kp-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Kp (default: 0.01:10)")(
       "ki-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Ki per sample (default: 0.0001:2)")(
-      "cost-weights", po::value<std::string>()->value_name("RHO"), "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
+      "cost-weights", po::value<std::string>()->value_name("RHO"),
+      "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
       "cost-slack", po::value<std::string>()->value_name("S"),
-      "delay-margin: the nominal step cost (round trip 0) may exceed the reference gains' by this fraction (default: 0.25)")(
-      "setpoint", po::value<std::string>()->value_name("R"), "the step r (default: [controller] setpoint)")(
-      "starts", po::value<int>()->value_name("N"), "NLopt starts: the reference gains, then seeded random points (default: 3)")(
+      "delay-margin: the nominal step cost (round trip 0) may exceed the reference gains' by this fraction (default: "
+      "0.25)")("setpoint", po::value<std::string>()->value_name("R"), "the step r (default: [controller] setpoint)")(
+      "starts", po::value<int>()->value_name("N"),
+      "NLopt starts: the reference gains, then seeded random points (default: 3)")(
       "max-evals", po::value<int>()->value_name("N"), "evaluations per start (default: 40)")(
-      "seed", po::value<unsigned long long>()->value_name("N"), "seed of the random starts and of every simulation (default: 1)")(
-      "runs", po::value<int>()->value_name("N"), "runs of the simulate check of both gain pairs, same seeds (default: 200)")(
-      "iae-runs", po::value<int>()->value_name("N"), "iae and --max-overshoot: runs per evaluation, common random numbers (default: 40)")(
+      "seed", po::value<unsigned long long>()->value_name("N"),
+      "seed of the random starts and of every simulation (default: 1)")(
+      "runs", po::value<int>()->value_name("N"),
+      "runs of the simulate check of both gain pairs, same seeds (default: 200)")(
+      "iae-runs", po::value<int>()->value_name("N"),
+      "iae and --max-overshoot: runs per evaluation, common random numbers (default: 40)")(
       "max-overshoot", po::value<std::string>()->value_name("PERCENT"),
       "requirement for any objective: the median overshoot of --iae-runs simulations <= PERCENT")(
       "write-config", po::value<std::string>()->value_name("FILE"),
@@ -103,7 +111,8 @@ int cmd_design_pi(const Args& args) {
       "  wncs design pi --predictor none --objective delay-margin\n"
       "  wncs design pi --scenario fig12 --objective cost\n"
       "  wncs design pi --scenario fig12 --objective iae --iae-runs 40\n"
-      "  wncs design pi --scenario fig12 --objective cost --write-config tuned.toml && wncs simulate --config tuned.toml --scenario fig12\n");
+      "  wncs design pi --scenario fig12 --objective cost --write-config tuned.toml && wncs simulate --config "
+      "tuned.toml --scenario fig12\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (parsed->format == Format::csv) throw UsageError("design pi writes --format table or json");
@@ -161,7 +170,8 @@ int cmd_design_pi(const Args& args) {
   }
   if (vm.count("cost-slack")) {
     t.cost_slack = parse_number(vm["cost-slack"].as<std::string>(), "--cost-slack");
-    if (!(t.cost_slack >= 0 && t.cost_slack <= 100)) throw InputError(fmt::format("--cost-slack must be in [0, 100], got {}", t.cost_slack));
+    if (!(t.cost_slack >= 0 && t.cost_slack <= 100))
+      throw InputError(fmt::format("--cost-slack must be in [0, 100], got {}", t.cost_slack));
   }
   t.starts = positive_int(vm, "starts", t.starts, 100);
   t.max_evals = positive_int(vm, "max-evals", t.max_evals, 10000);
@@ -178,14 +188,15 @@ int cmd_design_pi(const Args& args) {
 
   const tune::TuneResult r = tune::tune_pi(sys, t);
   if (!r.feasible) {
-    std::cerr << fmt::format("wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
-                             num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
-                             tune::objective_name(t.objective),
-                             t.max_overshoot > 0 ? "with the overshoot requirement"
-                             : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
-                             : t.objective == tune::Objective::iae ? "stable in every run"
-                                                                   : "stable at round trip 0, nominal cost kept",
-                             r.evaluations);
+    std::cerr << fmt::format(
+        "wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
+        num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
+        tune::objective_name(t.objective),
+        t.max_overshoot > 0                    ? "with the overshoot requirement"
+        : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
+        : t.objective == tune::Objective::iae  ? "stable in every run"
+                                               : "stable at round trip 0, nominal cost kept",
+        r.evaluations);
     return static_cast<int>(ExitCode::requirement_not_met);
   }
   sim::RunOptions run;
@@ -250,15 +261,16 @@ int cmd_design_pi(const Args& args) {
     return 0;
   }
   std::cout << fmt::format("PI design for {} with predictor {}{}{}: objective {}\n", sys.source, pred,
-                           has_series ? " (" + o.series + ")" : "", have_delay ? ", delay " + sim::describe(o.network) : "",
-                           tune::objective_name(t.objective));
+                           has_series ? " (" + o.series + ")" : "",
+                           have_delay ? ", delay " + sim::describe(o.network) : "", tune::objective_name(t.objective));
   std::cout << fmt::format("{}; {} evaluations, last start {}\n", r.algorithm, r.evaluations, r.termination);
-  std::cout << fmt::format("constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}\n\n", num(t.kp_min),
-                           num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(t.ki_min), num(t.ki_max),
-                           t.objective == tune::Objective::delay_margin
-                               ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))
-                               : "",
-                           t.max_overshoot > 0 ? fmt::format(", simulated overshoot median <= {} %", num(t.max_overshoot)) : "");
+  std::cout << fmt::format(
+      "constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}\n\n", num(t.kp_min),
+      num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(t.ki_min), num(t.ki_max),
+      t.objective == tune::Objective::delay_margin
+          ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))
+          : "",
+      t.max_overshoot > 0 ? fmt::format(", simulated overshoot median <= {} %", num(t.max_overshoot)) : "");
   render::Table tb({"figure", "reference gains", "designed gains"});
   auto row = [&](const std::string& name, const std::string& a, const std::string& b) { tb.add({name, a, b}); };
   row("Kp", num(r.reference.kp, 6), num(r.designed.kp, 6));
@@ -280,8 +292,8 @@ int cmd_design_pi(const Args& args) {
   row("  settling time median [s]", num(cref.settling_time.median, 4), num(cdes.settling_time.median, 4));
   row("  stable runs [%]", num(100 * cref.stable_share, 4), num(100 * cdes.stable_share, 4));
   tb.print(std::cout);
-  std::cout << fmt::format("(simulate: {} runs of {} s under delay {}, seed {}, the same seeds for both gain pairs)\n", runs,
-                           num(o.duration), sim::describe(o.network), o.seed);
+  std::cout << fmt::format("(simulate: {} runs of {} s under delay {}, seed {}, the same seeds for both gain pairs)\n",
+                           runs, num(o.duration), sim::describe(o.network), o.seed);
   std::cout << wrote;
   return 0;
 }

@@ -36,16 +36,17 @@ double max_rel_diff(const DiscreteTf& g, const DiscreteTf& p) {
 
 int cmd_discretize_plant(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
-                     "zoh | foh | tustin (bilinear) | euler (forward_euler) | backward_diff | impulse | matched | gbt "
-                     "| all")(
-      "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T of the system file (0.02)")(
+  desc.add_options()("allow-implausible",
+                     "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")(
+      "method,m", po::value<std::string>()->default_value("euler")->value_name("M"),
+      "zoh | foh | tustin (bilinear) | euler (forward_euler) | backward_diff | impulse | matched | gbt "
+      "| all")("T", po::value<std::string>()->value_name("SECONDS"),
+               "sample time, seconds or with a unit (20ms); default: [sampling] T of the system file (0.02)")(
       "prewarp", po::value<double>()->value_name("W"),
       "tustin: match the frequency response at W rad/s, 0 < W < pi/T (python-control's prewarp_frequency)")(
       "alpha", po::value<double>()->value_name("A"),
       "gbt: s = (z - 1)/(T (A z + 1 - A)), A in [0, 1]: 0 forward Euler, 0.5 tustin, 1 backward Euler (default 0.5)");
-  auto p = parse(args, desc,
-                 "[--method M|all] [--T SECONDS] [--prewarp W] [--alpha A] [--format table|json|csv]",
+  auto p = parse(args, desc, "[--method M|all] [--T SECONDS] [--prewarp W] [--alpha A] [--format table|json|csv]",
                  "Discretize the plant G(s) e^{-theta s} of the system file ([plant] num/den or A, B, C, D; paper\n"
                  "eq. (1)) at sample time T, with the names and conventions of python-control's c2d and scipy's\n"
                  "cont2discrete: zoh holds the input (exact for a piecewise-constant drive); foh the triangle\n"
@@ -72,16 +73,18 @@ int cmd_discretize_plant(const Args& args) {
   const Config cfg = load_config(*p);
   const System sys = system_from_config(cfg, /*allow_biproper=*/true);
   const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
-  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"), p->vm.count("allow-implausible") > 0);
+  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"),
+              p->vm.count("allow-implausible") > 0);
   const std::string mname = p->vm["method"].as<std::string>();
   discretize::C2dOptions opt;
   if (p->vm.count("prewarp")) opt.prewarp = p->vm["prewarp"].as<double>();
   if (p->vm.count("alpha")) opt.alpha = p->vm["alpha"].as<double>();
   std::vector<discretize::Method> methods;
   if (mname == "all")
-    methods = {discretize::Method::zoh,     discretize::Method::foh,     discretize::Method::tustin,
-               discretize::Method::euler,   discretize::Method::backward_diff, discretize::Method::impulse,
-               discretize::Method::matched, discretize::Method::gbt};
+    methods = {discretize::Method::zoh,           discretize::Method::foh,
+               discretize::Method::tustin,        discretize::Method::euler,
+               discretize::Method::backward_diff, discretize::Method::impulse,
+               discretize::Method::matched,       discretize::Method::gbt};
   else
     methods = {usage_choice([&] { return discretize::method_from_name(mname, "--method"); })};
   if (p->vm.count("prewarp") && std::find(methods.begin(), methods.end(), discretize::Method::tustin) == methods.end())
@@ -144,11 +147,10 @@ int cmd_discretize_plant(const Args& args) {
     if (paper_system) headers.push_back("max_rel_diff_vs_eq2");
     std::vector<std::vector<std::string>> rows;
     for (const auto& g : out) {
-      std::vector<std::string> row{discretize::method_name(g.method), render::num(g.T, 12),
-                                   g.method == discretize::Method::gbt ? render::num(opt.alpha, 12) : "",
-                                   g.method == discretize::Method::tustin && opt.prewarp != 0.0
-                                       ? render::num(opt.prewarp, 12)
-                                       : ""};
+      std::vector<std::string> row{
+          discretize::method_name(g.method), render::num(g.T, 12),
+          g.method == discretize::Method::gbt ? render::num(opt.alpha, 12) : "",
+          g.method == discretize::Method::tustin && opt.prewarp != 0.0 ? render::num(opt.prewarp, 12) : ""};
       // Coefficients beyond a polynomial's length are zero (a shorter numerator), not missing.
       for (std::size_t k = 0; k < nn; ++k) row.push_back(k < g.num.size() ? render::num(g.num[k], 12) : "0");
       for (std::size_t k = 0; k < nd; ++k) row.push_back(k < g.den.size() ? render::num(g.den[k], 12) : "0");
@@ -182,8 +184,12 @@ int cmd_discretize_plant(const Args& args) {
       poles += std::abs(z.imag()) < 1e-12 ? render::num(z.real(), 8)
                                           : fmt::format("{}{:+}j", render::num(z.real(), 6), z.imag());
     }
-    std::vector<std::string> row{label(g), freq::discrete_tf_string(g.num, g.den, g.T), list(g.num), list(g.den),
-                                 poles.empty() ? "-" : poles, render::num(g.dc_gain(), 8)};
+    std::vector<std::string> row{label(g),
+                                 freq::discrete_tf_string(g.num, g.den, g.T),
+                                 list(g.num),
+                                 list(g.den),
+                                 poles.empty() ? "-" : poles,
+                                 render::num(g.dc_gain(), 8)};
     if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 4));
     rows.push_back(std::move(row));
   }

@@ -4,14 +4,14 @@
 #include <fmt/format.h>
 
 #include <iostream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "commands.hpp"
 #include "render/table.hpp"
-#include "wncs/core/text.hpp"
 #include "wncs/approx/series.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/discretize/emit.hpp"
 #include "wncs/discretize/predictor.hpp"
 
@@ -74,10 +74,13 @@ std::string choose(const po::variables_map& vm, const char* opt, const Config& c
 
 int cmd_discretize_predictor(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("allow-implausible", "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")("series,s", po::value<std::string>()->value_name("NAME"),
-                     "delay series: pade, marshall, product, laguerre, paynter, dfr (Table 2), pade(m,n), a fitted "
-                     "ise2, or [approx.series.NAME] of the system file; default: [predictor] series, else dfr")(
-      "T", po::value<std::string>()->value_name("SECONDS"), "sample time, seconds or with a unit (20ms); default: [sampling] T (0.02)")(
+  desc.add_options()("allow-implausible",
+                     "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")(
+      "series,s", po::value<std::string>()->value_name("NAME"),
+      "delay series: pade, marshall, product, laguerre, paynter, dfr (Table 2), pade(m,n), a fitted "
+      "ise2, or [approx.series.NAME] of the system file; default: [predictor] series, else dfr")(
+      "T", po::value<std::string>()->value_name("SECONDS"),
+      "sample time, seconds or with a unit (20ms); default: [sampling] T (0.02)")(
       "emit,e", po::value<std::string>()->value_name("KIND"),
       "text (default) | json | c | latex: the symbolic derivation")(
       "tau,t", po::value<std::string>()->value_name("SECONDS"),
@@ -88,10 +91,10 @@ int cmd_discretize_predictor(const Args& args) {
       "how G_hat is obtained: euler (default: gives the paper's eq. (2)), zoh, tustin, backward_diff, or given "
       "([predictor] ghat_num/ghat_den of the system file, descending powers of z)")(
       "prefix", po::value<std::string>()->value_name("ID"), "C identifier prefix for --emit c; default wncs_sp")(
-      "output,o", po::value<std::string>()->value_name("FILE"), "write the result to FILE (atomically) instead of stdout");
+      "output,o", po::value<std::string>()->value_name("FILE"),
+      "write the result to FILE (atomically) instead of stdout");
   auto p = parse(
-      args, desc,
-      "[--series NAME] [--T SECONDS] [--emit text|json|c|latex] [--tau SECONDS [--format table|json|csv]]",
+      args, desc, "[--series NAME] [--T SECONDS] [--emit text|json|c|latex] [--tau SECONDS [--format table|json|csv]]",
       "Derive the adaptive digital Smith predictor of the paper (section 4.1, eqs. (9)-(12)):\n"
       "  G_dm(z): the delay series e^{-s tau} ~ num(s tau)/den(s tau) discretized by Tustin at T (eq. (10)),\n"
       "  G_hat(z): the plant discretized (forward Euler by default, which gives eq. (2)),\n"
@@ -112,26 +115,26 @@ int cmd_discretize_predictor(const Args& args) {
       "  wncs discretize predictor --emit latex\n");
   if (!p) return 0;
   const Config cfg = load_config(*p);
-  cfg.require_known_keys("predictor",
-                         {"series", "series_method", "plant_method", "ghat_num", "ghat_den", "c_prefix"});
+  cfg.require_known_keys("predictor", {"series", "series_method", "plant_method", "ghat_num", "ghat_den", "c_prefix"});
   const System sys = system_from_config(cfg);
   const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
-  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"), p->vm.count("allow-implausible") > 0);
+  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"),
+              p->vm.count("allow-implausible") > 0);
   const std::string series_name = choose(p->vm, "series", cfg, "predictor.series", "dfr");
   const auto series = approx::series_by_name(series_name, &cfg);
   discretize::PredictorOptions opt;
-  opt.series_method =
-      discretize::method_from_name(choose(p->vm, "series-method", cfg, "predictor.series_method", "tustin"),
-                                   "--series-method");
+  opt.series_method = discretize::method_from_name(
+      choose(p->vm, "series-method", cfg, "predictor.series_method", "tustin"), "--series-method");
   const std::string plant_method = choose(p->vm, "plant-method", cfg, "predictor.plant_method", "euler");
   discretize::ExactPredictor ex;
   if (plant_method == "given") {
     auto num = cfg.numbers("predictor.ghat_num");
     auto den = cfg.numbers("predictor.ghat_den");
     if (!num || !den)
-      throw InputError(fmt::format("--plant-method given needs [predictor] ghat_num and ghat_den (descending powers "
-                                   "of z, e.g. ghat_num = [0.0831], ghat_den = [1, -0.92]){}",
-                                   cfg.where("predictor")));
+      throw InputError(
+          fmt::format("--plant-method given needs [predictor] ghat_num and ghat_den (descending powers "
+                      "of z, e.g. ghat_num = [0.0831], ghat_den = [1, -0.92]){}",
+                      cfg.where("predictor")));
     discretize::QRational ghat;
     try {
       ghat = discretize::exact_discrete_tf(*num, *den);
@@ -150,7 +153,8 @@ int cmd_discretize_predictor(const Args& args) {
     throw UsageError(fmt::format("--emit must be one of text, json, c, latex; got '{}'", echo(emit)));
   if (p->vm.count("tau")) {
     if (p->vm.count("emit") && emit != "json")
-      throw UsageError("--tau prints numeric coefficients; combine it with --format (or --emit json), not --emit " + emit);
+      throw UsageError("--tau prints numeric coefficients; combine it with --format (or --emit json), not --emit " +
+                       emit);
     const double tau = parse_duration(p->vm["tau"].as<std::string>(), "--tau");
     const auto c = discretize::evaluate(discretize::to_filter(ex), tau);
     if (p->format == Format::json || emit == "json") {

@@ -15,7 +15,8 @@ namespace wncs::cli {
 
 int cmd_estimate(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("log", po::value<std::string>()->value_name("LOG.csv"), "the event log (CSV header t,event,seq or t_ms,event,seq)")(
+  desc.add_options()("log", po::value<std::string>()->value_name("LOG.csv"),
+                     "the event log (CSV header t,event,seq or t_ms,event,seq)")(
       "T", po::value<std::string>()->value_name("SECONDS"),
       "sampling period, seconds or with a unit (20ms) (default: [sampling] T of the system, 0.02 s)")(
       "tm-initial", po::value<std::string>()->value_name("SECONDS"),
@@ -25,25 +26,26 @@ int cmd_estimate(const Args& args) {
       "allow-implausible", "proceed (with a warning) when the ticks are 100 times more or less than T apart");
   po::positional_options_description pos;
   pos.add("log", 1);
-  auto parsed = parse(args, desc, "LOG.csv [OPTIONS]",
-                      "Replay a logged event trace through the delay estimator of the embedded controller (the\n"
-                      "lib/runtime C code, section 3.1 and eq. (4)). LOG.csv has the header t_ms,event,seq (t in ms,\n"
-                      "as `wncs simulate --events` and `wncs capture` write it) or t,event,seq / t_s,event,seq (t in\n"
-                      "seconds; --time-unit ms reads a bare t column as ms); event send (a drive left the controller),\n"
-                      "recv (a feedback arrived) or tick (a sampling instant), seq the message a send or recv concerns\n"
-                      "(for recv: the drive the plant had applied; empty = none). At every tick the rules give t_m:\n"
-                      "vacant sampling (no matched arrival: previous t_m + T), normal transmission / delayed\n"
-                      "transmission (one arrival: its RTT, below / at least T), message rejection (several: the most\n"
-                      "recent arrival's RTT). Matching by seq survives loss, duplication and reordering. The runtime\n"
-                      "counts microseconds. Output per tick, in seconds: t_s, tm_s, rule, matched, unmatched,\n"
-                      "duplicates (JSON: T_s and ticks [{t_s, tm_s, ...}]).\n"
-                      "Plausibility: ticks 100 times more or less than T apart (a log in ms read as seconds, or --T\n"
-                      "typed in ms) are an error (exit 1); --allow-implausible turns it into a warning.",
-                      "  wncs estimate examples/table1-trace.csv             # reproduces Table 1's t_m column\n"
-                      "  wncs estimate examples/table1-trace.csv --format json\n"
-                      "  wncs estimate old-log.csv --time-unit ms --T 20ms   # a log whose bare t column is in ms\n"
-                      "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv --format csv\n",
-                      true, &pos);
+  auto parsed =
+      parse(args, desc, "LOG.csv [OPTIONS]",
+            "Replay a logged event trace through the delay estimator of the embedded controller (the\n"
+            "lib/runtime C code, section 3.1 and eq. (4)). LOG.csv has the header t_ms,event,seq (t in ms,\n"
+            "as `wncs simulate --events` and `wncs capture` write it) or t,event,seq / t_s,event,seq (t in\n"
+            "seconds; --time-unit ms reads a bare t column as ms); event send (a drive left the controller),\n"
+            "recv (a feedback arrived) or tick (a sampling instant), seq the message a send or recv concerns\n"
+            "(for recv: the drive the plant had applied; empty = none). At every tick the rules give t_m:\n"
+            "vacant sampling (no matched arrival: previous t_m + T), normal transmission / delayed\n"
+            "transmission (one arrival: its RTT, below / at least T), message rejection (several: the most\n"
+            "recent arrival's RTT). Matching by seq survives loss, duplication and reordering. The runtime\n"
+            "counts microseconds. Output per tick, in seconds: t_s, tm_s, rule, matched, unmatched,\n"
+            "duplicates (JSON: T_s and ticks [{t_s, tm_s, ...}]).\n"
+            "Plausibility: ticks 100 times more or less than T apart (a log in ms read as seconds, or --T\n"
+            "typed in ms) are an error (exit 1); --allow-implausible turns it into a warning.",
+            "  wncs estimate examples/table1-trace.csv             # reproduces Table 1's t_m column\n"
+            "  wncs estimate examples/table1-trace.csv --format json\n"
+            "  wncs estimate old-log.csv --time-unit ms --T 20ms   # a log whose bare t column is in ms\n"
+            "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv --format csv\n",
+            true, &pos);
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (!vm.count("log")) throw UsageError("missing LOG.csv (see --help)");
@@ -70,8 +72,12 @@ int cmd_estimate(const Args& args) {
     j["T_s"] = T;
     j["ticks"] = nlohmann::ordered_json::array();
     for (const auto& t : ticks)
-      j["ticks"].push_back({{"t_s", t.t}, {"tm_s", t.tm}, {"rule", t.rule}, {"matched", t.matched},
-                            {"unmatched", t.unmatched}, {"duplicates", t.duplicates}});
+      j["ticks"].push_back({{"t_s", t.t},
+                            {"tm_s", t.tm},
+                            {"rule", t.rule},
+                            {"matched", t.matched},
+                            {"unmatched", t.unmatched},
+                            {"duplicates", t.duplicates}});
     std::cout << j.dump(2) << "\n";
     return 0;
   }

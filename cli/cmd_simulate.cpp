@@ -42,7 +42,9 @@ std::string write_series_csv(const sim::Trace& tr) {
 std::string write_events_csv(const std::vector<sim::LogEvent>& ev) {
   std::ostringstream os;
   os << "t_ms,event,seq\n";
-  for (const auto& e : ev) os << render::num(e.t_ms, 12) << "," << e.event << "," << (e.seq < 0 ? std::string() : std::to_string(e.seq)) << "\n";
+  for (const auto& e : ev)
+    os << render::num(e.t_ms, 12) << "," << e.event << "," << (e.seq < 0 ? std::string() : std::to_string(e.seq))
+       << "\n";
   return os.str();
 }
 
@@ -51,14 +53,15 @@ void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions
   render::Panel speed{title, "t [s]", "speed", {}, {}, {}, false, {}, {}, {}, {}};
   speed.series.push_back({"set-point r", r.trace.t, r.trace.setpoint, "lines", 1});
   speed.series.push_back({"speed y", r.trace.t, r.trace.y, "lines", 2});
-  render::Panel duty{"control input (drive applied by the plant node)", "t [s]", "duty [%]", {}, {}, {}, false, 0.0, 100.0, {}, {}};
+  render::Panel duty{
+      "control input (drive applied by the plant node)", "t [s]", "duty [%]", {}, {}, {}, false, 0.0, 100.0, {}, {}};
   duty.series.push_back({"duty", r.trace.t, r.trace.drive_percent, "steps", 1});
   render::Panel delay{"measured RTT and estimated t_m", "t [s]", "delay [s]", {}, {}, {}, false, 0.0, {}, {}, {}};
   delay.series.push_back({"measured RTT", r.trace.t, r.trace.rtt, "steps", 1});
-  delay.series.push_back({o.predictor == sim::PredictorKind::csp ? "t_m (CSP: fixed)" : "estimated t_m", r.trace.t,
-                          o.predictor == sim::PredictorKind::csp ? std::vector<double>(r.trace.t.size(), o.tm_fixed)
-                                                                 : r.trace.tm,
-                          "steps", 2});
+  delay.series.push_back(
+      {o.predictor == sim::PredictorKind::csp ? "t_m (CSP: fixed)" : "estimated t_m", r.trace.t,
+       o.predictor == sim::PredictorKind::csp ? std::vector<double>(r.trace.t.size(), o.tm_fixed) : r.trace.tm, "steps",
+       2});
   render::plot(outputs, {speed, duty, delay}, path, 900, 300);
 }
 
@@ -75,9 +78,10 @@ void print_csv_row(std::ostream& os, const nlohmann::ordered_json& j) {
     return v.get<std::string>();
   };
   std::function<void(const std::string&, const nlohmann::ordered_json&)> add = [&](const std::string& prefix,
-                                                                               const nlohmann::ordered_json& v) {
+                                                                                   const nlohmann::ordered_json& v) {
     if (v.is_object()) {
-      for (auto it = v.begin(); it != v.end(); ++it) add(prefix.empty() ? it.key() : prefix + "_" + it.key(), it.value());
+      for (auto it = v.begin(); it != v.end(); ++it)
+        add(prefix.empty() ? it.key() : prefix + "_" + it.key(), it.value());
       return;
     }
     head.push_back(prefix);
@@ -116,16 +120,21 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std:
   if (si) {
     auto opt_num = [](const std::optional<double>& v) { return v ? J(*v) : J(nullptr); };
     f.push_back({"step_info", "",
-                 J{{"settling_band", si_opt.settling_band}, {"rise_time", opt_num(si->rise_time)},
-                   {"settling_time", opt_num(si->settling_time)}, {"overshoot_percent", si->overshoot},
-                   {"undershoot_percent", si->undershoot}, {"peak", si->peak}, {"peak_time", si->peak_time},
+                 J{{"settling_band", si_opt.settling_band},
+                   {"rise_time", opt_num(si->rise_time)},
+                   {"settling_time", opt_num(si->settling_time)},
+                   {"overshoot_percent", si->overshoot},
+                   {"undershoot_percent", si->undershoot},
+                   {"peak", si->peak},
+                   {"peak_time", si->peak_time},
                    {"steady_state_value", si->steady_state_value},
                    {"steady_state_error", opt_num(si->steady_state_error)}},
                  "", Field::Show::json_only});
   }
   render::Fields rest{
       {"evidence", "",
-       J{{"tail_peak_to_peak", m.tail_peak_to_peak}, {"prev_peak_to_peak", m.prev_peak_to_peak},
+       J{{"tail_peak_to_peak", m.tail_peak_to_peak},
+         {"prev_peak_to_peak", m.prev_peak_to_peak},
          {"tail_crossings", m.tail_crossings}},
        "", Field::Show::json_only},
       {"tail_peak_to_peak", "", nullptr, render::num(m.tail_peak_to_peak), Field::Show::text_only},
@@ -140,19 +149,24 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std:
     rest.push_back({"peak", "", nullptr, render::num(si->peak), Field::Show::text_only});
     rest.push_back({"peak_time", "s", nullptr, render::num(si->peak_time), Field::Show::text_only});
   }
-  render::Fields tail{
-      {"counters", "",
-       J{{"ticks", c.ticks}, {"controller_steps", c.controller_steps}, {"drives_sent", c.drives_sent},
-         {"drives_lost", c.drives_lost}, {"feedback_sent", c.feedback_sent}, {"feedback_lost", c.feedback_lost},
-         {"drives_duplicated", c.drives_duplicated}, {"feedback_duplicated", c.feedback_duplicated}},
-       "", Field::Show::json_only},
-      {"drives_lost", "", nullptr, of(c.drives_lost, c.drives_sent), Field::Show::text_only},
-      {"feedback_lost", "", nullptr, of(c.feedback_lost, c.feedback_sent), Field::Show::text_only}};
+  render::Fields tail{{"counters", "",
+                       J{{"ticks", c.ticks},
+                         {"controller_steps", c.controller_steps},
+                         {"drives_sent", c.drives_sent},
+                         {"drives_lost", c.drives_lost},
+                         {"feedback_sent", c.feedback_sent},
+                         {"feedback_lost", c.feedback_lost},
+                         {"drives_duplicated", c.drives_duplicated},
+                         {"feedback_duplicated", c.feedback_duplicated}},
+                       "", Field::Show::json_only},
+                      {"drives_lost", "", nullptr, of(c.drives_lost, c.drives_sent), Field::Show::text_only},
+                      {"feedback_lost", "", nullptr, of(c.feedback_lost, c.feedback_sent), Field::Show::text_only}};
   f.insert(f.end(), rest.begin(), rest.end());
   f.insert(f.end(), tail.begin(), tail.end());
   if (duplicates) {
     f.push_back({"drives_duplicated", "", nullptr, of(c.drives_duplicated, c.drives_sent), Field::Show::text_only});
-    f.push_back({"feedback_duplicated", "", nullptr, of(c.feedback_duplicated, c.feedback_sent), Field::Show::text_only});
+    f.push_back(
+        {"feedback_duplicated", "", nullptr, of(c.feedback_duplicated, c.feedback_sent), Field::Show::text_only});
   }
   return f;
 }
@@ -161,9 +175,10 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std:
 
 int cmd_simulate(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("scenario", po::value<std::string>()->value_name("NAME"),
-                     "fig10 (RTT 0.03-0.13 s, ASP), fig11 (0.293-0.389 s, CSP t_m = 0.06 s), fig12 (0.370-0.636 s, ASP-DFR); "
-                     "options given explicitly override it")(
+  desc.add_options()(
+      "scenario", po::value<std::string>()->value_name("NAME"),
+      "fig10 (RTT 0.03-0.13 s, ASP), fig11 (0.293-0.389 s, CSP t_m = 0.06 s), fig12 (0.370-0.636 s, ASP-DFR); "
+      "options given explicitly override it")(
       "predictor", po::value<std::string>()->value_name("KIND"),
       "none | csp (classical, fixed --tm) | asp (adaptive, t_m from the estimator) | dsp (digital: ZOH plant model and "
       "a delay line of its outputs, d = round(t_m / T))  (default: asp)")(
@@ -175,12 +190,14 @@ int cmd_simulate(const Args& args) {
       "tm-max", po::value<std::string>()->value_name("SECONDS"),
       "ASP/DSP: the estimate is clamped to at most this; DSP: the delay line holds ceil(tm_max / T) samples "
       "(default: [sim] tm_max, 1)")(
-      "fractional", "DSP: interpolate the line linearly at t_m / T instead of rounding to whole samples "
+      "fractional",
+      "DSP: interpolate the line linearly at t_m / T instead of rounding to whole samples "
       "(default: [predictor] fractional, false)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
       "network round-trip delay: uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (s; each direction gets half) "
       "or trace:FILE (CSV forward,backward in s)  (default: uniform:0.03:0.13)")(
-      "loss", po::value<std::string>()->value_name("P"), "packet loss probability per message and direction, [0, 1] (default: 0)")(
+      "loss", po::value<std::string>()->value_name("P"),
+      "packet loss probability per message and direction, [0, 1] (default: 0)")(
       "duplicate", po::value<std::string>()->value_name("P"),
       "probability per message and direction that the network delivers a second copy too, [0, 1] (default: 0)")(
       "setpoint", po::value<std::string>()->value_name("R"), "speed set-point r (default: [controller] setpoint, 100)")(
@@ -188,43 +205,48 @@ int cmd_simulate(const Args& args) {
       "seed", po::value<unsigned long long>()->value_name("N"), "random seed (default: 1)")(
       "allow-implausible", "proceed (with a warning) when the delays look like ms typed as seconds")(
       "settling-band", po::value<double>()->default_value(0.02)->value_name("B"),
-      "step info (MATLAB stepinfo) of the run and of each Monte Carlo run: settling band, a fraction of the step, in (0, 1)")(
-      "runs", po::value<int>()->value_name("N"), "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
-      "threads", po::value<int>()->value_name("N"), "Monte Carlo threads (default: all cores); the result does not depend on it")(
+      "step info (MATLAB stepinfo) of the run and of each Monte Carlo run: settling band, a fraction of the step, in "
+      "(0, 1)")("runs", po::value<int>()->value_name("N"),
+                "Monte Carlo: N runs seeded from --seed; prints median/p95 (default: one run)")(
+      "threads", po::value<int>()->value_name("N"),
+      "Monte Carlo threads (default: all cores); the result does not depend on it")(
       "quiet,q", "no progress line on stderr (it is shown only on a terminal, for a Monte Carlo running over 1 s)")(
-      "csv", po::value<std::string>()->value_name("FILE"), "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
-      "events", po::value<std::string>()->value_name("FILE"), "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
-      "plot", po::value<std::string>()->value_name("FILE"), "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
-  auto parsed = parse(
-      args, desc, "[OPTIONS]",
-      "Simulate the networked control loop of Fig. 6. The controller node runs the lib/runtime C controller\n"
-      "(the code the boards run): one Algorithm 1 step per feedback arrival (e1 = r - y_d, e2 = e1 - y,\n"
-      "position PI with I_sum clamped at I_thres, drive 0..255), the delay estimator's rules of section 3.1\n"
-      "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
-      "coefficients follow t_m; or dsp, the digital predictor G_zoh(z)(1 - z^-d): the plant's ZOH model and a\n"
-      "line of its past outputs, d = round(t_m / T), no approximation of the delay). The plant node applies\n"
-      "the last drive received every T, samples the speed\n"
-      "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
-      "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
-      "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
-      "the delays.\n"
-      "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
-      "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
-      "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
-      "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info as MATLAB's stepinfo\n"
-      "defines it (JSON step_info; Monte Carlo: the step_* rows, over the runs where each is defined): rise\n"
-      "time 10-90 %, settling time in --settling-band (default 2 % of the step), overshoot, undershoot, peak\n"
-      "and peak time, steady-state error r - y_final.\n"
-      "--format csv: the single run as one row (its JSON flattened: counters_drives_lost, step_info_rise_time,\n"
-      "booleans true/false, empty for null); --runs: metric,median,p95,min,max,runs.\n"
-      "Defaults: [sim] of the system file.",
-      "  wncs simulate --scenario fig12 --plot fig12.svg\n"
-      "  wncs simulate --scenario fig11 --format json\n"
-      "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
-      "  wncs simulate --scenario fig12 --predictor dsp\n"
-      "  wncs simulate --predictor none --delay constant:0.15 --duration 30\n"
-      "  wncs simulate --scenario fig12 --loss 0.2 --runs 1000 --format json\n"
-      "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv\n");
+      "csv", po::value<std::string>()->value_name("FILE"),
+      "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
+      "events", po::value<std::string>()->value_name("FILE"),
+      "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
+      "plot", po::value<std::string>()->value_name("FILE"),
+      "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
+  auto parsed =
+      parse(args, desc, "[OPTIONS]",
+            "Simulate the networked control loop of Fig. 6. The controller node runs the lib/runtime C controller\n"
+            "(the code the boards run): one Algorithm 1 step per feedback arrival (e1 = r - y_d, e2 = e1 - y,\n"
+            "position PI with I_sum clamped at I_thres, drive 0..255), the delay estimator's rules of section 3.1\n"
+            "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
+            "coefficients follow t_m; or dsp, the digital predictor G_zoh(z)(1 - z^-d): the plant's ZOH model and a\n"
+            "line of its past outputs, d = round(t_m / T), no approximation of the delay). The plant node applies\n"
+            "the last drive received every T, samples the speed\n"
+            "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
+            "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
+            "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
+            "the delays.\n"
+            "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
+            "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
+            "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
+            "the last quarter < 5 % of r, or < 0.8 x that of the quarter before). Step info as MATLAB's stepinfo\n"
+            "defines it (JSON step_info; Monte Carlo: the step_* rows, over the runs where each is defined): rise\n"
+            "time 10-90 %, settling time in --settling-band (default 2 % of the step), overshoot, undershoot, peak\n"
+            "and peak time, steady-state error r - y_final.\n"
+            "--format csv: the single run as one row (its JSON flattened: counters_drives_lost, step_info_rise_time,\n"
+            "booleans true/false, empty for null); --runs: metric,median,p95,min,max,runs.\n"
+            "Defaults: [sim] of the system file.",
+            "  wncs simulate --scenario fig12 --plot fig12.svg\n"
+            "  wncs simulate --scenario fig11 --format json\n"
+            "  wncs simulate --scenario fig10 --predictor csp --tm 0.06\n"
+            "  wncs simulate --scenario fig12 --predictor dsp\n"
+            "  wncs simulate --predictor none --delay constant:0.15 --duration 30\n"
+            "  wncs simulate --scenario fig12 --loss 0.2 --runs 1000 --format json\n"
+            "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
@@ -267,12 +289,14 @@ int cmd_simulate(const Args& args) {
   if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
   if (vm.count("duration")) {
     o.duration = parse_duration(vm["duration"].as<std::string>(), "--duration");
-    if (!(o.duration > 0 && o.duration <= 3600)) throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
+    if (!(o.duration > 0 && o.duration <= 3600))
+      throw InputError(fmt::format("--duration must be in (0, 3600] s, got {}", o.duration));
   }
   // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
   if (o.network.model == sim::DelayModel::trace || o.network.rtt_min < o.duration)
-    implausible(design::implausible_delays(o.network, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
+    implausible(design::implausible_delays(o.network, sys.T, slowest_time_constant(sys)),
+                vm.count("allow-implausible") > 0);
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
   o.settling_band = vm["settling-band"].as<double>();
   if (!(o.settling_band > 0 && o.settling_band < 1))
@@ -307,8 +331,9 @@ int cmd_simulate(const Args& args) {
       finite = finite && std::isfinite(v);
     for (double v : one.trace.y) finite = finite && std::isfinite(v);
     if (!finite)
-      throw InputError("simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
-                       "sampling period is ill-conditioned or the loop diverges beyond double range");
+      throw InputError(
+          "simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
+          "sampling period is ill-conditioned or the loop diverges beyond double range");
   }
   // Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
   // step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final.
@@ -326,7 +351,7 @@ int cmd_simulate(const Args& args) {
   if (vm.count("plot")) {
     std::string title = fmt::format("{}{} {} | delay {} | loss {} | r = {}", scen.empty() ? "" : scen + ": ",
                                     sim::predictor_name(o.predictor),
-                                    o.predictor == sim::PredictorKind::asp ? o.series
+                                    o.predictor == sim::PredictorKind::asp   ? o.series
                                     : o.predictor == sim::PredictorKind::csp ? fmt::format("t_m = {} s", o.tm_fixed)
                                     : o.predictor == sim::PredictorKind::dsp ? dsp_label(o, sys)
                                                                              : "",
@@ -353,7 +378,8 @@ int cmd_simulate(const Args& args) {
     head["line_samples"] = static_cast<long>(std::ceil(o.tm_max / sys.T - 1e-9));
     head["fractional"] = o.fractional;
   }
-  head["tm"] = o.predictor == sim::PredictorKind::csp ? nlohmann::ordered_json(o.tm_fixed) : nlohmann::ordered_json(nullptr);
+  head["tm"] =
+      o.predictor == sim::PredictorKind::csp ? nlohmann::ordered_json(o.tm_fixed) : nlohmann::ordered_json(nullptr);
   head["delay"] = one.network;
   head["loss"] = o.network.loss;
   head["duplicate"] = o.network.duplicate;
@@ -376,7 +402,7 @@ int cmd_simulate(const Args& args) {
     }
     std::cout << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
                              scen.empty() ? "" : scen + ": ", one.predictor,
-                             o.predictor == sim::PredictorKind::asp ? " (" + o.series + ")"
+                             o.predictor == sim::PredictorKind::asp   ? " (" + o.series + ")"
                              : o.predictor == sim::PredictorKind::csp ? fmt::format(" (t_m = {} s)", o.tm_fixed)
                              : o.predictor == sim::PredictorKind::dsp ? " (" + dsp_label(o, sys) + ")"
                                                                       : "",
@@ -386,15 +412,14 @@ int cmd_simulate(const Args& args) {
   }
 
   const sim::MonteCarloResult& r = *mc_result;
-  std::vector<std::pair<std::string, const sim::Distribution*>> metrics{
-      {"iae", &r.iae},
-      {"ise", &r.ise},
-      {"overshoot_percent", &r.overshoot_percent},
-      {"settling_time", &r.settling_time},
-      {"steady_state_error", &r.steady_state_error},
-      {"duty_min_percent", &r.duty_min_percent},
-      {"duty_max_percent", &r.duty_max_percent},
-      {"saturation_percent", &r.saturation_percent}};
+  std::vector<std::pair<std::string, const sim::Distribution*>> metrics{{"iae", &r.iae},
+                                                                        {"ise", &r.ise},
+                                                                        {"overshoot_percent", &r.overshoot_percent},
+                                                                        {"settling_time", &r.settling_time},
+                                                                        {"steady_state_error", &r.steady_state_error},
+                                                                        {"duty_min_percent", &r.duty_min_percent},
+                                                                        {"duty_max_percent", &r.duty_max_percent},
+                                                                        {"saturation_percent", &r.saturation_percent}};
   // Step information (lib/sim step.hpp) over the runs where each quantity is defined.
   const std::vector<std::pair<std::string, const sim::Distribution*>> step{
       {"rise_time", &r.step.rise_time},
@@ -419,7 +444,9 @@ int cmd_simulate(const Args& args) {
   }
   std::vector<std::vector<std::string>> rows;
   // An undefined statistic (no run has the quantity) is an empty cell in the CSV, "-" in the table.
-  auto cell = [&](double x) { return std::isfinite(x) ? num(x) : std::string(parsed->format == Format::csv ? "" : "-"); };
+  auto cell = [&](double x) {
+    return std::isfinite(x) ? num(x) : std::string(parsed->format == Format::csv ? "" : "-");
+  };
   auto add_row = [&](const std::string& name, const sim::Distribution& d) {
     rows.push_back({name, cell(d.median), cell(d.p95), cell(d.min), cell(d.max), std::to_string(d.count)});
   };
@@ -429,8 +456,9 @@ int cmd_simulate(const Args& args) {
     render::print_csv(std::cout, {"metric", "median", "p95", "min", "max", "runs"}, rows);
     return 0;
   }
-  std::cout << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n", scen.empty() ? "" : scen + ": ",
-                           one.predictor, one.network, o.network.loss, o.setpoint, o.duration, r.runs, o.seed);
+  std::cout << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
+                           scen.empty() ? "" : scen + ": ", one.predictor, one.network, o.network.loss, o.setpoint,
+                           o.duration, r.runs, o.seed);
   std::cout << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
                            num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));
   render::Table t({"metric", "median", "p95", "min", "max", "runs"});

@@ -10,10 +10,10 @@
 
 #include "commands.hpp"
 #include "progress.hpp"
-#include "wncs/core/output.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/core/text.hpp"
 #include "wncs/sysid/fit.hpp"
@@ -70,10 +70,10 @@ Fields result_fields(const sysid::FitResult& r, const sysid::FitOptions& opt, co
   f.push_back(render::json_only("initial", sysid::initial_name(opt.initial)));
   const auto& g = r.initial_guess;
   f.push_back(render::json_only("initial_guess", {{"K", g.K}, {"a", g.a}, {"theta", g.theta}, {"offset", g.offset}}));
-  f.push_back(render::json_only(
-      "discrete", {{"T", z.T},
-                   {"zoh", {{"b1", z.b1_zoh}, {"b2", z.b2_zoh}, {"p", z.p_zoh}, {"d", z.d}, {"l", z.l}}},
-                   {"paper_form", {{"b", z.b_euler}, {"p", z.p_euler}}}}));
+  f.push_back(render::json_only("discrete",
+                                {{"T", z.T},
+                                 {"zoh", {{"b1", z.b1_zoh}, {"b2", z.b2_zoh}, {"p", z.p_zoh}, {"d", z.d}, {"l", z.l}}},
+                                 {"paper_form", {{"b", z.b_euler}, {"p", z.p_euler}}}}));
   f.push_back(render::text_only("zoh_b1", render::num(z.b1_zoh, 10)));
   f.push_back(render::text_only("zoh_b2", render::num(z.b2_zoh, 10)));
   f.push_back(render::text_only("zoh_p", render::num(z.p_zoh, 10)));
@@ -122,8 +122,9 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
   if (delay) t.add({"theta [s]", num(r.params.theta), se(r.std_errors.theta), num(r.initial_guess.theta)});
   if (opt.offset) t.add({"offset c", num(r.params.offset), se(r.std_errors.offset), num(r.initial_guess.offset)});
   t.print(std::cout);
-  std::cout << fmt::format("\nG(s) = {}{}/(s + {})\n", num(r.params.K),
-                           delay && r.params.theta != 0.0 ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
+  std::cout << fmt::format(
+      "\nG(s) = {}{}/(s + {})\n", num(r.params.K),
+      delay && r.params.theta != 0.0 ? fmt::format(" e^(-{} s)", num(r.params.theta)) : std::string(), num(r.params.a));
   auto window = [&](const char* what, const sysid::IndexRange& w, const sysid::Quality& q) {
     std::cout << fmt::format("{}  t in [{}, {}]: {} samples, fit {}%, R^2 {}, RMSE {}\n", what, num(data.t[w.first]),
                              num(data.t[w.last - 1]), q.n, num(q.fit_percent, 5), num(q.r2, 6), num(q.rmse, 4));
@@ -138,7 +139,8 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
     std::cout << fmt::format("  ZOH (exact)               G(z) = ({} z + {})/(z^{} (z - {}))   [theta = {} T + {} T]\n",
                              num(z.b1_zoh), num(z.b2_zoh), z.d + 1, num(z.p_zoh), z.d, num(z.l, 4));
   std::cout << fmt::format("  paper's form (fwd Euler)  G(z) = {}/(z - {})   [b = K T, p = 1 - a T{}]\n",
-                           num(z.b_euler), num(z.p_euler), delay && r.params.theta > 0 ? "; without the dead time" : "");
+                           num(z.b_euler), num(z.p_euler),
+                           delay && r.params.theta > 0 ? "; without the dead time" : "");
 }
 
 /// A row of the option table as a flag of `desc`.
@@ -230,40 +232,42 @@ int cmd_sysid_fit(const Args& args) {
   };
   desc.add_options()("data", po::value<std::string>()->value_name("DATA.csv"), "the logged data (CSV with a header)");
   table_flag("model");
-  desc.add_options()(
-      "time-col", po::value<std::string>()->default_value("t")->value_name("NAME"), "time column [s] (see --time-unit)")(
-      "time-unit", po::value<std::string>()->value_name("s|ms"), "unit of the time column (default: s)")(
+  desc.add_options()("time-col", po::value<std::string>()->default_value("t")->value_name("NAME"),
+                     "time column [s] (see --time-unit)")("time-unit", po::value<std::string>()->value_name("s|ms"),
+                                                          "unit of the time column (default: s)")(
       "allow-implausible", "proceed (with a warning) when the samples are 100 or more times T apart")(
-      "input-col", po::value<std::string>()->default_value("u")->value_name("NAME"), "input column (held between samples)")(
+      "input-col", po::value<std::string>()->default_value("u")->value_name("NAME"),
+      "input column (held between samples)")(
       "output-col", po::value<std::string>()->default_value("y")->value_name("NAME"), "measured output column")(
       "estimate", po::value<std::string>()->value_name("START:STOP"), "time window fitted [s] (default: all samples)")(
       "validate", po::value<std::string>()->value_name("START:STOP"), "time window for the validation fit % [s]")(
-      "T", po::value<std::string>()->value_name("SECONDS"), "sampling period of the discrete model (default: [sampling] T)");
+      "T", po::value<std::string>()->value_name("SECONDS"),
+      "sampling period of the discrete model (default: [sampling] T)");
   for (const char* key : {"offset", "initial", "algorithm", "restarts"}) table_flag(key);
-  desc.add_options()(
-      "write-config", po::value<std::string>()->value_name("FILE"),
-      "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
+  desc.add_options()("write-config", po::value<std::string>()->value_name("FILE"),
+                     "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)")(
       "quiet,q", "no progress line on stderr (shown only on a terminal, for a fit running over 1 s)");
   po::positional_options_description pos;
   pos.add("data", 1);
-  auto parsed = parse(args, desc, "DATA.csv [OPTIONS]",
-                      "Identify the plant from logged input/output data: G(s) = K/(s + a), or K e^{-theta s}/(s + a)\n"
-                      "with a continuous dead time theta, plus an output offset c (paper section 2, eq. (1)).\n"
-                      "The model is simulated exactly on the data's input held between samples (irregular sampling\n"
-                      "is fine) and the output error is minimised with NLopt from an ARX least-squares guess, with\n"
-                      "restarts. Prints K, a, the time constant 1/a, theta, c with standard errors\n"
-                      "sqrt(diag((J^T J)^-1 s^2)), fit % = (1 - NRMSE) x 100 and R^2 on the estimation (and validation)\n"
-                      "window, NLopt's termination reason, and the discrete model at T: ZOH b/(z - p) and the\n"
-                      "paper's form of eq. (2) (which is forward Euler: b = K T, p = 1 - a T).\n"
-                      "CSV: a header line naming the columns, '#' comments and blank lines allowed.\n"
-                      "Defaults of --model, --no-offset, --initial, --algorithm, --restarts: the [sysid] table of the\n"
-                      "system file (docs/sysid.md). A fit whose pole runs away (an integrator, a static gain) is an error.",
-                      "  wncs sysid fit examples/motor-step.csv\n"
-                      "  wncs sysid fit examples/motor-step.csv --model first-order-delay --estimate 0:6 --validate 6:10\n"
-                      "  wncs sysid fit log.csv --time-col time --input-col pwm --output-col rps --write-config motor.toml\n"
-                      "  wncs analyze tcrit --config motor.toml      # the identified plant, passed along\n",
-                      true, &pos);
+  auto parsed =
+      parse(args, desc, "DATA.csv [OPTIONS]",
+            "Identify the plant from logged input/output data: G(s) = K/(s + a), or K e^{-theta s}/(s + a)\n"
+            "with a continuous dead time theta, plus an output offset c (paper section 2, eq. (1)).\n"
+            "The model is simulated exactly on the data's input held between samples (irregular sampling\n"
+            "is fine) and the output error is minimised with NLopt from an ARX least-squares guess, with\n"
+            "restarts. Prints K, a, the time constant 1/a, theta, c with standard errors\n"
+            "sqrt(diag((J^T J)^-1 s^2)), fit % = (1 - NRMSE) x 100 and R^2 on the estimation (and validation)\n"
+            "window, NLopt's termination reason, and the discrete model at T: ZOH b/(z - p) and the\n"
+            "paper's form of eq. (2) (which is forward Euler: b = K T, p = 1 - a T).\n"
+            "CSV: a header line naming the columns, '#' comments and blank lines allowed.\n"
+            "Defaults of --model, --no-offset, --initial, --algorithm, --restarts: the [sysid] table of the\n"
+            "system file (docs/sysid.md). A fit whose pole runs away (an integrator, a static gain) is an error.",
+            "  wncs sysid fit examples/motor-step.csv\n"
+            "  wncs sysid fit examples/motor-step.csv --model first-order-delay --estimate 0:6 --validate 6:10\n"
+            "  wncs sysid fit log.csv --time-col time --input-col pwm --output-col rps --write-config motor.toml\n"
+            "  wncs analyze tcrit --config motor.toml      # the identified plant, passed along\n",
+            true, &pos);
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");

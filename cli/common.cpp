@@ -108,7 +108,8 @@ std::vector<double> parse_duration_range(const std::string& s, std::string_view 
 std::vector<double> parse_duration_list(const std::string& s, std::string_view what) {
   std::vector<double> out;
   for (const auto& w : parse_word_list(s)) out.push_back(parse_duration(w, what));
-  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of durations, got '{}'", what, echo(s)));
+  if (out.empty())
+    throw UsageError(fmt::format("{} must be a comma-separated list of durations, got '{}'", what, echo(s)));
   return out;
 }
 
@@ -130,7 +131,8 @@ std::vector<std::string> parse_word_list(const std::string& s) {
 std::vector<double> parse_number_list(const std::string& s, std::string_view what) {
   std::vector<double> out;
   for (const auto& w : parse_word_list(s)) out.push_back(parse_number(w, what));
-  if (out.empty()) throw UsageError(fmt::format("{} must be a comma-separated list of numbers, got '{}'", what, echo(s)));
+  if (out.empty())
+    throw UsageError(fmt::format("{} must be a comma-separated list of numbers, got '{}'", what, echo(s)));
   return out;
 }
 
@@ -156,9 +158,10 @@ double slowest_time_constant(const System& sys) {
 std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what) {
   const double slowest = slowest_time_constant(sys);
   if (!(slowest > 0 && T > 20 * slowest)) return std::nullopt;
-  return fmt::format("{} = {:g} s is more than 20 times the plant's slowest time constant ({:.3g} s): the sampled loop "
-                     "cannot follow the plant; durations are in seconds (write 20ms for 20 milliseconds)",
-                     what, T, slowest);
+  return fmt::format(
+      "{} = {:g} s is more than 20 times the plant's slowest time constant ({:.3g} s): the sampled loop "
+      "cannot follow the plant; durations are in seconds (write 20ms for 20 milliseconds)",
+      what, T, slowest);
 }
 
 bool stderr_is_terminal() { return ::isatty(2) == 1; }

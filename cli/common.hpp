@@ -16,8 +16,8 @@ namespace po = boost::program_options;
 
 /// Arguments after the subcommand words (argv[0] is the full command name, e.g. "wncs analyze roots").
 struct Args {
-  std::string command;              ///< "wncs analyze roots"
-  std::vector<std::string> words;   ///< the options and operands
+  std::string command;             ///< "wncs analyze roots"
+  std::vector<std::string> words;  ///< the options and operands
 };
 
 enum class Format { table, json, csv };

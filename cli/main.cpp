@@ -28,19 +28,27 @@ struct Command {
 // The command table (DESIGN.md example 1: families are data). The order is the workflow's order.
 constexpr std::array kCommands{
     Command{"sysid", "fit", "identify a first-order (+ dead time) plant from logged data (NLopt)", cmd_sysid_fit},
-    Command{"analyze", "roots", "rightmost characteristic roots of the delayed loop, one delay or a sweep", cmd_analyze_roots},
+    Command{"analyze", "roots", "rightmost characteristic roots of the delayed loop, one delay or a sweep",
+            cmd_analyze_roots},
     Command{"analyze", "tcrit", "critical delay (delay margin) and every stability crossing", cmd_analyze_tcrit},
-    Command{"analyze", "margins", "gain, phase and delay margins, continuous and sampled (allmargin, Bode plot)", cmd_analyze_margins},
-    Command{"analyze", "loop", "the sampled loop with its predictor: poles per constant delay, t_m map", cmd_analyze_loop},
-    Command{"design", "pi", "tune Kp, Ki for the delay the loop will meet: delay margin, expected cost, IAE (NLopt)", cmd_design_pi},
+    Command{"analyze", "margins", "gain, phase and delay margins, continuous and sampled (allmargin, Bode plot)",
+            cmd_analyze_margins},
+    Command{"analyze", "loop", "the sampled loop with its predictor: poles per constant delay, t_m map",
+            cmd_analyze_loop},
+    Command{"design", "pi", "tune Kp, Ki for the delay the loop will meet: delay margin, expected cost, IAE (NLopt)",
+            cmd_design_pi},
     Command{"approx", "compare", "rational delay approximations and their exact ISE (Table 3)", cmd_approx_compare},
     Command{"approx", "fit", "fit an approximant that minimises the exact ISE (NLopt)", cmd_approx_fit},
-    Command{"discretize", "plant", "discretize the plant: zoh, foh, tustin, euler, impulse, matched, gbt ...", cmd_discretize_plant},
-    Command{"discretize", "predictor", "exact symbolic Smith-predictor coefficients in the delay (eqs. 10-12)", cmd_discretize_predictor},
-    Command{"simulate", "", "simulate the networked loop of Fig. 6 (estimator, predictor, PI, random delay)", cmd_simulate},
+    Command{"discretize", "plant", "discretize the plant: zoh, foh, tustin, euler, impulse, matched, gbt ...",
+            cmd_discretize_plant},
+    Command{"discretize", "predictor", "exact symbolic Smith-predictor coefficients in the delay (eqs. 10-12)",
+            cmd_discretize_predictor},
+    Command{"simulate", "", "simulate the networked loop of Fig. 6 (estimator, predictor, PI, random delay)",
+            cmd_simulate},
     Command{"estimate", "", "replay a logged event trace through the delay estimator (section 3)", cmd_estimate},
     Command{"codegen", "", "emit Arduino firmware for the UNO (AVR) or the DUE (SAM)", cmd_codegen},
-    Command{"capture", "", "record protocol frames from a serial port into logs for sysid fit and estimate", cmd_capture},
+    Command{"capture", "", "record protocol frames from a serial port into logs for sysid fit and estimate",
+            cmd_capture},
 };
 
 void print_usage(std::ostream& os) {
@@ -112,7 +120,8 @@ int main(int argc, char** argv) {
     std::cerr << "wncs: error: " << wncs::echo(e.what(), kMessageMax) << "\n";
     return static_cast<int>(ExitCode::error);
   } catch (const std::bad_alloc&) {
-    std::cerr << "wncs: error: out of memory: the problem is too large for this machine (a smaller order, grid or duration)\n";
+    std::cerr << "wncs: error: out of memory: the problem is too large for this machine (a smaller order, grid or "
+                 "duration)\n";
     return static_cast<int>(ExitCode::error);
   } catch (const std::exception& e) {
     std::cerr << "wncs: error: " << wncs::echo(e.what(), kMessageMax) << "\n";

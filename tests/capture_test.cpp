@@ -184,12 +184,12 @@ TEST(Capture_Recorder, RunRowsUseThePlantClockAndTheDriveHeldAfterEachSample) {
   // plant seq wraps at 65536; drives 10 and 11; a duplicate and a reordered speed frame.
   r.add(0.000, {kSpeed, 65534, kNoAck, 0});  // sample 0; drive 10 follows it
   r.add(0.001, {kDrive, 10, kNoAck, 200});
-  r.add(0.020, {kSpeed, 65535, 10, 150});    // sample 1 (applied 10 over [0, T)); drive 11 follows
+  r.add(0.020, {kSpeed, 65535, 10, 150});  // sample 1 (applied 10 over [0, T)); drive 11 follows
   r.add(0.021, {kDrive, 11, kNoAck, 40});
-  r.add(0.022, {kSpeed, 65535, 10, 150});    // duplicate
-  r.add(0.061, {kSpeed, 1, 11, 300});        // seq 0 lost: sample at 3 T; 11 was held before it
-  r.add(0.062, {kSpeed, 0, 10, 170});        // late: not a row
-  r.add(0.080, {kSpeed, 2, 99, 310});        // acknowledges a drive never seen: the sample before it has no row
+  r.add(0.022, {kSpeed, 65535, 10, 150});  // duplicate
+  r.add(0.061, {kSpeed, 1, 11, 300});      // seq 0 lost: sample at 3 T; 11 was held before it
+  r.add(0.062, {kSpeed, 0, 10, 170});      // late: not a row
+  r.add(0.080, {kSpeed, 2, 99, 310});      // acknowledges a drive never seen: the sample before it has no row
   EXPECT_EQ(r.run_rows(), 2u);
   EXPECT_EQ(r.stats().duplicates, 2u);
   EXPECT_EQ(r.stats().unmatched, 1u);
@@ -213,7 +213,8 @@ TEST(Capture_Recorder, RejectsBadOptions) {
 // (high 16 bits); the events are the controller's, in its clock, and replace the link-derived ones.
 TEST(Capture_Recorder, FirmwareLogFramesGiveTheControllersEventsAndTm) {
   auto log = [](std::uint8_t type, std::uint16_t seq, std::uint32_t x) {
-    return Frame{type, seq, static_cast<std::uint16_t>(x & 0xFFFF), static_cast<std::int16_t>(static_cast<std::uint16_t>(x >> 16))};
+    return Frame{type, seq, static_cast<std::uint16_t>(x & 0xFFFF),
+                 static_cast<std::int16_t>(static_cast<std::uint16_t>(x >> 16))};
   };
   const std::uint32_t big = 70000;  // > 65535 ms: the high half is used
   std::vector<std::uint8_t> wire;

@@ -133,13 +133,16 @@ TEST(CliAnalyze, BadInputGetsOneClearLineAndItsExitCode) {
   expect_one_line_error(
       run_wncs({"analyze", "tcrit", "--config", write_temp_file("malformed.toml", "[dde\nA0 = [[1]]\n")}), 1,
       "malformed.toml");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--config",
-                                  write_temp_file("negdelay.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelays = [-0.1]\n")}),
-                        1, "dde.delays");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--config",
-                                  write_temp_file("typo.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelay = [0.1]\n")}),
-                        1, "delay");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--config", "/nonexistent/sys.toml"}), 1, "/nonexistent/sys.toml");
+  expect_one_line_error(
+      run_wncs({"analyze", "roots", "--config",
+                write_temp_file("negdelay.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelays = [-0.1]\n")}),
+      1, "dde.delays");
+  expect_one_line_error(
+      run_wncs({"analyze", "roots", "--config",
+                write_temp_file("typo.toml", "[dde]\nA0 = [[-1.0]]\nA = [ [[0.5]] ]\ndelay = [0.1]\n")}),
+      1, "delay");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--config", "/nonexistent/sys.toml"}), 1,
+                        "/nonexistent/sys.toml");
 }
 
 TEST(CliAnalyze, HelpTeaches) {
@@ -166,7 +169,8 @@ TEST(CliAnalyze, PlotWritesAnImageOrFailsCleanly) {
   ss << in.rdbuf();
   EXPECT_NE(ss.str().find("<svg"), std::string::npos);
   EXPECT_NE(ss.str().find("crit"), std::string::npos);  // the t_crit marker (gnuplot typesets t_crit)
-  const auto bad = run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.eps"});  // .svg, .png and .pdf are written
+  const auto bad =
+      run_wncs({"analyze", "roots", "--tau", "0.3", "--plot", dir + "/x.eps"});  // .svg, .png and .pdf are written
   EXPECT_EQ(bad.exit_code, 1);
 }
 
@@ -246,8 +250,9 @@ TEST(CliAnalyzeRootsIssue11, DoubleRootAtLongDelaysWithMultiplicityOrAClearRefus
     EXPECT_TRUE(j.contains("method") && j.contains("N"));
   }
   // The fixed order that listed -36 +- 48j with residual 0: now one line and exit 1 (only 2 of 4 roots).
-  expect_one_line_error(run_wncs({"analyze", "roots", "--config", double_root_file(20), "--order", "200", "--tau", "20"}),
-                        1, "only 2 of 4 roots");
+  expect_one_line_error(
+      run_wncs({"analyze", "roots", "--config", double_root_file(20), "--order", "200", "--tau", "20"}), 1,
+      "only 2 of 4 roots");
 }
 
 TEST(CliAnalyzeRootsIssue11, MarginalVerdictWithTolerance) {

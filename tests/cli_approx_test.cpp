@@ -1,7 +1,7 @@
 // wncs approx compare|fit: JSON contract, agreement with the library, bad input, help, plots.
+#include <gtest/gtest.h>
 #include <algorithm>
 #include <sstream>
-#include <gtest/gtest.h>
 
 #include <cmath>
 #include <filesystem>
@@ -9,8 +9,8 @@
 
 #include "test_support.hpp"
 
-using wncs::test::run_wncs;
 using nlohmann::json;
+using wncs::test::run_wncs;
 
 TEST(Cli_Approx, CompareJsonKeepsTheContractAndScalesInTau) {
   auto r = run_wncs({"approx", "compare", "--format", "json"});
@@ -53,8 +53,8 @@ TEST(Cli_Approx, CompareJsonKeepsTheContractAndScalesInTau) {
 }
 
 TEST(Cli_Approx, CompareFiniteHorizonTableAndCsv) {
-  auto j = run_wncs({"approx", "compare", "--series", "marshall,pade(1,1)", "--tau", "1", "--horizon", "3",
-                     "--format", "json"});
+  auto j = run_wncs(
+      {"approx", "compare", "--series", "marshall,pade(1,1)", "--tau", "1", "--horizon", "3", "--format", "json"});
   ASSERT_EQ(j.exit_code, 0) << j.err;
   const json d = json::parse(j.out);
   ASSERT_EQ(d["series"].size(), 2u);
@@ -66,7 +66,8 @@ TEST(Cli_Approx, CompareFiniteHorizonTableAndCsv) {
 
   auto t = run_wncs({"approx", "compare"});
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  for (const char* s : {"pade", "marshall", "product", "laguerre", "paynter", "dfr", "ranking (exact)", "ranking (paper)"})
+  for (const char* s :
+       {"pade", "marshall", "product", "laguerre", "paynter", "dfr", "ranking (exact)", "ranking (paper)"})
     EXPECT_NE(t.out.find(s), std::string::npos) << s;
   auto c = run_wncs({"approx", "compare", "--format", "csv", "--tau", "0.04,1"});
   ASSERT_EQ(c.exit_code, 0) << c.err;

@@ -12,8 +12,8 @@
 #include <algorithm>
 #include <array>
 #include <chrono>
-#include <cstdint>
 #include <cmath>
+#include <cstdint>
 #include <fstream>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -36,9 +36,15 @@ struct Frame {
 };
 std::array<std::uint8_t, 9> encode(const Frame& f) {
   const auto v = static_cast<std::uint16_t>(f.value);
-  std::array<std::uint8_t, 9> w{0xA5, f.type, static_cast<std::uint8_t>(f.seq), static_cast<std::uint8_t>(f.seq >> 8),
-                                static_cast<std::uint8_t>(f.ack), static_cast<std::uint8_t>(f.ack >> 8),
-                                static_cast<std::uint8_t>(v), static_cast<std::uint8_t>(v >> 8), 0};
+  std::array<std::uint8_t, 9> w{0xA5,
+                                f.type,
+                                static_cast<std::uint8_t>(f.seq),
+                                static_cast<std::uint8_t>(f.seq >> 8),
+                                static_cast<std::uint8_t>(f.ack),
+                                static_cast<std::uint8_t>(f.ack >> 8),
+                                static_cast<std::uint8_t>(v),
+                                static_cast<std::uint8_t>(v >> 8),
+                                0};
   std::uint8_t crc = 0;
   for (int i = 1; i < 8; ++i) {
     crc ^= w[i];
@@ -167,7 +173,8 @@ TEST(Cli_Capture, PtyRunWithCorruptFramesFitsTheMotor) {
                            dir + "/log.csv", "--format", "json"},
                           dir + "/out", dir + "/err");
   for (std::size_t i = half; i < stream.size(); i += 64) {
-    pty.write({stream.begin() + static_cast<long>(i), stream.begin() + static_cast<long>(std::min(i + 64, stream.size()))});
+    pty.write(
+        {stream.begin() + static_cast<long>(i), stream.begin() + static_cast<long>(std::min(i + 64, stream.size()))});
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
   int status = 0;
@@ -188,7 +195,6 @@ TEST(Cli_Capture, PtyRunWithCorruptFramesFitsTheMotor) {
   const double K = f["K"].get<double>(), a = f["a"].get<double>();
   EXPECT_NEAR(K, 4.159, 4.159 * 0.01) << fit.out;
   EXPECT_NEAR(a, 3.888, 3.888 * 0.01) << fit.out;
-
 }
 
 TEST(Cli_Capture, EventLogReplaysTheLinkDelayThroughTheEstimator) {

@@ -14,7 +14,8 @@ namespace fs = std::filesystem;
 TEST(Cli_Codegen, HelpTeaches) {
   auto r = run_wncs({"codegen", "--help"});
   EXPECT_EQ(r.exit_code, 0);
-  for (const char* s : {"--target uno|due", "--check", "--force", "--report", "Algorithm 1", "docs/protocol.md", "wncs codegen --target uno --out firmware"})
+  for (const char* s : {"--target uno|due", "--check", "--force", "--report", "Algorithm 1", "docs/protocol.md",
+                        "wncs codegen --target uno --out firmware"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
 }
 
@@ -40,7 +41,8 @@ TEST(Cli_Codegen, WritesRefusesForcesAndChecks) {
   auto other = run_wncs({"codegen", "--target", "due", "--check", dir.string()});
   EXPECT_EQ(other.exit_code, 3);
   { std::ofstream(dir / "wncs_controller" / "wncs_config.h", std::ios::app) << "/* hand edit */\n"; }
-  auto changed = run_wncs({"codegen", "--target", "uno", "--check", (dir / "wncs_controller").string(), "--format", "json"});
+  auto changed =
+      run_wncs({"codegen", "--target", "uno", "--check", (dir / "wncs_controller").string(), "--format", "json"});
   EXPECT_EQ(changed.exit_code, 3);
   auto cj = nlohmann::json::parse(changed.out);
   EXPECT_FALSE(cj["up_to_date"].get<bool>());

@@ -121,8 +121,16 @@ TEST(Cli_Csv, DiscretizePredictorSymbolicTableEvaluatesToTheNumericOne) {
 // The single run's CSV is its JSON flattened: one row, booleans true/false, counts as integers.
 TEST(Cli_Csv, SimulateSingleRunIsOneTypedRowMatchingTheJson) {
   std::vector<std::string> a{"simulate", "--scenario", "fig12", "--duration", "5", "--loss", "0.1"};
-  auto c = run_wncs([&] { auto v = a; v.insert(v.end(), {"--format", "csv"}); return v; }());
-  auto j = run_wncs([&] { auto v = a; v.insert(v.end(), {"--format", "json"}); return v; }());
+  auto c = run_wncs([&] {
+    auto v = a;
+    v.insert(v.end(), {"--format", "csv"});
+    return v;
+  }());
+  auto j = run_wncs([&] {
+    auto v = a;
+    v.insert(v.end(), {"--format", "json"});
+    return v;
+  }());
   ASSERT_EQ(c.exit_code, 0) << c.err;
   auto t = parse_csv(c.out);
   ASSERT_EQ(t.size(), 1u);

@@ -8,8 +8,8 @@
 
 #include "test_support.hpp"
 
-using wncs::test::run_wncs;
 using nlohmann::json;
+using wncs::test::run_wncs;
 
 TEST(Cli_Discretize, PlantJsonContractAndClosedForms) {
   auto r = run_wncs({"discretize", "plant", "--format", "json"});
@@ -84,7 +84,8 @@ TEST(Cli_Discretize, PredictorEmitsEveryKind) {
   EXPECT_NE(l.out.find("\\begin{align}"), std::string::npos);
   auto h = run_wncs({"discretize", "predictor", "--help"});
   EXPECT_EQ(h.exit_code, 0);
-  for (const char* w : {"--series", "--emit", "--tau", "Examples", "eq. (11)"}) EXPECT_NE(h.out.find(w), std::string::npos) << w;
+  for (const char* w : {"--series", "--emit", "--tau", "Examples", "eq. (11)"})
+    EXPECT_NE(h.out.find(w), std::string::npos) << w;
   auto hp = run_wncs({"discretize", "plant", "--help"});
   EXPECT_EQ(hp.exit_code, 0);
   EXPECT_NE(hp.out.find("0.0831/(z - 0.92)"), std::string::npos);
@@ -92,8 +93,9 @@ TEST(Cli_Discretize, PredictorEmitsEveryKind) {
 
 TEST(Cli_Discretize, GivenPlantReproducesThePapersRoundedGhat) {
   // With G_hat = 0.0831/(z - 0.92) as printed, num[1] = 2 a (2/T) tau 0.0831 / D(tau) (DFR: a = 0.49).
-  auto f = wncs::test::write_temp_file("given.toml", "[predictor]\nplant_method = \"given\"\nghat_num = [0.0831]\n"
-                                                     "ghat_den = [1, -0.92]\n");
+  auto f = wncs::test::write_temp_file("given.toml",
+                                       "[predictor]\nplant_method = \"given\"\nghat_num = [0.0831]\n"
+                                       "ghat_den = [1, -0.92]\n");
   auto r = run_wncs({"discretize", "predictor", "--config", f, "--tau", "0.1", "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto j = json::parse(r.out);
@@ -129,8 +131,9 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
   // Malformed user series and a zero denominator in the system file.
-  auto f = wncs::test::write_temp_file("bad_series.toml", "[approx.series.zero]\nnum = [1.0]\nden = [0.0]\n"
-                                                          "[approx.series.txt]\nnum = \"x\"\nden = [1.0]\n");
+  auto f = wncs::test::write_temp_file("bad_series.toml",
+                                       "[approx.series.zero]\nnum = [1.0]\nden = [0.0]\n"
+                                       "[approx.series.txt]\nnum = \"x\"\nden = [1.0]\n");
   for (const char* s : {"zero", "txt"}) {
     auto r = run_wncs({"discretize", "predictor", "--config", f, "--series", s});
     EXPECT_EQ(r.exit_code, 1) << s;

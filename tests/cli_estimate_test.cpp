@@ -89,7 +89,8 @@ TEST(Cli_Estimate, CsvAndTableNameTheirUnits) {
 // The usual mistake: a log in ms read as seconds (bare 't' header), or --T typed in ms. Ticks 100 times
 // off T are an error naming the fix; --allow-implausible proceeds with a warning.
 TEST(Cli_Estimate, MsLogReadAsSecondsOrTInMsIsAnError) {
-  auto bare_ms = wncs::test::write_temp_file("bare.csv", "t,event,seq\n0,send,0\n14,recv,0\n20,tick,\n40,tick,\n60,tick,\n");
+  auto bare_ms =
+      wncs::test::write_temp_file("bare.csv", "t,event,seq\n0,send,0\n14,recv,0\n20,tick,\n40,tick,\n60,tick,\n");
   auto r = run_wncs({"estimate", bare_ms});
   EXPECT_EQ(r.exit_code, 1) << r.out;
   EXPECT_NE(r.err.find("ticks are 20 s apart"), std::string::npos) << r.err;
@@ -115,8 +116,8 @@ TEST(Cli_Estimate, MsLogReadAsSecondsOrTInMsIsAnError) {
 }
 
 TEST(Cli_Estimate, DuplicatesAndReorderingAreHandled) {
-  auto path = wncs::test::write_temp_file("dup.csv",
-                                          "t_ms,event,seq\n0,send,0\n5,send,1\n12,recv,1\n14,recv,0\n15,recv,0\n20,tick,\n");
+  auto path = wncs::test::write_temp_file(
+      "dup.csv", "t_ms,event,seq\n0,send,0\n5,send,1\n12,recv,1\n14,recv,0\n15,recv,0\n20,tick,\n");
   auto r = run_wncs({"estimate", path, "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   auto t = nlohmann::json::parse(r.out)["ticks"][0];

@@ -42,7 +42,8 @@ TEST(Cli_Hardening, AnIseHorizonIsExactOrRefused) {
   // The infinite-horizon ISE (Lyapunov) is the reference; pade's error at tau = 1 decays like e^{-3 t},
   // so over 1e15 s (or 1e308 s) the two agree to double precision. Before: negative (-x) at 1e15.
   auto value = [](const std::string& h) {
-    const auto r = run_wncs({"approx", "compare", "--tau", "1", "--series", "pade", "--horizon", h, "--format", "json"});
+    const auto r =
+        run_wncs({"approx", "compare", "--tau", "1", "--series", "pade", "--horizon", h, "--format", "json"});
     EXPECT_EQ(r.exit_code, 0) << r.err;
     const auto j = nlohmann::json::parse(r.out);
     return j["series"][0]["ise"][0]["value"];
@@ -79,8 +80,11 @@ TEST(Cli_Hardening, CodegenRefusesFirmwareThatCannotWork) {
   const auto big = write_temp_file("kp.toml", "[controller]\nkp = 1e39\n");
   const auto small = write_temp_file("ithres.toml", "[controller]\ni_thres = 1e-50\n");
   for (const Case& c : std::vector<Case>{
-           {{"codegen", "--target", "uno", "--config", big, "--node", "controller", "--out", out}, 1, "controller.kp = 1e+39"},
-           {{"codegen", "--target", "due", "--config", small, "--node", "controller", "--out", out}, 1,
+           {{"codegen", "--target", "uno", "--config", big, "--node", "controller", "--out", out},
+            1,
+            "controller.kp = 1e+39"},
+           {{"codegen", "--target", "due", "--config", small, "--node", "controller", "--out", out},
+            1,
             "controller.i_thres = 1e-50"},
            {{"simulate", "--config", big}, 1, "binary32"},
        })
@@ -153,8 +157,12 @@ TEST(Cli_Hardening, DurationsTakeUnitsAndImplausibleUnitsAreCaught) {
   const auto slow = write_temp_file("slow.toml", "[sampling]\nT = 20\n");
   const auto bad_unit = write_temp_file("unit.toml", "[sampling]\nT = \"20 parsecs\"\n");
   for (const Case& c : std::vector<Case>{
-           {{"simulate", "--delay", "uniform:30:130", "--duration", "10"}, 1, "not shorter than the simulated duration"},
-           {{"simulate", "--config", slow, "--duration", "600"}, 1, "more than 20 times the plant's slowest time constant"},
+           {{"simulate", "--delay", "uniform:30:130", "--duration", "10"},
+            1,
+            "not shorter than the simulated duration"},
+           {{"simulate", "--config", slow, "--duration", "600"},
+            1,
+            "more than 20 times the plant's slowest time constant"},
            {{"simulate", "--config", bad_unit}, 1, "sampling.T must be a duration"},
            {{"simulate", "--duration", "5 fortnights"}, 2, "--duration must be a duration"},
        })
@@ -187,7 +195,10 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
       {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3"}, "--tm", "60ms", "0.06"},
       {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-error", "20ms", "0.02"},
       {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-max", "500ms", "0.5"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2", "--map"}, "--tm-range", "0:40ms:20ms", "0:0.04:0.02"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2", "--map"},
+       "--tm-range",
+       "0:40ms:20ms",
+       "0:0.04:0.02"},
       {{"analyze", "loop"}, "--delays", "0:100000us", "0:0.1s"},
       {{"analyze", "loop", "--predictor", "asp"}, "--delay", "uniform:30ms:130ms", "uniform:0.03:0.13"},
       {{"approx", "compare"}, "--tau", "240ms,1s", "0.24,1"},
@@ -270,21 +281,22 @@ TEST(Cli_Hardening, UnitMistakesAreCaughtWithAFlagToProceed) {
 
   // --delay uniform:30:130 (ms typed as seconds) was reported "stable" by analyze loop, and simulate ran
   // an hour of a loop whose feedback arrives after 30 s.
-  for (const auto& args : std::vector<std::vector<std::string>>{
-           {"analyze", "loop", "--delay", "uniform:30:130"},
-           {"simulate", "--delay", "uniform:30:130", "--duration", "3600"}}) {
+  for (const auto& args :
+       std::vector<std::vector<std::string>>{{"analyze", "loop", "--delay", "uniform:30:130"},
+                                             {"simulate", "--delay", "uniform:30:130", "--duration", "3600"}}) {
     const auto r = run_wncs(args);
     EXPECT_EQ(r.exit_code, 1) << join(args) << r.out.substr(0, 200);
     EXPECT_NE(r.err.find("delays are in seconds (write 30ms"), std::string::npos) << join(args) << r.err;
     EXPECT_NE(r.err.find("--allow-implausible"), std::string::npos) << r.err;
     EXPECT_EQ(wncs::test::count_lines(r.err), 1) << r.err;
   }
-  const auto sim_forced =
-      run_wncs({"simulate", "--delay", "uniform:30:130", "--duration", "100", "--allow-implausible", "--format", "json"});
+  const auto sim_forced = run_wncs(
+      {"simulate", "--delay", "uniform:30:130", "--duration", "100", "--allow-implausible", "--format", "json"});
   EXPECT_EQ(sim_forced.exit_code, 0) << sim_forced.err;
   EXPECT_NE(sim_forced.err.find("warning: the smallest round trip is 30 s"), std::string::npos) << sim_forced.err;
   // The paper's own delays (30..130 ms) and fig12's (0.37..0.64 s) pass without a word.
-  const auto ok = run_wncs({"analyze", "loop", "--delay", "uniform:0.37:0.64", "--predictor", "asp", "--format", "json"});
+  const auto ok =
+      run_wncs({"analyze", "loop", "--delay", "uniform:0.37:0.64", "--predictor", "asp", "--format", "json"});
   EXPECT_EQ(ok.exit_code, 0) << ok.err;
   EXPECT_EQ(ok.err, "");
 }
@@ -308,15 +320,22 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
   std::string ones = "[1";
   for (int i = 1; i < n; ++i) ones += ",1";
   ones += "]";
-  const auto ss = write_temp_file("ss200.toml", "[plant]\nA = " + square("-1") + "\nB = " + ones + "\nC = " + ones + "\n");
-  const auto dde = write_temp_file("dde200.toml", "[dde]\nA0 = " + square("-1") + "\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
+  const auto ss =
+      write_temp_file("ss200.toml", "[plant]\nA = " + square("-1") + "\nB = " + ones + "\nC = " + ones + "\n");
+  const auto dde =
+      write_temp_file("dde200.toml", "[dde]\nA0 = " + square("-1") + "\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
   const std::string log = std::string(WNCS_SOURCE_DIR) + "/examples/table1-trace.csv";
   const std::string step = std::string(WNCS_SOURCE_DIR) + "/examples/motor-step.csv";
-  const std::vector<std::vector<std::string>> commands{
-      {"simulate"},          {"analyze", "roots"},      {"analyze", "tcrit"},
-      {"analyze", "loop"},   {"analyze", "margins"},    {"discretize", "plant"},
-      {"discretize", "predictor"}, {"codegen", "--target", "uno", "--out", wncs::test::temp_dir()},
-      {"estimate", log},     {"sysid", "fit", step}};
+  const std::vector<std::vector<std::string>> commands{{"simulate"},
+                                                       {"analyze", "roots"},
+                                                       {"analyze", "tcrit"},
+                                                       {"analyze", "loop"},
+                                                       {"analyze", "margins"},
+                                                       {"discretize", "plant"},
+                                                       {"discretize", "predictor"},
+                                                       {"codegen", "--target", "uno", "--out", wncs::test::temp_dir()},
+                                                       {"estimate", log},
+                                                       {"sysid", "fit", step}};
   for (const auto& c : commands) {
     for (const auto& [cfg, needle] : std::vector<std::pair<std::string, std::string>>{
              {tf, "plant.den gives a plant of order 200; at most 20"}, {ss, "plant.A has 200 states"}}) {
@@ -336,7 +355,8 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
     for (int j = 0; j < n; ++j) a0 += std::string(j ? "," : "") + (i == j ? std::to_string(-1.0 - i / 100.0) : "0");
     a0 += "]";
   }
-  const auto distinct = write_temp_file("dde200d.toml", "[dde]\nA0 = " + a0 + "]\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
+  const auto distinct =
+      write_temp_file("dde200d.toml", "[dde]\nA0 = " + a0 + "]\nA = [" + square("0.5") + "]\ndelays = [0.1]\n");
   const auto roots = run_wncs({"analyze", "roots", "--config", distinct, "--format", "json"});
   ASSERT_EQ(roots.exit_code, 0) << roots.err;
   double s = -0.5;
@@ -351,14 +371,20 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
 // whatever the command and whatever the bad value (a terminal escape, a tab, a newline, 300 characters).
 TEST(Cli_Hardening, EchoedInputIsShortAndEscaped) {
   const std::string hostile = "a\x1b[2J\tb\nc" + std::string(300, 'x');
-  const std::vector<std::vector<std::string>> runs{
-      {"analyze", "roots", "--method", hostile},  {"simulate", "--predictor", hostile},
-      {"simulate", "--scenario", hostile},        {"simulate", "--series", hostile},
-      {"codegen", "--target", hostile},           {"discretize", "plant", "--method", hostile},
-      {"discretize", "predictor", "--emit", hostile}, {"sysid", "fit", "x.csv", "--model", hostile},
-      {"analyze", "loop", "--delays", hostile},   {"analyze", "loop", "--model", hostile, "--predictor", "dsp"},
-      {"approx", "fit", "--general", hostile},    {"estimate", "x.csv", "--T", hostile},
-      {"simulate", "--format", hostile},          {hostile}};
+  const std::vector<std::vector<std::string>> runs{{"analyze", "roots", "--method", hostile},
+                                                   {"simulate", "--predictor", hostile},
+                                                   {"simulate", "--scenario", hostile},
+                                                   {"simulate", "--series", hostile},
+                                                   {"codegen", "--target", hostile},
+                                                   {"discretize", "plant", "--method", hostile},
+                                                   {"discretize", "predictor", "--emit", hostile},
+                                                   {"sysid", "fit", "x.csv", "--model", hostile},
+                                                   {"analyze", "loop", "--delays", hostile},
+                                                   {"analyze", "loop", "--model", hostile, "--predictor", "dsp"},
+                                                   {"approx", "fit", "--general", hostile},
+                                                   {"estimate", "x.csv", "--T", hostile},
+                                                   {"simulate", "--format", hostile},
+                                                   {hostile}};
   for (const auto& a : runs) {
     const auto r = run_wncs(a);
     EXPECT_NE(r.exit_code, 0) << join(a);
@@ -375,11 +401,12 @@ TEST(Cli_Hardening, EchoedInputIsShortAndEscaped) {
 TEST(Cli_Hardening, SamplingFarBeyondThePlantsTimeConstantIsCaught) {
   const auto slow = write_temp_file("slow.toml", "[sampling]\nT = 20\n");
   const std::string out = wncs::test::temp_dir();
-  for (const auto& a : std::vector<std::vector<std::string>>{{"codegen", "--target", "uno", "--out", out, "--config", slow},
-                                                             {"analyze", "loop", "--config", slow},
-                                                             {"analyze", "margins", "--config", slow},
-                                                             {"discretize", "plant", "--config", slow},
-                                                             {"discretize", "predictor", "--config", slow}})
+  for (const auto& a :
+       std::vector<std::vector<std::string>>{{"codegen", "--target", "uno", "--out", out, "--config", slow},
+                                             {"analyze", "loop", "--config", slow},
+                                             {"analyze", "margins", "--config", slow},
+                                             {"discretize", "plant", "--config", slow},
+                                             {"discretize", "predictor", "--config", slow}})
     expect_refused({a, 1, "sampling.T = 20 s is more than 20 times the plant's slowest time constant (0.257 s)"});
   expect_refused({{"discretize", "plant", "--method", "zoh", "--T", "20"}, 1, "--T = 20 s is more than 20 times"});
   EXPECT_FALSE(fs::exists(out + "/wncs_controller"));

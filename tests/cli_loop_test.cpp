@@ -26,7 +26,7 @@ nlohmann::json run_json(std::vector<std::string> args) {
 /// there the simulated loop is the linear one analysed; on the unstable side the oscillation grows until
 /// it hits the drive clamp (the verdict is then "not stable": a limit cycle instead of decay).
 bool simulate_stable(const std::vector<std::string>& predictor, double rtt) {
-  std::vector<std::string> a = {"simulate", "--delay", "constant:" + std::to_string(rtt), "--duration", "200",
+  std::vector<std::string> a = {"simulate",   "--delay", "constant:" + std::to_string(rtt), "--duration", "200",
                                 "--setpoint", "10"};
   a.insert(a.end(), predictor.begin(), predictor.end());
   auto j = run_json(a);
@@ -77,7 +77,8 @@ TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
   }
   EXPECT_TRUE(j.contains("max_stable_delay_samples"));
   EXPECT_TRUE(j.contains("max_stable_delay"));
-  auto m = run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "24:26", "--tm-range", "0:0.8:0.05"});
+  auto m =
+      run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "24:26", "--tm-range", "0:0.8:0.05"});
   ASSERT_EQ(m["map"]["d"].size(), 3u);
   ASSERT_EQ(m["map"]["tm"].size(), 17u);
   ASSERT_EQ(m["map"]["spectral_radius"].size(), 3u);
@@ -93,13 +94,12 @@ TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
 TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
   // Under a constant delay the csp with a fixed t_m is the asp with that t_m: simulate csp just inside
   // and just outside each edge of the stable interval at d = 25 (RTT 0.49 s).
-  auto m = run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "25:25", "--tm-range", "0:1.5:0.02"});
+  auto m =
+      run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "25:25", "--tm-range", "0:1.5:0.02"});
   const auto& iv = m["tm_interval"][0];
   const double lo = iv["tm_min"].get<double>(), hi = iv["tm_max"].get<double>();
   ASSERT_FALSE(iv["tm_max_at_grid_end"].get<bool>());
-  auto sim = [&](double tm) {
-    return simulate_stable({"--predictor", "csp", "--tm", std::to_string(tm)}, 0.49);
-  };
+  auto sim = [&](double tm) { return simulate_stable({"--predictor", "csp", "--tm", std::to_string(tm)}, 0.49); };
   EXPECT_TRUE(sim(lo + 0.02));
   EXPECT_FALSE(sim(lo - 0.02));
   EXPECT_TRUE(sim(hi - 0.02));
@@ -112,15 +112,16 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
     int code;
     std::string says;
   };
-  for (const auto& b : std::vector<Bad>{{{"--predictor", "xyz"}, 2, "--predictor must be one of none, csp, asp, dsp"},
-                                       {{"--delays", "1.5"}, 1, "whole number"},
-                                       {{"--delays", "5:2"}, 1, "end must be"},
-                                       {{"--delays", "abc"}, 2, "--delays"},
-                                       {{"--map"}, 2, "--map needs"},
-                                       {{"--series", "dfr"}, 2, "--series applies"},
-                                       {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
-                                       {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
-                                       {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
+  for (const auto& b :
+       std::vector<Bad>{{{"--predictor", "xyz"}, 2, "--predictor must be one of none, csp, asp, dsp"},
+                        {{"--delays", "1.5"}, 1, "whole number"},
+                        {{"--delays", "5:2"}, 1, "end must be"},
+                        {{"--delays", "abc"}, 2, "--delays"},
+                        {{"--map"}, 2, "--map needs"},
+                        {{"--series", "dfr"}, 2, "--series applies"},
+                        {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
+                        {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
+                        {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
     std::vector<std::string> a = {"analyze", "loop"};
     a.insert(a.end(), b.args.begin(), b.args.end());
     auto r = run_wncs(a);
@@ -160,7 +161,8 @@ TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
     s.insert(s.end(), {"--delay", c.delay, "--runs", "50", "--setpoint", "10", "--seed", "1"});
     const auto m = run_json(s);
     const double share = m["stable_share"].get<double>();
-    EXPECT_EQ(j["ms_stable"].get<bool>(), share == 1.0) << c.pred[0] << " " << c.delay << ": rho " << rho << ", stable share " << share;
+    EXPECT_EQ(j["ms_stable"].get<bool>(), share == 1.0)
+        << c.pred[0] << " " << c.delay << ": rho " << rho << ", stable share " << share;
     EXPECT_TRUE(share == 0.0 || share == 1.0) << c.pred[0] << " " << c.delay << ": stable share " << share;
   }
 }

@@ -4,12 +4,12 @@
 // fractional dead time, and one clear error for bad input.
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "test_support.hpp"
 
@@ -38,7 +38,8 @@ TEST(Cli_Margins, DelayMarginsAgreeWithTcrit) {
   const double T = j["sampled"]["T"].get<double>();
   const int dmax = jt["sampled_loop"]["max_stable_delay_samples"].get<int>();
   EXPECT_EQ(static_cast<int>(std::ceil(j["sampled"]["delay_margin"].get<double>() / T)) - 1, dmax);
-  EXPECT_NEAR(j["sampled"]["delay_margin_samples"].get<double>() * T, j["sampled"]["delay_margin"].get<double>(), 1e-15);
+  EXPECT_NEAR(j["sampled"]["delay_margin_samples"].get<double>() * T, j["sampled"]["delay_margin"].get<double>(),
+              1e-15);
   // The sampled loop's phase crossover is at Nyquist (L(-1) < 0): the gain margin is -1/L(-1).
   EXPECT_NEAR(j["sampled"]["phase_crossover"].get<double>(), M_PI / T, 1e-9);
   EXPECT_TRUE(j["sampled"]["closed_loop_stable"].get<bool>());

@@ -102,12 +102,14 @@ TEST(Cli_Security, HostileSeriesNamesInASystemFileAreRefusedAndRunNothing) {
 }
 
 TEST(Cli_Security, SeriesNamesAreConsistentAndBuiltinsCannotBeShadowed) {
-  const std::string dotted = wncs::test::write_temp_file("ab.toml", "[approx.series.\"a.b\"]\nnum = [1]\nden = [1, 1]\n");
+  const std::string dotted =
+      wncs::test::write_temp_file("ab.toml", "[approx.series.\"a.b\"]\nnum = [1]\nden = [1, 1]\n");
   auto r = run_wncs({"approx", "compare", "--config", dotted, "--series", "a.b"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("series named 'a.b'"), std::string::npos) << r.err;
   EXPECT_EQ(r.err.find("unknown delay series"), std::string::npos) << r.err;  // no "unknown ... known: a.b"
-  const std::string shadow = wncs::test::write_temp_file("pade.toml", "[approx.series.pade]\nnum = [1]\nden = [1, 1]\n");
+  const std::string shadow =
+      wncs::test::write_temp_file("pade.toml", "[approx.series.pade]\nnum = [1]\nden = [1, 1]\n");
   r = run_wncs({"approx", "compare", "--config", shadow, "--series", "pade"});
   EXPECT_EQ(r.exit_code, 1);
   EXPECT_NE(r.err.find("approx.series.pade clashes with the built-in series 'pade'"), std::string::npos) << r.err;

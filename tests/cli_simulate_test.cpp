@@ -20,8 +20,8 @@ nlohmann::json json_of(const wncs::test::RunResult& r) {
 
 TEST(Cli_Simulate, JsonCarriesTheContractKeys) {
   auto j = json_of(run_wncs({"simulate", "--scenario", "fig10", "--duration", "5", "--format", "json"}));
-  for (const char* k : {"stable", "oscillating", "iae", "ise", "overshoot_percent", "settling_time", "steady_state_error",
-                        "duty_min_percent", "duty_max_percent", "saturation_percent"})
+  for (const char* k : {"stable", "oscillating", "iae", "ise", "overshoot_percent", "settling_time",
+                        "steady_state_error", "duty_min_percent", "duty_max_percent", "saturation_percent"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["predictor"], "asp");
   EXPECT_EQ(j["delay"], "uniform:0.03:0.13");
@@ -32,7 +32,8 @@ TEST(Cli_Simulate, JsonCarriesTheContractKeys) {
 
 // The digital Smith predictor from the command line and from [sim] predictor / [predictor] fractional.
 TEST(Cli_Simulate, DspFromOptionsAndFromTheSystemFile) {
-  auto j = json_of(run_wncs({"simulate", "--scenario", "fig12", "--predictor", "dsp", "--duration", "10", "--format", "json"}));
+  auto j = json_of(
+      run_wncs({"simulate", "--scenario", "fig12", "--predictor", "dsp", "--duration", "10", "--format", "json"}));
   EXPECT_EQ(j["predictor"], "dsp");
   EXPECT_TRUE(j["series"].is_null());
   EXPECT_EQ(j["line_samples"], 50);
@@ -44,7 +45,8 @@ TEST(Cli_Simulate, DspFromOptionsAndFromTheSystemFile) {
   EXPECT_EQ(f["fractional"], true);
   EXPECT_NE(f["iae"], j["iae"]);
   const std::string file = wncs::test::write_temp_file(
-      "dsp.toml", "[sim]\npredictor = \"dsp\"\ntm_max = 0.8\ndelay = \"uniform:0.370:0.636\"\n[predictor]\nfractional = true\n");
+      "dsp.toml",
+      "[sim]\npredictor = \"dsp\"\ntm_max = 0.8\ndelay = \"uniform:0.370:0.636\"\n[predictor]\nfractional = true\n");
   auto g = json_of(run_wncs({"simulate", "--config", file, "--duration", "10", "--format", "json"}));
   EXPECT_EQ(g["iae"], f["iae"]);
   EXPECT_EQ(g["predictor"], "dsp");
@@ -54,7 +56,8 @@ TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
   std::vector<std::string> a{"simulate", "--scenario", "fig12", "--duration", "5", "--seed", "3", "--format", "json"};
   auto r1 = run_wncs(a), r2 = run_wncs(a);
   EXPECT_EQ(r1.out, r2.out);
-  auto mc = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
+  auto mc =
+      json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
   EXPECT_EQ(mc["runs"], 6);
   EXPECT_GE(mc["stable_share"].get<double>(), 0.0);
   EXPECT_LE(mc["stable_share"].get<double>(), 1.0);
@@ -63,8 +66,10 @@ TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
     ASSERT_TRUE(mc.contains(k)) << k;
     EXPECT_LE(mc[k]["median"].get<double>(), mc[k]["p95"].get<double>()) << k;
   }
-  auto one_thread = run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--threads", "1", "--format", "json"});
-  EXPECT_EQ(one_thread.out, run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}).out);
+  auto one_thread = run_wncs(
+      {"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--threads", "1", "--format", "json"});
+  EXPECT_EQ(one_thread.out,
+            run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}).out);
 }
 
 // Monte Carlo step information (issue 16): JSON step_info per quantity, the CSV/table step_* rows; the numbers
@@ -72,7 +77,8 @@ TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
 // reaches the runs (a wider band settles no later), and with --runs 1 the summary is that one run's value
 // (median = p95 = min = max).
 TEST(Cli_Simulate, MonteCarloCarriesStepInfo) {
-  auto mc = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
+  auto mc =
+      json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}));
   ASSERT_TRUE(mc.contains("step_info"));
   const auto& si = mc["step_info"];
   EXPECT_EQ(si["settling_band"], 0.02);
@@ -91,7 +97,8 @@ TEST(Cli_Simulate, MonteCarloCarriesStepInfo) {
                                 "0.1", "--format", "json"}));
   EXPECT_EQ(wide["step_info"]["settling_band"], 0.1);
   EXPECT_LE(wide["step_info"]["settling_time"]["max"].get<double>(), si["settling_time"]["max"].get<double>());
-  auto one = json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "1", "--format", "json"}));
+  auto one =
+      json_of(run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "1", "--format", "json"}));
   const auto& r1 = one["step_info"]["rise_time"];
   EXPECT_EQ(r1["median"], r1["min"]);
   EXPECT_EQ(r1["p95"], r1["max"]);
@@ -108,7 +115,8 @@ TEST(Cli_Simulate, MonteCarloCarriesStepInfo) {
 TEST(Cli_Simulate, WritesTheTimeSeriesAndAnEventLogThatEstimateReplays) {
   std::string dir = wncs::test::temp_dir();
   std::string csv = dir + "/run.csv", ev = dir + "/events.csv";
-  auto r = run_wncs({"simulate", "--scenario", "fig12", "--duration", "2", "--csv", csv, "--events", ev, "--format", "json"});
+  auto r = run_wncs(
+      {"simulate", "--scenario", "fig12", "--duration", "2", "--csv", csv, "--events", ev, "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   std::ifstream in(csv);
   std::string header;
@@ -179,12 +187,14 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
 
 TEST(Cli_Simulate, ExampleFilesRun) {
   const std::string ex = std::string(WNCS_SOURCE_DIR) + "/examples/";
-  auto t = run_wncs({"simulate", "--scenario", "fig12", "--duration", "3", "--delay", "trace:" + ex + "delay-trace.csv", "--format", "json"});
+  auto t = run_wncs({"simulate", "--scenario", "fig12", "--duration", "3", "--delay", "trace:" + ex + "delay-trace.csv",
+                     "--format", "json"});
   ASSERT_EQ(t.exit_code, 0) << t.err;
   EXPECT_EQ(nlohmann::json::parse(t.out)["delay"], "trace:" + ex + "delay-trace.csv");
   // The scenario files equal the built-in scenarios.
   for (std::string f : {"fig10", "fig11", "fig12"}) {
-    auto a = nlohmann::json::parse(run_wncs({"simulate", "--config", ex + f + ".toml", "--duration", "3", "--format", "json"}).out);
+    auto a = nlohmann::json::parse(
+        run_wncs({"simulate", "--config", ex + f + ".toml", "--duration", "3", "--format", "json"}).out);
     auto b = nlohmann::json::parse(run_wncs({"simulate", "--scenario", f, "--duration", "3", "--format", "json"}).out);
     EXPECT_EQ(a["iae"], b["iae"]) << f;
     EXPECT_EQ(a["predictor"], b["predictor"]) << f;

@@ -90,12 +90,16 @@ TEST(Codegen_Generate, IsDeterministicAndHasTheSketchLayout) {
       EXPECT_NE(find(a, "plain/main.c"), nullptr);
       EXPECT_NE(find(a, "plain/Makefile"), nullptr);
       EXPECT_EQ(find(a, "src/runtime/controller.c") != nullptr, n == Node::controller);
-      EXPECT_TRUE(std::is_sorted(a.files.begin(), a.files.end(),
-                                 [](const File& x, const File& y) { return x.path < y.path; }));
+      EXPECT_TRUE(
+          std::is_sorted(a.files.begin(), a.files.end(), [](const File& x, const File& y) { return x.path < y.path; }));
       // The node's macros select exactly one node and one target.
       const std::string& h = find(a, "wncs_config.h")->content;
-      EXPECT_NE(h.find(std::string("#define WNCS_NODE_") + (n == Node::controller ? "CONTROLLER 1" : n == Node::plant ? "PLANT 1" : "RELAY 1")), std::string::npos);
-      EXPECT_NE(h.find(std::string("#define WNCS_TARGET_") + (t == Target::uno ? "UNO 1" : "DUE 1")), std::string::npos);
+      EXPECT_NE(h.find(std::string("#define WNCS_NODE_") + (n == Node::controller ? "CONTROLLER 1"
+                                                            : n == Node::plant    ? "PLANT 1"
+                                                                                  : "RELAY 1")),
+                std::string::npos);
+      EXPECT_NE(h.find(std::string("#define WNCS_TARGET_") + (t == Target::uno ? "UNO 1" : "DUE 1")),
+                std::string::npos);
     }
 }
 
@@ -150,7 +154,8 @@ TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {
     const File* sizes = find(fw, "src/runtime/wncs/runtime/wncs_runtime_sizes.h");
     ASSERT_NE(sizes, nullptr);
     EXPECT_NE(sizes->content.find(fmt::format("#define WNCS_RT_MAX_COEFFS {}\n", std::max(num.size(), den.size()))),
-              std::string::npos) << sizes->content;
+              std::string::npos)
+        << sizes->content;
     EXPECT_NE(sizes->content.find(fmt::format("#define WNCS_RT_MAX_TAU_POWERS {}\n", num[0].size())), std::string::npos)
         << sizes->content;
     EXPECT_EQ(fw.check.points, 201);
@@ -190,7 +195,8 @@ TEST(Codegen_Generate, DspControllerCarriesTheZohModelAndItsLine) {
     EXPECT_LT(fw.check.max_abs_error, 1e-7);
   }
   // A shorter tm_max gives a shorter line; an ASP firmware has none (one unused entry).
-  Firmware fw = generate(Config::from_string("[sim]\npredictor = \"dsp\"\ntm_max = 0.5\n", "dsp.toml"), FirmwareOptions{});
+  Firmware fw =
+      generate(Config::from_string("[sim]\npredictor = \"dsp\"\ntm_max = 0.5\n", "dsp.toml"), FirmwareOptions{});
   EXPECT_NE(find(fw, "src/runtime/wncs/runtime/wncs_runtime_sizes.h")->content.find("#define WNCS_RT_DSP_LINE 25\n"),
             std::string::npos);
   Firmware asp = generate(cfg, FirmwareOptions{});
@@ -307,13 +313,13 @@ TEST(Codegen_Protocol, SequenceFilters) {
   wncs_seq_filter_init(&s);
   // accept_once: each seq once, late ones within 31, across the 16-bit wrap.
   EXPECT_TRUE(wncs_seq_accept_once(&s, 65534));
-  EXPECT_TRUE(wncs_seq_accept_once(&s, 1));      // newer across the wrap
-  EXPECT_TRUE(wncs_seq_accept_once(&s, 65535));  // late but within the window
-  EXPECT_FALSE(wncs_seq_accept_once(&s, 65535)); // duplicate
-  EXPECT_FALSE(wncs_seq_accept_once(&s, 1));     // duplicate of the newest
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 1));       // newer across the wrap
+  EXPECT_TRUE(wncs_seq_accept_once(&s, 65535));   // late but within the window
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 65535));  // duplicate
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 1));      // duplicate of the newest
   EXPECT_TRUE(wncs_seq_accept_once(&s, 0));
   EXPECT_TRUE(wncs_seq_accept_once(&s, 40));
-  EXPECT_FALSE(wncs_seq_accept_once(&s, 5));     // 35 older than the newest: too late
+  EXPECT_FALSE(wncs_seq_accept_once(&s, 5));  // 35 older than the newest: too late
   EXPECT_EQ(s.stale, 3);
   // accept_newest: strictly increasing only.
   wncs_seq_filter_init(&s);

@@ -30,7 +30,8 @@ TEST(StateSpace, ThreeStatesAgreeWithTheResolvent) {
   Eigen::Matrix3cd M;
   for (std::complex<double> s : {std::complex<double>(0.3, 1.0), {0.0, 5.0}, {-1.0, 0.2}}) {
     for (int i = 0; i < 3; ++i)
-      for (int j = 0; j < 3; ++j) M(i, j) = (i == j ? s : 0.0) - A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
+      for (int j = 0; j < 3; ++j)
+        M(i, j) = (i == j ? s : 0.0) - A[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)];
     Eigen::Vector3cd x = M.lu().solve(Eigen::Vector3cd(B[0], B[1], B[2]));
     const std::complex<double> ref = C[0] * x(0) + C[1] * x(1) + C[2] * x(2) - 2.0;
     EXPECT_LE(std::abs(tf(s) - ref), 1e-13 * std::abs(ref)) << s;

@@ -3,9 +3,9 @@
 
 #include <cmath>
 
-#include "wncs/core/number.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
 #include "wncs/core/poly.hpp"
 #include "wncs/core/system.hpp"
 

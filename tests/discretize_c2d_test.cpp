@@ -48,7 +48,8 @@ Plant ss_plant(const Rows& A, const std::vector<double>& B, const std::vector<do
 void expect_same_response(const DiscreteTf& g, const Rows& Ad, const std::vector<double>& Bd,
                           const std::vector<double>& Cd, double Dd, double tol, const std::string& what) {
   double scale = 0;
-  for (int i = 0; i < 12; ++i) scale = std::max(scale, std::abs(ss_eval(Ad, Bd, Cd, Dd, std::polar(1.0, 0.05 + 0.27 * i))));
+  for (int i = 0; i < 12; ++i)
+    scale = std::max(scale, std::abs(ss_eval(Ad, Bd, Cd, Dd, std::polar(1.0, 0.05 + 0.27 * i))));
   for (int i = 0; i < 12; ++i) {
     const cd z = std::polar(1.0, 0.05 + 0.27 * i);
     const cd ref = ss_eval(Ad, Bd, Cd, Dd, z);
@@ -126,7 +127,12 @@ TEST(C2d_Scipy, TestC2D_test_gbt_euler_backward_bilinear) {
       // test_backward_diff
       {Method::backward_diff, 0, 0.5, 2.0, 0.5, {{1.5, 2.0}, {2.0, 2.0}, {2.0, 0.5}}, {0.875, 1.0, 0.295}},
       // test_bilinear, dt = 0.5 and dt = 1/3
-      {Method::tustin, 0, 0.5, 5.0 / 3.0, 1.0 / 3.0, {{1.0, 4.0 / 3.0}, {4.0 / 3.0, 4.0 / 3.0}, {4.0 / 3.0, 1.0 / 3.0}},
+      {Method::tustin,
+       0,
+       0.5,
+       5.0 / 3.0,
+       1.0 / 3.0,
+       {{1.0, 4.0 / 3.0}, {4.0 / 3.0, 4.0 / 3.0}, {4.0 / 3.0, 1.0 / 3.0}},
        {0.291666666666667, 1.0 / 3.0, -0.121666666666667}},
       {Method::tustin, 0, 1.0 / 3.0, 1.4, 0.2, {{0.9, 1.2}, {1.2, 1.2}, {1.2, 0.3}}, {0.175, 0.2, -0.205}},
   };
@@ -178,10 +184,11 @@ TEST(C2d_Scipy, TestC2D_test_zerospolesgain_zoh) {
 
 TEST(C2d_Scipy, TestC2D_test_gbt_with_sio_tf_and_zpk) {
   // A = -1, B = 1, C = 1, D = 0.5, h = 1, alpha = 0.25: the test's explicit scalar formulas
-  // Ad = (1 + (1 - alpha) h A)/(1 - alpha h A), Bd = h B/(1 - alpha h A), Cd = C/(1 - alpha h A), Dd = D + alpha C Bd (C the continuous one).
+  // Ad = (1 + (1 - alpha) h A)/(1 - alpha h A), Bd = h B/(1 - alpha h A), Cd = C/(1 - alpha h A), Dd = D + alpha C Bd
+  // (C the continuous one).
   const double A = -1, B = 1, C = 1, D = 0.5, h = 1, al = 0.25;
-  const double Ad = (1 + (1 - al) * h * A) / (1 - al * h * A), Bd = h * B / (1 - al * h * A),
-               Cd = C / (1 - al * h * A), Dd = D + al * C * Bd;
+  const double Ad = (1 + (1 - al) * h * A) / (1 - al * h * A), Bd = h * B / (1 - al * h * A), Cd = C / (1 - al * h * A),
+               Dd = D + al * C * Bd;
   C2dOptions opt;
   opt.alpha = al;
   auto g = discretize_plant(ss_plant({{A}}, {B}, {C}, D), h, Method::gbt, opt);
@@ -321,8 +328,8 @@ TEST(C2d_Closed, MatchedWithZeroAndIntegrator) {
 TEST(C2d_Closed, GbtEndpointsAreEulerTustinBackward) {
   Plant pl{TransferFunction{Poly{1.0, 0.5}, Poly{2.0, 0.3, 1.0}}, 0.0};
   const double T = 0.05;
-  const std::vector<std::pair<double, Method>> pairs{{0.0, Method::euler}, {0.5, Method::tustin},
-                                                     {1.0, Method::backward_diff}};
+  const std::vector<std::pair<double, Method>> pairs{
+      {0.0, Method::euler}, {0.5, Method::tustin}, {1.0, Method::backward_diff}};
   for (auto [alpha, m] : pairs) {
     C2dOptions opt;
     opt.alpha = alpha;

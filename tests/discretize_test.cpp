@@ -58,7 +58,7 @@ TEST(Exact_Decimal, DecimalsAreTakenAsWritten) {
 TEST(Exact_RPoly, ArithmeticIsExact) {
   RPoly a(std::vector<Rational>{1, Rational(1, 3)});  // 1 + x/3
   RPoly b(std::vector<Rational>{-1, Rational(1, 3)});
-  RPoly p = a * b;                                     // x^2/9 - 1
+  RPoly p = a * b;  // x^2/9 - 1
   EXPECT_EQ(p, RPoly(std::vector<Rational>{-1, 0, Rational(1, 9)}));
   EXPECT_TRUE((a - a).is_zero());
   EXPECT_EQ(p(Rational(3)), Rational(0));
@@ -145,7 +145,8 @@ TEST(Plant_BackwardDiff, MatchesClosedFormAndBadInputIsRejected) {
 }
 
 TEST(Predictor_Gdm, IsPalindromicForAllPassSeries) {
-  // Eq. (10): for the all-pass forms, num(x) = den(-x) (not Marshall), G_dm(z) = (c z^2 + d z + e)/(e z^2 + d z + c): numerator reversed = denominator.
+  // Eq. (10): for the all-pass forms, num(x) = den(-x) (not Marshall), G_dm(z) = (c z^2 + d z + e)/(e z^2 + d z + c):
+  // numerator reversed = denominator.
   for (const char* name : {"pade", "product", "laguerre", "dfr"}) {
     auto p = derive_predictor(approx::series_by_name(name), paper_plant(), 0.02);
     const int n = p.gdm.den.degree();
@@ -259,7 +260,7 @@ TEST(Predictor_BadInput, OneClearError) {
 // reproduces f, h, i, j to the printed digits, and finds g = -f where the paper prints g = f (docs/paper-errata.md).
 struct PrintedEq11 {
   const char* series;
-  double scale;                    // the paper's common factor (3 for Pade: denominator 2500 t^2 + 150 t + 3)
+  double scale;                       // the paper's common factor (3 for Pade: denominator 2500 t^2 + 150 t + 3)
   std::vector<double> D, f, h, i, j;  // ascending in t_m
 };
 
@@ -283,10 +284,19 @@ TEST_P(Predictor_Paper, PrintedCoefficientsOfEq11ExceptTheSignOfG) {
   EXPECT_EQ(p.sp.num.at(3), RPoly::constant(-1) * p.sp.num.at(1));  // g = -f, not the printed g = f
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Eq11, Predictor_Paper,
-    ::testing::Values(PrintedEq11{"dfr", 1.0, {1.0, 49.0, 954.0}, {0.0, 8.1438}, {1.08, -45.080, -2785.68},
-                                  {-0.84, -49.0, 2709.36}, {-0.92, 45.080, -877.68}},
-                      PrintedEq11{"pade(2,2)", 3.0, {3.0, 150.0, 2500.0}, {0.0, 24.93}, {3.24, -138.0, -7300.0},
-                                  {-2.52, -150.0, 7100.0}, {-2.76, 138.0, -2300.0}}),
-    [](const auto& info) { return std::string(info.param.series) == "dfr" ? "dfr" : "pade22"; });
+INSTANTIATE_TEST_SUITE_P(Eq11, Predictor_Paper,
+                         ::testing::Values(PrintedEq11{"dfr",
+                                                       1.0,
+                                                       {1.0, 49.0, 954.0},
+                                                       {0.0, 8.1438},
+                                                       {1.08, -45.080, -2785.68},
+                                                       {-0.84, -49.0, 2709.36},
+                                                       {-0.92, 45.080, -877.68}},
+                                           PrintedEq11{"pade(2,2)",
+                                                       3.0,
+                                                       {3.0, 150.0, 2500.0},
+                                                       {0.0, 24.93},
+                                                       {3.24, -138.0, -7300.0},
+                                                       {-2.52, -150.0, 7100.0},
+                                                       {-2.76, 138.0, -2300.0}}),
+                         [](const auto& info) { return std::string(info.param.series) == "dfr" ? "dfr" : "pade22"; });

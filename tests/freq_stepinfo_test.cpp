@@ -2,7 +2,8 @@
 // uses (fixtures siso_tf_kpos, siso_tf_kneg, siso_tf_step_matlab, siso_ss_step_matlab; its
 // assert_step_info_match allows atol = dt on times, dt its own simulation grid, and rtol 5e-3 on the rest) and
 // closed forms. MATLAB's times come from its sampled grid: we sample exactly at 1 ms and interpolate, so
-// times differ from MATLAB's by up to about a MATLAB grid step; where they differ the closed form decides. The step responses are sampled exactly: the ZOH discretisation is exact for a step input.
+// times differ from MATLAB's by up to about a MATLAB grid step; where they differ the closed form decides. The step
+// responses are sampled exactly: the ZOH discretisation is exact for a step input.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -38,7 +39,9 @@ Response step(const TransferFunction& tf, double dt, double tend) {
   auto g = discretize::discretize_plant(Plant{tf, 0.0}, dt, discretize::Method::zoh);
   return dstep(g, dt, static_cast<int>(std::round(tend / dt)) + 1);
 }
-TransferFunction tf(std::vector<double> n, std::vector<double> d) { return {Poly::from_descending(n), Poly::from_descending(d)}; }
+TransferFunction tf(std::vector<double> n, std::vector<double> d) {
+  return {Poly::from_descending(n), Poly::from_descending(d)};
+}
 }  // namespace
 
 TEST(StepInfo_Matlab, siso_tf_kpos_and_kneg) {

@@ -1,16 +1,16 @@
 // lib/loop: the sampled closed loop and its analyses (moved here with margin.* from lib/sim).
 #include <gtest/gtest.h>
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <complex>
-#include <random>
 #include <map>
+#include <random>
 #include <string>
 
+#include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/poly.hpp"
-#include "wncs/approx/series.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/loop/closed_loop.hpp"
@@ -111,7 +111,8 @@ TEST(Simulator_Predictor, AspSteadyStateErrorVanishesWithConstantDelayBeyondTheM
   auto r = simulate_settings(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::asp, 30.0));
   EXPECT_TRUE(r.metrics.stable);
   EXPECT_LT(std::abs(r.metrics.steady_state_error), 1.0);
-  auto none = simulate_settings(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
+  auto none =
+      simulate_settings(sys, constant_delay((m.max_stable_delay_samples + 4.5) * sys.T, PredictorKind::none, 30.0));
   EXPECT_FALSE(none.metrics.stable);
 }
 
@@ -142,7 +143,8 @@ std::vector<std::complex<double>> poly_roots(const System& sys, int d, const std
                                              const std::vector<double>& M) {
   auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
   const double kp = sys.pi.kp, ki = sys.pi.ki;
-  auto ch = padd(pmul(pmul({1.0, -1.0}, g.den), M), pmul({kp, ki - kp}, padd(shift(pmul(g.num, M), d), pmul(N, g.den))));
+  auto ch =
+      padd(pmul(pmul({1.0, -1.0}, g.den), M), pmul({kp, ki - kp}, padd(shift(pmul(g.num, M), d), pmul(N, g.den))));
   while (!ch.empty() && std::abs(ch.back()) < 1e-300) ch.pop_back();
   // q-polynomial c0 + c1 q + ... + cn q^n = 0 with q = 1/z  <=>  c0 z^n + ... + cn = 0 (ascending: reversed).
   std::vector<double> z_asc(ch.rbegin(), ch.rend());
@@ -152,8 +154,8 @@ std::vector<std::complex<double>> poly_roots(const System& sys, int d, const std
   return out;
 }
 
-void expect_roots_are_poles(const std::vector<std::complex<double>>& roots, const std::vector<std::complex<double>>& eig,
-                            const std::string& what) {
+void expect_roots_are_poles(const std::vector<std::complex<double>>& roots,
+                            const std::vector<std::complex<double>>& eig, const std::string& what) {
   ASSERT_FALSE(roots.empty()) << what;
   double rho_poly = 0, rho_eig = 0;
   for (auto r : roots) {
@@ -176,7 +178,8 @@ TEST(AnalyzeLoop_None, AgreesWithSampledLoopMarginAndItsPolynomial) {
   ASSERT_EQ(first.spectral_radius.size(), margin.spectral_radius.size());
   for (std::size_t d = 0; d < margin.spectral_radius.size(); ++d)
     EXPECT_NEAR(first.spectral_radius[d], margin.spectral_radius[d], 1e-9) << "d = " << d;
-  for (int d : {0, 3, 11}) expect_roots_are_poles(poly_roots(sys, d, {0.0}, {1.0}), analyze_delay(m, d, 0).poles, "none");
+  for (int d : {0, 3, 11})
+    expect_roots_are_poles(poly_roots(sys, d, {0.0}, {1.0}), analyze_delay(m, d, 0).poles, "none");
 }
 
 TEST(AnalyzeLoop_Asp, StateSpaceEqualsTransferFunctionLoopForEverySeries) {
@@ -243,7 +246,8 @@ TEST(AnalyzeLoop_Csp, FixedModelDelayIsAspWithThatDelay) {
   a.predictor = Predictor::asp;
   loop::LoopModel mc(sys, c), ma(sys, a);
   for (int d : {0, 5, 14, 15})
-    EXPECT_NEAR(analyze_delay(mc, d, model_delay(mc, d)).spectral_radius, analyze_delay(ma, d, 0.06).spectral_radius, 1e-12);
+    EXPECT_NEAR(analyze_delay(mc, d, model_delay(mc, d)).spectral_radius, analyze_delay(ma, d, 0.06).spectral_radius,
+                1e-12);
 }
 
 TEST(AnalyzeLoop_Map, IntervalEdgesAreWhereTheSpectralRadiusCrossesOne) {
@@ -320,7 +324,8 @@ McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, d
   std::vector<std::vector<ClosedLoop>> cl(dist.d.size());  // [d index][tm index]
   const bool pair = m.options().predictor == Predictor::asp || m.options().predictor == Predictor::dsp;
   for (std::size_t a = 0; a < dist.d.size(); ++a)
-    for (std::size_t b = 0; b < (pair ? dist.d.size() : 1); ++b) cl[a].push_back(m.closed_loop(dist.d[a], dist.d[b] * m.T(), lb));
+    for (std::size_t b = 0; b < (pair ? dist.d.size() : 1); ++b)
+      cl[a].push_back(m.closed_loop(dist.d[a], dist.d[b] * m.T(), lb));
   std::mt19937_64 rng(42);
   std::discrete_distribution<int> pick(dist.p.begin(), dist.p.end());
   double sum = 0, sum2 = 0;
@@ -346,7 +351,7 @@ McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, d
 TEST(Jump_Cost, ExpectedStepCostAgreesWithAMonteCarloOfTheJumpModel) {
   const System sys = paper();
   for (auto [pred, spec] : std::vector<std::pair<Predictor, std::string>>{{Predictor::none, "uniform:0.03:0.13"},
-                                                                         {Predictor::asp, "uniform:0.37:0.636"}}) {
+                                                                          {Predictor::asp, "uniform:0.37:0.636"}}) {
     LoopOptions o;
     o.predictor = pred;
     loop::LoopModel m(sys, o);
@@ -356,7 +361,8 @@ TEST(Jump_Cost, ExpectedStepCostAgreesWithAMonteCarloOfTheJumpModel) {
     auto r = analyze_jump(m, dist, jo);
     ASSERT_TRUE(r.ms_stable) << spec;
     auto mc = jump_monte_carlo(m, dist, 10, 300, 1500);  // 300 runs of 30 s
-    EXPECT_NEAR(r.cost_error, mc.mean, 4 * mc.se) << spec << ": analytic " << r.cost_error << " MC " << mc.mean << " +- " << mc.se;
+    EXPECT_NEAR(r.cost_error, mc.mean, 4 * mc.se)
+        << spec << ": analytic " << r.cost_error << " MC " << mc.mean << " +- " << mc.se;
   }
 }
 

@@ -34,7 +34,8 @@ std::vector<Ev> table1_events() {
   for (int i = 0; i < 9; ++i) ev.push_back({t1pr[static_cast<std::size_t>(i)], 1, i});
   for (int i = 0; i < 9; ++i) ev.push_back({t2pr[static_cast<std::size_t>(i)], 2, i >= 2 ? i - 2 : -1});
   // Time order; at equal times a tick comes first (the sample at 0 precedes the first send at 0).
-  std::stable_sort(ev.begin(), ev.end(), [](const Ev& a, const Ev& b) { return a.t_ms != b.t_ms ? a.t_ms < b.t_ms : a.kind < b.kind; });
+  std::stable_sort(ev.begin(), ev.end(),
+                   [](const Ev& a, const Ev& b) { return a.t_ms != b.t_ms ? a.t_ms < b.t_ms : a.kind < b.kind; });
   return ev;
 }
 
@@ -57,7 +58,8 @@ TEST(Estimator_Table1, ReproducesTheTmColumnExactly) {
     }
   }
   ASSERT_EQ(tm.size(), tm_column.size());
-  for (std::size_t k = 0; k < tm.size(); ++k) EXPECT_EQ(tm[k], tm_column[k] * 1000u) << "sample time " << 20 * k << " ms";
+  for (std::size_t k = 0; k < tm.size(); ++k)
+    EXPECT_EQ(tm[k], tm_column[k] * 1000u) << "sample time " << 20 * k << " ms";
   EXPECT_EQ(rules[0], WNCS_RULE_INITIAL);
   for (int k = 1; k <= 3; ++k) EXPECT_EQ(rules[static_cast<std::size_t>(k)], WNCS_RULE_VACANT);
   for (int k = 4; k <= 8; ++k) EXPECT_EQ(rules[static_cast<std::size_t>(k)], WNCS_RULE_DELAYED);
@@ -276,7 +278,7 @@ TEST(Controller_Predictor, AspClampsTmToItsRangeAndReevaluatesOnlyOnChange) {
   wncs_ctrl_on_feedback(&ctl, 0, 50.0f, 900000u, nullptr);  // RTT 0.9 s, beyond tm_max
   wncs_ctrl_on_tick(&ctl, 920000u);
   EXPECT_FLOAT_EQ(wncs_ctrl_tm_s(&ctl), 0.2f);
-  EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.0f);  // the tick only runs the estimator rules
+  EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.0f);                                // the tick only runs the estimator rules
   wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, 50.0f, 925000u, nullptr);  // the step evaluates them
   EXPECT_FLOAT_EQ(ctl.tm_coeff_s, 0.2f);
   EXPECT_NEAR(ctl.b[1], 0.0831f * 1.2f, 1e-6f);
@@ -343,9 +345,12 @@ TEST(TauTable, EvaluatesRatiosOfPolynomialsInTau) {
   t.n_num = 2;
   t.n_den = 2;
   t.n_pow = 3;
-  t.num[1][1] = 8.0f;                                         // 8 tau
-  t.den[0][0] = 1.0f; t.den[0][1] = 49.0f; t.den[0][2] = 954.0f;  // 1 + 49 tau + 954 tau^2
-  t.den[1][0] = -0.5f; t.den[1][2] = 2.0f;                    // -0.5 + 2 tau^2
+  t.num[1][1] = 8.0f;  // 8 tau
+  t.den[0][0] = 1.0f;
+  t.den[0][1] = 49.0f;
+  t.den[0][2] = 954.0f;  // 1 + 49 tau + 954 tau^2
+  t.den[1][0] = -0.5f;
+  t.den[1][2] = 2.0f;  // -0.5 + 2 tau^2
   float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
   for (double tau : {0.0, 0.05, 0.3, 0.9}) {
     ASSERT_EQ(wncs_tau_table_eval(&t, static_cast<float>(tau), b, a), 0);
@@ -459,10 +464,13 @@ void check_against_reference(bool fractional, float tm_min, float tm_max) {
     float d = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, y_dist(rng), 0, nullptr);
     m.push_back(z.a * m.back() + z.b * static_cast<double>(d));
     const std::size_t k = m.size() - 1;
-    double p = std::clamp(tm_us * 1e-6 / T, static_cast<double>(tm_min) / T, std::min(static_cast<double>(tm_max) / T, L));
+    double p =
+        std::clamp(tm_us * 1e-6 / T, static_cast<double>(tm_min) / T, std::min(static_cast<double>(tm_max) / T, L));
     if (p != prev_p) ++changed_delays;
     prev_p = p;
-    auto past = [&](double back) { return back <= static_cast<double>(k) ? m[k - static_cast<std::size_t>(back)] : 0.0; };
+    auto past = [&](double back) {
+      return back <= static_cast<double>(k) ? m[k - static_cast<std::size_t>(back)] : 0.0;
+    };
     double md;
     if (fractional) {
       double i = std::floor(p), f = p - i;
@@ -479,9 +487,13 @@ void check_against_reference(bool fractional, float tm_min, float tm_max) {
 }
 
 TEST(Controller_Dsp, OutputMatchesADoublePrecisionReference) { check_against_reference(false, 0.0f, 1.0f); }
-TEST(Controller_Dsp, OutputMatchesTheReferenceWithTheClampAndAShortLine) { check_against_reference(false, 0.1f, 0.33f); }
+TEST(Controller_Dsp, OutputMatchesTheReferenceWithTheClampAndAShortLine) {
+  check_against_reference(false, 0.1f, 0.33f);
+}
 TEST(Controller_Dsp, FractionalDelayMatchesLinearInterpolation) { check_against_reference(true, 0.0f, 1.0f); }
-TEST(Controller_Dsp, FractionalDelayWithALineThatIsNotAWholeNumberOfSamples) { check_against_reference(true, 0.05f, 0.33f); }
+TEST(Controller_Dsp, FractionalDelayWithALineThatIsNotAWholeNumberOfSamples) {
+  check_against_reference(true, 0.05f, 0.33f);
+}
 
 // At whole-sample estimates the fractional line reads exactly the same entry as the rounded one.
 TEST(Controller_Dsp, FractionalEqualsRoundedAtWholeSamples) {
@@ -492,7 +504,8 @@ TEST(Controller_Dsp, FractionalEqualsRoundedAtWholeSamples) {
   for (int n = 0; n < 500; ++n) {
     a.est.tm_us = b.est.tm_us = 20000u * static_cast<uint32_t>((n / 10) % 60);  // up to 59 samples: clamped at 50
     float yd = 100.0f - 50.0f * std::exp(-0.01f * static_cast<float>(n));
-    ASSERT_EQ(wncs_ctrl_on_feedback(&a, WNCS_SEQ_NONE, yd, 0, nullptr), wncs_ctrl_on_feedback(&b, WNCS_SEQ_NONE, yd, 0, nullptr));
+    ASSERT_EQ(wncs_ctrl_on_feedback(&a, WNCS_SEQ_NONE, yd, 0, nullptr),
+              wncs_ctrl_on_feedback(&b, WNCS_SEQ_NONE, yd, 0, nullptr));
     ASSERT_EQ(a.y, b.y) << "step " << n;
   }
   EXPECT_EQ(b.dsp.frac, 0.0f);
@@ -506,7 +519,8 @@ std::vector<double> constant_delay_loop(const wncs_ctrl_config& cfg, const First
   EXPECT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
   std::vector<double> y(static_cast<std::size_t>(n), 0.0), u(static_cast<std::size_t>(n), 0.0);
   for (int k = 0; k < n; ++k) {
-    u[static_cast<std::size_t>(k)] = wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, static_cast<float>(y[static_cast<std::size_t>(k)]), 0, nullptr);
+    u[static_cast<std::size_t>(k)] =
+        wncs_ctrl_on_feedback(&ctl, WNCS_SEQ_NONE, static_cast<float>(y[static_cast<std::size_t>(k)]), 0, nullptr);
     const double applied = k >= d ? u[static_cast<std::size_t>(k - d)] : 0.0;
     if (k + 1 < n) y[static_cast<std::size_t>(k + 1)] = plant.a * y[static_cast<std::size_t>(k)] + plant.b * applied;
   }
@@ -531,7 +545,8 @@ TEST(Controller_Dsp, WithAnExactModelTheLoopIsTheDelayFreeLoopDelayed) {
       cfg.fractional = static_cast<uint8_t>(fr);
       const auto y = constant_delay_loop(cfg, plant, d, n);
       for (int k = 0; k + d < n; ++k)
-        ASSERT_NEAR(y[static_cast<std::size_t>(k + d)], free[static_cast<std::size_t>(k)], 1e-3) << "d " << d << " k " << k;
+        ASSERT_NEAR(y[static_cast<std::size_t>(k + d)], free[static_cast<std::size_t>(k)], 1e-3)
+            << "d " << d << " k " << k;
     }
   }
   const auto unstable = constant_delay_loop(pi_only(1714.0f), plant, 25, n);
@@ -553,7 +568,8 @@ TEST(Controller_Dsp, WrongEstimateDiffersAndOverflowRestartsTheLine) {
   cfg.est.tm_initial_us = 20000u * 20u;
   const auto y = constant_delay_loop(cfg, plant, 25, 400);
   double worst = 0;
-  for (int k = 0; k + 25 < 400; ++k) worst = std::max(worst, std::fabs(y[static_cast<std::size_t>(k + 25)] - free[static_cast<std::size_t>(k)]));
+  for (int k = 0; k + 25 < 400; ++k)
+    worst = std::max(worst, std::fabs(y[static_cast<std::size_t>(k + 25)] - free[static_cast<std::size_t>(k)]));
   EXPECT_GT(worst, 1.0);
 
   auto huge = dsp_config(FirstOrderZoh{0.5, 3e38});

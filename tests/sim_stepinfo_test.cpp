@@ -52,7 +52,8 @@ TEST(Sim_StepMetrics, SecondOrderOvershootAndPeakTime) {
   std::vector<double> y;
   for (int k = 0; k * T <= 20; ++k) {
     const double t = k * T;
-    y.push_back(1 - std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * t)));
+    y.push_back(1 -
+                std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta / std::sqrt(1 - zeta * zeta) * std::sin(wd * t)));
   }
   auto s = step_metrics(y, T, 1.0, 0.02);
   EXPECT_NEAR(s.overshoot_percent, 100 * std::exp(-zeta * M_PI / std::sqrt(1 - zeta * zeta)), 1e-4);

@@ -19,7 +19,9 @@ using namespace wncs::sim;
 System paper() { return system_from_config(Config::builtin_default()); }
 
 // The tests' settings-by-name calls: the library's API takes a Design and RunOptions only.
-SimResult simulate(const System& sys, const SimOptions& o) { return sim::simulate(make_design(sys, o), run_options(o)); }
+SimResult simulate(const System& sys, const SimOptions& o) {
+  return sim::simulate(make_design(sys, o), run_options(o));
+}
 MonteCarloResult monte_carlo(const System& sys, const SimOptions& o, int runs, unsigned threads) {
   return sim::monte_carlo(make_design(sys, o), run_options(o), runs, threads);
 }
@@ -269,8 +271,8 @@ TEST(Network_Duplicate, CopiesAtTheRateNeverEarlierAndTheOriginalsUnchanged) {
     ++delivered;
     if (c < 0) continue;
     ++copies;
-    EXPECT_GE(c, b);     // never before the original
-    EXPECT_LE(c, 0.2);   // and within the model's range
+    EXPECT_GE(c, b);    // never before the original
+    EXPECT_LE(c, 0.2);  // and within the model's range
   }
   EXPECT_NEAR(static_cast<double>(copies) / delivered, 0.3, 4 * std::sqrt(0.3 * 0.7 / delivered));
   EXPECT_LT(Network(n, 11).forward_copy(0.1), 0.0);  // duplicate = 0: never

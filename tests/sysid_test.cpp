@@ -106,7 +106,8 @@ TEST(Simulate, MatchesSuperposedStepResponsesWithFractionalDelay) {
       auto y = simulate({s.K, s.a, s.theta, s.offset}, d);
       double peak = 0;
       for (double v : clean) peak = std::max(peak, std::abs(v));
-      for (std::size_t i = 0; i < y.size(); ++i) ASSERT_NEAR(y[i], clean[i], 1e-10 * peak) << "theta " << theta << " i " << i;
+      for (std::size_t i = 0; i < y.size(); ++i)
+        ASSERT_NEAR(y[i], clean[i], 1e-10 * peak) << "theta " << theta << " i " << i;
     }
   }
 }
@@ -425,7 +426,8 @@ TEST(Fit, DivergingFitsAreReportedNotReturnedAsAnswers) {
   stat.y[0] = 0;
   for (std::size_t i = 1; i < d.size(); ++i) stat.y[i] = 2 * d.u[i - 1];
   FitResult r2 = fit(stat);
-  EXPECT_EQ(r2.status, FitStatus::pole_too_fast) << fit_status_name(r2.status) << " " << r2.params.K << " " << r2.params.a;
+  EXPECT_EQ(r2.status, FitStatus::pole_too_fast)
+      << fit_status_name(r2.status) << " " << r2.params.K << " " << r2.params.a;
   EXPECT_NE(describe(r2).find("diverged"), std::string::npos);
 }
 
@@ -442,7 +444,8 @@ std::string csv_error(const std::string& text) {
 }  // namespace
 
 TEST(Csv, ReadsCommentsBlankLinesExtraColumnsAndCrlf) {
-  std::istringstream in("# a log\n\ntime, pwm ,speed,extra\r\n0,0,0.5,x\n# mid comment\n0.02,100,0.7,y # note\n0.05,+1e2,2,z\n");
+  std::istringstream in(
+      "# a log\n\ntime, pwm ,speed,extra\r\n0,0,0.5,x\n# mid comment\n0.02,100,0.7,y # note\n0.05,+1e2,2,z\n");
   IoData d = read_csv(in, "log.csv", {"time", "pwm", "speed"});
   ASSERT_EQ(d.size(), 3u);
   EXPECT_DOUBLE_EQ(d.t[2], 0.05);
@@ -460,7 +463,8 @@ TEST(Csv, ErrorsNameTheLineAndTheCause) {
   EXPECT_NE(csv_error("t,u,y\n0,1,2\n0.1,1,2\n0.1,1,2\n").find("log.csv:4: time must be strictly increasing"),
             std::string::npos);
   EXPECT_NE(csv_error("t,u,y\n0,1,2\n0.1,1,2\n0.1,1,2\n").find("duplicate"), std::string::npos);
-  EXPECT_NE(csv_error("t,u,y\n0,1,2\n0.2,1,2\n0.1,1,2\n").find("log.csv:4: time must be strictly increasing, got 0.1 after 0.2"),
+  EXPECT_NE(csv_error("t,u,y\n0,1,2\n0.2,1,2\n0.1,1,2\n")
+                .find("log.csv:4: time must be strictly increasing, got 0.1 after 0.2"),
             std::string::npos);
   EXPECT_NE(csv_error("t,u,y\n0,1,2\n").find("too few samples"), std::string::npos);
   EXPECT_NE(csv_error("# only a comment\n").find("no header"), std::string::npos);
@@ -527,7 +531,7 @@ TEST(WriteConfig, AddsAMissingPlantTableAndSkipsMatrixRows) {
   const Config back = Config::from_string(text, "written");
   EXPECT_EQ(system_from_config(back).plant.tf.num, (Poly{2.0}));
   EXPECT_EQ(system_from_config(back).T, 0.01);
-  EXPECT_EQ(back.matrix("dde.A0")->size(), 2u);  // the other table's matrix rows are kept whole
+  EXPECT_EQ(back.matrix("dde.A0")->size(), 2u);            // the other table's matrix rows are kept whole
   EXPECT_NE(text.find("num = [2.0]"), std::string::npos);  // a TOML float, not an integer
 }
 
@@ -567,7 +571,8 @@ TEST(Options, OneTableDrivesTheReaderAndTheFlagCheck) {
     EXPECT_THROW(check_range(s, hi + 1, s.key), InputError);
   }
   // restarts: [0, 50] in both (the CLI's --restarts 51 and [sysid] restarts = 51 are refused alike).
-  const auto r = std::find_if(table.begin(), table.end(), [](const FitOptionSpec& s) { return std::string(s.key) == "restarts"; });
+  const auto r =
+      std::find_if(table.begin(), table.end(), [](const FitOptionSpec& s) { return std::string(s.key) == "restarts"; });
   ASSERT_NE(r, table.end());
   EXPECT_EQ(r->lo, 0);
   EXPECT_EQ(r->hi, 50);

@@ -6,8 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <complex>
-#include <numbers>
 #include <cstdlib>
+#include <numbers>
 #include <random>
 #include <sstream>
 #include <vector>
@@ -51,7 +51,8 @@ std::vector<cplx> lambert_roots(double a, double b, double tau, int K) {
     EXPECT_LT(std::abs(w * std::exp(w) - z), 1e-12 * (1 + std::abs(z))) << "Lambert W branch " << k;
     r.push_back(a + w / tau);
   }
-  std::sort(r.begin(), r.end(), [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
+  std::sort(r.begin(), r.end(),
+            [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
   return r;
 }
 
@@ -129,7 +130,7 @@ TEST(Dde_LoopDde, CharacteristicMatrixIsTheQuasiPolynomialOfEq15) {
 TEST(Dde_LoopDde, PaperSystemGivesDde16) {
   const Dde d = paper().at(0.1);
   EXPECT_NEAR(d.A0(1, 1), -3.888, 1e-15);
-  EXPECT_NEAR(d.A[0](1, 1), -1.69 * 4.159, 1e-12);  // 7.0287 in eq. (15)
+  EXPECT_NEAR(d.A[0](1, 1), -1.69 * 4.159, 1e-12);    // 7.0287 in eq. (15)
   EXPECT_NEAR(d.A[0](1, 0), -0.1488 * 4.159, 1e-12);  // 0.6188 in eq. (15)
   EXPECT_TRUE(paper().is_paper);
 }
@@ -174,7 +175,8 @@ TEST(Roots_Scalar, MatchLambertWClosedFormOnSeveralBranches) {
     for (std::size_t i = 0; i < r.roots.size(); ++i) {
       // the i-th rightmost root is the i-th rightmost of the Lambert branches
       EXPECT_LT(std::abs(r.roots[i].s - exact[i]), 1e-10 * (1 + std::abs(exact[i])))
-          << "a=" << c.a << " b=" << c.b << " tau=" << c.tau << " root " << i << " " << r.roots[i].s << " vs " << exact[i];
+          << "a=" << c.a << " b=" << c.b << " tau=" << c.tau << " root " << i << " " << r.roots[i].s << " vs "
+          << exact[i];
     }
   }
 }
@@ -365,9 +367,11 @@ TEST(Roots_ThreeStateTwoDelays, ArgumentPrincipleAndGridNewtonFindTheSameRoots) 
     for (int j = 0; j <= 30; ++j) {
       const cplx s0(x0 + (R - x0) * i / 30.0, R * j / 30.0);
       const NewtonResult nr = newton_refine(d, s0);
-      if (!nr.converged || nr.root.residual > 1e-12 || nr.root.s.real() <= x0 || std::abs(nr.root.s.imag()) > R) continue;
+      if (!nr.converged || nr.root.residual > 1e-12 || nr.root.s.real() <= x0 || std::abs(nr.root.s.imag()) > R)
+        continue;
       ++found;
-      EXPECT_TRUE(has_root(ours, nr.root.s, 1e-9)) << "grid Newton found " << nr.root.s << " which the spectral method missed";
+      EXPECT_TRUE(has_root(ours, nr.root.s, 1e-9))
+          << "grid Newton found " << nr.root.s << " which the spectral method missed";
     }
   EXPECT_GT(found, 0);
 }
@@ -405,7 +409,8 @@ TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
     const RootsResult r = rightmost_roots(d.with_delay(taus[i]));
     ASSERT_EQ(s2.points[i].roots.size(), r.roots.size()) << "tau=" << taus[i];
     for (std::size_t k = 0; k < r.roots.size(); ++k)
-      EXPECT_LT(std::abs(r.roots[k].s - s2.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s))) << "tau=" << taus[i];
+      EXPECT_LT(std::abs(r.roots[k].s - s2.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s)))
+          << "tau=" << taus[i];
   }
   // A coarse grid (delay doubling from one point to the next) must not lose roots either.
   const std::vector<double> coarse{0.1, 0.2, 0.3, 0.4, 0.5};
@@ -414,7 +419,8 @@ TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
     const RootsResult r = rightmost_roots(d.with_delay(coarse[i]));
     ASSERT_EQ(sc.points[i].roots.size(), r.roots.size());
     for (std::size_t k = 0; k < r.roots.size(); ++k)
-      EXPECT_LT(std::abs(r.roots[k].s - sc.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s))) << "tau=" << coarse[i];
+      EXPECT_LT(std::abs(r.roots[k].s - sc.points[i].roots[k].s), 1e-9 * (1 + std::abs(r.roots[k].s)))
+          << "tau=" << coarse[i];
   }
   // Identity: away from the real-root collision near tau = 0.045 (where roots move like a square root), a branch
   // moves continuously, its conjugate shares its number, and the rightmost pair keeps one number.
@@ -652,13 +658,14 @@ TEST(Issue11_Randomized, RootsMatchGridNewtonAndTheArgumentPrinciple) {
     const Eigen::MatrixXd sym = 0.5 * (d.A0 + d.A0.transpose()), skew = 0.5 * (d.A0 - d.A0.transpose());
     const double x1 = Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(sym).eigenvalues().maxCoeff() + E + 1;
     const double R = skew.operatorNorm() + E + 1;
-    EXPECT_EQ(rect_count(d, x0, x1, -R, R), static_cast<int>(inside)) << "trial " << trial << " x0 " << x0 << " R " << R;
+    EXPECT_EQ(rect_count(d, x0, x1, -R, R), static_cast<int>(inside))
+        << "trial " << trial << " x0 " << x0 << " R " << R;
     // Newton from a grid over the part of the rectangle near the axis: nothing right of x0 that we missed.
     const double Y = std::min(R, 3.0 + 2.0 * std::abs(ours.front().imag()));
     for (int i = 0; i <= 12; ++i)
       for (int j = 0; j <= 12; ++j) {
         const cplx s0(x0 + (x1 - x0) * i / 12.0, Y * j / 12.0);
-      (void)0;
+        (void)0;
         const NewtonResult nr = newton_refine(d, s0);
         if (!nr.converged || nr.root.residual > 1e-12 || nr.root.s.real() <= x0) continue;
         EXPECT_TRUE(has_root(ours, nr.root.s, 1e-8)) << "trial " << trial << ": grid Newton found " << nr.root.s;
@@ -701,7 +708,8 @@ TEST(Roots_EigenpairPath, RotatedScalarsMatchLambertWAndTheDensePath) {
   std::vector<cplx> exact;
   for (int i = 0; i < n; ++i)
     for (cplx s : lambert_roots(a[i], b[i], tau, 2)) exact.push_back(s);
-  std::sort(exact.begin(), exact.end(), [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
+  std::sort(exact.begin(), exact.end(),
+            [](cplx x, cplx y) { return x.real() != y.real() ? x.real() > y.real() : x.imag() > y.imag(); });
   RootsOptions o;
   o.count = 6;
   o.path = Path::sparse;
@@ -709,7 +717,8 @@ TEST(Roots_EigenpairPath, RotatedScalarsMatchLambertWAndTheDensePath) {
   ASSERT_TRUE(r.converged) << r.message;
   ASSERT_GE(r.roots.size(), 6u);
   for (std::size_t i = 0; i < r.roots.size(); ++i) {
-    EXPECT_LT(std::abs(r.roots[i].s - exact[i]), 1e-11 * (1 + std::abs(exact[i]))) << i << ": " << r.roots[i].s << " vs " << exact[i];
+    EXPECT_LT(std::abs(r.roots[i].s - exact[i]), 1e-11 * (1 + std::abs(exact[i])))
+        << i << ": " << r.roots[i].s << " vs " << exact[i];
     EXPECT_LE(r.roots[i].residual, 1e-13) << i;
     EXPECT_EQ(r.roots[i].multiplicity, 1) << i;
     // The pair's backward error bounds the one from the smallest singular value (root_residual) from above.

@@ -17,7 +17,11 @@ struct Field {
   Field() = default;
   Field(std::string name_, std::string unit_, nlohmann::ordered_json json_, std::string text_, Show show_ = Show::all,
         std::string label_ = {})
-      : name(std::move(name_)), unit(std::move(unit_)), json(std::move(json_)), text(std::move(text_)), show(show_),
+      : name(std::move(name_)),
+        unit(std::move(unit_)),
+        json(std::move(json_)),
+        text(std::move(text_)),
+        show(show_),
         label(std::move(label_)) {}
   std::string name;
   std::string unit;  ///< "s", "%", "" (dimensionless or plant units); documentation of the value
@@ -45,9 +49,11 @@ Field text_only(std::string name, std::string v);
 /// The text fields as rows {name, text}.
 std::vector<std::vector<std::string>> text_rows(const Fields& f);
 /// Two-column table (headers {key, value}) of the text fields, each row labelled by its label (else name).
-void print_table(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");
+void print_table(std::ostream& os, const Fields& f, const std::string& key = "metric",
+                 const std::string& value = "value");
 /// CSV key,value of the text fields.
-void print_csv(std::ostream& os, const Fields& f, const std::string& key = "metric", const std::string& value = "value");
+void print_csv(std::ostream& os, const Fields& f, const std::string& key = "metric",
+               const std::string& value = "value");
 /// Records (one field list per row, the same names in each): a CSV with the field names as header and
 /// the text of each record as a row.
 void print_csv(std::ostream& os, const std::vector<Fields>& records);

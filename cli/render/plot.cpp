@@ -29,9 +29,12 @@ std::string gnuplot_string(const std::string& s) {
   std::string q = "'";
   for (char c : s) {
     const auto u = static_cast<unsigned char>(c);
-    if (c == '\'') q += "''";
-    else if (u < 0x20 || u == 0x7f) q += ' ';
-    else q += c;
+    if (c == '\'')
+      q += "''";
+    else if (u < 0x20 || u == 0x7f)
+      q += ' ';
+    else
+      q += c;
   }
   return q + "'";
 }
@@ -117,16 +120,21 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
   std::string term;
   const int height = height_per_panel * static_cast<int>(panels.size());
   // noenhanced: user text is shown as typed (enhanced mode would read ^ _ @ & { } as markup).
-  if (ext == ".svg") term = fmt::format("svg size {},{} dynamic noenhanced font 'Helvetica,12' background '#ffffff'", width, height);
-  else if (ext == ".png") term = fmt::format("pngcairo size {},{} noenhanced font 'Helvetica,10'", width, height);
-  else if (ext == ".pdf") term = fmt::format("pdfcairo size {:.2f}in,{:.2f}in noenhanced font 'Helvetica,8'", width / 100.0, height / 100.0);
-  else throw InputError(fmt::format("--plot: '{}' must end in .svg, .png or .pdf", echo(path)));
+  if (ext == ".svg")
+    term = fmt::format("svg size {},{} dynamic noenhanced font 'Helvetica,12' background '#ffffff'", width, height);
+  else if (ext == ".png")
+    term = fmt::format("pngcairo size {},{} noenhanced font 'Helvetica,10'", width, height);
+  else if (ext == ".pdf")
+    term = fmt::format("pdfcairo size {:.2f}in,{:.2f}in noenhanced font 'Helvetica,8'", width / 100.0, height / 100.0);
+  else
+    throw InputError(fmt::format("--plot: '{}' must end in .svg, .png or .pdf", echo(path)));
 
   const char* tmpdir_env = std::getenv("TMPDIR");
   std::string tmpl = std::string(tmpdir_env && *tmpdir_env ? tmpdir_env : "/tmp") + "/wncs-plot-XXXXXX";
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
-  if (!::mkdtemp(buf.data())) throw InputError(fmt::format("--plot: cannot create a temporary folder: {}", std::strerror(errno)));
+  if (!::mkdtemp(buf.data()))
+    throw InputError(fmt::format("--plot: cannot create a temporary folder: {}", std::strerror(errno)));
   TempDir dir{fs::path(buf.data())};
   // gnuplot writes into our private folder under a name we chose; the user's path never reaches it.
   const fs::path image = dir.path / ("plot" + ext);
@@ -145,12 +153,14 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
     if (p.ymin || p.ymax)
       script += fmt::format("set yrange [{}:{}]\n", p.ymin ? num(*p.ymin) : "*", p.ymax ? num(*p.ymax) : "*");
     for (const auto& m : p.vlines) {
-      script += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", num(m.at));
+      script +=
+          fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", num(m.at));
       script += fmt::format("set label {} at {},graph 0.95 left offset 0.5,0 textcolor rgb '#cc0000'\n",
                             gnuplot_string(m.label), num(m.at));
     }
     for (const auto& m : p.hlines) {
-      script += fmt::format("set arrow from graph 0,first {0} to graph 1,first {0} nohead dt 3 lw 1 lc rgb '#444444'\n", num(m.at));
+      script += fmt::format("set arrow from graph 0,first {0} to graph 1,first {0} nohead dt 3 lw 1 lc rgb '#444444'\n",
+                            num(m.at));
       if (!m.label.empty())
         script += fmt::format("set label {} at graph 0.01,first {} left offset 0,0.6 textcolor rgb '#444444'\n",
                               gnuplot_string(m.label), num(m.at));
@@ -176,12 +186,14 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
         throw InputError(fmt::format("--plot: unknown series style '{}'", echo(s.style)));
       const fs::path data = dir.path / fmt::format("d{}.dat", file_no++);
       std::ofstream out(data);
-      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) out << fmt::format("{:.10g} {:.10g}\n", s.x[i], s.y[i]);
+      for (std::size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+        out << fmt::format("{:.10g} {:.10g}\n", s.x[i], s.y[i]);
       if (s.x.empty()) out << "nan nan\n";
       out.close();
-      if (!out) throw InputError(fmt::format("--plot: cannot write a temporary data file in {}", echo(dir.path.string())));
-      plots += fmt::format("{}{} using 1:2 with {} lw {} title {}", plots.empty() ? "" : ", ", gnuplot_string(data.string()),
-                           s.style, s.width, gnuplot_string(s.title));
+      if (!out)
+        throw InputError(fmt::format("--plot: cannot write a temporary data file in {}", echo(dir.path.string())));
+      plots += fmt::format("{}{} using 1:2 with {} lw {} title {}", plots.empty() ? "" : ", ",
+                           gnuplot_string(data.string()), s.style, s.width, gnuplot_string(s.title));
     }
     if (plots.empty()) plots = "NaN notitle";
     script += "plot " + plots + "\n";

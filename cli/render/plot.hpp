@@ -23,7 +23,7 @@ struct Series {
 };
 
 struct Marker {
-  double at;           ///< x (vertical marker) or y (horizontal marker)
+  double at;  ///< x (vertical marker) or y (horizontal marker)
   std::string label;
 };
 

@@ -15,9 +15,9 @@
 namespace wncs_examples {
 
 struct MotorLogSpec {
-  double K = 4.159;          // paper eq. (1)
+  double K = 4.159;  // paper eq. (1)
   double a = 3.888;
-  double noise_sd = 1.0;     // rps, about 1 % of the speed at drive 100 (K/a * 100 = 107 rps)
+  double noise_sd = 1.0;  // rps, about 1 % of the speed at drive 100 (K/a * 100 = 107 rps)
   std::uint64_t seed = 20240611;
   int ticks_per_sample = 200;  // 200 x 0.1 ms = 0.02 s nominal step
   int jitter_ticks = 30;       // +-3 ms jitter (Bluetooth / scheduler), uniform
@@ -25,7 +25,9 @@ struct MotorLogSpec {
 
 inline std::string motor_log_csv(const MotorLogSpec& s = {}) {
   // Drive levels (PWM 0..255) and how long each is held [s].
-  struct Level { double u, hold; };
+  struct Level {
+    double u, hold;
+  };
   const Level levels[] = {{0, 0.5}, {100, 2.5}, {180, 2.0}, {60, 2.0}, {255, 2.0}, {0, 1.0}};
   std::mt19937_64 rng(s.seed);
   auto uniform = [&] { return static_cast<double>(rng() >> 11) * 0x1.0p-53; };  // [0, 1)

@@ -12,9 +12,17 @@ int main(int argc, char** argv) {
   if (argc != 2) return 2;
   fwtest::AvrSim sim(argv[1]);
   sim.run_until(16000000ull);  // stops by itself long before
-  const char* names[] = {"(empty block)", "float a * b", "float a + b", "float a / b", "float min(a, b)",
-                         "(float) int32", "int16 * int16 -> int32", "int32 * int32 -> int32",
-                         "int32 * int32 -> int64", "(int32 * int32 -> int64) >> 32", "int32 / int32"};
+  const char* names[] = {"(empty block)",
+                         "float a * b",
+                         "float a + b",
+                         "float a / b",
+                         "float min(a, b)",
+                         "(float) int32",
+                         "int16 * int16 -> int32",
+                         "int32 * int32 -> int32",
+                         "int32 * int32 -> int64",
+                         "(int32 * int32 -> int64) >> 32",
+                         "int32 / int32"};
   constexpr int kOps = 11;
   std::vector<std::vector<double>> c(kOps);
   for (std::size_t i = 1; i < sim.markers.size(); ++i) {

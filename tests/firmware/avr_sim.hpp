@@ -5,7 +5,7 @@
 
 namespace fwtest {
 using wncs::firmware::detail::AvrSim;
-using wncs::firmware::detail::Marker;
 using wncs::firmware::detail::kGPIOR0;
 using wncs::firmware::detail::kOCR2A;
+using wncs::firmware::detail::Marker;
 }  // namespace fwtest

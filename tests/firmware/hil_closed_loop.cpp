@@ -11,9 +11,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "wncs/firmware/hil.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/sim/loop.hpp"
 
 using namespace wncs;
@@ -39,11 +39,13 @@ int main(int argc, char** argv) {
 
   auto host = codegen::hil::run_host(sys, cc, lo);
   auto avr = codegen::hil::run_avr(argv[1], sys, lo);
-  std::printf("predictor %s, network %s, %.1f s, seed %llu: speed frames %llu (lost %llu, dropped %llu, duplicated %llu, corrupted %llu)\n",
-              sim::predictor_name(so.predictor).c_str(), sim::describe(lo.network).c_str(), lo.duration, static_cast<unsigned long long>(lo.seed),
-              static_cast<unsigned long long>(avr.speed_frames), static_cast<unsigned long long>(avr.lost_in_network),
-              static_cast<unsigned long long>(avr.dropped), static_cast<unsigned long long>(avr.duplicated),
-              static_cast<unsigned long long>(avr.corrupted));
+  std::printf(
+      "predictor %s, network %s, %.1f s, seed %llu: speed frames %llu (lost %llu, dropped %llu, duplicated %llu, "
+      "corrupted %llu)\n",
+      sim::predictor_name(so.predictor).c_str(), sim::describe(lo.network).c_str(), lo.duration,
+      static_cast<unsigned long long>(lo.seed), static_cast<unsigned long long>(avr.speed_frames),
+      static_cast<unsigned long long>(avr.lost_in_network), static_cast<unsigned long long>(avr.dropped),
+      static_cast<unsigned long long>(avr.duplicated), static_cast<unsigned long long>(avr.corrupted));
   if (!avr.firmware_error.empty()) {
     std::printf("FAIL: %s\n", avr.firmware_error.c_str());
     return 1;
@@ -57,13 +59,15 @@ int main(int argc, char** argv) {
     const auto& a = avr.steps[i];
     if (h.t_ms != a.t_ms || h.seq != a.seq) {
       if (timing_mismatches < 5)
-        std::printf("step %zu timing differs: host t=%u seq=%u | firmware t=%u seq=%u\n", i, h.t_ms, h.seq, a.t_ms, a.seq);
+        std::printf("step %zu timing differs: host t=%u seq=%u | firmware t=%u seq=%u\n", i, h.t_ms, h.seq, a.t_ms,
+                    a.seq);
       ++timing_mismatches;
     }
     if (h.drive != a.drive) {
       if (first_drive_diff < 0) {
         first_drive_diff = static_cast<long>(i);
-        std::printf("first drive difference at step %zu (t = %u ms): host %d, firmware %d\n", i, h.t_ms, h.drive, a.drive);
+        std::printf("first drive difference at step %zu (t = %u ms): host %d, firmware %d\n", i, h.t_ms, h.drive,
+                    a.drive);
       }
       max_diff = std::max(max_diff, std::abs(h.drive - a.drive));
       ++drive_mismatches;
@@ -77,15 +81,15 @@ int main(int argc, char** argv) {
   };
   double err_fw = tail_error(avr), err_host = tail_error(host);
   auto cyc = codegen::hil::stats(avr.feedback_cycles);
-  std::printf("steps: host %zu, firmware %zu; timing mismatches %ld; drives identical for the first %ld steps, "
-              "%ld differ afterwards (max %d counts); last-quarter mean |r - y|: firmware %.3f, host %.3f (r = %.1f); "
-              "feedback step cycles min/mean/max %.0f/%.0f/%.0f\n",
-              host.steps.size(), avr.steps.size(), timing_mismatches,
-              first_drive_diff < 0 ? static_cast<long>(n) : first_drive_diff, drive_mismatches, max_diff, err_fw, err_host,
-              avr.setpoint, cyc.min, cyc.mean, cyc.max);
+  std::printf(
+      "steps: host %zu, firmware %zu; timing mismatches %ld; drives identical for the first %ld steps, "
+      "%ld differ afterwards (max %d counts); last-quarter mean |r - y|: firmware %.3f, host %.3f (r = %.1f); "
+      "feedback step cycles min/mean/max %.0f/%.0f/%.0f\n",
+      host.steps.size(), avr.steps.size(), timing_mismatches,
+      first_drive_diff < 0 ? static_cast<long>(n) : first_drive_diff, drive_mismatches, max_diff, err_fw, err_host,
+      avr.setpoint, cyc.min, cyc.mean, cyc.max);
   bool ok = timing_mismatches == 0 && host.steps.size() == avr.steps.size() && host.steps.size() > 50 &&
-            drive_mismatches == 0 && err_fw < 0.1 * std::fabs(avr.setpoint) &&
-            err_host < 0.1 * std::fabs(avr.setpoint);
+            drive_mismatches == 0 && err_fw < 0.1 * std::fabs(avr.setpoint) && err_host < 0.1 * std::fabs(avr.setpoint);
   std::printf("%s\n", ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;
 }

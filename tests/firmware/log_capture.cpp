@@ -163,15 +163,18 @@ int main(int argc, char** argv) {
   const auto& fw = rec.firmware_tm();
   // The run may end between a tick's 'T' frame and its 'M' frame (still in the UART): one tick less.
   if (est_tm_ms.size() != fw.size() && est_tm_ms.size() != fw.size() + 1)
-    return fail("estimate gave " + std::to_string(est_tm_ms.size()) + " ticks, the firmware " + std::to_string(fw.size()));
+    return fail("estimate gave " + std::to_string(est_tm_ms.size()) + " ticks, the firmware " +
+                std::to_string(fw.size()));
   double worst = 0;
   long changes = 0;
   for (std::size_t i = 0; i < fw.size(); ++i) {
     worst = std::max(worst, std::abs(est_tm_ms[i] - fw[i].tm_s * 1e3));
     if (i > 0 && fw[i].tm_s != fw[i - 1].tm_s) ++changes;
   }
-  std::printf("estimate replays %zu ticks; largest |t_m(estimate) - t_m(firmware)| = %g ms; the firmware's t_m changed %ld times\n",
-              fw.size(), worst, changes);
+  std::printf(
+      "estimate replays %zu ticks; largest |t_m(estimate) - t_m(firmware)| = %g ms; the firmware's t_m changed %ld "
+      "times\n",
+      fw.size(), worst, changes);
   if (changes < 10) return fail("the firmware's t_m hardly changed: the comparison would show nothing");
   if (worst > 1e-3) return fail("t_m differs");  // integer us on the board vs ms printed by estimate
   std::printf("PASS\n");

@@ -7,8 +7,8 @@
 #include <filesystem>
 
 #include "wncs/codegen/codegen.hpp"
-#include "wncs/firmware/hil.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/sim/loop.hpp"
 
 using namespace wncs;
@@ -37,9 +37,10 @@ int main(int argc, char** argv) {
   auto fb = codegen::hil::stats(q.feedback_instructions);
   auto tk = codegen::hil::stats(q.tick_instructions);
   std::printf("predictor %s: ", fw.predictor.c_str());
-  std::printf("replayed %zu runtime calls: %ld drives compared, %ld differ; instructions per feedback step "
-              "min/mean/max %.0f/%.0f/%.0f, per tick %.0f/%.0f/%.0f\n",
-              host.events.size(), q.compared, q.mismatches, fb.min, fb.mean, fb.max, tk.min, tk.mean, tk.max);
+  std::printf(
+      "replayed %zu runtime calls: %ld drives compared, %ld differ; instructions per feedback step "
+      "min/mean/max %.0f/%.0f/%.0f, per tick %.0f/%.0f/%.0f\n",
+      host.events.size(), q.compared, q.mismatches, fb.min, fb.mean, fb.max, tk.min, tk.mean, tk.max);
   bool ok = q.compared > 50 && q.mismatches == 0;
   std::printf("%s\n", ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;

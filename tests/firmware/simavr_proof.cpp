@@ -20,7 +20,8 @@ int main(int argc, char** argv) {
   unsigned ocr = sim.reg(fwtest::kOCR2A);
   uint64_t step = 0;
   for (size_t i = 1; i < sim.markers.size(); ++i)
-    if (sim.markers[i].value == 2 && sim.markers[i - 1].value == 1) step = sim.markers[i].cycle - sim.markers[i - 1].cycle;
+    if (sim.markers[i].value == 2 && sim.markers[i - 1].value == 1)
+      step = sim.markers[i].cycle - sim.markers[i - 1].cycle;
   std::printf("echo=\"%s\" OCR2A=0x%02X stopped=%d cycles=%llu last_echo_cycles=%llu\n", echo.c_str(), ocr,
               !still_running, static_cast<unsigned long long>(sim.cycle()), static_cast<unsigned long long>(step));
   bool ok = echo == "bcd" && ocr == 0x5A && !still_running && step > 0;

@@ -44,13 +44,76 @@ std::string slurp(const fs::path& p) {
 }
 
 /// Tokens that reach interesting branches of the parsers.
-const std::vector<std::string> kTokens{
-    "=", "[", "]", "[[", "]]", "\"", "'", ",", ":", "#", "\n", "\r\n", "\t", " ", ".", "-", "+", "e", "E", "1e308",
-    "-1e308", "1e-320", "nan", "inf", "-inf", "0x1p3", "0", "-0", "1e39", "1e-50", "99999999999999999999", "ms", "us",
-    "s", "20ms", "true", "false", "[plant]", "[sampling]", "[controller]", "[sim]", "[dde]", "[approx.series.x]",
-    "[network]", "[codegen]", "[sysid]", "num", "den", "T", "kp", "dead_time", "delay", "uniform:", "constant:",
-    "bursty:", "trace:", "t,u,y", "t,event,seq", "send", "recv", "\xff", "\xc3\xa9", std::string(1, '\0'), "`", "$(",
-    "system(\"x\")", "\\", "\\u0000", "\"\"\"", "'''"};
+const std::vector<std::string> kTokens{"=",
+                                       "[",
+                                       "]",
+                                       "[[",
+                                       "]]",
+                                       "\"",
+                                       "'",
+                                       ",",
+                                       ":",
+                                       "#",
+                                       "\n",
+                                       "\r\n",
+                                       "\t",
+                                       " ",
+                                       ".",
+                                       "-",
+                                       "+",
+                                       "e",
+                                       "E",
+                                       "1e308",
+                                       "-1e308",
+                                       "1e-320",
+                                       "nan",
+                                       "inf",
+                                       "-inf",
+                                       "0x1p3",
+                                       "0",
+                                       "-0",
+                                       "1e39",
+                                       "1e-50",
+                                       "99999999999999999999",
+                                       "ms",
+                                       "us",
+                                       "s",
+                                       "20ms",
+                                       "true",
+                                       "false",
+                                       "[plant]",
+                                       "[sampling]",
+                                       "[controller]",
+                                       "[sim]",
+                                       "[dde]",
+                                       "[approx.series.x]",
+                                       "[network]",
+                                       "[codegen]",
+                                       "[sysid]",
+                                       "num",
+                                       "den",
+                                       "T",
+                                       "kp",
+                                       "dead_time",
+                                       "delay",
+                                       "uniform:",
+                                       "constant:",
+                                       "bursty:",
+                                       "trace:",
+                                       "t,u,y",
+                                       "t,event,seq",
+                                       "send",
+                                       "recv",
+                                       "\xff",
+                                       "\xc3\xa9",
+                                       std::string(1, '\0'),
+                                       "`",
+                                       "$(",
+                                       "system(\"x\")",
+                                       "\\",
+                                       "\\u0000",
+                                       "\"\"\"",
+                                       "'''"};
 
 std::string mutate(std::string s, std::mt19937_64& rng) {
   auto pick = [&](std::size_t n) { return n == 0 ? 0 : static_cast<std::size_t>(rng() % n); };
@@ -77,7 +140,9 @@ std::string mutate(std::string s, std::mt19937_64& rng) {
         for (std::size_t i = at; i < s.size(); ++i)
           if (std::isdigit(static_cast<unsigned char>(s[i]))) {
             std::size_t j = i;
-            while (j < s.size() && (std::isdigit(static_cast<unsigned char>(s[j])) || s[j] == '.' || s[j] == 'e' || s[j] == '-')) ++j;
+            while (j < s.size() &&
+                   (std::isdigit(static_cast<unsigned char>(s[j])) || s[j] == '.' || s[j] == 'e' || s[j] == '-'))
+              ++j;
             s.replace(i, j - i, kTokens[18 + pick(12)]);
             break;
           }
@@ -159,10 +224,14 @@ int main(int argc, char** argv) {
   unsigned long long seed = 1;
   for (int i = 1; i + 1 < argc; i += 2) {
     const std::string k = argv[i], v = argv[i + 1];
-    if (k == "--target") which = v;
-    else if (k == "--seconds") seconds = std::atof(v.c_str());
-    else if (k == "--seed") seed = std::strtoull(v.c_str(), nullptr, 10);
-    else if (k == "--corpus") corpus = v;
+    if (k == "--target")
+      which = v;
+    else if (k == "--seconds")
+      seconds = std::atof(v.c_str());
+    else if (k == "--seed")
+      seed = std::strtoull(v.c_str(), nullptr, 10);
+    else if (k == "--corpus")
+      corpus = v;
     else {
       std::cerr << "usage: wncs_fuzz --target toml|csv|events|trace|delay|all --seconds N [--seed S] [--corpus DIR]\n";
       return 2;
@@ -176,17 +245,28 @@ int main(int argc, char** argv) {
   for (const auto& e : fs::directory_iterator(corpus)) {
     const std::string name = e.path().filename().string();
     const std::string text = slurp(e.path());
-    if (e.path().extension() == ".toml") toml.push_back(text);
-    else if (name.find("trace") != std::string::npos && name != "table1-trace.csv") trace.push_back(text);
-    else if (name == "table1-trace.csv") events.push_back(text);
-    else if (e.path().extension() == ".csv") csv.push_back(text);
+    if (e.path().extension() == ".toml")
+      toml.push_back(text);
+    else if (name.find("trace") != std::string::npos && name != "table1-trace.csv")
+      trace.push_back(text);
+    else if (name == "table1-trace.csv")
+      events.push_back(text);
+    else if (e.path().extension() == ".csv")
+      csv.push_back(text);
   }
-  toml.push_back("[approx.series.mine]\nnum = [1.0, -0.5]\nden = [1.0, 0.5]\n[sim]\nseries = \"mine\"\ndelay = \"uniform:30ms:130ms\"\n");
+  toml.push_back(
+      "[approx.series.mine]\nnum = [1.0, -0.5]\nden = [1.0, 0.5]\n[sim]\nseries = \"mine\"\ndelay = "
+      "\"uniform:30ms:130ms\"\n");
   csv.push_back("# comment\nt,u,y\n0,1,0\n0.02,1,0.1\n0.04,1,0.2\n");
   events.push_back("t,event,seq\n0,send,0\n35,recv,0\n20,send,1\n");
   trace.push_back("forward,backward\n0.01,0.02\n0.015,0.03\n");
-  std::vector<std::string> delays{"uniform:0.03:0.13", "constant:0.2", "bursty:0.03:0.13:0.6", "uniform:30ms:130ms",
-                                  "constant:500us", "0.02s", "20ms"};
+  std::vector<std::string> delays{"uniform:0.03:0.13",
+                                  "constant:0.2",
+                                  "bursty:0.03:0.13:0.6",
+                                  "uniform:30ms:130ms",
+                                  "constant:500us",
+                                  "0.02s",
+                                  "20ms"};
   std::vector<Target> targets{{"toml", toml_target, toml},
                               {"csv", csv_target, csv},
                               {"events", events_target, events},
@@ -207,7 +287,8 @@ int main(int argc, char** argv) {
       continue;
     }
     std::mt19937_64 rng(seed);
-    const auto stop = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds / static_cast<double>(active));
+    const auto stop =
+        std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds / static_cast<double>(active));
     long runs = 0, rejected = 0;
     std::string input;
     while (std::chrono::steady_clock::now() < stop) {

@@ -13,7 +13,7 @@ namespace wncs::approx {
 
 const std::vector<PaperRow>& table3() {
   static const std::vector<PaperRow> t{
-      {"pade", 0.0057, 0.0345, 0.1437, 0.0592},   {"marshall", 43.989, 41.139, 41.880, 41.321},
+      {"pade", 0.0057, 0.0345, 0.1437, 0.0592},    {"marshall", 43.989, 41.139, 41.880, 41.321},
       {"product", 0.0054, 0.0321, 0.1339, 0.0552}, {"laguerre", 0.0068, 0.0406, 0.169, 0.0696},
       {"paynter", 0.0058, 0.0347, 0.1447, 0.0596}, {"dfr", 0.0053, 0.0319, 0.1331, 0.0548},
   };
@@ -38,11 +38,13 @@ std::optional<double> paper_average(std::string_view name) {
 
 namespace {
 // Ranks 1..n by key ascending; rows without a key rank after all rows with one (then by `second`).
-std::vector<int> ranks(const std::vector<std::optional<double>>& key, const std::vector<std::optional<double>>& second) {
+std::vector<int> ranks(const std::vector<std::optional<double>>& key,
+                       const std::vector<std::optional<double>>& second) {
   std::vector<std::size_t> idx(key.size());
   std::iota(idx.begin(), idx.end(), 0);
   auto k = [&](std::size_t i) {
-    return std::make_tuple(!key[i].has_value(), key[i].value_or(0.0), !second[i].has_value(), second[i].value_or(0.0), i);
+    return std::make_tuple(!key[i].has_value(), key[i].value_or(0.0), !second[i].has_value(), second[i].value_or(0.0),
+                           i);
   };
   std::stable_sort(idx.begin(), idx.end(), [&](std::size_t a, std::size_t b) { return k(a) < k(b); });
   std::vector<int> r(key.size());
@@ -56,7 +58,8 @@ CompareResult compare(const CompareOptions& opt, const Config* cfg) {
   for (double t : opt.taus)
     if (!std::isfinite(t) || t < 0) throw InputError(fmt::format("tau must be a finite delay >= 0 s, got {}", t));
   for (double t : opt.average_taus)
-    if (!std::isfinite(t) || t < 0) throw InputError(fmt::format("the average's tau must be a finite delay >= 0 s, got {}", t));
+    if (!std::isfinite(t) || t < 0)
+      throw InputError(fmt::format("the average's tau must be a finite delay >= 0 s, got {}", t));
   CompareResult res;
   res.taus = opt.taus;
   res.average_taus = opt.average_taus.empty() ? opt.taus : opt.average_taus;
@@ -86,13 +89,17 @@ CompareResult compare(const CompareOptions& opt, const Config* cfg) {
         sum_finite += *r.value;
       } else {
         all = false;
-        if (r.finite_value) sum_finite += *r.finite_value;
-        else all_finite = false;
+        if (r.finite_value)
+          sum_finite += *r.finite_value;
+        else
+          all_finite = false;
       }
     }
     const double n = static_cast<double>(res.average_taus.size());
-    if (all) row.average = sum / n;
-    else if (all_finite) row.average_finite = sum_finite / n;
+    if (all)
+      row.average = sum / n;
+    else if (all_finite)
+      row.average_finite = sum_finite / n;
     if (row.approximant.id != SeriesId::user) row.paper_average = paper_average(row.approximant.name);
     res.rows.push_back(std::move(row));
   }

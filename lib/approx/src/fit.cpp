@@ -19,11 +19,13 @@ namespace {
 constexpr double kPenalty = 1e3;  // ISE of an unstable candidate (every stable series has ISE < 1 at tau = 1)
 
 void check(const FitOptions& o) {
-  if (o.n < 1 || o.n > 6) throw InputError(fmt::format("fit order n (denominator degree) must be in [1, 6], got {}", o.n));
+  if (o.n < 1 || o.n > 6)
+    throw InputError(fmt::format("fit order n (denominator degree) must be in [1, 6], got {}", o.n));
   if (!o.all_pass && (o.m < 0 || o.m > o.n))
     throw InputError(fmt::format("fit order m (numerator degree) must be in [0, n] = [0, {}], got {}", o.n, o.m));
   if (!(o.xtol_rel > 0)) throw InputError(fmt::format("fit xtol_rel must be > 0, got {}", o.xtol_rel));
-  if (o.max_evaluations < 100) throw InputError(fmt::format("fit max_evaluations must be >= 100, got {}", o.max_evaluations));
+  if (o.max_evaluations < 100)
+    throw InputError(fmt::format("fit max_evaluations must be >= 100, got {}", o.max_evaluations));
 }
 
 struct Form {

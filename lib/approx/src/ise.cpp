@@ -24,7 +24,9 @@ Mat to_mat(const StateSpace& ss) {
     for (int j = 0; j < ss.n; ++j) A(i, j) = ss.A[static_cast<std::size_t>(i * ss.n + j)];
   return A;
 }
-Vec to_vec(const std::vector<double>& v) { return Eigen::Map<const Vec>(v.data(), static_cast<Eigen::Index>(v.size())); }
+Vec to_vec(const std::vector<double>& v) {
+  return Eigen::Map<const Vec>(v.data(), static_cast<Eigen::Index>(v.size()));
+}
 
 // The step-driven system as an autonomous one: z = [x; u], u = 1, z' = F z, z(0) = [0; 1].
 Mat augmented(const Mat& A, const Vec& B) {
@@ -67,8 +69,7 @@ VanLoan van_loan(const Mat& F, const Mat& Q, double L) {
 }
 
 void check_tau(double tau) {
-  if (!std::isfinite(tau) || tau < 0)
-    throw InputError(fmt::format("tau must be a finite delay >= 0 s, got {}", tau));
+  if (!std::isfinite(tau) || tau < 0) throw InputError(fmt::format("tau must be a finite delay >= 0 s, got {}", tau));
 }
 
 // The longest span ||F||_1 h integrated by doubling: each of the k = log2(2 ||F|| h) squarings of
@@ -80,7 +81,8 @@ void check_options(const IseOptions& opt) {
     throw InputError(fmt::format("the ISE horizon must be > 0 s (or inf), got {}", *opt.horizon));
   if (opt.horizon && std::isnan(*opt.horizon)) throw InputError("the ISE horizon must be > 0 s (or inf), got nan");
   if (!(opt.fallback_horizon > 0) || !std::isfinite(opt.fallback_horizon))
-    throw InputError(fmt::format("the fallback ISE horizon must be a finite number > 0 s, got {}", opt.fallback_horizon));
+    throw InputError(
+        fmt::format("the fallback ISE horizon must be a finite number > 0 s, got {}", opt.fallback_horizon));
 }
 
 std::string pole_list(const std::vector<std::complex<double>>& p, double tol) {
@@ -151,21 +153,25 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
     }
     const double span = F.cwiseAbs().colwise().sum().maxCoeff() * std::max(tau, r.horizon - tau);
     if (!(span <= kMaxSpan)) {
-      r.reason = fmt::format("the ISE over [0, {} s] cannot be computed exactly: the horizon is too long for this "
-                             "series (use --horizon inf, or a horizon below {:.3g} s)",
-                             r.horizon, kMaxSpan / F.cwiseAbs().colwise().sum().maxCoeff());
+      r.reason = fmt::format(
+          "the ISE over [0, {} s] cannot be computed exactly: the horizon is too long for this "
+          "series (use --horizon inf, or a horizon below {:.3g} s)",
+          r.horizon, kMaxSpan / F.cwiseAbs().colwise().sum().maxCoeff());
       return r;
     }
     const double v = finite(r.horizon, &r.head);
-    if (std::isfinite(v)) r.value = v;
-    else r.reason = fmt::format("the ISE over [0, {} s] overflows (an unstable series over a long horizon)", r.horizon);
+    if (std::isfinite(v))
+      r.value = v;
+    else
+      r.reason = fmt::format("the ISE over [0, {} s] overflows (an unstable series over a long horizon)", r.horizon);
     return r;
   }
   if (r.stability != Stability::stable) {
     r.reason = r.stability == Stability::marginal
-                   ? fmt::format("marginally stable: poles on the imaginary axis (s = {}), the step error "
-                                 "oscillates forever and its integral grows without bound",
-                                 pole_list(poles, kAxisTol))
+                   ? fmt::format(
+                         "marginally stable: poles on the imaginary axis (s = {}), the step error "
+                         "oscillates forever and its integral grows without bound",
+                         pole_list(poles, kAxisTol))
                    : "unstable: a pole in the right half-plane, the step error grows without bound";
     r.finite_horizon = opt.fallback_horizon;
     const double v = finite(opt.fallback_horizon, &r.head);
@@ -180,7 +186,8 @@ IseResult ise_ss(const StateSpace& ss, const std::vector<std::complex<double>>& 
   const Vec xss = n > 0 ? Vec(-luA.solve(B)) : Vec();
   const double dc = ss.D + (n > 0 ? C.dot(xss) : 0.0);
   if (std::abs(dc - 1.0) > 1e-9) {
-    r.reason = fmt::format("DC gain {} != 1: the step error tends to {} and its integral grows without bound", dc, dc - 1.0);
+    r.reason =
+        fmt::format("DC gain {} != 1: the step error tends to {} and its integral grows without bound", dc, dc - 1.0);
     r.finite_horizon = opt.fallback_horizon;
     const double v = finite(opt.fallback_horizon, nullptr);
     if (std::isfinite(v)) r.finite_value = v;
@@ -330,7 +337,8 @@ double arg_poly(const Poly& p, const std::vector<std::complex<double>>& roots, d
 
 FrequencyError frequency_error(const Approximant& a, const std::vector<double>& wtau) {
   for (double x : wtau)
-    if (!std::isfinite(x) || x < 0) throw InputError(fmt::format("frequencies w tau must be finite and >= 0, got {}", x));
+    if (!std::isfinite(x) || x < 0)
+      throw InputError(fmt::format("frequencies w tau must be finite and >= 0, got {}", x));
   const auto zn = a.num.roots(), zd = a.den.roots();
   const double dc_arg = a.num(0.0) / a.den(0.0) < 0 ? std::numbers::pi : 0.0;
   const double offset = arg_poly(a.num, zn, 0.0) - arg_poly(a.den, zd, 0.0) - dc_arg;
@@ -357,8 +365,10 @@ std::optional<double> phase_bandwidth(const Approximant& a, double tol_rad) {
     if (err(hi) >= tol_rad) {
       for (int k = 0; k < 200 && hi - lo > 1e-12; ++k) {
         const double mid = 0.5 * (lo + hi);
-        if (err(mid) >= tol_rad) hi = mid;
-        else lo = mid;
+        if (err(mid) >= tol_rad)
+          hi = mid;
+        else
+          lo = mid;
       }
       return hi;
     }

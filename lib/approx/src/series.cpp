@@ -96,14 +96,17 @@ Approximant series_by_name(std::string_view name, const Config* cfg) {
     Approximant a{s, SeriesId::user, Poly(*num), Poly(*den)};
     if (a.den.is_zero()) cfg->fail(base + ".den", "must not be zero");
     if (a.den(0.0) == 0.0) cfg->fail(base + ".den", "must have a non-zero constant term (den(0) != 0)");
-    if (a.num.degree() > a.den.degree()) cfg->fail(base + ".num", "must not have a higher degree than den (a proper approximant)");
+    if (a.num.degree() > a.den.degree())
+      cfg->fail(base + ".num", "must not have a higher degree than den (a proper approximant)");
     if (std::abs(a.num(0.0) / a.den(0.0) - 1.0) > 1e-9)
-      cfg->fail(base + ".num", fmt::format("must give unit DC gain (num[0] == den[0]), got {} / {}", a.num(0.0), a.den(0.0)));
+      cfg->fail(base + ".num",
+                fmt::format("must give unit DC gain (num[0] == den[0]), got {} / {}", a.num(0.0), a.den(0.0)));
     return a;
   }
   std::string list;
   for (const auto& n : series_names(cfg)) list += (list.empty() ? "" : ", ") + n;
-  throw InputError(fmt::format("unknown delay series '{}'; known: {}, pade(m,n), ise2, ise(m,n), ise_allpass(n)", echo(s), list));
+  throw InputError(
+      fmt::format("unknown delay series '{}'; known: {}, pade(m,n), ise2, ise(m,n), ise_allpass(n)", echo(s), list));
 }
 
 }  // namespace wncs::approx

@@ -14,14 +14,14 @@ std::uint8_t crc8(std::span<const std::uint8_t> bytes) {
 std::array<std::uint8_t, kFrameLen> encode(const Frame& f) {
   const auto v = static_cast<std::uint16_t>(f.value);
   std::array<std::uint8_t, kFrameLen> w{kSync,
-                                         f.type,
-                                         static_cast<std::uint8_t>(f.seq & 0xFFu),
-                                         static_cast<std::uint8_t>(f.seq >> 8),
-                                         static_cast<std::uint8_t>(f.ack & 0xFFu),
-                                         static_cast<std::uint8_t>(f.ack >> 8),
-                                         static_cast<std::uint8_t>(v & 0xFFu),
-                                         static_cast<std::uint8_t>(v >> 8),
-                                         0};
+                                        f.type,
+                                        static_cast<std::uint8_t>(f.seq & 0xFFu),
+                                        static_cast<std::uint8_t>(f.seq >> 8),
+                                        static_cast<std::uint8_t>(f.ack & 0xFFu),
+                                        static_cast<std::uint8_t>(f.ack >> 8),
+                                        static_cast<std::uint8_t>(v & 0xFFu),
+                                        static_cast<std::uint8_t>(v >> 8),
+                                        0};
   w[8] = crc8(std::span(w).subspan(1, kFrameLen - 2));
   return w;
 }

@@ -9,7 +9,8 @@
 namespace wncs::capture {
 
 Recorder::Recorder(LogOptions opt) : opt_(opt) {
-  if (!(opt_.T > 0 && std::isfinite(opt_.T))) throw InputError(fmt::format("sampling period T must be > 0 s, got {}", opt_.T));
+  if (!(opt_.T > 0 && std::isfinite(opt_.T)))
+    throw InputError(fmt::format("sampling period T must be > 0 s, got {}", opt_.T));
   if (!(opt_.speed_scale > 0 && std::isfinite(opt_.speed_scale)))
     throw InputError(fmt::format("speed_scale must be > 0, got {}", opt_.speed_scale));
 }
@@ -19,7 +20,10 @@ void Recorder::add(double t_host, const Frame& f) {
     const double t_ms = log_value(f);
     const long seq = f.seq == kNoAck ? -1 : static_cast<long>(f.seq);
     if (f.type == kLogTick) last_fw_tick_ms_ = t_ms;
-    fw_events_.push_back({t_ms, f.type == kLogTick ? "tick" : f.type == kLogRecv ? "recv" : "send",
+    fw_events_.push_back({t_ms,
+                          f.type == kLogTick   ? "tick"
+                          : f.type == kLogRecv ? "recv"
+                                               : "send",
                           f.type == kLogTick ? -1 : seq});
     return;
   }

@@ -9,10 +9,10 @@
 #include <filesystem>
 #include <stdexcept>
 
-#include "wncs/core/text.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
@@ -58,7 +58,8 @@ std::string replace_all(std::string s, std::string_view from, std::string_view t
 std::string float_lit(float v) {
   // Backstop: "inf.0f" does not compile and a flushed-to-zero gain is refused at init (issue 12).
   if (!std::isfinite(v) || (v != 0.0f && std::fabs(v) < FLT_MIN))
-    throw InputError(fmt::format("a firmware constant ({:.6g}) is not a finite, normal binary32 float", static_cast<double>(v)));
+    throw InputError(
+        fmt::format("a firmware constant ({:.6g}) is not a finite, normal binary32 float", static_cast<double>(v)));
   std::string s = fmt::format("{:.9g}", static_cast<double>(v));
   if (s.find_first_of(".e") == std::string::npos) s += ".0";
   return s + "f";
@@ -90,8 +91,8 @@ struct ControllerPart {
   std::string init;  // the WNCS_CTRL_CONFIG_INIT macro and its comments
   CoefficientCheck check;
   std::string series, predictor;
-  int n_coeffs = 1, n_pow = 1;  // the table's sizes (WNCS_RT_MAX_COEFFS / _TAU_POWERS of the firmware)
-  int line = 1;                 // WNCS_RT_DSP_LINE: the DSP's delay line, 1 (unused) for the others
+  int n_coeffs = 1, n_pow = 1;                // the table's sizes (WNCS_RT_MAX_COEFFS / _TAU_POWERS of the firmware)
+  int line = 1;                               // WNCS_RT_DSP_LINE: the DSP's delay line, 1 (unused) for the others
   wncs_predictor_kind kind = WNCS_PRED_NONE;  // WNCS_RT_ONLY_PREDICTOR
 };
 
@@ -119,9 +120,10 @@ ControllerPart controller_part(const design::Design& d) {
   }
   if (setup.model) {
     const auto& zoh = *setup.model;
-    comments += fmt::format(" * Digital Smith predictor G_sp(z) = G_zoh(z) (1 - z^-d), d = round(t_m / T){}; the plant\n"
-                            " * model G_zoh(z) is the ZOH discretisation of [plant] at T = {} s (tau-free, n_pow = 1):\n",
-                            so.fractional ? " or linearly interpolated (fractional)" : "", sys.T);
+    comments += fmt::format(
+        " * Digital Smith predictor G_sp(z) = G_zoh(z) (1 - z^-d), d = round(t_m / T){}; the plant\n"
+        " * model G_zoh(z) is the ZOH discretisation of [plant] at T = {} s (tau-free, n_pow = 1):\n",
+        so.fractional ? " or linearly interpolated (fractional)" : "", sys.T);
     for (std::size_t k = 0; k < zoh.num.size(); ++k) comments += fmt::format(" *   num z^-{}: {:.9g}\n", k, zoh.num[k]);
     for (std::size_t k = 0; k < zoh.den.size(); ++k) comments += fmt::format(" *   den z^-{}: {:.9g}\n", k, zoh.den[k]);
     out.line = wncs_dsp_line_size(&setup.config);
@@ -129,9 +131,10 @@ ControllerPart controller_part(const design::Design& d) {
   }
   const wncs_ctrl_config& rc = setup.config;
   if (rc.drive_min < -32768.0f || rc.drive_max > 32767.0f)
-    throw InputError(fmt::format("controller drive range [{}, {}] must lie within int16 [-32768, 32767] "
-                                 "(the drive frame carries it as int16){}",
-                                 sys.pi.drive_min, sys.pi.drive_max, d.origin.at("controller.drive_max")));
+    throw InputError(
+        fmt::format("controller drive range [{}, {}] must lie within int16 [-32768, 32767] "
+                    "(the drive frame carries it as int16){}",
+                    sys.pi.drive_min, sys.pi.drive_max, d.origin.at("controller.drive_max")));
 
   // Evidence: the runtime's float evaluation against the exact double one on a t_m grid.
   out.check = runtime::check_float_table(setup, so);
@@ -143,7 +146,8 @@ ControllerPart controller_part(const design::Design& d) {
                    so.tm_fixed);
   s += comments + " */\n";
   s += "#define WNCS_CTRL_CONFIG_INIT \\\n  { \\\n";
-  s += fmt::format("    .kp = {}, .ki = {}, .i_thres = {}, \\\n", float_lit(rc.kp), float_lit(rc.ki), float_lit(rc.i_thres));
+  s += fmt::format("    .kp = {}, .ki = {}, .i_thres = {}, \\\n", float_lit(rc.kp), float_lit(rc.ki),
+                   float_lit(rc.i_thres));
   s += fmt::format("    .drive_min = {}, .drive_max = {}, .setpoint = {}, \\\n", float_lit(rc.drive_min),
                    float_lit(rc.drive_max), float_lit(rc.setpoint));
   const char* kind = rc.predictor == WNCS_PRED_DSP   ? "WNCS_PRED_DSP"
@@ -157,7 +161,7 @@ ControllerPart controller_part(const design::Design& d) {
                    rc.est.tm_initial_us, rc.est.tm_cap_us);
   s += fmt::format("    .table = {{ .n_num = {}u, .n_den = {}u, .n_pow = {}u, \\\n", rc.table.n_num, rc.table.n_den,
                    rc.table.n_pow);
-  auto rows = [&](const char* field, const float (*m)[WNCS_RT_MAX_TAU_POWERS], int n) {
+  auto rows = [&](const char* field, const float(*m)[WNCS_RT_MAX_TAU_POWERS], int n) {
     std::string r = fmt::format("      .{} = {{ \\\n", field);
     for (int k = 0; k < n; ++k) {
       r += "        { ";
@@ -208,12 +212,17 @@ FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
     cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
                                          "rates the UNO's UART reaches within 2.1 %), got {}",
                                          base.baud));
-  base.encoder_lines = static_cast<int>(cfg.integer("codegen.encoder_lines", base.encoder_lines, Range::closed(1, 1000)));
+  base.encoder_lines =
+      static_cast<int>(cfg.integer("codegen.encoder_lines", base.encoder_lines, Range::closed(1, 1000)));
   base.speed_scale = cfg.number("codegen.speed_scale", base.speed_scale, Range{0.0, 1e4, true, false});
-  base.relay_seed = static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
+  base.relay_seed =
+      static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
   if (auto s = cfg.string_opt("codegen.series")) base.series = *s;
   if (auto s = cfg.string_opt("codegen.name")) {
-    if (!valid_name(*s)) cfg.fail("codegen.name", fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(*s)));
+    if (!valid_name(*s))
+      cfg.fail(
+          "codegen.name",
+          fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(*s)));
     base.name = *s;
   }
   return base;
@@ -226,7 +235,8 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   fw.node = opt.node;
   fw.name = opt.name.empty() ? fmt::format("wncs_{}", node_name(opt.node)) : opt.name;
   if (!valid_name(fw.name))
-    throw InputError(fmt::format("--name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(fw.name)));
+    throw InputError(
+        fmt::format("--name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(fw.name)));
   if (!std::isfinite(opt.speed_scale) || opt.speed_scale <= 0 || opt.speed_scale > 1e4)
     throw InputError(fmt::format("speed_scale must be in (0, 1e4], got {}", opt.speed_scale));
   if (std::find(kBauds.begin(), kBauds.end(), opt.baud) == kBauds.end())
@@ -238,15 +248,18 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   const System& sys = d.system;
   double t_ms = sys.T * 1000.0;
   if (std::fabs(t_ms - std::round(t_ms)) > 1e-9 * std::max(1.0, t_ms) || std::round(t_ms) < 1 || t_ms > 60000)
-    throw InputError(fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
-                                 "1 ms clock, got {}{}",
-                                 sys.T, d.origin.at("sampling.T")));
+    throw InputError(
+        fmt::format("sampling.T must be a whole number of milliseconds in [0.001, 60] s for the boards' "
+                    "1 ms clock, got {}{}",
+                    sys.T, d.origin.at("sampling.T")));
   design::validate_binary32(d);  // the same float check simulate runs (the boards compute in float)
 
   std::string source = std::filesystem::path(d.origin.source).filename().string();
   std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
-  if (opt.node == Node::controller && d.predictor.kind == design::PredictorKind::dsp) command += " --predictor dsp";
-  else if (opt.node == Node::controller) command += fmt::format(" --series {}", d.predictor.series_name);
+  if (opt.node == Node::controller && d.predictor.kind == design::PredictorKind::dsp)
+    command += " --predictor dsp";
+  else if (opt.node == Node::controller)
+    command += fmt::format(" --series {}", d.predictor.series_name);
   if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
 
   // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
@@ -254,7 +267,10 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   const design::NetworkOptions& net = d.network;
   switch (net.model) {
     case design::DelayModel::constant: d_lo = d_hi = net.rtt_min / 2; break;
-    case design::DelayModel::uniform: d_lo = net.rtt_min / 2; d_hi = net.rtt_max / 2; break;
+    case design::DelayModel::uniform:
+      d_lo = net.rtt_min / 2;
+      d_hi = net.rtt_max / 2;
+      break;
     default:
       if (opt.node == Node::relay)
         throw InputError(fmt::format("the relay node emulates constant or uniform delays; [sim] delay is '{}'{}",
@@ -271,7 +287,8 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   h += fmt::format("#define WNCS_TARGET_UNO {}\n#define WNCS_TARGET_DUE {}\n", opt.target == Target::uno ? 1 : 0,
                    opt.target == Target::due ? 1 : 0);
   h += fmt::format("#define WNCS_NODE_CONTROLLER {}\n#define WNCS_NODE_PLANT {}\n#define WNCS_NODE_RELAY {}\n\n",
-                   opt.node == Node::controller ? 1 : 0, opt.node == Node::plant ? 1 : 0, opt.node == Node::relay ? 1 : 0);
+                   opt.node == Node::controller ? 1 : 0, opt.node == Node::plant ? 1 : 0,
+                   opt.node == Node::relay ? 1 : 0);
   h += fmt::format("#define WNCS_BAUD {}UL          /* HC-05 UART, 8N1 (docs/protocol.md) */\n", opt.baud);
   h += fmt::format("#define WNCS_T_MS {}u            /* sampling period T = {} s ([sampling] T) */\n",
                    std::lround(t_ms), sys.T);
@@ -280,29 +297,36 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   h += fmt::format("#define WNCS_ENCODER_LINES {}u   /* encoder slots per revolution */\n", opt.encoder_lines);
   h += fmt::format("#define WNCS_SPEED_SCALE {}  /* speed on the wire = round(speed * scale), int16 */\n",
                    float_lit(static_cast<float>(opt.speed_scale)));
-  h += fmt::format("#define WNCS_SPEED_INV_SCALE {}  /* 1 / WNCS_SPEED_SCALE: the controller multiplies (a division costs ~500 AVR cycles) */\n",
-                   float_lit(static_cast<float>(1.0 / opt.speed_scale)));
+  h += fmt::format(
+      "#define WNCS_SPEED_INV_SCALE {}  /* 1 / WNCS_SPEED_SCALE: the controller multiplies (a division costs ~500 AVR "
+      "cycles) */\n",
+      float_lit(static_cast<float>(1.0 / opt.speed_scale)));
   h += fmt::format("#define WNCS_RELAY_DELAY_MIN_MS {}u /* relay: per-frame delay, uniform ([sim] delay {}) */\n",
                    fw.relay_delay_min_ms, design::describe(net));
   h += fmt::format("#define WNCS_RELAY_DELAY_MAX_MS {}u\n", fw.relay_delay_max_ms);
-  h += fmt::format("#define WNCS_RELAY_LOSS_PER_65536 {}u /* relay: per-frame loss probability * 65536 ([sim] loss) */\n",
-                   std::lround(std::clamp(net.loss, 0.0, 1.0) * 65535.0));
+  h += fmt::format(
+      "#define WNCS_RELAY_LOSS_PER_65536 {}u /* relay: per-frame loss probability * 65536 ([sim] loss) */\n",
+      std::lround(std::clamp(net.loss, 0.0, 1.0) * 65535.0));
   h += fmt::format("#define WNCS_RELAY_SEED {}u\n", opt.relay_seed);
-  h += fmt::format("#define WNCS_LOG {}  /* [codegen] log: the controller streams tick/recv/send and t_m frames (docs/protocol.md) */\n\n",
-                   opt.log && opt.node == Node::controller ? 1 : 0);
+  h += fmt::format(
+      "#define WNCS_LOG {}  /* [codegen] log: the controller streams tick/recv/send and t_m frames (docs/protocol.md) "
+      "*/\n\n",
+      opt.log && opt.node == Node::controller ? 1 : 0);
   std::string sizes;  // the controller's wncs_runtime_sizes.h
   if (opt.node == Node::controller) {
     ControllerPart cp = controller_part(d);
     h += cp.init;
     const std::string what =
         cp.kind == WNCS_PRED_DSP
-            ? fmt::format("the digital Smith\n"
-                          " * predictor's plant model needs {} coefficients (tau-free: 1 term) and its delay line {} entries\n"
-                          " * (wncs_dsp_line_size: ceil(tm_max / T), at least the model's own history)",
-                          cp.n_coeffs, cp.line)
-            : fmt::format("the predictor's series '{}' needs {} filter\n"
-                          " * coefficients with tau polynomials of {} terms, and no delay line (1 unused entry)",
-                          cp.series, cp.n_coeffs, cp.n_pow);
+            ? fmt::format(
+                  "the digital Smith\n"
+                  " * predictor's plant model needs {} coefficients (tau-free: 1 term) and its delay line {} entries\n"
+                  " * (wncs_dsp_line_size: ceil(tm_max / T), at least the model's own history)",
+                  cp.n_coeffs, cp.line)
+            : fmt::format(
+                  "the predictor's series '{}' needs {} filter\n"
+                  " * coefficients with tau polynomials of {} terms, and no delay line (1 unused entry)",
+                  cp.series, cp.n_coeffs, cp.n_pow);
     sizes = fmt::format(
         "/* Array sizes of lib/runtime for this firmware: {}\n"
         " * (the host build's defaults are 8, 8 and 512). controller.h includes this file from its own\n"
@@ -353,7 +377,8 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   fw.files.push_back({"sketch.yaml", tpl(fmt::format("arduino/sketch.yaml.{}", ti.name))});
   fw.files.push_back({"plain/main.c", tpl("plain/main.c")});
   fw.files.push_back({"plain/Makefile", tpl(fmt::format("plain/Makefile.{}", ti.name))});
-  fw.files.push_back({fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});
+  fw.files.push_back(
+      {fmt::format("plain/wncs_board_{}.c", ti.name), tpl(fmt::format("plain/wncs_board_{}.c", ti.name))});
   if (opt.target == Target::due) {
     fw.files.push_back({"plain/startup_due.c", tpl("plain/startup_due.c")});
     fw.files.push_back({"plain/sam3x8e.ld", tpl("plain/sam3x8e.ld")});

@@ -54,8 +54,8 @@ std::string write_firmware(const Firmware& fw, const std::string& out_dir, bool 
   fs::path target = out / fw.name;
   bool exists = fs::exists(fs::symlink_status(target));
   if (exists && !force)
-    throw InputError(fmt::format("output folder {} exists; refusing to overwrite it (use --force to replace it)",
-                                 target.string()));
+    throw InputError(
+        fmt::format("output folder {} exists; refusing to overwrite it (use --force to replace it)", target.string()));
   // The staging folder is made by mkdtemp (atomic, never an existing path or a planted symlink).
   std::string tmpl = (out / fmt::format(".{}.tmp-XXXXXX", fw.name)).string();
   if (!::mkdtemp(tmpl.data()))
@@ -63,8 +63,8 @@ std::string write_firmware(const Firmware& fw, const std::string& out_dir, bool 
   fs::path tmp(tmpl);
   try {
     for (const auto& f : fw.files) write_text(tmp / f.path, f.content);
-    fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec |
-                             fs::perms::others_read | fs::perms::others_exec);
+    fs::permissions(tmp, fs::perms::owner_all | fs::perms::group_read | fs::perms::group_exec | fs::perms::others_read |
+                             fs::perms::others_exec);
   } catch (...) {
     fs::remove_all(tmp, ec);
     throw;

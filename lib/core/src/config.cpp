@@ -2,13 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <toml++/toml.h>
 #include <cerrno>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "wncs/core/error.hpp"
 #include "wncs/core/number.hpp"
@@ -107,9 +107,7 @@ Config Config::builtin_default() { return from_string(kPaperToml, "built-in pape
 const std::string& Config::source() const { return impl_->source; }
 
 namespace {
-const toml::node* find(const toml::table& root, std::string_view key) {
-  return root.at_path(key).node();
-}
+const toml::node* find(const toml::table& root, std::string_view key) { return root.at_path(key).node(); }
 }  // namespace
 
 bool Config::has(std::string_view key) const { return find(impl_->root, key) != nullptr; }
@@ -128,7 +126,8 @@ namespace {
 double as_number(const Config& cfg, std::string_view key, const toml::node& n) {
   if (auto v = n.as_floating_point()) return v->get();
   if (auto v = n.as_integer()) return static_cast<double>(v->get());
-  cfg.fail(key, fmt::format("must be a number, got a {}", toml::impl::node_type_friendly_names[static_cast<int>(n.type())]));
+  cfg.fail(key,
+           fmt::format("must be a number, got a {}", toml::impl::node_type_friendly_names[static_cast<int>(n.type())]));
 }
 }  // namespace
 
@@ -146,9 +145,10 @@ std::optional<double> Config::duration_opt(std::string_view key, const Range& r)
   double v = 0;
   if (auto str = n->as_string()) {
     auto d = parse_duration(str->get());
-    if (!d) fail(key, fmt::format("must be a duration: seconds, or a number with a unit s, ms or us (\"20ms\"), got "
-                                  "'{}'",
-                                  echo(str->get())));
+    if (!d)
+      fail(key, fmt::format("must be a duration: seconds, or a number with a unit s, ms or us (\"20ms\"), got "
+                            "'{}'",
+                            echo(str->get())));
     v = *d;
   } else if (n->is_number()) {
     v = as_number(*this, key, *n);
@@ -207,9 +207,12 @@ std::vector<double> as_vector(const Config& cfg, std::string_view key, const tom
   for (std::size_t i = 0; i < a->size(); ++i) {
     const toml::node& e = *a->get(i);
     double v;
-    if (auto f = e.as_floating_point()) v = f->get();
-    else if (auto k = e.as_integer()) v = static_cast<double>(k->get());
-    else cfg.fail(key, fmt::format("must be an array of numbers (element {} is not a number)", i + 1));
+    if (auto f = e.as_floating_point())
+      v = f->get();
+    else if (auto k = e.as_integer())
+      v = static_cast<double>(k->get());
+    else
+      cfg.fail(key, fmt::format("must be an array of numbers (element {} is not a number)", i + 1));
     if (!std::isfinite(v)) cfg.fail(key, fmt::format("must hold finite numbers (element {} is {})", i + 1, v));
     out.push_back(v);
   }

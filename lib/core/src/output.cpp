@@ -93,7 +93,9 @@ std::string stage(const std::string& path, const std::string& content, const std
 }
 
 void to_stream(std::ostream* out, const std::string& content, const std::string& what) {
-  if (!out) throw InputError(fmt::format("{}: standard output (-) is not available for this output", what.empty() ? "output" : what));
+  if (!out)
+    throw InputError(
+        fmt::format("{}: standard output (-) is not available for this output", what.empty() ? "output" : what));
   *out << content << std::flush;
   if (!*out) throw InputError(fmt::format("cannot write {}: standard output failed", label(what, "-")));
 }
@@ -118,9 +120,10 @@ void check_output_target(const std::string& path, const std::string& what) {
   }
   if (S_ISDIR(st.st_mode)) fail(what, path, EISDIR);
   if (!S_ISREG(st.st_mode))
-    throw InputError(fmt::format("cannot write {}: it is {}, not a regular file (give a file name, or - for "
-                                 "standard output)",
-                                 label(what, path), kind_of(st.st_mode)));
+    throw InputError(
+        fmt::format("cannot write {}: it is {}, not a regular file (give a file name, or - for "
+                    "standard output)",
+                    label(what, path), kind_of(st.st_mode)));
 }
 
 void write_file_atomic(const std::string& path, const std::string& content) {
@@ -137,8 +140,7 @@ OutputSet::~OutputSet() {
 void OutputSet::add(const std::string& path, const std::string& content, const std::string& what) {
   check_output_target(path, what);
   for (const auto& s : staged_)
-    if (!s.to_stdout && s.path == path)
-      throw InputError(fmt::format("{} is given for two outputs", label(what, path)));
+    if (!s.to_stdout && s.path == path) throw InputError(fmt::format("{} is given for two outputs", label(what, path)));
   Staged s;
   s.path = path;
   s.what = what;

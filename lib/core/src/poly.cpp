@@ -57,9 +57,8 @@ std::vector<std::complex<double>> Poly::roots() const {
   for (int i = 0; i < m; ++i) C(i, m - 1) = -c[static_cast<std::size_t>(z + i)] / lead();
   Eigen::EigenSolver<Eigen::MatrixXd> es(C, false);
   for (int i = 0; i < m; ++i) out.push_back(es.eigenvalues()(i));
-  std::sort(out.begin(), out.end(), [](auto a, auto b) {
-    return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag();
-  });
+  std::sort(out.begin(), out.end(),
+            [](auto a, auto b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
   return out;
 }
 

@@ -53,8 +53,10 @@ TransferFunction read_state_space(const Config& cfg) {
   // The order bound (kMaxOrder below) before the exact conversion, which is what took minutes for 200 states.
   if (n > 20) cfg.fail("plant.A", fmt::format("has {} states: a plant of order {}; at most 20 is supported", n, n));
   if (ss.A.front().size() != n) cfg.fail("plant.A", fmt::format("must be square, got {} x {}", n, ss.A.front().size()));
-  if (ss.B.size() != n) cfg.fail("plant.B", fmt::format("must have {} entries (one per state of A), got {}", n, ss.B.size()));
-  if (ss.C.size() != n) cfg.fail("plant.C", fmt::format("must have {} entries (one per state of A), got {}", n, ss.C.size()));
+  if (ss.B.size() != n)
+    cfg.fail("plant.B", fmt::format("must have {} entries (one per state of A), got {}", n, ss.B.size()));
+  if (ss.C.size() != n)
+    cfg.fail("plant.C", fmt::format("must have {} entries (one per state of A), got {}", n, ss.C.size()));
   TransferFunction tf;
   try {
     tf = ss_to_tf(ss);
@@ -95,8 +97,8 @@ void check_conditioning(const Config& cfg, const TransferFunction& tf) {
 
 System system_from_config(const Config& cfg, bool allow_biproper) {
   // Every top-level table a module reads; anything else is a typo worth reporting.
-  cfg.require_known_tables({"plant", "sampling", "controller", "dde", "network", "approx", "predictor",
-                            "sim", "sysid", "codegen", "estimator"});
+  cfg.require_known_tables({"plant", "sampling", "controller", "dde", "network", "approx", "predictor", "sim", "sysid",
+                            "codegen", "estimator"});
   cfg.require_known_keys("plant", {"num", "den", "dead_time", "A", "B", "C", "D"});
   cfg.require_known_keys("sampling", {"T"});
   cfg.require_known_keys("controller", {"kp", "ki", "i_thres", "drive_min", "drive_max", "setpoint"});
@@ -124,8 +126,9 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
                          s.plant.tf.den.degree(), s.plant.tf.num.degree()));
   if (!allow_biproper && !s.plant.tf.strictly_proper()) {
     if (cfg.has("plant.D"))
-      cfg.fail("plant.D", "must be 0 here: this command needs a strictly proper plant (only `discretize plant` "
-                          "takes a direct feed-through)");
+      cfg.fail("plant.D",
+               "must be 0 here: this command needs a strictly proper plant (only `discretize plant` "
+               "takes a direct feed-through)");
     cfg.fail("plant.den", fmt::format("must have a higher degree than plant.num (a strictly proper plant), got "
                                       "degrees {} and {}",
                                       s.plant.tf.den.degree(), s.plant.tf.num.degree()));
@@ -140,7 +143,8 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
   pi.drive_min = cfg.number("controller.drive_min", pi.drive_min, Range::any());
   pi.drive_max = cfg.number("controller.drive_max", pi.drive_max, Range::any());
   if (!(pi.drive_max > pi.drive_min))
-    cfg.fail("controller.drive_max", fmt::format("must be > controller.drive_min ({}), got {}", pi.drive_min, pi.drive_max));
+    cfg.fail("controller.drive_max",
+             fmt::format("must be > controller.drive_min ({}), got {}", pi.drive_min, pi.drive_max));
   pi.setpoint = cfg.number("controller.setpoint", pi.setpoint, Range::any());
   return s;
 }

@@ -1,6 +1,6 @@
 // Predictor kinds of a design and their names.
-#include "wncs/core/text.hpp"
 #include "wncs/design/design.hpp"
+#include "wncs/core/text.hpp"
 
 #include <cfloat>
 #include <cmath>
@@ -35,9 +35,10 @@ void validate_binary32(const design::Design& d) {
   auto check = [](const char* key, double v) {
     const double a = std::fabs(v);
     if (v == 0.0 || (a >= static_cast<double>(FLT_MIN) && a <= static_cast<double>(FLT_MAX))) return;
-    throw InputError(fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
-                                 "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
-                                 key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
+    throw InputError(
+        fmt::format("{} = {:.6g} is not representable for the runtime, which computes in float "
+                    "(binary32): give 0 or a magnitude in [{:.3g}, {:.3g}]",
+                    key, v, static_cast<double>(FLT_MIN), static_cast<double>(FLT_MAX)));
   };
   const auto& pi = d.system.pi;
   check("controller.kp", pi.kp);
@@ -51,6 +52,5 @@ void validate_binary32(const design::Design& d) {
   check("sim.tm_max", d.predictor.tm_max);
   check("sim.tm_initial", d.predictor.tm_initial);
 }
-
 
 }  // namespace wncs::design

@@ -41,8 +41,8 @@ double to_number(const std::string& s, std::string_view what, std::string_view s
 double to_duration(const std::string& s, std::string_view what, std::string_view spec) {
   auto v = parse_duration(s);
   if (!v)
-    throw InputError(fmt::format("{} '{}': '{}' is not a finite number of seconds (nor a duration with a unit s, ms, us)",
-                                 what, spec, s));
+    throw InputError(fmt::format(
+        "{} '{}': '{}' is not a finite number of seconds (nor a duration with a unit s, ms, us)", what, spec, s));
   return *v;
 }
 
@@ -65,18 +65,18 @@ void read_trace(NetworkOptions& opt, const std::string& path, std::string_view w
     if (line.empty() || line[0] == '#') continue;
     if (!header) {
       if (line != "forward,backward")
-        throw InputError(fmt::format("delay trace {}:{}: header must be 'forward,backward' (seconds), got '{}'",
-                                     path, lineno, line));
+        throw InputError(fmt::format("delay trace {}:{}: header must be 'forward,backward' (seconds), got '{}'", path,
+                                     lineno, line));
       header = true;
       continue;
     }
     auto f = split(line, ',');
     if (f.size() != 2)
-      throw InputError(fmt::format("delay trace {}:{}: expected 2 fields forward,backward, got '{}'", path, lineno, line));
+      throw InputError(
+          fmt::format("delay trace {}:{}: expected 2 fields forward,backward, got '{}'", path, lineno, line));
     std::string where = fmt::format("delay trace {}:{}", path, lineno);
     double a = to_number(trim(f[0]), where, line), b = to_number(trim(f[1]), where, line);
-    if (a < 0 || b < 0)
-      throw InputError(fmt::format("{}: delays must be >= 0, got '{}'", where, line));
+    if (a < 0 || b < 0) throw InputError(fmt::format("{}: delays must be >= 0, got '{}'", where, line));
     opt.trace_forward.push_back(a);
     opt.trace_backward.push_back(b);
   }
@@ -108,22 +108,27 @@ NetworkOptions parse_delay_spec(std::string_view spec, NetworkOptions opt, std::
     opt.rtt_max = to_duration(parts[2], what, spec);
     opt.burst_max = to_duration(parts[3], what, spec);
   } else if (kind == "trace") {
-    if (parts.size() < 2 || spec.size() <= 6) throw InputError(fmt::format("{} must be trace:FILE, got '{}'", what, spec));
+    if (parts.size() < 2 || spec.size() <= 6)
+      throw InputError(fmt::format("{} must be trace:FILE, got '{}'", what, spec));
     opt.model = DelayModel::trace;
     opt.trace_forward.clear();
     opt.trace_backward.clear();
     read_trace(opt, std::string(spec.substr(6)), what);
   } else {
-    throw InputError(fmt::format("{} must be uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX or trace:FILE, got '{}'",
-                                 what, spec));
+    throw InputError(fmt::format(
+        "{} must be uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX or trace:FILE, got '{}'", what, spec));
   }
   if (opt.model != DelayModel::trace) {
-    if (opt.rtt_min < 0) throw InputError(fmt::format("{}: delays must be >= 0, got {} in '{}'", what, opt.rtt_min, spec));
+    if (opt.rtt_min < 0)
+      throw InputError(fmt::format("{}: delays must be >= 0, got {} in '{}'", what, opt.rtt_min, spec));
     if (opt.rtt_min > opt.rtt_max)
-      throw InputError(fmt::format("{}: MIN must be <= MAX, got {} > {} in '{}'", what, opt.rtt_min, opt.rtt_max, spec));
+      throw InputError(
+          fmt::format("{}: MIN must be <= MAX, got {} > {} in '{}'", what, opt.rtt_min, opt.rtt_max, spec));
     if (opt.model == DelayModel::bursty && opt.burst_max < opt.rtt_max)
-      throw InputError(fmt::format("{}: BURST_MAX must be >= MAX, got {} < {} in '{}'", what, opt.burst_max, opt.rtt_max, spec));
-    if (opt.rtt_max > 3600) throw InputError(fmt::format("{}: delays must be <= 3600 s, got {} in '{}'", what, opt.rtt_max, spec));
+      throw InputError(
+          fmt::format("{}: BURST_MAX must be >= MAX, got {} < {} in '{}'", what, opt.burst_max, opt.rtt_max, spec));
+    if (opt.rtt_max > 3600)
+      throw InputError(fmt::format("{}: delays must be <= 3600 s, got {} in '{}'", what, opt.rtt_max, spec));
   }
   return opt;
 }
@@ -136,7 +141,8 @@ void validate(const NetworkOptions& o) {
   if (!(o.loss >= 0 && o.loss <= 1)) bad(fmt::format("loss must be in [0, 1], got {}", o.loss));
   if (!(o.duplicate >= 0 && o.duplicate <= 1)) bad(fmt::format("duplicate must be in [0, 1], got {}", o.duplicate));
   if (o.model == DelayModel::bursty) {
-    if (!(o.burst_max >= o.rtt_max)) bad(fmt::format("bursty BURST_MAX must be >= MAX ({}), got {}", o.rtt_max, o.burst_max));
+    if (!(o.burst_max >= o.rtt_max))
+      bad(fmt::format("bursty BURST_MAX must be >= MAX ({}), got {}", o.rtt_max, o.burst_max));
     if (!(o.p_good_to_bad >= 0 && o.p_good_to_bad <= 1)) bad("bursty p_good_to_bad must be in [0, 1]");
     if (!(o.p_bad_to_good > 0 && o.p_bad_to_good <= 1)) bad("bursty p_bad_to_good must be in (0, 1]");
   }
@@ -169,9 +175,10 @@ std::optional<std::string> implausible_delays(const NetworkOptions& opt, double 
     if (opt.trace_forward.empty()) return std::nullopt;
   }
   if (!(T > 0) || !(rtt_min >= 1000 * T) || !(rtt_min >= 100 * slowest_tc)) return std::nullopt;
-  return fmt::format("the smallest round trip is {:g} s, {:g} sampling periods and {:g} times the plant's slowest time "
-                     "constant ({:.3g} s): delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
-                     rtt_min, rtt_min / T, slowest_tc > 0 ? rtt_min / slowest_tc : 0.0, slowest_tc);
+  return fmt::format(
+      "the smallest round trip is {:g} s, {:g} sampling periods and {:g} times the plant's slowest time "
+      "constant ({:.3g} s): delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
+      rtt_min, rtt_min / T, slowest_tc > 0 ? rtt_min / slowest_tc : 0.0, slowest_tc);
 }
 
 }  // namespace wncs::design

@@ -68,12 +68,13 @@ std::string upper(std::string s) {
   return s;
 }
 
-std::string c_function(const std::string& name, const std::string& len_num, const std::string& len_den, const QRational& g,
-                       const std::string& what, int n_num, int n_den) {
+std::string c_function(const std::string& name, const std::string& len_num, const std::string& len_den,
+                       const QRational& g, const std::string& what, int n_num, int n_den) {
   std::string out;
-  out += fmt::format("/* {} at delay tau >= 0 [s]: num[k], den[k] multiply z^-k; den[0] == 1.\n"
-                     "   Returns 0, or -1 (arrays untouched) for tau < 0, NaN or a vanishing denominator. */\n",
-                     what);
+  out += fmt::format(
+      "/* {} at delay tau >= 0 [s]: num[k], den[k] multiply z^-k; den[0] == 1.\n"
+      "   Returns 0, or -1 (arrays untouched) for tau < 0, NaN or a vanishing denominator. */\n",
+      what);
   out += fmt::format("int {}(double tau, double num[{}], double den[{}])\n{{\n", name, len_num, len_den);
   out += "  double d0, r;\n";
   out += "  if (!(tau >= 0.0)) return -1;\n";
@@ -99,7 +100,8 @@ std::string emit_text(const ExactPredictor& p) {
   std::string o;
   o += fmt::format("Adaptive Smith predictor G_sp(z) = (1 - G_dm(z)) G_hat(z), paper eqs. (9)-(12)\n");
   o += fmt::format("series {}: G_dm(s) = {}\n", p.series, series_text(p));
-  o += fmt::format("T = {} s; G_dm discretized by {}, G_hat by {}\n\n", to_string(p.T), p.series_method, p.plant_method);
+  o +=
+      fmt::format("T = {} s; G_dm discretized by {}, G_hat by {}\n\n", to_string(p.T), p.series_method, p.plant_method);
   o += fmt::format("G_dm(z) (eq. 10) = sum num[k] z^-k / sum den[k] z^-k, coefficients exact in tau:\n");
   for (int k = 0; k <= p.gdm.num.degree(); ++k) o += fmt::format("  num[{}] = {}\n", k, to_string(p.gdm.num.at(k)));
   for (int k = 0; k <= p.gdm.den.degree(); ++k) o += fmt::format("  den[{}] = {}\n", k, to_string(p.gdm.den.at(k)));
@@ -174,9 +176,10 @@ std::string emit_latex(const ExactPredictor& p) {
 std::string emit_c(const ExactPredictor& p, const COptions& opt) {
   static const std::regex ident("[A-Za-z_][A-Za-z0-9_]{0,40}");
   if (!std::regex_match(opt.prefix, ident))
-    throw InputError(fmt::format("C prefix must be a C identifier (letters, digits, _; not starting with a digit; "
-                                 "at most 41 characters), got '{}'",
-                                 opt.prefix));
+    throw InputError(
+        fmt::format("C prefix must be a C identifier (letters, digits, _; not starting with a digit; "
+                    "at most 41 characters), got '{}'",
+                    opt.prefix));
   const std::string P = upper(opt.prefix);
   std::string o;
   o += fmt::format(

@@ -150,7 +150,9 @@ RPoly operator*(const Rational& k, const RPoly& a) {
 }
 
 // ---- QPoly ----
-RPoly QPoly::at(int k) const { return (k >= 0 && k < static_cast<int>(c.size())) ? c[static_cast<std::size_t>(k)] : RPoly{}; }
+RPoly QPoly::at(int k) const {
+  return (k >= 0 && k < static_cast<int>(c.size())) ? c[static_cast<std::size_t>(k)] : RPoly{};
+}
 
 void QPoly::trim() {
   while (!c.empty() && c.back().is_zero()) c.pop_back();

@@ -1,5 +1,5 @@
-#include "wncs/core/text.hpp"
 #include "wncs/discretize/plant.hpp"
+#include "wncs/core/text.hpp"
 
 #include <fmt/format.h>
 
@@ -20,9 +20,10 @@ Method method_from_name(std::string_view name, std::string_view what) {
   if (name == "impulse") return Method::impulse;
   if (name == "matched") return Method::matched;
   if (name == "gbt") return Method::gbt;
-  throw InputError(fmt::format("{} must be one of zoh, foh, tustin (bilinear), euler (forward_euler), "
-                               "backward_diff (backward_euler), impulse, matched, gbt; got '{}'",
-                               what, echo(name)));
+  throw InputError(
+      fmt::format("{} must be one of zoh, foh, tustin (bilinear), euler (forward_euler), "
+                  "backward_diff (backward_euler), impulse, matched, gbt; got '{}'",
+                  what, echo(name)));
 }
 
 std::string method_name(Method m) {
@@ -106,9 +107,10 @@ DeadTime split_dead_time(const Plant& plant, double T) {
 int dead_time_steps(const Plant& plant, double T, Method m) {
   const DeadTime dt = split_dead_time(plant, T);
   if (dt.delta != 0.0)
-    throw InputError(fmt::format("plant.dead_time = {} is not a whole number of samples T = {}: only zoh discretizes "
-                                 "a fractional dead time (modified z-transform), not {}",
-                                 plant.dead_time, T, method_name(m)));
+    throw InputError(
+        fmt::format("plant.dead_time = {} is not a whole number of samples T = {}: only zoh discretizes "
+                    "a fractional dead time (modified z-transform), not {}",
+                    plant.dead_time, T, method_name(m)));
   return dt.d;
 }
 
@@ -213,8 +215,9 @@ DiscreteTf foh(const Plant& plant, double T) {
 DiscreteTf impulse(const Plant& plant, double T) {
   const Realisation r = realise(plant);
   if (r.D != 0.0)
-    throw InputError("impulse invariance needs a strictly proper plant: the direct feed-through D delta(t) of a "
-                     "biproper plant has no sampled impulse response (scipy refuses it too)");
+    throw InputError(
+        "impulse invariance needs a strictly proper plant: the direct feed-through D delta(t) of a "
+        "biproper plant has no sampled impulse response (scipy refuses it too)");
   const Eigen::Index n = r.A.rows();
   Eigen::MatrixXd Ad = (r.A * T).exp();
   Eigen::VectorXd Bd = Ad * r.B * T;
@@ -270,9 +273,10 @@ DiscreteTf matched(const Plant& plant, double T) {
 
 QRational substitute(const std::vector<RPoly>& num_s, const std::vector<RPoly>& den_s, Method m, const Rational& T) {
   if (m != Method::tustin && m != Method::euler && m != Method::backward_diff)
-    throw InputError(fmt::format("the substitution for s must be tustin, euler or backward_diff ({} is not a "
-                                 "substitution rational in tau)",
-                                 method_name(m)));
+    throw InputError(
+        fmt::format("the substitution for s must be tustin, euler or backward_diff ({} is not a "
+                    "substitution rational in tau)",
+                    method_name(m)));
   if (T <= 0) throw InputError(fmt::format("sample time T must be > 0, got {}", to_string(T)));
   const int n = static_cast<int>(std::max(num_s.size(), den_s.size())) - 1;
   auto apply = [&](const std::vector<RPoly>& p) {
@@ -309,11 +313,11 @@ bool numeric_method(Method m) {
 
 void validate_options(double T, Method m, const C2dOptions& opt) {
   if (m == Method::tustin && opt.prewarp != 0.0 && !(opt.prewarp > 0 && opt.prewarp < M_PI / T))
-    throw InputError(fmt::format("--prewarp must be in (0, pi/T) = (0, {:.6g}) rad/s (below Nyquist), got {}",
-                                 M_PI / T, opt.prewarp));
+    throw InputError(fmt::format("--prewarp must be in (0, pi/T) = (0, {:.6g}) rad/s (below Nyquist), got {}", M_PI / T,
+                                 opt.prewarp));
   if (m == Method::gbt && !(opt.alpha >= 0.0 && opt.alpha <= 1.0))
-    throw InputError(fmt::format("--alpha must be in [0, 1] (0 forward Euler, 0.5 tustin, 1 backward Euler), got {}",
-                                 opt.alpha));
+    throw InputError(
+        fmt::format("--alpha must be in [0, 1] (0 forward Euler, 0.5 tustin, 1 backward Euler), got {}", opt.alpha));
 }
 
 DiscreteTf numeric(const Plant& plant, double T, Method m, double delta) {
@@ -377,9 +381,10 @@ QRational exact_plant(const Plant& plant, double T, Method m, const C2dOptions& 
   }
   const Rational d0 = g.den.at(0).at(0);
   if (d0 == 0)
-    throw InputError(fmt::format("the {} discretization of the plant at T = {} is not causal (the plant has a pole "
-                                 "where the substitution's denominator vanishes, e.g. s = {}/T)",
-                                 method_name(m), T, m == Method::tustin ? "2" : "1"));
+    throw InputError(
+        fmt::format("the {} discretization of the plant at T = {} is not causal (the plant has a pole "
+                    "where the substitution's denominator vanishes, e.g. s = {}/T)",
+                    method_name(m), T, m == Method::tustin ? "2" : "1"));
   g.num = RPoly::constant(Rational(1) / d0) * g.num;
   g.den = RPoly::constant(Rational(1) / d0) * g.den;
   if (d > 0) g.num = q_power(d) * g.num;
@@ -407,14 +412,15 @@ QRational exact_discrete_tf(const std::vector<double>& num_desc_z, const std::ve
   Poly nz = Poly::from_descending(num_desc_z), dz = Poly::from_descending(den_desc_z);
   if (dz.is_zero()) throw InputError("discrete plant denominator must not be zero");
   if (nz.degree() > dz.degree())
-    throw InputError(fmt::format("discrete plant must be causal (deg num <= deg den in z), got {} > {}", nz.degree(),
-                                 dz.degree()));
+    throw InputError(
+        fmt::format("discrete plant must be causal (deg num <= deg den in z), got {} > {}", nz.degree(), dz.degree()));
   const int n = dz.degree();
   // H(z) = sum nz_i z^i / sum dz_i z^i; times z^-n: coefficient of q^k is the z^(n-k) coefficient.
   std::vector<RPoly> num(static_cast<std::size_t>(n) + 1), den(static_cast<std::size_t>(n) + 1);
   for (int k = 0; k <= n; ++k) {
     const int i = n - k;
-    if (i < static_cast<int>(nz.c.size())) num[static_cast<std::size_t>(k)] = RPoly::constant(exact_decimal(nz.c[static_cast<std::size_t>(i)]));
+    if (i < static_cast<int>(nz.c.size()))
+      num[static_cast<std::size_t>(k)] = RPoly::constant(exact_decimal(nz.c[static_cast<std::size_t>(i)]));
     den[static_cast<std::size_t>(k)] = RPoly::constant(exact_decimal(dz.c[static_cast<std::size_t>(i)]));
   }
   QRational g{QPoly(num), QPoly(den)};

@@ -74,9 +74,10 @@ ExactPredictor derive_predictor(const approx::Approximant& series, const QRation
   if (!std::isfinite(T) || !(T > 0)) throw InputError(fmt::format("sample time T must be > 0, got {}", T));
   if (opt.series_method != Method::tustin && opt.series_method != Method::euler &&
       opt.series_method != Method::backward_diff)
-    throw InputError(fmt::format("series method must be tustin, euler or backward_diff (the {} of G_dm is not "
-                                 "rational in tau)",
-                                 method_name(opt.series_method) == "zoh" ? "ZOH" : method_name(opt.series_method)));
+    throw InputError(
+        fmt::format("series method must be tustin, euler or backward_diff (the {} of G_dm is not "
+                    "rational in tau)",
+                    method_name(opt.series_method) == "zoh" ? "ZOH" : method_name(opt.series_method)));
   ExactPredictor p;
   p.series = series.name;
   p.T = exact_decimal(T);
@@ -87,7 +88,8 @@ ExactPredictor derive_predictor(const approx::Approximant& series, const QRation
   p.series_den = exact_series_den(series);
   if (p.series_den.is_zero()) throw InputError(fmt::format("series '{}': denominator must not be zero", series.name));
   if (p.series_den.at(0) == 0)
-    throw InputError(fmt::format("series '{}': denominator must have a non-zero constant term (den(0) != 0)", series.name));
+    throw InputError(
+        fmt::format("series '{}': denominator must have a non-zero constant term (den(0) != 0)", series.name));
   if (p.series_num.degree() > p.series_den.degree())
     throw InputError(fmt::format("series '{}': numerator degree must not exceed the denominator's", series.name));
   if (ghat.den.at(0).is_zero()) throw InputError("discrete plant G_hat(z) is not causal (den[0] == 0)");
@@ -140,8 +142,8 @@ Coefficients evaluate(const TauRationalFilter& f, double tau) {
   }
   const double d0 = d0p(tau);
   if (!(std::abs(d0) > 1e-12 * scale))
-    throw InputError(fmt::format("the common denominator den[0](tau) of the '{}' predictor vanishes at tau = {}", f.series,
-                                 tau));
+    throw InputError(
+        fmt::format("the common denominator den[0](tau) of the '{}' predictor vanishes at tau = {}", f.series, tau));
   Coefficients c;
   const double inv = 1.0 / d0;
   for (const auto& p : f.num) c.num.push_back(p(tau) * inv);

@@ -45,9 +45,9 @@ class AvrSim {
   int state() const { return avr_->state; }
   uint8_t reg(uint16_t addr) const { return avr_->data[addr]; }
 
-  std::deque<uint8_t> uart_out;      ///< bytes the firmware transmitted, in order
-  std::vector<uint64_t> uart_out_cycle;  ///< cycle of each transmitted byte (appended with uart_out)
-  std::vector<Marker> markers;       ///< every write to GPIOR0
+  std::deque<uint8_t> uart_out;                  ///< bytes the firmware transmitted, in order
+  std::vector<uint64_t> uart_out_cycle;          ///< cycle of each transmitted byte (appended with uart_out)
+  std::vector<Marker> markers;                   ///< every write to GPIOR0
   std::function<void(const Marker&)> on_marker;  ///< called on each GPIOR0 write
 
  private:

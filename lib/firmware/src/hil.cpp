@@ -147,7 +147,10 @@ class AvrController final : public ControllerUnderTest {
   }
   void on_marker(const detail::Marker& m) {
     switch (m.value) {
-      case 0xA0: c0_ = m.cycle; ready_ = true; break;
+      case 0xA0:
+        c0_ = m.cycle;
+        ready_ = true;
+        break;
       case 0x01: mark_ = m.cycle; break;
       case 0x02: add_period(m.cycle, m.cycle - mark_, res_.tick_cycles); break;
       case 0x03:
@@ -179,7 +182,8 @@ class AvrController final : public ControllerUnderTest {
 #endif
 
 void validate(const LoopOptions& o) {
-  if (!(o.duration > 0 && o.duration <= 600)) throw InputError(fmt::format("hil duration must be in (0, 600] s, got {}", o.duration));
+  if (!(o.duration > 0 && o.duration <= 600))
+    throw InputError(fmt::format("hil duration must be in (0, 600] s, got {}", o.duration));
   for (double p : {o.drop, o.duplicate, o.corrupt})
     if (!(p >= 0 && p <= 1)) throw InputError(fmt::format("hil fault probabilities must be in [0, 1], got {}", p));
   sim::validate(o.network);
@@ -197,7 +201,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
   std::mt19937_64 faults(opt.seed ^ 0x9e3779b97f4a7c15ull);
   std::uniform_real_distribution<double> unif(0.0, 1.0);
 
-  std::map<std::uint32_t, Wire> to_ctl;                       // arrival ms -> speed frame (one per ms)
+  std::map<std::uint32_t, Wire> to_ctl;  // arrival ms -> speed frame (one per ms)
   std::multimap<std::uint32_t, std::pair<std::uint16_t, std::int16_t>> to_plant;  // arrival ms -> (seq, drive)
   bool have_drive = false;
   std::uint16_t applied_seq = WNCS_SEQ_NO_ACK, plant_seq = 0;
@@ -232,7 +236,8 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
       double y = motor.output();
       res.y.push_back(y);
       double scaled = std::round(y * opt.speed_scale);
-      wncs_frame f{WNCS_FRAME_SPEED, plant_seq++, have_drive ? applied_seq : static_cast<std::uint16_t>(WNCS_SEQ_NO_ACK),
+      wncs_frame f{WNCS_FRAME_SPEED, plant_seq++,
+                   have_drive ? applied_seq : static_cast<std::uint16_t>(WNCS_SEQ_NO_ACK),
                    static_cast<std::int16_t>(std::clamp(scaled, -32768.0, 32767.0))};
       Wire w;
       wncs_frame_encode(&f, w.b);
@@ -246,7 +251,8 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
       } else if (fault < opt.drop) {
         ++res.dropped;
       } else {
-        std::uint32_t a = free_slot(t + std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::lround(d * 1000.0))));
+        std::uint32_t a =
+            free_slot(t + std::max<std::uint32_t>(1, static_cast<std::uint32_t>(std::lround(d * 1000.0))));
         if (fault < opt.drop + opt.corrupt) {
           w.b[pos == 0 ? 1 : pos] ^= static_cast<std::uint8_t>(1u << static_cast<unsigned>(which * 8) % 8);
           w.corrupt = true;

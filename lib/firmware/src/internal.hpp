@@ -56,8 +56,8 @@ struct BuiltFirmware {
   std::string sketch;  ///< the written sketch folder
   std::string elf;
   Sizes image;
-  SymbolSizes runtime, node;  ///< what lib/runtime's and wncs_node.c's symbols take in the image
-  long node_config_flash = 0; ///< the controller node's k_cfg when it is in flash (0 when it is in RAM)
+  SymbolSizes runtime, node;   ///< what lib/runtime's and wncs_node.c's symbols take in the image
+  long node_config_flash = 0;  ///< the controller node's k_cfg when it is in flash (0 when it is in RAM)
 };
 /// Write fw under dir and compile its plain-C variant with -Wall -Wextra -Werror -Os.
 BuiltFirmware build_plain(const Firmware& fw, const std::filesystem::path& dir);

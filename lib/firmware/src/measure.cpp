@@ -4,9 +4,9 @@
 #include <cmath>
 
 #include "internal.hpp"
-#include "wncs/firmware/hil.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/firmware/hil.hpp"
 #include "wncs/runtime/adaptor.hpp"
 
 namespace wncs::firmware::detail {

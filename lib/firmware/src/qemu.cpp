@@ -8,8 +8,8 @@
 #include <sstream>
 
 #include "internal.hpp"
-#include "wncs/firmware/hil.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/firmware/hil.hpp"
 
 namespace wncs::firmware {
 
@@ -49,24 +49,27 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
   std::string ev = "typedef struct { uint8_t kind; uint32_t t_us; uint16_t ack; uint32_t y_bits; } replay_event;\n";
   ev += fmt::format("#define REPLAY_N {}u\nstatic const replay_event replay_events[{}] = {{\n", host.events.size(),
                     std::max<std::size_t>(1, host.events.size()));
-  for (const auto& e : host.events) ev += fmt::format("  {{{}u, {}u, {}u, 0x{:08x}u}},\n", e.kind, e.t_us, e.ack, bits(e.y));
+  for (const auto& e : host.events)
+    ev += fmt::format("  {{{}u, {}u, {}u, 0x{:08x}u}},\n", e.kind, e.t_us, e.ack, bits(e.y));
   if (host.events.empty()) ev += "  {0u, 0u, 0u, 0u},\n";
   ev += "};\n";
   write(dir / "replay_events.h", ev);
   std::string elf = (dir / "replay.elf").string();
   auto q = [](const fs::path& p) { return detail::shell_quote(p.string()); };
   std::string cc = fmt::format(
-      "arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections "
+      "arm-none-eabi-gcc -mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections "
+      "-fdata-sections "
       "-I{} -I{} -o {} {} {} {} {} -nostartfiles --specs=nano.specs --specs=nosys.specs -T {} -Wl,--gc-sections -lm",
       q(dir), q(dir / "src/runtime"), detail::shell_quote(elf), q(dir / "startup.c"), q(dir / "replay_main.c"),
       q(dir / "src/runtime/controller.c"), q(dir / "src/runtime/estimator.c"), q(dir / "mps2_an385.ld"));
   auto r = detail::run_command(cc);
   if (r.status != 0) throw InputError(fmt::format("arm-none-eabi-gcc failed:\n{}", r.output));
-  r = detail::run_command(fmt::format(
-      "timeout 300 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial none "
-      "-semihosting-config enable=on,target=native -icount shift=10 -kernel {}",
-      detail::shell_quote(elf)));
-  if (r.status != 0) throw InputError(fmt::format("qemu-system-arm failed (exit {}):\n{}", r.status, r.output.substr(0, 2000)));
+  r =
+      detail::run_command(fmt::format("timeout 300 qemu-system-arm -M mps2-an385 -nographic -monitor none -serial none "
+                                      "-semihosting-config enable=on,target=native -icount shift=10 -kernel {}",
+                                      detail::shell_quote(elf)));
+  if (r.status != 0)
+    throw InputError(fmt::format("qemu-system-arm failed (exit {}):\n{}", r.status, r.output.substr(0, 2000)));
 
   QemuReplay out;
   std::istringstream in(r.output);
@@ -116,8 +119,8 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
 
 namespace detail {
 
-void measure_due(const Firmware& fw, const BuiltFirmware&, const hil::LoopResult& host, const std::filesystem::path& dir,
-                 Report& r) {
+void measure_due(const Firmware& fw, const BuiltFirmware&, const hil::LoopResult& host,
+                 const std::filesystem::path& dir, Report& r) {
   // T in ms from the first two ticks of the host run (the events are on the ms grid).
   std::uint32_t T_ms = 20;
   for (const auto& e : host.events)

@@ -11,8 +11,8 @@
 #include <sstream>
 
 #include "internal.hpp"
-#include "wncs/firmware/report.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/firmware/report.hpp"
 
 namespace wncs::firmware {
 
@@ -134,9 +134,11 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
   require_tool(gcc);
   std::string folder = write_firmware(fw, dir.string(), true);
   fs::path sk(folder);
-  std::string flags = fw.target == Target::uno
-                          ? "-mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections"
-                          : "-mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections";
+  std::string flags =
+      fw.target == Target::uno
+          ? "-mmcu=atmega328p -DF_CPU=16000000UL -Os -std=gnu99 -Wall -Wextra -Werror -ffunction-sections "
+            "-fdata-sections"
+          : "-mcpu=cortex-m3 -mthumb -Os -std=c99 -Wall -Wextra -Werror -ffunction-sections -fdata-sections";
   std::string inc = fmt::format("-I{} -I{}", shell_quote(sk.string()), shell_quote((sk / "src/runtime").string()));
   std::vector<std::string> srcs, objs, runtime_objs, node_objs;
   for (const auto& f : fw.files) {
@@ -146,7 +148,8 @@ BuiltFirmware build_plain(const Firmware& fw, const fs::path& dir) {
   BuiltFirmware b;
   for (std::size_t i = 0; i < srcs.size(); ++i) {
     std::string obj = (dir / fmt::format("obj{}.o", i)).string();
-    RunResult r = run_command(fmt::format("{} {} {} -c -o {} {}", gcc, flags, inc, shell_quote(obj), shell_quote(srcs[i])));
+    RunResult r =
+        run_command(fmt::format("{} {} {} -c -o {} {}", gcc, flags, inc, shell_quote(obj), shell_quote(srcs[i])));
     if (r.status != 0) throw InputError(fmt::format("{} failed on {}:\n{}", gcc, srcs[i], r.output));
     objs.push_back(obj);
     std::string rel = fs::relative(srcs[i], sk).generic_string();
@@ -197,11 +200,12 @@ Report measure(const Firmware& fw, const design::Design& d, const FirmwareOption
   // runtime's and the node's variables in RAM (UART buffers and the clock are the board's).
   r.controller_flash_bytes = b.runtime.flash + b.node_config_flash;
   r.controller_ram_bytes = b.runtime.ram + b.node.ram;
-  r.method = fmt::format("{} -Os plain-C build linked with --gc-sections; image sizes by {}, controller sizes by "
-                         "{} -S over the ELF (the symbols lib/runtime and the node define: code + configuration in "
-                         "flash, variables in RAM)",
-                         target_info(fw.target).compiler, fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size",
-                         fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm");
+  r.method = fmt::format(
+      "{} -Os plain-C build linked with --gc-sections; image sizes by {}, controller sizes by "
+      "{} -S over the ELF (the symbols lib/runtime and the node define: code + configuration in "
+      "flash, variables in RAM)",
+      target_info(fw.target).compiler, fw.target == Target::uno ? "avr-size" : "arm-none-eabi-size",
+      fw.target == Target::uno ? "avr-nm" : "arm-none-eabi-nm");
   if (fw.node == Node::controller) detail::measure_steps(fw, d, opt, run, b, tmp.path, r);
   return r;
 }

@@ -14,7 +14,9 @@ int nonzero_terms(const std::vector<double>& c) {
   return static_cast<int>(std::count_if(c.begin(), c.end(), [](double v) { return v != 0.0; }));
 }
 
-std::string wrap(const std::string& s, const std::vector<double>& c) { return nonzero_terms(c) > 1 ? "(" + s + ")" : s; }
+std::string wrap(const std::string& s, const std::vector<double>& c) {
+  return nonzero_terms(c) > 1 ? "(" + s + ")" : s;
+}
 }  // namespace
 
 std::string poly_string(const std::vector<double>& ascending, const std::string& var) {
@@ -37,7 +39,8 @@ std::string continuous_tf_string(const TransferFunction& g, double dead_time) {
   std::string num = poly_string(g.num.c, "s");
   const std::string delay = dead_time != 0.0 ? fmt::format(" e^(-{} s)", g6(dead_time)) : std::string();
   if (g.den.degree() == 0 && g.den.c[0] == 1.0) return num + delay;
-  return (delay.empty() ? wrap(num, g.num.c) : wrap(num, g.num.c) + delay) + "/" + wrap(poly_string(g.den.c, "s"), g.den.c);
+  return (delay.empty() ? wrap(num, g.num.c) : wrap(num, g.num.c) + delay) + "/" +
+         wrap(poly_string(g.den.c, "s"), g.den.c);
 }
 
 std::string discrete_tf_string(const std::vector<double>& num, const std::vector<double>& den, double T) {
@@ -52,7 +55,8 @@ std::string discrete_tf_string(const std::vector<double>& num, const std::vector
   na.erase(na.begin(), na.begin() + static_cast<long>(lo));
   da.erase(da.begin(), da.begin() + static_cast<long>(lo));
   std::string body = poly_string(na, "z");
-  if (!(nonzero_terms(da) == 1 && da.back() == 1.0 && da.size() == 1)) body = wrap(body, na) + " / " + wrap(poly_string(da, "z"), da);
+  if (!(nonzero_terms(da) == 1 && da.back() == 1.0 && da.size() == 1))
+    body = wrap(body, na) + " / " + wrap(poly_string(da, "z"), da);
   return fmt::format("{}, T = {} s", body, g6(T));
 }
 

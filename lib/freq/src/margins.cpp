@@ -51,7 +51,7 @@ Margins margins_on(const std::function<cplx(double)>& L, const std::vector<doubl
     const double g0 = std::log(std::abs(prev)), g1 = std::log(std::abs(cur));
     if (std::isfinite(g0) && std::isfinite(g1) && (g0 < 0) != (g1 < 0)) {
       const double wc = bisect(logmag, w[i - 1], w[i]);
-      const double arg = std::arg(L(wc));  // (-pi, pi]
+      const double arg = std::arg(L(wc));     // (-pi, pi]
       double pm = 180.0 + arg * 180.0 / kPi;  // (0, 360]
       if (pm > 180.0) pm -= 360.0;
       const double phi = std::fmod(kPi + arg, 2 * kPi);  // [0, 2 pi): the phase lag that reaches -1
@@ -83,7 +83,8 @@ Margins margins_on(const std::function<cplx(double)>& L, const std::vector<doubl
 
 // Log grid of `per_decade` points per decade on [lo, hi], subdivided where the dead time turns the phase by
 // more than 0.2 rad between points; at most max_points (the top is lowered to fit).
-std::vector<double> grid(double lo, double hi, double dead_time, int per_decade = 400, std::size_t max_points = 3000000) {
+std::vector<double> grid(double lo, double hi, double dead_time, int per_decade = 400,
+                         std::size_t max_points = 3000000) {
   const int n = std::max(2, static_cast<int>(std::ceil(std::log10(hi / lo) * per_decade)) + 1);
   std::vector<double> w;
   w.reserve(static_cast<std::size_t>(n));
@@ -102,8 +103,8 @@ std::vector<double> grid(double lo, double hi, double dead_time, int per_decade 
 void validate(const TransferFunction& L, double dead_time) {
   if (L.num.is_zero() || L.den.is_zero()) throw InputError("loop transfer function must not be zero");
   if (!L.proper())
-    throw InputError(fmt::format("loop transfer function must be proper (deg num {} > deg den {})", L.num.degree(),
-                                 L.den.degree()));
+    throw InputError(
+        fmt::format("loop transfer function must be proper (deg num {} > deg den {})", L.num.degree(), L.den.degree()));
   if (!std::isfinite(dead_time) || dead_time < 0)
     throw InputError(fmt::format("dead time must be >= 0, got {}", dead_time));
 }

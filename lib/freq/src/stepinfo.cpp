@@ -20,8 +20,8 @@ StepInfo step_info(const std::vector<double>& t, const std::vector<double>& y, c
   if (!(opt.settling_band > 0 && opt.settling_band < 1))
     throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", opt.settling_band));
   if (!(opt.rise_low >= 0 && opt.rise_low < opt.rise_high && opt.rise_high <= 1))
-    throw InputError(fmt::format("rise-time limits must satisfy 0 <= low < high <= 1, got {} and {}", opt.rise_low,
-                                 opt.rise_high));
+    throw InputError(
+        fmt::format("rise-time limits must satisfy 0 <= low < high <= 1, got {} and {}", opt.rise_low, opt.rise_high));
   const double yf = opt.y_final ? *opt.y_final : y.back();
   const double span = yf - opt.y_init;
   if (!std::isfinite(yf) || span == 0.0)

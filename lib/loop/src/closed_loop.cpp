@@ -24,7 +24,8 @@ Realisation realise(const QTf& h, std::string_view what) {
   if (!h.num.empty() && h.num[0] != 0.0)
     throw InputError(fmt::format("{} must be strictly proper in z (no direct feedthrough)", what));
   const std::size_t m = std::max<std::size_t>(std::max(h.num.size(), h.den.size()), 2) - 1;
-  Realisation r{Eigen::MatrixXd::Zero(static_cast<long>(m), static_cast<long>(m)), Eigen::VectorXd::Zero(static_cast<long>(m))};
+  Realisation r{Eigen::MatrixXd::Zero(static_cast<long>(m), static_cast<long>(m)),
+                Eigen::VectorXd::Zero(static_cast<long>(m))};
   for (std::size_t i = 0; i < m; ++i) {
     const auto ii = static_cast<long>(i);
     if (i + 1 < h.den.size()) r.A(ii, 0) = -h.den[i + 1];
@@ -43,7 +44,8 @@ LoopModel::LoopModel(const System& sys, const LoopOptions& opt) : sys_(sys), opt
   if (!(opt.tm_fixed >= 0) || !std::isfinite(opt.tm_fixed))
     throw InputError(fmt::format("--tm must be finite and >= 0, got {}", opt.tm_fixed));
   if (!(opt.tm_min >= 0) || !(opt.tm_max >= opt.tm_min) || !(opt.tm_max <= 3600))
-    throw InputError(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", opt.tm_min, opt.tm_max));
+    throw InputError(
+        fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", opt.tm_min, opt.tm_max));
   plant_ = to_q(discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh));
   realise(plant_, "the ZOH plant");  // validates
   if (opt.predictor == Predictor::csp || opt.predictor == Predictor::asp) {
@@ -55,7 +57,8 @@ LoopModel::LoopModel(const System& sys, const LoopOptions& opt) : sys_(sys), opt
     model_ = to_q(discretize::discretize_plant(sys.plant, sys.T, opt.dsp_model));
     realise(model_, "the dsp plant model (use zoh or euler)");
     line_ = static_cast<int>(std::ceil(opt.tm_max / sys.T - 1e-9));
-    if (line_ > 100000) throw InputError(fmt::format("t_m max {} s makes a delay line of {} samples (> 100000)", opt.tm_max, line_));
+    if (line_ > 100000)
+      throw InputError(fmt::format("t_m max {} s makes a delay line of {} samples (> 100000)", opt.tm_max, line_));
   }
 }
 
@@ -119,8 +122,7 @@ int LoopModel::states(int buffer) const {
 
 ClosedLoop LoopModel::closed_loop(int d, double tm, int buffer) const {
   if (buffer < 0) buffer = d;
-  if (d < 0 || d > buffer)
-    throw InputError(fmt::format("round trip must be 0..{} samples, got {}", buffer, d));
+  if (d < 0 || d > buffer) throw InputError(fmt::format("round trip must be 0..{} samples, got {}", buffer, d));
   const Realisation p = realise(plant_, "the ZOH plant");
   const long np = p.A.rows(), lb = buffer;
   const long n = states(buffer);

@@ -31,7 +31,8 @@ DelayPoint analyze_delay(const LoopModel& m, int d, double tm, bool with_poles) 
   } else {
     p.spectral_radius = spectral_radius(cl.A);
   }
-  if (!std::isfinite(p.spectral_radius)) throw InputError(fmt::format("the closed loop at d = {} has no finite eigenvalues", d));
+  if (!std::isfinite(p.spectral_radius))
+    throw InputError(fmt::format("the closed loop at d = {} has no finite eigenvalues", d));
   p.stable = p.spectral_radius < 1.0;
   return p;
 }
@@ -51,7 +52,8 @@ FirstInstability first_instability(const LoopModel& m, double tm_error, int sear
 }
 
 StabilityMap stability_map(const LoopModel& m, const std::vector<int>& d, const std::vector<double>& tm) {
-  if (m.options().predictor == Predictor::none) throw InputError("--map needs a predictor with a model delay (csp, asp or dsp)");
+  if (m.options().predictor == Predictor::none)
+    throw InputError("--map needs a predictor with a model delay (csp, asp or dsp)");
   if (tm.empty() || d.empty()) throw InputError("--map needs at least one delay and one t_m");
   for (std::size_t j = 0; j < tm.size(); ++j)
     if (!(tm[j] >= 0) || (j > 0 && !(tm[j] > tm[j - 1]))) throw InputError("--tm-range must be ascending and >= 0");
@@ -81,21 +83,32 @@ StabilityMap stability_map(const LoopModel& m, const std::vector<int>& d, const 
         if (dir < 0) {
           for (std::size_t j = tm.size(); j-- > 0;) {
             if (tm[j] >= truth) continue;
-            if (row[j] < 1.0) in = tm[j];
-            else { out = tm[j]; break; }
+            if (row[j] < 1.0)
+              in = tm[j];
+            else {
+              out = tm[j];
+              break;
+            }
           }
         } else {
           for (std::size_t j = 0; j < tm.size(); ++j) {
             if (tm[j] <= truth) continue;
-            if (row[j] < 1.0) in = tm[j];
-            else { out = tm[j]; break; }
+            if (row[j] < 1.0)
+              in = tm[j];
+            else {
+              out = tm[j];
+              break;
+            }
           }
         }
         if (!out) return {in, true};
         double a = in, b = *out;
         for (int it = 0; it < 40 && std::abs(b - a) > 1e-9; ++it) {
           const double c = 0.5 * (a + b);
-          if (rho(di, c) < 1.0) a = c; else b = c;
+          if (rho(di, c) < 1.0)
+            a = c;
+          else
+            b = c;
         }
         return {a, false};
       };

@@ -7,8 +7,8 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Sparse>
 #include <Spectra/GenEigsSolver.h>
+#include <Eigen/Sparse>
 #include <algorithm>
 #include <cmath>
 #include <functional>
@@ -38,14 +38,15 @@ struct Piece {
   double lo, hi, w;  // one direction's delay: uniform on [lo, hi] with weight w
 };
 
-RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vector<Piece>& bwd, double T, int max_samples,
-                                  std::string method) {
+RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vector<Piece>& bwd, double T,
+                                  int max_samples, std::string method) {
   double top = 0;
   for (const auto& f : fwd)
     for (const auto& b : bwd) top = std::max(top, f.hi + b.hi);
   const int dmax = static_cast<int>(std::ceil(top / T - 1e-9));
   if (dmax > max_samples)
-    throw InputError(fmt::format("the round trip reaches {} samples (> {}): too long for the jump-linear analysis", dmax, max_samples));
+    throw InputError(fmt::format("the round trip reaches {} samples (> {}): too long for the jump-linear analysis",
+                                 dmax, max_samples));
   RoundTripDistribution r;
   r.method = std::move(method);
   auto F = [&](double t) {
@@ -181,8 +182,8 @@ struct Jump {
     const bool one_dest = blocks() == 1;
     for (const auto& g : groups) {
       Eigen::Map<const Eigen::MatrixXd> X(x + static_cast<long>(g.from) * nn, n, n);
-      H.noalias() = g.F * X;                             // F W
-      Q.noalias() = (g.F * H.transpose()).transpose();   // F W F^T (W symmetric)
+      H.noalias() = g.F * X;                            // F W
+      Q.noalias() = (g.F * H.transpose()).transpose();  // F W F^T (W symmetric)
       if (one_dest) {
         double ws = 0;
         for (const auto& mb : g.members) ws += mb.w;
@@ -201,7 +202,8 @@ struct Jump {
     if (one_dest) {
       Eigen::Map<Eigen::MatrixXd>(y, n, n) += Qsum;
     } else {
-      for (long a = 0; a < blocks(); ++a) Eigen::Map<Eigen::MatrixXd>(y + a * nn, n, n) += pair_weight[static_cast<std::size_t>(a)] * Qsum;
+      for (long a = 0; a < blocks(); ++a)
+        Eigen::Map<Eigen::MatrixXd>(y + a * nn, n, n) += pair_weight[static_cast<std::size_t>(a)] * Qsum;
     }
   }
   mutable Eigen::VectorXd sym_;     // the symmetrised input
@@ -245,9 +247,10 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   const double modes = pair ? static_cast<double>(K) * K : K;
   const double size = modes * j.n * j.n;
   if (size > 2e6)
-    throw InputError(fmt::format("the jump-linear analysis needs {:.3g} second moments ({:.0f} modes x {} states^2; at "
-                                 "most 2e6, about 0.5 GB): narrow the delay range or use a longer sampling period",
-                                 size, modes, j.n));
+    throw InputError(
+        fmt::format("the jump-linear analysis needs {:.3g} second moments ({:.0f} modes x {} states^2; at "
+                    "most 2e6, about 0.5 GB): narrow the delay range or use a longer sampling period",
+                    size, modes, j.n));
   std::vector<long> yd;
   auto add = [&](int d, double tm, double pi) {
     const ClosedLoop cl = m.closed_loop(d, tm, lb);
@@ -303,7 +306,8 @@ double operator_radius(const Jump& j, double tol) {
   }
   SpectraOp op{&j};
   // nev = 1: the spectral radius of this positive (cone-preserving) operator is itself an eigenvalue (Krein-Rutman);
-  // asking for more (3) cost three times the applications on fig12 (close moduli, 0.9647 and 0.9619), 40 vectors the fewest.
+  // asking for more (3) cost three times the applications on fig12 (close moduli, 0.9647 and 0.9619), 40 vectors the
+  // fewest.
   const Eigen::Index nev = 1;
   const Eigen::Index ncv = std::min<Eigen::Index>(N, 40);
   Spectra::GenEigsSolver<SpectraOp> eigs(op, nev, ncv);
@@ -374,21 +378,24 @@ Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double 
 
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples) {
   sim::validate(net);
-  if (net.loss > 0) throw InputError("analyze loop --delay: packet loss is not modelled by the jump-linear analysis (use --loss 0)");
-  if (net.duplicate > 0) throw InputError("analyze loop --delay: duplication is not modelled by the jump-linear analysis");
+  if (net.loss > 0)
+    throw InputError("analyze loop --delay: packet loss is not modelled by the jump-linear analysis (use --loss 0)");
+  if (net.duplicate > 0)
+    throw InputError("analyze loop --delay: duplication is not modelled by the jump-linear analysis");
   const double lo = 0.5 * net.rtt_min, hi = 0.5 * net.rtt_max;
   switch (net.model) {
-    case sim::DelayModel::constant:
-      return from_pieces({{lo, lo, 1}}, {{lo, lo, 1}}, T, max_samples, "constant");
+    case sim::DelayModel::constant: return from_pieces({{lo, lo, 1}}, {{lo, lo, 1}}, T, max_samples, "constant");
     case sim::DelayModel::uniform:
-      return from_pieces({{lo, hi, 1}}, {{lo, hi, 1}}, T, max_samples,
-                         "exact: each direction uniform on half the RTT range, their sum's distribution in closed form");
+      return from_pieces(
+          {{lo, hi, 1}}, {{lo, hi, 1}}, T, max_samples,
+          "exact: each direction uniform on half the RTT range, their sum's distribution in closed form");
     case sim::DelayModel::bursty: {
       const double pb = net.p_good_to_bad / (net.p_good_to_bad + net.p_bad_to_good);
       std::vector<Piece> dir = {{lo, hi, 1 - pb}, {hi, 0.5 * net.burst_max, pb}};
       return from_pieces(dir, dir, T, max_samples,
                          fmt::format("bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (bad with "
-                                     "probability {:.4g} per direction); the burst correlation is not modelled", pb));
+                                     "probability {:.4g} per direction); the burst correlation is not modelled",
+                                     pb));
     }
     case sim::DelayModel::trace: {
       std::map<int, double> h;
@@ -397,7 +404,8 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
       for (std::size_t i = 0; i < n; ++i) {
         const double rtt = net.trace_forward[i] + net.trace_backward[i];
         const int d = std::max(0, static_cast<int>(std::ceil(rtt / T - 1e-9)));
-        if (d > max_samples) throw InputError(fmt::format("trace round trip {} s is more than {} samples", rtt, max_samples));
+        if (d > max_samples)
+          throw InputError(fmt::format("trace round trip {} s is more than {} samples", rtt, max_samples));
         h[d] += 1.0 / static_cast<double>(n);
       }
       RoundTripDistribution r;
@@ -421,9 +429,11 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
   r.ms_spectral_radius = operator_radius(j, opt.tol);
   r.ms_stable = r.ms_spectral_radius < 1.0;
   r.decay_rate = -std::log(r.ms_spectral_radius) / (2 * T);
-  r.method = fmt::format("Markov jump-linear, {} modes of {} states; second-moment operator on {} blocks (one per previous round trip), matrix-free, "
-                         "Spectra Arnoldi for its spectral radius, GMRES for the cost and variances",
-                         j.modes.size(), j.n, j.blocks());
+  r.method = fmt::format(
+      "Markov jump-linear, {} modes of {} states; second-moment operator on {} blocks (one per previous round trip), "
+      "matrix-free, "
+      "Spectra Arnoldi for its spectral radius, GMRES for the cost and variances",
+      j.modes.size(), j.n, j.blocks());
   if (!r.ms_stable) {
     r.cost = r.cost_error = r.cost_drive = std::numeric_limits<double>::quiet_NaN();
     r.variance_error = r.variance_drive = std::numeric_limits<double>::quiet_NaN();
@@ -440,9 +450,10 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
   for (std::size_t i = 0; i < j.modes.size(); ++i) {
     const double res = (j.A[i] * xss + j.B[i] * rr - xss).norm();
     if (!(res <= 1e-7 * (xss.norm() + std::abs(rr))))
-      throw InputError(fmt::format("the set-point equilibrium differs between modes (residual {:.3g}): the predictor's "
-                                   "DC gain is not 0",
-                                   res));
+      throw InputError(
+          fmt::format("the set-point equilibrium differs between modes (residual {:.3g}): the predictor's "
+                      "DC gain is not 0",
+                      res));
   }
   // Cost: S = sum_k W(k) solves (I - L) S = W(0), W_b(0) = pi_b xi0 xi0^T, xi0 = -x_ss (from rest); the
   // expected e^2 of a step is sum over the terms (mode (a, b), from block b, weight p_a) of w Ce W_b Ce^T.

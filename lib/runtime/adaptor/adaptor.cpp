@@ -17,16 +17,18 @@ std::uint32_t to_us(double s) { return static_cast<std::uint32_t>(std::llround(s
 wncs_tau_table tau_table(const discretize::TauRationalFilter& f) {
   wncs_tau_table t{};
   if (f.num.empty() || f.den.empty() || f.num.size() > WNCS_RT_MAX_COEFFS || f.den.size() > WNCS_RT_MAX_COEFFS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has {} numerator and {} denominator coefficients; "
-                                 "the runtime holds 1..{} each",
-                                 f.series, f.num.size(), f.den.size(), WNCS_RT_MAX_COEFFS));
+    throw InputError(
+        fmt::format("predictor G_sp(z) of series '{}' has {} numerator and {} denominator coefficients; "
+                    "the runtime holds 1..{} each",
+                    f.series, f.num.size(), f.den.size(), WNCS_RT_MAX_COEFFS));
   std::size_t pw = 1;
   for (const auto& p : f.num) pw = std::max(pw, p.c.size());
   for (const auto& p : f.den) pw = std::max(pw, p.c.size());
   if (pw > WNCS_RT_MAX_TAU_POWERS)
-    throw InputError(fmt::format("predictor G_sp(z) of series '{}' has coefficients of degree {} in tau; the runtime holds "
-                                 "degree <= {}",
-                                 f.series, pw - 1, WNCS_RT_MAX_TAU_POWERS - 1));
+    throw InputError(
+        fmt::format("predictor G_sp(z) of series '{}' has coefficients of degree {} in tau; the runtime holds "
+                    "degree <= {}",
+                    f.series, pw - 1, WNCS_RT_MAX_TAU_POWERS - 1));
   t.n_num = static_cast<uint8_t>(f.num.size());
   t.n_den = static_cast<uint8_t>(f.den.size());
   t.n_pow = static_cast<uint8_t>(pw);
@@ -67,9 +69,10 @@ ControllerSetup make_controller_config(const design::Design& d) {
     out.model = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
     const auto& m = *out.model;
     if (m.num.size() > WNCS_RT_MAX_COEFFS || m.den.size() > WNCS_RT_MAX_COEFFS)
-      throw InputError(fmt::format("the plant's ZOH model has {} numerator and {} denominator coefficients; the runtime "
-                                   "holds 1..{} each",
-                                   m.num.size(), m.den.size(), WNCS_RT_MAX_COEFFS));
+      throw InputError(
+          fmt::format("the plant's ZOH model has {} numerator and {} denominator coefficients; the runtime "
+                      "holds 1..{} each",
+                      m.num.size(), m.den.size(), WNCS_RT_MAX_COEFFS));
     for (double v : m.num)
       if (!std::isfinite(v) || std::fabs(v) > static_cast<double>(FLT_MAX))
         throw InputError(fmt::format("the plant's ZOH model has a coefficient {:.6g} outside float range", v));
@@ -83,10 +86,10 @@ ControllerSetup make_controller_config(const design::Design& d) {
     for (std::size_t k = 0; k < m.den.size(); ++k) c.table.den[k][0] = static_cast<float>(m.den[k]);
     const std::int32_t line = wncs_dsp_line_size(&c);
     if (line < 0 || line > WNCS_RT_DSP_LINE)
-      throw InputError(fmt::format("tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
-                                   "(WNCS_RT_DSP_LINE){}; lower tm_max ([sim] tm_max, --tm-max)",
-                                   p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE,
-                                   d.origin.at("sim.tm_max")));
+      throw InputError(fmt::format(
+          "tm_max = {} s needs a delay line of {} samples at T = {} s; the runtime holds {} "
+          "(WNCS_RT_DSP_LINE){}; lower tm_max ([sim] tm_max, --tm-max)",
+          p.tm_max, std::ceil(p.tm_max / sys.T - 1e-9), sys.T, WNCS_RT_DSP_LINE, d.origin.at("sim.tm_max")));
   } else if (p.kind != design::PredictorKind::none) {
     out.filter = discretize::predictor_filter(p.series, sys.plant, sys.T);
     c.table = tau_table(*out.filter);
@@ -117,7 +120,8 @@ TableCheck check_float_table(const ControllerSetup& s, const design::PredictorDe
     ch.points = 1;
     float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
     if (wncs_tau_table_eval(&s.config.table, 0.0f, b, a) != 0)
-      throw InputError("the plant's ZOH model overflows float range (or its den z^-0 vanishes); the boards compute in float");
+      throw InputError(
+          "the plant's ZOH model overflows float range (or its den z^-0 vanishes); the boards compute in float");
     for (std::size_t k = 0; k < s.model->num.size(); ++k) {
       ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - s.model->num[k]));
       ch.max_abs_coeff = std::max(ch.max_abs_coeff, std::fabs(s.model->num[k]));
@@ -137,9 +141,10 @@ TableCheck check_float_table(const ControllerSetup& s, const design::PredictorDe
     double tau = ch.points == 1 ? ch.tm_lo : ch.tm_lo + (ch.tm_hi - ch.tm_lo) * i / (ch.points - 1);
     float b[WNCS_RT_MAX_COEFFS], a[WNCS_RT_MAX_COEFFS];
     if (wncs_tau_table_eval(&s.config.table, static_cast<float>(tau), b, a) != 0)
-      throw InputError(fmt::format("series '{}': the predictor's coefficients at t_m = {:.6g} s overflow float "
-                                   "range (or their normaliser vanishes); the boards compute in float",
-                                   p.series_name, tau));
+      throw InputError(
+          fmt::format("series '{}': the predictor's coefficients at t_m = {:.6g} s overflow float "
+                      "range (or their normaliser vanishes); the boards compute in float",
+                      p.series_name, tau));
     auto exact = discretize::evaluate(*s.filter, tau);
     for (std::size_t k = 0; k < exact.num.size(); ++k) {
       ch.max_abs_error = std::max(ch.max_abs_error, std::fabs(static_cast<double>(b[k]) - exact.num[k]));

@@ -49,15 +49,18 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
     auto where = [&] { return fmt::format("{}:{}", source, lineno); };
     if (!header) {
       std::optional<TimeUnit> named;
-      if (line == "t_ms,event,seq") named = TimeUnit::ms;
-      else if (line == "t_s,event,seq") named = TimeUnit::s;
+      if (line == "t_ms,event,seq")
+        named = TimeUnit::ms;
+      else if (line == "t_s,event,seq")
+        named = TimeUnit::s;
       else if (line != "t,event,seq")
-        throw InputError(fmt::format(
-            "{}: header must be 't,event,seq' or 't_s,event,seq' (t in seconds) or 't_ms,event,seq' (t in ms), got '{}'",
-            where(), echo(line)));
+        throw InputError(
+            fmt::format("{}: header must be 't,event,seq' or 't_s,event,seq' (t in seconds) or 't_ms,event,seq' (t in "
+                        "ms), got '{}'",
+                        where(), echo(line)));
       if (named && unit && *named != *unit)
-        throw InputError(fmt::format("{}: the header names the time unit {} but the time unit {} was asked for", where(),
-                                     unit_name(*named), unit_name(*unit)));
+        throw InputError(fmt::format("{}: the header names the time unit {} but the time unit {} was asked for",
+                                     where(), unit_name(*named), unit_name(*unit)));
       if (named) log.unit = *named;
       header = true;
       continue;
@@ -74,14 +77,16 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
     }
     f.push_back(trim(cur));
     if (f.size() == 2) f.push_back("");
-    if (f.size() != 3) throw InputError(fmt::format("{}: expected 3 fields t,event,seq, got '{}'", where(), echo(line)));
+    if (f.size() != 3)
+      throw InputError(fmt::format("{}: expected 3 fields t,event,seq, got '{}'", where(), echo(line)));
     TraceEvent e;
     e.line = lineno;
     const char* u = unit_name(log.unit);
     auto t = parse_finite(f[0]);
     if (!t) throw InputError(fmt::format("{}: t must be a finite number of {}, got '{}'", where(), u, echo(f[0])));
     if (*t < 0) throw InputError(fmt::format("{}: t must be >= 0 {}, got {}", where(), u, *t));
-    if (*t > bound()) throw InputError(fmt::format("{}: t must be <= {} {} (the 32-bit us clock), got {}", where(), bound(), u, *t));
+    if (*t > bound())
+      throw InputError(fmt::format("{}: t must be <= {} {} (the 32-bit us clock), got {}", where(), bound(), u, *t));
     if (!out.empty() && *t < last_t)
       throw InputError(fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_t, u));
     last_t = *t;
@@ -103,7 +108,8 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
         pos = 0;
       }
       if (pos != f[2].size() || v < 0 || v > 65534)
-        throw InputError(fmt::format("{}: seq must be an integer in [0, 65534] (or empty for none), got '{}'", where(), echo(f[2])));
+        throw InputError(
+            fmt::format("{}: seq must be an integer in [0, 65534] (or empty for none), got '{}'", where(), echo(f[2])));
       e.seq = v;
     }
     if (e.kind == EventKind::send && e.seq < 0) throw InputError(fmt::format("{}: a send needs its seq", where()));
@@ -136,13 +142,15 @@ std::optional<std::string> check_tick_spacing(const EventLog& log, double T) {
   if (!(median > 0)) return std::nullopt;
   const double ratio = median / T;
   if (ratio >= 100)
-    return fmt::format("the ticks are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time column "
-                       "in ms read as seconds? (name the column t_ms, or pass --time-unit ms)",
-                       median, ratio, T);
+    return fmt::format(
+        "the ticks are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time column "
+        "in ms read as seconds? (name the column t_ms, or pass --time-unit ms)",
+        median, ratio, T);
   if (ratio <= 0.01)
-    return fmt::format("the ticks are {:g} s apart (median) but the sampling period T is {:g} s, {:g} times more: T typed "
-                       "in ms? (T is in seconds; write --T {:g}ms)",
-                       median, T, 1 / ratio, T);
+    return fmt::format(
+        "the ticks are {:g} s apart (median) but the sampling period T is {:g} s, {:g} times more: T typed "
+        "in ms? (T is in seconds; write --T {:g}ms)",
+        median, T, 1 / ratio, T);
   return std::nullopt;
 }
 

@@ -1,17 +1,17 @@
-#include "wncs/core/text.hpp"
 #include "wncs/sim/loop.hpp"
+#include "wncs/core/text.hpp"
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <atomic>
-#include <cmath>
 #include <cfloat>
-#include <system_error>
+#include <cmath>
 #include <exception>
-#include <mutex>
 #include <limits>
+#include <mutex>
 #include <queue>
+#include <system_error>
 #include <thread>
 
 #include "wncs/approx/series.hpp"
@@ -66,7 +66,8 @@ SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
   o.tm_min = cfg.duration("sim.tm_min", o.tm_min, Range::closed(0, 3600));
   o.tm_max = cfg.duration("sim.tm_max", o.tm_max, Range::closed(0, 3600));
   o.tm_initial = cfg.duration("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
-  if (o.tm_min > o.tm_max) cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
+  if (o.tm_min > o.tm_max)
+    cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
   if (auto d = cfg.string_opt("sim.delay"))
     o.network = at_key(cfg, "sim.delay", [&] { return parse_delay_spec(*d, o.network, "sim.delay"); });
   o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
@@ -119,27 +120,32 @@ void validate(const design::Design& d, const RunOptions& run) {
   auto bad = [](const std::string& m) { throw InputError(m); };
   const System& sys = d.system;
   const design::PredictorDesign& o = d.predictor;
-  if (!(run.duration > 0 && run.duration <= 3600)) bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!(run.duration > 0 && run.duration <= 3600))
+    bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
   if (!(run.settling_band > 0 && run.settling_band < 1))
     bad(fmt::format("settling band must be in (0, 1), got {}", run.settling_band));
   if (!std::isfinite(d.setpoint)) bad(fmt::format("setpoint must be finite, got {}", d.setpoint));
-  if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600)) bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
+  if (!(o.tm_fixed >= 0 && o.tm_fixed <= 3600))
+    bad(fmt::format("tm (CSP delay) must be in [0, 3600] s, got {}", o.tm_fixed));
   if (!(o.tm_min >= 0) || !(o.tm_max >= o.tm_min) || !(o.tm_max <= 3600))
     bad(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", o.tm_min, o.tm_max));
-  if (!(o.tm_initial >= 0 && o.tm_initial <= 3600)) bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
+  if (!(o.tm_initial >= 0 && o.tm_initial <= 3600))
+    bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
   // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
   const double steps = run.duration / sys.T;
   if (steps > 5e6)
-    bad(fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
+    bad(
+        fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
                     "longer sampling.T or a shorter duration",
                     steps, steps * 48 / 1e6));
   validate(d.network);
   // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
   // the usual cause is milliseconds typed as seconds (uniform:30:130).
   if (d.network.model != DelayModel::trace && d.network.rtt_min >= run.duration)
-    bad(fmt::format("the smallest round-trip delay ({} s) is not shorter than the simulated duration ({} s): no "
+    bad(
+        fmt::format("the smallest round-trip delay ({} s) is not shorter than the simulated duration ({} s): no "
                     "feedback would arrive; delays are in seconds (write 30ms or 0.03 for 30 milliseconds)",
                     d.network.rtt_min, run.duration));
   // T far beyond the plant's slowest time constant: the sampled loop sees a settled plant every step
@@ -148,9 +154,10 @@ void validate(const design::Design& d, const RunOptions& run) {
   for (const auto& p : sys.plant.tf.den.roots())
     if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
   if (slowest > 0 && sys.T > 20 * slowest)
-    bad(fmt::format("sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
-                    "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
-                    sys.T, slowest));
+    bad(fmt::format(
+        "sampling.T = {} s is more than 20 times the plant's slowest time constant ({:.3g} s): the "
+        "sampled loop cannot follow the plant; durations are in seconds (write \"20ms\" for 20 milliseconds)",
+        sys.T, slowest));
   design::validate_binary32(d);
 }
 
@@ -160,8 +167,9 @@ std::string runtime_rejection(int code) {
                      : code == -2 ? "the predictor or its coefficient table (sim.predictor, sim.series)"
                      : code == -3 ? "the t_m settings (sim.tm_min <= sim.tm_max, sim.tm_fixed >= 0)"
                      : code == -4 ? "the estimator settings (sampling.T, sim.tm_initial, sim.tm_max in microseconds)"
-                     : code == -5 ? "the digital Smith predictor's delay line (sim.tm_max / sampling.T beyond WNCS_RT_DSP_LINE)"
-                                  : "an unknown field";
+                     : code == -5
+                         ? "the digital Smith predictor's delay line (sim.tm_max / sampling.T beyond WNCS_RT_DSP_LINE)"
+                         : "an unknown field";
   return fmt::format("the runtime rejected the controller configuration (code {}): {}", code, what);
 }
 
@@ -262,7 +270,8 @@ struct Prepared {
 
 Prepared prepare(const design::Design& d, const RunOptions& run) {
   validate(d, run);
-  return Prepared{d, run, runtime::make_controller_config(d).config, discretize::PlantStepper(d.system.plant, d.system.T)};
+  return Prepared{d, run, runtime::make_controller_config(d).config,
+                  discretize::PlantStepper(d.system.plant, d.system.T)};
 }
 
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
@@ -292,7 +301,8 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   ys.reserve(static_cast<std::size_t>(ticks));
   drives.reserve(static_cast<std::size_t>(ticks) * 2);
   if (record) {
-    for (auto* v : {&res.trace.t, &res.trace.y, &res.trace.setpoint, &res.trace.drive_percent, &res.trace.rtt, &res.trace.tm})
+    for (auto* v :
+         {&res.trace.t, &res.trace.y, &res.trace.setpoint, &res.trace.drive_percent, &res.trace.rtt, &res.trace.tm})
       v->reserve(static_cast<std::size_t>(ticks));
   }
   auto log = [&](double t, const char* ev, long seq) {
@@ -370,8 +380,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
 SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
   Prepared pr = prepare(d, run_opt);
   SimResult r = run(pr, run_opt.seed, run_opt.record, run_opt.record_events);
-  if (r.runtime_status != 0)
-    throw InputError(runtime_rejection(r.runtime_status));
+  if (r.runtime_status != 0) throw InputError(runtime_rejection(r.runtime_status));
   return r;
 }
 
@@ -406,7 +415,8 @@ MonteCarloResult monte_carlo(const design::Design& d, const RunOptions& opt, int
   auto worker = [&] {
     try {
       for (int i = next++; i < runs; i = next++) {
-        mc.per_run[static_cast<std::size_t>(i)] = run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
+        mc.per_run[static_cast<std::size_t>(i)] =
+            run(pr, mix_seed(opt.seed, static_cast<std::uint64_t>(i)), false, false).metrics;
         const int done = ++completed;
         if (progress && std::this_thread::get_id() == caller) progress(done, runs);
       }

@@ -29,8 +29,8 @@ std::string header_name(std::string_view line) {
   if (b < line.size() && line[b] == '[') ++b;
   while (b < line.size() && (line[b] == ' ' || line[b] == '\t')) ++b;
   // A header names a table: it starts with a letter, '_' or a quote (a matrix row "[1, 2]," does not).
-  if (b >= line.size() || !(std::isalpha(static_cast<unsigned char>(line[b])) || line[b] == '_' || line[b] == '"' ||
-                            line[b] == '\''))
+  if (b >= line.size() ||
+      !(std::isalpha(static_cast<unsigned char>(line[b])) || line[b] == '_' || line[b] == '"' || line[b] == '\''))
     return {};
   auto e = line.find(']', b);
   if (e == std::string_view::npos) return {};
@@ -77,14 +77,16 @@ std::string replace_plant_section(std::string_view text, const FirstOrder& p, st
   const Config after = Config::from_string(out, "the written system file");
   const System s = system_from_config(after);
   if (!(s.plant.tf.num == Poly{p.K}) || !(s.plant.tf.den == Poly{p.a, 1.0}) || s.plant.dead_time != p.theta)
-    throw InputError("the written system file does not read back to the identified plant (a [plant] table the "
-                     "rewriter could not replace, e.g. dotted plant.* keys outside it)");
-  for (const char* t : {"sampling", "controller", "dde", "network", "approx", "predictor", "sim", "sysid", "codegen",
-                        "estimator"})
+    throw InputError(
+        "the written system file does not read back to the identified plant (a [plant] table the "
+        "rewriter could not replace, e.g. dotted plant.* keys outside it)");
+  for (const char* t :
+       {"sampling", "controller", "dde", "network", "approx", "predictor", "sim", "sysid", "codegen", "estimator"})
     if (before.keys(t) != after.keys(t))
-      throw InputError(fmt::format("the written system file lost keys of [{}]; the input file's layout is not "
-                                   "supported by the [plant] rewriter",
-                                   t));
+      throw InputError(
+          fmt::format("the written system file lost keys of [{}]; the input file's layout is not "
+                      "supported by the [plant] rewriter",
+                      t));
   return out;
 }
 

@@ -7,8 +7,8 @@
 #include <cstring>
 #include <fstream>
 
-#include "wncs/core/text.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/sysid/data.hpp"
 
 namespace wncs::sysid {
@@ -82,8 +82,10 @@ IoData read_csv(std::istream& in, const std::string& source, const CsvColumns& c
     if (f.size() < need)
       throw InputError(fmt::format("{}:{}: {} field(s), but column '{}' is field {} of the header (line {})", source,
                                    lineno, f.size(),
-                                   need - 1 == it ? cols.time : need - 1 == iu ? cols.input : cols.output, need,
-                                   header_line));
+                                   need - 1 == it   ? cols.time
+                                   : need - 1 == iu ? cols.input
+                                                    : cols.output,
+                                   need, header_line));
     auto number = [&](std::size_t k, const std::string& name) {
       const std::string& s = f[k];
       double v = 0;
@@ -110,8 +112,9 @@ IoData read_csv(std::istream& in, const std::string& source, const CsvColumns& c
     d.y.push_back(y);
     d.line.push_back(lineno);
   }
-  if (header.empty()) throw InputError(fmt::format("{}: no header line (expected columns {}, {}, {})", source,
-                                                   cols.time, cols.input, cols.output));
+  if (header.empty())
+    throw InputError(
+        fmt::format("{}: no header line (expected columns {}, {}, {})", source, cols.time, cols.input, cols.output));
   if (d.size() < 2)
     throw InputError(fmt::format("{}: too few samples: {} data line(s), at least 2 needed", source, d.size()));
   return d;
@@ -140,9 +143,10 @@ std::optional<std::string> check_sampling_interval(const IoData& d, double T) {
   const double median = dt[dt.size() / 2];
   const double ratio = median / T;
   if (!(ratio >= 100)) return std::nullopt;
-  return fmt::format("the samples are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time "
-                     "column in ms read as seconds? (pass --time-unit ms, or --T for a slowly sampled plant)",
-                     median, ratio, T);
+  return fmt::format(
+      "the samples are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time "
+      "column in ms read as seconds? (pass --time-unit ms, or --T for a slowly sampled plant)",
+      median, ratio, T);
 }
 
 }  // namespace wncs::sysid

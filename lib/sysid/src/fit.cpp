@@ -3,14 +3,14 @@
 
 #include <Eigen/Dense>
 #include <algorithm>
-#include <functional>
 #include <cmath>
+#include <functional>
 #include <limits>
 
 #include "engine.hpp"
-#include "wncs/core/text.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/core/text.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/sysid/fit.hpp"
 
@@ -312,7 +312,8 @@ namespace {
 
 void check_options(const FitOptions& opt) {
   if (opt.restarts < 0) throw InputError(fmt::format("restarts must be >= 0, got {}", opt.restarts));
-  if (opt.max_evaluations < 1) throw InputError(fmt::format("max evaluations must be >= 1, got {}", opt.max_evaluations));
+  if (opt.max_evaluations < 1)
+    throw InputError(fmt::format("max evaluations must be >= 1, got {}", opt.max_evaluations));
 }
 
 void check_samples(const IoData& d, const std::string& src) {
@@ -334,8 +335,8 @@ void check_window(const IoData& d, const FitOptions& opt, IndexRange r, int n_pa
   if (r.size() < static_cast<std::size_t>(n_params + 1))
     throw InputError(fmt::format(
         "{}: too few samples: {} {}, but the {} model{} has {} parameters and needs at least {}", src, r.size(),
-        whole ? std::string("in the data") : fmt::format("in the estimation window [{}, {}]", opt.estimate.start,
-                                                          opt.estimate.stop),
+        whole ? std::string("in the data")
+              : fmt::format("in the estimation window [{}, {}]", opt.estimate.start, opt.estimate.stop),
         model_name(opt.model), opt.offset ? " with offset" : "", n_params, n_params + 1));
   const double first = opt.initial == Initial::rest ? 0.0 : d.u[0];
   bool u_varies = false;
@@ -362,7 +363,8 @@ struct Fitter {
   Search s;
   FitResult& res;
 
-  Fitter(const IoData& d_, const FitOptions& opt_, IndexRange r_, FitResult& res_) : d(d_), opt(opt_), r(r_), res(res_) {
+  Fitter(const IoData& d_, const FitOptions& opt_, IndexRange r_, FitResult& res_)
+      : d(d_), opt(opt_), r(r_), res(res_) {
     const double dur = d.t[r.last - 1] - d.t[0];
     b.step = median_step(d, r);
     b.a_min = 1e-3 / dur;
@@ -415,9 +417,18 @@ struct Fitter {
     std::vector<double> lo, hi;
     for (int k : s.active) {
       switch (k) {
-        case 1: lo.push_back(std::log(b.a_min)); hi.push_back(std::log(b.a_max)); break;
-        case 2: lo.push_back(0.0); hi.push_back(b.theta_max / s.Ts); break;
-        default: lo.push_back(-HUGE_VAL); hi.push_back(HUGE_VAL); break;  // K, c free
+        case 1:
+          lo.push_back(std::log(b.a_min));
+          hi.push_back(std::log(b.a_max));
+          break;
+        case 2:
+          lo.push_back(0.0);
+          hi.push_back(b.theta_max / s.Ts);
+          break;
+        default:
+          lo.push_back(-HUGE_VAL);
+          hi.push_back(HUGE_VAL);
+          break;  // K, c free
       }
     }
     LocalResult best;
@@ -544,7 +555,8 @@ std::string describe(const FitResult& r) {
 }
 
 FitResult fit(const IoData& d, const FitOptions& opt) {
-  const auto row = std::find_if(std::begin(kModels), std::end(kModels), [&](const ModelRow& m) { return m.model == opt.model; });
+  const auto row =
+      std::find_if(std::begin(kModels), std::end(kModels), [&](const ModelRow& m) { return m.model == opt.model; });
   const bool delay = row->delay;
   FitResult res;
   res.model = opt.model;

@@ -46,8 +46,8 @@ double rightmost_re(const Dde& d, const RootsOptions& ro) {
   RootsResult r = rightmost_roots(d, o);
   // A sign judged from roots that are not all there would be a quiet wrong answer: say why instead.
   if (!r.converged || r.roots.empty())
-    throw InputError(fmt::format("the rightmost root at delays {} could not be verified: {}",
-                                 fmt::join(d.delays, ", "), r.message.empty() ? "no root found" : r.message));
+    throw InputError(fmt::format("the rightmost root at delays {} could not be verified: {}", fmt::join(d.delays, ", "),
+                                 r.message.empty() ? "no root found" : r.message));
   return r.roots.front().s.real();
 }
 
@@ -121,8 +121,10 @@ void several_delays(const Dde& d, const CriticalOptions& opt, CriticalResult& re
       for (int it = 0; it < 60 && hi - lo > 1e-14 * (1 + hi); ++it) {
         const double m = 0.5 * (lo + hi);
         const double fm = rightmost_re(scaled(m), opt.roots);
-        if ((fm < 0) == (flo < 0)) lo = m, flo = fm;
-        else hi = m;
+        if ((fm < 0) == (flo < 0))
+          lo = m, flo = fm;
+        else
+          hi = m;
       }
       const double am = 0.5 * (lo + hi);
       RootsOptions o = opt.roots;
@@ -147,9 +149,10 @@ void several_delays(const Dde& d, const CriticalOptions& opt, CriticalResult& re
 CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt) {
   validate(d);
   if (d.dim() > kMaxCrossingStates)
-    throw InputError(fmt::format("the crossing scan solves an n x n eigenproblem at each of thousands of points: at "
-                                 "most {} states (this DDE has {}); analyze roots --tau handles up to {}",
-                                 kMaxCrossingStates, d.dim(), kMaxDdeStates));
+    throw InputError(
+        fmt::format("the crossing scan solves an n x n eigenproblem at each of thousands of points: at "
+                    "most {} states (this DDE has {}); analyze roots --tau handles up to {}",
+                    kMaxCrossingStates, d.dim(), kMaxDdeStates));
   if (!(opt.max_tau > 0) || !std::isfinite(opt.max_tau))
     throw InputError(fmt::format("max-tau must be finite and > 0, got {}", opt.max_tau));
   if (!(opt.offset >= 0) || !std::isfinite(opt.offset))
@@ -161,8 +164,10 @@ CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt) {
   const Dde start = d.delays.size() == 1 ? d.with_delay(opt.offset) : d.with_delay(0.0);
   res.rightmost_at_zero = rightmost_re(start, opt.roots);
   res.stable_at_zero = res.rightmost_at_zero < 0;
-  if (d.delays.size() == 1) single_delay(d, opt, res);
-  else several_delays(d, opt, res);
+  if (d.delays.size() == 1)
+    single_delay(d, opt, res);
+  else
+    several_delays(d, opt, res);
   if (!res.stable_at_zero) {
     res.tau_crit = 0.0;
     res.omega = 0.0;

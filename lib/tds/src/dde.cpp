@@ -24,7 +24,8 @@ Dde Dde::with_delay(double tau) const {
 void validate(const Dde& d, const std::string& what) {
   const auto n = d.A0.rows();
   if (n < 1 || d.A0.cols() != n)
-    throw InputError(fmt::format("{}: A0 must be a non-empty square matrix, got {}x{}", what, d.A0.rows(), d.A0.cols()));
+    throw InputError(
+        fmt::format("{}: A0 must be a non-empty square matrix, got {}x{}", what, d.A0.rows(), d.A0.cols()));
   if (!d.A0.allFinite()) throw InputError(fmt::format("{}: A0 must hold finite numbers", what));
   if (d.A.size() != d.delays.size())
     throw InputError(fmt::format("{}: A must hold one matrix per delay, got {} matrices and {} delays", what,
@@ -32,8 +33,8 @@ void validate(const Dde& d, const std::string& what) {
   if (d.A.empty()) throw InputError(fmt::format("{}: needs at least one delay", what));
   for (std::size_t k = 0; k < d.A.size(); ++k) {
     if (d.A[k].rows() != n || d.A[k].cols() != n)
-      throw InputError(fmt::format("{}: A[{}] must be {}x{} like A0, got {}x{}", what, k + 1, n, n, d.A[k].rows(),
-                                   d.A[k].cols()));
+      throw InputError(
+          fmt::format("{}: A[{}] must be {}x{} like A0, got {}x{}", what, k + 1, n, n, d.A[k].rows(), d.A[k].cols()));
     if (!d.A[k].allFinite()) throw InputError(fmt::format("{}: A[{}] must hold finite numbers", what, k + 1));
     if (!std::isfinite(d.delays[k]) || d.delays[k] < 0)
       throw InputError(fmt::format("{}: delay {} must be finite and >= 0, got {}", what, k + 1, d.delays[k]));
@@ -52,22 +53,22 @@ Eigen::MatrixXcd characteristic_matrix(const Dde& d, cplx s) {
 Eigen::MatrixXcd characteristic_matrix_ds(const Dde& d, cplx s) {
   const auto n = d.A0.rows();
   Eigen::MatrixXcd M = Eigen::MatrixXcd::Identity(n, n);
-  for (std::size_t k = 0; k < d.A.size(); ++k)
-    M += (d.delays[k] * std::exp(-s * d.delays[k])) * d.A[k].cast<cplx>();
+  for (std::size_t k = 0; k < d.A.size(); ++k) M += (d.delays[k] * std::exp(-s * d.delays[k])) * d.A[k].cast<cplx>();
   return M;
 }
 
 Dde loop_dde(const System& sys, double tau) {
   if (!std::isfinite(tau) || tau < 0) throw InputError(fmt::format("tau must be finite and >= 0, got {}", tau));
   const Poly s_poly{0.0, 1.0};
-  const Poly P = s_poly * sys.plant.tf.den;                            // s den(s)
-  const Poly Q = Poly{sys.pi.ki, sys.pi.kp} * sys.plant.tf.num;        // (Kp s + Ki) num(s)
+  const Poly P = s_poly * sys.plant.tf.den;                      // s den(s)
+  const Poly Q = Poly{sys.pi.ki, sys.pi.kp} * sys.plant.tf.num;  // (Kp s + Ki) num(s)
   const int m = P.degree();
   if (m < 1) throw InputError("plant.den: the loop has no dynamics (den is the zero polynomial)");
   if (Q.degree() >= m)
-    throw InputError(fmt::format("plant: the loop DDE would be neutral (deg (Kp s + Ki) num = {} >= deg s den = {}); "
-                                 "only retarded DDEs are supported",
-                                 Q.degree(), m));
+    throw InputError(
+        fmt::format("plant: the loop DDE would be neutral (deg (Kp s + Ki) num = {} >= deg s den = {}); "
+                    "only retarded DDEs are supported",
+                    Q.degree(), m));
   const double lead = P.lead();
   Dde d;
   d.A0 = Eigen::MatrixXd::Zero(m, m);
@@ -83,9 +84,10 @@ Dde loop_dde(const System& sys, double tau) {
 Dde DdeSpec::at(double tau) const {
   if (!std::isfinite(tau) || tau < 0) throw InputError(fmt::format("tau must be finite and >= 0, got {}", tau));
   if (!single_delay())
-    throw InputError(fmt::format("--tau/--sweep replace the delay of a single-delay system, but [dde] of {} has {} "
-                                 "delays; give them in [dde].delays",
-                                 source, dde.delays.size()));
+    throw InputError(
+        fmt::format("--tau/--sweep replace the delay of a single-delay system, but [dde] of {} has {} "
+                    "delays; give them in [dde].delays",
+                    source, dde.delays.size()));
   return dde.with_delay(tau + (from_loop ? dead_time : 0.0));
 }
 
@@ -93,13 +95,14 @@ namespace {
 Eigen::MatrixXd to_matrix(const std::vector<std::vector<double>>& rows) {
   Eigen::MatrixXd M(static_cast<Eigen::Index>(rows.size()), static_cast<Eigen::Index>(rows.front().size()));
   for (std::size_t i = 0; i < rows.size(); ++i)
-    for (std::size_t j = 0; j < rows[i].size(); ++j) M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j];
+    for (std::size_t j = 0; j < rows[i].size(); ++j)
+      M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j];
   return M;
 }
 
 bool is_paper_system(const System& s) {
-  return s.plant.tf.num == Poly{4.159} && s.plant.tf.den == Poly{3.888, 1.0} && s.pi.kp == 1.69 &&
-         s.pi.ki == 0.1488 && s.plant.dead_time == 0.0;
+  return s.plant.tf.num == Poly{4.159} && s.plant.tf.den == Poly{3.888, 1.0} && s.pi.kp == 1.69 && s.pi.ki == 0.1488 &&
+         s.plant.dead_time == 0.0;
 }
 }  // namespace
 
@@ -139,7 +142,8 @@ DdeSpec dde_from_config(const Config& cfg, double default_tau) {
       d.A.push_back(std::move(M));
     }
     if (delays->size() != d.A.size())
-      cfg.fail("dde.delays", fmt::format("must hold one delay per matrix in A ({}), got {}", d.A.size(), delays->size()));
+      cfg.fail("dde.delays",
+               fmt::format("must hold one delay per matrix in A ({}), got {}", d.A.size(), delays->size()));
     for (std::size_t k = 0; k < delays->size(); ++k)
       if (!((*delays)[k] >= 0))
         cfg.fail("dde.delays", fmt::format("must be >= 0, got {} (element {})", (*delays)[k], k + 1));

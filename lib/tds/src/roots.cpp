@@ -286,10 +286,13 @@ NewtonResult newton_impl(const Dde& d, cplx s0, double tol, int max_iter) {
   r.root.multiplicity = 1;
   if (r.converged && m > 1) {
     // Confirm (and count) with the argument principle on a circle much wider than the cluster's spread.
-    const double rho = std::clamp(1e3 * best_step, 1e-7 * (root_unit(d) + std::abs(s)), 1e-3 * (root_unit(d) + std::abs(s)));
+    const double rho =
+        std::clamp(1e3 * best_step, 1e-7 * (root_unit(d) + std::abs(s)), 1e-3 * (root_unit(d) + std::abs(s)));
     const int w = winding_count<Mat>(d, s, rho);
-    if (w < 1) r.converged = false;
-    else r.root.multiplicity = w;
+    if (w < 1)
+      r.converged = false;
+    else
+      r.root.multiplicity = w;
   }
   r.root.residual = root_residual(d, s);
   if (!std::isfinite(r.root.residual)) r.converged = false;
@@ -550,8 +553,8 @@ std::vector<Root> refine_each(const Dde& d, const std::vector<cplx>& cand, const
 /// Newton on det Delta from each candidate.
 std::vector<Root> refine_candidates(const Dde& d, const std::vector<cplx>& cand, const RootsOptions& opt,
                                     bool* tried_all = nullptr) {
-  return refine_each(d, cand, opt, [&](std::size_t i) { return newton_refine(d, cand[i], opt.tol, 40); }, false,
-                     tried_all);
+  return refine_each(
+      d, cand, opt, [&](std::size_t i) { return newton_refine(d, cand[i], opt.tol, 40); }, false, tried_all);
 }
 
 /// Systems above this many states refine from Arnoldi's eigenpairs (O(n^2) steps) rather than by Newton on det
@@ -567,7 +570,8 @@ std::vector<cplx> dense_candidates(const Dde& d, int N) {
   std::vector<cplx> up;
   for (cplx e : ev)
     if (e.imag() >= 0) up.push_back(e);
-  std::sort(up.begin(), up.end(), [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
+  std::sort(up.begin(), up.end(),
+            [](cplx a, cplx b) { return a.real() != b.real() ? a.real() > b.real() : a.imag() > b.imag(); });
   return up;  // all of them: refine_candidates stops once K + 2 roots are kept
 }
 
@@ -582,10 +586,13 @@ std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, P
     for (const auto& p : pairs) cand.push_back(p.value);
     std::vector<Root> r;
     if (d.dim() > kPairRefineStates) {
-      r = refine_each(d, cand, opt, [&](std::size_t i) {
+      r = refine_each(
+          d, cand, opt,
+          [&](std::size_t i) {
             NewtonResult pr = refine_pair(d, pairs[i], opt.keep_residual);
             return pr.converged ? pr : newton_refine(d, cand[i], opt.tol, 40);
-          }, true, nullptr);
+          },
+          true, nullptr);
     } else {
       r = refine_candidates(d, cand, opt);
     }
@@ -595,8 +602,10 @@ std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, P
   // Bounded work (issue 12): Eigen's dense eigenvalues cost O((n (N + 1))^3), about 0.4 s at 550 and minutes
   // beyond a few thousand; the automatic path never goes dense above sparse_threshold (600).
   if (const long size = static_cast<long>(d.dim()) * (N + 1); size > kMaxDenseSize)
-    throw InputError(fmt::format("the dense path at n (N + 1) = {} exceeds {} (its cost grows as the cube of that); use "
-                                 "--method sparse or a lower --order", size, kMaxDenseSize));
+    throw InputError(
+        fmt::format("the dense path at n (N + 1) = {} exceeds {} (its cost grows as the cube of that); use "
+                    "--method sparse or a lower --order",
+                    size, kMaxDenseSize));
   cand = dense_candidates(d, N);
   return refine_candidates(d, cand, opt, tried_all);
 }
@@ -614,7 +623,8 @@ bool agree(const std::vector<Root>& a, const std::vector<Root>& b, double tol, d
 
 void check_options(const RootsOptions& opt) {
   if (opt.count < 1) throw InputError(fmt::format("count must be >= 1, got {}", opt.count));
-  if (opt.order != 0 && opt.order < 2) throw InputError(fmt::format("order must be >= 2 (or 0 for automatic), got {}", opt.order));
+  if (opt.order != 0 && opt.order < 2)
+    throw InputError(fmt::format("order must be >= 2 (or 0 for automatic), got {}", opt.order));
   if (opt.order > 5000) throw InputError(fmt::format("order must be <= 5000, got {}", opt.order));
 }
 
@@ -670,7 +680,8 @@ Stability classify(const std::vector<Root>& roots, double tol, double unit) {
   bool on_axis = false, multiple_on_axis = false, right = false;
   for (const auto& r : roots) {
     const double t = tol * (unit + std::abs(r.s));
-    if (r.s.real() > t) right = true;
+    if (r.s.real() > t)
+      right = true;
     else if (r.s.real() >= -t) {
       on_axis = true;
       multiple_on_axis = multiple_on_axis || r.multiplicity > 1;
@@ -710,9 +721,10 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
     // The collocation error grows with tau_max times the size of A0 and A_k: beyond the bound it returns genuine
     // roots that are not the rightmost ones (the paper's loop at tau = 1e14: issue 12). Refuse instead.
     res.converged = false;
-    res.message = fmt::format("tau_max (rho(A0) + sum ||A_k||) = {:.3g} exceeds the bound {:.0e} up to which the "
-                              "collocation finds the rightmost roots reliably",
-                              stiff, kMaxDelayStiffness);
+    res.message = fmt::format(
+        "tau_max (rho(A0) + sum ||A_k||) = {:.3g} exceeds the bound {:.0e} up to which the "
+        "collocation finds the rightmost roots reliably",
+        stiff, kMaxDelayStiffness);
     return res;
   }
   if (opt.order > 0) {
@@ -721,9 +733,10 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
     res.order = opt.order;
     res.converged = total_multiplicity(res.roots) >= opt.count;
     if (!res.converged)
-      res.message = fmt::format("only {} of {} roots passed Newton refinement at order {} (the automatic order may "
-                                "find them)",
-                                total_multiplicity(res.roots), opt.count, opt.order);
+      res.message = fmt::format(
+          "only {} of {} roots passed Newton refinement at order {} (the automatic order may "
+          "find them)",
+          total_multiplicity(res.roots), opt.count, opt.order);
     return res;
   }
   const int max_order = automatic_max_order(d, opt);
@@ -743,9 +756,10 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
       res.order = N;
       res.converged = false;
       res.message = total_multiplicity(prev) < opt.count
-                        ? fmt::format("only {} of {} roots were found and verified up to collocation order {} "
-                                      "(the bound for this system)",
-                                      total_multiplicity(prev), opt.count, N)
+                        ? fmt::format(
+                              "only {} of {} roots were found and verified up to collocation order {} "
+                              "(the bound for this system)",
+                              total_multiplicity(prev), opt.count, N)
                         : fmt::format("the rightmost roots did not agree between orders up to {}", N);
       return res;
     }
@@ -760,7 +774,8 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
     }
     // Fewer roots than requested: accepted only when three successive orders (the last >= 40, dense, every
     // eigenvalue of the discretisation refined) give the same list, i.e. the system has no more roots there.
-    if (same && !cur.empty() && tried && next >= 40 && have_before_prev && agree(before_prev, prev, opt.agree_tol, root_unit(d))) {
+    if (same && !cur.empty() && tried && next >= 40 && have_before_prev &&
+        agree(before_prev, prev, opt.agree_tol, root_unit(d))) {
       res.roots = cur;
       res.order = next;
       res.converged = true;

@@ -124,7 +124,8 @@ double spectral_radius(const Eigen::MatrixXd& A) {
     try {
       Spectra::DenseGenMatProd<double> op(A);
       const int nev = 3;
-      Spectra::GenEigsSolver<Spectra::DenseGenMatProd<double>> eigs(op, nev, static_cast<int>(std::min<Eigen::Index>(n, 30)));
+      Spectra::GenEigsSolver<Spectra::DenseGenMatProd<double>> eigs(op, nev,
+                                                                    static_cast<int>(std::min<Eigen::Index>(n, 30)));
       eigs.init();
       eigs.compute(Spectra::SortRule::LargestMagn, 1000, 1e-8);
       if (eigs.info() == Spectra::CompInfo::Successful) return eigs.eigenvalues().cwiseAbs().maxCoeff();

@@ -99,7 +99,8 @@ SweepResult sweep_roots(const Dde& d, const std::vector<double>& taus, const Swe
     throw InputError(fmt::format("a delay sweep needs a single-delay DDE, got {} delays", d.delays.size()));
   if (taus.empty()) throw InputError("the delay grid is empty");
   for (double t : taus)
-    if (!std::isfinite(t) || t < 0) throw InputError(fmt::format("every delay of the sweep must be finite and >= 0, got {}", t));
+    if (!std::isfinite(t) || t < 0)
+      throw InputError(fmt::format("every delay of the sweep must be finite and >= 0, got {}", t));
   if (opt.threads < 1) throw InputError(fmt::format("threads must be >= 1, got {}", opt.threads));
 
   SweepResult res;
@@ -143,9 +144,10 @@ SweepResult sweep_roots(const Dde& d, const std::vector<double>& taus, const Swe
           std::vector<Root> cur;
           // Continue only over small relative steps (roots of the delay chains scale like 1 / tau).
           const bool small_step = i > 0 && std::abs(taus[i] - taus[i - 1]) <= 0.05 * taus[i - 1];
-          if (!prev.empty() && small_step) cur = continue_roots(d.with_delay(taus[i]), prev, prev2,
-                                                  i >= 2 ? (taus[i] - taus[i - 1]) / (taus[i - 1] - taus[i - 2]) : 0.0,
-                                                  i >= c * chunk + 2, wide);
+          if (!prev.empty() && small_step)
+            cur = continue_roots(d.with_delay(taus[i]), prev, prev2,
+                                 i >= 2 ? (taus[i] - taus[i - 1]) / (taus[i - 1] - taus[i - 2]) : 0.0,
+                                 i >= c * chunk + 2, wide);
           if (cur.empty()) cur = spectral(taus[i]);
           prev2 = std::move(prev);
           prev = cur;

@@ -175,8 +175,8 @@ Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki
 TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   if (!(opt.kp_min > 0 && opt.kp_min <= opt.kp_max && opt.ki_min > 0 && opt.ki_min <= opt.ki_max) ||
       !std::isfinite(opt.kp_max) || !std::isfinite(opt.ki_max))
-    throw InputError(fmt::format("gain bounds must satisfy 0 < min <= max (finite): Kp in [{}, {}], Ki in [{}, {}]", opt.kp_min,
-                                 opt.kp_max, opt.ki_min, opt.ki_max));
+    throw InputError(fmt::format("gain bounds must satisfy 0 < min <= max (finite): Kp in [{}, {}], Ki in [{}, {}]",
+                                 opt.kp_min, opt.kp_max, opt.ki_min, opt.ki_max));
   if (opt.objective == Objective::cost && !opt.delay) throw InputError("--objective cost needs --delay DIST");
   if ((opt.objective == Objective::iae || opt.max_overshoot > 0) && !opt.sim)
     throw InputError("--objective iae and --max-overshoot need the simulated design");
@@ -186,7 +186,8 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   res.kp_max_drive = sys.pi.drive_max / std::abs(opt.setpoint);
   const double kp_hi = std::min(opt.kp_max, res.kp_max_drive);
   if (kp_hi < opt.kp_min)
-    throw InputError(fmt::format("the drive range allows Kp <= drive_max / |r| = {:.6g}, below the bound Kp >= {}", kp_hi, opt.kp_min));
+    throw InputError(fmt::format("the drive range allows Kp <= drive_max / |r| = {:.6g}, below the bound Kp >= {}",
+                                 kp_hi, opt.kp_min));
   TuneOptions o = opt;
   if (o.search_max <= 0) {
     const auto fi = loop::first_instability(loop::LoopModel(sys, o.loop), 0.0, 2000);
@@ -196,7 +197,9 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   if (opt.objective == Objective::delay_margin) {
     c.ref_nominal = nominal_cost(loop::LoopModel(sys, o.loop), o.setpoint);
     if (!std::isfinite(c.ref_nominal))
-      throw InputError("the reference gains are unstable at a round trip of 0: no nominal cost to keep (give other [controller] gains)");
+      throw InputError(
+          "the reference gains are unstable at a round trip of 0: no nominal cost to keep (give other [controller] "
+          "gains)");
   }
   const double lo[2] = {std::log(opt.kp_min), std::log(opt.ki_min)};
   const double hi[2] = {std::log(kp_hi), std::log(opt.ki_max)};
@@ -223,9 +226,10 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
     last = nlopt_optimize(o, x, &f);
     nlopt_destroy(o);
   }
-  res.algorithm = fmt::format("NLopt SBPLX in (ln Kp, ln Ki), {} start(s) (the reference gains, then seeded random points), "
-                              "<= {} evaluations each",
-                              opt.starts, opt.max_evals);
+  res.algorithm = fmt::format(
+      "NLopt SBPLX in (ln Kp, ln Ki), {} start(s) (the reference gains, then seeded random points), "
+      "<= {} evaluations each",
+      opt.starts, opt.max_evals);
   res.termination = result_name(last);
   res.evaluations = c.evals;
   res.feasible = c.best < kInfeasible;
@@ -269,7 +273,8 @@ std::string replace_gains(const std::string& text, double kp, double ki, const s
     }
     out += line + "\n";
   }
-  if (!did_kp || !did_ki) throw InputError("--write-config: the system file has no [controller] kp and ki lines to replace");
+  if (!did_kp || !did_ki)
+    throw InputError("--write-config: the system file has no [controller] kp and ki lines to replace");
   return out;
 }
 

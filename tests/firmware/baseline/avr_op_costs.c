@@ -12,7 +12,7 @@ static volatile int32_t ia = 123456789, ib = -98765432, ir;
 static volatile int64_t lr;
 static volatile int16_t sa = 12345, sb = -321;
 
-#define OP(i, expr) \
+#define OP(i, expr)     \
   GPIOR0 = 0x10u + (i); \
   expr;                 \
   GPIOR0 = 0x02u;

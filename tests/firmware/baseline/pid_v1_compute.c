@@ -1,9 +1,9 @@
 /* Baseline for docs/benchmarks.md: the arithmetic of Arduino PID_v1's Compute() (Brett Beauregard,
  * v1.2: P_ON_E, float, output and integral clamped to [0, 255]) on the ATmega328P, 500 calls with
  * varying input, each bracketed by GPIOR0 markers 1/2 for the simavr cycle counter. */
+#include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
-#include <avr/interrupt.h>
 
 static volatile float input = 0.0f, setpoint = 100.0f;
 static float output, output_sum, last_input;
@@ -14,12 +14,16 @@ static void compute(void) {
   float error = setpoint - in;
   float d_input = in - last_input;
   output_sum += ki * error;
-  if (output_sum > 255.0f) output_sum = 255.0f;
-  else if (output_sum < 0.0f) output_sum = 0.0f;
+  if (output_sum > 255.0f)
+    output_sum = 255.0f;
+  else if (output_sum < 0.0f)
+    output_sum = 0.0f;
   float out = kp * error;
   out += output_sum - kd * d_input;
-  if (out > 255.0f) out = 255.0f;
-  else if (out < 0.0f) out = 0.0f;
+  if (out > 255.0f)
+    out = 255.0f;
+  else if (out < 0.0f)
+    out = 0.0f;
   output = out;
   last_input = in;
 }

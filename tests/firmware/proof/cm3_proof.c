@@ -20,7 +20,10 @@ int main(void) {
   char buf[64];
   unsigned pos = 0;
   semihost_fmt_str(buf, &pos, "cm3 ok ");
-  union { float f; uint32_t u; } bits = {c};
+  union {
+    float f;
+    uint32_t u;
+  } bits = {c};
   semihost_fmt_hex32(buf, &pos, bits.u);
   semihost_fmt_str(buf, &pos, " ticks ");
   semihost_fmt_u32(buf, &pos, (t0 - t1) & 0xFFFFFFu);

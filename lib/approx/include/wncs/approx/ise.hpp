@@ -48,19 +48,19 @@ StateSpace realise(const Approximant& a, double tau);
 /// finite-horizon value at fallback_horizon = 20 s (about the horizon that reproduces the paper's
 /// Marshall figures, whose error oscillates with mean square 2 forever).
 struct IseOptions {
-  std::optional<double> horizon;  ///< h [s] > 0; nullopt = infinity
-  double fallback_horizon = 20.0; ///< h [s] > 0 used when the infinite-horizon ISE does not exist
+  std::optional<double> horizon;   ///< h [s] > 0; nullopt = infinity
+  double fallback_horizon = 20.0;  ///< h [s] > 0 used when the infinite-horizon ISE does not exist
 };
 
 /// The exact ISE with its evidence.
 struct IseResult {
-  std::optional<double> value;     ///< ISE over the requested horizon; nullopt when it does not exist
-  double horizon = 0.0;            ///< the horizon of `value` [s] (inf for the infinite horizon)
-  std::string reason;              ///< why value is nullopt ("" when it exists)
+  std::optional<double> value;         ///< ISE over the requested horizon; nullopt when it does not exist
+  double horizon = 0.0;                ///< the horizon of `value` [s] (inf for the infinite horizon)
+  std::string reason;                  ///< why value is nullopt ("" when it exists)
   std::optional<double> finite_value;  ///< when value is nullopt: the ISE over fallback_horizon
   double finite_horizon = 0.0;         ///< the horizon of finite_value [s]
-  double head = 0.0;               ///< integral over [0, min(tau, h)] of y^2 (the part before the delay ends)
-  double lyapunov_residual = 0.0;  ///< ||A^T P + P A + C^T C||_F / ||C^T C||_F of the tail solve (0 if unused)
+  double head = 0.0;                   ///< integral over [0, min(tau, h)] of y^2 (the part before the delay ends)
+  double lyapunov_residual = 0.0;      ///< ||A^T P + P A + C^T C||_F / ||C^T C||_F of the tail solve (0 if unused)
   Stability stability = Stability::stable;
 };
 
@@ -77,8 +77,8 @@ struct Analysis {
   std::vector<std::complex<double>> poles;  ///< roots of den(x)
   std::vector<std::complex<double>> zeros;  ///< roots of num(x)
   Stability stability = Stability::stable;
-  double dc_gain = 1.0;  ///< num(0)/den(0)
-  bool all_pass = false; ///< num(x) == den(-x): |G(j w)| == 1 at every frequency
+  double dc_gain = 1.0;   ///< num(0)/den(0)
+  bool all_pass = false;  ///< num(x) == den(-x): |G(j w)| == 1 at every frequency
 };
 Analysis analyse(const Approximant& a);
 

@@ -18,9 +18,9 @@ enum class SeriesId { pade, marshall, product, laguerre, paynter, dfr, pade_mn, 
 
 /// One approximant of e^{-x}, x = s tau: num(x)/den(x), coefficients ascending in x.
 struct Approximant {
-  std::string name;   ///< "pade", "dfr", "pade(3,3)", a user name, "ise2"
+  std::string name;  ///< "pade", "dfr", "pade(3,3)", a user name, "ise2"
   SeriesId id = SeriesId::user;
-  Poly num;           ///< in x = s tau, ascending; num(0) == den(0) (unit DC gain)
+  Poly num;  ///< in x = s tau, ascending; num(0) == den(0) (unit DC gain)
   Poly den;
   /// G_dm(s) for a given delay: coefficients scaled by tau^k.
   Poly num_s(double tau) const { return num.scaled_argument(tau); }
@@ -36,9 +36,9 @@ Approximant pade(int m, int n);
 
 /// Look up a series by name: a Table 2 name ("pade", "marshall", "product", "laguerre", "paynter",
 /// "dfr"), "pade(m,n)" / "pade:m:n", a minimum-ISE fit ("ise2" = the all-pass second-order form,
-/// "ise(m,n)", "ise_allpass(n)"; fitted with NLopt on first use, then cached: fit.hpp), or a user series from the config's [approx.series.NAME] tables
-/// (keys num, den, ascending in x = s tau). Throws InputError for an unknown name or a malformed series
-/// (zero denominator, den(0) == 0, non-finite coefficient), listing the known names.
+/// "ise(m,n)", "ise_allpass(n)"; fitted with NLopt on first use, then cached: fit.hpp), or a user series from the
+/// config's [approx.series.NAME] tables (keys num, den, ascending in x = s tau). Throws InputError for an unknown name
+/// or a malformed series (zero denominator, den(0) == 0, non-finite coefficient), listing the known names.
 Approximant series_by_name(std::string_view name, const Config* cfg = nullptr);
 
 /// Every name series_by_name accepts for this config (Table 2 first, then user series).

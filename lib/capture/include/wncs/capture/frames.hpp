@@ -13,8 +13,8 @@ namespace wncs::capture {
 
 inline constexpr std::uint8_t kSync = 0xA5;
 inline constexpr std::size_t kFrameLen = 9;
-inline constexpr std::uint8_t kDrive = 0x44;   ///< 'D' controller -> plant, value = drive (PWM counts)
-inline constexpr std::uint8_t kSpeed = 0x59;   ///< 'Y' plant -> controller, value = speed * speed_scale
+inline constexpr std::uint8_t kDrive = 0x44;  ///< 'D' controller -> plant, value = drive (PWM counts)
+inline constexpr std::uint8_t kSpeed = 0x59;  ///< 'Y' plant -> controller, value = speed * speed_scale
 inline constexpr std::uint16_t kNoAck = 0xFFFF;
 // The controller's event log ([codegen] log = true; docs/protocol.md): seq = the event's seq (kNoAck: none),
 // a 32-bit quantity x in ack (low 16 bits) and value (high 16 bits): the controller's clock [ms], or t_m [us].
@@ -41,11 +41,11 @@ std::uint8_t crc8(std::span<const std::uint8_t> bytes);
 std::array<std::uint8_t, kFrameLen> encode(const Frame& f);
 
 struct DecoderStats {
-  std::uint64_t bytes = 0;      ///< bytes fed
-  std::uint64_t frames = 0;     ///< frames with a matching CRC and a known type (returned)
-  std::uint64_t bad_crc = 0;    ///< 9-byte candidates whose CRC did not match (dropped)
-  std::uint64_t unknown = 0;    ///< frames with a matching CRC but an unknown type (dropped)
-  std::uint64_t skipped = 0;    ///< bytes outside any frame (hunting for the sync byte)
+  std::uint64_t bytes = 0;    ///< bytes fed
+  std::uint64_t frames = 0;   ///< frames with a matching CRC and a known type (returned)
+  std::uint64_t bad_crc = 0;  ///< 9-byte candidates whose CRC did not match (dropped)
+  std::uint64_t unknown = 0;  ///< frames with a matching CRC but an unknown type (dropped)
+  std::uint64_t skipped = 0;  ///< bytes outside any frame (hunting for the sync byte)
 };
 
 /// Streaming decoder; feed any chunks, frames come out in stream order.

@@ -22,8 +22,8 @@
 namespace wncs::capture {
 
 struct LogOptions {
-  double T = 0.02;            ///< the plant's sampling period [s], > 0
-  double speed_scale = 100.0; ///< speed on the wire = speed * speed_scale
+  double T = 0.02;             ///< the plant's sampling period [s], > 0
+  double speed_scale = 100.0;  ///< speed on the wire = speed * speed_scale
 };
 
 struct LogStats {

@@ -26,12 +26,12 @@ enum class Node { controller, plant, relay };
 /// What the generator needs to know about a board.
 struct TargetInfo {
   Target id;
-  std::string_view name;       ///< "uno", "due"
-  std::string_view board;      ///< "Arduino UNO", "Arduino DUE"
-  std::string_view mcu;        ///< "ATmega328P", "SAM3X8E"
-  std::string_view compiler;   ///< "avr-gcc", "arm-none-eabi-gcc"
-  int pwm_pin;                 ///< Arduino pin of the PWM output
-  int encoder_pin;             ///< Arduino pin of the encoder input (an external interrupt)
+  std::string_view name;      ///< "uno", "due"
+  std::string_view board;     ///< "Arduino UNO", "Arduino DUE"
+  std::string_view mcu;       ///< "ATmega328P", "SAM3X8E"
+  std::string_view compiler;  ///< "avr-gcc", "arm-none-eabi-gcc"
+  int pwm_pin;                ///< Arduino pin of the PWM output
+  int encoder_pin;            ///< Arduino pin of the encoder input (an external interrupt)
 };
 const TargetInfo& target_info(Target t);
 /// "uno" | "due"; throws InputError naming `what` and listing the targets.
@@ -71,13 +71,13 @@ using CoefficientCheck = runtime::TableCheck;
 
 /// A generated sketch folder, not yet written.
 struct Firmware {
-  std::string name;             ///< folder name; the sketch is <name>/<name>.ino
+  std::string name;  ///< folder name; the sketch is <name>/<name>.ino
   Target target = Target::uno;
   Node node = Node::controller;
-  std::vector<File> files;      ///< sorted by path
-  std::string series;           ///< controller: the series used; else empty
-  std::string predictor;        ///< controller: "asp" | "csp" | "none"
-  CoefficientCheck check;       ///< controller only
+  std::vector<File> files;                                       ///< sorted by path
+  std::string series;                                            ///< controller: the series used; else empty
+  std::string predictor;                                         ///< controller: "asp" | "csp" | "none"
+  CoefficientCheck check;                                        ///< controller only
   std::uint32_t relay_delay_min_ms = 0, relay_delay_max_ms = 0;  ///< relay only
 };
 

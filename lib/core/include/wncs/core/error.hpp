@@ -10,10 +10,10 @@ namespace wncs {
 
 /// Named process exit codes (DESIGN.md, example 9).
 enum class ExitCode : int {
-  ok = 0,                 ///< success
-  error = 1,              ///< bad input or a computation that could not be done
-  usage = 2,              ///< bad command line
-  requirement_not_met = 3 ///< a design requirement (--require-*, --check) failed
+  ok = 0,                  ///< success
+  error = 1,               ///< bad input or a computation that could not be done
+  usage = 2,               ///< bad command line
+  requirement_not_met = 3  ///< a design requirement (--require-*, --check) failed
 };
 
 /// Bad input: a value out of range, a malformed file, an unknown name. The message is one line,

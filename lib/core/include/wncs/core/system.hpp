@@ -22,10 +22,10 @@ struct Plant {
 struct PiController {
   double kp = 1.69;
   double ki = 0.1488;
-  double i_thres = 1714.0;   ///< clamp of the integral sum (Algorithm 1, line 13)
-  double drive_min = 0.0;    ///< 8-bit PWM range (Algorithm 1, line 12)
+  double i_thres = 1714.0;  ///< clamp of the integral sum (Algorithm 1, line 13)
+  double drive_min = 0.0;   ///< 8-bit PWM range (Algorithm 1, line 12)
   double drive_max = 255.0;
-  double setpoint = 100.0;   ///< r, in the plant output's units
+  double setpoint = 100.0;  ///< r, in the plant output's units
 };
 
 struct System {

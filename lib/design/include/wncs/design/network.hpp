@@ -30,7 +30,7 @@ struct NetworkOptions {
   double loss = 0.0;            ///< per-message loss probability in each direction, [0, 1]
   double duplicate = 0.0;       ///< per-message probability, each direction, that a second copy arrives too, [0, 1]
   std::vector<double> trace_forward, trace_backward;  ///< trace model: delays [s], >= 0, same length
-  std::string trace_source;     ///< file name, for messages
+  std::string trace_source;                           ///< file name, for messages
 };
 
 /// Parse a delay spec: "uniform:MIN:MAX", "constant:RTT", "bursty:MIN:MAX:BURST_MAX" (seconds, RTT

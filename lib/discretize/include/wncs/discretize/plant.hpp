@@ -22,7 +22,7 @@ enum class Method {
   foh,            ///< first-order (triangle, non-causal) hold: G(z) = (z - 1)^2/(T z) Z{G(s)/s^2}; numeric
   impulse,        ///< impulse invariance scaled by T (MATLAB, scipy): G(z) = T sum_k g(kT) z^-k; numeric
   matched,        ///< pole-zero matching: s-plane roots r -> e^{rT}, DC (or low-frequency) gain kept; numeric
-  gbt,            ///< generalized bilinear: s = (z - 1)/(T (alpha z + 1 - alpha)); alpha 0, 1/2, 1 = euler, tustin, backward
+  gbt,  ///< generalized bilinear: s = (z - 1)/(T (alpha z + 1 - alpha)); alpha 0, 1/2, 1 = euler, tustin, backward
 };
 
 /// "zoh", "foh", "tustin" (alias "bilinear"), "euler" (aliases "forward_euler", "forward_diff"),

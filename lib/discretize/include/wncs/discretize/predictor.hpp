@@ -35,14 +35,14 @@ struct PredictorOptions {
 
 /// The exact derivation with its parts kept as evidence.
 struct ExactPredictor {
-  std::string series;       ///< series name ("dfr", "pade(2,2)", ...)
-  Rational T;               ///< sample time, exact decimal
+  std::string series;  ///< series name ("dfr", "pade(2,2)", ...)
+  Rational T;          ///< sample time, exact decimal
   double T_value = 0.0;
   std::string series_method, plant_method;
   RPoly series_num, series_den;  ///< the approximant in x = s tau, exact
-  QRational gdm;    ///< G_dm(z), eq. (10); gdm.den.c[0] has lowest nonzero tau-coefficient 1
-  QRational ghat;   ///< G_hat(z), eq. (2), tau-free; ghat.den.c[0] == 1
-  QRational sp;     ///< G_sp(z) = (1 - G_dm) G_hat, eq. (11); sp.den.c[0] normalised as gdm's
+  QRational gdm;                 ///< G_dm(z), eq. (10); gdm.den.c[0] has lowest nonzero tau-coefficient 1
+  QRational ghat;                ///< G_hat(z), eq. (2), tau-free; ghat.den.c[0] == 1
+  QRational sp;                  ///< G_sp(z) = (1 - G_dm) G_hat, eq. (11); sp.den.c[0] normalised as gdm's
   /// Exact value of the numerator of G_sp at z = 1 as a polynomial in tau: zero for every unit-DC-gain
   /// series (the predictor's steady-state output is 0).
   RPoly num_at_dc;

@@ -21,42 +21,42 @@
 #include <string>
 #include <vector>
 
-#include "wncs/firmware/report.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/firmware/report.hpp"
 #include "wncs/runtime/controller.h"
 #include "wncs/sim/network.hpp"
 
 namespace wncs::firmware::hil {
 
 struct LoopOptions {
-  double duration = 6.0;          ///< s, simulated time, (0, 600]
-  std::uint64_t seed = 1;         ///< network and fault streams
-  sim::NetworkOptions network;    ///< delays ([sim] delay / scenario)
-  double drop = 0.0;              ///< per speed frame, [0, 1]
-  double duplicate = 0.0;         ///< per speed frame, [0, 1]
-  double corrupt = 0.0;           ///< per speed frame, [0, 1]
-  double speed_scale = 100.0;     ///< as in the firmware's WNCS_SPEED_SCALE
-  std::uint32_t baud = 115200;    ///< firmware UART baud (for byte timing)
+  double duration = 6.0;                                ///< s, simulated time, (0, 600]
+  std::uint64_t seed = 1;                               ///< network and fault streams
+  sim::NetworkOptions network;                          ///< delays ([sim] delay / scenario)
+  double drop = 0.0;                                    ///< per speed frame, [0, 1]
+  double duplicate = 0.0;                               ///< per speed frame, [0, 1]
+  double corrupt = 0.0;                                 ///< per speed frame, [0, 1]
+  double speed_scale = 100.0;                           ///< as in the firmware's WNCS_SPEED_SCALE
+  std::uint32_t baud = 115200;                          ///< firmware UART baud (for byte timing)
   std::function<void(double simulated_s)> on_progress;  ///< every 0.1 s of simulated time (may be empty)
 };
 
 /// One controller step as seen on the wire.
 struct StepLog {
-  std::uint32_t t_ms = 0;   ///< receive stamp (= send stamp)
-  std::uint16_t ack = 0;    ///< seq the feedback answered
-  std::int16_t speed = 0;   ///< speed value received (scaled)
-  std::uint16_t seq = 0;    ///< seq of the drive sent
-  std::int16_t drive = 0;   ///< drive sent (actuator counts)
+  std::uint32_t t_ms = 0;  ///< receive stamp (= send stamp)
+  std::uint16_t ack = 0;   ///< seq the feedback answered
+  std::int16_t speed = 0;  ///< speed value received (scaled)
+  std::uint16_t seq = 0;   ///< seq of the drive sent
+  std::int16_t drive = 0;  ///< drive sent (actuator counts)
 };
 
 /// One call into the runtime in the host run (for the Cortex-M3 replay).
 struct Event {
-  std::uint8_t kind = 0;     ///< 0 = on_tick, 1 = on_feedback
+  std::uint8_t kind = 0;  ///< 0 = on_tick, 1 = on_feedback
   std::uint32_t t_us = 0;
-  std::uint16_t ack = 0;     ///< feedback: seq answered
-  float y = 0;               ///< feedback: y_d
-  std::uint16_t seq = 0;     ///< feedback: seq of the drive returned
-  float drive = 0;           ///< feedback: the runtime's drive (float, before rounding to counts)
+  std::uint16_t ack = 0;  ///< feedback: seq answered
+  float y = 0;            ///< feedback: y_d
+  std::uint16_t seq = 0;  ///< feedback: seq of the drive returned
+  float drive = 0;        ///< feedback: the runtime's drive (float, before rounding to counts)
 };
 
 struct LoopResult {
@@ -68,7 +68,7 @@ struct LoopResult {
   // Firmware only (simavr cycle counter, 16 MHz):
   std::vector<std::uint64_t> tick_cycles, feedback_cycles;  ///< one per wncs_ctrl_on_tick / on_feedback
   std::vector<std::uint64_t> period_cycles;                 ///< per control period T: sum of both
-  std::string firmware_error;  ///< empty, or why the firmware run stopped early
+  std::string firmware_error;                               ///< empty, or why the firmware run stopped early
   std::vector<std::uint8_t> uart_out;  ///< firmware only: every byte its UART transmitted, in order
 };
 
@@ -86,8 +86,8 @@ LoopResult run_avr(const std::string& elf, const System& sys, const LoopOptions&
 /// qemu-system-arm -M mps2-an385 -icount shift=10, semihosting). `fw` is a controller firmware (its
 /// wncs_config.h and src/runtime/ are compiled); `workdir` receives the build.
 struct QemuReplay {
-  long compared = 0;                  ///< feedback steps whose seq and float drive were compared
-  long mismatches = 0;                ///< of those, how many differed in any bit (0 expected)
+  long compared = 0;    ///< feedback steps whose seq and float drive were compared
+  long mismatches = 0;  ///< of those, how many differed in any bit (0 expected)
   std::vector<double> tick_instructions, feedback_instructions;  ///< per call
   std::vector<double> period_instructions;                       ///< per control period T
 };

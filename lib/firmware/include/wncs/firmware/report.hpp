@@ -61,5 +61,4 @@ struct MeasureRun {
 /// tool is missing or the build fails.
 Report measure(const Firmware& fw, const design::Design& d, const FirmwareOptions& opt, const MeasureRun& run);
 
-
 }  // namespace wncs::firmware

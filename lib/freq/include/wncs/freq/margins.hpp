@@ -33,7 +33,7 @@ struct Margins {
   std::optional<Crossing> phase;  ///< phase margin [deg] of smallest magnitude at its gain crossover; nullopt: none
   std::optional<Crossing> delay;  ///< smallest delay margin [s] at its gain crossover; nullopt: none (infinite)
   std::vector<Crossing> all_gain, all_phase, all_delay;  ///< every crossing, by frequency (allmargin)
-  double w_min = 0.0, w_max = 0.0;  ///< the frequency range searched [rad/s]
+  double w_min = 0.0, w_max = 0.0;                       ///< the frequency range searched [rad/s]
 };
 
 /// Margins of a continuous loop L(jw) = num(jw)/den(jw) e^{-jw dead_time}. The search range is

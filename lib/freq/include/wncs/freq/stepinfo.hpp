@@ -18,11 +18,11 @@
 namespace wncs::freq {
 
 struct StepInfoOptions {
-  double settling_band = 0.02;        ///< in (0, 1)
+  double settling_band = 0.02;             ///< in (0, 1)
   double rise_low = 0.1, rise_high = 0.9;  ///< 0 <= low < high <= 1
-  std::optional<double> y_final;      ///< default: the last sample
-  double y_init = 0.0;                ///< the value before the step (MATLAB's yinit, default 0)
-  std::optional<double> target;       ///< for SteadyStateError (e.g. the set-point)
+  std::optional<double> y_final;           ///< default: the last sample
+  double y_init = 0.0;                     ///< the value before the step (MATLAB's yinit, default 0)
+  std::optional<double> target;            ///< for SteadyStateError (e.g. the set-point)
   bool interpolate = true;
 };
 

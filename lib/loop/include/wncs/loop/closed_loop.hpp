@@ -43,7 +43,7 @@ struct LoopOptions {
   double tm_max = 1.0;         ///< s, asp/dsp clamp; dsp's line length L = ceil(tm_max / T)
   bool fractional = false;     ///< dsp: linear interpolation between m(k - n) and m(k - n - 1)
   discretize::Method dsp_model = discretize::Method::zoh;  ///< dsp: how G_hat is discretised
-  const Config* config = nullptr;  ///< for user series; may be null
+  const Config* config = nullptr;                          ///< for user series; may be null
 };
 
 /// A discrete transfer function in q = z^-1: num[k], den[k] coefficients of q^k, den[0] = 1.
@@ -94,7 +94,7 @@ class LoopModel {
   System sys_;
   LoopOptions opt_;
   QTf plant_;
-  QTf model_;  // dsp: G_hat
+  QTf model_;                             // dsp: G_hat
   discretize::TauRationalFilter filter_;  // csp/asp
   int line_ = 0;
   int nb_ = 0, na_ = 0;  // csp/asp filter sizes

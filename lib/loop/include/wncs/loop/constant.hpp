@@ -12,11 +12,11 @@ namespace wncs::loop {
 
 /// One constant delay.
 struct DelayPoint {
-  int d = 0;                  ///< round trip [samples]
-  double tau = 0.0;           ///< = d T [s]
-  double tm = 0.0;            ///< the model delay the predictor runs with [s] (after the runtime's clamp)
+  int d = 0;         ///< round trip [samples]
+  double tau = 0.0;  ///< = d T [s]
+  double tm = 0.0;   ///< the model delay the predictor runs with [s] (after the runtime's clamp)
   double spectral_radius = 0.0;
-  bool stable = false;        ///< spectral_radius < 1
+  bool stable = false;                      ///< spectral_radius < 1
   std::vector<std::complex<double>> poles;  ///< closed-loop eigenvalues, decreasing modulus
 };
 
@@ -32,8 +32,8 @@ DelayPoint analyze_delay(const LoopModel& m, int d, double tm, bool with_poles =
 /// searched up to search_max samples; -1 when d = 0 is already unstable.
 struct FirstInstability {
   int max_stable_delay_samples = -1;
-  double max_stable_delay = 0.0;  ///< = max_stable_delay_samples T [s] (0 when -1)
-  bool limited = false;           ///< still stable at search_max
+  double max_stable_delay = 0.0;        ///< = max_stable_delay_samples T [s] (0 when -1)
+  bool limited = false;                 ///< still stable at search_max
   std::vector<double> spectral_radius;  ///< for d = 0 .. the first unstable d (evidence)
 };
 FirstInstability first_instability(const LoopModel& m, double tm_error, int search_max);

@@ -31,9 +31,9 @@ struct RoundTripDistribution {
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples = 2000);
 
 struct JumpMode {
-  int d = 0;         ///< round trip of the step [samples]
-  double tm = 0.0;   ///< model delay the predictor runs with [s]
-  double pi = 0.0;   ///< stationary probability
+  int d = 0;        ///< round trip of the step [samples]
+  double tm = 0.0;  ///< model delay the predictor runs with [s]
+  double pi = 0.0;  ///< stationary probability
 };
 
 struct JumpOptions {
@@ -45,14 +45,14 @@ struct JumpOptions {
 
 struct JumpResult {
   std::vector<JumpMode> modes;
-  int states = 0;                  ///< n of each A_i
-  double ms_spectral_radius = 0;   ///< spectral radius of L
-  bool ms_stable = false;          ///< < 1
-  double decay_rate = 0;           ///< -ln(ms_spectral_radius) / (2 T) [1/s]: the RMS envelope's rate
+  int states = 0;                 ///< n of each A_i
+  double ms_spectral_radius = 0;  ///< spectral radius of L
+  bool ms_stable = false;         ///< < 1
+  double decay_rate = 0;          ///< -ln(ms_spectral_radius) / (2 T) [1/s]: the RMS envelope's rate
   /// J = E sum_k (e_k^2 + rho (u_k - u_ss)^2) T for the step r from rest (u_ss: the final drive); NaN
   /// when not mean-square stable.
   double cost = 0;
-  double cost_error = 0, cost_drive = 0;  ///< its two parts, E sum e^2 T and E sum (u - u_ss)^2 T
+  double cost_error = 0, cost_drive = 0;          ///< its two parts, E sum e^2 T and E sum (u - u_ss)^2 T
   double variance_error = 0, variance_drive = 0;  ///< stationary, under the noise (0 without)
   int solver_iterations = 0;
   std::string method;

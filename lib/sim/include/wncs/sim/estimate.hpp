@@ -36,7 +36,8 @@ struct EventLog {
 /// its unit and disagrees with `unit` is an error. Throws InputError naming file:line.
 EventLog read_event_log(const std::string& path, std::optional<TimeUnit> unit = std::nullopt);
 /// The same from text; `source` names it in messages.
-EventLog parse_event_log(const std::string& text, const std::string& source, std::optional<TimeUnit> unit = std::nullopt);
+EventLog parse_event_log(const std::string& text, const std::string& source,
+                         std::optional<TimeUnit> unit = std::nullopt);
 
 /// The plausibility check of a log's time column against the sampling period T [s]: the median interval
 /// between ticks should be about T. Returns a one-line description of the mismatch when it is off by a
@@ -45,12 +46,12 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
 std::optional<std::string> check_tick_spacing(const EventLog& log, double T);
 
 struct TickEstimate {
-  double t = 0;         ///< [s]
-  double tm = 0;        ///< the estimate after the tick [s]
-  std::string rule;     ///< initial | normal | vacant | rejection | delayed
-  int matched = 0;      ///< matched arrivals since the previous tick
-  int unmatched = 0;    ///< arrivals answering nothing known
-  int duplicates = 0;   ///< arrivals answering an already answered message
+  double t = 0;        ///< [s]
+  double tm = 0;       ///< the estimate after the tick [s]
+  std::string rule;    ///< initial | normal | vacant | rejection | delayed
+  int matched = 0;     ///< matched arrivals since the previous tick
+  int unmatched = 0;   ///< arrivals answering nothing known
+  int duplicates = 0;  ///< arrivals answering an already answered message
 };
 
 /// Feed the events in order to wncs_estimator (T in (0, 60] s: sampling period; tm_initial in [0, 3600] s).

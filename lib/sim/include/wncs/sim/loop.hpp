@@ -23,9 +23,9 @@
 namespace wncs::sim {
 
 // The predictor kinds are part of the design (lib/design); these names keep sim::PredictorKind working.
-using design::PredictorKind;
 using design::predictor_from_name;
 using design::predictor_name;
+using design::PredictorKind;
 
 /// The settings of a design and a run by name, as the [sim] table, a scenario and the flags give them
 /// (the series is a name here; make_design resolves it once). Defaults: the paper's fig12 set-up (ASP
@@ -39,21 +39,21 @@ struct SimOptions {
   bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
-  double setpoint = 100.0;     ///< r (plant output units); simulate takes it from System unless overridden
-  double duration = 20.0;      ///< s, (0, 3600]
+  double setpoint = 100.0;  ///< r (plant output units); simulate takes it from System unless overridden
+  double duration = 20.0;   ///< s, (0, 3600]
   std::uint64_t seed = 1;
-  bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
-  bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
-  double settling_band = 0.02; ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
+  bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
+  bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+  double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
 };
 
 /// What a run needs besides the Design.
 struct RunOptions {
-  double duration = 20.0;      ///< s, (0, 3600]
+  double duration = 20.0;  ///< s, (0, 3600]
   std::uint64_t seed = 1;
-  bool record = true;          ///< keep the per-tick traces (off for Monte Carlo)
-  bool record_events = false;  ///< keep the controller's send/recv/tick log (for `wncs estimate`)
-  double settling_band = 0.02; ///< step info's settling band (step.hpp), (0, 1)
+  bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
+  bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
+  double settling_band = 0.02;  ///< step info's settling band (step.hpp), (0, 1)
 };
 RunOptions run_options(const SimOptions& o);
 
@@ -81,7 +81,6 @@ SimOptions design_settings(const Config& cfg, const System& sys);
 /// InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
-
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".
 /// fig10: 0.03-0.13 s, ASP (CSP t_m = 0.06 behaves alike); fig11: 0.293-0.389 s, CSP t_m = 0.06 s;
 /// fig12: 0.370-0.636 s, ASP with DFR. Throws InputError for another name.
@@ -90,10 +89,10 @@ std::vector<std::string> scenario_names();
 
 /// Performance and verdicts of one run, computed on the plant's samples y(kT) and the controller's drives.
 struct Metrics {
-  double iae = 0;                 ///< sum |r - y| T
-  double ise = 0;                 ///< sum (r - y)^2 T
-  double overshoot_percent = 0;   ///< max(0, max y - r) / |r| * 100
-  double settling_time = 0;       ///< s, last entry into the +-5 % band; = duration if it never stays in
+  double iae = 0;                ///< sum |r - y| T
+  double ise = 0;                ///< sum (r - y)^2 T
+  double overshoot_percent = 0;  ///< max(0, max y - r) / |r| * 100
+  double settling_time = 0;      ///< s, last entry into the +-5 % band; = duration if it never stays in
   bool settled = false;
   double steady_state_error = 0;  ///< mean of r - y over the last 20 % of the run
   double duty_min_percent = 0;    ///< over the drives computed, in % of [drive_min, drive_max]
@@ -132,7 +131,7 @@ struct SimResult {
   Trace trace;
   std::vector<LogEvent> events;
   std::string predictor, series, network;  ///< what ran, for reports
-  int runtime_status = 0;  ///< wncs_ctrl_init's return (0 = configuration accepted)
+  int runtime_status = 0;                  ///< wncs_ctrl_init's return (0 = configuration accepted)
 };
 
 using runtime::tau_table;
@@ -155,8 +154,8 @@ struct MonteCarloResult {
   int runs = 0;
   unsigned threads = 1;
   double stable_share = 0, oscillating_share = 0;
-  Distribution iae, ise, overshoot_percent, settling_time, steady_state_error, duty_min_percent,
-      duty_max_percent, saturation_percent;
+  Distribution iae, ise, overshoot_percent, settling_time, steady_state_error, duty_min_percent, duty_max_percent,
+      saturation_percent;
   StepSummary step;
   std::vector<Metrics> per_run;  ///< in run order
 };

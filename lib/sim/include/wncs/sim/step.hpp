@@ -13,9 +13,9 @@
 namespace wncs::sim {
 
 struct StepMetrics {
-  bool valid = false;  ///< false: y_final = 0 or not finite (no step to characterise); the rest is NaN
-  double rise_time;           ///< s; NaN if z never reaches 0.9
-  double settling_time;       ///< s; NaN if never valid
+  bool valid = false;    ///< false: y_final = 0 or not finite (no step to characterise); the rest is NaN
+  double rise_time;      ///< s; NaN if z never reaches 0.9
+  double settling_time;  ///< s; NaN if never valid
   double overshoot_percent, undershoot_percent;
   double peak, peak_time;     ///< peak_time in s
   double steady_state_error;  ///< r - y_final

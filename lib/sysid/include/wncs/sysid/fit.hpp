@@ -10,9 +10,9 @@
 /// minimised with NLopt (LD_LBFGS with exact sensitivities, or LN_BOBYQA) from an ARX least-squares
 /// initial guess, with restarts. The objective is continuous in theta.
 #include <array>
+#include <functional>
 #include <string>
 #include <string_view>
-#include <functional>
 #include <vector>
 
 #include "wncs/core/status.hpp"
@@ -27,23 +27,23 @@ std::string_view model_name(Model m);
 Model parse_model(std::string_view name);
 
 enum class Algorithm { lbfgs, bobyqa };
-std::string_view algorithm_name(Algorithm a);  ///< "LD_LBFGS", "LN_BOBYQA"
+std::string_view algorithm_name(Algorithm a);      ///< "LD_LBFGS", "LN_BOBYQA"
 Algorithm parse_algorithm(std::string_view name);  ///< "lbfgs" | "bobyqa" (or the NLopt names)
 
 /// State of the plant at the first sample.
 enum class Initial {
-  rest,    ///< x(t_0) = 0 and u = 0 before t_0 (a log that starts with the motor at rest)
-  steady   ///< x(t_0) = K u_0 / a and u = u_0 before t_0 (a log that starts in steady state)
+  rest,   ///< x(t_0) = 0 and u = 0 before t_0 (a log that starts with the motor at rest)
+  steady  ///< x(t_0) = K u_0 / a and u = u_0 before t_0 (a log that starts in steady state)
 };
 std::string_view initial_name(Initial i);
 Initial parse_initial(std::string_view name);
 
 /// Parameters of K e^{-theta s}/(s + a) plus an output offset c.
 struct FirstOrder {
-  double K = 1.0;      ///< gain [output/(input s)]
-  double a = 1.0;      ///< pole at s = -a, a > 0 [1/s]; time constant 1/a
-  double theta = 0.0;  ///< dead time [s], >= 0
-  double offset = 0.0; ///< output offset c
+  double K = 1.0;       ///< gain [output/(input s)]
+  double a = 1.0;       ///< pole at s = -a, a > 0 [1/s]; time constant 1/a
+  double theta = 0.0;   ///< dead time [s], >= 0
+  double offset = 0.0;  ///< output offset c
 };
 
 /// Model output at every sample t_0..t_{n-1} (exact, see file comment).
@@ -52,16 +52,16 @@ std::vector<double> simulate(const FirstOrder& p, const IoData& d, Initial init 
 /// Options of fit(); the same names serve the CLI. Defaults are the written-down ones.
 struct FitOptions {
   Model model = Model::first_order;
-  bool offset = true;            ///< estimate the output offset c (else c = 0)
+  bool offset = true;  ///< estimate the output offset c (else c = 0)
   Initial initial = Initial::rest;
   Algorithm algorithm = Algorithm::lbfgs;
-  int restarts = 3;              ///< extra local searches from perturbed starts (>= 0); they stop early
-                                 ///< once one lands on the best minimum found so far (confirmed)
-  int max_evaluations = 400;     ///< per local search
-  double xtol_rel = 1e-10;       ///< NLopt relative parameter tolerance
-  double ftol_rel = 1e-14;       ///< NLopt relative objective tolerance
-  Window estimate;               ///< samples whose error is minimised (default: all)
-  Window validate;               ///< samples for the validation fit % (default: none)
+  int restarts = 3;           ///< extra local searches from perturbed starts (>= 0); they stop early
+                              ///< once one lands on the best minimum found so far (confirmed)
+  int max_evaluations = 400;  ///< per local search
+  double xtol_rel = 1e-10;    ///< NLopt relative parameter tolerance
+  double ftol_rel = 1e-14;    ///< NLopt relative objective tolerance
+  Window estimate;            ///< samples whose error is minimised (default: all)
+  Window validate;            ///< samples for the validation fit % (default: none)
   bool has_validate = false;
   std::function<void(int evaluations)> progress;  ///< after each objective evaluation (may be empty)
 };
@@ -83,8 +83,8 @@ struct Discrete {
   /// theta = d T + l T (0 <= l < 1), b1 = K/a (1 - e^{-a(1-l)T}), b2 = K/a (e^{-a(1-l)T} - e^{-aT});
   /// G(z) = (b1 z + b2) / (z^{d+1} (z - p)); for theta = 0: b1/(z - p).
   double p_zoh = 0, b1_zoh = 0, b2_zoh = 0;
-  int d = 0;       ///< whole samples of dead time
-  double l = 0;    ///< fractional sample of dead time
+  int d = 0;     ///< whole samples of dead time
+  double l = 0;  ///< fractional sample of dead time
   /// The paper's form b/(z - p) of eq. (2) as its numbers come out: forward Euler, p = 1 - a T, b = K T
   /// (4.159/(s+3.888) at T = 0.02 gives 0.0832/(z - 0.922); ZOH gives 0.0800/(z - 0.925)).
   double p_euler = 0, b_euler = 0;
@@ -123,16 +123,16 @@ struct FitResult {
   FirstOrder std_errors;
   int n_params = 0;
   Quality estimation;
-  Quality validation;          ///< n == 0 when no validation window was given
+  Quality validation;  ///< n == 0 when no validation window was given
   IndexRange estimate_range, validate_range;
-  FirstOrder initial_guess;    ///< the ARX least-squares guess
-  int arx_delay = 0;           ///< the ARX's whole-sample delay (first-order-delay)
+  FirstOrder initial_guess;                        ///< the ARX least-squares guess
+  int arx_delay = 0;                               ///< the ARX's whole-sample delay (first-order-delay)
   Termination termination = Termination::failure;  ///< how NLopt's best local search ended
-  int evaluations = 0;         ///< objective evaluations over all local searches
+  int evaluations = 0;                             ///< objective evaluations over all local searches
   int local_searches = 0;
   FitStatus status = FitStatus::converged;
   SearchBounds bounds;
-  std::vector<double> yhat;    ///< model output on every sample (for plots)
+  std::vector<double> yhat;  ///< model output on every sample (for plots)
   bool converged() const { return status == FitStatus::converged; }
 };
 

@@ -13,17 +13,17 @@ namespace wncs::sysid {
 
 struct FitOptionSpec {
   enum class Type {
-    choice,      ///< a name, parsed by `set`; [sysid] string, flag with a value
-    boolean,     ///< [sysid] true/false; the flag (no value) sets the opposite of the default (--no-offset)
-    integer,     ///< [sysid] integer, flag with a value, in [lo, hi]
+    choice,   ///< a name, parsed by `set`; [sysid] string, flag with a value
+    boolean,  ///< [sysid] true/false; the flag (no value) sets the opposite of the default (--no-offset)
+    integer,  ///< [sysid] integer, flag with a value, in [lo, hi]
   };
-  const char* key;         ///< [sysid] key
-  const char* flag;        ///< boost spelling ("model,m"); nullptr: a file key only
+  const char* key;   ///< [sysid] key
+  const char* flag;  ///< boost spelling ("model,m"); nullptr: a file key only
   Type type;
-  const char* value_name;  ///< shown in --help ("MODEL"); nullptr for a boolean flag
-  const char* choices;     ///< choice: the names, for messages
-  double lo, hi;           ///< integer: the range
-  const char* help;        ///< --help text of the flag
+  const char* value_name;                        ///< shown in --help ("MODEL"); nullptr for a boolean flag
+  const char* choices;                           ///< choice: the names, for messages
+  double lo, hi;                                 ///< integer: the range
+  const char* help;                              ///< --help text of the flag
   void (*set)(FitOptions&, const std::string&);  ///< choice: parse and store (throws InputError)
   bool FitOptions::*boolean_member;
   int FitOptions::*integer_member;

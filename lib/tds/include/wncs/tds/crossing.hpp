@@ -21,31 +21,31 @@
 namespace wncs::tds {
 
 struct CriticalOptions {
-  double max_tau = 2.0;     ///< > 0: crossings are listed for delays in [0, max_tau] (several delays: of the largest)
-  double offset = 0.0;      ///< >= 0 delay always present (the plant's dead time): DDE delay = tau + offset
-  int theta_grid = 2048;    ///< >= 64 points on the unit circle (one delay)
-  int sweep_grid = 200;     ///< >= 8 points on the alpha ray (several delays)
-  int max_crossings = 1000; ///< >= 1: at most this many crossings are listed (the smallest delays first)
-  RootsOptions roots;       ///< for the stability check at the smallest delay and the several-delay sweep
+  double max_tau = 2.0;      ///< > 0: crossings are listed for delays in [0, max_tau] (several delays: of the largest)
+  double offset = 0.0;       ///< >= 0 delay always present (the plant's dead time): DDE delay = tau + offset
+  int theta_grid = 2048;     ///< >= 64 points on the unit circle (one delay)
+  int sweep_grid = 200;      ///< >= 8 points on the alpha ray (several delays)
+  int max_crossings = 1000;  ///< >= 1: at most this many crossings are listed (the smallest delays first)
+  RootsOptions roots;        ///< for the stability check at the smallest delay and the several-delay sweep
 };
 
 struct Crossing {
-  double tau = 0.0;          ///< delay at which a root is on the imaginary axis (tau >= 0, without offset)
-  double omega = 0.0;        ///< its frequency (> 0; the conjugate -omega crosses too) [rad/s]
-  bool destabilizing = true; ///< Re ds/dtau > 0: the pair moves into the right half plane as tau grows
-  double re_dsdtau = 0.0;    ///< the crossing speed Re ds/dtau
-  double residual = 0.0;     ///< root residual of i omega at tau (root_residual)
+  double tau = 0.0;           ///< delay at which a root is on the imaginary axis (tau >= 0, without offset)
+  double omega = 0.0;         ///< its frequency (> 0; the conjugate -omega crosses too) [rad/s]
+  bool destabilizing = true;  ///< Re ds/dtau > 0: the pair moves into the right half plane as tau grows
+  double re_dsdtau = 0.0;     ///< the crossing speed Re ds/dtau
+  double residual = 0.0;      ///< root residual of i omega at tau (root_residual)
 };
 
 struct CriticalResult {
-  std::optional<double> tau_crit;  ///< smallest delay at which stability is lost; nullopt: none up to max_tau
-  double omega = 0.0;              ///< crossing frequency at tau_crit
-  bool stable_at_zero = false;     ///< all roots in the open left half plane at tau = 0
-  double rightmost_at_zero = 0.0;  ///< real part of the rightmost root at tau = 0
-  std::vector<Crossing> crossings; ///< sorted by tau
-  std::vector<double> omegas;      ///< the distinct crossing frequencies (one delay)
-  std::string method;              ///< "exact crossing conditions" or "sweep + bisection"
-  bool truncated = false;          ///< more crossings lie below max_tau than max_crossings: the list is cut
+  std::optional<double> tau_crit;   ///< smallest delay at which stability is lost; nullopt: none up to max_tau
+  double omega = 0.0;               ///< crossing frequency at tau_crit
+  bool stable_at_zero = false;      ///< all roots in the open left half plane at tau = 0
+  double rightmost_at_zero = 0.0;   ///< real part of the rightmost root at tau = 0
+  std::vector<Crossing> crossings;  ///< sorted by tau
+  std::vector<double> omegas;       ///< the distinct crossing frequencies (one delay)
+  std::string method;               ///< "exact crossing conditions" or "sweep + bisection"
+  bool truncated = false;           ///< more crossings lie below max_tau than max_crossings: the list is cut
 };
 
 /// Critical delay and crossings of `d` (one or more delays; validated; throws InputError for bad options).

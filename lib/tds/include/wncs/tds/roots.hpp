@@ -27,28 +27,28 @@ const char* path_name(Path p);
 
 /// Options of rightmost_roots; the same names serve the CLI (--count, --order).
 struct RootsOptions {
-  int count = 4;                 ///< K >= 1 rightmost roots wanted (a cut conjugate pair is completed: K or K+1)
-  int order = 0;                 ///< N >= 2 fixed collocation order; 0 = automatic (raise until the roots agree)
-  int min_order = 6;             ///< first order of the automatic search
-  int max_order = 160;           ///< the automatic search stops here (converged = false), raised for long delays
-                                 ///< (automatic_max_order)
-  double tol = 1e-12;            ///< Newton step tolerance, relative to root_unit + |s|
-  double keep_residual = 1e-9;   ///< a refined candidate is kept only with residual <= this
-  double agree_tol = 1e-10;      ///< successive orders agree when every root moves less than agree_tol (u + |s|)
+  int count = 4;                ///< K >= 1 rightmost roots wanted (a cut conjugate pair is completed: K or K+1)
+  int order = 0;                ///< N >= 2 fixed collocation order; 0 = automatic (raise until the roots agree)
+  int min_order = 6;            ///< first order of the automatic search
+  int max_order = 160;          ///< the automatic search stops here (converged = false), raised for long delays
+                                ///< (automatic_max_order)
+  double tol = 1e-12;           ///< Newton step tolerance, relative to root_unit + |s|
+  double keep_residual = 1e-9;  ///< a refined candidate is kept only with residual <= this
+  double agree_tol = 1e-10;     ///< successive orders agree when every root moves less than agree_tol (u + |s|)
   Path path = Path::automatic;
-  int sparse_threshold = 600;    ///< n (N + 1) above which the automatic path is sparse
-  double sparse_shift = 0.0;     ///< real shift sigma of shift-invert (roots nearest sigma are found first)
-  int sparse_nev = 0;            ///< eigenvalues asked from Arnoldi; 0 = max(3 K + 6, 16)
+  int sparse_threshold = 600;  ///< n (N + 1) above which the automatic path is sparse
+  double sparse_shift = 0.0;   ///< real shift sigma of shift-invert (roots nearest sigma are found first)
+  int sparse_nev = 0;          ///< eigenvalues asked from Arnoldi; 0 = max(3 K + 6, 16)
 };
 
 /// One refined root with its evidence.
 struct Root {
-  cplx s;                   ///< the root
-  double residual = 0.0;    ///< sigma_min(Delta(s)) / (|s| + ||A0|| + sum ||A_k|| |e^{-s tau_k}|): normwise backward error
-                            ///< (on the sparse path above 16 states: ||Delta(s) v|| / (scale ||v||) for the computed
-                            ///< eigenvector v, an upper bound of it)
+  cplx s;                     ///< the root
+  double residual = 0.0;      ///< sigma_min(Delta(s)) / (|s| + ||A0|| + sum ||A_k|| |e^{-s tau_k}|): normwise backward
+                              ///< error (on the sparse path above 16 states: ||Delta(s) v|| / (scale ||v||) for the
+                              ///< computed eigenvector v, an upper bound of it)
   int newton_iterations = 0;  ///< Newton steps, or inverse-iteration steps on the eigenpair path (0: none needed)
-  int multiplicity = 1;     ///< roots of det Delta counted inside a small circle (argument principle), >= 1
+  int multiplicity = 1;       ///< roots of det Delta counted inside a small circle (argument principle), >= 1
 };
 
 /// Three verdicts on a list of rightmost roots (issue 11).
@@ -60,9 +60,9 @@ enum class Verdict {
 const char* verdict_name(Verdict v);
 struct Stability {
   Verdict verdict = Verdict::unstable;
-  double tolerance = 0.0;   ///< the tol used: |Re s| <= tol (u + |s|) is "on the axis"
-  double unit = 1.0;        ///< u = root_unit: 1 [1/s], or 1 / tau_max for delays beyond 1 s
-  double rightmost = 0.0;   ///< real part of the rightmost root
+  double tolerance = 0.0;  ///< the tol used: |Re s| <= tol (u + |s|) is "on the axis"
+  double unit = 1.0;       ///< u = root_unit: 1 [1/s], or 1 / tau_max for delays beyond 1 s
+  double rightmost = 0.0;  ///< real part of the rightmost root
   std::string reason;
 };
 /// Classify `roots` (sorted, rightmost first).
@@ -120,25 +120,25 @@ int automatic_max_order(const Dde& d, const RootsOptions& opt);
 
 /// A sweep over a grid of delays (Fig. 9) for a single-delay DDE.
 struct SweepOptions {
-  RootsOptions roots;        ///< count, tolerances; order 0 = the larger order the two grid ends need, kept
-                             ///< for every delay (a delay where it yields fewer than K roots searches again)
-  int threads = 2;           ///< >= 1 worker threads; chunks of `recheck` delays are dealt out round robin
-  int recheck = 8;           ///< >= 1: the spectral method runs at the first delay of every chunk of this many;
-                             ///< in between, Newton continues each root from the previous delay
+  RootsOptions roots;  ///< count, tolerances; order 0 = the larger order the two grid ends need, kept
+                       ///< for every delay (a delay where it yields fewer than K roots searches again)
+  int threads = 2;     ///< >= 1 worker threads; chunks of `recheck` delays are dealt out round robin
+  int recheck = 8;     ///< >= 1: the spectral method runs at the first delay of every chunk of this many;
+                       ///< in between, Newton continues each root from the previous delay
   std::function<void(std::size_t done, std::size_t total)> progress;  ///< called from worker 0 (may be empty)
 };
 struct SweepPoint {
   double tau = 0.0;
-  std::vector<Root> roots;   ///< sorted by real part descending, like RootsResult::roots
-  std::vector<int> branch;   ///< branch[j] = identity of roots[j], continued from the previous delay by matching
-                             ///< (upper half plane; a conjugate pair shares its number)
+  std::vector<Root> roots;  ///< sorted by real part descending, like RootsResult::roots
+  std::vector<int> branch;  ///< branch[j] = identity of roots[j], continued from the previous delay by matching
+                            ///< (upper half plane; a conjugate pair shares its number)
   bool converged = true;
 };
 struct SweepResult {
   std::vector<SweepPoint> points;
-  int order = 0;             ///< collocation order used at every delay
-  int branches = 0;          ///< number of distinct branch identities
-  bool converged = true;     ///< every point kept K roots
+  int order = 0;          ///< collocation order used at every delay
+  int branches = 0;       ///< number of distinct branch identities
+  bool converged = true;  ///< every point kept K roots
 };
 
 /// Rightmost roots at every delay of `taus` (each >= 0): `d` must have one delay, which is replaced.

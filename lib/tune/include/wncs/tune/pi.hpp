@@ -32,20 +32,20 @@ std::string objective_name(Objective o);
 
 struct TuneOptions {
   Objective objective = Objective::cost;
-  loop::LoopOptions loop;                 ///< predictor, series, t_m settings (lib/loop's model)
-  std::optional<design::Design> sim;      ///< the design simulated (iae objective and the check): its gains are replaced
-  std::optional<loop::RoundTripDistribution> delay;  ///< cost: the random round trip (required)
-  double rho = 0.0;                       ///< cost weight of the drive deviation
-  double setpoint = 100.0;                ///< step size r
+  loop::LoopOptions loop;             ///< predictor, series, t_m settings (lib/loop's model)
+  std::optional<design::Design> sim;  ///< the design simulated (iae objective and the check): its gains are replaced
+  std::optional<loop::RoundTripDistribution> delay;                  ///< cost: the random round trip (required)
+  double rho = 0.0;                                                  ///< cost weight of the drive deviation
+  double setpoint = 100.0;                                           ///< step size r
   double kp_min = 0.01, kp_max = 10.0, ki_min = 1e-4, ki_max = 2.0;  ///< gain bounds (> 0)
-  double cost_slack = 0.25;               ///< delay_margin: nominal cost <= reference (1 + slack)
-  int search_max = 0;                     ///< samples searched for the first instability (0: 3 x the reference
-                                          ///< gains' margin + 10, so that tiny gains do not scan far)
-  int starts = 3;                         ///< NLopt starts (the reference gains first)
-  int max_evals = 40;                     ///< per start
-  std::uint64_t seed = 1;                 ///< random starts; the iae objective's runs
-  int runs = 40;                          ///< iae: Monte Carlo runs per evaluation
-  double duration = 20.0;                 ///< iae: s per run
+  double cost_slack = 0.25;  ///< delay_margin: nominal cost <= reference (1 + slack)
+  int search_max = 0;        ///< samples searched for the first instability (0: 3 x the reference
+                             ///< gains' margin + 10, so that tiny gains do not scan far)
+  int starts = 3;            ///< NLopt starts (the reference gains first)
+  int max_evals = 40;        ///< per start
+  std::uint64_t seed = 1;    ///< random starts; the iae objective's runs
+  int runs = 40;             ///< iae: Monte Carlo runs per evaluation
+  double duration = 20.0;    ///< iae: s per run
   /// When > 0: the median overshoot [%] of `runs` simulations (the iae objective's runs, the same seeds)
   /// must not exceed it, for any objective (needs `sim`).
   double max_overshoot = 0.0;
@@ -61,8 +61,8 @@ struct Figures {
   bool has_delay = false;         ///< the random-delay figures below are set
   double ms_spectral_radius = 0;  ///< under the random delay
   bool ms_stable = false;
-  double cost = 0;                ///< expected step cost J under the random delay (NaN if not ms stable)
-  double objective = 0;           ///< the value minimised (for reports)
+  double cost = 0;       ///< expected step cost J under the random delay (NaN if not ms stable)
+  double objective = 0;  ///< the value minimised (for reports)
 };
 
 struct TuneResult {

@@ -44,8 +44,8 @@ void require_float_range(const ControllerSetup& s, std::string_view series);
 struct TableCheck {
   double tm_lo = 0, tm_hi = 0;  ///< s, the grid spans the ASP clamp [tm_min, tm_max] (CSP: tm_fixed)
   int points = 0;
-  double max_abs_error = 0;     ///< max |float - double| over all normalised coefficients
-  double max_abs_coeff = 0;     ///< largest |coefficient| seen (float range evidence)
+  double max_abs_error = 0;  ///< max |float - double| over all normalised coefficients
+  double max_abs_coeff = 0;  ///< largest |coefficient| seen (float range evidence)
 };
 /// The check over the predictor's t_m range (zero points for predictor none; dsp: one point, the float
 /// model's normalised coefficients against the double ZOH model). Throws InputError if the float

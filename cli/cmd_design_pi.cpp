@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "progress.hpp"
 #include "render/table.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
@@ -52,11 +53,12 @@ sim::MonteCarloResult check_runs(design::Design d, double kp, double ki, const s
 
 int cmd_design_pi(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("objective", po::value<std::string>()->default_value("delay-margin")->value_name("NAME"),
-                     "delay-margin (largest stable constant round trip, nominal step cost kept), cost (expected step "
-                     "cost J under --delay, mean-square stable), iae (median IAE of --iae-runs simulations)")(
-      "scenario", po::value<std::string>()->value_name("NAME"),
-      "fig10, fig11 or fig12: predictor and delay as simulate's")(
+  desc.add_options()(
+      "objective", po::value<std::string>()->default_value("delay-margin")->value_name("NAME"),
+      "delay-margin (largest stable constant round trip, nominal step cost kept), cost (expected step "
+      "cost J under --delay, mean-square stable), iae (median IAE of --iae-runs simulations), abscissa (spectral "
+      "abscissa of DDE (15)-(16) at --tau, no predictor)")("scenario", po::value<std::string>()->value_name("NAME"),
+                                                           "fig10, fig11 or fig12: predictor and delay as simulate's")(
       "predictor", po::value<std::string>()->value_name("KIND"),
       "none | csp | asp | dsp (default: the system file's [sim], asp)")(
       "series", po::value<std::string>()->value_name("NAME"), "csp/asp: the delay approximant (default: dfr)")(
@@ -85,10 +87,16 @@ int cmd_design_pi(const Args& args) {
       "max-overshoot", po::value<std::string>()->value_name("PERCENT"),
       "requirement for any objective: the median overshoot of --iae-runs simulations <= PERCENT")(
       "write-config", po::value<std::string>()->value_name("FILE"),
-      "write the system file (--config, or the paper's) with the designed [controller] kp and ki");
+      "write the system file (--config, or the paper's) with the designed [controller] kp and ki")(
+      "tau", po::value<std::string>()->value_name("SECONDS"),
+      "the network delay of DDE (15)-(16) for the abscissa (objective and figure), plus the plant's dead time "
+      "(default: 0.2, as analyze roots)")("quiet,q",
+                                          "no progress line on stderr (shown only on a terminal, for a design running "
+                                          "over 1 s)");
   auto parsed = parse(
       args, desc,
-      "[--objective delay-margin|cost|iae] [--scenario NAME] [--predictor KIND] [--delay SPEC] [--write-config FILE]",
+      "[--objective delay-margin|cost|iae|abscissa] [--scenario NAME] [--predictor KIND] [--delay SPEC] "
+      "[--write-config FILE]",
       "Tunes Kp and Ki of the PI of eq. (3) (u = Kp e + Ki sum e, per sample) for the sampled loop of Fig. 6\n"
       "with its Smith predictor (the loop `wncs analyze loop` analyses), with NLopt (derivative-free SBPLX in\n"
       "ln Kp, ln Ki; the system file's gains and seeded random points as starts). Objectives:\n"
@@ -98,19 +106,28 @@ int cmd_design_pi(const Args& args) {
       "  cost          minimise the expected step cost J of the jump-linear loop under --delay (analyze loop\n"
       "                --delay), subject to mean-square stability;\n"
       "  iae           minimise the median IAE of --iae-runs simulations of the full loop (clamps, estimator),\n"
-      "                the same seeds for every candidate.\n"
-      "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max) and, with\n"
+      "                the same seeds for every candidate;\n"
+      "  abscissa      minimise the spectral abscissa (real part of the rightmost root, lib/tds's roots as\n"
+      "                `analyze roots`) of DDE (15)-(16), the loop without predictor, at the delay --tau\n"
+      "                (default 0.2 s): nonsmooth, so SBPLX starts, then Nelder-Mead restarts from the best\n"
+      "                point; --predictor must be none (the default for this objective).\n"
+      "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max), the integral\n"
+      "clamp (Ki i_thres >= u_ss = r / G(0), else the set-point is out of the integral's reach) and, with\n"
       "--max-overshoot, the median overshoot of --iae-runs simulations.\n"
       "The report puts the reference (system file's, by default the paper's) gains and the designed ones side\n"
       "by side: largest stable constant delay, nominal cost, mean-square spectral radius and J under --delay,\n"
+      "the spectral abscissa of DDE (16) at --tau with its rightmost root and residual,\n"
       "and a check by `simulate --runs N` with the same seeds (IAE, overshoot and settling medians).\n"
       "Exit 3 when no gain pair in the bounds meets the requirements. Deterministic for a given --seed.\n"
       "JSON keys: objective, predictor, delay, reference {kp, ki, margin_samples, margin, nominal_cost,\n"
-      "ms_spectral_radius, ms_stable, cost, objective, check {iae_median, overshoot_median, settling_median,\n"
-      "stable_share}}, designed {...}, evaluations, algorithm, termination, runs, seed.",
+      "ms_spectral_radius, ms_stable, cost, abscissa {tau, value, root {re, im}, residual, multiplicity}, objective,\n"
+      "check {iae_median, overshoot_median, settling_median,\n"
+      "stable_share}}, designed {...}, tau, kp_max_drive, ki_min_integral, evaluations, algorithm, termination,\n"
+      "runs, seed.",
       "  wncs design pi --predictor none --objective delay-margin\n"
       "  wncs design pi --scenario fig12 --objective cost\n"
       "  wncs design pi --scenario fig12 --objective iae --iae-runs 40\n"
+      "  wncs design pi --objective abscissa --tau 0.2\n"
       "  wncs design pi --scenario fig12 --objective cost --write-config tuned.toml && wncs simulate --config "
       "tuned.toml --scenario fig12\n");
   if (!parsed) return 0;
@@ -149,6 +166,16 @@ int cmd_design_pi(const Args& args) {
 
   tune::TuneOptions t;
   t.objective = usage_choice([&] { return tune::objective_from_name(vm["objective"].as<std::string>()); });
+  if (t.objective == tune::Objective::abscissa) {
+    // DDE (15)-(16) is the loop without predictor (eq. 14): the check runs simulate that loop too.
+    if (vm.count("predictor") && o.predictor != sim::PredictorKind::none)
+      throw UsageError("--objective abscissa designs the loop without predictor (DDE (15)-(16)): --predictor none");
+    o.predictor = sim::PredictorKind::none;
+  }
+  if (vm.count("tau")) {
+    t.tau = parse_duration(vm["tau"].as<std::string>(), "--tau");
+    if (!(t.tau >= 0 && t.tau <= 3600)) throw InputError(fmt::format("--tau must be in [0, 3600] s, got {}", t.tau));
+  }
   if (t.objective == tune::Objective::cost && !have_delay)
     throw UsageError("--objective cost needs --delay SPEC or --scenario NAME (the random round trip of the cost)");
   t.loop.predictor = o.predictor;
@@ -186,25 +213,36 @@ int cmd_design_pi(const Args& args) {
   const design::Design d = sim::make_design(sys, o, sim::design_source(cfg));
   t.sim = d;
 
+  Progress progress(vm.count("quiet") > 0);
+  if (progress.enabled())
+    t.progress = [&](int evals, int budget, double best) {
+      progress.update(fmt::format("design pi --objective {}: {} of <= {} evaluations, best objective {}",
+                                  tune::objective_name(t.objective), evals, budget,
+                                  best < 1e11 ? num(best, 6) : std::string("(none feasible yet)")));
+    };
   const tune::TuneResult r = tune::tune_pi(sys, t);
   if (!r.feasible) {
+    progress.done();
+    const std::string requirement = t.max_overshoot > 0                    ? "with the overshoot requirement"
+                                    : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
+                                    : t.objective == tune::Objective::iae  ? "stable in every run"
+                                    : t.objective == tune::Objective::abscissa
+                                        ? fmt::format("a stable DDE (15)-(16) at tau = {} s", num(t.tau))
+                                        : "stable at round trip 0, nominal cost kept";
     std::cerr << fmt::format(
         "wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
         num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
-        tune::objective_name(t.objective),
-        t.max_overshoot > 0                    ? "with the overshoot requirement"
-        : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
-        : t.objective == tune::Objective::iae  ? "stable in every run"
-                                               : "stable at round trip 0, nominal cost kept",
-        r.evaluations);
+        tune::objective_name(t.objective), requirement, r.evaluations);
     return static_cast<int>(ExitCode::requirement_not_met);
   }
+  if (progress.enabled()) progress.update(fmt::format("design pi: the simulate check, 2 x {} runs", runs));
   sim::RunOptions run;
   run.duration = o.duration;
   run.seed = o.seed;
   run.record = false;
   const sim::MonteCarloResult cref = check_runs(d, r.reference.kp, r.reference.ki, run, runs);
   const sim::MonteCarloResult cdes = check_runs(d, r.designed.kp, r.designed.ki, run, runs);
+  progress.done();
 
   const std::string pred = sim::predictor_name(o.predictor);
   const bool has_series = o.predictor == sim::PredictorKind::csp || o.predictor == sim::PredictorKind::asp;
@@ -235,6 +273,14 @@ int cmd_design_pi(const Args& args) {
     j["ms_spectral_radius"] = f.has_delay ? jnum(f.ms_spectral_radius) : nlohmann::json(nullptr);
     j["ms_stable"] = f.has_delay ? nlohmann::json(f.ms_stable) : nlohmann::json(nullptr);
     j["cost"] = f.has_delay ? jnum(f.cost) : nlohmann::json(nullptr);
+    if (f.has_abscissa)
+      j["abscissa"] = {{"tau", t.tau},
+                       {"value", f.abscissa.value},
+                       {"root", {{"re", f.abscissa.root.real()}, {"im", f.abscissa.root.imag()}}},
+                       {"residual", f.abscissa.residual},
+                       {"multiplicity", f.abscissa.multiplicity}};
+    else
+      j["abscissa"] = nullptr;
     j["objective"] = jnum(f.objective);
     j["check"] = {{"iae_median", mc.iae.median},
                   {"overshoot_median", mc.overshoot_percent.median},
@@ -249,6 +295,9 @@ int cmd_design_pi(const Args& args) {
     j["series"] = has_series ? nlohmann::json(o.series) : nlohmann::json(nullptr);
     j["delay"] = have_delay ? nlohmann::json(sim::describe(o.network)) : nlohmann::json(nullptr);
     j["setpoint"] = t.setpoint;
+    j["tau"] = t.tau;
+    j["kp_max_drive"] = r.kp_max_drive;
+    j["ki_min_integral"] = r.ki_min_integral;
     j["reference"] = fig_json(r.reference, cref);
     j["designed"] = fig_json(r.designed, cdes);
     j["evaluations"] = r.evaluations;
@@ -265,8 +314,12 @@ int cmd_design_pi(const Args& args) {
                            have_delay ? ", delay " + sim::describe(o.network) : "", tune::objective_name(t.objective));
   std::cout << fmt::format("{}; {} evaluations, last start {}\n", r.algorithm, r.evaluations, r.termination);
   std::cout << fmt::format(
-      "constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}\n\n", num(t.kp_min),
-      num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(t.ki_min), num(t.ki_max),
+      "constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}{}\n\n", num(t.kp_min),
+      num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(std::max(t.ki_min, r.ki_min_integral)),
+      num(t.ki_max),
+      r.ki_min_integral > t.ki_min ? fmt::format(" (integral clamp: Ki i_thres >= u_ss = r / G(0) = {})",
+                                                 num(r.ki_min_integral * sys.pi.i_thres))
+                                   : "",
       t.objective == tune::Objective::delay_margin
           ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))
           : "",
@@ -286,6 +339,18 @@ int cmd_design_pi(const Args& args) {
     row("mean-square spectral radius", num(r.reference.ms_spectral_radius, 6), num(r.designed.ms_spectral_radius, 6));
     auto c = [&](const tune::Figures& f) { return f.ms_stable ? num(f.cost, 6) : std::string("- (not ms stable)"); };
     row(fmt::format("expected step cost J (rho = {})", num(t.rho)), c(r.reference), c(r.designed));
+  }
+  if (r.reference.has_abscissa && r.designed.has_abscissa) {
+    row(fmt::format("spectral abscissa at tau = {} s [1/s] (DDE (15), Ki / T)", num(t.tau)),
+        num(r.reference.abscissa.value, 6), num(r.designed.abscissa.value, 6));
+    auto root = [](const tune::Figures& f) {
+      const auto& a = f.abscissa;
+      return fmt::format(
+          "{}{} (res {:.1e})",
+          a.root.imag() != 0 ? num(a.root.real(), 4) + " +- " + num(a.root.imag(), 4) + "j" : num(a.root.real(), 4),
+          a.multiplicity > 1 ? fmt::format(" x{}", a.multiplicity) : "", a.residual);
+    };
+    row("  rightmost root", root(r.reference), root(r.designed));
   }
   row(fmt::format("simulate --runs {}: IAE median", runs), num(cref.iae.median, 6), num(cdes.iae.median, 6));
   row("  overshoot median [%]", num(cref.overshoot_percent.median, 4), num(cdes.overshoot_percent.median, 4));

@@ -3,14 +3,24 @@
 // the paper's gains; the JSON contract; exit 3 when no gain in the bounds is stable; usage errors.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
+#include <sstream>
 
 #include "test_support.hpp"
 
 using wncs::test::run_wncs;
 
 namespace {
+
+std::string fmt_double(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
 
 nlohmann::json run_json(std::vector<std::string> args) {
   args.push_back("--format");
@@ -59,6 +69,45 @@ TEST(CliDesignPi_Errors, ExitCodes) {
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "speed"}).exit_code, 2);
   EXPECT_EQ(run_wncs({"design", "pi", "--kp-range", "2"}).exit_code, 2);
   EXPECT_EQ(run_wncs({"design", "pi", "--kp-range", "3:1"}).exit_code, 1);
+}
+
+// The abscissa design re-evaluated by `analyze roots` (the DDE (15)-(16) of the written gains, the PI's Ki / T
+// as its integral gain per second): the same rightmost root, and a local minimum (2 % steps in either gain
+// give no lower abscissa).
+TEST(CliDesignPi_Abscissa, RightmostRootReevaluatedByAnalyzeRootsIsALocalMinimum) {
+  const auto dir = std::filesystem::temp_directory_path() / "wncs_design_pi_abscissa";
+  std::filesystem::create_directories(dir);
+  const std::string cfg = (dir / "tuned.toml").string();
+  auto j = run_json({"design", "pi", "--objective", "abscissa", "--tau", "0.2", "--runs", "20", "--write-config", cfg});
+  ASSERT_TRUE(j["designed"]["abscissa"].is_object()) << j.dump();
+  const double alpha = j["designed"]["abscissa"]["value"].get<double>();
+  EXPECT_LT(alpha, j["reference"]["abscissa"]["value"].get<double>());
+  EXPECT_EQ(j["predictor"], "none");
+  EXPECT_EQ(j["tau"].get<double>(), 0.2);
+  const double kp = j["designed"]["kp"].get<double>(), ki = j["designed"]["ki"].get<double>();
+  const double T = 0.02;  // the paper's sampling period (examples/paper.toml)
+  auto abscissa = [&](double p, double i) {
+    const std::string f = (dir / "eval.toml").string();
+    std::ifstream in(cfg);
+    std::stringstream text;
+    text << in.rdbuf();
+    // analyze roots takes [controller] ki as the coefficient of 1/s (eq. 15): give it Ki / T.
+    std::string s = std::regex_replace(text.str(), std::regex("\nkp = [^\n]*"), "\nkp = " + fmt_double(p));
+    s = std::regex_replace(s, std::regex("\nki = [^\n]*"), "\nki = " + fmt_double(i / T));
+    std::ofstream(f) << s;
+    const auto r = run_json({"analyze", "roots", "--config", f, "--tau", "0.2", "--count", "1"});
+    return r["roots"][0]["re"].get<double>();
+  };
+  EXPECT_NEAR(abscissa(kp, ki), alpha, 1e-8 * (1 + std::abs(alpha)));
+  const double ki_min = j["ki_min_integral"].get<double>();  // the integral clamp's bound on Ki (may be active)
+  for (double fk : {0.98, 1.0, 1.02})
+    for (double fi : {0.98, 1.0, 1.02}) {
+      if ((fk == 1.0 && fi == 1.0) || ki * fi < ki_min) continue;  // the design itself; outside the feasible set
+      EXPECT_GE(abscissa(kp * fk, ki * fi), alpha - 1e-6) << fk << " " << fi;
+    }
+  // Usage: the abscissa is the loop without predictor.
+  EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--predictor", "asp"}).exit_code, 2);
+  EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "-1"}).exit_code, 1);
 }
 
 }  // namespace

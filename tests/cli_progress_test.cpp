@@ -81,6 +81,7 @@ std::vector<Case> cases() {
       {{"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "300"}, "simulate: "},
       {{"analyze", "roots", "--sweep", "0.001:0.6:0.001"}, "analyze roots: "},
       {{"sysid", "fit", "examples/motor-step.csv"}, "sysid fit: "},
+      {{"design", "pi", "--objective", "abscissa", "--runs", "20"}, "design pi --objective abscissa: "},
   };
 }
 

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
+#include <numbers>
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
@@ -156,6 +158,92 @@ TEST(TunePi_WriteConfig, ReplacedGainsAreReadBackAndTheRestIsKept) {
   EXPECT_EQ(s.T, p.T);
   EXPECT_EQ(s.pi.i_thres, p.pi.i_thres);
   EXPECT_THROW(tune::replace_gains("[plant]\nnum = [1]\n", 1, 1, "x"), InputError);
+}
+
+/// The quasi-polynomial of DDE (15) for the first-order plant b / (s + a) (the paper's: a = 3.888, b = 4.159):
+/// p(s) = s (s + a) + b (Kp s + Ki) e^{-s tau}, evaluated here directly (not through lib/tds).
+struct QuasiPoly {
+  double a, b, kp, ki, tau;
+  std::complex<double> operator()(std::complex<double> s) const {
+    return s * (s + a) + b * (kp * s + ki) * std::exp(-s * tau);
+  }
+};
+
+/// Zeros of p inside the rectangle [re_lo, re_hi] x [-im_hi, im_hi] by the argument principle: the winding of
+/// p along the boundary, sampled finely enough that no step turns the argument by more than pi / 2 (checked).
+int zeros_in_rectangle(const QuasiPoly& p, double re_lo, double re_hi, double im_hi) {
+  using C = std::complex<double>;
+  const C corners[5] = {{re_lo, -im_hi}, {re_hi, -im_hi}, {re_hi, im_hi}, {re_lo, im_hi}, {re_lo, -im_hi}};
+  double turn = 0;
+  for (int side = 0; side < 4; ++side) {
+    const int steps = 200000;
+    C prev = p(corners[side]);
+    for (int k = 1; k <= steps; ++k) {
+      const C s = corners[side] + (corners[side + 1] - corners[side]) * (static_cast<double>(k) / steps);
+      const C cur = p(s);
+      const double d = std::arg(cur / prev);
+      EXPECT_LT(std::abs(d), std::numbers::pi / 2) << "contour too coarse at " << s;
+      turn += d;
+      prev = cur;
+    }
+  }
+  return static_cast<int>(std::lround(turn / (2 * std::numbers::pi)));
+}
+
+TEST(TunePi_Abscissa, MinimumIsTheTripleRootOfTheQuasiPolynomialInClosedForm) {
+  // Closed form (derived for this test): a triple root s0 of p (p = p' = p'' = 0) of p(s) = s^2 + a s + (k1 s + k0)
+  // e^{-s tau} (k1 = b Kp, k0 = b Ki): with u = (k1 s0 + k0) E, v = k1 E, E = e^{-s0 tau}, the three equations read
+  // u = -(s0^2 + a s0), v - tau u = -(2 s0 + a), tau^2 u - 2 tau v = -2, so z = s0 tau solves
+  // z^2 + (a tau + 4) z + 2 (a tau + 1) = 0, and k1 = v e^{z}, k0 = u e^{z} - k1 s0. Of the two roots z the one
+  // nearer 0 gives positive gains. Coalescing roots are where a spectral abscissa minimum typically lies
+  // (Michiels & Niculescu, "Stability and stabilization of time-delay systems", ch. on fixed-order design; the
+  // multiplicity-induced dominancy of Boussaada, Niculescu et al.): that it is the rightmost root is checked below
+  // by counting zeros right of it.
+  System sys = paper();
+  sys.pi.i_thres = 1e9;  // the integral clamp's bound Ki >= u_ss / i_thres (0.0546 here) would cut off the minimum
+  const double a = sys.plant.tf.den.c[0] / sys.plant.tf.den.c[1], b = sys.plant.tf.num.c[0] / sys.plant.tf.den.c[1];
+  const double tau = 0.2;
+  const double at = a * tau;
+  const double z = (-(at + 4) + std::sqrt(at * at + 8)) / 2, s0 = z / tau;
+  const double u = -(s0 * s0 + a * s0), v = tau * u - (2 * s0 + a);
+  // lib/tune's DDE takes the PI of eq. (3) as Kp + (Ki / T) / s: the per-sample Ki is k0 T / b.
+  const double kp0 = v * std::exp(z) / b, ki0 = (u * std::exp(z) - v * std::exp(z) * s0) / b * sys.T;
+  ASSERT_GT(kp0, 0);
+  ASSERT_GT(ki0, 0);
+  // At the closed-form gains: no zero right of s0 + 0.05 (a large rectangle: for Re s >= c the term s^2 dominates
+  // beyond |s| ~ 100), three in a small box around s0.
+  const QuasiPoly p0{a, b, kp0, ki0 / sys.T, tau};
+  EXPECT_EQ(zeros_in_rectangle(p0, s0 + 0.05, 200, 200), 0);
+  EXPECT_EQ(zeros_in_rectangle(p0, s0 - 0.5, s0 + 0.05, 0.5), 3);
+
+  tune::TuneOptions o;
+  o.objective = tune::Objective::abscissa;
+  o.loop.predictor = loop::Predictor::none;
+  o.tau = tau;
+  o.starts = 4;
+  o.max_evals = 80;
+  const auto r = tune::tune_pi(sys, o);
+  ASSERT_TRUE(r.feasible);
+  ASSERT_TRUE(r.designed.has_abscissa);
+  const double alpha = r.designed.abscissa.value;
+  // The optimiser reaches the closed-form minimum (-4.6095 for -4.6106, gains within 0.05 %; a triple root: the
+  // abscissa grows like the cube root of a gain error, and lib/tds finds a triple root to about 1e-4).
+  EXPECT_NEAR(alpha, s0, 0.005 * std::abs(s0)) << r.designed.kp << " " << r.designed.ki;
+  EXPECT_GE(alpha, s0 - 1e-3);  // not below the minimum
+  EXPECT_NEAR(r.designed.kp, kp0, 0.01 * kp0);
+  EXPECT_NEAR(r.designed.ki, ki0, 0.01 * ki0);
+  EXPECT_LT(alpha, r.reference.abscissa.value);
+  // The designed gains' reported rightmost root, checked by the quasi-polynomial itself: a zero of p (relative to
+  // the size of its terms) and no zero to its right.
+  const QuasiPoly pd{a, b, r.designed.kp, r.designed.ki / sys.T, tau};
+  const auto s = r.designed.abscissa.root;
+  EXPECT_LT(std::abs(pd(s)),
+            1e-6 * (std::norm(s) + a * std::abs(s) + b * (r.designed.kp * std::abs(s) + r.designed.ki / sys.T)));
+  EXPECT_EQ(zeros_in_rectangle(pd, alpha + 0.01, 200, 200), 0);
+  // The paper's gains: lib/tds's abscissa at tau = 0.2 agrees with the quasi-polynomial's zero count.
+  const QuasiPoly pr{a, b, sys.pi.kp, sys.pi.ki / sys.T, tau};
+  EXPECT_EQ(zeros_in_rectangle(pr, r.reference.abscissa.value + 0.01, 200, 200), 0);
+  EXPECT_GE(zeros_in_rectangle(pr, r.reference.abscissa.value - 0.01, 200, 200), 1);
 }
 
 }  // namespace

@@ -17,7 +17,9 @@ namespace wncs::tune {
 
 namespace {
 
-constexpr double kInfeasible = 1e12;  // objective of a candidate that breaks a requirement (plus its violation)
+constexpr double kInfeasible = 1e12;
+constexpr int kPolishRestarts = 8;  // abscissa: SBPLX restarts from the best point  // objective of a candidate that
+                                    // breaks a requirement (plus its violation)
 
 System with_gains(const System& sys, double kp, double ki) {
   System s = sys;
@@ -39,6 +41,14 @@ double nominal_cost(const loop::LoopModel& with_predictor, double r) {
   return j.ms_stable ? j.cost_error : std::numeric_limits<double>::infinity();
 }
 
+/// Ki >= u_ss / i_thres, u_ss = r den(0) / num(0) (0 when the plant integrates or i_thres is not set).
+double integral_clamp_bound(const System& sys, double r) {
+  const auto& tf = sys.plant.tf;
+  if (tf.num.c.empty() || tf.den.c.empty() || tf.num.c[0] == 0.0 || !(sys.pi.i_thres > 0)) return 0.0;
+  const double uss = std::abs(r * tf.den.c[0] / tf.num.c[0]);
+  return std::isfinite(uss) ? uss / sys.pi.i_thres : 0.0;
+}
+
 struct Context {
   const System* sys;
   const TuneOptions* opt;
@@ -46,6 +56,7 @@ struct Context {
   int evals = 0;
   double best = std::numeric_limits<double>::infinity();
   double best_kp = 0, best_ki = 0;
+  int budget = 0;  // evaluations planned (for progress)
 };
 
 /// The full nonlinear loop with gains (kp, ki): o.runs Monte Carlo runs, the same seeds for every candidate.
@@ -65,6 +76,7 @@ double objective_value(Context& c, double kp, double ki) {
   const System s = with_gains(*c.sys, kp, ki);
   ++c.evals;
   try {
+    if (o.objective == Objective::abscissa && o.max_overshoot <= 0) return loop_abscissa(s, o.tau).value;
     if (o.max_overshoot > 0) {
       // The overshoot requirement, by simulation of the full loop (the same seeds for every candidate).
       const double ov = simulate_gains(o, kp, ki).overshoot_percent.median;
@@ -95,6 +107,7 @@ double objective_value(Context& c, double kp, double ki) {
         if (mc.stable_share < 1.0) return kInfeasible * (2 - mc.stable_share);
         return mc.iae.median;
       }
+      case Objective::abscissa: return loop_abscissa(s, o.tau).value;  // DDE (15)-(16) at tau
     }
   } catch (const InputError&) {
     // a solver that did not converge at this candidate: treat it as infeasible
@@ -113,6 +126,7 @@ double nlopt_objective(unsigned n, const double* x, double* grad, void* data) {
     c.best_kp = kp;
     c.best_ki = ki;
   }
+  if (c.opt->progress) c.opt->progress(c.evals, c.budget, c.best);
   return f;
 }
 
@@ -136,7 +150,8 @@ Objective objective_from_name(const std::string& name, const std::string& what) 
   if (name == "delay-margin") return Objective::delay_margin;
   if (name == "cost") return Objective::cost;
   if (name == "iae") return Objective::iae;
-  throw InputError(fmt::format("{} must be delay-margin, cost or iae, got '{}'", what, name));
+  if (name == "abscissa") return Objective::abscissa;
+  throw InputError(fmt::format("{} must be delay-margin, cost, iae or abscissa, got '{}'", what, name));
 }
 
 std::string objective_name(Objective o) {
@@ -144,6 +159,7 @@ std::string objective_name(Objective o) {
     case Objective::delay_margin: return "delay-margin";
     case Objective::cost: return "cost";
     case Objective::iae: return "iae";
+    case Objective::abscissa: return "abscissa";
   }
   return "?";
 }
@@ -169,6 +185,12 @@ Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki
     f.ms_stable = r.ms_stable;
     f.cost = r.cost;
   }
+  try {
+    f.abscissa = loop_abscissa(s, opt.tau);
+    f.has_abscissa = true;
+  } catch (const InputError&) {
+    // no loop DDE (a neutral plant) or no verified root: the figure is left out
+  }
   return f;
 }
 
@@ -180,6 +202,10 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   if (opt.objective == Objective::cost && !opt.delay) throw InputError("--objective cost needs --delay DIST");
   if ((opt.objective == Objective::iae || opt.max_overshoot > 0) && !opt.sim)
     throw InputError("--objective iae and --max-overshoot need the simulated design");
+  if (!(opt.tau >= 0) || !std::isfinite(opt.tau))
+    throw InputError(fmt::format("the abscissa's delay tau must be finite and >= 0, got {}", opt.tau));
+  if (opt.objective == Objective::abscissa && opt.loop.predictor != loop::Predictor::none)
+    throw InputError("--objective abscissa designs the loop without predictor (DDE (15)-(16)): use --predictor none");
   if (opt.starts < 1 || opt.max_evals < 4) throw InputError("tuning needs >= 1 start and >= 4 evaluations per start");
   if (!(opt.setpoint != 0) || !std::isfinite(opt.setpoint)) throw InputError("the step r must be finite and nonzero");
   TuneResult res;
@@ -194,6 +220,7 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
     o.search_max = 3 * std::max(fi.max_stable_delay_samples, 0) + 10;
   }
   Context c{&sys, &o};
+  c.budget = opt.max_evals * (opt.starts + (opt.objective == Objective::abscissa ? kPolishRestarts : 0));
   if (opt.objective == Objective::delay_margin) {
     c.ref_nominal = nominal_cost(loop::LoopModel(sys, o.loop), o.setpoint);
     if (!std::isfinite(c.ref_nominal))
@@ -201,11 +228,32 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
           "the reference gains are unstable at a round trip of 0: no nominal cost to keep (give other [controller] "
           "gains)");
   }
-  const double lo[2] = {std::log(opt.kp_min), std::log(opt.ki_min)};
+  // The integral clamp of Algorithm 1 (|I| <= i_thres) caps the integral's drive at Ki i_thres: below
+  // Ki = u_ss / i_thres (u_ss = r / G(0), the drive that holds the set-point) the loop cannot reach the
+  // set-point at all (a steady error; the fig12 iae design sits on this bound). A lower bound on Ki.
+  res.ki_min_integral = integral_clamp_bound(sys, opt.setpoint);
+  const double ki_lo = std::max(opt.ki_min, res.ki_min_integral);
+  if (ki_lo > opt.ki_max)
+    throw InputError(fmt::format("the integral clamp needs Ki >= u_ss / i_thres = {:.6g}, above the bound Ki <= {}",
+                                 ki_lo, opt.ki_max));
+  const double lo[2] = {std::log(opt.kp_min), std::log(ki_lo)};
   const double hi[2] = {std::log(kp_hi), std::log(opt.ki_max)};
   std::mt19937_64 rng(opt.seed);
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   nlopt_result last = NLOPT_FAILURE;
+  auto search = [&](double* x, double step, nlopt_algorithm alg = NLOPT_LN_SBPLX) {
+    nlopt_opt o = nlopt_create(alg, 2);
+    nlopt_set_lower_bounds(o, lo);
+    nlopt_set_upper_bounds(o, hi);
+    nlopt_set_min_objective(o, nlopt_objective, &c);
+    nlopt_set_xtol_abs1(o, 1e-4);
+    nlopt_set_maxeval(o, opt.max_evals);
+    const double steps[2] = {step, step};
+    nlopt_set_initial_step(o, steps);
+    double f = 0;
+    last = nlopt_optimize(o, x, &f);
+    nlopt_destroy(o);
+  };
   for (int s = 0; s < opt.starts; ++s) {
     double x[2];
     if (s == 0) {
@@ -214,25 +262,31 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
     } else {
       for (int k = 0; k < 2; ++k) x[k] = lo[k] + u01(rng) * (hi[k] - lo[k]);
     }
-    nlopt_opt o = nlopt_create(NLOPT_LN_SBPLX, 2);
-    nlopt_set_lower_bounds(o, lo);
-    nlopt_set_upper_bounds(o, hi);
-    nlopt_set_min_objective(o, nlopt_objective, &c);
-    nlopt_set_xtol_abs1(o, 1e-4);
-    nlopt_set_maxeval(o, opt.max_evals);
-    const double step[2] = {0.3, 0.3};
-    nlopt_set_initial_step(o, step);
-    double f = 0;
-    last = nlopt_optimize(o, x, &f);
-    nlopt_destroy(o);
+    search(x, 0.3);
+  }
+  // The abscissa is nonsmooth (the largest of the roots' real parts; at its minimum roots coalesce): SBPLX
+  // stalls on the kink short of the minimum (-4.53 instead of -4.61 on tune_test's closed-form case).
+  // Nelder-Mead restarted from the best point with fresh, halving simplices walks down it (-4.6095).
+  int polished = 0;
+  if (opt.objective == Objective::abscissa && c.best < kInfeasible) {
+    double step = 0.1;
+    for (int k = 0; k < kPolishRestarts; ++k, step *= 0.5) {
+      const double before = c.best;
+      double x[2] = {std::log(c.best_kp), std::log(c.best_ki)};
+      search(x, step, NLOPT_LN_NELDERMEAD);
+      ++polished;
+      if (!(c.best < before - 1e-9 * (1 + std::abs(before))) && step < 0.02) break;
+    }
   }
   res.algorithm = fmt::format(
-      "NLopt SBPLX in (ln Kp, ln Ki), {} start(s) (the reference gains, then seeded random points), "
+      "NLopt SBPLX in (ln Kp, ln Ki), {} start(s) (the reference gains, then seeded random points){}, "
       "<= {} evaluations each",
-      opt.starts, opt.max_evals);
+      opt.starts,
+      polished > 0 ? fmt::format(", then {} Nelder-Mead restart(s) from the best point", polished) : std::string(),
+      opt.max_evals);
   res.termination = result_name(last);
   res.evaluations = c.evals;
-  res.feasible = c.best < kInfeasible;
+  res.feasible = c.best < kInfeasible && (opt.objective != Objective::abscissa || c.best < 0);
   res.reference = evaluate(sys, o, sys.pi.kp, sys.pi.ki);
   res.reference.objective = objective_value(c, sys.pi.kp, sys.pi.ki);
   res.designed = evaluate(sys, o, c.best_kp, c.best_ki);

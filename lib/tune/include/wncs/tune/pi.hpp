@@ -10,10 +10,15 @@
 ///  - cost: the expected step cost J of the jump-linear loop under the random delay (lib/loop's
 ///    analyze_jump), subject to mean-square stability;
 ///  - iae: the median IAE of `runs` Monte Carlo runs of the full nonlinear loop (lib/sim: clamps and
-///    estimator included), common random numbers (the same seeds for every candidate).
-/// Gain bounds and the drive range (the first drive of the step, Kp r, must fit in [drive_min, drive_max])
-/// bound the search. Deterministic for a given seed.
+///    estimator included), common random numbers (the same seeds for every candidate);
+///  - abscissa: the spectral abscissa of DDE (15)-(16) at the delay `tau` (the loop without predictor, eq. 14;
+///    abscissa.hpp), as TDS-CONTROL and HIFOO design: nonsmooth where the rightmost root changes, which
+///    SBPLX (derivative-free) with restarts copes with; feasible when the designed DDE is stable.
+/// Gain bounds, the drive range (the first drive of the step, Kp r, must fit in [drive_min, drive_max]) and
+/// the integral clamp (Ki i_thres must reach the drive u_ss = r / G(0) that holds the set-point) bound the
+/// search. Deterministic for a given seed.
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -22,11 +27,12 @@
 #include "wncs/design/design.hpp"
 #include "wncs/loop/closed_loop.hpp"
 #include "wncs/loop/jump.hpp"
+#include "wncs/tune/abscissa.hpp"
 
 namespace wncs::tune {
 
-enum class Objective { delay_margin, cost, iae };
-/// "delay-margin", "cost", "iae"; throws InputError naming `what`.
+enum class Objective { delay_margin, cost, iae, abscissa };
+/// "delay-margin", "cost", "iae", "abscissa"; throws InputError naming `what`.
 Objective objective_from_name(const std::string& name, const std::string& what = "--objective");
 std::string objective_name(Objective o);
 
@@ -49,6 +55,10 @@ struct TuneOptions {
   /// When > 0: the median overshoot [%] of `runs` simulations (the iae objective's runs, the same seeds)
   /// must not exceed it, for any objective (needs `sim`).
   double max_overshoot = 0.0;
+  double tau =
+      0.2;  ///< abscissa (objective and figure): the network delay of DDE (15)-(16) [s], plus the plant's dead time
+  /// Called after every evaluation with (evaluations so far, the budget starts x max_evals, best objective so far).
+  std::function<void(int, int, double)> progress;
 };
 
 /// Every figure of one pair of gains.
@@ -61,15 +71,18 @@ struct Figures {
   bool has_delay = false;         ///< the random-delay figures below are set
   double ms_spectral_radius = 0;  ///< under the random delay
   bool ms_stable = false;
-  double cost = 0;       ///< expected step cost J under the random delay (NaN if not ms stable)
-  double objective = 0;  ///< the value minimised (for reports)
+  double cost = 0;            ///< expected step cost J under the random delay (NaN if not ms stable)
+  bool has_abscissa = false;  ///< the abscissa below is set (the loop DDE exists: not a neutral plant)
+  AbscissaFigure abscissa;    ///< of DDE (15)-(16) at TuneOptions::tau
+  double objective = 0;       ///< the value minimised (for reports)
 };
 
 struct TuneResult {
   Figures reference, designed;
   int evaluations = 0;
   std::string algorithm, termination;
-  double kp_max_drive = 0;  ///< the drive range's bound on Kp, drive_max / |r|
+  double kp_max_drive = 0;     ///< the drive range's bound on Kp, drive_max / |r|
+  double ki_min_integral = 0;  ///< the integral clamp's bound on Ki, u_ss / i_thres (0: none)
   bool feasible = false;
 };
 
@@ -78,7 +91,8 @@ Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki
 
 /// Tune from the reference gains sys.pi. `feasible` is false when no candidate met the requirements in the
 /// bounds (mean-square stable for cost, stable at round trip 0 and within the nominal cost for
-/// delay_margin, stable in every run for iae): the command's exit 3. Throws InputError for bad options.
+/// delay_margin, stable in every run for iae, a stable DDE for abscissa): the command's exit 3. Throws InputError for
+/// bad options.
 TuneResult tune_pi(const System& sys, const TuneOptions& opt);
 
 /// The system file text with [controller] kp and ki replaced (other lines, comments and sections kept;

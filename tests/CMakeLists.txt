@@ -3,13 +3,17 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
+# The helpers every test may use (run the wncs executable, temporary files): compiled once, not per test.
+add_library(wncs_test_support STATIC test_support.cpp)
+target_include_directories(wncs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(wncs_test_support PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>")
+
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${test_sources})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX MATCH "^[a-z]+" mod ${stem})
-  add_executable(${stem} ${src} test_support.cpp)
-  target_include_directories(${stem} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(${stem} PRIVATE GTest::gtest GTest::gtest_main wncs_core Threads::Threads)
+  add_executable(${stem} ${src})
+  target_link_libraries(${stem} PRIVATE wncs_test_support GTest::gtest GTest::gtest_main wncs_core Threads::Threads)
   if(TARGET wncs_${mod})
     target_link_libraries(${stem} PRIVATE wncs_${mod})
   endif()

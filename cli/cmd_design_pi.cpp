@@ -71,7 +71,8 @@ int cmd_design_pi(const Args& args) {
       "kp-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Kp (default: 0.01:10)")(
       "ki-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Ki per sample (default: 0.0001:2)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
-      "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
+      "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: G(0)^2, a drive deviation priced like the output "
+      "change it makes in steady state; 0 without a finite nonzero G(0))")(
       "cost-slack", po::value<std::string>()->value_name("S"),
       "delay-margin: the nominal step cost (round trip 0) may exceed the reference gains' by this fraction (default: "
       "0.25)")("setpoint", po::value<std::string>()->value_name("R"), "the step r (default: [controller] setpoint)")(
@@ -104,25 +105,27 @@ int cmd_design_pi(const Args& args) {
       "                samples), keeping the nominal step cost (round trip 0) within 25 % of the reference\n"
       "                gains' (--cost-slack): small gains alone would give any margin and a sluggish loop;\n"
       "  cost          minimise the expected step cost J of the jump-linear loop under --delay (analyze loop\n"
-      "                --delay), subject to mean-square stability;\n"
+      "                --delay), subject to mean-square stability; J = E sum (e^2 + rho (u - u_ss)^2) T,\n"
+      "                rho = --cost-weights, by default G(0)^2 (drive and output in commensurate units);\n"
       "  iae           minimise the median IAE of --iae-runs simulations of the full loop (clamps, estimator),\n"
       "                the same seeds for every candidate;\n"
       "  abscissa      minimise the spectral abscissa (real part of the rightmost root, lib/tds's roots as\n"
       "                `analyze roots`) of DDE (15)-(16), the loop without predictor, at the delay --tau\n"
-      "                (default 0.2 s): nonsmooth, so SBPLX starts, then Nelder-Mead restarts from the best\n"
-      "                point; --predictor must be none (the default for this objective).\n"
+      "                (default 0.2 s), with the PI's integral per second Ki / T: nonsmooth, so SBPLX starts,\n"
+      "                then Nelder-Mead restarts from the best point; --predictor must be none (the\n"
+      "                default for this objective).\n"
       "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max), the integral\n"
       "clamp (Ki i_thres >= u_ss = r / G(0), else the set-point is out of the integral's reach) and, with\n"
       "--max-overshoot, the median overshoot of --iae-runs simulations.\n"
       "The report puts the reference (system file's, by default the paper's) gains and the designed ones side\n"
       "by side: largest stable constant delay, nominal cost, mean-square spectral radius and J under --delay,\n"
-      "the spectral abscissa of DDE (16) at --tau with its rightmost root and residual,\n"
+      "the spectral abscissa of DDE (15)-(16) at --tau with its rightmost root and residual,\n"
       "and a check by `simulate --runs N` with the same seeds (IAE, overshoot and settling medians).\n"
       "Exit 3 when no gain pair in the bounds meets the requirements. Deterministic for a given --seed.\n"
       "JSON keys: objective, predictor, delay, reference {kp, ki, margin_samples, margin, nominal_cost,\n"
       "ms_spectral_radius, ms_stable, cost, abscissa {tau, value, root {re, im}, residual, multiplicity}, objective,\n"
-      "check {iae_median, overshoot_median, settling_median,\n"
-      "stable_share}}, designed {...}, tau, kp_max_drive, ki_min_integral, evaluations, algorithm, termination,\n"
+      "check {iae_median, overshoot_median, settling_median, stable_share}}, designed {...}, tau, kp_max_drive, "
+      "ki_min_integral, evaluations, algorithm, termination,\n"
       "runs, seed.",
       "  wncs design pi --predictor none --objective delay-margin\n"
       "  wncs design pi --scenario fig12 --objective cost\n"
@@ -191,6 +194,7 @@ int cmd_design_pi(const Args& args) {
   if (have_delay) t.delay = loop::round_trip_distribution(o.network, sys.T);
   if (vm.count("kp-range")) std::tie(t.kp_min, t.kp_max) = parse_bounds(vm["kp-range"].as<std::string>(), "--kp-range");
   if (vm.count("ki-range")) std::tie(t.ki_min, t.ki_max) = parse_bounds(vm["ki-range"].as<std::string>(), "--ki-range");
+  t.rho = tune::default_cost_weight(sys);
   if (vm.count("cost-weights")) {
     t.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
     if (t.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", t.rho));

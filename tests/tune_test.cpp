@@ -7,6 +7,7 @@
 #include <cmath>
 #include <complex>
 #include <numbers>
+#include <vector>
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
@@ -244,6 +245,41 @@ TEST(TunePi_Abscissa, MinimumIsTheTripleRootOfTheQuasiPolynomialInClosedForm) {
   const QuasiPoly pr{a, b, sys.pi.kp, sys.pi.ki / sys.T, tau};
   EXPECT_EQ(zeros_in_rectangle(pr, r.reference.abscissa.value + 0.01, 200, 200), 0);
   EXPECT_GE(zeros_in_rectangle(pr, r.reference.abscissa.value - 0.01, 200, 200), 1);
+}
+
+// Why the cost's drive weight matters on fig12 (asp, round trip 0.37..0.636 s), measured on three gain pairs along
+// a ray from the paper's: the simulated IAE median (200 runs of the full loop, the same seeds) falls as the gains
+// shrink; the error-only J (rho = 0) barely changes and does not order them so, J with the default weight
+// rho = G(0)^2 orders them as the simulation does.
+TEST(TunePi_CostWeight, OnFig12TheDefaultWeightRanksGainsAsTheSimulatedIaeDoes) {
+  const System sys = paper();
+  const double rho = tune::default_cost_weight(sys);
+  const double g0 = sys.plant.tf.num.c[0] / sys.plant.tf.den.c[0];
+  EXPECT_DOUBLE_EQ(rho, g0 * g0);
+  const sim::SimOptions so = sim::scenario("fig12", sim::SimOptions{});
+  loop::LoopOptions lo;
+  lo.predictor = loop::Predictor::asp;
+  const auto dist = loop::round_trip_distribution(so.network, sys.T);
+  std::vector<double> iae, j0, jrho;
+  for (double f : {1.0, 0.75, 0.5}) {
+    System s = sys;
+    s.pi.kp *= f;
+    s.pi.ki *= f;
+    loop::JumpOptions jo;
+    jo.setpoint = 100;
+    const auto j = loop::analyze_jump(loop::LoopModel(s, lo), dist, jo);
+    ASSERT_TRUE(j.ms_stable) << f;
+    j0.push_back(j.cost_error);
+    jrho.push_back(j.cost_error + rho * j.cost_drive);
+    sim::SimOptions run = so;
+    run.record = false;
+    iae.push_back(sim::monte_carlo(sim::make_design(s, run), sim::run_options(run), 200).iae.median);
+  }
+  for (int k = 1; k < 3; ++k) {
+    EXPECT_LT(iae[k], iae[k - 1]) << k;    // smaller gains: lower simulated IAE
+    EXPECT_LT(jrho[k], jrho[k - 1]) << k;  // and lower J with the default weight
+  }
+  EXPECT_GT(j0[2], j0[0]);  // the error-only J prefers the paper's gains to the half gains
 }
 
 }  // namespace

@@ -94,8 +94,16 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     if (jo.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", jo.rho));
   }
   jo.setpoint = vm.count("setpoint") ? parse_number(vm["setpoint"].as<std::string>(), "--setpoint") : sys.pi.setpoint;
+  jo.startup = vm.count("no-startup") == 0;
+  if (vm.count("tm-initial")) {
+    jo.tm_initial = parse_seconds(vm["tm-initial"].as<std::string>(), "--tm-initial");
+    if (!(jo.tm_initial >= 0 && jo.tm_initial <= 3600))
+      throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", jo.tm_initial));
+  }
   const loop::RoundTripDistribution dist = loop::round_trip_distribution(net, sys.T);
   const loop::JumpResult r = loop::analyze_jump(model, dist, jo);
+  double mean_wait = 0;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) mean_wait += static_cast<double>(k) * dist.start[k];
   const std::string pred = loop::predictor_name(lo.predictor);
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
   auto jnum = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -113,6 +121,8 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     j["cost_weights"] = jo.rho;
     j["setpoint"] = jo.setpoint;
     j["noise"] = jo.noise;
+    j["startup"] = jo.startup ? nlohmann::json{{"tm_initial", jo.tm_initial}, {"mean_wait_samples", mean_wait}}
+                              : nlohmann::json(nullptr);
     j["variance"] = {{"error", jnum(r.variance_error)}, {"drive", jnum(r.variance_drive)}};
     j["modes"] = r.modes.size();
     j["states"] = r.states;
@@ -131,7 +141,14 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
                            has_series ? " (" + lo.series + ")" : "", sim::describe(net));
   std::cout << fmt::format("round trip: {} to {} samples ({} to {} s), {}\n", dist.d.front(), dist.d.back(),
                            num(dist.d.front() * sys.T), num(dist.d.back() * sys.T), dist.method);
-  std::cout << fmt::format("model: {}\n\n", r.method);
+  std::cout << fmt::format("model: {}\n", r.method);
+  if (jo.startup)
+    std::cout << fmt::format(
+        "start: the firmware's (the cost's step from rest): no drive for the first D0 ticks (mean {} samples), "
+        "then t_m = {} s + the ticks since the first step until the first measured round trip\n\n",
+        num(mean_wait, 4), num(jo.tm_initial));
+  else
+    std::cout << "start: stationary (--no-startup: t_m = the last round trip from the first step, no wait)\n\n";
   render::Table t({"quantity", "value"});
   t.add({"mean-square spectral radius", num(r.ms_spectral_radius, 8)});
   t.add({"verdict", r.ms_stable ? "mean-square stable" : "NOT mean-square stable"});
@@ -181,6 +198,11 @@ int cmd_analyze_loop(const Args& args) {
       "--delay: cost J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
       "setpoint", po::value<std::string>()->value_name("R"),
       "--delay: the step of the cost (default: [controller] setpoint)")(
+      "tm-initial", po::value<std::string>()->value_name("SECONDS"),
+      "--delay, asp/dsp: the estimator's t_m before the first measured round trip (default: 0, Table 1)")(
+      "no-startup",
+      "--delay: the cost's step without the firmware's start (no wait for the first drive, t_m = the last round "
+      "trip from the first step)")(
       "allow-implausible",
       "proceed (with a warning) when the --delay delays look like ms typed as seconds, or T is more than 20 "
       "times the plant's slowest time constant")(
@@ -267,7 +289,7 @@ int cmd_analyze_loop(const Args& args) {
       throw UsageError("--tm-error does not apply with --delay (t_m is the measured round trip)");
     return run_jump(*parsed, sys, model, lo);
   }
-  for (const char* o : {"noise", "cost-weights", "setpoint"})
+  for (const char* o : {"noise", "cost-weights", "setpoint", "tm-initial", "no-startup"})
     if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay", o));
   std::vector<loop::DelayPoint> points;
   for (int d : delays) points.push_back(loop::analyze_delay(model, d, loop::model_delay(model, d, tm_error)));

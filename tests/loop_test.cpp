@@ -315,31 +315,70 @@ TEST(Jump_Operator, MatrixFreeSpectralRadiusEqualsTheDenseKroneckerForm) {
 }
 
 /// Monte Carlo of the jump-linear model itself (an independent computation of the expected cost: no
-/// operator, no linear solve): x(k+1) = A(sigma_k) x + B r from rest, modes drawn as the model says.
+/// operator, no linear solve): x(k+1) = A(sigma_k) x + B r from rest, modes drawn as the model says. With
+/// `startup`: the wait D0 drawn from dist.start (e = r), then the ramp (t_m = ramp[c] at step c) for R ~ d
+/// steps, then t_m = the previous round trip, R's for the first.
 struct McCost {
   double mean, se;
 };
-McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, double r, int runs, int steps) {
+McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, double r, int runs, int steps,
+                        bool startup = false) {
   const int lb = dist.d.back();
   std::vector<std::vector<ClosedLoop>> cl(dist.d.size());  // [d index][tm index]
   const bool pair = m.options().predictor == Predictor::asp || m.options().predictor == Predictor::dsp;
   for (std::size_t a = 0; a < dist.d.size(); ++a)
     for (std::size_t b = 0; b < (pair ? dist.d.size() : 1); ++b)
       cl[a].push_back(m.closed_loop(dist.d[a], dist.d[b] * m.T(), lb));
+  std::map<std::pair<std::size_t, std::size_t>, ClosedLoop> ramp;  // (d index, step c)
+  // The holds after step 0: H ticks in which the plant keeps the first drive Kp r and nothing else but the
+  // buffer of past outputs moves; H = floor(off) or floor(off) + 1 with mean off = lim ramp[c] / T - c.
+  const ClosedLoop ref = m.closed_loop(lb, 0.0, lb);
+  const long np = m.plant_states(), ns = ref.A.rows();
+  Eigen::MatrixXd Ah = Eigen::MatrixXd::Identity(ns, ns);
+  Eigen::VectorXd bh = Eigen::VectorXd::Zero(ns);
+  for (long i = 0; i < np + lb; ++i) Ah.row(i).setZero();
+  Ah.topLeftCorner(np, np) = ref.A.topLeftCorner(np, np);  // the plant's own dynamics (y_d is a buffer entry)
+  bh.head(np) = ref.B.head(np);                            // B u0 with u0 = Kp r: B r for the plant rows
+  Ah(np, 0) = 1.0;                                         // w_1 = y
+  for (long i = 1; i < lb; ++i) Ah(np + i, np + i - 1) = 1.0;
+  const double off =
+      dist.ramp.size() >= 2 ? (dist.ramp.back() - static_cast<double>(dist.ramp.size() - 1) * m.T()) / m.T() : 0.0;
+  std::bernoulli_distribution extra(off - std::floor(off));
   std::mt19937_64 rng(42);
   std::discrete_distribution<int> pick(dist.p.begin(), dist.p.end());
+  std::discrete_distribution<int> wait(dist.start.begin(), dist.start.end());
   double sum = 0, sum2 = 0;
   for (int run = 0; run < runs; ++run) {
     Eigen::VectorXd x = Eigen::VectorXd::Zero(cl[0][0].A.rows());
-    int prev = pick(rng);
+    int prev = pick(rng);  // the stationary start, or the ramp's length R = d[prev] (then t_m = R T)
     double J = 0;
-    for (int k = 0; k < steps; ++k) {
+    int R = 0, holds = 0;
+    if (startup) {
+      J += wait(rng) * r * r * m.T();
+      if (pair) R = dist.d[static_cast<std::size_t>(prev)];
+      holds = static_cast<int>(std::floor(off)) + (extra(rng) ? 1 : 0);
+    }
+    for (int k = 0, tick = 0; tick < steps; ++tick) {
+      if (k == 1 && holds > 0) {
+        const double e = (ref.Ce * x)(0) + r;
+        J += e * e * m.T();
+        x = Ah * x + bh * r;
+        --holds;
+        continue;
+      }
       const int a = pick(rng);
-      const ClosedLoop& c = cl[static_cast<std::size_t>(a)][pair ? static_cast<std::size_t>(prev) : 0];
-      const double e = (c.Ce * x)(0) + r;
+      const ClosedLoop* c = &cl[static_cast<std::size_t>(a)][pair ? static_cast<std::size_t>(prev) : 0];
+      if (k < R) {
+        const auto key = std::make_pair(static_cast<std::size_t>(a), static_cast<std::size_t>(k));
+        auto it = ramp.find(key);
+        if (it == ramp.end()) it = ramp.emplace(key, m.closed_loop(dist.d[key.first], dist.ramp[key.second], lb)).first;
+        c = &it->second;
+      }
+      const double e = (c->Ce * x)(0) + r;
       J += e * e * m.T();
-      x = c.A * x + c.B * r;
-      prev = a;
+      x = c->A * x + c->B * r;
+      if (k >= R) prev = a;
+      ++k;
     }
     sum += J;
     sum2 += J * J;
@@ -350,20 +389,22 @@ McCost jump_monte_carlo(const LoopModel& m, const RoundTripDistribution& dist, d
 
 TEST(Jump_Cost, ExpectedStepCostAgreesWithAMonteCarloOfTheJumpModel) {
   const System sys = paper();
-  for (auto [pred, spec] : std::vector<std::pair<Predictor, std::string>>{{Predictor::none, "uniform:0.03:0.13"},
-                                                                          {Predictor::asp, "uniform:0.37:0.636"}}) {
-    LoopOptions o;
-    o.predictor = pred;
-    loop::LoopModel m(sys, o);
-    auto dist = round_trip_distribution(sim::parse_delay_spec(spec), sys.T);
-    JumpOptions jo;
-    jo.setpoint = 10;
-    auto r = analyze_jump(m, dist, jo);
-    ASSERT_TRUE(r.ms_stable) << spec;
-    auto mc = jump_monte_carlo(m, dist, 10, 300, 1500);  // 300 runs of 30 s
-    EXPECT_NEAR(r.cost_error, mc.mean, 4 * mc.se)
-        << spec << ": analytic " << r.cost_error << " MC " << mc.mean << " +- " << mc.se;
-  }
+  for (bool startup : {false, true})
+    for (auto [pred, spec] : std::vector<std::pair<Predictor, std::string>>{{Predictor::none, "uniform:0.03:0.13"},
+                                                                            {Predictor::asp, "uniform:0.37:0.636"}}) {
+      LoopOptions o;
+      o.predictor = pred;
+      loop::LoopModel m(sys, o);
+      auto dist = round_trip_distribution(sim::parse_delay_spec(spec), sys.T);
+      JumpOptions jo;
+      jo.setpoint = 10;
+      jo.startup = startup;
+      auto r = analyze_jump(m, dist, jo);
+      ASSERT_TRUE(r.ms_stable) << spec;
+      auto mc = jump_monte_carlo(m, dist, 10, 300, 1500, startup);  // 300 runs of 30 s
+      EXPECT_NEAR(r.cost_error, mc.mean, 4 * mc.se) << spec << (startup ? " (start-up)" : "") << ": analytic "
+                                                    << r.cost_error << " MC " << mc.mean << " +- " << mc.se;
+    }
 }
 
 TEST(Jump_Variance, StationaryVarianceOfOneModeIsTheLyapunovSolution) {
@@ -384,4 +425,118 @@ TEST(Jump_Variance, StationaryVarianceOfOneModeIsTheLyapunovSolution) {
   EXPECT_NEAR(r.variance_drive, (c.Cu * X * c.Cu.transpose())(0, 0) + c.Du * c.Du * 0.25, 1e-9 * r.variance_drive);
 }
 
+// ---- the start-up transient (issue 14 section 1).
+
+TEST(Jump_Startup, StartWaitOfAConstantDelayIsItsRoundTrip) {
+  // constant:0.1 at T = 0.02: sample 0 arrives at 0.05, the drive at 0.1 = 5 T exactly (applied at tick 5).
+  auto dist = round_trip_distribution(sim::parse_delay_spec("constant:0.1"), 0.02);
+  ASSERT_EQ(dist.start.size(), 6u);
+  EXPECT_NEAR(dist.start[5], 1.0, 1e-12);
+}
+
+TEST(Jump_Startup, StartWaitEqualsTheFirstDriveTickOfSimulate) {
+  // The tick from which the plant applies its first drive, over 4000 runs of lib/sim (the full event loop:
+  // the first feedback arrival, the controller's answer, its forward delay), against the quadrature.
+  const System sys = paper();
+  auto o = sim::scenario("fig12");
+  o.duration = 1.2;
+  auto dist = round_trip_distribution(o.network, sys.T);
+  const auto design = sim::make_design(sys, o);
+  const int n = 4000;
+  std::map<int, int> h;
+  for (int i = 0; i < n; ++i) {
+    sim::RunOptions ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(11, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    int k = 0;
+    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
+    ++h[k];  // y(k + 1) is the first nonzero sample: the drive was applied from tick k
+  }
+  double mean_sim = 0, mean_model = 0;
+  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) {
+    mean_model += static_cast<double>(k) * dist.start[k];
+    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
+    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
+  }
+  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+}
+
+/// Mean and standard error of e(k) = r - y(k) over `runs` lib/sim runs (seeds mix_seed(seed, i)).
+struct SimMean {
+  std::vector<double> mean, se;
+};
+SimMean simulate_mean_error(const System& sys, const SimOptions& o, int runs, std::uint64_t seed) {
+  const auto design = sim::make_design(sys, o);
+  std::vector<double> s, s2;
+  for (int i = 0; i < runs; ++i) {
+    sim::RunOptions ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(seed, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    s.resize(res.trace.y.size(), 0.0);
+    s2.resize(res.trace.y.size(), 0.0);
+    for (std::size_t k = 0; k < res.trace.y.size(); ++k) {
+      const double e = o.setpoint - res.trace.y[k];
+      s[k] += e;
+      s2[k] += e * e;
+    }
+  }
+  SimMean r;
+  for (std::size_t k = 0; k < s.size(); ++k) {
+    const double m = s[k] / runs, var = std::max(0.0, (s2[k] - runs * m * m) / (runs - 1));
+    r.mean.push_back(m);
+    r.se.push_back(std::sqrt(var / runs));
+  }
+  return r;
+}
+
+TEST(Jump_Startup, MeanStepResponseOfFig12FollowsTheMeanOfSimulateRuns) {
+  // fig12 (asp-DFR, uniform:0.37:0.636, t_m from 0 as Table 1) with the clamps out of play (drive range
+  // +-1e6, I_thres 1e9: lib/sim's loop is then linear in r), r = 1, 6 s (300 ticks). N = 400 simulate runs
+  // (seeds mix_seed(5, i)); the Monte Carlo interval of their mean at tick k is mean +- 4 standard errors
+  // (99.99 %; the largest standard error, at the overshoot, is about 0.018).
+  // Measured (docs/analysis.md): the start-up model stays within 4 se + 0.06 r of the mean at every tick
+  // (largest deviation 0.05 r, about 7 se, in the rise and in the slow tail): inside the bare 4-se interval
+  // for most ticks but not all, the residual of the lumped model (one controller step per tick, t_m = the last
+  // round trip in the stationary part). The stationary model (t_m = the last round trip from the first step,
+  // no wait) misses the 150 % overshoot entirely: off by more than r.
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  SimOptions o = sim::scenario("fig12");
+  o.setpoint = 1;
+  o.duration = 6;
+  const int N = 400;
+  const SimMean mc = simulate_mean_error(sys, o, N, 5);
+  LoopOptions lo;
+  lo.predictor = Predictor::asp;
+  const LoopModel m(sys, lo);
+  const auto dist = round_trip_distribution(o.network, sys.T);
+  JumpOptions jo;
+  jo.setpoint = 1;
+  const auto steps = static_cast<int>(mc.mean.size());
+  const auto model = mean_step_error(m, dist, jo, steps);
+  jo.startup = false;
+  const auto stationary = mean_step_error(m, dist, jo, steps);
+  double worst = 0, worst_se = 0, worst_stationary = 0, peak_sim = 0, peak_model = 0;
+  int inside = 0;
+  for (int k = 0; k < steps; ++k) {
+    const auto i = static_cast<std::size_t>(k);
+    const double dev = std::abs(model[i] - mc.mean[i]);
+    EXPECT_LE(dev, 4 * mc.se[i] + 0.06) << "tick " << k << ": model " << model[i] << ", simulate " << mc.mean[i];
+    inside += dev <= 4 * mc.se[i] + 1e-12;
+    worst = std::max(worst, dev);
+    worst_se = std::max(worst_se, dev / (mc.se[i] + 1e-12));
+    worst_stationary = std::max(worst_stationary, std::abs(stationary[i] - mc.mean[i]));
+    peak_sim = std::min(peak_sim, mc.mean[i]);
+    peak_model = std::min(peak_model, model[i]);
+  }
+  EXPECT_GT(worst_stationary, 1.0);
+  EXPECT_NEAR(peak_model, peak_sim, 0.05);  // the overshoot: E e at its most negative, about -1.5 r
+  std::printf(
+      "start-up model vs %d simulate runs: largest deviation %.4f r (%.1f se), %d of %d ticks inside mean +- 4 se; "
+      "peak E e %.4f (simulate %.4f); stationary model: largest deviation %.3f r\n",
+      N, worst, worst_se, inside, steps, peak_model, peak_sim, worst_stationary);
+}
 }  // namespace

@@ -110,6 +110,8 @@ QTf LoopModel::predictor_filter(double tm) const {
   return {};
 }
 
+int LoopModel::plant_states() const { return static_cast<int>(realise(plant_, "plant").A.rows()); }
+
 int LoopModel::states(int buffer) const {
   const int np = static_cast<int>(realise(plant_, "plant").A.rows());
   int n = np + buffer + 1;

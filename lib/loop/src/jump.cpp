@@ -71,6 +71,61 @@ RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vect
   return r;
 }
 
+/// The start-up wait, P(D0 = k): D0 the plant tick from which the first drive is applied. The plant sends a
+/// sample at every j T, each arrival makes the controller send a drive at once, and the plant applies the
+/// first drive to arrive: D0 = min_j (j + d_j), d_j the i.i.d. round trip of sample j's answer, so
+/// P(D0 > k) = prod_{i=0..k} P(d > i) (the first j + d_j > k for every j <= k).
+std::vector<double> start_wait(const RoundTripDistribution& r) {
+  std::vector<double> w;
+  double none = 1.0;  // P(D0 > k - 1)
+  for (int k = 0; none > 1e-15; ++k) {
+    double longer = 0;  // P(d > k)
+    for (std::size_t i = 0; i < r.d.size(); ++i)
+      if (r.d[i] > k) longer += r.p[i];
+    const double after = none * longer;
+    w.push_back(none - after);
+    none = after;
+  }
+  return w;
+}
+
+/// The start-up ramp's clock: ramp[c] = t_c - t_0, the time of the controller's step c after its first, in
+/// the fluid approximation of the arrivals: the samples sent at j T (j >= 0) with i.i.d. backward delays
+/// (pieces `bwd`) have arrived Lambda(t) = sum_j F_b(t - j T) times by t on average, and step c is the
+/// (c + 1)-th arrival, Lambda(t_c) = c + 1 (bisection). While the arrivals thicken (t below the largest
+/// backward delay) the steps come slower than one per T, so the estimator's vacant-sampling ramp, which
+/// counts ticks, is ahead of the step count: ramp[c] - c T tends to E[b] - t_0 + T / 2.
+std::vector<double> fluid_ramp(const std::vector<Piece>& bwd, double T, int steps) {
+  auto Fb = [&](double x) {
+    double v = 0;
+    for (const auto& b : bwd)
+      v += b.w *
+           (b.hi - b.lo <= 1e-15 ? (x >= b.lo - 1e-12 ? 1.0 : 0.0) : std::clamp((x - b.lo) / (b.hi - b.lo), 0.0, 1.0));
+    return v;
+  };
+  auto Lambda = [&](double t) {
+    double v = 0;
+    for (int j = 0; j * T <= t + 1e-12; ++j) v += Fb(t - j * T);
+    return v;
+  };
+  double bmax = 0;
+  for (const auto& b : bwd) bmax = std::max(bmax, b.hi);
+  std::vector<double> t;
+  double lo = 0;
+  for (int c = 0; c < steps; ++c) {
+    double a = lo, b = bmax + (c + 2) * T;
+    for (int it = 0; it < 100 && b - a > 1e-12 * (1 + b); ++it) {
+      const double mid = 0.5 * (a + b);
+      (Lambda(mid) >= c + 1 ? b : a) = mid;
+    }
+    t.push_back(b);
+    lo = b;
+  }
+  std::vector<double> r;
+  for (double v : t) r.push_back(v - t.front());
+  return r;
+}
+
 /// The second-moment operator of the Markov jump-linear system, matrix-free and reduced.
 ///
 /// With the mode sigma_k = (d_k, d_{k-1}) and d_k i.i.d. (independent of x(k), which depends on d_0..d_{k-1}
@@ -374,6 +429,117 @@ Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double 
   throw InputError("expected cost: GMRES did not converge on (I - L) X = X0");
 }
 
+/// The firmware's start (JumpOptions::startup). After the wait D0 (no drive, x = 0), controller step c of the
+/// ramp runs with t_m = tm_initial + c T (Table 1's initial value, then the vacant-sampling rule of section 3.1:
+/// no drive answered yet) for d_k i.i.d., until the first measured round trip R (distributed as d): after
+/// step R - 1 the loop enters the stationary chain's block of d = R (the next step's t_m = R T). none and csp
+/// do not depend on t_m: no ramp, the run starts in the single block.
+struct Ramp {
+  std::vector<double> wait{1.0};  // P(D0 = k)
+  struct Step {
+    std::vector<Eigen::SparseMatrix<double>> A;  // per round trip a
+    std::vector<Eigen::RowVectorXd> Cu;
+    double leave = 0;  // P(R = c + 1 | R > c)
+    long to = -1;      // block of d = c + 1
+  };
+  std::vector<Step> steps;
+  std::vector<double> enter;  // initial mass of each block (the rest, 1 - sum, starts the ramp)
+  /// The plant's holds of the first drive: P(H = h) extra ticks with the first drive and no controller step
+  /// after step 0 (the steps come slower than one per T while the arrivals thicken: H has the mean
+  /// lim_c (ramp[c] - c T) / T, split between its two neighbouring integers). Hold tick: x' = Ah x + bh r.
+  std::vector<double> hold{1.0};
+  Eigen::MatrixXd Ah;
+  Eigen::VectorXd bh;
+  double u0 = 0;  // the first drive, Kp r (from rest), per unit r
+};
+
+Ramp make_ramp(const LoopModel& m, const RoundTripDistribution& dist, const Jump& j, const JumpOptions& opt) {
+  Ramp r;
+  r.enter.assign(static_cast<std::size_t>(j.blocks()), 0.0);
+  if (!opt.startup || dist.start.empty()) {  // the stationary model from step 0
+    r.enter = j.pi;
+    return r;
+  }
+  if (!(opt.tm_initial >= 0) || !std::isfinite(opt.tm_initial))
+    throw InputError(fmt::format("tm_initial must be finite and >= 0, got {}", opt.tm_initial));
+  r.wait = dist.start;
+  const int lb = *std::max_element(dist.d.begin(), dist.d.end());
+  const std::size_t K = dist.d.size();
+  if (dist.ramp.size() >= 2 && lb > 0) {
+    const double off = std::max(0.0, (dist.ramp.back() - static_cast<double>(dist.ramp.size() - 1) * m.T()) / m.T());
+    const double fl = std::floor(off);
+    r.hold.assign(static_cast<std::size_t>(fl) + 2, 0.0);
+    r.hold[static_cast<std::size_t>(fl)] = 1 - (off - fl);
+    r.hold[static_cast<std::size_t>(fl) + 1] = off - fl;
+    // A tick without a controller step: the plant keeps the first drive (u0 r), the buffer shifts, the PI and
+    // the predictor stay. From the loop at the largest round trip (its plant rows read no plant state).
+    const ClosedLoop cl = m.closed_loop(lb, opt.tm_initial, lb);
+    const long np = m.plant_states(), n = cl.A.rows();
+    r.Ah = Eigen::MatrixXd::Identity(n, n);
+    r.Ah.topRows(np + lb).setZero();
+    r.Ah.block(0, 0, np, np) = cl.A.block(0, 0, np, np);
+    r.Ah.middleRows(np, lb) = cl.A.middleRows(np, lb);
+    r.bh = Eigen::VectorXd::Zero(n);
+    r.bh.head(np) = cl.B.head(np);
+    r.u0 = cl.Du;
+  }
+  if (j.blocks() == 1) {  // no t_m: step 0 from the single block, then the block
+    Ramp::Step st;
+    for (std::size_t a = 0; a < K; ++a) {
+      st.A.push_back(j.A[a]);
+      st.Cu.push_back(j.Cu[a]);
+    }
+    st.leave = 1.0;
+    st.to = 0;
+    r.steps.push_back(std::move(st));
+    return r;
+  }
+  auto block_of = [&](int d) {
+    for (std::size_t b = 0; b < K; ++b)
+      if (dist.d[b] == d) return static_cast<long>(b);
+    return -1L;
+  };
+  double surv = 1.0;  // P(R > c)
+  if (long b0 = block_of(0); b0 >= 0) {
+    r.enter[static_cast<std::size_t>(b0)] = dist.p[static_cast<std::size_t>(b0)];
+    surv -= dist.p[static_cast<std::size_t>(b0)];
+  }
+  for (int c = 0; surv > 1e-14 && c < lb; ++c) {
+    Ramp::Step st;
+    for (std::size_t a = 0; a < K; ++a) {
+      const double since =
+          static_cast<std::size_t>(c) < dist.ramp.size() ? dist.ramp[static_cast<std::size_t>(c)] : c * m.T();
+      const ClosedLoop cl = m.closed_loop(dist.d[a], opt.tm_initial + since, lb);
+      st.A.push_back(cl.A.sparseView());
+      st.Cu.push_back(cl.Cu);
+    }
+    st.to = block_of(c + 1);
+    const double pr = st.to >= 0 ? dist.p[static_cast<std::size_t>(st.to)] : 0.0;
+    st.leave = c + 1 == lb ? 1.0 : std::min(1.0, pr / surv);
+    surv -= pr;
+    r.steps.push_back(std::move(st));
+  }
+  return r;
+}
+
+/// The set-point equilibrium x_ss shared by every mode (the predictors' DC gain is 0); throws otherwise.
+Eigen::VectorXd equilibrium(const Jump& j, double rr) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < j.modes.size(); ++i)
+    if (j.modes[i].pi > j.modes[best].pi) best = i;
+  const Eigen::MatrixXd Ab(j.A[best]);
+  const Eigen::VectorXd xss = (Eigen::MatrixXd::Identity(j.n, j.n) - Ab).fullPivLu().solve(j.B[best] * rr);
+  for (std::size_t i = 0; i < j.modes.size(); ++i) {
+    const double res = (j.A[i] * xss + j.B[i] * rr - xss).norm();
+    if (!(res <= 1e-7 * (xss.norm() + std::abs(rr))))
+      throw InputError(
+          fmt::format("the set-point equilibrium differs between modes (residual {:.3g}): the predictor's "
+                      "DC gain is not 0",
+                      res));
+  }
+  return xss;
+}
+
 }  // namespace
 
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples) {
@@ -384,18 +550,30 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
     throw InputError("analyze loop --delay: duplication is not modelled by the jump-linear analysis");
   const double lo = 0.5 * net.rtt_min, hi = 0.5 * net.rtt_max;
   switch (net.model) {
-    case sim::DelayModel::constant: return from_pieces({{lo, lo, 1}}, {{lo, lo, 1}}, T, max_samples, "constant");
-    case sim::DelayModel::uniform:
-      return from_pieces(
-          {{lo, hi, 1}}, {{lo, hi, 1}}, T, max_samples,
-          "exact: each direction uniform on half the RTT range, their sum's distribution in closed form");
+    case sim::DelayModel::constant: {
+      auto r = from_pieces({{lo, lo, 1}}, {{lo, lo, 1}}, T, max_samples, "constant");
+      r.start = start_wait(r);
+      r.ramp = fluid_ramp({{lo, lo, 1}}, T, r.d.back() + 1);
+      return r;
+    }
+    case sim::DelayModel::uniform: {
+      auto r =
+          from_pieces({{lo, hi, 1}}, {{lo, hi, 1}}, T, max_samples,
+                      "exact: each direction uniform on half the RTT range, their sum's distribution in closed form");
+      r.start = start_wait(r);
+      r.ramp = fluid_ramp({{lo, hi, 1}}, T, r.d.back() + 1);
+      return r;
+    }
     case sim::DelayModel::bursty: {
       const double pb = net.p_good_to_bad / (net.p_good_to_bad + net.p_bad_to_good);
       std::vector<Piece> dir = {{lo, hi, 1 - pb}, {hi, 0.5 * net.burst_max, pb}};
-      return from_pieces(dir, dir, T, max_samples,
-                         fmt::format("bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (bad with "
-                                     "probability {:.4g} per direction); the burst correlation is not modelled",
-                                     pb));
+      auto r = from_pieces(dir, dir, T, max_samples,
+                           fmt::format("bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (bad with "
+                                       "probability {:.4g} per direction); the burst correlation is not modelled",
+                                       pb));
+      r.start = start_wait(r);
+      r.ramp = fluid_ramp(dir, T, r.d.back() + 1);
+      return r;
     }
     case sim::DelayModel::trace: {
       std::map<int, double> h;
@@ -414,6 +592,10 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
         r.d.push_back(d);
         r.p.push_back(p);
       }
+      r.start = start_wait(r);
+      std::vector<Piece> bwd;
+      for (std::size_t i = 0; i < n; ++i) bwd.push_back({net.trace_backward[i], net.trace_backward[i], 1.0 / n});
+      r.ramp = fluid_ramp(bwd, T, r.d.back() + 1);
       return r;
     }
   }
@@ -440,27 +622,64 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     return r;
   }
   const long nn = static_cast<long>(j.n) * j.n;
-  // The step's equilibrium, shared by every mode (the predictors' DC gain is 0).
   const double rr = opt.setpoint != 0 ? opt.setpoint : m.system().pi.setpoint;
-  std::size_t best = 0;
-  for (std::size_t i = 1; i < j.modes.size(); ++i)
-    if (j.modes[i].pi > j.modes[best].pi) best = i;
-  const Eigen::MatrixXd Ab(j.A[best]);
-  const Eigen::VectorXd xss = (Eigen::MatrixXd::Identity(j.n, j.n) - Ab).fullPivLu().solve(j.B[best] * rr);
-  for (std::size_t i = 0; i < j.modes.size(); ++i) {
-    const double res = (j.A[i] * xss + j.B[i] * rr - xss).norm();
-    if (!(res <= 1e-7 * (xss.norm() + std::abs(rr))))
-      throw InputError(
-          fmt::format("the set-point equilibrium differs between modes (residual {:.3g}): the predictor's "
-                      "DC gain is not 0",
-                      res));
-  }
-  // Cost: S = sum_k W(k) solves (I - L) S = W(0), W_b(0) = pi_b xi0 xi0^T, xi0 = -x_ss (from rest); the
-  // expected e^2 of a step is sum over the terms (mode (a, b), from block b, weight p_a) of w Ce W_b Ce^T.
-  Eigen::VectorXd X0(j.size());
+  const Eigen::VectorXd xss = equilibrium(j, rr);
+  const Ramp ramp = make_ramp(m, dist, j, opt);
+  // Cost: S = sum_k W(k) solves (I - L) S = X0, xi = x - x_ss (xi = -x_ss from rest). The start-up ramp is
+  // propagated explicitly (it is left for good after at most max d steps): its own terms of the cost, and
+  // X0 = what it hands to each block of the stationary chain (the sum over time of a time-invariant
+  // recursion's inflows: one solve). Without a ramp X0_b = enter_b xi0 xi0^T.
   const Eigen::MatrixXd xx = xss * xss.transpose();
+  Eigen::VectorXd X0 = Eigen::VectorXd::Zero(j.size());
   for (long i = 0; i < j.blocks(); ++i)
-    Eigen::Map<Eigen::MatrixXd>(X0.data() + i * nn, j.n, j.n) = j.pi[static_cast<std::size_t>(i)] * xx;
+    Eigen::Map<Eigen::MatrixXd>(X0.data() + i * nn, j.n, j.n) = ramp.enter[static_cast<std::size_t>(i)] * xx;
+  double ramp_e = 0, ramp_u = 0;
+  const double uss = (j.Cu[0] * xss)(0) + j.Du[0] * rr;
+  {
+    double mass = 1;
+    for (double v : ramp.enter) mass -= v;
+    Eigen::MatrixXd W = mass * xx, Wn(j.n, j.n);
+    Eigen::VectorXd mu = -mass * xss, mn(j.n);
+    for (std::size_t c = 0; c < ramp.steps.size(); ++c) {
+      const auto& st = ramp.steps[c];
+      ramp_e += (j.Ce[0] * W * j.Ce[0].transpose())(0, 0);
+      Wn.setZero();
+      mn.setZero();
+      for (std::size_t a = 0; a < st.A.size(); ++a) {
+        ramp_u += dist.p[a] * (st.Cu[a] * W * st.Cu[a].transpose())(0, 0);
+        const Eigen::MatrixXd AW = st.A[a] * W;
+        Wn.noalias() += dist.p[a] * (st.A[a] * AW.transpose()).transpose();
+        mn += dist.p[a] * (st.A[a] * mu);
+      }
+      if (c == 0 && ramp.hold.size() > 1 && mass > 0) {
+        // After step 0 the state is the same for every round trip (the buffer is at rest): xi1 = mn / mass. The
+        // holds map it affinely, xi' = Ah xi + g, g = Ah x_ss + bh r - x_ss; e = Ce xi, u - u_ss = u0 r - u_ss.
+        const Eigen::VectorXd g = ramp.Ah * xss + ramp.bh * rr - xss;
+        Eigen::VectorXd xi = mn / mass;
+        Wn.setZero();
+        mn.setZero();
+        for (std::size_t h = 0; h < ramp.hold.size(); ++h) {
+          const double w = ramp.hold[h] * mass;
+          Wn += w * xi * xi.transpose();
+          mn += w * xi;
+          if (h + 1 < ramp.hold.size()) {
+            double later = 0;  // P(H > h)
+            for (std::size_t q = h + 1; q < ramp.hold.size(); ++q) later += ramp.hold[q];
+            const double e = (j.Ce[0] * xi)(0), du = ramp.u0 * rr - uss;
+            ramp_e += later * mass * e * e;
+            ramp_u += later * mass * du * du;
+            xi = ramp.Ah * xi + g;
+          }
+        }
+      }
+      if (st.to >= 0) Eigen::Map<Eigen::MatrixXd>(X0.data() + st.to * nn, j.n, j.n) += st.leave * Wn;
+      W = (1 - st.leave) * Wn;
+      mu = (1 - st.leave) * mn;
+      mass *= 1 - st.leave;
+    }
+  }
+  double mean_wait = 0;
+  for (std::size_t k = 0; k < ramp.wait.size(); ++k) mean_wait += static_cast<double>(k) * ramp.wait[k];
   int it = 0;
   const Eigen::VectorXd S = solve_i_minus_l(j, X0, opt.tol, it);
   r.solver_iterations = it;
@@ -473,8 +692,9 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     }
     return s;
   };
-  r.cost_error = quad(S, j.Ce) * T;
-  r.cost_drive = quad(S, j.Cu) * T;
+  // The wait's D0 ticks: e = r and u = 0 (u - u_ss = -u_ss).
+  r.cost_error = (quad(S, j.Ce) + ramp_e + mean_wait * rr * rr) * T;
+  r.cost_drive = (quad(S, j.Cu) + ramp_u + mean_wait * uss * uss) * T;
   r.cost = r.cost_error + opt.rho * r.cost_drive;
   // Stationary variance under white measurement noise v (std opt.noise) on y_d: it enters the state as
   // -v through B of the step's mode, and the drive directly through -Du v.
@@ -498,6 +718,86 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     r.variance_drive = quad(X, j.Cu) + du2;
   }
   return r;
+}
+
+std::vector<double> mean_step_error(const LoopModel& m, const RoundTripDistribution& dist, const JumpOptions& opt,
+                                    int steps) {
+  if (steps < 1 || steps > 1000000) throw InputError(fmt::format("steps must be in [1, 1e6], got {}", steps));
+  const Jump j = build(m, dist);
+  const double rr = opt.setpoint != 0 ? opt.setpoint : m.system().pi.setpoint;
+  const Eigen::VectorXd xss = equilibrium(j, rr);
+  const Ramp ramp = make_ramp(m, dist, j, opt);
+  // First moments of xi = x - x_ss per block, mu_b(k) = E[xi 1{block b}], with the same terms as the second
+  // moments: mu'_to += w A mu_from; the ramp's mean nu alongside, and the masses (for the holds' affine
+  // term). e = Ce xi (Ce is the same in every mode). One run per number of holds H after step 0.
+  const auto B = static_cast<std::size_t>(j.blocks());
+  const Eigen::VectorXd g =
+      ramp.hold.size() > 1 ? Eigen::VectorXd(ramp.Ah * xss + ramp.bh * rr - xss) : Eigen::VectorXd::Zero(j.n);
+  auto run_with = [&](std::size_t H) {
+    std::vector<Eigen::VectorXd> mu(B), next(B);
+    std::vector<double> mass(B), next_mass(B);
+    double ramp_mass = 1;
+    for (std::size_t b = 0; b < B; ++b) {
+      mu[b] = -ramp.enter[b] * xss;
+      mass[b] = ramp.enter[b];
+      ramp_mass -= ramp.enter[b];
+    }
+    Eigen::VectorXd nu = -ramp_mass * xss, nn(j.n);
+    std::vector<double> run(static_cast<std::size_t>(steps));
+    auto total = [&] {
+      Eigen::VectorXd tot = nu;
+      for (const auto& v : mu) tot += v;
+      return (j.Ce[0] * tot)(0);
+    };
+    std::size_t c = 0;
+    for (int k = 0; k < steps; ++k) {
+      run[static_cast<std::size_t>(k)] = total();
+      if (c == 1 && H > 0) {  // a hold tick: the plant keeps the first drive, no controller step
+        nu = ramp.Ah * nu + ramp_mass * g;
+        for (std::size_t b = 0; b < B; ++b) mu[b] = ramp.Ah * mu[b] + mass[b] * g;
+        --H;
+        continue;
+      }
+      for (std::size_t b = 0; b < B; ++b) {
+        next[b].setZero(j.n);
+        next_mass[b] = 0;
+      }
+      for (const auto& t : j.terms) {
+        const auto from = static_cast<std::size_t>(t.from), to = static_cast<std::size_t>(t.to);
+        next[to] += t.w * (j.A[static_cast<std::size_t>(t.mode)] * mu[from]);
+        next_mass[to] += t.w * mass[from];
+      }
+      if (c < ramp.steps.size()) {
+        const auto& st = ramp.steps[c];
+        nn.setZero();
+        for (std::size_t a = 0; a < st.A.size(); ++a) nn += dist.p[a] * (st.A[a] * nu);
+        if (st.to >= 0) {
+          next[static_cast<std::size_t>(st.to)] += st.leave * nn;
+          next_mass[static_cast<std::size_t>(st.to)] += st.leave * ramp_mass;
+        }
+        nu = (1 - st.leave) * nn;
+        ramp_mass *= 1 - st.leave;
+      } else {
+        nu.setZero();
+        ramp_mass = 0;
+      }
+      ++c;
+      std::swap(mu, next);
+      std::swap(mass, next_mass);
+    }
+    return run;
+  };
+  std::vector<double> run(static_cast<std::size_t>(steps), 0.0);
+  for (std::size_t H = 0; H < ramp.hold.size(); ++H) {
+    if (ramp.hold[H] == 0) continue;
+    const auto r = run_with(H);
+    for (std::size_t k = 0; k < run.size(); ++k) run[k] += ramp.hold[H] * r[k];
+  }
+  // The wait: E e(k) = sum_D0 P(D0) (k < D0 ? r : run(k - D0)).
+  std::vector<double> e(static_cast<std::size_t>(steps), 0.0);
+  for (std::size_t d0 = 0; d0 < ramp.wait.size(); ++d0)
+    for (std::size_t k = 0; k < e.size(); ++k) e[k] += ramp.wait[d0] * (k < d0 ? rr : run[k - d0]);
+  return e;
 }
 
 Eigen::MatrixXd dense_second_moment_operator(const LoopModel& m, const RoundTripDistribution& dist) {

@@ -86,6 +86,8 @@ class LoopModel {
   QTf predictor_filter(double tm) const;
   /// Number of states for a buffer of `buffer` past outputs.
   int states(int buffer) const;
+  /// Number of plant states (the first of the state vector; the buffer of past outputs follows them).
+  int plant_states() const;
   /// The closed loop for a round trip of d samples (0 <= d <= buffer) and model delay tm [s] (asp, dsp;
   /// csp uses tm_fixed, none ignores it). buffer < 0: buffer = d.
   ClosedLoop closed_loop(int d, double tm, int buffer = -1) const;

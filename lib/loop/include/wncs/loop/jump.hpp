@@ -23,11 +23,20 @@ struct RoundTripDistribution {
   std::vector<int> d;
   std::vector<double> p;
   std::string method;  ///< how it was obtained (exact for uniform and constant, the trace's histogram, ...)
+  /// The start-up wait: start[k] = P(D0 = k), D0 the plant tick from which the first drive is applied. Every
+  /// sample (one per T from t = 0) makes the controller send a drive when it arrives, and the first drive to
+  /// reach the plant counts: D0 = min_j (j + d_j), P(D0 > k) = prod_{i=0..k} P(d > i). Empty: no start-up
+  /// wait (a hand-made distribution; analyze_jump then starts the loop at step 0).
+  std::vector<double> start{};
+  /// The start-up ramp's clock: ramp[c] [s] = the time from the controller's first step to its step c (the
+  /// fluid approximation of the arrivals, jump.cpp fluid_ramp), which the estimator's vacant-sampling rule
+  /// adds to t_m in ticks. Empty: c T.
+  std::vector<double> ramp{};
 };
-/// From lib/sim's network options: constant and uniform exactly (each direction uniform on half the RTT
-/// range: the sum's distribution in closed form), trace from its (forward, backward) pairs, bursty as
-/// i.i.d. draws from the Gilbert-Elliott stationary mixture (the burst correlation is not modelled).
-/// Throws InputError for loss or duplication (not modelled) or a distribution wider than max_samples.
+/// From lib/sim's network options, with the start-up wait of its d: constant and uniform exactly (each direction
+/// uniform on half the RTT range: the sum's distribution in closed form), trace from its (forward, backward) pairs,
+/// bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (the burst correlation is not modelled). Throws
+/// InputError for loss or duplication (not modelled) or a distribution wider than max_samples.
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples = 2000);
 
 struct JumpMode {
@@ -41,6 +50,16 @@ struct JumpOptions {
   double setpoint = 0.0;  ///< step size r (0: the system's set-point)
   double noise = 0.0;     ///< standard deviation of a white measurement noise on y_d (0: no variance)
   double tol = 1e-10;     ///< relative tolerance of the eigen and linear solvers
+  /// The firmware's start (issue 14, docs/analysis.md): with a distribution that has `start`, the loop
+  /// starts as lib/sim's (and the boards') does: the plant gets no drive for the first D0 ticks (e = r,
+  /// u = 0), then the controller's steps run from rest with the estimator's start-up ramp, t_m =
+  /// tm_initial + (t_c - t_0) at controller step c (Table 1's initial value, then the vacant-sampling
+  /// rule of section 3.1, one T per tick since the first step, while no drive has been answered; t_c from
+  /// RoundTripDistribution::ramp) until the first measured round trip R (R distributed
+  /// as d), from which t_m follows the measured round trips. false: the stationary model from step 0
+  /// (t_m = the last round trip already at the first step, no wait).
+  bool startup = true;
+  double tm_initial = 0.0;  ///< s, the estimator's t_m before the first measurement (Table 1: 0)
 };
 
 struct JumpResult {
@@ -61,6 +80,11 @@ struct JumpResult {
 /// The jump-linear analysis. Throws InputError when the step's equilibrium depends on the mode (a
 /// predictor with a nonzero DC gain) or a solver does not converge.
 JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, const JumpOptions& opt = {});
+
+/// The mean step response: E e(k) = E[r - y(k)] for the plant ticks k = 0..steps-1 from rest, with the
+/// start of JumpOptions (the first moments evolve linearly over the same modes). Throws as analyze_jump.
+std::vector<double> mean_step_error(const LoopModel& m, const RoundTripDistribution& dist, const JumpOptions& opt,
+                                    int steps);
 
 /// For tests: the dense second-moment matrix (sum over modes of the Kronecker form), dimension
 /// modes * n^2. Only for small cases.

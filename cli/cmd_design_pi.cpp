@@ -189,6 +189,7 @@ int cmd_design_pi(const Args& args) {
   t.loop.fractional = o.fractional;
   t.loop.config = &cfg;
   t.setpoint = o.setpoint;
+  t.tm_initial = o.tm_initial;
   t.seed = o.seed;
   t.duration = o.duration;
   if (have_delay) t.delay = loop::round_trip_distribution(o.network, sys.T);

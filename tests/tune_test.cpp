@@ -247,11 +247,13 @@ TEST(TunePi_Abscissa, MinimumIsTheTripleRootOfTheQuasiPolynomialInClosedForm) {
   EXPECT_GE(zeros_in_rectangle(pr, r.reference.abscissa.value - 0.01, 200, 200), 1);
 }
 
-// Why the cost's drive weight matters on fig12 (asp, round trip 0.37..0.636 s), measured on three gain pairs along
-// a ray from the paper's: the simulated IAE median (200 runs of the full loop, the same seeds) falls as the gains
-// shrink; the error-only J (rho = 0) barely changes and does not order them so, J with the default weight
-// rho = G(0)^2 orders them as the simulation does.
-TEST(TunePi_CostWeight, OnFig12TheDefaultWeightRanksGainsAsTheSimulatedIaeDoes) {
+// What makes the cost point the right way on fig12 (asp, round trip 0.37..0.636 s), measured on three gain pairs
+// along a ray from the paper's: the simulated IAE median (200 runs of the full loop, the same seeds) falls as the
+// gains shrink; so does J with the jump model's start-up transient (branch jump: no drive until the first
+// arrival, t_m on the estimator's ramp from 0), with rho = 0 and with the default rho = G(0)^2. The stationary model
+// (t_m = the last round trip from the first step, startup = false) with rho = 0 ranks them the other way: the
+// error-only design without the start-up raised the simulated IAE (docs/design.md).
+TEST(TunePi_CostWeight, OnFig12TheStartupCostRanksGainsAsTheSimulatedIaeDoes) {
   const System sys = paper();
   const double rho = tune::default_cost_weight(sys);
   const double g0 = sys.plant.tf.num.c[0] / sys.plant.tf.den.c[0];
@@ -260,26 +262,30 @@ TEST(TunePi_CostWeight, OnFig12TheDefaultWeightRanksGainsAsTheSimulatedIaeDoes) 
   loop::LoopOptions lo;
   lo.predictor = loop::Predictor::asp;
   const auto dist = loop::round_trip_distribution(so.network, sys.T);
-  std::vector<double> iae, j0, jrho;
+  std::vector<double> iae, j0, jrho, jstat;
   for (double f : {1.0, 0.75, 0.5}) {
     System s = sys;
     s.pi.kp *= f;
     s.pi.ki *= f;
+    const loop::LoopModel m(s, lo);
     loop::JumpOptions jo;
     jo.setpoint = 100;
-    const auto j = loop::analyze_jump(loop::LoopModel(s, lo), dist, jo);
+    const auto j = loop::analyze_jump(m, dist, jo);
     ASSERT_TRUE(j.ms_stable) << f;
     j0.push_back(j.cost_error);
     jrho.push_back(j.cost_error + rho * j.cost_drive);
+    jo.startup = false;
+    jstat.push_back(loop::analyze_jump(m, dist, jo).cost_error);
     sim::SimOptions run = so;
     run.record = false;
     iae.push_back(sim::monte_carlo(sim::make_design(s, run), sim::run_options(run), 200).iae.median);
   }
   for (int k = 1; k < 3; ++k) {
     EXPECT_LT(iae[k], iae[k - 1]) << k;    // smaller gains: lower simulated IAE
-    EXPECT_LT(jrho[k], jrho[k - 1]) << k;  // and lower J with the default weight
+    EXPECT_LT(j0[k], j0[k - 1]) << k;      // and lower J with the start-up, error only
+    EXPECT_LT(jrho[k], jrho[k - 1]) << k;  // and with the default weight
   }
-  EXPECT_GT(j0[2], j0[0]);  // the error-only J prefers the paper's gains to the half gains
+  EXPECT_GT(jstat[2], jstat[0]);  // the stationary error-only J prefers the paper's gains to the half gains
 }
 
 }  // namespace

@@ -96,6 +96,7 @@ double objective_value(Context& c, double kp, double ki) {
       case Objective::cost: {
         loop::JumpOptions jo;
         jo.rho = o.rho;
+        jo.tm_initial = o.tm_initial;
         jo.setpoint = o.setpoint;
         jo.tol = 1e-8;
         const auto r = loop::analyze_jump(m, *o.delay, jo);
@@ -185,6 +186,7 @@ Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki
   if (opt.delay) {
     loop::JumpOptions jo;
     jo.rho = opt.rho;
+    jo.tm_initial = opt.tm_initial;
     jo.setpoint = opt.setpoint;
     const auto r = loop::analyze_jump(m, *opt.delay, jo);
     f.has_delay = true;

@@ -40,9 +40,10 @@ struct TuneOptions {
   Objective objective = Objective::cost;
   loop::LoopOptions loop;             ///< predictor, series, t_m settings (lib/loop's model)
   std::optional<design::Design> sim;  ///< the design simulated (iae objective and the check): its gains are replaced
-  std::optional<loop::RoundTripDistribution> delay;                  ///< cost: the random round trip (required)
-  double rho = 0.0;                                                  ///< cost weight of the drive deviation
-  double setpoint = 100.0;                                           ///< step size r
+  std::optional<loop::RoundTripDistribution> delay;  ///< cost: the random round trip (required)
+  double tm_initial = 0.0;  ///< cost: the estimator's t_m before the first measurement (the jump model's start-up)
+  double rho = 0.0;         ///< cost weight of the drive deviation
+  double setpoint = 100.0;  ///< step size r
   double kp_min = 0.01, kp_max = 10.0, ki_min = 1e-4, ki_max = 2.0;  ///< gain bounds (> 0)
   double cost_slack = 0.25;  ///< delay_margin: nominal cost <= reference (1 + slack)
   int search_max = 0;        ///< samples searched for the first instability (0: 3 x the reference

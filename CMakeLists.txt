@@ -19,11 +19,17 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 if(WNCS_SANITIZE)
   # float-cast-overflow: a double out of an integer's range cast to it (e.g. a huge count or horizon) is UB;
   # it is not part of -fsanitize=undefined in Clang, so it is named.
-  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
+  # Left out of -fsanitize=undefined: alignment, null, object-size, pointer-overflow and vptr. They instrument
+  # every Eigen load and pointer step and tripled the build of the heaviest file (lib/tds roots.cpp: 177 s of
+  # CPU with them, 62 s without, GCC 12 -O1); ASan already reports the bad accesses they would (a null or
+  # out-of-bounds load, a faulting misaligned SSE load), and the code has few virtual calls for vptr to check.
+  set(WNCS_UBSAN_SKIP alignment,null,object-size,pointer-overflow,vptr)
+  add_compile_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize=${WNCS_UBSAN_SKIP}
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
   # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++'s <regex> and <functional> once the
   # sanitizers instrument them (GCC's manual warns of this); the Release build keeps the warning on.
   add_compile_options(-Wno-maybe-uninitialized)
-  add_link_options(-fsanitize=address,undefined,float-cast-overflow)
+  add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize=${WNCS_UBSAN_SKIP})
 endif()
 
 find_package(PkgConfig REQUIRED)

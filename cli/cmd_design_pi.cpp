@@ -71,8 +71,7 @@ int cmd_design_pi(const Args& args) {
       "kp-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Kp (default: 0.01:10)")(
       "ki-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Ki per sample (default: 0.0001:2)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
-      "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: G(0)^2, a drive deviation priced like the output "
-      "change it makes in steady state; 0 without a finite nonzero G(0))")(
+      "cost: J = E sum (e^2 + RHO (u - u_ss)^2) T (default: 0)")(
       "cost-slack", po::value<std::string>()->value_name("S"),
       "delay-margin: the nominal step cost (round trip 0) may exceed the reference gains' by this fraction (default: "
       "0.25)")("setpoint", po::value<std::string>()->value_name("R"), "the step r (default: [controller] setpoint)")(
@@ -106,7 +105,7 @@ int cmd_design_pi(const Args& args) {
       "                gains' (--cost-slack): small gains alone would give any margin and a sluggish loop;\n"
       "  cost          minimise the expected step cost J of the jump-linear loop under --delay (analyze loop\n"
       "                --delay), subject to mean-square stability; J = E sum (e^2 + rho (u - u_ss)^2) T,\n"
-      "                rho = --cost-weights, by default G(0)^2 (drive and output in commensurate units);\n"
+      "                rho = --cost-weights (default 0), from the firmware's start (analyze loop --delay);\n"
       "  iae           minimise the median IAE of --iae-runs simulations of the full loop (clamps, estimator),\n"
       "                the same seeds for every candidate;\n"
       "  abscissa      minimise the spectral abscissa (real part of the rightmost root, lib/tds's roots as\n"
@@ -195,7 +194,6 @@ int cmd_design_pi(const Args& args) {
   if (have_delay) t.delay = loop::round_trip_distribution(o.network, sys.T);
   if (vm.count("kp-range")) std::tie(t.kp_min, t.kp_max) = parse_bounds(vm["kp-range"].as<std::string>(), "--kp-range");
   if (vm.count("ki-range")) std::tie(t.ki_min, t.ki_max) = parse_bounds(vm["ki-range"].as<std::string>(), "--ki-range");
-  t.rho = tune::default_cost_weight(sys);
   if (vm.count("cost-weights")) {
     t.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
     if (t.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", t.rho));

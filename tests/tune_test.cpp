@@ -250,14 +250,13 @@ TEST(TunePi_Abscissa, MinimumIsTheTripleRootOfTheQuasiPolynomialInClosedForm) {
 // What makes the cost point the right way on fig12 (asp, round trip 0.37..0.636 s), measured on three gain pairs
 // along a ray from the paper's: the simulated IAE median (200 runs of the full loop, the same seeds) falls as the
 // gains shrink; so does J with the jump model's start-up transient (branch jump: no drive until the first
-// arrival, t_m on the estimator's ramp from 0), with rho = 0 and with the default rho = G(0)^2. The stationary model
+// arrival, t_m on the estimator's ramp from 0), with rho = 0 and with rho = G(0)^2. The stationary model
 // (t_m = the last round trip from the first step, startup = false) with rho = 0 ranks them the other way: the
 // error-only design without the start-up raised the simulated IAE (docs/design.md).
 TEST(TunePi_CostWeight, OnFig12TheStartupCostRanksGainsAsTheSimulatedIaeDoes) {
   const System sys = paper();
-  const double rho = tune::default_cost_weight(sys);
   const double g0 = sys.plant.tf.num.c[0] / sys.plant.tf.den.c[0];
-  EXPECT_DOUBLE_EQ(rho, g0 * g0);
+  const double rho = g0 * g0;  // the drive deviation priced like the output change it makes in steady state
   const sim::SimOptions so = sim::scenario("fig12", sim::SimOptions{});
   loop::LoopOptions lo;
   lo.predictor = loop::Predictor::asp;
@@ -283,7 +282,7 @@ TEST(TunePi_CostWeight, OnFig12TheStartupCostRanksGainsAsTheSimulatedIaeDoes) {
   for (int k = 1; k < 3; ++k) {
     EXPECT_LT(iae[k], iae[k - 1]) << k;    // smaller gains: lower simulated IAE
     EXPECT_LT(j0[k], j0[k - 1]) << k;      // and lower J with the start-up, error only
-    EXPECT_LT(jrho[k], jrho[k - 1]) << k;  // and with the default weight
+    EXPECT_LT(jrho[k], jrho[k - 1]) << k;  // and with a drive weight
   }
   EXPECT_GT(jstat[2], jstat[0]);  // the stationary error-only J prefers the paper's gains to the half gains
 }

@@ -165,13 +165,6 @@ std::string objective_name(Objective o) {
   return "?";
 }
 
-double default_cost_weight(const System& sys) {
-  const auto& tf = sys.plant.tf;
-  if (tf.num.c.empty() || tf.den.c.empty() || tf.den.c[0] == 0.0) return 0.0;
-  const double g0 = tf.num.c[0] / tf.den.c[0];
-  return std::isfinite(g0) && g0 != 0.0 ? g0 * g0 : 0.0;
-}
-
 Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki) {
   Figures f;
   f.kp = kp;

@@ -87,12 +87,6 @@ struct TuneResult {
   bool feasible = false;
 };
 
-/// The default weight of the drive deviation in the cost: rho = G(0)^2, so that a drive deviation costs what the
-/// output change it causes in steady state costs (e and u - u_ss in commensurate units; Bryson's scaling by the
-/// plant's gain). 0 when G(0) is not finite and nonzero. With rho = 0 on fig12 the cost design (1.63, 0.174)
-/// lowers J by 0.7 % and raises the simulated IAE; with this weight it lowers both (docs/design.md).
-double default_cost_weight(const System& sys);
-
 /// The figures of (kp, ki) for the options' loop (no Monte Carlo).
 Figures evaluate(const System& sys, const TuneOptions& opt, double kp, double ki);
 

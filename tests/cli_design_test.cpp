@@ -108,6 +108,12 @@ TEST(CliDesignPi_Abscissa, RightmostRootReevaluatedByAnalyzeRootsIsALocalMinimum
   // Usage: the abscissa is the loop without predictor.
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--predictor", "asp"}).exit_code, 2);
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "-1"}).exit_code, 1);
+  // No gain pair in the bounds makes the DDE stable at tau = 2 s: exit 3, one line.
+  auto none = run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "2", "--kp-range", "2:2.5", "--ki-range",
+                        "1:2", "--runs", "5"});
+  EXPECT_EQ(none.exit_code, 3) << none.err;
+  EXPECT_NE(none.err.find("a stable DDE (15)-(16) at tau = 2 s"), std::string::npos) << none.err;
+  EXPECT_TRUE(none.out.empty());
 }
 
 }  // namespace

@@ -216,7 +216,10 @@ int cmd_simulate(const Args& args) {
       "events", po::value<std::string>()->value_name("FILE"),
       "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
+      "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12")(
+      "noise", po::value<std::string>()->value_name("SIGMA"),
+      "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
+      "metrics use the true speed; its own random stream of --seed) (default: 0)");
   auto parsed =
       parse(args, desc, "[OPTIONS]",
             "Simulate the networked control loop of Fig. 6. The controller node runs the lib/runtime C controller\n"
@@ -302,6 +305,10 @@ int cmd_simulate(const Args& args) {
   if (!(o.settling_band > 0 && o.settling_band < 1))
     throw InputError(fmt::format("--settling-band must be in (0, 1), got {}", o.settling_band));
   o.record_events = vm.count("events") > 0;
+  if (vm.count("noise")) {
+    o.noise = parse_number(vm["noise"].as<std::string>(), "--noise");
+    if (!(o.noise >= 0)) throw InputError(fmt::format("--noise must be >= 0, got {}", o.noise));
+  }
   const bool mc = vm.count("runs") > 0;
   int runs = 1;
   if (mc) {

@@ -539,4 +539,82 @@ TEST(Jump_Startup, MeanStepResponseOfFig12FollowsTheMeanOfSimulateRuns) {
       "peak E e %.4f (simulate %.4f); stationary model: largest deviation %.3f r\n",
       N, worst, worst_se, inside, steps, peak_model, peak_sim, worst_stationary);
 }
+// ---- measurement noise: the stationary variances against lib/sim (issue 14 section 1).
+
+TEST(Jump_Noise, StationaryVarianceEqualsSimulateUnderAConstantDelay) {
+  // simulate --noise 1 (white Gaussian noise on the speed the controller sees), clamps out of play (drive
+  // +-1e6, I_thres 1e9), r = 10: N = 100 runs of 40 s (seeds mix_seed(9, i)), per run the mean of e^2 and of
+  // (u - u_ss)^2 over t >= 10 s (the applied drive, u_ss = r G(0)^-1); the analysis' stationary variances
+  // must lie in the Monte Carlo interval of their mean, mean +- 4 standard errors (99.99 %; about +- 3 %).
+  // Constant round trips off the sample grid, where the one-step-per-tick model is the event loop exactly.
+  // (Under a random delay the two differ: docs/analysis.md.)
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  const double uss = 10 * sys.plant.tf.den(0.0) / sys.plant.tf.num(0.0);
+  for (auto [pred, spec] : std::vector<std::pair<Predictor, std::string>>{{Predictor::none, "constant:0.11"},
+                                                                          {Predictor::asp, "constant:0.51"}}) {
+    SimOptions o = sim::scenario("fig12");
+    o.predictor = pred;
+    o.network = sim::parse_delay_spec(spec);
+    o.setpoint = 10;
+    o.duration = 40;
+    o.noise = 1.0;
+    const auto design = sim::make_design(sys, o);
+    const int N = 100;
+    double se = 0, se2 = 0, su = 0, su2 = 0;
+    for (int i = 0; i < N; ++i) {
+      auto ro = sim::run_options(o);
+      ro.seed = sim::mix_seed(9, static_cast<std::uint64_t>(i));
+      const auto res = sim::simulate(design, ro);
+      double ae = 0, au = 0;
+      int n = 0;
+      for (std::size_t k = 0; k < res.trace.y.size(); ++k) {
+        if (res.trace.t[k] < 10) continue;
+        const double e = 10 - res.trace.y[k];
+        const double u = sys.pi.drive_min + res.trace.drive_percent[k] / 100 * (sys.pi.drive_max - sys.pi.drive_min);
+        ae += e * e;
+        au += (u - uss) * (u - uss);
+        ++n;
+      }
+      ae /= n;
+      au /= n;
+      se += ae;
+      se2 += ae * ae;
+      su += au;
+      su2 += au * au;
+    }
+    const double me = se / N, mu = su / N;
+    const double see = std::sqrt((se2 / N - me * me) / (N - 1)), seu = std::sqrt((su2 / N - mu * mu) / (N - 1));
+    LoopOptions lo;
+    lo.predictor = pred;
+    const LoopModel m(sys, lo);
+    JumpOptions jo;
+    jo.setpoint = 10;
+    jo.noise = 1.0;
+    const auto r = analyze_jump(m, round_trip_distribution(o.network, sys.T), jo);
+    EXPECT_NEAR(r.variance_error, me, 4 * see) << spec << ": simulate " << me << " +- " << see;
+    EXPECT_NEAR(r.variance_drive, mu, 4 * seu) << spec << ": simulate " << mu << " +- " << seu;
+    std::printf("%s %s: variance of e %.5f (simulate %.5f +- %.5f), of u %.5f (simulate %.5f +- %.5f)\n", spec.c_str(),
+                std::string(predictor_name(pred)).c_str(), r.variance_error, me, see, r.variance_drive, mu, seu);
+  }
+}
+
+TEST(Jump_Noise, SimulateNoiseIsSeededAndLeavesTheDelaysAlone) {
+  SimOptions o = sim::scenario("fig12");
+  o.duration = 2;
+  const System sys = paper();
+  const auto d = sim::make_design(sys, o);
+  auto ro = sim::run_options(o);
+  const auto quiet = sim::simulate(d, ro);
+  ro.noise = 0.5;
+  const auto a = sim::simulate(d, ro), b = sim::simulate(d, ro);
+  EXPECT_EQ(a.trace.y, b.trace.y);          // seeded
+  EXPECT_EQ(a.trace.rtt, quiet.trace.rtt);  // the delays do not change with the noise
+  EXPECT_NE(a.trace.y, quiet.trace.y);      // but the loop sees it
+  ro.noise = -1;
+  EXPECT_THROW(sim::simulate(d, ro), InputError);
+}
+
 }  // namespace

@@ -11,6 +11,7 @@
 #include <limits>
 #include <mutex>
 #include <queue>
+#include <random>
 #include <system_error>
 #include <thread>
 
@@ -85,7 +86,7 @@ SimOptions design_settings(const Config& cfg, const System& sys) {
 }
 
 RunOptions run_options(const SimOptions& o) {
-  return RunOptions{o.duration, o.seed, o.record, o.record_events, o.settling_band};
+  return RunOptions{o.duration, o.seed, o.record, o.record_events, o.settling_band, o.noise};
 }
 
 design::Design make_design(const System& sys, const SimOptions& o, const DesignSource& src) {
@@ -122,6 +123,8 @@ void validate(const design::Design& d, const RunOptions& run) {
   const design::PredictorDesign& o = d.predictor;
   if (!(run.duration > 0 && run.duration <= 3600))
     bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!(run.noise >= 0 && std::isfinite(run.noise)))
+    bad(fmt::format("measurement noise must be finite and >= 0, got {}", run.noise));
   if (!(run.settling_band > 0 && run.settling_band < 1))
     bad(fmt::format("settling band must be in (0, 1), got {}", run.settling_band));
   if (!std::isfinite(d.setpoint)) bad(fmt::format("setpoint must be finite, got {}", d.setpoint));
@@ -286,6 +289,15 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
                    : pr.design.predictor.series_name;
   res.network = describe(pr.design.network);
   Network net(pr.design.network, seed);
+  // The measurement noise: its own stream (the delays do not change with it), Gaussian by Box-Muller from
+  // 53-bit uniforms (the same numbers on every standard library).
+  std::mt19937_64 noise_rng(mix_seed(seed, 0x5E));
+  auto unit = [&] { return (static_cast<double>(noise_rng() >> 11) + 0.5) * 0x1.0p-53; };
+  auto noise = [&] {
+    if (!(opt.noise > 0)) return 0.0;
+    const double u1 = unit(), u2 = unit();
+    return opt.noise * std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+  };
   wncs_controller ctl;
   res.runtime_status = wncs_ctrl_init(&ctl, &pr.cfg, 0);
 
@@ -347,6 +359,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
       double y = plant.output();
       ys.push_back(y);
+      const float measured = static_cast<float>(y + noise());
       if (record) {
         res.trace.t.push_back(tp);
         res.trace.y.push_back(y);
@@ -360,9 +373,9 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       if (dl < 0)
         ++res.counters.feedback_lost;
       else
-        q.push({tp + dl, order++, false, last_seq, static_cast<float>(y)});
+        q.push({tp + dl, order++, false, last_seq, measured});
       if (double dc = net.backward_copy(dl); dc >= 0) {
-        q.push({tp + dc, order++, false, last_seq, static_cast<float>(y)});
+        q.push({tp + dc, order++, false, last_seq, measured});
         ++res.counters.feedback_duplicated;
       }
       plant.step(last_drive);  // the drive applied from this tick on

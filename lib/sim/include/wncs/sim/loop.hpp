@@ -45,6 +45,7 @@ struct SimOptions {
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
+  double noise = 0.0;           ///< standard deviation of a white measurement noise on the speed the controller sees
 };
 
 /// What a run needs besides the Design.
@@ -54,6 +55,10 @@ struct RunOptions {
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band (step.hpp), (0, 1)
+  /// Standard deviation of a white Gaussian measurement noise added to each sample the plant sends (the
+  /// controller sees y + v; the metrics use the true y), >= 0; its own stream of the seed (the delays do not
+  /// change with it).
+  double noise = 0.0;
 };
 RunOptions run_options(const SimOptions& o);
 

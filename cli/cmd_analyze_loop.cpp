@@ -142,11 +142,15 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
   std::cout << fmt::format("round trip: {} to {} samples ({} to {} s), {}\n", dist.d.front(), dist.d.back(),
                            num(dist.d.front() * sys.T), num(dist.d.back() * sys.T), dist.method);
   std::cout << fmt::format("model: {}\n", r.method);
+  const bool with_tm = lo.predictor == loop::Predictor::asp || lo.predictor == loop::Predictor::dsp;
   if (jo.startup)
     std::cout << fmt::format(
         "start: the firmware's (the cost's step from rest): no drive for the first D0 ticks (mean {} samples), "
-        "then t_m = {} s + the ticks since the first step until the first measured round trip\n\n",
-        num(mean_wait, 4), num(jo.tm_initial));
+        "then {}\n\n",
+        num(mean_wait, 4),
+        with_tm ? fmt::format("t_m = {} s + the ticks since the first step until the first measured round trip",
+                              num(jo.tm_initial))
+                : std::string("the controller's steps from rest"));
   else
     std::cout << "start: stationary (--no-startup: t_m = the last round trip from the first step, no wait)\n\n";
   render::Table t({"quantity", "value"});

@@ -89,14 +89,18 @@ constexpr std::string_view kDescription =
     "instants seq x T [s], u = the drive each speed frame acknowledges [PWM counts], y = speed [rps] =\n"
     "the wire value / [codegen] speed_scale). --events LOG.csv: the controller event log for\n"
     "`wncs estimate` (t_ms,event,seq: t_ms = host time [ms], drive frame = send, speed frame = recv, and a\n"
-    "tick every T, which the link does not carry). On a terminal, progress (bytes, frames, bad frames)\n"
+    "tick every T, which the link does not carry). A plant node generated with [codegen] ident streams\n"
+    "its own identification run (docs/protocol.md): --out is then that run (t = sample x T, u = the drive\n"
+    "it applied, y = the speed it measured), and the capture ends by itself when the run is complete.\n"
+    "On a terminal, progress (bytes, frames, bad frames)\n"
     "is shown on stderr; --quiet silences it. The summary (table or json) goes to stdout.\n"
     "Exit codes: 0 ok, 1 the port cannot be used or no frame arrived (nothing written), 2 usage.";
 
 constexpr std::string_view kExamples =
     "  wncs capture --port /dev/ttyACM0 --duration 30 --out run.csv && wncs sysid fit run.csv\n"
     "  wncs capture --port /dev/ttyUSB0 --events log.csv && wncs estimate log.csv   # Ctrl-C to stop\n"
-    "  wncs capture --port /dev/ttyACM0 --baud 9600 --config motor.toml --out run.csv";
+    "  wncs capture --port /dev/ttyACM0 --baud 9600 --config motor.toml --out run.csv\n"
+    "  wncs capture --port /dev/ttyACM0 --config ident.toml --out run.csv   # a plant node with [codegen] ident";
 
 }  // namespace
 
@@ -167,6 +171,10 @@ int cmd_capture(const Args& args) {
         frames.clear();
         dec.feed(std::span<const std::uint8_t>(buf, static_cast<std::size_t>(n)), frames);
         for (const auto& f : frames) rec.add(t, f);
+        if (rec.ident_complete()) {  // the plant's identification run announced its length: all of it is here
+          ended = "identification run complete";
+          break;
+        }
       } else if (n == 0 || (errno != EAGAIN && errno != EINTR)) {
         break;  // the other end closed (EOF, or EIO on a pseudo-terminal whose master closed)
       } else if (p.revents & (POLLHUP | POLLERR)) {
@@ -207,13 +215,21 @@ int cmd_capture(const Args& args) {
                      {"drive_frames", ls.drive},
                      {"duplicates", ls.duplicates},
                      {"unmatched", ls.unmatched},
-                     {"run_rows", rec.run_rows()}};
+                     {"run_rows", rec.run_rows()},
+                     {"ident_frames", ls.ident},
+                     {"ident_missing", ls.ident_gaps},
+                     {"ident", rec.ident_kind()}};
     std::cout << j.dump(2) << "\n";
   } else {
     std::cout << fmt::format(
-        "captured {} at {} baud ({}): {} bytes, {} frames ({} drive, {} speed), {} bad frames, "
+        "captured {} at {} baud ({}): {} bytes, {} frames ({} drive, {} speed or log), {} bad frames, "
         "{} skipped bytes, {} duplicates\n",
-        port_path, baud, ended, s.bytes, s.frames, ls.drive, s.frames - ls.drive, s.bad_crc, s.skipped, ls.duplicates);
+        port_path, baud, ended, s.bytes, s.frames, ls.drive, s.frames - ls.drive - ls.ident_frames, s.bad_crc,
+        s.skipped, ls.duplicates);
+    if (rec.has_ident_run())
+      std::cout << fmt::format("identification run ({}) streamed by the plant: {} samples, {} missing\n",
+                               rec.ident_kind().empty() ? "no 'H' frame seen" : rec.ident_kind(), ls.ident,
+                               ls.ident_gaps);
     if (vm.count("out"))
       std::cout << fmt::format("wrote {} ({} rows t,u,y)\n", vm["out"].as<std::string>(), rec.run_rows());
     if (vm.count("events")) std::cout << fmt::format("wrote {}\n", vm["events"].as<std::string>());

@@ -92,6 +92,9 @@ render::Fields report_fields(const firmware::Report& r) {
                    count("controller_ram_bytes", r.controller_ram_bytes)};
   if (r.node == codegen::Node::controller)  // [codegen] log: its frames are in the sizes and cycles above
     f.push_back(Field{"log", "", r.log, r.log ? "on" : "off", Field::Show::all, "log ([codegen] log)"});
+  if (r.node == codegen::Node::plant)  // [codegen] ident: the run's code (lib/runtime ident.c) is in the sizes above
+    f.push_back(Field{"ident", "", std::string(codegen::ident_name(r.ident)), std::string(codegen::ident_name(r.ident)),
+                      Field::Show::all, "ident ([codegen] ident)"});
   const std::string unit = r.target == codegen::Target::uno ? "cycles" : "instructions";
   auto stats = [](const firmware::Stats& s) {
     return nlohmann::json{{"min", s.min}, {"mean", s.mean}, {"max", s.max}};

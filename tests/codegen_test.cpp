@@ -104,22 +104,29 @@ TEST(Codegen_Generate, IsDeterministicAndHasTheSketchLayout) {
 }
 
 TEST(Codegen_Generate, CopiesTheRuntimeByteForByte) {
+  // The controller gets every runtime file but the plant node's ident.c/.h; a plant node with [codegen] ident
+  // gets exactly those.
   Firmware fw = generate(Config::builtin_default(), {});
+  FirmwareOptions po;
+  po.node = Node::plant;
+  po.ident = Ident::prbs;
+  Firmware plant = generate(Config::builtin_default(), po);
   fs::path rt = fs::path(WNCS_SOURCE_DIR) / "lib/runtime";
-  int copied = 0;
-  for (const auto& e : fs::directory_iterator(rt / "src")) {
-    const File* f = find(fw, "src/runtime/" + e.path().filename().string());
-    ASSERT_NE(f, nullptr) << e.path();
-    EXPECT_EQ(f->content, slurp(e.path()));
-    ++copied;
-  }
-  for (const auto& e : fs::directory_iterator(rt / "include/wncs/runtime")) {
-    const File* f = find(fw, "src/runtime/wncs/runtime/" + e.path().filename().string());
-    ASSERT_NE(f, nullptr) << e.path();
-    EXPECT_EQ(f->content, slurp(e.path()));
-    ++copied;
+  int copied = 0, ident = 0;
+  for (const auto& [dir, prefix] : {std::pair{rt / "src", std::string("src/runtime/")},
+                                    std::pair{rt / "include/wncs/runtime", std::string("src/runtime/wncs/runtime/")}}) {
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      const bool is_ident = name.rfind("ident.", 0) == 0;
+      const File* f = find(is_ident ? plant : fw, prefix + name);
+      ASSERT_NE(f, nullptr) << e.path();
+      EXPECT_EQ(f->content, slurp(e.path()));
+      EXPECT_EQ(find(is_ident ? fw : plant, prefix + name), nullptr) << e.path();
+      ++(is_ident ? ident : copied);
+    }
   }
   EXPECT_GE(copied, 3);
+  EXPECT_EQ(ident, 2);
 }
 
 TEST(Codegen_Generate, ConfigTableIsTheExactPredictorRoundedToFloat) {

@@ -3,7 +3,7 @@
 # loop; qemu-system-arm replays the runtime on a Cortex-M3. The closed-loop harness (harness/hil.hpp) is
 # for the firmware tests and this library, not a public API.
 # The frame protocol (lib/codegen/templates/wncs_protocol.c) comes compiled with wncs_codegen.
-add_library(wncs_firmware src/report.cpp src/measure.cpp src/hil.cpp src/qemu.cpp)
+add_library(wncs_firmware src/report.cpp src/measure.cpp src/hil.cpp src/qemu.cpp src/plant_run.cpp)
 target_include_directories(wncs_firmware PUBLIC include
                            PRIVATE harness ${PROJECT_SOURCE_DIR}/lib/codegen/templates)
 target_link_libraries(wncs_firmware PUBLIC wncs_codegen wncs_design wncs_core

@@ -1,6 +1,7 @@
-# lib/runtime: the embedded controller (delay estimator, Smith predictors, PI) in portable C99.
+# lib/runtime: the embedded controller (delay estimator, Smith predictors, PI) and the plant node's
+# identification drive (ident.h: step or PRBS) in portable C99.
 # The same sources are compiled here for the simulator and by lib/codegen for the boards.
-add_library(wncs_runtime src/estimator.c src/controller.c)
+add_library(wncs_runtime src/estimator.c src/controller.c src/ident.c)
 set_target_properties(wncs_runtime PROPERTIES C_STANDARD 99 C_STANDARD_REQUIRED ON C_EXTENSIONS OFF)
 target_include_directories(wncs_runtime PUBLIC include)
 if(NOT MSVC)

@@ -117,6 +117,13 @@ add_custom_command(OUTPUT ${stamp_uno_log_controller}
   COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_log_controller}
   DEPENDS wncs ${fw_dir}/log.toml COMMENT "wncs codegen --target uno ([codegen] log = true)" VERBATIM)
 
+# [codegen] ident = "prbs" (issue 15): the UNO plant node running its identification run, in generated/uno_ident/.
+set(stamp_uno_ident_plant ${gen_dir}/uno_ident_plant.stamp)
+add_custom_command(OUTPUT ${stamp_uno_ident_plant}
+  COMMAND $<TARGET_FILE:wncs> codegen --target uno --node plant --config ${fw_dir}/ident.toml --out ${gen_dir}/uno_ident --force
+  COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_ident_plant}
+  DEPENDS wncs ${fw_dir}/ident.toml COMMENT "wncs codegen --target uno --node plant ([codegen] ident)" VERBATIM)
+
 # plain_elf(<target> <node> [<variant>]): ${fw_out}/<target>[_<variant>]_<node>.elf from generated/<target>[_<variant>]/.
 function(plain_elf target node)
   set(tv ${target})
@@ -128,6 +135,8 @@ function(plain_elf target node)
   set(srcs ${sk}/plain/main.c ${sk}/plain/wncs_board_${target}.c ${sk}/wncs_node.c ${sk}/wncs_protocol.c)
   if(node STREQUAL "controller")
     list(APPEND srcs ${sk}/src/runtime/controller.c ${sk}/src/runtime/estimator.c)
+  elseif(tv STREQUAL "uno_ident")
+    list(APPEND srcs ${sk}/src/runtime/ident.c)  # the identification drive (lib/runtime ident.c)
   endif()
   if(target STREQUAL "uno")
     set(cmd ${AVR_GCC} ${AVR_FLAGS} -I${sk} -I${sk}/src/runtime -o ${elf} ${srcs} -lm)
@@ -207,6 +216,24 @@ if(AVR_GCC AND SIMAVR_FOUND)
            COMMAND fw_hil_closed_loop ${fw_out}/uno_log_controller.elf 4 0 0 0 1)
   add_test(NAME firmware.uno_log_streams_through_capture_to_estimate
            COMMAND fw_log_capture ${fw_out}/uno_log_controller.elf $<TARGET_FILE:wncs> ${fw_out} 4)
+  # [codegen] ident: the plant node's identification run in simavr against a simulated motor and encoder, its
+  # UART bridged live to a pseudo-terminal that `wncs capture` reads; `wncs sysid fit` on the captured CSV
+  # recovers the motor (tests/firmware/ident_capture.cpp).
+  plain_elf(uno plant ident)
+  add_executable(fw_ident_capture ident_capture.cpp)
+  target_link_libraries(fw_ident_capture PRIVATE wncs_firmware wncs_codegen wncs_capture wncs_core
+                        nlohmann_json::nlohmann_json)
+  target_include_directories(fw_ident_capture PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
+  add_dependencies(fw_ident_capture fw_gen_uno_ident_plant wncs)
+  add_test(NAME firmware.uno_plant_ident_live_through_pty_capture_to_sysid
+           COMMAND fw_ident_capture ${fw_out}/uno_ident_plant.elf $<TARGET_FILE:wncs> ${fw_out} ${fw_dir}/ident.toml)
+  set_tests_properties(firmware.uno_plant_ident_live_through_pty_capture_to_sysid PROPERTIES TIMEOUT 170
+                       PASS_REGULAR_EXPRESSION "PASS")
+  set(sk ${gen_dir}/uno_ident/wncs_plant)
+  set(strict ${AVR_GCC} -mmcu=atmega328p -Os -std=c99 -pedantic -Wall -Wextra -Werror -I${sk}/src/runtime -c)
+  string(REPLACE ";" " " strict "${strict}")
+  add_test(NAME firmware.uno_ident_runtime_compiles_as_strict_c99
+           COMMAND sh -c "${strict} ${sk}/src/runtime/ident.c -o /dev/null")
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host
@@ -243,6 +270,10 @@ endfunction()
 # with -Werror (needs -DDECIMAL_DIG=__DECIMAL_DIG__ on Debian 12).
 if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
   sketch_tests(uno ${fw_dir}/arduino_mk_sketch.sh builds_with_arduino_mk "built with the Arduino core: OK" controller plant)
+  add_test(NAME firmware.uno_ident_plant_sketch_builds_with_arduino_mk
+           COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_ident/wncs_plant ${fw_out}/uno_sketch_ident_plant)
+  set_tests_properties(firmware.uno_ident_plant_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
+                       PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
   add_test(NAME firmware.uno_dsp_controller_sketch_builds_with_arduino_mk
            COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_dsp/wncs_controller ${fw_out}/uno_sketch_dsp_controller)
   set_tests_properties(firmware.uno_dsp_controller_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77

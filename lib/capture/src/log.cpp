@@ -16,6 +16,43 @@ Recorder::Recorder(LogOptions opt) : opt_(opt) {
 }
 
 void Recorder::add(double t_host, const Frame& f) {
+  if (f.type == kIdentHead || f.type == kIdent) ++stats_.ident_frames;
+  if (f.type == kIdentHead) {
+    const double T_ms = opt_.T * 1000.0;
+    if (std::fabs(f.seq - T_ms) > 1e-6 * T_ms)
+      throw InputError(
+          fmt::format("the plant node streams an identification run sampled every {} ms ('H' frame), "
+                      "but the system file says [sampling] T = {} s: capture with the system file "
+                      "the firmware was generated from (--config)",
+                      f.seq, opt_.T));
+    ident_samples_ = f.ack;
+    ident_kind_ = f.value;
+    // A new run (the board was reset): what came before belongs to another run.
+    ident_rows_.clear();
+    have_ident_ = false;
+    ident_last_ = -1;
+    stats_.ident = stats_.ident_gaps = 0;
+    return;
+  }
+  if (f.type == kIdent) {
+    if (have_ident_) {
+      const auto d = static_cast<std::uint16_t>(f.seq - ident_seq_);
+      if (d == 0 || d >= 0x8000u) {  // repeated or older: not a new sample
+        ++stats_.duplicates;
+        return;
+      }
+      stats_.ident_gaps += d - 1u;
+      ident_last_ += d;
+    } else {
+      ident_last_ = ident_samples_ > 0 ? f.seq : 0;  // after an 'H' frame, k counts from the run's start
+    }
+    have_ident_ = true;
+    ident_seq_ = f.seq;
+    ident_rows_.push_back({static_cast<double>(ident_last_) * opt_.T,
+                           static_cast<double>(static_cast<std::int16_t>(f.ack)), f.value / opt_.speed_scale});
+    ++stats_.ident;
+    return;
+  }
   if (f.type == kLogTick || f.type == kLogRecv || f.type == kLogSend) {
     const double t_ms = log_value(f);
     const long seq = f.seq == kNoAck ? -1 : static_cast<long>(f.seq);
@@ -83,7 +120,24 @@ void Recorder::add(double t_host, const Frame& f) {
   pending_y_ = f.value / opt_.speed_scale;
 }
 
+std::string Recorder::ident_kind() const {
+  return ident_kind_ == 1 ? "step" : ident_kind_ == 2 ? "prbs" : ident_samples_ > 0 ? "unknown" : "";
+}
+
 std::string Recorder::run_csv() const {
+  if (!ident_rows_.empty()) {
+    std::string s = fmt::format(
+        "# identification run streamed by the plant node ([codegen] ident{}), captured by wncs capture:\n"
+        "# t = time [s] (sample k x T, T = {} s, from the run's first sample), u = drive [PWM counts] applied from\n"
+        "# t to the next row, y = speed [rps] measured at t (encoder pulses over the period ending at t / (lines x "
+        "T);\n"
+        "# wire value / speed_scale {}). {} rows, {} samples missing.\n"
+        "t,u,y\n",
+        ident_kind_ ? fmt::format(" = {}", ident_kind()) : "", opt_.T, opt_.speed_scale, ident_rows_.size(),
+        stats_.ident_gaps);
+    for (const auto& r : ident_rows_) s += fmt::format("{:.6f},{},{}\n", r.t, r.u, r.y);
+    return s;
+  }
   std::string s = fmt::format(
       "# identification run captured by wncs capture: t = time [s] (the plant's sample instants, seq * T with\n"
       "# T = {} s), u = drive [PWM counts] held from t to the next row, y = speed [rps] (wire value / speed_scale\n"

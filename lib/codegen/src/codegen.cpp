@@ -16,6 +16,7 @@
 #include "wncs/discretize/predictor.hpp"
 #include "wncs/runtime/adaptor.hpp"
 #include "wncs/runtime/controller.h"
+#include "wncs/runtime/ident.h"
 
 #include "wncs/version.hpp"
 
@@ -204,9 +205,36 @@ Node node_by_name(std::string_view name, std::string_view what) {
 
 std::string_view node_name(Node n) { return kNodes.at(static_cast<std::size_t>(n)); }
 
+std::string_view ident_name(Ident i) {
+  switch (i) {
+    case Ident::step: return "step";
+    case Ident::prbs: return "prbs";
+    default: return "off";
+  }
+}
+
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
-  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name", "log"});
+  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name", "log",
+                                     "ident", "ident_low", "ident_high", "ident_hold", "ident_duration"});
   base.log = cfg.boolean("codegen.log", base.log);
+  if (auto s = cfg.string_opt("codegen.ident")) {
+    if (*s == "off")
+      base.ident = Ident::off;
+    else if (*s == "step")
+      base.ident = Ident::step;
+    else if (*s == "prbs")
+      base.ident = Ident::prbs;
+    else
+      cfg.fail("codegen.ident", fmt::format("codegen.ident must be one of off, step, prbs, got '{}'", echo(*s)));
+  }
+  base.ident_low = cfg.number("codegen.ident_low", base.ident_low, Range::closed(0, 255));
+  base.ident_high = cfg.number("codegen.ident_high", base.ident_high, Range::closed(0, 255));
+  if (!(base.ident_low < base.ident_high))
+    cfg.fail(
+        cfg.has("codegen.ident_high") ? "codegen.ident_high" : "codegen.ident_low",
+        fmt::format("codegen.ident_low ({}) must be below codegen.ident_high ({})", base.ident_low, base.ident_high));
+  base.ident_hold = cfg.duration("codegen.ident_hold", base.ident_hold, Range::positive());
+  base.ident_duration = cfg.duration("codegen.ident_duration", base.ident_duration, Range::positive());
   base.baud = static_cast<long>(cfg.integer("codegen.baud", base.baud, Range::positive()));
   if (std::find(kBauds.begin(), kBauds.end(), base.baud) == kBauds.end())
     cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
@@ -276,6 +304,37 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
         throw InputError(fmt::format("the relay node emulates constant or uniform delays; [sim] delay is '{}'{}",
                                      design::describe(net), d.origin.at("sim.delay")));
   }
+  // The plant node's identification run: whole periods, levels as PWM counts (lib/runtime ident.h).
+  const bool ident = opt.node == Node::plant && opt.ident != Ident::off;
+  if (ident) {
+    if (!(opt.ident_low >= 0 && opt.ident_high <= 255 && opt.ident_low < opt.ident_high) ||
+        opt.ident_low != std::round(opt.ident_low) || opt.ident_high != std::round(opt.ident_high))
+      throw InputError(
+          fmt::format("ident_low and ident_high must be whole PWM counts with 0 <= low < high <= 255, "
+                      "got {} and {}",
+                      opt.ident_low, opt.ident_high));
+    const double hold = opt.ident_hold / sys.T, n = opt.ident_duration / sys.T;
+    if (!(std::fabs(hold - std::round(hold)) <= 1e-6 * hold && std::round(hold) >= 1 && hold <= 65535))
+      throw InputError(
+          fmt::format("ident_hold must be a whole number of sampling periods T = {} s (1 to 65535), "
+                      "got {} s",
+                      sys.T, opt.ident_hold));
+    if (!(std::fabs(n - std::round(n)) <= 1e-6 * n && std::round(n) >= 2 && n <= 65535))
+      throw InputError(
+          fmt::format("ident_duration must be a whole number of sampling periods T = {} s (2 to 65535 "
+                      "of them), got {} s",
+                      sys.T, opt.ident_duration));
+    fw.ident_samples = std::lround(n);
+    fw.ident_hold_periods = static_cast<int>(std::lround(hold));
+    if (opt.ident == Ident::step && fw.ident_hold_periods >= fw.ident_samples)
+      throw InputError(
+          fmt::format("ident = step: ident_hold ({} s, before the step) must be shorter than "
+                      "ident_duration ({} s)",
+                      opt.ident_hold, opt.ident_duration));
+    if (opt.ident == Ident::prbs)
+      fw.ident_prbs_order = wncs_ident_prbs_order(static_cast<std::uint16_t>(fw.ident_samples),
+                                                  static_cast<std::uint16_t>(fw.ident_hold_periods));
+  }
   fw.relay_delay_min_ms = static_cast<std::uint32_t>(std::lround(d_lo * 1000.0));
   fw.relay_delay_max_ms = static_cast<std::uint32_t>(std::lround(d_hi * 1000.0));
 
@@ -310,8 +369,26 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   h += fmt::format("#define WNCS_RELAY_SEED {}u\n", opt.relay_seed);
   h += fmt::format(
       "#define WNCS_LOG {}  /* [codegen] log: the controller streams tick/recv/send and t_m frames (docs/protocol.md) "
-      "*/\n\n",
+      "*/\n",
       opt.log && opt.node == Node::controller ? 1 : 0);
+  h += fmt::format(
+      "#define WNCS_IDENT {}  /* [codegen] ident: the plant node's identification run, 0 off, 1 step, 2 prbs "
+      "(docs/protocol.md) */\n",
+      ident ? static_cast<int>(opt.ident) : 0);
+  if (ident) {
+    const long period_bits = (1L << fw.ident_prbs_order) - 1;
+    h += fmt::format("/* lib/runtime wncs_ident_config: {}, {} periods of T ({} s), drive {} / {} PWM counts, {} */\n",
+                     ident_name(opt.ident), fw.ident_samples, opt.ident_duration, opt.ident_low, opt.ident_high,
+                     opt.ident == Ident::step
+                         ? fmt::format("step after {} periods ({} s)", fw.ident_hold_periods, opt.ident_hold)
+                         : fmt::format("{} periods ({} s) per bit, {}-bit LFSR (period {} bits)", fw.ident_hold_periods,
+                                       opt.ident_hold, fw.ident_prbs_order, period_bits));
+    h += fmt::format("#define WNCS_IDENT_SAMPLES {}u\n#define WNCS_IDENT_LOW {}\n#define WNCS_IDENT_HIGH {}\n",
+                     fw.ident_samples, std::lround(opt.ident_low), std::lround(opt.ident_high));
+    h += fmt::format("#define WNCS_IDENT_HOLD {}u\n#define WNCS_IDENT_ORDER {}u\n", fw.ident_hold_periods,
+                     fw.ident_prbs_order);
+  }
+  h += "\n";
   std::string sizes;  // the controller's wncs_runtime_sizes.h
   if (opt.node == Node::controller) {
     ControllerPart cp = controller_part(d);
@@ -361,17 +438,20 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   fw.files.push_back({"wncs_node.c", tpl(fmt::format("node_{}.c", node_name(opt.node)))});
   fw.files.push_back({"wncs_protocol.h", tpl("wncs_protocol.h")});
   fw.files.push_back({"wncs_protocol.c", tpl("wncs_protocol.c")});
-  if (opt.node == Node::controller) {
-    // lib/runtime, byte for byte: src/runtime/<file>.c and src/runtime/wncs/runtime/<file>.h
+  // lib/runtime, byte for byte: src/runtime/<file>.c and src/runtime/wncs/runtime/<file>.h; the controller's
+  // files (controller, estimator) to the controller, ident.c/.h to a plant node with an identification run.
+  if (opt.node == Node::controller || ident) {
     for (const auto& e : kEmbedded) {
       std::string_view p = e.path;
+      const bool is_ident = p.find("/ident.") != std::string_view::npos;
+      if (is_ident != ident) continue;
       if (p.rfind("runtime/src/", 0) == 0)
         fw.files.push_back({fmt::format("src/runtime/{}", p.substr(12)), std::string(e.content)});
       else if (p.rfind("runtime/include/", 0) == 0)
         fw.files.push_back({fmt::format("src/runtime/{}", p.substr(16)), std::string(e.content)});
     }
-    fw.files.push_back({"src/runtime/wncs/runtime/wncs_runtime_sizes.h", sizes});
   }
+  if (opt.node == Node::controller) fw.files.push_back({"src/runtime/wncs/runtime/wncs_runtime_sizes.h", sizes});
   // What the Arduino users' tools need: arduino-mk (Makefile, compiles src/runtime too) and arduino-cli (sketch.yaml).
   fw.files.push_back({"Makefile", tpl(fmt::format("arduino/Makefile.{}", ti.name))});
   fw.files.push_back({"sketch.yaml", tpl(fmt::format("arduino/sketch.yaml.{}", ti.name))});

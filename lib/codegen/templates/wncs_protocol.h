@@ -20,6 +20,12 @@ extern "C" {
 #define WNCS_FRAME_LOG_RECV 0x52u /**< 'R': a speed frame accepted; seq = the drive it acknowledges */
 #define WNCS_FRAME_LOG_SEND 0x53u /**< 'S': a drive sent; seq = its seq */
 #define WNCS_FRAME_LOG_TM 0x4Du   /**< 'M': t_m [us] after the tick of the preceding 'T' */
+/* Identification run of the plant node ([codegen] ident; ignored by the controller and the relay): 'H' once at
+ * start (seq = T in ms, ack = the run's samples, value = 1 step / 2 prbs), then one 'I' per period: seq = the
+ * sample k (time k T from the first), ack = the drive [PWM counts] applied from that sample on, value = the speed
+ * measured at it (pulses over the period ending there) * WNCS_SPEED_SCALE. */
+#define WNCS_FRAME_IDENT_HEAD 0x48u /**< 'H': an identification run starts */
+#define WNCS_FRAME_IDENT 0x49u      /**< 'I': one sample of the run (k, drive, speed) */
 #define WNCS_SEQ_NO_ACK 0xFFFFu /**< ack of a speed frame sent before any drive was applied */
 
 /** One decoded frame. Multi-byte fields are little-endian on the wire. */

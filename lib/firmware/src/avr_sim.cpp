@@ -74,6 +74,10 @@ void AvrSim::pump() {
   }
 }
 
+void AvrSim::pin(char port, int bit, int level) {
+  avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit), level ? 1 : 0);
+}
+
 void AvrSim::send(const std::vector<uint8_t>& bytes) {
   pending_.insert(pending_.end(), bytes.begin(), bytes.end());
   pump();

@@ -10,6 +10,7 @@
 #include <vector>
 
 extern "C" {
+#include <simavr/avr_ioport.h>
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
@@ -44,6 +45,9 @@ class AvrSim {
   uint64_t frequency() const { return avr_->frequency; }
   int state() const { return avr_->state; }
   uint8_t reg(uint16_t addr) const { return avr_->data[addr]; }
+  /// Drive input pin `bit` of I/O port `port` ('B', 'C', 'D') to `level` (0 or 1), as an external signal
+  /// would: an edge on PD2 is INT0's.
+  void pin(char port, int bit, int level);
 
   std::deque<uint8_t> uart_out;                  ///< bytes the firmware transmitted, in order
   std::vector<uint64_t> uart_out_cycle;          ///< cycle of each transmitted byte (appended with uart_out)

@@ -193,6 +193,7 @@ Report measure(const Firmware& fw, const design::Design& d, const FirmwareOption
   r.target = fw.target;
   r.node = fw.node;
   r.log = opt.log && fw.node == Node::controller;
+  r.ident = fw.node == Node::plant ? opt.ident : codegen::Ident::off;
   r.flash_bytes = b.image.text + b.image.data;
   r.ram_bytes = b.image.data + b.image.bss;
   // The controller: lib/runtime's code and constants, plus the node's configuration (k_cfg, the

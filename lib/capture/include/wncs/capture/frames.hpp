@@ -22,6 +22,11 @@ inline constexpr std::uint8_t kLogTick = 0x54;  ///< 'T' a sampling instant
 inline constexpr std::uint8_t kLogRecv = 0x52;  ///< 'R' a speed frame accepted, seq = the drive it acknowledges
 inline constexpr std::uint8_t kLogSend = 0x53;  ///< 'S' a drive sent, seq = its seq
 inline constexpr std::uint8_t kLogTm = 0x4D;    ///< 'M' t_m [us] after the preceding tick
+// The plant node's identification run ([codegen] ident; docs/protocol.md): 'H' once (seq = T [ms], ack = samples,
+// value = 1 step / 2 prbs), then 'I' per period (seq = sample k, ack = drive [PWM counts] as int16, value = speed
+// * speed_scale).
+inline constexpr std::uint8_t kIdentHead = 0x48;  ///< 'H' an identification run starts
+inline constexpr std::uint8_t kIdent = 0x49;      ///< 'I' one sample (k, drive, speed)
 
 struct Frame {
   std::uint8_t type = 0;

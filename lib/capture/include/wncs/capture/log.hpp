@@ -12,6 +12,9 @@
 ///    first frame (the link carries no ticks; the estimator's rules need them). When the controller streams its
 ///    own log ([codegen] log = true: 'T', 'R', 'S' frames), the event log is that one instead, in the
 ///    controller's clock, and its 'M' frames give the t_m it computed at each tick (firmware_tm()).
+///  When the plant node streams its own identification run ([codegen] ident: 'H', then 'I' frames), the run is
+///  that one instead: one row per sample k, t = k * T [s] (k unwrapped), u = the drive the plant applied from that
+///  sample on, y = the speed it measured there; the 'H' frame's T must be the system file's T.
 #include <cstdint>
 #include <map>
 #include <string>
@@ -27,22 +30,32 @@ struct LogOptions {
 };
 
 struct LogStats {
-  std::uint64_t speed = 0;       ///< rows of the run (speed frames whose following drive is known)
-  std::uint64_t drive = 0;       ///< drive frames recorded
-  std::uint64_t duplicates = 0;  ///< frames whose seq was seen before (not a new row of the run)
-  std::uint64_t unmatched = 0;   ///< samples followed by a speed frame acknowledging a drive not seen (no row)
+  std::uint64_t speed = 0;         ///< rows of the run (speed frames whose following drive is known)
+  std::uint64_t drive = 0;         ///< drive frames recorded
+  std::uint64_t duplicates = 0;    ///< frames whose seq was seen before (not a new row of the run)
+  std::uint64_t unmatched = 0;     ///< samples followed by a speed frame acknowledging a drive not seen (no row)
+  std::uint64_t ident = 0;         ///< rows of the plant's identification run ('I' frames, duplicates excluded)
+  std::uint64_t ident_gaps = 0;    ///< samples of that run missing between the rows (lost frames)
+  std::uint64_t ident_frames = 0;  ///< 'H' and 'I' frames seen (all runs, duplicates included)
 };
 
 class Recorder {
  public:
   explicit Recorder(LogOptions opt);  ///< throws InputError for T <= 0 or speed_scale <= 0
-  /// A frame received at host time t_host [s] (non-decreasing).
+  /// A frame received at host time t_host [s] (non-decreasing). Throws InputError for an 'H' frame whose T is
+  /// not LogOptions::T (a capture with another system file than the firmware's would mis-scale time).
   void add(double t_host, const Frame& f);
   /// The identification run, with a comment header naming units; empty rows are never written.
   std::string run_csv() const;
   /// The event log (column t_ms: ms, a unit `wncs estimate` reads from the header).
   std::string events_csv() const;
-  std::size_t run_rows() const { return rows_.size(); }
+  std::size_t run_rows() const { return ident_rows_.empty() ? rows_.size() : ident_rows_.size(); }
+  /// The run comes from the plant's identification stream ('I' frames seen).
+  bool has_ident_run() const { return !ident_rows_.empty(); }
+  /// An 'H' frame announced a run and its last sample has arrived.
+  bool ident_complete() const { return ident_samples_ > 0 && ident_last_ + 1 >= ident_samples_; }
+  /// "step" / "prbs" from the 'H' frame ("" before one).
+  std::string ident_kind() const;
   /// The controller's own log was on the link ('T'/'R'/'S' frames seen).
   bool has_firmware_log() const { return !fw_events_.empty(); }
   /// t_m [s] the controller reported after each tick, with the tick's time [ms].
@@ -76,6 +89,13 @@ class Recorder {
   std::vector<TmSample> fw_tm_;
   double last_fw_tick_ms_ = 0;
   LogStats stats_;
+  // The plant's identification run:
+  std::vector<Row> ident_rows_;
+  std::int64_t ident_samples_ = 0;  ///< from the 'H' frame (0: none seen)
+  int ident_kind_ = 0;
+  bool have_ident_ = false;
+  std::uint16_t ident_seq_ = 0;
+  std::int64_t ident_last_ = -1;  ///< unwrapped k of the newest 'I' frame
 };
 
 }  // namespace wncs::capture

@@ -22,6 +22,10 @@ namespace wncs::codegen {
 enum class Target { uno, due };
 /// The three nodes of Fig. 6.
 enum class Node { controller, plant, relay };
+/// The plant node's identification drive ([codegen] ident; the values of lib/runtime's wncs_ident_kind).
+enum class Ident { off = 0, step = 1, prbs = 2 };
+/// "off" | "step" | "prbs".
+std::string_view ident_name(Ident i);
 
 /// What the generator needs to know about a board.
 struct TargetInfo {
@@ -54,9 +58,17 @@ struct FirmwareOptions {
   double speed_scale = 100.0;    ///< speed on the wire = round(speed * scale), int16; in (0, 1e4]
   std::uint32_t relay_seed = 1;  ///< relay's xorshift32 seed, nonzero
   bool log = false;              ///< [codegen] log: the controller streams its event log (docs/protocol.md)
+  /// [codegen] ident: the plant node runs an identification drive (lib/runtime ident.h) instead of applying
+  /// drive frames, and streams (time, drive, speed) frames for `wncs capture --out` / `wncs sysid fit`.
+  Ident ident = Ident::off;
+  double ident_low = 50.0;       ///< [codegen] ident_low: drive level [PWM counts], in [0, 255), < ident_high
+  double ident_high = 200.0;     ///< [codegen] ident_high: drive level [PWM counts], in (0, 255]
+  double ident_hold = 0.1;       ///< [codegen] ident_hold [s]: step: time at low first; PRBS: time per bit
+  double ident_duration = 10.0;  ///< [codegen] ident_duration [s]: the run, at most 65535 periods T
 };
 
-/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name, log) over `base`.
+/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name, log, ident, ident_low,
+/// ident_high, ident_hold, ident_duration) over `base`.
 /// Throws InputError naming the key for an unknown key or a value out of range.
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
 
@@ -79,6 +91,9 @@ struct Firmware {
   std::string predictor;                                         ///< controller: "asp" | "csp" | "none"
   CoefficientCheck check;                                        ///< controller only
   std::uint32_t relay_delay_min_ms = 0, relay_delay_max_ms = 0;  ///< relay only
+  long ident_samples = 0;                                        ///< plant with ident: periods in the run
+  int ident_hold_periods = 0;                                    ///< plant with ident: periods per step / bit
+  int ident_prbs_order = 0;                                      ///< plant with ident = prbs: LFSR length
 };
 
 /// Generate the sketch (DIR/NAME/NAME.ino, wncs_*.c/h, wncs_config.h, src/runtime/..., plain/...).

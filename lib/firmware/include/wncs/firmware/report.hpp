@@ -43,6 +43,7 @@ struct Report {
   long drive_mismatches = 0;        ///< of those, how many differed (0 expected)
   std::string method;               ///< how it was measured, one line
   bool log = false;                 ///< built with [codegen] log = true (its frames are in the sizes and cycles)
+  codegen::Ident ident = codegen::Ident::off;  ///< plant node: built with [codegen] ident (in the sizes)
 };
 
 /// The closed-loop run a controller is measured over: the fig12 scenario over the [sim] settings

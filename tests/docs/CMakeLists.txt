@@ -6,7 +6,7 @@
 # files its text does not create, is marked <!-- no-doc-test -->). docs/system-file.md has no checkable
 # block (its error examples need files it only describes); the other docs show no commands.
 set(wncs_doc_tests README.md docs/codegen.md docs/discretization.md docs/simulation.md docs/analysis.md
-                   docs/approximations.md docs/sysid.md docs/ci.md)
+                   docs/approximations.md docs/sysid.md docs/ci.md docs/protocol.md)
 find_package(Python3 COMPONENTS Interpreter)
 find_program(CRAM NAMES cram cram3)
 set(docs)

@@ -226,7 +226,8 @@ if(AVR_GCC AND SIMAVR_FOUND)
   target_include_directories(fw_ident_capture PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
   add_dependencies(fw_ident_capture fw_gen_uno_ident_plant wncs)
   add_test(NAME firmware.uno_plant_ident_live_through_pty_capture_to_sysid
-           COMMAND fw_ident_capture ${fw_out}/uno_ident_plant.elf $<TARGET_FILE:wncs> ${fw_out} ${fw_dir}/ident.toml)
+           COMMAND fw_ident_capture ${fw_out}/uno_ident_plant.elf $<TARGET_FILE:wncs> ${fw_out} ${fw_dir}/ident.toml
+                   ${PROJECT_SOURCE_DIR}/examples/ident-run.csv)
   set_tests_properties(firmware.uno_plant_ident_live_through_pty_capture_to_sysid PROPERTIES TIMEOUT 170
                        PASS_REGULAR_EXPRESSION "PASS")
   set(sk ${gen_dir}/uno_ident/wncs_plant)

@@ -4,7 +4,7 @@
 // written at the board's own pace (simulated time no faster than the wall clock) into a pseudo-terminal pair
 // made here; `wncs capture --out` reads the other end as it arrives and ends by itself when the run is
 // complete; `wncs sysid fit` on the captured CSV must recover the simulated motor.
-// usage: fw_ident_capture FIRMWARE.elf WNCS_EXE WORK_DIR CONFIG.toml
+// usage: fw_ident_capture FIRMWARE.elf WNCS_EXE WORK_DIR CONFIG.toml [EXPECTED.csv]
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -228,6 +228,11 @@ int main(int argc, char** argv) {
   // 1 % each.
   if (std::abs(K / K0 - 1) > 0.01 || std::abs(a / a0 - 1) > 0.01) return fail("K or a off by more than 1 %");
   if (std::abs(theta - sys.T / 2) > 0.002) return fail("theta is not the half period of the counting window");
+  // 5. The documented run (docs/protocol.md's worked example fits examples/ident-run.csv): still what the firmware
+  //    streams (the simulation is deterministic: same firmware, same motor, same bytes).
+  if (argc > 5 && slurp(argv[5]) != csv)
+    return fail(std::string("the captured run differs from ") + argv[5] +
+                ": regenerate it (cp WORK_DIR/ident-run.csv) and the docs that show it");
   std::printf("PASS\n");
   return 0;
 }

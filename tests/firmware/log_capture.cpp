@@ -1,7 +1,8 @@
 // End to end with no hardware (issue 15 part 1): the UNO controller generated with [codegen] log = true runs
-// in libsimavr in the closed loop of the HIL harness (network, motor); every byte its UART sent is written,
-// as a board would stream it, into a pseudo-terminal pair made here; `wncs capture --events` reads the other
-// end; the captured log replays through `wncs estimate`, whose t_m after every tick must equal the t_m the
+// in libsimavr in the closed loop of the HIL harness (network, motor); LIVE: while it runs, every byte its
+// UART sends is written, after each simulated ms, into a pseudo-terminal pair made here, and `wncs capture
+// --events` (started before the firmware) reads the other end as it arrives; the run ends with Ctrl-C (SIGINT).
+// The captured log replays through `wncs estimate`, whose t_m after every tick must equal the t_m the
 // firmware itself computed and streamed ('M' frames), and its events must be the host run's runtime calls.
 // usage: fw_log_capture FIRMWARE.elf WNCS_EXE WORK_DIR [duration_s]
 #include <fcntl.h>
@@ -10,12 +11,15 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include "wncs/capture/log.hpp"
@@ -62,6 +66,22 @@ int wait_exit(int pid) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+/// Waits (at most `seconds`) until process `pid` holds `path` open (as tests/cli_capture_test.cpp).
+bool wait_until_open(int pid, const std::string& path, double seconds) {
+  namespace fs = std::filesystem;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
+  while (std::chrono::steady_clock::now() < until) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      std::error_code ec2;
+      if (fs::read_symlink(e.path(), ec2) == path) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -79,9 +99,36 @@ int main(int argc, char** argv) {
   lo.network = so.network;
   lo.duration = argc > 4 ? std::atof(argv[4]) : 4.0;
   const auto host = codegen::hil::run_host(sys, cc, lo);
+
+  // The pseudo-terminal a board's USB UART would be, and `wncs capture` on it before the firmware starts.
+  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) return fail("no pseudo-terminal");
+  const std::string slave_name = ::ptsname(master);
+  const int hold = ::open(slave_name.c_str(), O_RDWR | O_NOCTTY);  // keep the line up, raw
+  termios t{};
+  ::tcgetattr(hold, &t);
+  ::cfmakeraw(&t);
+  ::tcsetattr(hold, TCSANOW, &t);
+  const std::string log_csv = work + "/fw-log.csv";
+  std::filesystem::remove(log_csv);
+  const int pid = run({exe, "capture", "--port", slave_name, "--duration", "300", "--events", log_csv, "--quiet"},
+                      work + "/capture.out");
+  if (!wait_until_open(pid, slave_name, 30.0)) return fail("wncs capture did not open " + slave_name);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));  // past open(): raw mode set, reading
+  std::size_t live = 0;
+  lo.on_uart = [&](const std::uint8_t* p, std::size_t n) {
+    for (std::size_t off = 0; off < n;) {
+      const ssize_t w = ::write(master, p + off, n - off);
+      if (w <= 0) break;
+      off += static_cast<std::size_t>(w);
+    }
+    live += n;
+  };
   const auto avr = codegen::hil::run_avr(elf, sys, lo);
   if (!avr.firmware_error.empty()) return fail(avr.firmware_error);
-  std::printf("firmware sent %zu bytes over %.1f s\n", avr.uart_out.size(), lo.duration);
+  std::printf("firmware sent %zu bytes over %.1f s, %zu of them written live to %s as it ran\n", avr.uart_out.size(),
+              lo.duration, live, slave_name.c_str());
+  if (live != avr.uart_out.size()) return fail("not every byte went to the pseudo-terminal while the firmware ran");
 
   // 1. The stream itself (lib/capture's decoder): the firmware's log is the host run's runtime calls.
   capture::Decoder dec;
@@ -107,25 +154,9 @@ int main(int argc, char** argv) {
   if (std::labs(ticks - host_ticks) > 1 || recvs != sends || std::labs(sends - host_steps) > 1)
     return fail("the firmware's log does not match the host run's runtime calls");
 
-  // 2. Through a pseudo-terminal into `wncs capture`, as from a board's USB UART.
-  const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
-  if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) return fail("no pseudo-terminal");
-  const std::string slave_name = ::ptsname(master);
-  const int hold = ::open(slave_name.c_str(), O_RDWR | O_NOCTTY);  // keep the line up, raw
-  termios t{};
-  ::tcgetattr(hold, &t);
-  ::cfmakeraw(&t);
-  ::tcsetattr(hold, TCSANOW, &t);
-  const std::string log_csv = work + "/fw-log.csv";
-  const int pid = run({exe, "capture", "--port", slave_name, "--duration", "3", "--events", log_csv, "--quiet"},
-                      work + "/capture.out");
-  ::usleep(300000);
-  for (std::size_t off = 0; off < avr.uart_out.size();) {
-    const ssize_t n = ::write(master, avr.uart_out.data() + off, std::min<std::size_t>(512, avr.uart_out.size() - off));
-    if (n <= 0) break;
-    off += static_cast<std::size_t>(n);
-    ::usleep(2000);
-  }
+  // 2. What `wncs capture` read live: ended by Ctrl-C once the pty is drained.
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  ::kill(pid, SIGINT);
   const int rc = wait_exit(pid);
   ::close(hold);
   ::close(master);

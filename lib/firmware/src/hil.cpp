@@ -81,8 +81,9 @@ constexpr std::uint64_t kCyclesPerMs = 16000;
 
 class AvrController final : public ControllerUnderTest {
  public:
-  AvrController(const std::string& elf, std::uint32_t baud, std::uint32_t T_ms, LoopResult& res)
-      : sim_(elf), T_ms_(T_ms), res_(res) {
+  AvrController(const std::string& elf, std::uint32_t baud, std::uint32_t T_ms, LoopResult& res,
+                std::function<void(const std::uint8_t*, std::size_t)> on_uart = {})
+      : sim_(elf), T_ms_(T_ms), res_(res), on_uart_(std::move(on_uart)) {
     // UART byte time with the firmware's UBRR (U2X): 10 bits at F_CPU / (8 (UBRR + 1)).
     std::uint64_t ubrr = (16000000ull + 4ull * baud) / (8ull * baud) - 1ull;
     byte_cycles_ = 10 * 8 * (ubrr + 1);
@@ -106,6 +107,7 @@ class AvrController final : public ControllerUnderTest {
     }
     if (!run(ms_start + kCyclesPerMs)) return out;
     // Decode what the firmware transmitted; a frame belongs to the ms of its first byte.
+    const std::size_t sent_before = res_.uart_out.size();
     while (!sim_.uart_out.empty()) {
       std::uint8_t b = sim_.uart_out.front();
       std::uint64_t cyc = sim_.uart_out_cycle[out_index_++];
@@ -123,6 +125,7 @@ class AvrController final : public ControllerUnderTest {
         pending_.push_back({ms, 0, 0, f.seq, f.value});
       }
     }
+    if (on_uart_) on_uart_(res_.uart_out.data() + sent_before, res_.uart_out.size() - sent_before);
     // Attach what the firmware saw (ack, speed) from the host-side bookkeeping is not possible; keep
     // the wire view (seq, drive, ms). Frames still in flight complete in the next call.
     for (auto it = pending_.begin(); it != pending_.end();) {
@@ -178,6 +181,7 @@ class AvrController final : public ControllerUnderTest {
   wncs_parser out_parser_{};
   std::vector<StepLog> pending_;
   std::vector<std::uint32_t> step_ms_;
+  std::function<void(const std::uint8_t*, std::size_t)> on_uart_;
 };
 #endif
 
@@ -328,7 +332,7 @@ bool have_simavr() {
 LoopResult run_avr(const std::string& elf, const System& sys, const LoopOptions& opt) {
 #ifdef WNCS_HAVE_SIMAVR
   LoopResult res;
-  AvrController c(elf, opt.baud, static_cast<std::uint32_t>(std::lround(sys.T * 1000.0)), res);
+  AvrController c(elf, opt.baud, static_cast<std::uint32_t>(std::lround(sys.T * 1000.0)), res, opt.on_uart);
   run_world(c, res, sys, opt);
   return res;
 #else

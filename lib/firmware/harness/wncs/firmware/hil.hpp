@@ -38,6 +38,9 @@ struct LoopOptions {
   double speed_scale = 100.0;                           ///< as in the firmware's WNCS_SPEED_SCALE
   std::uint32_t baud = 115200;                          ///< firmware UART baud (for byte timing)
   std::function<void(double simulated_s)> on_progress;  ///< every 0.1 s of simulated time (may be empty)
+  /// Firmware only: called after every simulated ms with the bytes the firmware's UART sent in it (may be
+  /// empty), while the run goes on (a test bridges them live to a pseudo-terminal).
+  std::function<void(const std::uint8_t* bytes, std::size_t n)> on_uart;
 };
 
 /// One controller step as seen on the wire.

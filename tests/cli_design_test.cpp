@@ -8,17 +8,10 @@
 
 #include "test_support.hpp"
 
+using wncs::test::run_json;
 using wncs::test::run_wncs;
 
 namespace {
-
-nlohmann::json run_json(std::vector<std::string> args) {
-  args.push_back("--format");
-  args.push_back("json");
-  auto r = run_wncs(args);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return nlohmann::json::parse(r.out);
-}
 
 TEST(CliDesignPi_DelayMargin, WrittenGainsHaveALargerMarginInAnalyzeTcrit) {
   const auto dir = std::filesystem::temp_directory_path() / "wncs_design_pi_test";

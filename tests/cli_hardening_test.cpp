@@ -131,7 +131,7 @@ TEST(Cli_Hardening, SizesAreBoundedAndUnknownChoicesAreUsageErrors) {
   for (const Case& c : std::vector<Case>{
            {{"simulate", "--runs", "2", "--threads", "-1"}, 2, "--threads must be in [0, 1024]"},
            {{"simulate", "--runs", "2", "--threads", "100000"}, 2, "--threads must be in [0, 1024]"},
-           {{"simulate", "--runs", "0"}, 1, "--runs"},
+           {{"simulate", "--runs", "0"}, 2, "--runs must be in [1, 1000000]"},
            {{"simulate", "--scenario", "fig13"}, 2, "fig13"},
            {{"codegen", "--target", "mega"}, 2, "mega"},
            {{"simulate", "--predictor", "ssp"}, 2, "ssp"},

@@ -9,17 +9,10 @@
 #include "test_support.hpp"
 
 using wncs::test::count_lines;
+using wncs::test::run_json;
 using wncs::test::run_wncs;
 
 namespace {
-
-nlohmann::json run_json(std::vector<std::string> args) {
-  args.push_back("--format");
-  args.push_back("json");
-  auto r = run_wncs(args);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return nlohmann::json::parse(r.out);
-}
 
 /// simulate with a constant round trip of `rtt` seconds; returns the stable verdict. A small set-point
 /// step (r = 10, drive 0..255) keeps the drive off its clamps on the stable side for the whole run, so

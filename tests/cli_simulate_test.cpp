@@ -108,7 +108,7 @@ TEST(Cli_Simulate, MonteCarloCarriesStepInfo) {
   EXPECT_NE(csv.out.find("\nstep_rise_time,"), std::string::npos) << csv.out;
   EXPECT_NE(csv.out.find("\nstep_peak_time,"), std::string::npos) << csv.out;
   auto bad = run_wncs({"simulate", "--runs", "2", "--settling-band", "1.5"});
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 2);  // outside the option table's (0, 1): a usage error
   EXPECT_NE(bad.err.find("--settling-band"), std::string::npos) << bad.err;
 }
 
@@ -148,18 +148,11 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
   std::vector<Case> cases{
       {{"simulate", "--delay", "uniform:-0.1:0.2"}, ">= 0"},
       {{"simulate", "--delay", "uniform:0.5:0.2"}, "MIN must be <= MAX"},
-      {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
-      {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
-      {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim3.toml", "[sim]\nduplicate = 2\n")}, "sim.duplicate"},
       {{"simulate", "--predictor", "dsp", "--tm-max", "30"}, "WNCS_RT_DSP_LINE"},
-      {{"simulate", "--tm-max", "-1"}, "--tm-max"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim4.toml", "[predictor]\nfractional = 3\n")},
        "predictor.fractional"},
       {{"simulate", "--series", "nope"}, "nope"},
-      {{"simulate", "--duration", "0"}, "--duration"},
-      {{"simulate", "--runs", "0"}, "--runs"},
-      {{"simulate", "--tm-initial", "-1"}, "--tm-initial"},
       {{"simulate", "--delay", "trace:/nonexistent/trace.csv"}, "cannot read delay trace"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
        "sim.delay: MIN must be <= MAX"},
@@ -171,16 +164,24 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty());
   }
-  // An unknown choice on the command line is a usage error (exit 2), like any bad option.
+  // An unknown choice or a value outside the option table's range (lib/sim options.hpp) on the command line
+  // is a usage error (exit 2), like any bad option; the same value in the system file is exit 1 (above).
   for (const Case& c : std::vector<Case>{{{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
-                                         {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"}}) {
+                                         {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"},
+                                         {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
+                                         {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
+                                         {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
+                                         {{"simulate", "--tm-max", "-1"}, "--tm-max"},
+                                         {{"simulate", "--duration", "0"}, "--duration"},
+                                         {{"simulate", "--runs", "0"}, "--runs"},
+                                         {{"simulate", "--tm-initial", "-1"}, "--tm-initial"}}) {
     auto r = run_wncs(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args.back() << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
   }
   std::string dir = wncs::test::temp_dir();
   auto r = run_wncs({"simulate", "--loss", "2", "--csv", dir + "/x.csv"});
-  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_EQ(r.exit_code, 2);
   EXPECT_FALSE(std::filesystem::exists(dir + "/x.csv"));  // never half a file, nor a file for bad input
   std::filesystem::remove_all(dir);
 }

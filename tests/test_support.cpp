@@ -1,6 +1,7 @@
 #include "test_support.hpp"
 
 #include <fcntl.h>
+#include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -71,4 +72,11 @@ int count_lines(const std::string& s) {
   return n;
 }
 
+nlohmann::json run_json(std::vector<std::string> args) {
+  args.push_back("--format");
+  args.push_back("json");
+  auto r = run_wncs(args);
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  return nlohmann::json::parse(r.out);
+}
 }  // namespace wncs::test

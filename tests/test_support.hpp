@@ -1,5 +1,6 @@
 #pragma once
 // Helpers shared by the tests: run the wncs executable and capture its output and exit code.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -13,6 +14,9 @@ struct RunResult {
 
 /// Run `wncs` with the given arguments (no shell; stdin is /dev/null).
 RunResult run_wncs(const std::vector<std::string>& args);
+
+/// Run `wncs ARGS --format json`, expect exit 0 (a gtest failure naming stderr otherwise) and parse stdout.
+nlohmann::json run_json(std::vector<std::string> args);
 
 /// A fresh temporary directory (removed by the OS's tmp cleaning; tests remove what they can).
 std::string temp_dir();

@@ -17,6 +17,7 @@
 #include "wncs/approx/series.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/discretize/stepper.hpp"
+#include "wncs/sim/options.hpp"
 
 namespace wncs::sim {
 
@@ -44,37 +45,12 @@ SimOptions scenario(std::string_view name, SimOptions o) {
   return o;
 }
 
-namespace {
-/// f(), with the file:line of `key` appended to an InputError it throws (its message names the key).
-template <class F>
-auto at_key(const Config& cfg, std::string_view key, F f) {
-  try {
-    return f();
-  } catch (const InputError& e) {
-    throw InputError(std::string(e.what()) + cfg.where(key));
-  }
-}
-}  // namespace
-
 SimOptions sim_options_from_config(const Config& cfg, SimOptions o) {
-  cfg.require_known_keys("sim", {"predictor", "series", "tm_fixed", "tm_min", "tm_max", "tm_initial", "delay", "loss",
-                                 "duplicate", "duration", "seed"});
-  if (auto p = cfg.string_opt("sim.predictor"))
-    o.predictor = at_key(cfg, "sim.predictor", [&] { return predictor_from_name(*p, "sim.predictor"); });
-  o.series = cfg.string("sim.series", o.series);
-  o.tm_fixed = cfg.duration("sim.tm_fixed", o.tm_fixed, Range::closed(0, 3600));
-  o.tm_min = cfg.duration("sim.tm_min", o.tm_min, Range::closed(0, 3600));
-  o.tm_max = cfg.duration("sim.tm_max", o.tm_max, Range::closed(0, 3600));
-  o.tm_initial = cfg.duration("sim.tm_initial", o.tm_initial, Range::closed(0, 3600));
+  const auto table = sim_option_table();  // lib/sim options.hpp: the keys, their types and ranges
+  cfg.require_known_keys("sim", option_keys(table, "sim"));
+  read_options(cfg, table, o);
   if (o.tm_min > o.tm_max)
     cfg.fail("sim.tm_max", fmt::format("must be >= sim.tm_min ({}), got {}", o.tm_min, o.tm_max));
-  if (auto d = cfg.string_opt("sim.delay"))
-    o.network = at_key(cfg, "sim.delay", [&] { return parse_delay_spec(*d, o.network, "sim.delay"); });
-  o.network.loss = cfg.number("sim.loss", o.network.loss, Range::closed(0, 1));
-  o.network.duplicate = cfg.number("sim.duplicate", o.network.duplicate, Range::closed(0, 1));
-  o.duration = cfg.duration("sim.duration", o.duration, Range{0, 3600, true, false});
-  o.seed = static_cast<std::uint64_t>(cfg.integer("sim.seed", static_cast<long long>(o.seed), Range::non_negative()));
-  o.fractional = cfg.boolean("predictor.fractional", o.fractional);
   return o;
 }
 

@@ -45,6 +45,8 @@ struct SimOptions {
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
+  int runs = 0;                 ///< Monte Carlo runs, [1, 1e6] (--runs); 0: the single run only
+  unsigned threads = 0;         ///< Monte Carlo threads (--threads); 0: all cores
 };
 
 /// What a run needs besides the Design.

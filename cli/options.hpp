@@ -1,0 +1,81 @@
+#pragma once
+// The flags of an option table (lib/core options.hpp): each row with a flag becomes a Boost.Program_options
+// option with the row's help, and apply_flags stores the given values with the row's type and range. A value
+// the table refuses (not a number, out of range, an unknown choice) is a usage error, exit 2, naming the flag;
+// what the library finds in an accepted value (a delay spec, a series name) stays an input error, exit 1.
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "common.hpp"
+#include "wncs/core/options.hpp"
+
+namespace wncs::cli {
+
+/// A row of an option table as a flag of `desc` (nothing for a file key only).
+template <class Opts>
+void add_flag(po::options_description& desc, const OptionRow<Opts>& r) {
+  if (!r.flag) return;
+  if (r.type == OptionType::boolean) {
+    desc.add_options()(r.flag, r.help);
+  } else if (r.type == OptionType::integer) {
+    desc.add_options()(r.flag, po::value<long long>()->value_name(r.value_name), r.help);
+  } else if (r.flag_default) {
+    desc.add_options()(r.flag, po::value<std::string>()->default_value(r.flag_default)->value_name(r.value_name),
+                       r.help);
+  } else {
+    desc.add_options()(r.flag, po::value<std::string>()->value_name(r.value_name), r.help);
+  }
+}
+
+/// The flags of the rows from the one with flag `first` to the one with flag `last` (long names), in order.
+template <class Opts>
+void add_flags(po::options_description& desc, std::span<const OptionRow<Opts>> rows, std::string_view first,
+               std::string_view last) {
+  bool on = false;
+  for (const auto& r : rows) {
+    const std::string name = option_flag_name(r.flag);
+    if (name == first) on = true;
+    if (on) add_flag(desc, r);
+    if (on && name == last) return;
+  }
+}
+
+/// Store the value of every row's flag given in `vm` into `o`, in table order.
+template <class Opts>
+void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> rows, Opts& o) {
+  for (const auto& r : rows) {
+    const std::string name = option_flag_name(r.flag);
+    if (name.empty() || !vm.count(name)) continue;
+    const std::string what = "--" + name;
+    OptionValue v;
+    try {
+      switch (r.type) {
+        case OptionType::boolean: v.boolean = r.flag_sets; break;
+        case OptionType::integer:
+          v.integer = vm[name].as<long long>();
+          check_option_value(r.type, r.range, static_cast<double>(v.integer), what);
+          break;
+        case OptionType::number:
+        case OptionType::duration: {
+          const std::string& s = vm[name].as<std::string>();
+          v.number = r.type == OptionType::number ? parse_number(s, what) : parse_duration(s, what);
+          check_option_value(r.type, r.range, v.number, what);
+          break;
+        }
+        case OptionType::choice:
+        case OptionType::text: v.text = vm[name].as<std::string>(); break;
+      }
+      if (r.type == OptionType::text) {
+        r.set(o, v, what);  // what the library finds in the value (a delay spec, a file): an input error
+        continue;
+      }
+      r.set(o, v, what);
+    } catch (const InputError& e) {
+      if (r.type == OptionType::text) throw;
+      throw UsageError(e.what());  // the table refused the value: a usage error naming the flag
+    }
+  }
+}
+
+}  // namespace wncs::cli

@@ -4,6 +4,7 @@
 
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "progress.hpp"
@@ -118,10 +119,8 @@ render::Fields report_fields(const firmware::Report& r) {
   return f;
 }
 
-}  // namespace
-
-int cmd_codegen(const Args& args) {
-  po::options_description desc("Options");
+/// The flags.
+void add_codegen_flags(po::options_description& desc) {
   desc.add_options()("target", po::value<std::string>(), "board: uno (ATmega328P) or due (SAM3X8E) (required)")(
       "node", po::value<std::string>()->default_value("controller"), "controller (AB1), plant (AB2) or relay (AB3)")(
       "predictor", po::value<std::string>(),
@@ -134,80 +133,103 @@ int cmd_codegen(const Args& args) {
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
       "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
       "quiet,q", po::bool_switch(), "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
+}
+
+/// What the command line asks for: the design, the board settings, and what to do with the firmware.
+struct Request {
+  po::variables_map vm;
+  bool json = false;
+  sim::SimOptions settings;
+  codegen::FirmwareOptions opt;
+  design::Design design;
+};
+
+/// --target, --node, --series, --name and --predictor over [codegen] and [sim] of the system file; the
+/// design built once (sim::make_design), as simulate builds it. nullopt: --help was shown.
+std::optional<Request> parse_request(const Args& args) {
+  po::options_description desc("Options");
+  add_codegen_flags(desc);
   auto parsed = parse(args, desc, kSynopsis, kDescription, kExamples);
-  if (!parsed) return 0;
+  if (!parsed) return std::nullopt;
   const auto& vm = parsed->vm;
   if (!vm.count("target")) throw UsageError("--target is required (uno or due); see 'wncs codegen --help'");
   if (parsed->format == Format::csv) throw UsageError("--format csv is not available for codegen (table or json)");
   if (vm.count("check") && vm["report"].as<bool>()) throw UsageError("--check and --report cannot be combined");
-
-  Config cfg = load_config(*parsed);
-  codegen::FirmwareOptions opt = codegen::options_from_config(cfg);
-  opt.target = usage_choice([&] { return codegen::target_by_name(vm["target"].as<std::string>()); });
-  opt.node = usage_choice([&] { return codegen::node_by_name(vm["node"].as<std::string>()); });
-  if (vm.count("series")) opt.series = vm["series"].as<std::string>();
-  if (vm.count("name")) opt.name = vm["name"].as<std::string>();
+  Request q;
+  q.vm = vm;
+  q.json = parsed->format == Format::json;
+  const Config cfg = load_config(*parsed);
+  q.opt = codegen::options_from_config(cfg);
+  q.opt.target = usage_choice([&] { return codegen::target_by_name(vm["target"].as<std::string>()); });
+  q.opt.node = usage_choice([&] { return codegen::node_by_name(vm["node"].as<std::string>()); });
+  if (vm.count("series")) q.opt.series = vm["series"].as<std::string>();
+  if (vm.count("name")) q.opt.name = vm["name"].as<std::string>();
   const System sys = system_from_config(cfg);
   // As simulate refuses it (lib/sim validate): firmware sampling a settled plant cannot control it.
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), false);
-  sim::SimOptions settings = sim::design_settings(cfg, sys);
-  if (!opt.series.empty()) settings.series = opt.series;
-  if (vm.count("predictor")) settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
-  const design::Design design = sim::make_design(sys, settings, sim::design_source(cfg));
-  codegen::Firmware fw = codegen::generate(design, opt);
-  bool json = parsed->format == Format::json;
+  q.settings = sim::design_settings(cfg, sys);
+  if (!q.opt.series.empty()) q.settings.series = q.opt.series;
+  if (vm.count("predictor")) q.settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
+  q.design = sim::make_design(sys, q.settings, sim::design_source(cfg));
+  return q;
+}
 
-  if (vm.count("check")) {
-    auto diffs = codegen::check_firmware(fw, vm["check"].as<std::string>());
-    if (json) {
-      nlohmann::json j;
-      j["folder"] = vm["check"].as<std::string>();
-      j["up_to_date"] = diffs.empty();
-      j["differences"] = nlohmann::json::array();
-      for (const auto& d : diffs) j["differences"].push_back({{"path", d.path}, {"what", d.what}});
-      std::cout << j.dump(2) << "\n";
-    } else {
-      render::Table t({"file", "status"});
-      for (const auto& d : diffs) t.add({d.path, d.what});
-      if (!diffs.empty()) t.print(std::cout);
-    }
-    if (!diffs.empty()) {
-      std::cerr << fmt::format(
-          "{} differs from what wncs codegen would generate ({} file(s)); regenerate with "
-          "--out ... --force\n",
-          vm["check"].as<std::string>(), diffs.size());
-      return static_cast<int>(ExitCode::requirement_not_met);
-    }
-    std::cerr << fmt::format("{} is up to date\n", vm["check"].as<std::string>());
-    return 0;
+/// --check DIR: the differences as a table or JSON; exit 3 when there are any.
+int run_check(const Request& q, const codegen::Firmware& fw) {
+  const std::string dir = q.vm["check"].as<std::string>();
+  auto diffs = codegen::check_firmware(fw, dir);
+  if (q.json) {
+    nlohmann::json j;
+    j["folder"] = dir;
+    j["up_to_date"] = diffs.empty();
+    j["differences"] = nlohmann::json::array();
+    for (const auto& d : diffs) j["differences"].push_back({{"path", d.path}, {"what", d.what}});
+    std::cout << j.dump(2) << "\n";
+  } else {
+    render::Table t({"file", "status"});
+    for (const auto& d : diffs) t.add({d.path, d.what});
+    if (!diffs.empty()) t.print(std::cout);
   }
+  if (!diffs.empty()) {
+    std::cerr << fmt::format(
+        "{} differs from what wncs codegen would generate ({} file(s)); regenerate with "
+        "--out ... --force\n",
+        dir, diffs.size());
+    return static_cast<int>(ExitCode::requirement_not_met);
+  }
+  std::cerr << fmt::format("{} is up to date\n", dir);
+  return 0;
+}
 
-  if (vm["report"].as<bool>()) {
-    const sim::SimOptions fig12 = sim::scenario("fig12", settings);
-    Progress progress(vm["quiet"].as<bool>());
-    firmware::MeasureRun mrun{fig12.network, fig12.seed, fig12.duration, {}};
-    mrun.progress = [&](const std::string& stage, double t) {
-      if (!progress.enabled()) return;
-      if (stage == "build")
-        progress.update(fmt::format("codegen --report: building with {}", codegen::target_info(fw.target).compiler));
-      else if (stage == "qemu")
-        progress.update("codegen --report: counting instructions under qemu-system-arm");
-      else
-        progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
-    };
-    firmware::Report r = firmware::measure(fw, design, opt, mrun);
-    progress.done();
-    const render::Fields f = report_fields(r);
-    if (json)
-      std::cout << nlohmann::json(render::to_json(f)).dump(2) << "\n";  // nlohmann::json: keys sorted
+/// --report: build and measure the node over a fig12 run (lib/firmware), with progress on a terminal.
+int run_report(const Request& q, const codegen::Firmware& fw) {
+  const sim::SimOptions fig12 = sim::scenario("fig12", q.settings);
+  Progress progress(q.vm["quiet"].as<bool>());
+  firmware::MeasureRun mrun{fig12.network, fig12.seed, fig12.duration, {}};
+  mrun.progress = [&](const std::string& stage, double t) {
+    if (!progress.enabled()) return;
+    if (stage == "build")
+      progress.update(fmt::format("codegen --report: building with {}", codegen::target_info(fw.target).compiler));
+    else if (stage == "qemu")
+      progress.update("codegen --report: counting instructions under qemu-system-arm");
     else
-      render::print_table(std::cout, f, "quantity", "value");
-    std::cerr << "method: " << r.method << "\n";
-    return 0;
-  }
+      progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
+  };
+  firmware::Report r = firmware::measure(fw, q.design, q.opt, mrun);
+  progress.done();
+  const render::Fields f = report_fields(r);
+  if (q.json)
+    std::cout << nlohmann::json(render::to_json(f)).dump(2) << "\n";  // nlohmann::json: keys sorted
+  else
+    render::print_table(std::cout, f, "quantity", "value");
+  std::cerr << "method: " << r.method << "\n";
+  return 0;
+}
 
-  std::string folder = codegen::write_firmware(fw, vm["out"].as<std::string>(), vm["force"].as<bool>());
-  if (json) {
+/// Write the sketch folder, list its files, and say how well the float coefficients match.
+int run_write(const Request& q, const codegen::Firmware& fw) {
+  std::string folder = codegen::write_firmware(fw, q.vm["out"].as<std::string>(), q.vm["force"].as<bool>());
+  if (q.json) {
     std::cout << summary_json(fw, folder).dump(2) << "\n";
   } else {
     render::Table t({"file", "bytes"});
@@ -225,6 +247,17 @@ int cmd_codegen(const Args& args) {
         "t_m in [{}, {}] s\n",
         fw.series, fw.predictor, fw.check.max_abs_error, fw.check.tm_lo, fw.check.tm_hi);
   return 0;
+}
+
+}  // namespace
+
+int cmd_codegen(const Args& args) {
+  const std::optional<Request> q = parse_request(args);
+  if (!q) return 0;
+  const codegen::Firmware fw = codegen::generate(q->design, q->opt);
+  if (q->vm.count("check")) return run_check(*q, fw);
+  if (q->vm["report"].as<bool>()) return run_report(*q, fw);
+  return run_write(*q, fw);
 }
 
 }  // namespace wncs::cli

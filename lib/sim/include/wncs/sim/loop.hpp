@@ -78,9 +78,9 @@ design::Design make_design(const System& sys, const SimOptions& o, const DesignS
 /// over it. A command applies its scenario and flags to the result, then calls make_design.
 SimOptions design_settings(const Config& cfg, const System& sys);
 
-/// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws
-/// InputError naming the key.
+/// Read the [sim] table of a system file over `base` (the keys, types and ranges of sim_option_table,
+/// options.hpp: predictor, series, tm_fixed, tm_min, tm_max, tm_initial, delay, loss, duplicate, duration,
+/// seed) and [predictor] fractional (DSP), then tm_min <= tm_max. Throws InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".

@@ -8,6 +8,7 @@
 #include <complex>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
 #include "render/table.hpp"
@@ -32,9 +33,18 @@ double max_rel_diff(const DiscreteTf& g, const DiscreteTf& p) {
   return worst;
 }
 
-}  // namespace
+/// What the command line asks for: the plant, T, the methods and their parameters.
+struct PlantRequest {
+  Config cfg;
+  System sys;
+  double T = 0;
+  std::string mname;
+  discretize::C2dOptions opt;
+  std::vector<discretize::Method> methods;
+  Format format = Format::table;
+};
 
-int cmd_discretize_plant(const Args& args) {
+std::optional<PlantRequest> parse_plant_request(const Args& args) {
   po::options_description desc("Options");
   desc.add_options()("allow-implausible",
                      "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")(
@@ -69,103 +79,115 @@ int cmd_discretize_plant(const Args& args) {
                  "  wncs discretize plant --method zoh --T 0.01 --format json\n"
                  "  wncs discretize plant --method tustin --prewarp 5.86\n"
                  "  wncs discretize plant --method gbt --alpha 0.25\n");
-  if (!p) return 0;
-  const Config cfg = load_config(*p);
-  const System sys = system_from_config(cfg, /*allow_biproper=*/true);
-  const double T = p->vm.count("T") ? parse_duration(p->vm["T"].as<std::string>(), "--T") : sys.T;
-  implausible(implausible_sampling(sys, T, p->vm.count("T") ? "--T" : "sampling.T"),
-              p->vm.count("allow-implausible") > 0);
-  const std::string mname = p->vm["method"].as<std::string>();
-  discretize::C2dOptions opt;
-  if (p->vm.count("prewarp")) opt.prewarp = p->vm["prewarp"].as<double>();
-  if (p->vm.count("alpha")) opt.alpha = p->vm["alpha"].as<double>();
-  std::vector<discretize::Method> methods;
-  if (mname == "all")
-    methods = {discretize::Method::zoh,           discretize::Method::foh,
-               discretize::Method::tustin,        discretize::Method::euler,
-               discretize::Method::backward_diff, discretize::Method::impulse,
-               discretize::Method::matched,       discretize::Method::gbt};
+  if (!p) return std::nullopt;
+  const auto& vm = p->vm;
+  PlantRequest q{load_config(*p), System{}, 0, vm["method"].as<std::string>(), {}, {}, p->format};
+  q.sys = system_from_config(q.cfg, /*allow_biproper=*/true);
+  q.T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : q.sys.T;
+  implausible(implausible_sampling(q.sys, q.T, vm.count("T") ? "--T" : "sampling.T"),
+              vm.count("allow-implausible") > 0);
+  if (vm.count("prewarp")) q.opt.prewarp = vm["prewarp"].as<double>();
+  if (vm.count("alpha")) q.opt.alpha = vm["alpha"].as<double>();
+  if (q.mname == "all")
+    q.methods = {discretize::Method::zoh,           discretize::Method::foh,
+                 discretize::Method::tustin,        discretize::Method::euler,
+                 discretize::Method::backward_diff, discretize::Method::impulse,
+                 discretize::Method::matched,       discretize::Method::gbt};
   else
-    methods = {usage_choice([&] { return discretize::method_from_name(mname, "--method"); })};
-  if (p->vm.count("prewarp") && std::find(methods.begin(), methods.end(), discretize::Method::tustin) == methods.end())
+    q.methods = {usage_choice([&] { return discretize::method_from_name(q.mname, "--method"); })};
+  auto has = [&](discretize::Method m) { return std::find(q.methods.begin(), q.methods.end(), m) != q.methods.end(); };
+  if (vm.count("prewarp") && !has(discretize::Method::tustin))
     throw UsageError("--prewarp applies to --method tustin (or all) only");
-  if (p->vm.count("alpha") && std::find(methods.begin(), methods.end(), discretize::Method::gbt) == methods.end())
+  if (vm.count("alpha") && !has(discretize::Method::gbt))
     throw UsageError("--alpha applies to --method gbt (or all) only");
+  return q;
+}
+
+/// G(z) of each method; with several, a method that does not apply is left out with a note on stderr.
+std::vector<DiscreteTf> discretize_all(const PlantRequest& q) {
   std::vector<DiscreteTf> out;
-  for (auto m : methods) {
-    if (methods.size() == 1) {
-      out.push_back(discretize::discretize_plant(sys.plant, T, m, opt));
+  for (auto m : q.methods) {
+    if (q.methods.size() == 1) {
+      out.push_back(discretize::discretize_plant(q.sys.plant, q.T, m, q.opt));
       continue;
     }
     try {
-      out.push_back(discretize::discretize_plant(sys.plant, T, m, opt));
+      out.push_back(discretize::discretize_plant(q.sys.plant, q.T, m, q.opt));
     } catch (const InputError& e) {
       std::cerr << fmt::format("wncs: note: {} left out: {}\n", discretize::method_name(m), e.what());
     }
   }
   if (out.empty()) throw InputError("no discretization method applies to this plant (see the notes above)");
-  auto label = [&](const DiscreteTf& g) {
-    if (g.method == discretize::Method::gbt) return fmt::format("gbt (alpha {})", render::num(opt.alpha));
-    if (g.method == discretize::Method::tustin && opt.prewarp != 0.0)
-      return fmt::format("tustin (prewarp {} rad/s)", render::num(opt.prewarp));
-    return discretize::method_name(g.method);
-  };
+  return out;
+}
 
-  // The paper's printed eq. (2) applies to the paper's own plant and T only.
-  const bool paper_system = sys.plant.tf.num == Poly{4.159} && sys.plant.tf.den == Poly{3.888, 1.0} &&
-                            sys.plant.dead_time == 0.0 && T == 0.02;
-  const DiscreteTf paper{discretize::Method::euler, 0.02, {0.0, 0.0831}, {1.0, -0.92}};
+std::string method_label(const DiscreteTf& g, const discretize::C2dOptions& opt) {
+  if (g.method == discretize::Method::gbt) return fmt::format("gbt (alpha {})", render::num(opt.alpha));
+  if (g.method == discretize::Method::tustin && opt.prewarp != 0.0)
+    return fmt::format("tustin (prewarp {} rad/s)", render::num(opt.prewarp));
+  return discretize::method_name(g.method);
+}
 
-  if (p->format == Format::json) {
-    nlohmann::json list = nlohmann::json::array();
-    for (const auto& g : out) {
-      nlohmann::json j{{"method", discretize::method_name(g.method)}, {"T", g.T}, {"num", g.num}, {"den", g.den}};
-      if (g.method == discretize::Method::gbt) j["alpha"] = opt.alpha;
-      if (g.method == discretize::Method::tustin && opt.prewarp != 0.0) j["prewarp"] = opt.prewarp;
-      list.push_back(j);
-    }
-    std::cout << (mname == "all" ? list : list[0]).dump(2) << "\n";
-    return 0;
+/// The paper's printed eq. (2), G(z) = 0.0831/(z - 0.92), applies to the paper's own plant and T only.
+const DiscreteTf kPaperEq2{discretize::Method::euler, 0.02, {0.0, 0.0831}, {1.0, -0.92}};
+bool is_paper_system(const PlantRequest& q) {
+  return q.sys.plant.tf.num == Poly{4.159} && q.sys.plant.tf.den == Poly{3.888, 1.0} && q.sys.plant.dead_time == 0.0 &&
+         q.T == 0.02;
+}
+
+void print_plant_json(std::ostream& os, const PlantRequest& q, const std::vector<DiscreteTf>& out) {
+  nlohmann::json list = nlohmann::json::array();
+  for (const auto& g : out) {
+    nlohmann::json j{{"method", discretize::method_name(g.method)}, {"T", g.T}, {"num", g.num}, {"den", g.den}};
+    if (g.method == discretize::Method::gbt) j["alpha"] = q.opt.alpha;
+    if (g.method == discretize::Method::tustin && q.opt.prewarp != 0.0) j["prewarp"] = q.opt.prewarp;
+    list.push_back(j);
   }
-  if (p->format == Format::csv) {
-    // One column per number (issue 15): num_k / den_k the coefficients of z^-k, pole_i_re / pole_i_im, the
-    // method's parameters in their own columns (empty where they do not apply).
-    std::size_t nn = 0, nd = 0, np = 0;
-    for (const auto& g : out) {
-      nn = std::max(nn, g.num.size());
-      nd = std::max(nd, g.den.size());
-      np = std::max(np, g.poles().size());
-    }
-    std::vector<std::string> headers{"method", "T", "alpha", "prewarp_rad_per_s"};
-    for (std::size_t k = 0; k < nn; ++k) headers.push_back(fmt::format("num_{}", k));
-    for (std::size_t k = 0; k < nd; ++k) headers.push_back(fmt::format("den_{}", k));
-    for (std::size_t i = 1; i <= np; ++i) {
-      headers.push_back(fmt::format("pole_{}_re", i));
-      headers.push_back(fmt::format("pole_{}_im", i));
-    }
-    headers.push_back("dc_gain");
-    if (paper_system) headers.push_back("max_rel_diff_vs_eq2");
-    std::vector<std::vector<std::string>> rows;
-    for (const auto& g : out) {
-      std::vector<std::string> row{
-          discretize::method_name(g.method), render::num(g.T, 12),
-          g.method == discretize::Method::gbt ? render::num(opt.alpha, 12) : "",
-          g.method == discretize::Method::tustin && opt.prewarp != 0.0 ? render::num(opt.prewarp, 12) : ""};
-      // Coefficients beyond a polynomial's length are zero (a shorter numerator), not missing.
-      for (std::size_t k = 0; k < nn; ++k) row.push_back(k < g.num.size() ? render::num(g.num[k], 12) : "0");
-      for (std::size_t k = 0; k < nd; ++k) row.push_back(k < g.den.size() ? render::num(g.den[k], 12) : "0");
-      const auto poles = g.poles();
-      for (std::size_t i = 0; i < np; ++i) {
-        row.push_back(i < poles.size() ? render::num(poles[i].real(), 12) : "");
-        row.push_back(i < poles.size() ? render::num(poles[i].imag(), 12) : "");
-      }
-      row.push_back(render::num(g.dc_gain(), 12));
-      if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 6));
-      rows.push_back(std::move(row));
-    }
-    render::print_csv(std::cout, headers, rows);
-    return 0;
+  os << (q.mname == "all" ? list : list[0]).dump(2) << "\n";
+}
+
+void print_plant_csv(std::ostream& os, const PlantRequest& q, const std::vector<DiscreteTf>& out, bool paper_system) {
+  const DiscreteTf& paper = kPaperEq2;
+  // One column per number (issue 15): num_k / den_k the coefficients of z^-k, pole_i_re / pole_i_im, the
+  // method's parameters in their own columns (empty where they do not apply).
+  std::size_t nn = 0, nd = 0, np = 0;
+  for (const auto& g : out) {
+    nn = std::max(nn, g.num.size());
+    nd = std::max(nd, g.den.size());
+    np = std::max(np, g.poles().size());
   }
+  std::vector<std::string> headers{"method", "T", "alpha", "prewarp_rad_per_s"};
+  for (std::size_t k = 0; k < nn; ++k) headers.push_back(fmt::format("num_{}", k));
+  for (std::size_t k = 0; k < nd; ++k) headers.push_back(fmt::format("den_{}", k));
+  for (std::size_t i = 1; i <= np; ++i) {
+    headers.push_back(fmt::format("pole_{}_re", i));
+    headers.push_back(fmt::format("pole_{}_im", i));
+  }
+  headers.push_back("dc_gain");
+  if (paper_system) headers.push_back("max_rel_diff_vs_eq2");
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& g : out) {
+    std::vector<std::string> row{
+        discretize::method_name(g.method), render::num(g.T, 12),
+        g.method == discretize::Method::gbt ? render::num(q.opt.alpha, 12) : "",
+        g.method == discretize::Method::tustin && q.opt.prewarp != 0.0 ? render::num(q.opt.prewarp, 12) : ""};
+    // Coefficients beyond a polynomial's length are zero (a shorter numerator), not missing.
+    for (std::size_t k = 0; k < nn; ++k) row.push_back(k < g.num.size() ? render::num(g.num[k], 12) : "0");
+    for (std::size_t k = 0; k < nd; ++k) row.push_back(k < g.den.size() ? render::num(g.den[k], 12) : "0");
+    const auto poles = g.poles();
+    for (std::size_t i = 0; i < np; ++i) {
+      row.push_back(i < poles.size() ? render::num(poles[i].real(), 12) : "");
+      row.push_back(i < poles.size() ? render::num(poles[i].imag(), 12) : "");
+    }
+    row.push_back(render::num(g.dc_gain(), 12));
+    if (paper_system) row.push_back(render::num(max_rel_diff(g, paper), 6));
+    rows.push_back(std::move(row));
+  }
+  render::print_csv(os, headers, rows);
+}
+
+void print_plant_table(std::ostream& os, const PlantRequest& q, const std::vector<DiscreteTf>& out, bool paper_system) {
+  const DiscreteTf& paper = kPaperEq2;
   std::vector<std::string> headers{"method", "G(z)", "num (z^-k)", "den (z^-k)", "poles", "DC gain"};
   if (paper_system) headers.push_back("max rel diff vs eq. (2)");
   std::vector<std::vector<std::string>> rows;
@@ -184,7 +206,7 @@ int cmd_discretize_plant(const Args& args) {
       poles += std::abs(z.imag()) < 1e-12 ? render::num(z.real(), 8)
                                           : fmt::format("{}{:+}j", render::num(z.real(), 6), z.imag());
     }
-    std::vector<std::string> row{label(g),
+    std::vector<std::string> row{method_label(g, q.opt),
                                  freq::discrete_tf_string(g.num, g.den, g.T),
                                  list(g.num),
                                  list(g.den),
@@ -195,13 +217,28 @@ int cmd_discretize_plant(const Args& args) {
   }
   render::Table t(headers);
   for (auto& r : rows) t.add(r);
-  std::cout << fmt::format("Plant G(s) = {} of {} discretized at T = {} s (continuous DC gain {})\n",
-                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time), cfg.source(), T,
-                           render::num(sys.plant.tf.dc_gain(), 8));
-  t.print(std::cout);
+  os << fmt::format("Plant G(s) = {} of {} discretized at T = {} s (continuous DC gain {})\n",
+                    freq::continuous_tf_string(q.sys.plant.tf, q.sys.plant.dead_time), q.cfg.source(), q.T,
+                    render::num(q.sys.plant.tf.dc_gain(), 8));
+  t.print(os);
   if (paper_system)
-    std::cout << "paper eq. (2): G(z) = 0.0831 / (z - 0.92); euler gives 0.08318 / (z - 0.92224), the printed "
-                 "digits truncated (0.08318 rounds to 0.0832)\n";
+    os << "paper eq. (2): G(z) = 0.0831 / (z - 0.92); euler gives 0.08318 / (z - 0.92224), the printed "
+          "digits truncated (0.08318 rounds to 0.0832)\n";
+}
+
+}  // namespace
+
+int cmd_discretize_plant(const Args& args) {
+  const std::optional<PlantRequest> q = parse_plant_request(args);
+  if (!q) return 0;
+  const std::vector<DiscreteTf> out = discretize_all(*q);
+  const bool paper_system = is_paper_system(*q);
+  if (q->format == Format::json)
+    print_plant_json(std::cout, *q, out);
+  else if (q->format == Format::csv)
+    print_plant_csv(std::cout, *q, out, paper_system);
+  else
+    print_plant_table(std::cout, *q, out, paper_system);
   return 0;
 }
 

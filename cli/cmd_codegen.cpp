@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/table.hpp"
@@ -125,10 +126,9 @@ void add_codegen_flags(po::options_description& desc) {
       "node", po::value<std::string>()->default_value("controller"), "controller (AB1), plant (AB2) or relay (AB3)")(
       "predictor", po::value<std::string>(),
       "none | csp | asp | dsp (digital Smith predictor: ZOH plant model and a delay line of ceil(tm_max / T) "
-      "samples, no series) (default: [sim] predictor, asp)")(
-      "series", po::value<std::string>(), "delay approximant of the predictor (default: [sim] series, dfr)")(
-      "name", po::value<std::string>(), "sketch name (default wncs_<node>)")(
-      "out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
+      "samples, no series) (default: [sim] predictor, asp)");
+  add_flags(desc, codegen::codegen_option_table(), "series", "name");  // lib/codegen's option table
+  desc.add_options()("out", po::value<std::string>()->default_value("."), "folder that receives NAME/")(
       "force", po::bool_switch(), "replace an existing DIR/NAME")(
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
       "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
@@ -162,8 +162,7 @@ std::optional<Request> parse_request(const Args& args) {
   q.opt = codegen::options_from_config(cfg);
   q.opt.target = usage_choice([&] { return codegen::target_by_name(vm["target"].as<std::string>()); });
   q.opt.node = usage_choice([&] { return codegen::node_by_name(vm["node"].as<std::string>()); });
-  if (vm.count("series")) q.opt.series = vm["series"].as<std::string>();
-  if (vm.count("name")) q.opt.name = vm["name"].as<std::string>();
+  apply_flags(vm, codegen::codegen_option_table(), q.opt);
   const System sys = system_from_config(cfg);
   // As simulate refuses it (lib/sim validate): firmware sampling a settled plant cannot control it.
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), false);

@@ -9,6 +9,7 @@
 #include <iterator>
 #include <string>
 
+#include "test_support.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/sim/loop.hpp"
@@ -22,22 +23,11 @@ using wncs::OptionType;
 using wncs::sim::sim_option_table;
 using wncs::sim::SimOptions;
 
-/// The text between `<!-- keys:SECTION -->` and `<!-- /keys -->` in a doc (empty when absent).
-std::string doc_block(const std::string& doc, const std::string& section) {
-  std::ifstream in(std::string(WNCS_SOURCE_DIR) + "/" + doc);
-  const std::string text((std::istreambuf_iterator<char>(in)), {});
-  const std::string open = "<!-- keys:" + section + " -->\n";
-  const auto a = text.find(open);
-  if (a == std::string::npos) return "";
-  const auto b = text.find("<!-- /keys -->", a);
-  return b == std::string::npos ? "" : text.substr(a + open.size(), b - a - open.size());
-}
-
 TEST(Sim_Options, DocsKeyTablesAreTheTable) {
   const auto table = sim_option_table();
   for (const std::string section : {"sim", "predictor"}) {
     const std::string expected = wncs::key_table_markdown(table, section, SimOptions{});
-    EXPECT_EQ(doc_block("docs/simulation.md", section), expected)
+    EXPECT_EQ(wncs::test::doc_key_block(std::string(WNCS_SOURCE_DIR) + "/docs/simulation.md", section), expected)
         << "docs/simulation.md's <!-- keys:" << section << " --> block should be:\n"
         << expected;
   }

@@ -79,4 +79,13 @@ nlohmann::json run_json(std::vector<std::string> args) {
   EXPECT_EQ(r.exit_code, 0) << r.err;
   return nlohmann::json::parse(r.out);
 }
+
+std::string doc_key_block(const std::string& path, const std::string& section) {
+  const std::string text = slurp(path);
+  const std::string open = "<!-- keys:" + section + " -->\n";
+  const auto a = text.find(open);
+  if (a == std::string::npos) return "";
+  const auto b = text.find("<!-- /keys -->", a);
+  return b == std::string::npos ? "" : text.substr(a + open.size(), b - a - open.size());
+}
 }  // namespace wncs::test

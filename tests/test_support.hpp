@@ -18,6 +18,10 @@ RunResult run_wncs(const std::vector<std::string>& args);
 /// Run `wncs ARGS --format json`, expect exit 0 (a gtest failure naming stderr otherwise) and parse stdout.
 nlohmann::json run_json(std::vector<std::string> args);
 
+/// The text between `<!-- keys:SECTION -->` and `<!-- /keys -->` in the file at `path` (a doc's key table,
+/// generated from an option table: wncs::key_table_markdown); empty when absent.
+std::string doc_key_block(const std::string& path, const std::string& section);
+
 /// A fresh temporary directory (removed by the OS's tmp cleaning; tests remove what they can).
 std::string temp_dir();
 

@@ -204,27 +204,82 @@ Node node_by_name(std::string_view name, std::string_view what) {
 
 std::string_view node_name(Node n) { return kNodes.at(static_cast<std::size_t>(n)); }
 
+namespace {
+using Row = OptionRow<FirmwareOptions>;
+using OT = OptionType;
+std::string show_num(double v) { return fmt::format("{}", v); }
+
+const Row kRows[] = {
+    {"codegen.baud", nullptr, OT::integer, nullptr, Range::positive(), "9600, 19200, 38400, 57600, 115200", "",
+     "HC-05 UART rate",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (std::find(kBauds.begin(), kBauds.end(), v.integer) == kBauds.end())
+         throw InputError(
+             fmt::format("{} must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 rates the UNO's "
+                         "UART reaches within 2.1 %), got {}",
+                         what, v.integer));
+       o.baud = static_cast<long>(v.integer);
+     },
+     [](const FirmwareOptions& o) { return show_num(static_cast<double>(o.baud)); }},
+    {"codegen.encoder_lines", nullptr, OT::integer, nullptr, Range::closed(1, 1000), nullptr, "",
+     "HC-020K slots per revolution (plant speed = pulses / (lines x T))",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.encoder_lines = static_cast<int>(v.integer); },
+     [](const FirmwareOptions& o) { return show_num(o.encoder_lines); }},
+    {"codegen.speed_scale", nullptr, OT::number, nullptr, Range{0.0, 1e4, true, false}, nullptr, "",
+     "speed on the wire = round(speed x scale), int16",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.speed_scale = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.speed_scale); }},
+    {"codegen.relay_seed", nullptr, OT::integer, nullptr, Range::closed(1, 4294967295.0), nullptr, "",
+     "relay's xorshift32 seed",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) {
+       o.relay_seed = static_cast<std::uint32_t>(v.integer);
+     },
+     [](const FirmwareOptions& o) { return show_num(o.relay_seed); }},
+    {"codegen.series",
+     "series",
+     OT::text,
+     "arg",
+     {},
+     "a series name",
+     "delay approximant of the predictor (default: [sim] series, dfr)",
+     "predictor series",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.series = v.text; },
+     [](const FirmwareOptions&) { return std::string("(`[sim] series`, dfr)"); }},
+    {"codegen.name",
+     "name",
+     OT::text,
+     "arg",
+     {},
+     "`[A-Za-z_][A-Za-z0-9_]*`",
+     "sketch name (default wncs_<node>)",
+     "sketch name",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (!valid_name(v.text))
+         throw InputError(
+             fmt::format("{} must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", what, echo(v.text)));
+       o.name = v.text;
+     },
+     [](const FirmwareOptions&) { return std::string("`wncs_<node>`"); }},
+    {"codegen.log",
+     nullptr,
+     OT::boolean,
+     nullptr,
+     {},
+     nullptr,
+     "",
+     "controller node: stream its event log (tick, recv, send, t_m frames; docs/protocol.md) for `wncs capture "
+     "--events`",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.log = v.boolean; },
+     [](const FirmwareOptions& o) { return std::string(o.log ? "true" : "false"); }},
+};
+}  // namespace
+
+std::span<const OptionRow<FirmwareOptions>> codegen_option_table() { return kRows; }
+
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
-  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name", "log"});
-  base.log = cfg.boolean("codegen.log", base.log);
-  base.baud = static_cast<long>(cfg.integer("codegen.baud", base.baud, Range::positive()));
-  if (std::find(kBauds.begin(), kBauds.end(), base.baud) == kBauds.end())
-    cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
-                                         "rates the UNO's UART reaches within 2.1 %), got {}",
-                                         base.baud));
-  base.encoder_lines =
-      static_cast<int>(cfg.integer("codegen.encoder_lines", base.encoder_lines, Range::closed(1, 1000)));
-  base.speed_scale = cfg.number("codegen.speed_scale", base.speed_scale, Range{0.0, 1e4, true, false});
-  base.relay_seed =
-      static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
-  if (auto s = cfg.string_opt("codegen.series")) base.series = *s;
-  if (auto s = cfg.string_opt("codegen.name")) {
-    if (!valid_name(*s))
-      cfg.fail(
-          "codegen.name",
-          fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(*s)));
-    base.name = *s;
-  }
+  const auto table = codegen_option_table();  // the keys, their types and ranges
+  cfg.require_known_keys("codegen", option_keys(table, "codegen"));
+  read_options(cfg, table, base);
   return base;
 }
 

@@ -39,6 +39,7 @@ void check_option_value(OptionType type, const Range& range, double v, std::stri
 }
 
 std::string option_range_text(OptionType type, const Range& r, const char* choices) {
+  if (choices) return choices;  // a set of values (a choice, a text's form, an integer such as a baud rate)
   switch (type) {
     case OptionType::boolean: return "true, false";
     case OptionType::choice:

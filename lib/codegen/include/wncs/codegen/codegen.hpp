@@ -8,11 +8,13 @@
 /// predictor's coefficient polynomials in tau. Serial protocol: docs/protocol.md. Generation is a pure
 /// function of (system file, options): same input, same bytes.
 #include <cstdint>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "wncs/core/config.hpp"
+#include "wncs/core/options.hpp"
 #include "wncs/design/design.hpp"
 #include "wncs/runtime/adaptor.hpp"
 
@@ -56,8 +58,12 @@ struct FirmwareOptions {
   bool log = false;              ///< [codegen] log: the controller streams its event log (docs/protocol.md)
 };
 
-/// Read [codegen] (keys baud, encoder_lines, speed_scale, relay_seed, series, name, log) over `base`.
-/// Throws InputError naming the key for an unknown key or a value out of range.
+/// The [codegen] settings as one option table (lib/core options.hpp: key, flag, type, range, help, docs text):
+/// it drives options_from_config, codegen's --series and --name, and docs/codegen.md's key table.
+std::span<const OptionRow<FirmwareOptions>> codegen_option_table();
+
+/// Read [codegen] (the keys of codegen_option_table: baud, encoder_lines, speed_scale, relay_seed, series, name,
+/// log) over `base`. Throws InputError naming the key for an unknown key or a value out of range.
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
 
 /// One generated file; path relative to the sketch folder, '/'-separated.

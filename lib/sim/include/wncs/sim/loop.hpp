@@ -42,11 +42,11 @@ struct SimOptions {
   double setpoint = 100.0;  ///< r (plant output units); simulate takes it from System unless overridden
   double duration = 20.0;   ///< s, (0, 3600]
   std::uint64_t seed = 1;
+  int runs = 0;                 ///< Monte Carlo runs, [1, 1e6] (--runs); 0: the single run only
+  unsigned threads = 0;         ///< Monte Carlo threads (--threads); 0: all cores
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
-  int runs = 0;                 ///< Monte Carlo runs, [1, 1e6] (--runs); 0: the single run only
-  unsigned threads = 0;         ///< Monte Carlo threads (--threads); 0: all cores
 };
 
 /// What a run needs besides the Design.

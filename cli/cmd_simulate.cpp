@@ -224,6 +224,7 @@ void add_simulate_flags(po::options_description& desc) {
       "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
+  add_flags(desc, table, "noise", "noise");
 }
 
 /// What the command line asks for: the system, the settings, and what to write where.

@@ -113,6 +113,10 @@ const Row kRows[] = {
      "Monte Carlo threads (default: all cores); the result does not depend on it", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.threads = static_cast<unsigned>(v.integer); },
      nullptr},
+    {nullptr, "noise", T::number, "SIGMA", Range::non_negative(), nullptr,
+     "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
+     "metrics use the true speed; its own random stream of --seed) (default: 0)",
+     "", [](SimOptions& o, const OptionValue& v, std::string_view) { o.noise = v.number; }, nullptr},
 };
 
 using ReplayRow = OptionRow<ReplayOptions>;

@@ -12,6 +12,7 @@
 
 #include "test_support.hpp"
 
+using wncs::test::run_json;
 using wncs::test::run_wncs;
 
 namespace {
@@ -20,14 +21,6 @@ std::string fmt_double(double v) {
   char b[40];
   std::snprintf(b, sizeof b, "%.17g", v);
   return b;
-}
-
-nlohmann::json run_json(std::vector<std::string> args) {
-  args.push_back("--format");
-  args.push_back("json");
-  auto r = run_wncs(args);
-  EXPECT_EQ(r.exit_code, 0) << r.err;
-  return nlohmann::json::parse(r.out);
 }
 
 TEST(CliDesignPi_DelayMargin, WrittenGainsHaveALargerMarginInAnalyzeTcrit) {

@@ -156,6 +156,6 @@ TEST(Cli_SimulateStepInfo, AgreesWithTheTraceItDescribes) {
   const double T = t[1] - t[0];
   EXPECT_NEAR(s["rise_time"].get<double>(), t[k90] - t[k10], 2 * T + 1e-12);
   auto bad = run_wncs({"simulate", "--duration", "1", "--settling-band", "1.5"});
-  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_EQ(bad.exit_code, 2);  // a flag value out of its table range is a usage error (cli/options.hpp)
   EXPECT_NE(bad.err.find("--settling-band"), std::string::npos);
 }

@@ -213,46 +213,122 @@ std::string_view ident_name(Ident i) {
   }
 }
 
+namespace {
+using Row = OptionRow<FirmwareOptions>;
+using OT = OptionType;
+std::string show_num(double v) { return fmt::format("{}", v); }
+
+const Row kRows[] = {
+    {"codegen.baud", nullptr, OT::integer, nullptr, Range::positive(), "9600, 19200, 38400, 57600, 115200", "",
+     "HC-05 UART rate",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (std::find(kBauds.begin(), kBauds.end(), v.integer) == kBauds.end())
+         throw InputError(
+             fmt::format("{} must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 rates the UNO's "
+                         "UART reaches within 2.1 %), got {}",
+                         what, v.integer));
+       o.baud = static_cast<long>(v.integer);
+     },
+     [](const FirmwareOptions& o) { return show_num(static_cast<double>(o.baud)); }},
+    {"codegen.encoder_lines", nullptr, OT::integer, nullptr, Range::closed(1, 1000), nullptr, "",
+     "HC-020K slots per revolution (plant speed = pulses / (lines x T))",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.encoder_lines = static_cast<int>(v.integer); },
+     [](const FirmwareOptions& o) { return show_num(o.encoder_lines); }},
+    {"codegen.speed_scale", nullptr, OT::number, nullptr, Range{0.0, 1e4, true, false}, nullptr, "",
+     "speed on the wire = round(speed x scale), int16",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.speed_scale = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.speed_scale); }},
+    {"codegen.relay_seed", nullptr, OT::integer, nullptr, Range::closed(1, 4294967295.0), nullptr, "",
+     "relay's xorshift32 seed",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) {
+       o.relay_seed = static_cast<std::uint32_t>(v.integer);
+     },
+     [](const FirmwareOptions& o) { return show_num(o.relay_seed); }},
+    {"codegen.series",
+     "series",
+     OT::text,
+     "arg",
+     {},
+     "a series name",
+     "delay approximant of the predictor (default: [sim] series, dfr)",
+     "predictor series",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.series = v.text; },
+     [](const FirmwareOptions&) { return std::string("(`[sim] series`, dfr)"); }},
+    {"codegen.name",
+     "name",
+     OT::text,
+     "arg",
+     {},
+     "`[A-Za-z_][A-Za-z0-9_]*`",
+     "sketch name (default wncs_<node>)",
+     "sketch name",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (!valid_name(v.text))
+         throw InputError(
+             fmt::format("{} must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", what, echo(v.text)));
+       o.name = v.text;
+     },
+     [](const FirmwareOptions&) { return std::string("`wncs_<node>`"); }},
+    {"codegen.log",
+     nullptr,
+     OT::boolean,
+     nullptr,
+     {},
+     nullptr,
+     "",
+     "controller node: stream its event log (tick, recv, send, t_m frames; docs/protocol.md) for `wncs capture "
+     "--events`",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.log = v.boolean; },
+     [](const FirmwareOptions& o) { return std::string(o.log ? "true" : "false"); }},
+    {"codegen.ident",
+     nullptr,
+     OT::choice,
+     nullptr,
+     {},
+     "off, step, prbs",
+     "",
+     "plant node: run a step or PRBS identification drive and stream (time, drive, speed) frames for `wncs "
+     "capture --out` / `wncs sysid fit` (docs/protocol.md)",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (v.text == "off")
+         o.ident = Ident::off;
+       else if (v.text == "step")
+         o.ident = Ident::step;
+       else if (v.text == "prbs")
+         o.ident = Ident::prbs;
+       else
+         throw InputError(fmt::format("{} must be one of off, step, prbs, got '{}'", what, echo(v.text)));
+     },
+     [](const FirmwareOptions& o) { return std::string(ident_name(o.ident)); }},
+    {"codegen.ident_low", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
+     "identification: the low drive level, whole PWM counts, below `ident_high`",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_low = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.ident_low); }},
+    {"codegen.ident_high", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
+     "identification: the high drive level, whole PWM counts",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_high = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.ident_high); }},
+    {"codegen.ident_hold", nullptr, OT::duration, nullptr, Range::positive(), nullptr, "",
+     "identification: step: the time at the low level first; PRBS: the time per bit [s], a whole number of T",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_hold = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.ident_hold) + " s"; }},
+    {"codegen.ident_duration", nullptr, OT::duration, nullptr, Range::positive(), nullptr, "",
+     "identification: the run's length [s], a whole number of T, at most 65535 T",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_duration = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.ident_duration) + " s"; }},
+};
+}  // namespace
+
+std::span<const OptionRow<FirmwareOptions>> codegen_option_table() { return kRows; }
+
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
-  cfg.require_known_keys("codegen", {"baud", "encoder_lines", "speed_scale", "relay_seed", "series", "name", "log",
-                                     "ident", "ident_low", "ident_high", "ident_hold", "ident_duration"});
-  base.log = cfg.boolean("codegen.log", base.log);
-  if (auto s = cfg.string_opt("codegen.ident")) {
-    if (*s == "off")
-      base.ident = Ident::off;
-    else if (*s == "step")
-      base.ident = Ident::step;
-    else if (*s == "prbs")
-      base.ident = Ident::prbs;
-    else
-      cfg.fail("codegen.ident", fmt::format("codegen.ident must be one of off, step, prbs, got '{}'", echo(*s)));
-  }
-  base.ident_low = cfg.number("codegen.ident_low", base.ident_low, Range::closed(0, 255));
-  base.ident_high = cfg.number("codegen.ident_high", base.ident_high, Range::closed(0, 255));
+  const auto table = codegen_option_table();  // the keys, their types and ranges
+  cfg.require_known_keys("codegen", option_keys(table, "codegen"));
+  read_options(cfg, table, base);
   if (!(base.ident_low < base.ident_high))
     cfg.fail(
         cfg.has("codegen.ident_high") ? "codegen.ident_high" : "codegen.ident_low",
         fmt::format("codegen.ident_low ({}) must be below codegen.ident_high ({})", base.ident_low, base.ident_high));
-  base.ident_hold = cfg.duration("codegen.ident_hold", base.ident_hold, Range::positive());
-  base.ident_duration = cfg.duration("codegen.ident_duration", base.ident_duration, Range::positive());
-  base.baud = static_cast<long>(cfg.integer("codegen.baud", base.baud, Range::positive()));
-  if (std::find(kBauds.begin(), kBauds.end(), base.baud) == kBauds.end())
-    cfg.fail("codegen.baud", fmt::format("codegen.baud must be one of 9600, 19200, 38400, 57600, 115200 (HC-05 "
-                                         "rates the UNO's UART reaches within 2.1 %), got {}",
-                                         base.baud));
-  base.encoder_lines =
-      static_cast<int>(cfg.integer("codegen.encoder_lines", base.encoder_lines, Range::closed(1, 1000)));
-  base.speed_scale = cfg.number("codegen.speed_scale", base.speed_scale, Range{0.0, 1e4, true, false});
-  base.relay_seed =
-      static_cast<std::uint32_t>(cfg.integer("codegen.relay_seed", base.relay_seed, Range::closed(1, 4294967295.0)));
-  if (auto s = cfg.string_opt("codegen.series")) base.series = *s;
-  if (auto s = cfg.string_opt("codegen.name")) {
-    if (!valid_name(*s))
-      cfg.fail(
-          "codegen.name",
-          fmt::format("codegen.name must match [A-Za-z_][A-Za-z0-9_]* (at most 63 characters), got '{}'", echo(*s)));
-    base.name = *s;
-  }
   return base;
 }
 

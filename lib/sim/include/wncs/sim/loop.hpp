@@ -42,6 +42,8 @@ struct SimOptions {
   double setpoint = 100.0;  ///< r (plant output units); simulate takes it from System unless overridden
   double duration = 20.0;   ///< s, (0, 3600]
   std::uint64_t seed = 1;
+  int runs = 0;                 ///< Monte Carlo runs, [1, 1e6] (--runs); 0: the single run only
+  unsigned threads = 0;         ///< Monte Carlo threads (--threads); 0: all cores
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
@@ -81,9 +83,9 @@ design::Design make_design(const System& sys, const SimOptions& o, const DesignS
 /// over it. A command applies its scenario and flags to the result, then calls make_design.
 SimOptions design_settings(const Config& cfg, const System& sys);
 
-/// Read the [sim] table of a system file over `base` (keys: predictor, series, tm_fixed, tm_min, tm_max,
-/// tm_initial, delay, loss, duplicate, duration, seed) and [predictor] fractional (DSP). Throws
-/// InputError naming the key.
+/// Read the [sim] table of a system file over `base` (the keys, types and ranges of sim_option_table,
+/// options.hpp: predictor, series, tm_fixed, tm_min, tm_max, tm_initial, delay, loss, duplicate, duration,
+/// seed) and [predictor] fractional (DSP), then tm_min <= tm_max. Throws InputError naming the key.
 SimOptions sim_options_from_config(const Config& cfg, SimOptions base = {});
 
 /// A named scenario of section 6 (RTT range and predictor): "fig10", "fig11", "fig12".

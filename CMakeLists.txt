@@ -28,7 +28,9 @@ if(WNCS_SANITIZE)
                       -fno-omit-frame-pointer -fno-sanitize-recover=undefined,float-cast-overflow)
   # GCC 12 reports -Wmaybe-uninitialized false positives inside libstdc++'s <regex> and <functional> once the
   # sanitizers instrument them (GCC's manual warns of this); the Release build keeps the warning on.
-  add_compile_options(-Wno-maybe-uninitialized)
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=address,undefined,float-cast-overflow -fno-sanitize=${WNCS_UBSAN_SKIP})
 endif()
 

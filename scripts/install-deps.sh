@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   # build
   cmake g++ make pkg-config git clang-format   # clang-format: scripts/format.sh
+  clang libclang-rt-14-dev   # the sanitizer stage of scripts/test.sh (Clang builds it faster than GCC; the ASan/UBSan runtimes)
   # numerics and CLI
   libeigen3-dev libsuitesparse-dev libspectra-dev libnlopt-dev libnlopt-cxx-dev
   libboost-dev libboost-program-options-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev

@@ -13,10 +13,14 @@ cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 
-stage "Sanitizer build (ASan+UBSan) and tests"
-# -g1 (line tables) is enough for the sanitizers' stack traces and compiles much faster than -g.
+stage "Sanitizer build (ASan+UBSan, Clang) and tests"
+# Clang, because it compiles the Eigen-heavy sources with the sanitizers about 1.5 times faster than GCC
+# (lib/tds roots.cpp: 45 s vs 69 s of CPU), which keeps .ci/run inside its 25 min budget; the Release stage
+# above is the GCC build. Line tables are enough for the sanitizers' stack traces and compile much faster
+# than full debug information.
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON -DWNCS_BUILD_BENCH=OFF \
-      -DWNCS_FIRMWARE_TESTS=OFF -DCMAKE_CXX_FLAGS_DEBUG="-O1 -g1" -DCMAKE_C_FLAGS_DEBUG="-O1 -g1" >/dev/null
+      -DWNCS_FIRMWARE_TESTS=OFF -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
+      -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_DEBUG="-O1 -gline-tables-only" >/dev/null
 cmake --build build-asan -j"$jobs"
 LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir build-asan --output-on-failure -j"$jobs"

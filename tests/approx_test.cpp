@@ -117,9 +117,7 @@ TEST(Approx_Pade, MatchesTheTaylorSeriesOfExpMinusX) {
     const Approximant a = pade(m, n);
     for (int k = 0; k <= m + n; ++k) {
       double ck = k < static_cast<int>(a.num.c.size()) ? a.num.c[static_cast<std::size_t>(k)] : 0.0;
-      double fact = 1;
       for (int j = 0; j <= k; ++j) {
-        if (j > 0) fact *= j;  // j!
         const double ek = ((k - j) % 2 ? -1.0 : 1.0) / std::tgamma(k - j + 1.0);
         const double dj = j < static_cast<int>(a.den.c.size()) ? a.den.c[static_cast<std::size_t>(j)] : 0.0;
         ck -= ek * dj;

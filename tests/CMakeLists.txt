@@ -7,6 +7,7 @@ include(GoogleTest)
 add_library(wncs_test_support STATIC test_support.cpp)
 target_include_directories(wncs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(wncs_test_support PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>")
+target_link_libraries(wncs_test_support PUBLIC GTest::gtest Threads::Threads)  # run_json and doc_key_block assert
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${test_sources})

@@ -83,45 +83,15 @@ struct Pty {
   }
 };
 
-/// fork + exec wncs with `args`, stdout and stderr to files; returns the pid.
+/// wncs with `args` in the background, stdout and stderr to files; returns the pid.
 pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<char*> argv{const_cast<char*>(WNCS_EXE)};
-    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-    argv.push_back(nullptr);
-    ::execv(WNCS_EXE, argv.data());
-    ::_exit(127);
-  }
-  return pid;
+  std::vector<std::string> argv{WNCS_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return wncs::test::spawn_process(argv, out, err);
 }
 
-/// Waits (at most `seconds`) until process `pid` holds `path` open (its /proc/PID/fd links): a loaded machine
-/// can take longer than any fixed sleep to start wncs and open the port.
-bool wait_until_open(pid_t pid, const std::string& path, double seconds) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  const std::string fd_dir = "/proc/" + std::to_string(pid) + "/fd/";
-  while (std::chrono::steady_clock::now() < until) {
-    for (int fd = 0; fd < 64; ++fd) {
-      char buf[512];
-      const ssize_t n = ::readlink((fd_dir + std::to_string(fd)).c_str(), buf, sizeof buf - 1);
-      if (n > 0 && std::string(buf, static_cast<std::size_t>(n)) == path) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return false;
-}
-
-std::string slurp(const std::string& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using wncs::test::wait_until_open;
+std::string slurp(const std::string& p) { return wncs::test::read_file(p); }
 
 /// The paper's motor (eq. (1): 4.159/(s + 3.888)) sampled every T = 0.02 s with the drive held (exact ZOH):
 /// y[k+1] = e^{-aT} y[k] + (K/a)(1 - e^{-aT}) u[k]. The drive changes every 5 samples between 40 and 220 (a

@@ -5,10 +5,14 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
+#include <csignal>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <stdexcept>
+#include <thread>
 
 namespace wncs::test {
 
@@ -64,6 +68,60 @@ RunResult run_wncs(const std::vector<std::string>& args) {
   ::unlink(err_path.c_str());
   ::rmdir(dir.c_str());
   return r;
+}
+
+std::string read_file(const std::string& path) { return slurp(path); }
+
+pid_t spawn_process(const std::vector<std::string>& argv, const std::string& out, const std::string& err) {
+  std::vector<std::string> copy = argv;  // before fork: the child only calls async-signal-safe functions
+  std::vector<char*> cargv;
+  for (auto& a : copy) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("fork failed");
+  if (pid == 0) {
+    const int in = ::open("/dev/null", O_RDONLY);
+    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int e = err == out ? o : ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    ::dup2(in, 0);
+    ::dup2(o, 1);
+    ::dup2(e, 2);
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int wait_exit(pid_t pid, double seconds, bool* timed_out) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  int st = 0;
+  bool late = false;
+  while (::waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > until) {
+      late = true;
+      ::kill(pid, SIGINT);
+      ::waitpid(pid, &st, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  if (timed_out) *timed_out = late;
+  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+}
+
+bool wait_until_open(pid_t pid, const std::string& path, double seconds) {
+  namespace fs = std::filesystem;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
+  while (std::chrono::steady_clock::now() < until) {
+    std::error_code ec;
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      std::error_code ec2;
+      if (fs::read_symlink(e.path(), ec2) == path) return true;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  return false;
 }
 
 int count_lines(const std::string& s) {

@@ -1,6 +1,8 @@
 #pragma once
 // Helpers shared by the tests: run the wncs executable and capture its output and exit code.
+#include <sys/types.h>
 #include <nlohmann/json.hpp>
+
 #include <string>
 #include <vector>
 
@@ -30,5 +32,20 @@ std::string write_temp_file(const std::string& name, const std::string& content)
 
 /// Count the lines of a string.
 int count_lines(const std::string& s);
+
+/// The whole content of a file ("" when it cannot be read).
+std::string read_file(const std::string& path);
+
+/// Start `argv[0]` with `argv` (no shell) in the background: stdout to `out`, stderr to `err` (one file when
+/// they are equal), stdin /dev/null. Returns the pid.
+pid_t spawn_process(const std::vector<std::string>& argv, const std::string& out, const std::string& err);
+
+/// Waits for `pid` at most `seconds`; past that, sends SIGINT (as Ctrl-C) and waits for it to end. Returns its
+/// exit code (-1 when a signal ended it); `*timed_out` (if given) says whether the SIGINT was needed.
+int wait_exit(pid_t pid, double seconds, bool* timed_out = nullptr);
+
+/// Waits (at most `seconds`) until process `pid` holds `path` open (its /proc/PID/fd links): a loaded machine
+/// can take longer than any fixed sleep to start wncs and open a port.
+bool wait_until_open(pid_t pid, const std::string& path, double seconds);
 
 }  // namespace wncs::test

@@ -208,7 +208,7 @@ if(AVR_GCC AND SIMAVR_FOUND)
   # wncs estimate to the t_m the firmware computed (tests/firmware/log_capture.cpp).
   plain_elf(uno controller log)
   add_executable(fw_log_capture log_capture.cpp)
-  target_link_libraries(fw_log_capture PRIVATE wncs_firmware wncs_codegen wncs_capture wncs_sim wncs_core)
+  target_link_libraries(fw_log_capture PRIVATE wncs_test_support wncs_firmware wncs_codegen wncs_capture wncs_sim wncs_core)
   target_include_directories(fw_log_capture PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
   add_dependencies(fw_log_capture fw_gen_uno_log_controller wncs)
   add_dependencies(fw_hil_closed_loop fw_gen_uno_log_controller)
@@ -221,7 +221,7 @@ if(AVR_GCC AND SIMAVR_FOUND)
   # recovers the motor (tests/firmware/ident_capture.cpp).
   plain_elf(uno plant ident)
   add_executable(fw_ident_capture ident_capture.cpp)
-  target_link_libraries(fw_ident_capture PRIVATE wncs_firmware wncs_codegen wncs_capture wncs_core
+  target_link_libraries(fw_ident_capture PRIVATE wncs_test_support wncs_firmware wncs_codegen wncs_capture wncs_core
                         nlohmann_json::nlohmann_json)
   target_include_directories(fw_ident_capture PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
   add_dependencies(fw_ident_capture fw_gen_uno_ident_plant wncs)

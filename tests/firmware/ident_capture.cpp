@@ -23,6 +23,7 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.hpp"
 #include "wncs/capture/frames.hpp"
 #include "wncs/capture/log.hpp"
 #include "wncs/codegen/codegen.hpp"
@@ -39,65 +40,10 @@ int fail(const std::string& m) {
   return 1;
 }
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-pid_t spawn(const std::vector<std::string>& args, const std::string& out, const std::string& err) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int o = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    const int e = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(o, 1);
-    ::dup2(e, 2);
-    std::vector<std::string> a = args;
-    std::vector<char*> argv;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-/// The exit status of `pid`, waiting at most `seconds` (then SIGINT, as Ctrl-C, and wait): -1 if it timed out.
-int wait_exit(pid_t pid, double seconds, bool& timed_out) {
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  int st = 0;
-  timed_out = false;
-  while (::waitpid(pid, &st, WNOHANG) == 0) {
-    if (std::chrono::steady_clock::now() > until) {
-      timed_out = true;
-      ::kill(pid, SIGINT);
-      ::waitpid(pid, &st, 0);
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-/// Waits (at most `seconds`) until process `pid` holds `path` open: a loaded machine can take longer than
-/// any fixed sleep to start wncs and open the port (as tests/cli_capture_test.cpp).
-bool wait_until_open(pid_t pid, const std::string& path, double seconds) {
-  namespace fs = std::filesystem;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
-  while (std::chrono::steady_clock::now() < until) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      std::error_code ec2;
-      if (fs::read_symlink(e.path(), ec2) == path) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
 }  // namespace
+
+using wncs::test::wait_exit;
+using wncs::test::wait_until_open;
 
 int main(int argc, char** argv) {
   if (argc < 5) {
@@ -121,9 +67,9 @@ int main(int argc, char** argv) {
   ::tcsetattr(hold, TCSANOW, &t);
   const std::string run_csv = work + "/ident-run.csv";
   std::filesystem::remove(run_csv);
-  const pid_t cap =
-      spawn({exe, "capture", "--port", slave, "--config", config, "--out", run_csv, "--duration", "120", "--quiet"},
-            work + "/ident-capture.out", work + "/ident-capture.err");
+  const pid_t cap = wncs::test::spawn_process(
+      {exe, "capture", "--port", slave, "--config", config, "--out", run_csv, "--duration", "120", "--quiet"},
+      work + "/ident-capture.out", work + "/ident-capture.err");
   if (!wait_until_open(cap, slave, 30.0)) return fail("wncs capture did not open " + slave);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // past open(): raw mode set, reading
 
@@ -160,15 +106,16 @@ int main(int argc, char** argv) {
       "pulses\n",
       sim_s, wall, written, slave.c_str(), static_cast<unsigned long long>(avr.pulses));
   bool timed_out = false;
-  const int rc = cap_done ? (WIFEXITED(cap_status) ? WEXITSTATUS(cap_status) : -1) : wait_exit(cap, 20.0, timed_out);
+  const int rc = cap_done ? (WIFEXITED(cap_status) ? WEXITSTATUS(cap_status) : -1) : wait_exit(cap, 20.0, &timed_out);
   if (cap_done)
     std::printf("wncs capture ended at %.3f s of the board's simulated time (its last sample: %.3f s)\n", cap_done_at,
                 static_cast<double>(samples) * sys.T);
   ::close(hold);
   ::close(master);
-  const std::string cap_out = slurp(work + "/ident-capture.out");
+  const std::string cap_out = wncs::test::read_file(work + "/ident-capture.out");
   std::printf("wncs capture: %s", cap_out.c_str());
-  if (rc != 0) return fail("wncs capture exit " + std::to_string(rc) + ": " + slurp(work + "/ident-capture.err"));
+  if (rc != 0)
+    return fail("wncs capture exit " + std::to_string(rc) + ": " + wncs::test::read_file(work + "/ident-capture.err"));
   if (timed_out) return fail("wncs capture did not end by itself when the identification run was complete");
   if (cap_out.find("identification run complete") == std::string::npos)
     return fail("wncs capture did not report the run complete");
@@ -182,7 +129,7 @@ int main(int argc, char** argv) {
   capture::Recorder rec({sys.T, fo.speed_scale});
   for (const auto& f : frames) rec.add(0.0, f);
   if (dec.stats().bad_crc != 0) return fail("corrupt frames in the firmware's own output");
-  const std::string csv = slurp(run_csv);
+  const std::string csv = wncs::test::read_file(run_csv);
   if (csv != rec.run_csv()) return fail("the captured CSV differs from the firmware's decoded stream");
   if (static_cast<long>(rec.run_rows()) != samples)
     return fail("captured " + std::to_string(rec.run_rows()) + " rows, the run has " + std::to_string(samples));
@@ -208,11 +155,13 @@ int main(int argc, char** argv) {
     return fail("the drive column is not the PRBS the board applied");
 
   // 4. sysid fit on the captured run: the simulated motor's K and a (sys.plant, the harness's ground truth).
-  const pid_t fit = spawn({exe, "sysid", "fit", run_csv, "--model", "first-order-delay", "--format", "json"},
-                          work + "/ident-fit.json", work + "/ident-fit.err");
+  const pid_t fit =
+      wncs::test::spawn_process({exe, "sysid", "fit", run_csv, "--model", "first-order-delay", "--format", "json"},
+                                work + "/ident-fit.json", work + "/ident-fit.err");
   bool fit_to = false;
-  if (wait_exit(fit, 120.0, fit_to) != 0) return fail("wncs sysid fit failed: " + slurp(work + "/ident-fit.err"));
-  const auto j = nlohmann::json::parse(slurp(work + "/ident-fit.json"));
+  if (wait_exit(fit, 120.0, &fit_to) != 0)
+    return fail("wncs sysid fit failed: " + wncs::test::read_file(work + "/ident-fit.err"));
+  const auto j = nlohmann::json::parse(wncs::test::read_file(work + "/ident-fit.json"));
   const double K = j.at("K").get<double>(), a = j.at("a").get<double>(), theta = j.at("theta").get<double>();
   // The motor of the harness: K/(s + a) from [plant] (its only pole at -a, K = a G(0)).
   const double a0 = -sys.plant.tf.poles().at(0).real(), K0 = sys.plant.tf.dc_gain() * a0;
@@ -230,7 +179,7 @@ int main(int argc, char** argv) {
   if (std::abs(theta - sys.T / 2) > 0.002) return fail("theta is not the half period of the counting window");
   // 5. The documented run (docs/protocol.md's worked example fits examples/ident-run.csv): still what the firmware
   //    streams (the simulation is deterministic: same firmware, same motor, same bytes).
-  if (argc > 5 && slurp(argv[5]) != csv)
+  if (argc > 5 && wncs::test::read_file(argv[5]) != csv)
     return fail(std::string("the captured run differs from ") + argv[5] +
                 ": regenerate it (cp WORK_DIR/ident-run.csv) and the docs that show it");
   std::printf("PASS\n");

@@ -22,6 +22,7 @@
 #include <thread>
 #include <vector>
 
+#include "test_support.hpp"
 #include "wncs/capture/log.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
@@ -37,52 +38,9 @@ int fail(const std::string& m) {
   return 1;
 }
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p);
-  std::stringstream s;
-  s << f.rdbuf();
-  return s.str();
-}
-
-int run(const std::vector<std::string>& args, const std::string& out) {
-  const pid_t pid = ::fork();
-  if (pid == 0) {
-    const int fd = ::open(out.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    ::dup2(fd, 1);
-    ::dup2(fd, 2);
-    std::vector<char*> argv;
-    std::vector<std::string> a = args;
-    for (auto& s : a) argv.push_back(s.data());
-    argv.push_back(nullptr);
-    ::execv(argv[0], argv.data());
-    ::_exit(127);
-  }
-  return pid;
-}
-
-int wait_exit(int pid) {
-  int st = 0;
-  ::waitpid(pid, &st, 0);
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-/// Waits (at most `seconds`) until process `pid` holds `path` open (as tests/cli_capture_test.cpp).
-bool wait_until_open(int pid, const std::string& path, double seconds) {
-  namespace fs = std::filesystem;
-  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-  const std::string dir = "/proc/" + std::to_string(pid) + "/fd";
-  while (std::chrono::steady_clock::now() < until) {
-    std::error_code ec;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      std::error_code ec2;
-      if (fs::read_symlink(e.path(), ec2) == path) return true;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  return false;
-}
-
 }  // namespace
+
+using wncs::test::wait_until_open;
 
 int main(int argc, char** argv) {
   if (argc < 4) {
@@ -111,8 +69,9 @@ int main(int argc, char** argv) {
   ::tcsetattr(hold, TCSANOW, &t);
   const std::string log_csv = work + "/fw-log.csv";
   std::filesystem::remove(log_csv);
-  const int pid = run({exe, "capture", "--port", slave_name, "--duration", "300", "--events", log_csv, "--quiet"},
-                      work + "/capture.out");
+  const pid_t pid = wncs::test::spawn_process(
+      {exe, "capture", "--port", slave_name, "--duration", "300", "--events", log_csv, "--quiet"},
+      work + "/capture.out", work + "/capture.out");
   if (!wait_until_open(pid, slave_name, 30.0)) return fail("wncs capture did not open " + slave_name);
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // past open(): raw mode set, reading
   std::size_t live = 0;
@@ -157,16 +116,19 @@ int main(int argc, char** argv) {
   // 2. What `wncs capture` read live: ended by Ctrl-C once the pty is drained.
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
   ::kill(pid, SIGINT);
-  const int rc = wait_exit(pid);
+  const int rc = wncs::test::wait_exit(pid, 600.0);
   ::close(hold);
   ::close(master);
-  if (rc != 0) return fail("wncs capture exit " + std::to_string(rc) + ": " + slurp(work + "/capture.out"));
-  if (slurp(log_csv) != ev) return fail("wncs capture's event log differs from the decoded stream");
+  if (rc != 0)
+    return fail("wncs capture exit " + std::to_string(rc) + ": " + wncs::test::read_file(work + "/capture.out"));
+  if (wncs::test::read_file(log_csv) != ev) return fail("wncs capture's event log differs from the decoded stream");
 
   // 3. The captured log through the estimator: its t_m after each tick = the firmware's 'M' frames.
-  const int epid = run({exe, "estimate", log_csv, "--format", "csv"}, work + "/estimate.csv");
-  if (wait_exit(epid) != 0) return fail("wncs estimate failed: " + slurp(work + "/estimate.csv"));
-  std::istringstream es(slurp(work + "/estimate.csv"));
+  const pid_t epid = wncs::test::spawn_process({exe, "estimate", log_csv, "--format", "csv"}, work + "/estimate.csv",
+                                               work + "/estimate.csv");
+  if (wncs::test::wait_exit(epid, 600.0) != 0)
+    return fail("wncs estimate failed: " + wncs::test::read_file(work + "/estimate.csv"));
+  std::istringstream es(wncs::test::read_file(work + "/estimate.csv"));
   std::string line;
   std::getline(es, line);  // header
   std::vector<double> est_tm_ms;

@@ -141,7 +141,16 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
 
   std::string script = fmt::format("set terminal {}\nset output {}\nset grid\nset key outside right top\n", term,
                                    gnuplot_string(image.string()));
-  if (panels.size() > 1) script += fmt::format("set multiplot layout {},1\n", panels.size());
+  if (panels.size() > 1) {
+    script += fmt::format("set multiplot layout {},1\n", panels.size());
+    // Aligned panels: the same left margin (room for the y tics and label) and the same right margin (room for
+    // the widest key entry of any panel, the key sitting outside on the right), so every x axis spans the same
+    // columns of the page.
+    std::size_t widest = 0;
+    for (const auto& p : panels)
+      for (const auto& s : p.series) widest = std::max(widest, s.title.size());
+    script += fmt::format("set lmargin 10\nset rmargin {}\n", widest + 10);
+  }
   int file_no = 0;
   for (const auto& p : panels) {
     script += "unset arrow\nunset label\nunset logscale\nset autoscale\n";

@@ -263,6 +263,104 @@ struct Jump {
   }
   mutable Eigen::VectorXd sym_;     // the symmetrised input
   std::vector<double> pair_weight;  // pair: the weight p_a of every term into block a
+
+  /// The operator on its range (grouped, several blocks). With A_m = F_b - B_m e_c^T and every term into
+  /// block a weighted by p_a, L(W)_a = p_a Q + sum_m w (W_cc B_m B_m^T - h B_m^T - B_m h^T), Q = sum_b F_b W_b
+  /// F_b^T, h = F_b W_b e_c. With B_m = U beta_m (U an orthonormal basis of the span of the B_m, r columns:
+  /// 1 for dsp, whose t_m only moves the delay line's tap), L = G o H: H(W) = (Q, per block a: G_a = sum_m w h
+  /// beta_m^T (n x r), Gamma_a = sum_m w W_cc beta_m beta_m^T (r x r)), G(z)_a = p_a Q + U Gamma_a U^T - G_a
+  /// U^T - U G_a^T. H o G has the nonzero spectrum of L (with multiplicities) on n^2 + blocks (n r + r^2)
+  /// unknowns instead of blocks n^2 (dsp with a 1 s line: 8,614 instead of 103,544), so the Krylov vectors of
+  /// Arnoldi and GMRES are that much shorter; the operator's own work is the same F W F^T per block.
+  /// (I - L) S = X0 becomes S = X0 + G(z), (I - H G) z = H(X0).
+  long rank = 0;                      // r; 0: no reduced form (apply on the blocks)
+  Eigen::MatrixXd U;                  // n x r
+  std::vector<Eigen::VectorXd> beta;  // per mode: B_m = U beta_m
+  long reduced_size() const { return static_cast<long>(n) * n + blocks() * (n * rank + rank * rank); }
+
+  /// Set up the reduced form when the grouped path holds with several blocks and it is smaller.
+  void reduce_setup() {
+    if (groups.empty() || blocks() < 2) return;
+    Eigen::MatrixXd Bs(n, static_cast<long>(B.size()));
+    for (std::size_t m = 0; m < B.size(); ++m) Bs.col(static_cast<long>(m)) = B[m];
+    const double scale = std::max(1.0, Bs.cwiseAbs().maxCoeff());
+    Eigen::JacobiSVD<Eigen::MatrixXd> svd(Bs, Eigen::ComputeThinU);
+    long r = 0;
+    while (r < svd.singularValues().size() && svd.singularValues()(r) > 1e-12 * scale * std::sqrt(Bs.cols())) ++r;
+    if (r == 0) r = 1;
+    const Eigen::MatrixXd Ur = svd.matrixU().leftCols(r);
+    std::vector<Eigen::VectorXd> bt;
+    for (const auto& b : B) {
+      bt.push_back(Ur.transpose() * b);
+      if (!((Ur * bt.back() - b).cwiseAbs().maxCoeff() <= 1e-13 * scale)) return;  // not in the span: blocks
+    }
+    rank = r;
+    if (reduced_size() >= size()) {
+      rank = 0;  // no gain
+      return;
+    }
+    U = Ur;
+    beta = std::move(bt);
+  }
+
+  /// W_b = G(z)_b (symmetric n x n); Q is z's symmetrised first part.
+  void lift_block(const Eigen::MatrixXd& Q, const double* z, long b, Eigen::MatrixXd& W) const {
+    const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
+    Eigen::Map<const Eigen::MatrixXd> Ga(z + nn + b * per, n, rank), Gm(z + nn + b * per + n * rank, rank, rank);
+    const Eigen::MatrixXd UG = U * (0.5 * (Gm + Gm.transpose()));
+    const Eigen::MatrixXd GU = Ga * U.transpose();
+    W.noalias() = pair_weight[static_cast<std::size_t>(b)] * Q;
+    W.noalias() += UG * U.transpose();
+    W -= GU;
+    W -= GU.transpose();
+  }
+  /// x = G(z) on the blocks.
+  void lift(const double* z, double* x) const {
+    const long nn = static_cast<long>(n) * n;
+    Eigen::Map<const Eigen::MatrixXd> Qz(z, n, n);
+    const Eigen::MatrixXd Q = 0.5 * (Qz + Qz.transpose());
+    Eigen::MatrixXd W(n, n);
+    for (long b = 0; b < blocks(); ++b) {
+      lift_block(Q, z, b, W);
+      Eigen::Map<Eigen::MatrixXd>(x + b * nn, n, n) = W;
+    }
+  }
+  /// z = H(W), W_b given by `block(b, W)` (symmetric).
+  template <class Block>
+  void compress(Block&& block, double* z) const {
+    const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
+    std::fill(z, z + reduced_size(), 0.0);
+    Eigen::Map<Eigen::MatrixXd> Q(z, n, n);
+    Eigen::MatrixXd W(n, n), H(n, n);
+    for (const auto& g : groups) {
+      block(static_cast<long>(g.from), W);
+      H.noalias() = g.F * W;                             // F W
+      Q.noalias() += (g.F * H.transpose()).transpose();  // F W F^T (W symmetric)
+      for (const auto& mb : g.members) {
+        Eigen::Map<Eigen::MatrixXd> Ga(z + nn + static_cast<long>(mb.to) * per, n, rank);
+        Eigen::Map<Eigen::MatrixXd> Gm(z + nn + static_cast<long>(mb.to) * per + n * rank, rank, rank);
+        const auto& bt = beta[static_cast<std::size_t>(mb.mode)];
+        Ga.noalias() += (mb.w * H.col(mb.c)) * bt.transpose();
+        Gm.noalias() += (mb.w * W(mb.c, mb.c)) * bt * bt.transpose();
+      }
+    }
+  }
+  /// z = H(x), x on the blocks (symmetrised).
+  void compress_blocks(const double* x, double* z) const {
+    const long nn = static_cast<long>(n) * n;
+    compress(
+        [&](long b, Eigen::MatrixXd& W) {
+          Eigen::Map<const Eigen::MatrixXd> X(x + b * nn, n, n);
+          W = 0.5 * (X + X.transpose());
+        },
+        z);
+  }
+  /// z_out = H(G(z)).
+  void apply_reduced(const double* z, double* z_out) const {
+    Eigen::Map<const Eigen::MatrixXd> Qz(z, n, n);
+    const Eigen::MatrixXd Q = 0.5 * (Qz + Qz.transpose());
+    compress([&](long b, Eigen::MatrixXd& W) { lift_block(Q, z, b, W); }, z_out);
+  }
   /// y = L(x). Per term Y_to += w A X A^T with X symmetric, as two passes of column axpys (contiguous):
   /// Z = X A^T (Z(:, i) = sum_k A_ik X(:, k)), then Y(:, j) += w sum_k A_jk Z(k, :)^T via Z^T.
   void apply_terms(const double* x, double* y) const {
@@ -334,32 +432,38 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   }
   j.index_rows();
   j.group(yd);
+  j.reduce_setup();
   return j;
 }
 
-/// Spectra's operator concept around Jump::apply.
+/// Spectra's operator concept around Jump::apply, or Jump::apply_reduced on the operator's range.
 struct SpectraOp {
   using Scalar = double;
   const Jump* j;
-  Eigen::Index rows() const { return j->size(); }
-  Eigen::Index cols() const { return j->size(); }
-  void perform_op(const double* x, double* y) const { j->apply(x, y); }
+  Eigen::Index rows() const { return j->rank > 0 ? j->reduced_size() : j->size(); }
+  Eigen::Index cols() const { return rows(); }
+  void perform_op(const double* x, double* y) const {
+    if (j->rank > 0)
+      j->apply_reduced(x, y);
+    else
+      j->apply(x, y);
+  }
 };
 
 double operator_radius(const Jump& j, double tol) {
-  const long N = j.size();
+  SpectraOp op{&j};
+  const long N = op.rows();
   if (N <= 40) {
     Eigen::MatrixXd D(N, N);
     Eigen::VectorXd e = Eigen::VectorXd::Zero(N), y(N);
     for (long c = 0; c < N; ++c) {
       e.setZero();
       e(c) = 1;
-      j.apply(e.data(), y.data());
+      op.perform_op(e.data(), y.data());
       D.col(c) = y;
     }
     return D.eigenvalues().cwiseAbs().maxCoeff();
   }
-  SpectraOp op{&j};
   // nev = 1: the spectral radius of this positive (cone-preserving) operator is itself an eigenvalue (Krein-Rutman);
   // asking for more (3) cost three times the applications on fig12 (close moduli, 0.9647 and 0.9619), 40 vectors the
   // fewest.
@@ -367,11 +471,16 @@ double operator_radius(const Jump& j, double tol) {
   const Eigen::Index ncv = std::min<Eigen::Index>(N, 40);
   Spectra::GenEigsSolver<SpectraOp> eigs(op, nev, ncv);
   // Start from the identity in every block, weighted by its probability (inside the cone of positive
-  // second moments, so with a component along the Perron eigenvector).
-  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(N);
+  // second moments, so with a component along the Perron eigenvector); on the range, its image H(v0).
+  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(j.size());
   const long nn = static_cast<long>(j.n) * j.n;
   for (long i = 0; i < j.blocks(); ++i)
     for (int k = 0; k < j.n; ++k) v0(i * nn + k * j.n + k) = j.pi[static_cast<std::size_t>(i)];
+  if (j.rank > 0) {
+    Eigen::VectorXd z0(N);
+    j.compress_blocks(v0.data(), z0.data());
+    v0 = z0;
+  }
   eigs.init(v0.data());
   eigs.compute(Spectra::SortRule::LargestMagn, 2000, tol);
   if (eigs.info() != Spectra::CompInfo::Successful)
@@ -379,32 +488,39 @@ double operator_radius(const Jump& j, double tol) {
   return eigs.eigenvalues().cwiseAbs().maxCoeff();
 }
 
-/// Solve (I - L) X = b by restarted GMRES, matrix-free.
-Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double tol, int& iterations) {
-  const long N = j.size();
-  const int m = 80;
-  Eigen::VectorXd x = b, tmp(N);
-  auto op = [&](const Eigen::VectorXd& v) {
-    j.apply(v.data(), tmp.data());
-    return Eigen::VectorXd(v - tmp);
+/// Solve (I - L) x = b by restarted GMRES (restart 80), matrix-free: classical Gram-Schmidt done twice
+/// (two matrix-vector products per pass instead of k dot products and axpys: as accurate as the modified
+/// one, and one sweep over the basis per pass), the basis allocated once.
+Eigen::VectorXd gmres_i_minus_l(const SpectraOp& L, const Eigen::VectorXd& b, double tol, int& iterations) {
+  const long N = L.rows();
+  const int m = static_cast<int>(std::min<long>(80, N));
+  Eigen::VectorXd x = b, tmp(N), w(N), h(m + 1);
+  auto residual = [&](const Eigen::VectorXd& v) {  // b - (I - L) v
+    L.perform_op(v.data(), tmp.data());
+    return Eigen::VectorXd(b - v + tmp);
   };
   const double bn = b.norm();
   if (bn == 0) return Eigen::VectorXd::Zero(N);
-  iterations = 0;
+  Eigen::MatrixXd V(N, m + 1), H(m + 1, m);
   for (int restart = 0; restart < 200; ++restart) {
-    Eigen::VectorXd r = b - op(x);
+    Eigen::VectorXd r = residual(x);
     double beta = r.norm();
     if (beta <= tol * bn) return x;
-    Eigen::MatrixXd V(N, m + 1), H = Eigen::MatrixXd::Zero(m + 1, m);
+    H.setZero();
     V.col(0) = r / beta;
     int k = 0;
     for (; k < m; ++k) {
-      Eigen::VectorXd w = op(V.col(k));
+      L.perform_op(V.col(k).data(), tmp.data());
+      w = V.col(k) - tmp;
       ++iterations;
-      for (int i = 0; i <= k; ++i) {
-        H(i, k) = V.col(i).dot(w);
-        w -= H(i, k) * V.col(i);
-      }
+      auto Vk = V.leftCols(k + 1);
+      auto hk = h.head(k + 1);
+      hk.noalias() = Vk.transpose() * w;
+      w.noalias() -= Vk * hk;
+      H.col(k).head(k + 1) = hk;
+      hk.noalias() = Vk.transpose() * w;
+      w.noalias() -= Vk * hk;
+      H.col(k).head(k + 1) += hk;
       H(k + 1, k) = w.norm();
       if (H(k + 1, k) > 1e-300) V.col(k + 1) = w / H(k + 1, k);
       // Residual of the least-squares problem so far.
@@ -414,7 +530,7 @@ Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double 
       const double res = (g - H.topLeftCorner(k + 2, k + 1) * y).norm();
       if (res <= tol * bn || H(k + 1, k) <= 1e-300) {
         x += V.leftCols(k + 1) * y;
-        if ((b - op(x)).norm() <= 10 * tol * bn) return x;
+        if (residual(x).norm() <= 10 * tol * bn) return x;
         k = -1;
         break;
       }
@@ -427,6 +543,19 @@ Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double 
     }
   }
   throw InputError("expected cost: GMRES did not converge on (I - L) X = X0");
+}
+
+/// Solve (I - L) X = b on the blocks; with the reduced form X = b + G(z), (I - H G) z = H(b).
+Eigen::VectorXd solve_i_minus_l(const Jump& j, const Eigen::VectorXd& b, double tol, int& iterations) {
+  iterations = 0;
+  const SpectraOp op{&j};
+  if (j.rank == 0) return gmres_i_minus_l(op, b, tol, iterations);
+  Eigen::VectorXd hb(op.rows());
+  j.compress_blocks(b.data(), hb.data());
+  const Eigen::VectorXd z = gmres_i_minus_l(op, hb, tol, iterations);
+  Eigen::VectorXd X(j.size());
+  j.lift(z.data(), X.data());
+  return X + b;
 }
 
 /// The firmware's start (JumpOptions::startup). After the wait D0 (no drive, x = 0), controller step c of the

@@ -307,12 +307,15 @@ struct Jump {
   void lift_block(const Eigen::MatrixXd& Q, const double* z, long b, Eigen::MatrixXd& W) const {
     const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
     Eigen::Map<const Eigen::MatrixXd> Ga(z + nn + b * per, n, rank), Gm(z + nn + b * per + n * rank, rank, rank);
-    const Eigen::MatrixXd UG = U * (0.5 * (Gm + Gm.transpose()));
-    const Eigen::MatrixXd GU = Ga * U.transpose();
-    W.noalias() = pair_weight[static_cast<std::size_t>(b)] * Q;
-    W.noalias() += UG * U.transpose();
-    W -= GU;
-    W -= GU.transpose();
+    // U Gamma U^T - G U^T - U G^T = -(M U^T + U M^T) with M = G - U Gamma / 2 (Gamma symmetric): one pass
+    // over W, 2 r column axpys per column.
+    const Eigen::MatrixXd M = Ga - U * (0.25 * (Gm + Gm.transpose()));
+    const double p = pair_weight[static_cast<std::size_t>(b)];
+    for (long j = 0; j < n; ++j) {
+      auto w = W.col(j);
+      w = p * Q.col(j);
+      for (long k = 0; k < rank; ++k) w -= U(j, k) * M.col(k) + M(j, k) * U.col(k);
+    }
   }
   /// x = G(z) on the blocks.
   void lift(const double* z, double* x) const {
@@ -331,11 +334,14 @@ struct Jump {
     const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
     std::fill(z, z + reduced_size(), 0.0);
     Eigen::Map<Eigen::MatrixXd> Q(z, n, n);
-    Eigen::MatrixXd W(n, n), H(n, n);
+    Eigen::MatrixXd W(n, n), H(n, n), Ht(n, n);
     for (const auto& g : groups) {
       block(static_cast<long>(g.from), W);
-      H.noalias() = g.F * W;                             // F W
-      Q.noalias() += (g.F * H.transpose()).transpose();  // F W F^T (W symmetric)
+      // Dense times the transposed row-major F: column axpys over contiguous columns (F times a column-major
+      // dense matrix would walk its rows).
+      Ht.noalias() = W * g.F.transpose();  // W F^T = (F W)^T
+      H = Ht.transpose();                  // F W
+      Q.noalias() += H * g.F.transpose();  // F W F^T
       for (const auto& mb : g.members) {
         Eigen::Map<Eigen::MatrixXd> Ga(z + nn + static_cast<long>(mb.to) * per, n, rank);
         Eigen::Map<Eigen::MatrixXd> Gm(z + nn + static_cast<long>(mb.to) * per + n * rank, rank, rank);

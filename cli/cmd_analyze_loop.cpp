@@ -225,7 +225,7 @@ int cmd_analyze_loop(const Args& args) {
       "For each d: the closed-loop poles, the spectral radius and the verdict; then the first instability\n"
       "(the largest d with every 0..d stable). With --map: the spectral radius over (d, t_m) and, for each\n"
       "d, the interval of t_m around the true delay that keeps the loop stable.\n"
-      "JSON keys: predictor, series, delays [{d, tau, tm, spectral_radius, stable}],\n"
+      "JSON keys: predictor, series, delays [{d, tau, tm, spectral_radius, stable, poles, poles_at_rest}],\n"
       "max_stable_delay_samples, max_stable_delay, limited; with --map also map {d, tm, spectral_radius}\n"
       "and tm_interval [{d, tm_min, tm_max}] (null bounds: unstable at the true delay).",
       "  wncs analyze loop                                   # no predictor: agrees with analyze tcrit's sampled loop\n"
@@ -380,8 +380,13 @@ int cmd_analyze_loop(const Args& args) {
     for (const auto& p : points) {
       nlohmann::ordered_json e{
           {"d", p.d}, {"tau", p.tau}, {"tm", p.tm}, {"spectral_radius", p.spectral_radius}, {"stable", p.stable}};
+      // poles: the loop's (their largest modulus is spectral_radius); poles_at_rest: the realisation's states
+      // that start at rest and have no input (the DFR filter at t_m = 0), not in the radius.
       e["poles"] = nlohmann::json::array();
-      for (auto z : p.poles) e["poles"].push_back({z.real(), z.imag()});
+      e["poles_at_rest"] = nlohmann::json::array();
+      for (std::size_t i = 0; i < p.poles.size(); ++i)
+        e[i + static_cast<std::size_t>(p.at_rest) < p.poles.size() ? "poles" : "poles_at_rest"].push_back(
+            {p.poles[i].real(), p.poles[i].imag()});
       j["delays"].push_back(e);
     }
     j["max_stable_delay_samples"] = first.max_stable_delay_samples;
@@ -432,6 +437,14 @@ int cmd_analyze_loop(const Args& args) {
     t.add({std::to_string(p.d), num(p.tau, 6), lo.predictor == loop::Predictor::none ? "-" : num(p.tm, 6),
            num(p.spectral_radius, 8), p.stable ? "stable" : "UNSTABLE", poles_text(p.poles, 4)});
   t.print(std::cout);
+  for (const auto& p : points)
+    if (p.at_rest > 0)
+      std::cout << fmt::format(
+          "d = {}: at t_m = {} s the tau filter's numerator vanishes (G_sp = 0); its recursion's poles {}\n"
+          "  start at rest and have no input, so they stay at zero: not modes of the loop, not in its spectral "
+          "radius\n",
+          p.d, num(p.tm, 6),
+          poles_text(std::vector<std::complex<double>>(p.poles.end() - p.at_rest, p.poles.end()), 8));
   if (first.max_stable_delay_samples < 0)
     std::cout << "\nfirst instability: unstable even without delay\n";
   else if (first.limited)

@@ -195,6 +195,8 @@ ClosedLoop LoopModel::closed_loop(int d, double tm, int buffer) const {
     cl.A.row(y0) = row;
     cl.B(y0) = (f.num.size() > 1 ? f.num[1] : 0.0) * ur;
     for (long j = 1; j < ny; ++j) cl.A(y0 + j, y0 + j - 1) = 1.0;
+    if (std::all_of(f.num.begin(), f.num.end(), [](double v) { return v == 0.0; }))
+      for (long j = 0; j < ny; ++j) cl.at_rest.push_back(y0 + j);  // no input: the recursion stays at rest
   } else if (opt_.predictor == Predictor::dsp) {
     const long r0 = p0 + nm;
     cl.A.block(p0, p0, nm, nm) = m.A;
@@ -208,6 +210,18 @@ ClosedLoop LoopModel::closed_loop(int d, double tm, int buffer) const {
   cl.Du = ur;
   cl.yd_state = d == 0 ? 0 : w0 + d - 1;
   return cl;
+}
+
+Eigen::MatrixXd moving_part(const ClosedLoop& cl) {
+  if (cl.at_rest.empty()) return cl.A;
+  std::vector<long> keep;
+  for (long i = 0; i < cl.A.rows(); ++i)
+    if (std::find(cl.at_rest.begin(), cl.at_rest.end(), i) == cl.at_rest.end()) keep.push_back(i);
+  Eigen::MatrixXd M(static_cast<long>(keep.size()), static_cast<long>(keep.size()));
+  for (std::size_t r = 0; r < keep.size(); ++r)
+    for (std::size_t c = 0; c < keep.size(); ++c)
+      M(static_cast<long>(r), static_cast<long>(c)) = cl.A(keep[r], keep[c]);
+  return M;
 }
 
 double spectral_radius(const Eigen::MatrixXd& A) {

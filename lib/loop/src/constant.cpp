@@ -25,11 +25,23 @@ DelayPoint analyze_delay(const LoopModel& m, int d, double tm, bool with_poles) 
   p.tau = d * m.T();
   p.tm = m.options().predictor == Predictor::none ? 0.0 : m.effective_tm(tm);
   const ClosedLoop cl = m.closed_loop(d, tm);
+  // The loop from the runtime's start: states that start at rest and have no input (the DFR filter at
+  // t_m = 0, ClosedLoop::at_rest) stay at zero, so their poles are listed last and left out of the radius.
+  const Eigen::MatrixXd A = moving_part(cl);
   if (with_poles) {
-    p.poles = poles(cl.A);
+    p.poles = poles(A);
     p.spectral_radius = p.poles.empty() ? 0.0 : std::abs(p.poles.front());
+    if (!cl.at_rest.empty()) {
+      Eigen::MatrixXd R(static_cast<long>(cl.at_rest.size()), static_cast<long>(cl.at_rest.size()));
+      for (std::size_t i = 0; i < cl.at_rest.size(); ++i)
+        for (std::size_t j = 0; j < cl.at_rest.size(); ++j)
+          R(static_cast<long>(i), static_cast<long>(j)) = cl.A(cl.at_rest[i], cl.at_rest[j]);
+      const auto rest = poles(R);
+      p.poles.insert(p.poles.end(), rest.begin(), rest.end());
+      p.at_rest = static_cast<int>(rest.size());
+    }
   } else {
-    p.spectral_radius = spectral_radius(cl.A);
+    p.spectral_radius = spectral_radius(A);
   }
   if (!std::isfinite(p.spectral_radius))
     throw InputError(fmt::format("the closed loop at d = {} has no finite eigenvalues", d));
@@ -63,7 +75,7 @@ StabilityMap stability_map(const LoopModel& m, const std::vector<int>& d, const 
   o.tm_min = 0.0;
   o.tm_max = std::max(o.tm_max, tm.back());
   const LoopModel mm(m.system(), o);
-  auto rho = [&](int di, double t) { return spectral_radius(mm.closed_loop(di, t).A); };
+  auto rho = [&](int di, double t) { return spectral_radius(moving_part(mm.closed_loop(di, t))); };
   StabilityMap s;
   s.d = d;
   s.tm = tm;

@@ -63,6 +63,13 @@ struct ClosedLoop {
   /// the loop only there: e2 = r - y_d - y_sp, so A = F - B e_yd^T with F independent of d (B is also
   /// the state's sensitivity to e2). lib/loop's jump-linear operator uses this structure.
   long yd_state = 0;
+  /// States that start at rest and stay there whatever the loop does: the tau filter's output states
+  /// when its numerator vanishes at this t_m (the DFR filter at t_m = 0: G_sp = (1 - G_dm) G_hat = 0, the
+  /// runtime's recursion y(k+1) = -sum a_j y(k+1-j) has no input and starts from reset_filter's zeros).
+  /// Their rows read only themselves, so their poles (DFR at t_m = 0: a double z = -1 and 0.922) are the
+  /// realisation's but never the loop's at a constant t_m; the constant-delay analysis leaves them out.
+  /// They do move under a changing t_m (the jump-linear model keeps them).
+  std::vector<long> at_rest{};
 };
 
 /// The loop's blocks, built once: the ZOH plant, the predictor's tau filter (csp/asp) or model (dsp).
@@ -104,6 +111,8 @@ class LoopModel {
 
 /// Largest modulus of the eigenvalues of A (0 for an empty matrix).
 double spectral_radius(const Eigen::MatrixXd& A);
+/// A without the at_rest states' rows and columns: the loop as it moves from the runtime's start.
+Eigen::MatrixXd moving_part(const ClosedLoop& cl);
 /// The eigenvalues of A, sorted by decreasing modulus.
 std::vector<std::complex<double>> poles(const Eigen::MatrixXd& A);
 

@@ -12,12 +12,13 @@ namespace wncs::loop {
 
 /// One constant delay.
 struct DelayPoint {
-  int d = 0;         ///< round trip [samples]
-  double tau = 0.0;  ///< = d T [s]
-  double tm = 0.0;   ///< the model delay the predictor runs with [s] (after the runtime's clamp)
-  double spectral_radius = 0.0;
+  int d = 0;                                ///< round trip [samples]
+  double tau = 0.0;                         ///< = d T [s]
+  double tm = 0.0;                          ///< the model delay the predictor runs with [s] (after the runtime's clamp)
+  double spectral_radius = 0.0;             ///< of the loop as it moves (ClosedLoop::at_rest left out)
   bool stable = false;                      ///< spectral_radius < 1
-  std::vector<std::complex<double>> poles;  ///< closed-loop eigenvalues, decreasing modulus
+  std::vector<std::complex<double>> poles;  ///< closed-loop eigenvalues, decreasing modulus; then the at_rest ones
+  int at_rest = 0;  ///< the last at_rest entries of `poles` start at rest and stay there (not in spectral_radius)
 };
 
 /// The model delay the runtime uses at a constant round trip of d samples: the estimator measures d T

@@ -187,14 +187,40 @@ struct Jump {
       }
       gs[g].members.push_back({t.to, t.w, yd[mi], t.mode});
     }
-    pair_weight.assign(static_cast<std::size_t>(blocks()), 0.0);
-    for (const auto& t : terms) {
-      auto& pw = pair_weight[static_cast<std::size_t>(t.to)];
-      if (pw != 0.0 && pw != t.w) return;  // the destination weights differ within a block: per-term path
-      pw = t.w;
+    // The destination classes: block a receives sum_b w_ba F_b W_b F_b^T; blocks whose weight vectors
+    // (w_ba over b) are proportional, w_ba = p_a c_bk, share Q_k = sum_b c_bk F_b W_b F_b^T (i.i.d.: one class,
+    // w_ba = p_a; the channel's Markov chain: one per channel state s', w = P_ss' q_s'a).
+    const long nb = blocks();
+    std::vector<Eigen::VectorXd> v(static_cast<std::size_t>(nb), Eigen::VectorXd::Zero(nb));
+    for (const auto& t : terms) v[static_cast<std::size_t>(t.to)](t.from) += t.w;
+    dest_class.assign(static_cast<std::size_t>(nb), -1);
+    dest_scale.assign(static_cast<std::size_t>(nb), 0.0);
+    class_src.clear();
+    for (long a = 0; a < nb; ++a) {
+      const auto& va = v[static_cast<std::size_t>(a)];
+      const double top = va.cwiseAbs().maxCoeff();
+      if (!(top > 0)) continue;  // no term into this block
+      std::size_t k = 0;
+      for (; k < class_src.size(); ++k) {
+        const auto& c = class_src[k];
+        const double sc = va.dot(c) / c.squaredNorm();
+        if ((va - sc * c).cwiseAbs().maxCoeff() <= 1e-13 * top) {
+          dest_scale[static_cast<std::size_t>(a)] = sc;
+          break;
+        }
+      }
+      if (k == class_src.size()) {  // a new class, scaled to a largest entry of 1 (i.i.d.: c_b = 1, p_a as is)
+        class_src.push_back(va / top);
+        dest_scale[static_cast<std::size_t>(a)] = top;
+      }
+      dest_class[static_cast<std::size_t>(a)] = static_cast<int>(k);
     }
     groups = std::move(gs);
   }
+  std::vector<int> dest_class;             // per block: its class k (-1: no term into it)
+  std::vector<double> dest_scale;          // per block: p_a
+  std::vector<Eigen::VectorXd> class_src;  // per class: c_bk over the source blocks b
+  long classes() const { return static_cast<long>(class_src.size()); }
 
   long blocks() const { return static_cast<long>(pi.size()); }
   long size() const { return blocks() * n * n; }
@@ -232,20 +258,13 @@ struct Jump {
     std::fill(y, y + size(), 0.0);
     Eigen::MatrixXd H(n, n), Q(n, n);
     Eigen::VectorXd u(n);
-    std::vector<double> wsum(static_cast<std::size_t>(blocks()));
-    Eigen::MatrixXd Qsum = Eigen::MatrixXd::Zero(n, n);
-    const bool one_dest = blocks() == 1;
+    std::vector<Eigen::MatrixXd> Qsum(class_src.size(), Eigen::MatrixXd::Zero(n, n));
     for (const auto& g : groups) {
       Eigen::Map<const Eigen::MatrixXd> X(x + static_cast<long>(g.from) * nn, n, n);
       H.noalias() = g.F * X;                            // F W
       Q.noalias() = (g.F * H.transpose()).transpose();  // F W F^T (W symmetric)
-      if (one_dest) {
-        double ws = 0;
-        for (const auto& mb : g.members) ws += mb.w;
-        Qsum += ws * Q;
-      } else {
-        Qsum += Q;  // pair: every destination a receives p_a sum_b Q_b
-      }
+      for (std::size_t k = 0; k < class_src.size(); ++k)
+        if (class_src[k](g.from) != 0.0) Qsum[k] += class_src[k](g.from) * Q;  // block a gets p_a Q_k(a)
       for (const auto& mb : g.members) {
         Eigen::Map<Eigen::MatrixXd> Y(y + static_cast<long>(mb.to) * nn, n, n);
         const auto& b = B[static_cast<std::size_t>(mb.mode)];
@@ -254,29 +273,27 @@ struct Jump {
         Y.noalias() -= (mb.w * b) * H.col(mb.c).transpose();
       }
     }
-    if (one_dest) {
-      Eigen::Map<Eigen::MatrixXd>(y, n, n) += Qsum;
-    } else {
-      for (long a = 0; a < blocks(); ++a)
-        Eigen::Map<Eigen::MatrixXd>(y + a * nn, n, n) += pair_weight[static_cast<std::size_t>(a)] * Qsum;
-    }
+    for (long a = 0; a < blocks(); ++a)
+      if (const int k = dest_class[static_cast<std::size_t>(a)]; k >= 0)
+        Eigen::Map<Eigen::MatrixXd>(y + a * nn, n, n) +=
+            dest_scale[static_cast<std::size_t>(a)] * Qsum[static_cast<std::size_t>(k)];
   }
-  mutable Eigen::VectorXd sym_;     // the symmetrised input
-  std::vector<double> pair_weight;  // pair: the weight p_a of every term into block a
+  mutable Eigen::VectorXd sym_;  // the symmetrised input
 
-  /// The operator on its range (grouped, several blocks). With A_m = F_b - B_m e_c^T and every term into
-  /// block a weighted by p_a, L(W)_a = p_a Q + sum_m w (W_cc B_m B_m^T - h B_m^T - B_m h^T), Q = sum_b F_b W_b
-  /// F_b^T, h = F_b W_b e_c. With B_m = U beta_m (U an orthonormal basis of the span of the B_m, r columns:
-  /// 1 for dsp, whose t_m only moves the delay line's tap), L = G o H: H(W) = (Q, per block a: G_a = sum_m w h
-  /// beta_m^T (n x r), Gamma_a = sum_m w W_cc beta_m beta_m^T (r x r)), G(z)_a = p_a Q + U Gamma_a U^T - G_a
-  /// U^T - U G_a^T. H o G has the nonzero spectrum of L (with multiplicities) on n^2 + blocks (n r + r^2)
-  /// unknowns instead of blocks n^2 (dsp with a 1 s line: 8,614 instead of 103,544), so the Krylov vectors of
-  /// Arnoldi and GMRES are that much shorter; the operator's own work is the same F W F^T per block.
-  /// (I - L) S = X0 becomes S = X0 + G(z), (I - H G) z = H(X0).
+  /// The operator on its range (grouped, several blocks). With A_m = F_b - B_m e_c^T and the weights of the
+  /// terms into block a w_ba = p_a c_bk (k = its class, group()), L(W)_a = p_a Q_k + sum_m w (W_cc B_m B_m^T -
+  /// h B_m^T - B_m h^T), Q_k = sum_b c_bk F_b W_b F_b^T, h = F_b W_b e_c (i.i.d.: one class, c_b = 1; the
+  /// channel's Markov chain: one per channel state). Below, with one class: Q, p_a Q, n^2 unknowns for Q. With B_m = U
+  /// beta_m (U an orthonormal basis of the span of the B_m, r columns: 1 for dsp, whose t_m only moves the delay line's
+  /// tap), L = G o H: H(W) = (Q, per block a: G_a = sum_m w h beta_m^T (n x r), Gamma_a = sum_m w W_cc beta_m beta_m^T
+  /// (r x r)), G(z)_a = p_a Q + U Gamma_a U^T - G_a U^T - U G_a^T. H o G has the nonzero spectrum of L (with
+  /// multiplicities) on n^2 + blocks (n r + r^2) unknowns instead of blocks n^2 (dsp with a 1 s line: 8,614 instead of
+  /// 103,544), so the Krylov vectors of Arnoldi and GMRES are that much shorter; the operator's own work is the same F
+  /// W F^T per block. (I - L) S = X0 becomes S = X0 + G(z), (I - H G) z = H(X0).
   long rank = 0;                      // r; 0: no reduced form (apply on the blocks)
   Eigen::MatrixXd U;                  // n x r
   std::vector<Eigen::VectorXd> beta;  // per mode: B_m = U beta_m
-  long reduced_size() const { return static_cast<long>(n) * n + blocks() * (n * rank + rank * rank); }
+  long reduced_size() const { return classes() * n * n + blocks() * (n * rank + rank * rank); }
 
   /// Set up the reduced form when the grouped path holds with several blocks and it is smaller.
   void reduce_setup() {
@@ -304,24 +321,36 @@ struct Jump {
   }
 
   /// W_b = G(z)_b (symmetric n x n); Q is z's symmetrised first part.
-  void lift_block(const Eigen::MatrixXd& Q, const double* z, long b, Eigen::MatrixXd& W) const {
-    const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
+  void lift_block(const std::vector<Eigen::MatrixXd>& Qs, const double* z, long b, Eigen::MatrixXd& W) const {
+    const long nn = classes() * n * n, per = n * rank + rank * rank;
     Eigen::Map<const Eigen::MatrixXd> Ga(z + nn + b * per, n, rank), Gm(z + nn + b * per + n * rank, rank, rank);
     // U Gamma U^T - G U^T - U G^T = -(M U^T + U M^T) with M = G - U Gamma / 2 (Gamma symmetric): one pass
     // over W, 2 r column axpys per column.
     const Eigen::MatrixXd M = Ga - U * (0.25 * (Gm + Gm.transpose()));
-    const double p = pair_weight[static_cast<std::size_t>(b)];
+    const int cls = dest_class[static_cast<std::size_t>(b)];
+    const double p = dest_scale[static_cast<std::size_t>(b)];
     for (long j = 0; j < n; ++j) {
       auto w = W.col(j);
-      w = p * Q.col(j);
+      if (cls >= 0)
+        w = p * Qs[static_cast<std::size_t>(cls)].col(j);
+      else
+        w.setZero();
       for (long k = 0; k < rank; ++k) w -= U(j, k) * M.col(k) + M(j, k) * U.col(k);
     }
   }
   /// x = G(z) on the blocks.
+  /// z's first parts, the Q_k, symmetrised.
+  std::vector<Eigen::MatrixXd> class_q(const double* z) const {
+    std::vector<Eigen::MatrixXd> Qs;
+    for (long k = 0; k < classes(); ++k) {
+      Eigen::Map<const Eigen::MatrixXd> Qz(z + k * n * n, n, n);
+      Qs.push_back(0.5 * (Qz + Qz.transpose()));
+    }
+    return Qs;
+  }
   void lift(const double* z, double* x) const {
     const long nn = static_cast<long>(n) * n;
-    Eigen::Map<const Eigen::MatrixXd> Qz(z, n, n);
-    const Eigen::MatrixXd Q = 0.5 * (Qz + Qz.transpose());
+    const auto Q = class_q(z);
     Eigen::MatrixXd W(n, n);
     for (long b = 0; b < blocks(); ++b) {
       lift_block(Q, z, b, W);
@@ -331,17 +360,19 @@ struct Jump {
   /// z = H(W), W_b given by `block(b, W)` (symmetric).
   template <class Block>
   void compress(Block&& block, double* z) const {
-    const long nn = static_cast<long>(n) * n, per = n * rank + rank * rank;
+    const long nn = classes() * n * n, per = n * rank + rank * rank;
     std::fill(z, z + reduced_size(), 0.0);
-    Eigen::Map<Eigen::MatrixXd> Q(z, n, n);
-    Eigen::MatrixXd W(n, n), H(n, n), Ht(n, n);
+    Eigen::MatrixXd W(n, n), H(n, n), Ht(n, n), FWF(n, n);
     for (const auto& g : groups) {
       block(static_cast<long>(g.from), W);
       // Dense times the transposed row-major F: column axpys over contiguous columns (F times a column-major
       // dense matrix would walk its rows).
-      Ht.noalias() = W * g.F.transpose();  // W F^T = (F W)^T
-      H = Ht.transpose();                  // F W
-      Q.noalias() += H * g.F.transpose();  // F W F^T
+      Ht.noalias() = W * g.F.transpose();   // W F^T = (F W)^T
+      H = Ht.transpose();                   // F W
+      FWF.noalias() = H * g.F.transpose();  // F W F^T
+      for (long k = 0; k < classes(); ++k)
+        if (const double c = class_src[static_cast<std::size_t>(k)](g.from); c != 0.0)
+          Eigen::Map<Eigen::MatrixXd>(z + k * n * n, n, n) += c * FWF;
       for (const auto& mb : g.members) {
         Eigen::Map<Eigen::MatrixXd> Ga(z + nn + static_cast<long>(mb.to) * per, n, rank);
         Eigen::Map<Eigen::MatrixXd> Gm(z + nn + static_cast<long>(mb.to) * per + n * rank, rank, rank);
@@ -363,8 +394,7 @@ struct Jump {
   }
   /// z_out = H(G(z)).
   void apply_reduced(const double* z, double* z_out) const {
-    Eigen::Map<const Eigen::MatrixXd> Qz(z, n, n);
-    const Eigen::MatrixXd Q = 0.5 * (Qz + Qz.transpose());
+    const auto Q = class_q(z);
     compress([&](long b, Eigen::MatrixXd& W) { lift_block(Q, z, b, W); }, z_out);
   }
   /// y = L(x). Per term Y_to += w A X A^T with X symmetric, as two passes of column axpys (contiguous):

@@ -10,10 +10,12 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/approx/compare.hpp"
+#include "wncs/approx/options.hpp"
 
 namespace wncs::cli {
 
@@ -70,54 +72,6 @@ nlohmann::json complex_list(const std::vector<std::complex<double>>& z) {
   return j;
 }
 std::string opt_num(const std::optional<double>& v, int sig = 6) { return v ? render::num(*v, sig) : "-"; }
-
-/// The options of `approx compare` (the plot delay beside the library's CompareOptions).
-struct CompareArgs {
-  approx::CompareOptions opt;
-  double plot_tau = 1.0;
-};
-
-/// "pade(2,2)" contains a comma: the words of a --series list re-joined where split inside parentheses.
-std::vector<std::string> series_list(const std::string& text) {
-  std::vector<std::string> joined;
-  for (const auto& w : parse_word_list(text)) {
-    if (!joined.empty() && std::count(joined.back().begin(), joined.back().end(), '(') >
-                               std::count(joined.back().begin(), joined.back().end(), ')'))
-      joined.back() = fmt::format("{},{}", joined.back(), w);
-    else
-      joined.push_back(w);
-  }
-  if (joined.empty()) throw UsageError("--series must name at least one series");
-  return joined;
-}
-
-CompareArgs compare_args(const po::variables_map& vm) {
-  CompareArgs a;
-  approx::CompareOptions& opt = a.opt;
-  opt.taus.clear();
-  for (const auto& w : parse_word_list(vm["tau"].as<std::string>())) opt.taus.push_back(parse_duration(w, "--tau"));
-  if (opt.taus.empty()) throw UsageError("--tau must be a comma-separated list of delays");
-  for (double t : opt.taus)
-    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
-  if (vm.count("series")) opt.series = series_list(vm["series"].as<std::string>());
-  const std::string h = vm["horizon"].as<std::string>();
-  if (h != "inf") {
-    const double hv = parse_duration(h, "--horizon");
-    if (!(hv > 0)) throw InputError(fmt::format("--horizon must be > 0 s or inf, got {}", h));
-    opt.ise.horizon = hv;
-  }
-  opt.ise.fallback_horizon = parse_duration(vm["fallback-horizon"].as<std::string>(), "--fallback-horizon");
-  if (!(opt.ise.fallback_horizon > 0))
-    throw InputError(fmt::format("--fallback-horizon must be > 0 s, got {}", opt.ise.fallback_horizon));
-  if (vm.count("average-over")) {
-    opt.average_taus = parse_duration_range(vm["average-over"].as<std::string>(), "--average-over");
-    for (double t : opt.average_taus)
-      if (t < 0) throw InputError(fmt::format("--average-over: every delay must be >= 0 s, got {}", t));
-  }
-  a.plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
-  if (!(a.plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", a.plot_tau));
-  return a;
-}
 
 // ---- The field lists of one series: head (who it is), one list per delay, tail (average and rank).
 // The JSON is head + "ise": [cells] + tail; the CSV has one row per (series, delay): head + cell + tail.
@@ -272,58 +226,67 @@ void print_table(const approx::CompareOptions& opt, const approx::CompareResult&
 
 }  // namespace
 
-int cmd_approx_compare(const Args& args) {
+namespace {
+
+constexpr const char* kDescription =
+    "Table 3 of the paper recomputed exactly. For each rational approximant G_dm(s) = num(s tau)/den(s tau) of\n"
+    "e^{-s tau} (Table 2) it prints the integral squared error of the unit-step response against the exact\n"
+    "delayed step, ISE = int_0^h (y(t) - H(t - tau))^2 dt, computed in closed form from a state-space\n"
+    "realisation (Van Loan matrix exponential over [0, tau], Lyapunov equation for the tail; no sampling),\n"
+    "with the paper's published value beside each cell and the ratio exact/paper, the average over a delay\n"
+    "grid, and the ranking by that average (paper's ranking beside it). Marshall's poles lie on the\n"
+    "imaginary axis: its error oscillates forever, so it has no infinite-horizon ISE; the table shows\n"
+    "[value] over the fallback horizon instead (JSON: \"value\": null with \"reason\" and \"finite_value\").\n"
+    "The scale-free series have ISE(tau) = tau * ISE(1) exactly. The last column, wtau@5deg, is the phase\n"
+    "bandwidth: the normalised frequency w tau at which the phase error first reaches 5 degrees.";
+
+constexpr const char* kExamples =
+    "  wncs approx compare                                # Table 3, exact, beside the paper's\n"
+    "  wncs approx compare --series dfr,product,ise2 --tau 0.04,0.1,0.24 --format json\n"
+    "  wncs approx compare --horizon 20                   # every series over [0, 20 s]\n"
+    "  wncs approx compare --average-over 0.04:1:0.04 --plot approx.svg\n";
+
+/// What the command line asks for: the settings (approx::compare_option_table), the system file (its user
+/// series), the output format.
+struct CompareRequest {
+  approx::CompareSettings s;
+  Config cfg;
+  Format format = Format::table;
+};
+
+std::optional<CompareRequest> parse_compare(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("tau", po::value<std::string>()->default_value("0.04,0.24,1")->value_name("LIST"),
-                     "delays [s] of the columns, comma-separated, each >= 0 (Table 3's: 0.04,0.24,1)")(
-      "series", po::value<std::string>()->value_name("LIST"),
-      "series to compare (default: the six of Table 2: pade,marshall,product,laguerre,paynter,dfr); also\n"
-      "pade(m,n), ise2, ise(m,n), and [approx.series.NAME] of the --config file")(
-      "horizon", po::value<std::string>()->default_value("inf")->value_name("SECONDS|inf"),
-      "ISE horizon h: integral over [0, h] (inf: the exact infinite-horizon ISE)")(
-      "fallback-horizon", po::value<std::string>()->default_value("20")->value_name("SECONDS"),
-      "finite horizon reported when the infinite-horizon ISE does not exist (marginally stable Marshall)")(
-      "average-over", po::value<std::string>()->value_name("START:STOP:STEP"),
-      "delay grid of the average column (default: the --tau list)")(
-      "plot", po::value<std::string>()->value_name("FILE"),
-      "plot (.svg, .png or .pdf): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w "
-      "tau")("plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"),
-             "delay of the step-response panel, > 0");
-  auto parsed = parse(
-      args, desc, "[--tau LIST] [--series LIST] [--horizon SECONDS|inf] [--plot FILE]",
-      "Table 3 of the paper recomputed exactly. For each rational approximant G_dm(s) = num(s tau)/den(s tau) of\n"
-      "e^{-s tau} (Table 2) it prints the integral squared error of the unit-step response against the exact\n"
-      "delayed step, ISE = int_0^h (y(t) - H(t - tau))^2 dt, computed in closed form from a state-space\n"
-      "realisation (Van Loan matrix exponential over [0, tau], Lyapunov equation for the tail; no sampling),\n"
-      "with the paper's published value beside each cell and the ratio exact/paper, the average over a delay\n"
-      "grid, and the ranking by that average (paper's ranking beside it). Marshall's poles lie on the\n"
-      "imaginary axis: its error oscillates forever, so it has no infinite-horizon ISE; the table shows\n"
-      "[value] over the fallback horizon instead (JSON: \"value\": null with \"reason\" and \"finite_value\").\n"
-      "The scale-free series have ISE(tau) = tau * ISE(1) exactly. The last column, wtau@5deg, is the phase\n"
-      "bandwidth: the normalised frequency w tau at which the phase error first reaches 5 degrees.",
-      "  wncs approx compare                                # Table 3, exact, beside the paper's\n"
-      "  wncs approx compare --series dfr,product,ise2 --tau 0.04,0.1,0.24 --format json\n"
-      "  wncs approx compare --horizon 20                   # every series over [0, 20 s]\n"
-      "  wncs approx compare --average-over 0.04:1:0.04 --plot approx.svg\n");
-  if (!parsed) return 0;
-  const auto& vm = parsed->vm;
-  const Config cfg = load_config(*parsed);
-  const CompareArgs a = compare_args(vm);
-  const approx::CompareResult res = approx::compare(a.opt, &cfg);
-  // The plot first: a plot error then leaves neither a half file nor printed data.
-  if (vm.count("plot")) {
-    std::vector<approx::Approximant> s;
-    for (const auto& r : res.rows) s.push_back(r.approximant);
-    render::plot(approx_plot_panels(s, a.plot_tau), vm["plot"].as<std::string>());
-    std::cerr << "wrote " << vm["plot"].as<std::string>() << "\n";
-  }
+  add_flags(desc, approx::compare_option_table(), "tau", "plot-tau");
+  auto parsed =
+      parse(args, desc, "[--tau LIST] [--series LIST] [--horizon SECONDS|inf] [--plot FILE]", kDescription, kExamples);
+  if (!parsed) return std::nullopt;
+  CompareRequest q{{}, load_config(*parsed), parsed->format};
+  apply_flags(parsed->vm, approx::compare_option_table(), q.s);
+  return q;
+}
+
+/// The plot (before any output: a plot error then leaves neither a half file nor printed data).
+void plot_compare(const approx::CompareSettings& s, const approx::CompareResult& res) {
+  std::vector<approx::Approximant> series;
+  for (const auto& r : res.rows) series.push_back(r.approximant);
+  render::plot(approx_plot_panels(series, s.plot_tau), *s.plot);
+  std::cerr << "wrote " << *s.plot << "\n";
+}
+
+}  // namespace
+
+int cmd_approx_compare(const Args& args) {
+  const std::optional<CompareRequest> q = parse_compare(args);
+  if (!q) return 0;
+  const approx::CompareResult res = approx::compare(q->s.compare, &q->cfg);
+  if (q->s.plot) plot_compare(q->s, res);
   const Rankings k = rankings(res);
-  if (parsed->format == Format::json)
-    print_json(a.opt, res, k);
-  else if (parsed->format == Format::csv)
+  if (q->format == Format::json)
+    print_json(q->s.compare, res, k);
+  else if (q->format == Format::csv)
     print_csv(res);
   else
-    print_table(a.opt, res, k);
+    print_table(q->s.compare, res, k);
   return 0;
 }
 

@@ -7,11 +7,13 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/approx/compare.hpp"
 #include "wncs/approx/fit.hpp"
+#include "wncs/approx/options.hpp"
 #include "wncs/core/text.hpp"
 
 namespace wncs::cli {
@@ -19,13 +21,6 @@ namespace wncs::cli {
 std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approximant>& series, double tau);
 
 namespace {
-
-int parse_order(const std::string& s, std::string_view what, int lo, int hi) {
-  const double v = parse_number(s, what);
-  if (v != std::floor(v) || v < lo || v > hi)
-    throw UsageError(fmt::format("{} must be an integer in [{}, {}], got '{}'", what, lo, hi, echo(s)));
-  return static_cast<int>(v);
-}
 
 std::string poly_text(const Poly& p) {
   std::string s;
@@ -47,35 +42,6 @@ namespace {
 using render::Field;
 using render::Fields;
 
-struct FitArgs {
-  approx::FitOptions opt;
-  std::vector<double> taus;
-  double plot_tau = 1.0;
-};
-
-FitArgs fit_args(const po::variables_map& vm) {
-  FitArgs f;
-  approx::FitOptions& opt = f.opt;
-  if (vm.count("general")) {
-    if (!vm["order"].defaulted()) throw UsageError("give either --order N (all-pass) or --general M,N, not both");
-    const auto w = parse_word_list(vm["general"].as<std::string>());
-    if (w.size() != 2)
-      throw UsageError(fmt::format("--general must be M,N, got '{}'", echo(vm["general"].as<std::string>())));
-    opt.all_pass = false;
-    opt.n = parse_order(w[1], "--general N", 1, 6);
-    opt.m = parse_order(w[0], "--general M", 0, opt.n);
-  } else {
-    opt.n = parse_order(vm["order"].as<std::string>(), "--order", 1, 6);
-    opt.m = opt.n;
-  }
-  f.taus = parse_duration_list(vm["tau"].as<std::string>(), "--tau");
-  for (double t : f.taus)
-    if (t < 0) throw InputError(fmt::format("--tau: every delay must be >= 0 s, got {}", t));
-  f.plot_tau = parse_duration(vm["plot-tau"].as<std::string>(), "--plot-tau");
-  if (!(f.plot_tau > 0)) throw InputError(fmt::format("--plot-tau must be > 0 s, got {}", f.plot_tau));
-  return f;
-}
-
 /// One series of the comparison (the fit, then Table 2) at tau = 1 and at each --tau: JSON {name,
 /// ise_tau1, ratio_to_fit}; CSV the same plus one ise_tau_<tau> column per delay. Missing: null / empty.
 Fields comparison_fields(const approx::Approximant& a, const approx::IseResult& e, double fit_ise,
@@ -92,9 +58,9 @@ Fields comparison_fields(const approx::Approximant& a, const approx::IseResult& 
 
 using Comparison = std::vector<std::pair<approx::Approximant, approx::IseResult>>;
 
-void print_fit_json(const FitArgs& f, const approx::FitResult& r, const approx::Analysis& an,
+void print_fit_json(const approx::FitSettings& f, const approx::FitResult& r, const approx::Analysis& an,
                     const approx::Approximant& start, const Comparison& cmp) {
-  const auto& opt = f.opt;
+  const auto& opt = f.fit;
   nlohmann::ordered_json ise = nlohmann::ordered_json::array();
   for (double t : f.taus) ise.push_back({{"tau", t}, {"value", *approx::ise(r.approximant, t).value}});
   nlohmann::json poles = nlohmann::json::array();
@@ -120,15 +86,15 @@ void print_fit_json(const FitArgs& f, const approx::FitResult& r, const approx::
   std::cout << render::to_json(top).dump(2) << "\n";
 }
 
-void print_fit_csv(const FitArgs& f, const approx::FitResult& r, const Comparison& cmp) {
+void print_fit_csv(const approx::FitSettings& f, const approx::FitResult& r, const Comparison& cmp) {
   std::vector<Fields> records;
   for (const auto& [a, e] : cmp) records.push_back(comparison_fields(a, e, r.ise, f.taus));
   render::print_csv(std::cout, records);
 }
 
-void print_fit_table(const FitArgs& f, const approx::FitResult& r, const approx::Analysis& an,
+void print_fit_table(const approx::FitSettings& f, const approx::FitResult& r, const approx::Analysis& an,
                      const approx::Approximant& start, const Comparison& cmp) {
-  const auto& opt = f.opt;
+  const auto& opt = f.fit;
   std::cout << fmt::format(
       "{}: minimum-ISE {} form, x = s tau\n", r.approximant.name,
       opt.all_pass ? fmt::format("all-pass order {}", opt.n) : fmt::format("({},{})", opt.m, opt.n));
@@ -164,53 +130,74 @@ void print_fit_table(const FitArgs& f, const approx::FitResult& r, const approx:
 
 }  // namespace
 
-int cmd_approx_fit(const Args& args) {
+namespace {
+
+constexpr const char* kDescription =
+    "Fit the coefficients of a rational approximant of e^{-s tau} that minimise the exact infinite-horizon\n"
+    "ISE of its unit-step response against H(t - tau) (the closed-form ISE of `wncs approx compare`).\n"
+    "The ISE scales exactly as tau ISE(1), so the fit is done once at tau = 1 and holds for every delay.\n"
+    "Default: the second-order all-pass form (1 - a s tau + b s^2 tau^2)/(1 + a s tau + b s^2 tau^2) of\n"
+    "Table 2. NLopt Nelder-Mead (LN_NELDERMEAD) from the Pade start, restarted from its own optimum until\n"
+    "it stops improving; unstable candidates are rejected. Prints the coefficients, the ISE, NLopt's\n"
+    "termination reason, the evaluations, the gradient norm at the optimum (evidence of a minimum) and\n"
+    "a comparison with every series of Table 2. The result is usable wherever a series is named:\n"
+    "--series ise2 (all-pass, n = 2), ise_allpass(N), ise(M,N) (fitted on first use, deterministic).";
+
+constexpr const char* kExamples =
+    "  wncs approx fit                                  # the minimum-ISE all-pass 2nd-order series (ise2)\n"
+    "  wncs approx fit --general 2,2 --format json\n"
+    "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n";
+
+struct FitRequest {
+  approx::FitSettings s;
+  Format format = Format::table;
+};
+
+/// The flags (approx::fit_option_table); --order and --general exclude each other.
+std::optional<FitRequest> parse_fit(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("order", po::value<std::string>()->default_value("2")->value_name("N"),
-                     "all-pass order n in [1, 6]: (1 - a1 x + a2 x^2 - ...)/(1 + a1 x + a2 x^2 + ...), x = s tau")(
-      "general", po::value<std::string>()->value_name("M,N"),
-      "fit the general form (1 + p1 x + .. + pm x^m)/(1 + q1 x + .. + qn x^n) instead, 0 <= m <= n <= 6")(
-      "tau", po::value<std::string>()->default_value("0.04,0.24,1")->value_name("LIST"),
-      "delays [s] at which the comparison table is shown (ISE(tau) = tau ISE(1))")(
-      "plot", po::value<std::string>()->value_name("FILE"),
-      "plot (.svg, .png or .pdf): step responses at --plot-tau and phase error vs w tau, fit vs Table 2")(
-      "plot-tau", po::value<std::string>()->default_value("1")->value_name("SECONDS"),
-      "delay of the step-response panel, > 0");
-  auto parsed =
-      parse(args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]",
-            "Fit the coefficients of a rational approximant of e^{-s tau} that minimise the exact infinite-horizon\n"
-            "ISE of its unit-step response against H(t - tau) (the closed-form ISE of `wncs approx compare`).\n"
-            "The ISE scales exactly as tau ISE(1), so the fit is done once at tau = 1 and holds for every delay.\n"
-            "Default: the second-order all-pass form (1 - a s tau + b s^2 tau^2)/(1 + a s tau + b s^2 tau^2) of\n"
-            "Table 2. NLopt Nelder-Mead (LN_NELDERMEAD) from the Pade start, restarted from its own optimum until\n"
-            "it stops improving; unstable candidates are rejected. Prints the coefficients, the ISE, NLopt's\n"
-            "termination reason, the evaluations, the gradient norm at the optimum (evidence of a minimum) and\n"
-            "a comparison with every series of Table 2. The result is usable wherever a series is named:\n"
-            "--series ise2 (all-pass, n = 2), ise_allpass(N), ise(M,N) (fitted on first use, deterministic).",
-            "  wncs approx fit                                  # the minimum-ISE all-pass 2nd-order series (ise2)\n"
-            "  wncs approx fit --general 2,2 --format json\n"
-            "  wncs approx compare --series dfr,product,ise2     # then use it like any other series\n");
-  if (!parsed) return 0;
+  add_flags(desc, approx::fit_option_table(), "order", "plot-tau");
+  auto parsed = parse(args, desc, "[--order N | --general M,N] [--tau LIST] [--plot FILE]", kDescription, kExamples);
+  if (!parsed) return std::nullopt;
   const auto& vm = parsed->vm;
-  const FitArgs f = fit_args(vm);
-  const approx::FitResult r = approx::fit(f.opt);
-  const approx::Analysis an = approx::analyse(r.approximant);
-  // How it compares: the fit and every Table 2 series at tau = 1 (exact ISE; ISE(tau) = tau ISE(1)).
+  if (vm.count("general") && !vm["order"].defaulted())
+    throw UsageError("give either --order N (all-pass) or --general M,N, not both");
+  FitRequest q{{}, parsed->format};
+  apply_flags(vm, approx::fit_option_table(), q.s);
+  return q;
+}
+
+/// The fit and every Table 2 series at tau = 1 (exact ISE; ISE(tau) = tau ISE(1)).
+Comparison comparison(const approx::FitResult& r) {
   Comparison cmp;
   cmp.emplace_back(r.approximant, approx::ise(r.approximant, 1.0));
   for (const auto& a : approx::table2()) cmp.emplace_back(a, approx::ise(a, 1.0));
-  const approx::Approximant start = approx::pade(f.opt.all_pass ? f.opt.n : f.opt.m, f.opt.n);
+  return cmp;
+}
 
-  if (vm.count("plot")) {
-    std::vector<approx::Approximant> s{r.approximant, start};
-    for (const auto& a : approx::table2())
-      if (a.name == "dfr" || a.name == "product") s.push_back(a);
-    render::plot(approx_plot_panels(s, f.plot_tau), vm["plot"].as<std::string>());
-    std::cerr << "wrote " << vm["plot"].as<std::string>() << "\n";
-  }
-  if (parsed->format == Format::json)
+/// The plot: the fit, its Pade start, DFR and the product series.
+void plot_fit(const approx::FitSettings& f, const approx::FitResult& r, const approx::Approximant& start) {
+  std::vector<approx::Approximant> s{r.approximant, start};
+  for (const auto& a : approx::table2())
+    if (a.name == "dfr" || a.name == "product") s.push_back(a);
+  render::plot(approx_plot_panels(s, f.plot_tau), *f.plot);
+  std::cerr << "wrote " << *f.plot << "\n";
+}
+
+}  // namespace
+
+int cmd_approx_fit(const Args& args) {
+  const std::optional<FitRequest> q = parse_fit(args);
+  if (!q) return 0;
+  const approx::FitSettings& f = q->s;
+  const approx::FitResult r = approx::fit(f.fit);
+  const approx::Analysis an = approx::analyse(r.approximant);
+  const Comparison cmp = comparison(r);
+  const approx::Approximant start = approx::pade(f.fit.all_pass ? f.fit.n : f.fit.m, f.fit.n);
+  if (f.plot) plot_fit(f, r, start);
+  if (q->format == Format::json)
     print_fit_json(f, r, an, start, cmp);
-  else if (parsed->format == Format::csv)
+  else if (q->format == Format::csv)
     print_fit_csv(f, r, cmp);
   else
     print_fit_table(f, r, an, start, cmp);

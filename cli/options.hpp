@@ -3,6 +3,8 @@
 // option with the row's help, and apply_flags stores the given values with the row's type and range. A value
 // the table refuses (not a number, out of range, an unknown choice) is a usage error, exit 2, naming the flag;
 // what the library finds in an accepted value (a delay spec, a series name) stays an input error, exit 1.
+// A text row's setter may throw UsageError itself (a malformed flag-only value such as --general M,N).
+#include <cmath>
 #include <span>
 #include <string>
 #include <string_view>
@@ -18,6 +20,11 @@ void add_flag(po::options_description& desc, const OptionRow<Opts>& r) {
   if (!r.flag) return;
   if (r.type == OptionType::boolean) {
     desc.add_options()(r.flag, r.help);
+  } else if (r.type == OptionType::integer && r.flag_default) {
+    desc.add_options()(
+        r.flag,
+        po::value<long long>()->default_value(std::stoll(r.flag_default), r.flag_default)->value_name(r.value_name),
+        r.help);
   } else if (r.type == OptionType::integer) {
     desc.add_options()(r.flag, po::value<long long>()->value_name(r.value_name), r.help);
   } else if (r.flag_default) {
@@ -59,8 +66,18 @@ void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> r
         case OptionType::number:
         case OptionType::duration: {
           const std::string& s = vm[name].as<std::string>();
-          v.number = r.type == OptionType::number ? parse_number(s, what) : parse_duration(s, what);
+          if (s == "inf" && std::isinf(r.range.hi) && !r.range.hi_open)  // "inf" where the range ends at infinity
+            v.number = r.range.hi;
+          else
+            v.number = r.type == OptionType::number ? parse_number(s, what) : parse_duration(s, what);
           check_option_value(r.type, r.range, v.number, what);
+          break;
+        }
+        case OptionType::duration_list:
+        case OptionType::duration_grid: {
+          const std::string& s = vm[name].as<std::string>();
+          v.list = r.type == OptionType::duration_list ? parse_duration_list(s, what) : parse_duration_range(s, what);
+          for (double x : v.list) check_option_value(r.type, r.range, x, what);
           break;
         }
         case OptionType::choice:

@@ -135,9 +135,15 @@ TEST(Cli_Approx, BadInputGetsOneClearError) {
   const std::string cfg = wncs::test::write_temp_file("zero.toml", "[approx.series.z]\nnum = [1.0]\nden = [0.0]\n");
   const std::string bad = wncs::test::write_temp_file("bad.toml", "[approx.series.b]\nnum = [1.0, 2.0]\n");
   for (const Case& c : std::vector<Case>{
-           {{"approx", "compare", "--tau", "-0.1"}, 1, "tau"},
+           // A flag value out of its table range is a usage error (exit 2), as in every command.
+           {{"approx", "compare", "--tau", "-0.1"}, 2, "--tau must be >= 0 s"},
+           {{"approx", "compare", "--average-over", "-1:1:0.5"}, 2, "--average-over must be >= 0 s"},
+           {{"approx", "compare", "--plot-tau", "0"}, 2, "--plot-tau must be > 0 s"},
+           {{"approx", "fit", "--tau", "0.1,-1"}, 2, "--tau must be >= 0 s"},
+           {{"approx", "fit", "--plot-tau", "-1"}, 2, "--plot-tau"},
+           {{"approx", "fit", "--order", "7"}, 2, "--order must be in [1, 6], got 7"},
            {{"approx", "compare", "--series", "nosuch"}, 1, "unknown delay series 'nosuch'"},
-           {{"approx", "compare", "--horizon", "0"}, 1, "--horizon"},
+           {{"approx", "compare", "--horizon", "0"}, 2, "--horizon must be > 0 s or inf"},
            {{"approx", "compare", "--horizon", "abc"}, 2, "--horizon"},
            {{"approx", "compare", "--config", cfg, "--series", "z"}, 1, "den"},
            {{"approx", "compare", "--config", bad, "--series", "b"}, 1, "den"},

@@ -146,4 +146,12 @@ std::string doc_key_block(const std::string& path, const std::string& section) {
   const auto b = text.find("<!-- /keys -->", a);
   return b == std::string::npos ? "" : text.substr(a + open.size(), b - a - open.size());
 }
+std::string doc_flag_block(const std::string& path, const std::string& name) {
+  const std::string text = slurp(path);
+  const std::string open = "<!-- flags:" + name + " -->\n";
+  const auto a = text.find(open);
+  if (a == std::string::npos) return "";
+  const auto b = text.find("<!-- /flags -->", a);
+  return b == std::string::npos ? "" : text.substr(a + open.size(), b - a - open.size());
+}
 }  // namespace wncs::test

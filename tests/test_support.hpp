@@ -23,6 +23,9 @@ nlohmann::json run_json(std::vector<std::string> args);
 /// The text between `<!-- keys:SECTION -->` and `<!-- /keys -->` in the file at `path` (a doc's key table,
 /// generated from an option table: wncs::key_table_markdown); empty when absent.
 std::string doc_key_block(const std::string& path, const std::string& section);
+/// The text between `<!-- flags:NAME -->` and `<!-- /flags -->` in the Markdown file `path` (a command's flag
+/// table, lib/core options.hpp flag_table_markdown); "" when absent.
+std::string doc_flag_block(const std::string& path, const std::string& name);
 
 /// A fresh temporary directory (removed by the OS's tmp cleaning; tests remove what they can).
 std::string temp_dir();

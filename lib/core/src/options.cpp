@@ -33,8 +33,12 @@ void check_option_value(OptionType type, const Range& range, double v, std::stri
   if (type == OptionType::integer && std::isfinite(v) && v != std::floor(v))
     throw InputError(fmt::format("{} must be an integer, got {}", what, fmt_num(v)));
   if (range.contains(v)) return;
-  if (type == OptionType::duration)
-    throw InputError(fmt::format("{} {} s, got {} s", what, describe(range), fmt_num(v)));
+  const bool inf_ok = std::isinf(range.hi) && range.hi > 0 && !range.hi_open;
+  if (inf_ok && std::isinf(v) && v > 0) return;
+  const bool seconds =
+      type == OptionType::duration || type == OptionType::duration_list || type == OptionType::duration_grid;
+  if (seconds)
+    throw InputError(fmt::format("{} {} s{}, got {} s", what, describe(range), inf_ok ? " or inf" : "", fmt_num(v)));
   throw InputError(fmt::format("{} {}, got {}", what, describe(range), fmt_num(v)));
 }
 
@@ -58,6 +62,7 @@ std::string option_range_text(OptionType type, const Range& r, const char* choic
     s = "any finite number";
   if (type == OptionType::integer) return has_lo && has_hi ? "integer in " + s : "integer " + s;
   if (type == OptionType::duration) return s + " s";
+  if (type == OptionType::duration_list || type == OptionType::duration_grid) return "each " + s + " s";
   return s;
 }
 

@@ -18,12 +18,14 @@
 namespace wncs {
 
 enum class OptionType {
-  number,    ///< a finite number in `range`
-  duration,  ///< seconds, or a number with a unit ("20ms"), in `range` [s]
-  integer,   ///< a whole number in `range`
-  boolean,   ///< file: true/false; the flag (no value) stores `flag_sets`
-  choice,    ///< one of the names in `choices`, parsed by `set_text` (a bad name on the command line: exit 2)
-  text,      ///< a value parsed by `set_text` (a delay spec, a series name: what it finds is an input error)
+  number,         ///< a finite number in `range`
+  duration,       ///< seconds, or a number with a unit ("20ms"), in `range` [s]
+  integer,        ///< a whole number in `range`
+  boolean,        ///< file: true/false; the flag (no value) stores `flag_sets`
+  choice,         ///< one of the names in `choices`, parsed by `set_text` (a bad name on the command line: exit 2)
+  text,           ///< a value parsed by `set_text` (a delay spec, a series name: what it finds is an input error)
+  duration_list,  ///< comma-separated durations ("0.04,240ms,1"), each in `range` [s]; a file: an array
+  duration_grid,  ///< START:STOP:STEP durations, each grid point in `range` [s]; a file: an array
 };
 
 /// A value read from the file or a flag, in the field of the row's type.
@@ -31,7 +33,8 @@ struct OptionValue {
   double number = 0;      ///< number, duration [s]
   long long integer = 0;  ///< integer
   bool boolean = false;
-  std::string text;  ///< choice, text
+  std::string text;          ///< choice, text
+  std::vector<double> list;  ///< duration_list, duration_grid [s]
 };
 
 /// One setting of a command group, over the settings struct `Opts`.
@@ -56,7 +59,8 @@ struct OptionRow {
 std::string option_flag_name(const char* flag);
 
 /// The one range check of a value, as the file reader words it: throws InputError "<what> must be in [0, 1],
-/// got 1.5" (a duration: "... [0, 3600] s, got 4000 s"; an integer: also when not whole).
+/// got 1.5" (a duration: "... [0, 3600] s, got 4000 s"; an integer: also when not whole). A range whose upper
+/// end is a closed +infinity (Range{0, inf, true, false}) accepts infinity: the flag's "inf".
 void check_option_value(OptionType type, const Range& range, double v, std::string_view what);
 
 /// The docs' range column of a row: "[0, 1]", "(0, 3600] s", "integer >= 0", "true, false", its choices.
@@ -89,6 +93,11 @@ void read_options(const Config& cfg, std::span<const OptionRow<Opts>> rows, Opts
       case OptionType::boolean: v.boolean = cfg.boolean(r.key, false); break;
       case OptionType::choice:
       case OptionType::text: v.text = *cfg.string_opt(r.key); break;
+      case OptionType::duration_list:
+      case OptionType::duration_grid:
+        v.list = *cfg.numbers(r.key);
+        for (double x : v.list) check_option_value(r.type, r.range, x, std::string(r.key) + cfg.where(r.key));
+        break;
     }
     try {
       r.set(o, v, r.key);
@@ -111,6 +120,25 @@ std::string key_table_markdown(std::span<const OptionRow<Opts>> rows, std::strin
          option_range_text(r.type, r.range, r.choices) + " | " + r.doc;
     if (r.flag) s += " (`--" + option_flag_name(r.flag) + "`)";
     s += " |\n";
+  }
+  return s;
+}
+
+/// The docs' flag table of a command without system-file keys (a Markdown table: flag | default | range |
+/// meaning), the rows with a flag in table order, the defaults from `show(defaults)` (else the row's
+/// flag_default, else "-"). docs/*.md hold it between `<!-- flags:NAME -->` and `<!-- /flags -->`.
+template <class Opts>
+std::string flag_table_markdown(std::span<const OptionRow<Opts>> rows, const Opts& defaults) {
+  std::string s = "| flag | default | range | meaning |\n|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    if (!r.flag) continue;
+    std::string flag = "`--" + option_flag_name(r.flag);
+    for (const char* c = r.value_name; c && *c; ++c) {  // a '|' of "SECONDS|inf" would end the cell
+      if (c == r.value_name) flag += ' ';
+      flag += *c == '|' ? std::string("\\|") : std::string(1, *c);
+    }
+    const std::string def = r.show ? r.show(defaults) : r.flag_default ? r.flag_default : "-";
+    s += "| " + flag + "` | " + def + " | " + option_range_text(r.type, r.range, r.choices) + " | " + r.doc + " |\n";
   }
   return s;
 }

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/plant.hpp"
@@ -84,6 +85,7 @@ std::optional<PlantRequest> parse_plant_request(const Args& args) {
   PlantRequest q{load_config(*p), System{}, 0, vm["method"].as<std::string>(), {}, {}, p->format};
   q.sys = system_from_config(q.cfg, /*allow_biproper=*/true);
   q.T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : q.sys.T;
+  if (vm.count("T")) check_flag_value(OptionType::duration, Range::positive(), q.T, "--T");  // exit 2, as every flag
   implausible(implausible_sampling(q.sys, q.T, vm.count("T") ? "--T" : "sampling.T"),
               vm.count("allow-implausible") > 0);
   if (vm.count("prewarp")) q.opt.prewarp = vm["prewarp"].as<double>();

@@ -14,6 +14,16 @@
 
 namespace wncs::cli {
 
+/// The table's range check of one flag value typed outside a table (a command not yet table-driven): a value
+/// out of `range` is a usage error (exit 2) naming the flag, worded as check_option_value words it.
+inline void check_flag_value(OptionType type, const Range& range, double v, std::string_view flag) {
+  try {
+    check_option_value(type, range, v, flag);
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 /// A row of an option table as a flag of `desc` (nothing for a file key only).
 template <class Opts>
 void add_flag(po::options_description& desc, const OptionRow<Opts>& r) {
@@ -80,6 +90,10 @@ void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> r
           for (double x : v.list) check_option_value(r.type, r.range, x, what);
           break;
         }
+        case OptionType::number_list:
+          v.list = parse_number_list(vm[name].as<std::string>(), what);
+          for (double x : v.list) check_option_value(r.type, r.range, x, what);
+          break;
         case OptionType::choice:
         case OptionType::text: v.text = vm[name].as<std::string>(); break;
       }

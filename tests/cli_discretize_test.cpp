@@ -111,10 +111,13 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
     const char* needle;
   };
   const std::vector<Case> cases{
-      {{"discretize", "predictor", "--tau", "-0.1"}, 1, "tau must be >= 0"},
-      {{"discretize", "predictor", "--T", "0"}, 1, "T must be > 0"},
-      {{"discretize", "predictor", "--T", "-0.02", "--tau", "0.1"}, 1, "T must be > 0"},
-      {{"discretize", "plant", "--T", "0"}, 1, "T must be > 0"},
+      // A flag value out of its table range is a usage error (exit 2), as in every command.
+      {{"discretize", "predictor", "--tau", "-0.1"}, 2, "--tau must be >= 0 s, got -0.1 s"},
+      {{"discretize", "predictor", "--T", "0"}, 2, "--T must be > 0 s, got 0 s"},
+      {{"discretize", "predictor", "--T", "-0.02", "--tau", "0.1"}, 2, "--T must be > 0 s"},
+      {{"discretize", "predictor", "--plant-method", "zz"}, 2, "--plant-method must be one of"},
+      {{"discretize", "predictor", "--series-method", "zz"}, 2, "--series-method must be one of"},
+      {{"discretize", "plant", "--T", "0"}, 2, "--T must be > 0 s, got 0 s"},
       {{"discretize", "predictor", "--series", "nope"}, 1, "unknown delay series 'nope'"},
       {{"discretize", "plant", "--method", "trapezoid"}, 2, "--method must be one of"},
       {{"discretize", "predictor", "--emit", "pdf"}, 2, "--emit must be one of"},
@@ -145,6 +148,12 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
   auto rk = run_wncs({"discretize", "predictor", "--config", k});
   EXPECT_EQ(rk.exit_code, 1);
   EXPECT_NE(rk.err.find("serie"), std::string::npos) << rk.err;
+  // A bad [predictor] value names the key and the file's line (an input error, exit 1).
+  auto m = wncs::test::write_temp_file("bad_method.toml", "[predictor]\nseries = \"dfr\"\nplant_method = \"zz\"\n");
+  auto rm = run_wncs({"discretize", "predictor", "--config", m});
+  EXPECT_EQ(rm.exit_code, 1);
+  EXPECT_NE(rm.err.find("predictor.plant_method must be one of"), std::string::npos) << rm.err;
+  EXPECT_NE(rm.err.find("bad_method.toml:3"), std::string::npos) << rm.err;
   // -o never leaves half a file: a directory that does not exist fails cleanly.
   auto ro = run_wncs({"discretize", "predictor", "--emit", "c", "-o", "/nonexistent-dir/x.c"});
   EXPECT_EQ(ro.exit_code, 1);

@@ -63,6 +63,7 @@ std::string option_range_text(OptionType type, const Range& r, const char* choic
   if (type == OptionType::integer) return has_lo && has_hi ? "integer in " + s : "integer " + s;
   if (type == OptionType::duration) return s + " s";
   if (type == OptionType::duration_list || type == OptionType::duration_grid) return "each " + s + " s";
+  if (type == OptionType::number_list) return s == "any finite number" ? "finite numbers" : "each " + s;
   return s;
 }
 

@@ -26,6 +26,7 @@ enum class OptionType {
   text,           ///< a value parsed by `set_text` (a delay spec, a series name: what it finds is an input error)
   duration_list,  ///< comma-separated durations ("0.04,240ms,1"), each in `range` [s]; a file: an array
   duration_grid,  ///< START:STOP:STEP durations, each grid point in `range` [s]; a file: an array
+  number_list,    ///< comma-separated numbers, each in `range`; a file: an array of numbers
 };
 
 /// A value read from the file or a flag, in the field of the row's type.
@@ -34,7 +35,7 @@ struct OptionValue {
   long long integer = 0;  ///< integer
   bool boolean = false;
   std::string text;          ///< choice, text
-  std::vector<double> list;  ///< duration_list, duration_grid [s]
+  std::vector<double> list;  ///< duration_list, duration_grid [s], number_list
 };
 
 /// One setting of a command group, over the settings struct `Opts`.
@@ -95,6 +96,7 @@ void read_options(const Config& cfg, std::span<const OptionRow<Opts>> rows, Opts
       case OptionType::text: v.text = *cfg.string_opt(r.key); break;
       case OptionType::duration_list:
       case OptionType::duration_grid:
+      case OptionType::number_list:
         v.list = *cfg.numbers(r.key);
         for (double x : v.list) check_option_value(r.type, r.range, x, std::string(r.key) + cfg.where(r.key));
         break;

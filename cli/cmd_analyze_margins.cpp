@@ -10,12 +10,14 @@
 #include <numbers>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/freq/format.hpp"
 #include "wncs/freq/margins.hpp"
+#include "wncs/freq/options.hpp"
 
 namespace wncs::cli {
 namespace {
@@ -73,15 +75,17 @@ bool closed_loop_stable(const discretize::DiscreteTf& L) {
   return true;
 }
 
-}  // namespace
+/// What the command line asks for (freq::margins_option_table), with the system and the output format.
+struct Request {
+  freq::MarginsSettings s;
+  Config cfg;
+  System sys;
+  Format format = Format::table;
+};
 
-int cmd_analyze_margins(const Args& args) {
+std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("allow-implausible",
-                     "proceed (with a warning) when T is more than 20 times the plant's slowest time constant")(
-      "plot", po::value<std::string>()->value_name("FILE"),
-      "draw the Bode diagram (magnitude [dB], phase [deg] vs rad/s) with the margins marked to "
-      "FILE.svg or FILE.png");
+  add_flags(desc, freq::margins_option_table(), "allow-implausible", "plot");
   auto p = parse(
       args, desc, "[--plot FILE] [--format table|json|csv]",
       "Gain, phase and delay margins of the loop without predictor, like MATLAB's allmargin, for\n"
@@ -98,127 +102,165 @@ int cmd_analyze_margins(const Args& args) {
       "delay_margin [s], delay_margin_frequency, all {...}, and sampled {the same keys, delay_margin_samples};\n"
       "a margin without crossing (infinite) is null.",
       "  wncs analyze margins\n  wncs analyze margins --format json\n  wncs analyze margins --plot bode.png\n");
-  if (!p) return 0;
-  const Config cfg = load_config(*p);
-  const System sys = system_from_config(cfg);
-  implausible(implausible_sampling(sys, sys.T, "sampling.T"), p->vm.count("allow-implausible") > 0);
-  const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki);
-  const freq::Margins mc = freq::continuous_margins(Lc, sys.plant.dead_time);
-  const auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
-  const auto Ld = freq::sampled_pi_loop(g, sys.pi.kp, sys.pi.ki);
-  const freq::Margins md = freq::sampled_margins(Ld);
-  const auto stable_c = closed_loop_stable(Lc, sys.plant.dead_time);
-  const bool stable_d = closed_loop_stable(Ld);
+  if (!p) return std::nullopt;
+  Request q{{}, load_config(*p), {}, p->format};
+  apply_flags(p->vm, freq::margins_option_table(), q.s);
+  q.sys = system_from_config(q.cfg);
+  implausible(implausible_sampling(q.sys, q.sys.T, "sampling.T"), q.s.allow_implausible);
+  return q;
+}
 
-  if (p->format == Format::json) {
-    ordered_json j = margins_json(mc, std::nullopt);
-    j["closed_loop_stable"] = stable_c ? ordered_json(*stable_c) : ordered_json(nullptr);
-    j["loop"] = fmt::format("({} + {}/s) G(s)", num(sys.pi.kp), num(sys.pi.ki));
-    j["plant"] = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
-    ordered_json s = margins_json(md, sys.T);
-    s["closed_loop_stable"] = stable_d;
-    s["T"] = sys.T;
-    s["plant"] = freq::discrete_tf_string(g.num, g.den, sys.T);
-    j["sampled"] = s;
-    std::cout << j.dump(2) << "\n";
-  } else {
-    std::vector<std::string> headers{"margin", "continuous (eq. 15)", "sampled (ZOH, eq. (3))"};
-    std::vector<std::vector<std::string>> rows{
-        {"gain margin", cell(mc.gain, false), cell(md.gain, false)},
-        {"gain margin [dB]", mc.gain ? num(20 * std::log10(mc.gain->margin), 6) : "inf",
-         md.gain ? num(20 * std::log10(md.gain->margin), 6) : "inf"},
-        {"phase crossover [rad/s]", cell(mc.gain, true), cell(md.gain, true)},
-        {"phase margin [deg]", cell(mc.phase, false), cell(md.phase, false)},
-        {"gain crossover [rad/s]", cell(mc.phase, true), cell(md.phase, true)},
-        {"delay margin [s]", cell(mc.delay, false), cell(md.delay, false)},
-        {"delay margin [samples]", "-", md.delay ? num(md.delay->margin / sys.T, 6) : "inf"},
-        {"closed loop stable", stable_c ? (*stable_c ? "yes" : "NO") : "-", stable_d ? "yes" : "NO"},
-    };
-    if (p->format == Format::csv) {
-      render::print_csv(std::cout, headers, rows);
-    } else {
-      std::cout << fmt::format("Margins of the loop without predictor of {}:\n", cfg.source());
-      std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}\n", num(sys.pi.kp), num(sys.pi.ki),
-                               freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time));
-      std::cout << fmt::format("  sampled    L(z) = ({} + {}/(z - 1)) G(z),  G(z) = {}\n\n", num(sys.pi.kp),
-                               num(sys.pi.ki), freq::discrete_tf_string(g.num, g.den, sys.T));
-      render::Table t(headers);
-      for (auto& r : rows) t.add(r);
-      t.print(std::cout);
-      auto list = [](const char* what, const std::vector<freq::Crossing>& v, const char* unit) {
-        std::string s;
-        for (const auto& c : v)
-          s += fmt::format("{}{}{}{} at {} rad/s", s.empty() ? "" : "; ", num(c.margin), *unit ? " " : "", unit,
-                           num(c.w));
-        return fmt::format("  {}: {}\n", what, s.empty() ? "none" : s);
-      };
-      std::cout << "\nevery crossing (allmargin), continuous:\n"
-                << list("gain margins", mc.all_gain, "") << list("phase margins", mc.all_phase, "deg") << "sampled:\n"
-                << list("gain margins", md.all_gain, "") << list("phase margins", md.all_phase, "deg");
+/// Both loops and their margins: continuous L(s) (eq. (15)) and sampled L(z) (ZOH G(z), the PI of eq. (3)).
+struct MarginsResult {
+  System sys;
+  TransferFunction Lc;
+  freq::Margins mc;
+  discretize::DiscreteTf g, Ld;
+  freq::Margins md;
+  std::optional<bool> stable_c;  ///< nullopt with a dead time
+  bool stable_d = false;
+};
+
+MarginsResult compute(const System& sys) {
+  MarginsResult m{sys, freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki), {}, {}, {}, {}, {}, false};
+  m.mc = freq::continuous_margins(m.Lc, sys.plant.dead_time);
+  m.g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
+  m.Ld = freq::sampled_pi_loop(m.g, sys.pi.kp, sys.pi.ki);
+  m.md = freq::sampled_margins(m.Ld);
+  m.stable_c = closed_loop_stable(m.Lc, sys.plant.dead_time);
+  m.stable_d = closed_loop_stable(m.Ld);
+  return m;
+}
+
+void print_json(const MarginsResult& m) {
+  const System& sys = m.sys;
+  ordered_json j = margins_json(m.mc, std::nullopt);
+  j["closed_loop_stable"] = m.stable_c ? ordered_json(*m.stable_c) : ordered_json(nullptr);
+  j["loop"] = fmt::format("({} + {}/s) G(s)", num(sys.pi.kp), num(sys.pi.ki));
+  j["plant"] = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
+  ordered_json s = margins_json(m.md, sys.T);
+  s["closed_loop_stable"] = m.stable_d;
+  s["T"] = sys.T;
+  s["plant"] = freq::discrete_tf_string(m.g.num, m.g.den, sys.T);
+  j["sampled"] = s;
+  std::cout << j.dump(2) << "\n";
+}
+
+/// The rows of the table and the CSV: one margin per row, continuous and sampled side by side.
+std::vector<std::vector<std::string>> margin_rows(const MarginsResult& m) {
+  const freq::Margins &mc = m.mc, &md = m.md;
+  return {
+      {"gain margin", cell(mc.gain, false), cell(md.gain, false)},
+      {"gain margin [dB]", mc.gain ? num(20 * std::log10(mc.gain->margin), 6) : "inf",
+       md.gain ? num(20 * std::log10(md.gain->margin), 6) : "inf"},
+      {"phase crossover [rad/s]", cell(mc.gain, true), cell(md.gain, true)},
+      {"phase margin [deg]", cell(mc.phase, false), cell(md.phase, false)},
+      {"gain crossover [rad/s]", cell(mc.phase, true), cell(md.phase, true)},
+      {"delay margin [s]", cell(mc.delay, false), cell(md.delay, false)},
+      {"delay margin [samples]", "-", md.delay ? num(md.delay->margin / m.sys.T, 6) : "inf"},
+      {"closed loop stable", m.stable_c ? (*m.stable_c ? "yes" : "NO") : "-", m.stable_d ? "yes" : "NO"},
+  };
+}
+
+const std::vector<std::string> kHeaders{"margin", "continuous (eq. 15)", "sampled (ZOH, eq. (3))"};
+
+void print_table(const MarginsResult& m, const Config& cfg) {
+  const System& sys = m.sys;
+  std::cout << fmt::format("Margins of the loop without predictor of {}:\n", cfg.source());
+  std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}\n", num(sys.pi.kp), num(sys.pi.ki),
+                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time));
+  std::cout << fmt::format("  sampled    L(z) = ({} + {}/(z - 1)) G(z),  G(z) = {}\n\n", num(sys.pi.kp), num(sys.pi.ki),
+                           freq::discrete_tf_string(m.g.num, m.g.den, sys.T));
+  render::Table t(kHeaders);
+  for (auto& r : margin_rows(m)) t.add(r);
+  t.print(std::cout);
+  auto list = [](const char* what, const std::vector<freq::Crossing>& v, const char* unit) {
+    std::string s;
+    for (const auto& c : v)
+      s += fmt::format("{}{}{}{} at {} rad/s", s.empty() ? "" : "; ", num(c.margin), *unit ? " " : "", unit, num(c.w));
+    return fmt::format("  {}: {}\n", what, s.empty() ? "none" : s);
+  };
+  std::cout << "\nevery crossing (allmargin), continuous:\n"
+            << list("gain margins", m.mc.all_gain, "") << list("phase margins", m.mc.all_phase, "deg") << "sampled:\n"
+            << list("gain margins", m.md.all_gain, "") << list("phase margins", m.md.all_phase, "deg");
+}
+
+/// The Bode diagram of both loops with the margins marked.
+void plot_bode(const MarginsResult& m, const std::string& file) {
+  // Bode diagram over [w_lo, w_hi] covering every crossing; the sampled loop up to Nyquist.
+  const double nyq = std::numbers::pi / m.sys.T;
+  double lo = 1e30, hi = 0;
+  for (const auto* x : {&m.mc, &m.md})
+    for (const auto& v : {x->all_gain, x->all_phase})
+      for (const auto& c : v) {
+        lo = std::min(lo, c.w);
+        hi = std::max(hi, c.w);
+      }
+  if (hi == 0) lo = hi = 1.0;
+  lo = lo / 100;
+  hi = std::max(hi * 10, nyq);
+  const auto wc = freq::logspace(lo, hi, 800);
+  std::vector<double> wd;
+  for (double w : wc)
+    if (w <= nyq) wd.push_back(w);
+  wd.push_back(nyq * (1 - 1e-9));
+  const auto bc = freq::bode(freq::continuous_response(m.Lc, m.sys.plant.dead_time), wc);
+  const auto bd = freq::bode(freq::sampled_response(m.Ld), wd);
+  render::Panel mag, ph;
+  mag.xlabel = ph.xlabel = "omega [rad/s]";
+  mag.ylabel = "|L| [dB]";
+  ph.ylabel = "arg L [deg]";
+  mag.logx = ph.logx = true;
+  mag.series = {{"continuous L(j omega)", bc.w, bc.mag_db}, {"sampled L(z), z = exp(j omega T)", bd.w, bd.mag_db}};
+  ph.series = {{"continuous", bc.w, bc.phase_deg}, {"sampled", bd.w, bd.phase_deg}};
+  mag.hlines.push_back({0.0, "0 dB"});
+  ph.hlines.push_back({-180.0, "-180 deg"});
+  // Crossover frequencies marked (short labels: the lines can be close), the margins in the titles.
+  auto mark = [&](const freq::Margins& mm, const char* tag) {
+    if (mm.phase) {
+      mag.vlines.push_back({mm.phase->w, *tag == 'c' ? "c" : "   s"});
+      ph.vlines.push_back({mm.phase->w, ""});
     }
-  }
+    if (mm.gain && mm.gain->w < nyq * (1 - 1e-9)) {
+      mag.vlines.push_back({mm.gain->w, tag});
+      ph.vlines.push_back({mm.gain->w, ""});
+    }
+  };
+  mark(m.mc, "c");
+  mark(m.md, "s");
+  mag.vlines.push_back({nyq, "pi/T"});
+  auto summary = [](const freq::Margins& x) {
+    std::string out = x.gain ? fmt::format("GM {} dB, ", num(20 * std::log10(x.gain->margin), 4)) : "";
+    return out + fmt::format("PM {} deg, DM {} s", x.phase ? num(x.phase->margin, 4) : "inf",
+                             x.delay ? num(x.delay->margin, 4) : "inf");
+  };
+  mag.title = fmt::format("c: {};  s: {}", summary(m.mc), summary(m.md));
+  ph.title = "Phase (gain crossover: |L| = 1; phase crossover: arg L = -180 deg)";
+  // Phase axis: the interesting band around -180 deg (the continuous dead time can wind far below).
+  double pmin = -180, pmax = -180;
+  for (const auto* b : {&bc, &bd})
+    for (double v : b->phase_deg) {
+      pmin = std::min(pmin, v);
+      pmax = std::max(pmax, v);
+    }
+  ph.ymin = std::max(pmin, -540.0) - 10;
+  ph.ymax = pmax + 10;
+  render::plot({mag, ph}, file);
+}
 
-  if (p->vm.count("plot")) {
-    // Bode diagram over [w_lo, w_hi] covering every crossing; the sampled loop up to Nyquist.
-    const double nyq = std::numbers::pi / sys.T;
-    double lo = 1e30, hi = 0;
-    for (const auto* m : {&mc, &md})
-      for (const auto& v : {m->all_gain, m->all_phase})
-        for (const auto& c : v) {
-          lo = std::min(lo, c.w);
-          hi = std::max(hi, c.w);
-        }
-    if (hi == 0) lo = hi = 1.0;
-    lo = lo / 100;
-    hi = std::max(hi * 10, nyq);
-    const auto wc = freq::logspace(lo, hi, 800);
-    std::vector<double> wd;
-    for (double w : wc)
-      if (w <= nyq) wd.push_back(w);
-    wd.push_back(nyq * (1 - 1e-9));
-    const auto bc = freq::bode(freq::continuous_response(Lc, sys.plant.dead_time), wc);
-    const auto bd = freq::bode(freq::sampled_response(Ld), wd);
-    render::Panel mag, ph;
-    mag.xlabel = ph.xlabel = "omega [rad/s]";
-    mag.ylabel = "|L| [dB]";
-    ph.ylabel = "arg L [deg]";
-    mag.logx = ph.logx = true;
-    mag.series = {{"continuous L(j omega)", bc.w, bc.mag_db}, {"sampled L(z), z = exp(j omega T)", bd.w, bd.mag_db}};
-    ph.series = {{"continuous", bc.w, bc.phase_deg}, {"sampled", bd.w, bd.phase_deg}};
-    mag.hlines.push_back({0.0, "0 dB"});
-    ph.hlines.push_back({-180.0, "-180 deg"});
-    // Crossover frequencies marked (short labels: the lines can be close), the margins in the titles.
-    auto mark = [&](const freq::Margins& m, const char* tag) {
-      if (m.phase) {
-        mag.vlines.push_back({m.phase->w, *tag == 'c' ? "c" : "   s"});
-        ph.vlines.push_back({m.phase->w, ""});
-      }
-      if (m.gain && m.gain->w < nyq * (1 - 1e-9)) {
-        mag.vlines.push_back({m.gain->w, tag});
-        ph.vlines.push_back({m.gain->w, ""});
-      }
-    };
-    mark(mc, "c");
-    mark(md, "s");
-    mag.vlines.push_back({nyq, "pi/T"});
-    auto summary = [](const freq::Margins& m) {
-      std::string out = m.gain ? fmt::format("GM {} dB, ", num(20 * std::log10(m.gain->margin), 4)) : "";
-      return out + fmt::format("PM {} deg, DM {} s", m.phase ? num(m.phase->margin, 4) : "inf",
-                               m.delay ? num(m.delay->margin, 4) : "inf");
-    };
-    mag.title = fmt::format("c: {};  s: {}", summary(mc), summary(md));
-    ph.title = "Phase (gain crossover: |L| = 1; phase crossover: arg L = -180 deg)";
-    // Phase axis: the interesting band around -180 deg (the continuous dead time can wind far below).
-    double pmin = -180, pmax = -180;
-    for (const auto* b : {&bc, &bd})
-      for (double v : b->phase_deg) {
-        pmin = std::min(pmin, v);
-        pmax = std::max(pmax, v);
-      }
-    ph.ymin = std::max(pmin, -540.0) - 10;
-    ph.ymax = pmax + 10;
-    render::plot({mag, ph}, p->vm["plot"].as<std::string>());
-  }
+}  // namespace
+
+int cmd_analyze_margins(const Args& args) {
+  const std::optional<Request> q = parse_request(args);
+  if (!q) return 0;
+  const MarginsResult m = compute(q->sys);
+  if (q->format == Format::json)
+    print_json(m);
+  else if (q->format == Format::csv)
+    render::print_csv(std::cout, kHeaders, margin_rows(m));
+  else
+    print_table(m, q->cfg);
+  if (q->s.plot) plot_bode(m, *q->s.plot);
   return 0;
 }
 

@@ -120,13 +120,20 @@ TEST(CliAnalyze, ThreeStateExampleFromFile) {
 }
 
 TEST(CliAnalyze, BadInputGetsOneClearLineAndItsExitCode) {
-  expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 1, "--tau must be >= 0 s");
+  // A flag value out of its table range (tds::roots_option_table, tcrit_option_table) is a usage error, exit 2.
+  expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 2, "--tau must be >= 0 s, got -0.1 s");
   // not a finite duration: a usage error, from the one duration parser every duration flag uses (issue 12)
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "nan"}), 2, "--tau must be a duration");
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "abc"}), 2, "--tau must be a duration");
-  expect_one_line_error(run_wncs({"analyze", "roots", "--sweep=-0.2:0.1:0.1"}), 1, "--sweep");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--sweep=-0.2:0.1:0.1"}), 2, "--sweep must be >= 0 s");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--count", "0"}), 2, "--count must be in [1, 1000]");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--order", "1"}), 2, "--order must be 0 (automatic) or in");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--threads", "65"}), 2, "--threads must be in [1, 64]");
+  expect_one_line_error(run_wncs({"analyze", "roots", "--method", "qr"}), 2, "--method must be dense, sparse or auto");
+  expect_one_line_error(run_wncs({"analyze", "tcrit", "--max-tau", "2e6"}), 2, "--max-tau must be in (0, 1000000] s");
+  expect_one_line_error(run_wncs({"analyze", "tcrit", "--require-tcrit", "0"}), 2, "--require-tcrit must be > 0 s");
   expect_one_line_error(run_wncs({"analyze", "roots", "--bogus"}), 2, "bogus");
-  expect_one_line_error(run_wncs({"analyze", "tcrit", "--max-tau", "0"}), 1, "--max-tau");
+  expect_one_line_error(run_wncs({"analyze", "tcrit", "--max-tau", "0"}), 2, "--max-tau");
   expect_one_line_error(run_wncs({"analyze", "roots", "--config", write_temp_file("mismatch.toml", kMismatched)}), 1,
                         "dde.A");
   expect_one_line_error(run_wncs({"analyze", "roots", "--config", write_temp_file("empty.toml", "")}), 1, "empty.toml");

@@ -140,7 +140,9 @@ std::string flag_table_markdown(std::span<const OptionRow<Opts>> rows, const Opt
       flag += *c == '|' ? std::string("\\|") : std::string(1, *c);
     }
     const std::string def = r.show ? r.show(defaults) : r.flag_default ? r.flag_default : "-";
-    s += "| " + flag + "` | " + def + " | " + option_range_text(r.type, r.range, r.choices) + " | " + r.doc + " |\n";
+    const std::string range =
+        r.type == OptionType::boolean ? "no value" : option_range_text(r.type, r.range, r.choices);
+    s += "| " + flag + "` | " + def + " | " + range + " | " + r.doc + " |\n";
   }
   return s;
 }

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
@@ -143,40 +144,11 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
                            delay && r.params.theta > 0 ? "; without the dead time" : "");
 }
 
-/// A row of the option table as a flag of `desc`.
-void add_flag(po::options_description& desc, const sysid::FitOptionSpec& s) {
-  using Type = sysid::FitOptionSpec::Type;
-  if (s.type == Type::boolean)
-    desc.add_options()(s.flag, s.help);
-  else if (s.type == Type::integer)
-    desc.add_options()(s.flag, po::value<long long>()->value_name(s.value_name), s.help);
-  else
-    desc.add_options()(s.flag, po::value<std::string>()->value_name(s.value_name), s.help);
-}
-
 /// The fit options: the [sysid] table of the system file, then the flags of the option table (a bad
 /// flag value is a usage error; the range is the table's), then the windows.
 sysid::FitOptions fit_options(const po::variables_map& vm, const Config& cfg) {
-  using Type = sysid::FitOptionSpec::Type;
   sysid::FitOptions opt = sysid::fit_options_from_config(cfg);
-  for (const auto& s : sysid::fit_option_table()) {
-    const std::string name = sysid::flag_name(s);
-    if (name.empty() || !vm.count(name)) continue;
-    try {
-      switch (s.type) {
-        case Type::choice: s.set(opt, vm[name].as<std::string>()); break;
-        case Type::boolean: opt.*s.boolean_member = !(sysid::FitOptions{}.*s.boolean_member); break;  // --no-offset
-        case Type::integer: {
-          const long long v = vm[name].as<long long>();
-          sysid::check_range(s, v, "--" + name);
-          opt.*s.integer_member = static_cast<int>(v);
-          break;
-        }
-      }
-    } catch (const InputError& e) {
-      throw UsageError(s.type == Type::choice ? fmt::format("--{}: {}", name, e.what()) : std::string(e.what()));
-    }
-  }
+  apply_flags(vm, sysid::fit_option_table(), opt);
   if (vm.count("estimate")) opt.estimate = parse_window(vm["estimate"].as<std::string>(), "--estimate");
   if (vm.count("validate")) {
     opt.validate = parse_window(vm["validate"].as<std::string>(), "--validate");
@@ -221,17 +193,39 @@ void write_outputs(const po::variables_map& vm, const Parsed& parsed, const sysi
   std::cerr << wrote;
 }
 
-}  // namespace
+constexpr const char* kDescription =
+    "Identify the plant from logged input/output data: G(s) = K/(s + a), or K e^{-theta s}/(s + a)\n"
+    "with a continuous dead time theta, plus an output offset c (paper section 2, eq. (1)).\n"
+    "The model is simulated exactly on the data's input held between samples (irregular sampling\n"
+    "is fine) and the output error is minimised with NLopt from an ARX least-squares guess, with\n"
+    "restarts. Prints K, a, the time constant 1/a, theta, c with standard errors\n"
+    "sqrt(diag((J^T J)^-1 s^2)), fit % = (1 - NRMSE) x 100 and R^2 on the estimation (and validation)\n"
+    "window, NLopt's termination reason, and the discrete model at T: ZOH b/(z - p) and the\n"
+    "paper's form of eq. (2) (which is forward Euler: b = K T, p = 1 - a T).\n"
+    "CSV: a header line naming the columns, '#' comments and blank lines allowed.\n"
+    "Defaults of --model, --no-offset, --initial, --algorithm, --restarts: the [sysid] table of the\n"
+    "system file (docs/sysid.md). A fit whose pole runs away (an integrator, a static gain) is an error.";
 
-int cmd_sysid_fit(const Args& args) {
+constexpr const char* kExamples =
+    "  wncs sysid fit examples/motor-step.csv\n"
+    "  wncs sysid fit examples/motor-step.csv --model first-order-delay --estimate 0:6 --validate 6:10\n"
+    "  wncs sysid fit log.csv --time-col time --input-col pwm --output-col rps --write-config motor.toml\n"
+    "  wncs analyze tcrit --config motor.toml      # the identified plant, passed along\n";
+
+/// What the command line asks for: the data file and its columns, the fit's settings ([sysid], then the flags
+/// of sysid::fit_option_table, then the windows), T of the discrete model, the outputs.
+struct Request {
+  Parsed parsed;
+  std::string path;
+  sysid::FitOptions opt;
+  double T = 0;
+};
+
+std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
-  const auto table = sysid::fit_option_table();
-  auto table_flag = [&](const char* key) {  // a row of the option table (lib/sysid/options.hpp) as a flag
-    for (const auto& s : table)
-      if (std::string_view(s.key) == key && s.flag) add_flag(desc, s);
-  };
+  const auto table = sysid::fit_option_table();  // the [sysid] settings' rows (lib/sysid/options.hpp)
   desc.add_options()("data", po::value<std::string>()->value_name("DATA.csv"), "the logged data (CSV with a header)");
-  table_flag("model");
+  add_flags(desc, table, "model", "model");
   desc.add_options()("time-col", po::value<std::string>()->default_value("t")->value_name("NAME"),
                      "time column [s] (see --time-unit)")("time-unit", po::value<std::string>()->value_name("s|ms"),
                                                           "unit of the time column (default: s)")(
@@ -243,43 +237,31 @@ int cmd_sysid_fit(const Args& args) {
       "validate", po::value<std::string>()->value_name("START:STOP"), "time window for the validation fit % [s]")(
       "T", po::value<std::string>()->value_name("SECONDS"),
       "sampling period of the discrete model (default: [sampling] T)");
-  for (const char* key : {"offset", "initial", "algorithm", "restarts"}) table_flag(key);
+  add_flags(desc, table, "no-offset", "restarts");
   desc.add_options()("write-config", po::value<std::string>()->value_name("FILE"),
                      "write the --config system file (or the paper's) with the identified [plant] to FILE (atomic)")(
       "plot", po::value<std::string>()->value_name("FILE"), "plot measured vs model output (.svg, .png or .pdf)")(
       "quiet,q", "no progress line on stderr (shown only on a terminal, for a fit running over 1 s)");
   po::positional_options_description pos;
   pos.add("data", 1);
-  auto parsed =
-      parse(args, desc, "DATA.csv [OPTIONS]",
-            "Identify the plant from logged input/output data: G(s) = K/(s + a), or K e^{-theta s}/(s + a)\n"
-            "with a continuous dead time theta, plus an output offset c (paper section 2, eq. (1)).\n"
-            "The model is simulated exactly on the data's input held between samples (irregular sampling\n"
-            "is fine) and the output error is minimised with NLopt from an ARX least-squares guess, with\n"
-            "restarts. Prints K, a, the time constant 1/a, theta, c with standard errors\n"
-            "sqrt(diag((J^T J)^-1 s^2)), fit % = (1 - NRMSE) x 100 and R^2 on the estimation (and validation)\n"
-            "window, NLopt's termination reason, and the discrete model at T: ZOH b/(z - p) and the\n"
-            "paper's form of eq. (2) (which is forward Euler: b = K T, p = 1 - a T).\n"
-            "CSV: a header line naming the columns, '#' comments and blank lines allowed.\n"
-            "Defaults of --model, --no-offset, --initial, --algorithm, --restarts: the [sysid] table of the\n"
-            "system file (docs/sysid.md). A fit whose pole runs away (an integrator, a static gain) is an error.",
-            "  wncs sysid fit examples/motor-step.csv\n"
-            "  wncs sysid fit examples/motor-step.csv --model first-order-delay --estimate 0:6 --validate 6:10\n"
-            "  wncs sysid fit log.csv --time-col time --input-col pwm --output-col rps --write-config motor.toml\n"
-            "  wncs analyze tcrit --config motor.toml      # the identified plant, passed along\n",
-            true, &pos);
-  if (!parsed) return 0;
+  auto parsed = parse(args, desc, "DATA.csv [OPTIONS]", kDescription, kExamples, true, &pos);
+  if (!parsed) return std::nullopt;
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");
   const Config cfg = load_config(*parsed);
-  sysid::FitOptions opt = fit_options(vm, cfg);  // not const: the progress callback is set below
+  Request q{*parsed, vm["data"].as<std::string>(), fit_options(vm, cfg), 0};
   const System sys = system_from_config(cfg);
-  const double T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : sys.T;
-  if (!(T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", T));
+  q.T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : sys.T;
+  if (!(q.T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", q.T));
+  return q;
+}
 
-  const std::string path = vm["data"].as<std::string>();
+/// The data: the named columns, the time in seconds, its sampling checked against T.
+sysid::IoData read_data(const Request& q) {
+  const auto& vm = q.parsed.vm;
   sysid::IoData data = sysid::read_csv_file(
-      path, {vm["time-col"].as<std::string>(), vm["input-col"].as<std::string>(), vm["output-col"].as<std::string>()});
+      q.path,
+      {vm["time-col"].as<std::string>(), vm["input-col"].as<std::string>(), vm["output-col"].as<std::string>()});
   if (vm.count("time-unit")) {
     const std::string u = vm["time-unit"].as<std::string>();
     if (u == "ms")
@@ -287,31 +269,46 @@ int cmd_sysid_fit(const Args& args) {
     else if (u != "s")
       throw UsageError(fmt::format("--time-unit must be s or ms, got '{}'", echo(u)));
   }
-  if (auto odd = sysid::check_sampling_interval(data, T)) {
+  if (auto odd = sysid::check_sampling_interval(data, q.T)) {
     if (!vm.count("allow-implausible"))
-      throw InputError(fmt::format("{}: {}; --allow-implausible proceeds anyway", echo(path), *odd));
-    std::cerr << "warning: " << echo(path) << ": " << *odd << "\n";
+      throw InputError(fmt::format("{}: {}; --allow-implausible proceeds anyway", echo(q.path), *odd));
+    std::cerr << "warning: " << echo(q.path) << ": " << *odd << "\n";
   }
-  Progress progress(vm.count("quiet") > 0);
+  return data;
+}
+
+/// sysid::fit with a progress line; a fit that did not converge, or an empty validation window, is an error.
+sysid::FitResult run_fit(const Request& q, const sysid::IoData& data) {
+  sysid::FitOptions opt = q.opt;
+  Progress progress(q.parsed.vm.count("quiet") > 0);
   if (progress.enabled())
     opt.progress = [&](int evals) {
       progress.update(fmt::format("sysid fit: {} samples, {} model evaluations", data.size(), evals));
     };
-  const sysid::FitResult r = sysid::fit(data, opt);
+  sysid::FitResult r = sysid::fit(data, opt);
   progress.done();
   if (opt.has_validate && r.validation.n == 0)
     throw InputError(fmt::format("--validate {}: no samples of {} in that window (t = {} .. {})",
-                                 vm["validate"].as<std::string>(), path, data.t.front(), data.t.back()));
-  if (!r.converged()) throw InputError(fmt::format("{}: {}", path, sysid::describe(r)));
-  const sysid::Discrete z = sysid::discretize(r.params, T);
+                                 q.parsed.vm["validate"].as<std::string>(), q.path, data.t.front(), data.t.back()));
+  if (!r.converged()) throw InputError(fmt::format("{}: {}", q.path, sysid::describe(r)));
+  return r;
+}
 
-  if (parsed->format == Format::json)
-    std::cout << render::to_json(result_fields(r, opt, z)).dump(2) << "\n";
-  else if (parsed->format == Format::csv)
-    print_fit_csv(result_fields(r, opt, z), r);
+}  // namespace
+
+int cmd_sysid_fit(const Args& args) {
+  const std::optional<Request> q = parse_request(args);
+  if (!q) return 0;
+  const sysid::IoData data = read_data(*q);
+  const sysid::FitResult r = run_fit(*q, data);
+  const sysid::Discrete z = sysid::discretize(r.params, q->T);
+  if (q->parsed.format == Format::json)
+    std::cout << render::to_json(result_fields(r, q->opt, z)).dump(2) << "\n";
+  else if (q->parsed.format == Format::csv)
+    print_fit_csv(result_fields(r, q->opt, z), r);
   else
-    print_fit_table(r, opt, z, data, path, T);
-  write_outputs(vm, *parsed, r, data, path);
+    print_fit_table(r, q->opt, z, data, q->path, q->T);
+  write_outputs(q->parsed.vm, q->parsed, r, data, q->path);
   return 0;
 }
 

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "../examples/tools/motor_log.hpp"
+#include "test_support.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
@@ -551,37 +552,51 @@ TEST(Options, SysidTableSetsDefaultsAndRejectsTypos) {
 }
 
 // The option table (issue 10 item 5) is the one place a setting's range lives: the [sysid] reader and
-// the flag check (check_range) accept exactly the table's bounds, and every row's key is a known key.
-TEST(Options, OneTableDrivesTheReaderAndTheFlagCheck) {
+// the flag check (check_option_value) accept exactly the table's bounds, and every row's key is a known key;
+// docs/sysid.md's key table is the table's rows.
+TEST(Options, OneTableDrivesTheReaderTheFlagCheckAndTheDocs) {
   const auto table = fit_option_table();
   ASSERT_FALSE(table.empty());
+  int checked = 0;
   for (const auto& s : table) {
-    if (s.type != FitOptionSpec::Type::integer) continue;
-    const auto lo = static_cast<long long>(s.lo), hi = static_cast<long long>(s.hi);
+    if (s.type != wncs::OptionType::integer) continue;
+    const auto lo = static_cast<long long>(s.range.lo), hi = static_cast<long long>(s.range.hi);
+    const std::string key = std::string(s.key).substr(6);  // "sysid.restarts" -> "restarts"
     auto file = [&](long long v) {
-      return fit_options_from_config(Config::from_string(fmt::format("[sysid]\n{} = {}\n", s.key, v), "t.toml"));
+      return fit_options_from_config(Config::from_string(fmt::format("[sysid]\n{} = {}\n", key, v), "t.toml"));
     };
-    EXPECT_EQ(file(lo).*s.integer_member, lo) << s.key;
-    EXPECT_EQ(file(hi).*s.integer_member, hi) << s.key;
+    auto member = [&](const FitOptions& o) { return key == "restarts" ? o.restarts : o.max_evaluations; };
+    EXPECT_EQ(member(file(lo)), lo) << s.key;
+    EXPECT_EQ(member(file(hi)), hi) << s.key;
     EXPECT_THROW(file(lo - 1), InputError) << s.key;
     EXPECT_THROW(file(hi + 1), InputError) << s.key;
-    EXPECT_NO_THROW(check_range(s, lo, s.key));
-    EXPECT_NO_THROW(check_range(s, hi, s.key));
-    EXPECT_THROW(check_range(s, lo - 1, s.key), InputError);
-    EXPECT_THROW(check_range(s, hi + 1, s.key), InputError);
+    for (const long long v : {lo, hi})
+      EXPECT_NO_THROW(wncs::check_option_value(s.type, s.range, static_cast<double>(v), s.key));
+    for (const long long v : {lo - 1, hi + 1})
+      EXPECT_THROW(wncs::check_option_value(s.type, s.range, static_cast<double>(v), s.key), InputError);
+    ++checked;
   }
+  EXPECT_EQ(checked, 2);
   // restarts: [0, 50] in both (the CLI's --restarts 51 and [sysid] restarts = 51 are refused alike).
   const auto r =
-      std::find_if(table.begin(), table.end(), [](const FitOptionSpec& s) { return std::string(s.key) == "restarts"; });
+      std::find_if(table.begin(), table.end(), [](const auto& s) { return std::string(s.key) == "sysid.restarts"; });
   ASSERT_NE(r, table.end());
-  EXPECT_EQ(r->lo, 0);
-  EXPECT_EQ(r->hi, 50);
-  EXPECT_EQ(flag_name(*r), "restarts");
-  // A choice row parses its names through the library's parser.
+  EXPECT_EQ(r->range.lo, 0);
+  EXPECT_EQ(r->range.hi, 50);
+  EXPECT_EQ(wncs::option_flag_name(r->flag), "restarts");
+  // A choice row parses its names through the library's parser: a flag's message is the parser's.
   FitOptions o;
-  table[0].set(o, "first-order-delay");
+  wncs::OptionValue v;
+  v.text = "first-order-delay";
+  table[0].set(o, v, "--model");
   EXPECT_EQ(o.model, Model::first_order_delay);
-  EXPECT_THROW(table[0].set(o, "second"), InputError);
+  v.text = "second";
+  EXPECT_THROW(table[0].set(o, v, "--model"), InputError);
+  // The docs' key table.
+  const std::string expected = wncs::key_table_markdown(table, "sysid", FitOptions{});
+  EXPECT_EQ(wncs::test::doc_key_block(std::string(WNCS_SOURCE_DIR) + "/docs/sysid.md", "sysid"), expected)
+      << "docs/sysid.md's <!-- keys:sysid --> block should be:\n"
+      << expected;
 }
 
 TEST(Fit, ProgrammaticDataIsValidatedToo) {

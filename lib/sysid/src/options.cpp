@@ -4,67 +4,96 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
+#include "wncs/core/text.hpp"
 
 namespace wncs::sysid {
 namespace {
 
-using Type = FitOptionSpec::Type;
+using Row = OptionRow<FitOptions>;
+using T = OptionType;
 
-constexpr FitOptionSpec kRows[] = {
-    {"model", "model,m", Type::choice, "MODEL", "first-order, first-order-delay", 0, 0,
+std::string quoted(std::string_view s) { return "`\"" + std::string(s) + "\"`"; }
+
+/// A choice parsed by the library's parser. The words of the message: on the command line (`what` a flag,
+/// "--model") the parser's own, after the flag; in the file (`what` the key) "<key> must be one of ..., got
+/// '...'" (read_options adds the file and line).
+template <class Parse>
+auto choice(const OptionValue& v, std::string_view what, const char* choices, Parse parse) {
+  try {
+    return parse(v.text);
+  } catch (const InputError& e) {
+    if (what.substr(0, 2) == "--") throw InputError(fmt::format("{}: {}", what, e.what()));
+    throw InputError(fmt::format("{} must be one of {}, got '{}'", what, choices, v.text));
+  }
+}
+
+const Row kRows[] = {
+    {"sysid.model",
+     "model,m",
+     T::choice,
+     "MODEL",
+     {},
+     "`\"first-order\"`, `\"first-order-delay\"`",
      "first-order: K/(s+a);  first-order-delay: K e^{-theta s}/(s+a)  (default: [sysid] model, else first-order)",
-     [](FitOptions& o, const std::string& v) { o.model = parse_model(v); }, nullptr, nullptr},
-    {"offset", "no-offset", Type::boolean, nullptr, nullptr, 0, 0,
-     "no output offset c (default: y = model output + c, c estimated)", nullptr, &FitOptions::offset, nullptr},
-    {"initial", "initial", Type::choice, "STATE", "rest, steady", 0, 0,
+     "the model: K/(s + a), or K e^{-theta s}/(s + a)",
+     [](FitOptions& o, const OptionValue& v, std::string_view what) {
+       o.model = choice(v, what, "first-order, first-order-delay", [](const std::string& s) { return parse_model(s); });
+     },
+     [](const FitOptions& o) { return quoted(model_name(o.model)); }},
+    {"sysid.offset",
+     "no-offset",
+     T::boolean,
+     nullptr,
+     {},
+     nullptr,
+     "no output offset c (default: y = model output + c, c estimated)",
+     "estimate the output offset c",
+     [](FitOptions& o, const OptionValue& v, std::string_view) { o.offset = v.boolean; },
+     [](const FitOptions& o) { return std::string(o.offset ? "true" : "false"); },
+     false},
+    {"sysid.initial",
+     "initial",
+     T::choice,
+     "STATE",
+     {},
+     "`\"rest\"`, `\"steady\"`",
      "rest: x(t0) = 0, u = 0 before t0;  steady: in steady state with u(t0)  (default: rest)",
-     [](FitOptions& o, const std::string& v) { o.initial = parse_initial(v); }, nullptr, nullptr},
-    {"algorithm", "algorithm", Type::choice, "ALG", "lbfgs, bobyqa", 0, 0,
+     "the state at the first sample: at rest, or steady with u(t0)",
+     [](FitOptions& o, const OptionValue& v, std::string_view what) {
+       o.initial = choice(v, what, "rest, steady", [](const std::string& s) { return parse_initial(s); });
+     },
+     [](const FitOptions& o) { return quoted(initial_name(o.initial)); }},
+    {"sysid.algorithm",
+     "algorithm",
+     T::choice,
+     "ALG",
+     {},
+     "`\"lbfgs\"`, `\"bobyqa\"`",
      "lbfgs (NLopt LD_LBFGS, exact gradient) or bobyqa (LN_BOBYQA)  (default: lbfgs)",
-     [](FitOptions& o, const std::string& v) { o.algorithm = parse_algorithm(v); }, nullptr, nullptr},
-    {"restarts", "restarts", Type::integer, "N", nullptr, 0, 50,
-     "extra local searches from perturbed starts (default: 3)", nullptr, nullptr, &FitOptions::restarts},
-    {"max_evaluations", nullptr, Type::integer, nullptr, nullptr, 1, 1e6, "objective evaluations per local search",
-     nullptr, nullptr, &FitOptions::max_evaluations},
+     "NLopt's local search: LD_LBFGS (exact gradient) or LN_BOBYQA",
+     [](FitOptions& o, const OptionValue& v, std::string_view what) {
+       o.algorithm = choice(v, what, "lbfgs, bobyqa", [](const std::string& s) { return parse_algorithm(s); });
+     },
+     [](const FitOptions& o) { return quoted(o.algorithm == Algorithm::lbfgs ? "lbfgs" : "bobyqa"); }},
+    {"sysid.restarts", "restarts", T::integer, "N", Range::closed(0, 50), nullptr,
+     "extra local searches from perturbed starts (default: 3)", "extra local searches from perturbed starts",
+     [](FitOptions& o, const OptionValue& v, std::string_view) { o.restarts = static_cast<int>(v.integer); },
+     [](const FitOptions& o) { return fmt::format("{}", o.restarts); }},
+    {"sysid.max_evaluations", nullptr, T::integer, nullptr, Range::closed(1, 1e6), nullptr,
+     "objective evaluations per local search", "objective evaluations per local search",
+     [](FitOptions& o, const OptionValue& v, std::string_view) { o.max_evaluations = static_cast<int>(v.integer); },
+     [](const FitOptions& o) { return fmt::format("{}", o.max_evaluations); }},
 };
 
 }  // namespace
 
-std::span<const FitOptionSpec> fit_option_table() { return kRows; }
-
-std::string flag_name(const FitOptionSpec& s) {
-  const std::string f = s.flag ? s.flag : "";
-  return f.substr(0, f.find(','));
-}
-
-void check_range(const FitOptionSpec& s, long long v, const std::string& what) {
-  if (static_cast<double>(v) < s.lo || static_cast<double>(v) > s.hi)
-    throw InputError(fmt::format("{} must be in [{}, {}], got {}", what, s.lo, s.hi, v));
-}
+std::span<const OptionRow<FitOptions>> fit_option_table() { return kRows; }
 
 FitOptions fit_options_from_config(const Config& cfg) {
-  std::vector<std::string> keys;
-  for (const auto& s : kRows) keys.emplace_back(s.key);
-  cfg.require_known_keys("sysid", keys);
+  const auto table = fit_option_table();
+  cfg.require_known_keys("sysid", option_keys(table, "sysid"));
   FitOptions o;
-  for (const auto& s : kRows) {
-    const std::string key = fmt::format("sysid.{}", s.key);
-    switch (s.type) {
-      case Type::choice:
-        if (auto v = cfg.string_opt(key)) {
-          try {
-            s.set(o, *v);
-          } catch (const InputError&) {
-            cfg.fail(key, fmt::format("must be one of {}, got '{}'", s.choices, *v));
-          }
-        }
-        break;
-      case Type::boolean: o.*s.boolean_member = cfg.boolean(key, o.*s.boolean_member); break;
-      case Type::integer:
-        o.*s.integer_member = static_cast<int>(cfg.integer(key, o.*s.integer_member, Range::closed(s.lo, s.hi)));
-        break;
-    }
-  }
+  read_options(cfg, table, o);
   return o;
 }
 

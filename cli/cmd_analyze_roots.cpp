@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "progress.hpp"
+#include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/text.hpp"
@@ -68,14 +69,20 @@ OneDelay roots_at(const tds::Dde& d, double tau, const tds::RootsOptions& opt) {
   return o;
 }
 
+/// One root as the JSON's roots[] object and the CSV's row (the CSV's rows also carry the delay).
+render::Fields root_fields(double tau, const tds::Root& x) {
+  return {render::text_only("tau", num(tau, 10)), render::number("re", "1/s", x.s.real(), 15),
+          render::number("im", "rad/s", x.s.imag(), 15),
+          render::Field{"multiplicity", "", x.multiplicity, std::to_string(x.multiplicity)},
+          render::number("residual", "", x.residual, 3)};
+}
+
 void print_one_json(const OneDelay& o, const tds::RootsOptions& opt) {
   const tds::RootsResult& r = o.r;
   nlohmann::ordered_json j;
   j["tau"] = o.tau;
   j["roots"] = nlohmann::json::array();
-  for (const auto& x : r.roots)
-    j["roots"].push_back(
-        {{"re", x.s.real()}, {"im", x.s.imag()}, {"multiplicity", x.multiplicity}, {"residual", x.residual}});
+  for (const auto& x : r.roots) j["roots"].push_back(render::to_json(root_fields(o.tau, x)));
   j["order"] = r.order;
   j["N"] = r.order;
   j["path"] = tds::path_name(r.path);
@@ -91,11 +98,9 @@ void print_one_json(const OneDelay& o, const tds::RootsOptions& opt) {
 }
 
 void print_one_csv(const OneDelay& o) {
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& x : o.r.roots)
-    rows.push_back(
-        {num(o.tau, 10), num(x.s.real(), 15), num(x.s.imag(), 15), std::to_string(x.multiplicity), num(x.residual, 3)});
-  render::print_csv(std::cout, {"tau", "re", "im", "multiplicity", "residual"}, rows);
+  std::vector<render::Fields> records;
+  for (const auto& x : o.r.roots) records.push_back(root_fields(o.tau, x));
+  render::print_csv(std::cout, records);
 }
 
 void print_one_table(const OneDelay& o, const tds::DdeSpec& spec) {

@@ -10,6 +10,7 @@
 
 #include "commands.hpp"
 #include "options.hpp"
+#include "render/fields.hpp"
 #include "render/table.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/loop/margin.hpp"
@@ -95,18 +96,20 @@ Tcrit compute(const Request& q) {
   return t;
 }
 
+/// One crossing as the JSON's crossings[] object and the CSV's row (the table shows fewer digits).
+render::Fields crossing_fields(const tds::Crossing& c) {
+  return {render::number("tau", "s", c.tau, 12), render::number("omega", "rad/s", c.omega, 12),
+          render::text("direction", c.destabilizing ? "destabilizing" : "stabilizing"),
+          render::number("re_dsdtau", "1/s^2", c.re_dsdtau, 6), render::number("residual", "", c.residual, 3)};
+}
+
 void print_json(const Tcrit& t) {
   const tds::CriticalResult& r = t.r;
   nlohmann::ordered_json j;
   j["tau_crit"] = r.tau_crit ? nlohmann::json(*r.tau_crit) : nlohmann::json(nullptr);
   j["omega"] = r.tau_crit ? nlohmann::json(r.omega) : nlohmann::json(nullptr);
   j["crossings"] = nlohmann::json::array();
-  for (const auto& c : r.crossings)
-    j["crossings"].push_back({{"tau", c.tau},
-                              {"omega", c.omega},
-                              {"direction", c.destabilizing ? "destabilizing" : "stabilizing"},
-                              {"re_dsdtau", c.re_dsdtau},
-                              {"residual", c.residual}});
+  for (const auto& c : r.crossings) j["crossings"].push_back(render::to_json(crossing_fields(c)));
   j["stable_at_zero"] = r.stable_at_zero;
   j["max_tau"] = t.opt.max_tau;
   j["crossings_truncated"] = r.truncated;
@@ -123,11 +126,9 @@ void print_json(const Tcrit& t) {
 }
 
 void print_csv(const Tcrit& t) {
-  std::vector<std::vector<std::string>> rows;
-  for (const auto& c : t.r.crossings)
-    rows.push_back({num(c.tau, 12), num(c.omega, 12), c.destabilizing ? "destabilizing" : "stabilizing",
-                    num(c.re_dsdtau, 6), num(c.residual, 3)});
-  render::print_csv(std::cout, {"tau", "omega", "direction", "re_dsdtau", "residual"}, rows);
+  std::vector<render::Fields> records;
+  for (const auto& c : t.r.crossings) records.push_back(crossing_fields(c));
+  render::print_csv(std::cout, records);
 }
 
 /// The table's head: what was analysed, t_crit (beside the paper's), the sampled loop.

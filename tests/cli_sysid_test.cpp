@@ -134,6 +134,16 @@ TEST(Cli_Sysid, UsageErrors) {
   auto m = run_wncs({"sysid", "fit", kLog, "--model", "second-order"});
   EXPECT_EQ(m.exit_code, 2);
   EXPECT_NE(m.err.find("first-order-delay"), std::string::npos);
+  // A flag value out of its table range (sysid::fit_option_table) is a usage error naming the flag, exit 2;
+  // the same value in [sysid] is an input error naming the file's line, exit 1.
+  auto r = run_wncs({"sysid", "fit", kLog, "--restarts", "51"});
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.err.find("--restarts must be in [0, 50], got 51"), std::string::npos) << r.err;
+  const std::string cfg = wncs::test::write_temp_file("restarts.toml", "[sysid]\nrestarts = 51\n");
+  auto rf = run_wncs({"sysid", "fit", kLog, "--config", cfg});
+  EXPECT_EQ(rf.exit_code, 1);
+  EXPECT_NE(rf.err.find("sysid.restarts"), std::string::npos) << rf.err;
+  EXPECT_NE(rf.err.find("restarts.toml:2"), std::string::npos) << rf.err;
   auto col = run_wncs({"sysid", "fit", kLog, "--input-col", "pwm"});
   EXPECT_EQ(col.exit_code, 1);
   EXPECT_NE(col.err.find("no input column 'pwm'"), std::string::npos);

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/number.hpp"
@@ -251,7 +252,7 @@ int cmd_analyze_loop(const Args& args) {
   if (vm.count("tm")) {
     if (lo.predictor != loop::Predictor::csp) throw UsageError("--tm applies to --predictor csp (asp/dsp: --tm-error)");
     lo.tm_fixed = parse_seconds(vm["tm"].as<std::string>(), "--tm");
-    if (lo.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", lo.tm_fixed));
+    check_flag_value(OptionType::duration, Range::non_negative(), lo.tm_fixed, "--tm");  // exit 2, as every flag
   }
   double tm_error = 0.0;
   if (vm.count("tm-error")) {
@@ -261,8 +262,7 @@ int cmd_analyze_loop(const Args& args) {
   }
   if (vm.count("tm-max")) {
     lo.tm_max = parse_seconds(vm["tm-max"].as<std::string>(), "--tm-max");
-    if (!(lo.tm_max >= 0 && lo.tm_max <= 3600))
-      throw InputError(fmt::format("--tm-max must be in [0, 3600] s, got {}", lo.tm_max));
+    check_flag_value(OptionType::duration, Range::closed(0, 3600), lo.tm_max, "--tm-max");
   }
   if (vm.count("fractional")) {
     if (lo.predictor != loop::Predictor::dsp) throw UsageError("--fractional applies to --predictor dsp");
@@ -278,8 +278,7 @@ int cmd_analyze_loop(const Args& args) {
   int search_max = std::max(250, delays.back());
   if (vm.count("search-max")) {
     search_max = vm["search-max"].as<int>();
-    if (search_max < 0 || search_max > 5000)
-      throw InputError(fmt::format("--search-max must be in [0, 5000], got {}", search_max));
+    check_flag_value(OptionType::integer, Range::closed(0, 5000), search_max, "--search-max");
   }
   const bool want_map = vm.count("map") > 0;
   if (want_map && lo.predictor == loop::Predictor::none) throw UsageError("--map needs --predictor csp, asp or dsp");

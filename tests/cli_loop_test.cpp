@@ -113,7 +113,9 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                         {{"--map"}, 2, "--map needs"},
                         {{"--series", "dfr"}, 2, "--series applies"},
                         {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
-                        {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
+                        {{"--predictor", "asp", "--tm-max", "-1"}, 2, "--tm-max must be in [0, 3600] s"},
+                        {{"--predictor", "csp", "--tm", "-1"}, 2, "--tm must be >= 0 s"},
+                        {{"--search-max", "6000"}, 2, "--search-max must be in [0, 5000]"},
                         {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
     std::vector<std::string> a = {"analyze", "loop"};
     a.insert(a.end(), b.args.begin(), b.args.end());

@@ -185,10 +185,9 @@ void print_table(const MarginsResult& m, const Config& cfg) {
             << list("gain margins", m.md.all_gain, "") << list("phase margins", m.md.all_phase, "deg");
 }
 
-/// The Bode diagram of both loops with the margins marked.
-void plot_bode(const MarginsResult& m, const std::string& file) {
-  // Bode diagram over [w_lo, w_hi] covering every crossing; the sampled loop up to Nyquist.
-  const double nyq = std::numbers::pi / m.sys.T;
+/// The Bode diagram's frequencies [rad/s]: continuous over [w_lo, w_hi] covering every crossing, sampled up
+/// to Nyquist.
+std::pair<std::vector<double>, std::vector<double>> bode_grids(const MarginsResult& m, double nyq) {
   double lo = 1e30, hi = 0;
   for (const auto* x : {&m.mc, &m.md})
     for (const auto& v : {x->all_gain, x->all_phase})
@@ -199,11 +198,25 @@ void plot_bode(const MarginsResult& m, const std::string& file) {
   if (hi == 0) lo = hi = 1.0;
   lo = lo / 100;
   hi = std::max(hi * 10, nyq);
-  const auto wc = freq::logspace(lo, hi, 800);
+  auto wc = freq::logspace(lo, hi, 800);
   std::vector<double> wd;
   for (double w : wc)
     if (w <= nyq) wd.push_back(w);
   wd.push_back(nyq * (1 - 1e-9));
+  return {std::move(wc), std::move(wd)};
+}
+
+/// "GM .. dB, PM .. deg, DM .. s" of a loop (the magnitude panel's title).
+std::string margins_summary(const freq::Margins& x) {
+  std::string out = x.gain ? fmt::format("GM {} dB, ", num(20 * std::log10(x.gain->margin), 4)) : "";
+  return out + fmt::format("PM {} deg, DM {} s", x.phase ? num(x.phase->margin, 4) : "inf",
+                           x.delay ? num(x.delay->margin, 4) : "inf");
+}
+
+/// The Bode diagram of both loops with the margins marked.
+void plot_bode(const MarginsResult& m, const std::string& file) {
+  const double nyq = std::numbers::pi / m.sys.T;
+  const auto [wc, wd] = bode_grids(m, nyq);
   const auto bc = freq::bode(freq::continuous_response(m.Lc, m.sys.plant.dead_time), wc);
   const auto bd = freq::bode(freq::sampled_response(m.Ld), wd);
   render::Panel mag, ph;
@@ -229,12 +242,7 @@ void plot_bode(const MarginsResult& m, const std::string& file) {
   mark(m.mc, "c");
   mark(m.md, "s");
   mag.vlines.push_back({nyq, "pi/T"});
-  auto summary = [](const freq::Margins& x) {
-    std::string out = x.gain ? fmt::format("GM {} dB, ", num(20 * std::log10(x.gain->margin), 4)) : "";
-    return out + fmt::format("PM {} deg, DM {} s", x.phase ? num(x.phase->margin, 4) : "inf",
-                             x.delay ? num(x.delay->margin, 4) : "inf");
-  };
-  mag.title = fmt::format("c: {};  s: {}", summary(m.mc), summary(m.md));
+  mag.title = fmt::format("c: {};  s: {}", margins_summary(m.mc), margins_summary(m.md));
   ph.title = "Phase (gain crossover: |L| = 1; phase crossover: arg L = -180 deg)";
   // Phase axis: the interesting band around -180 deg (the continuous dead time can wind far below).
   double pmin = -180, pmax = -180;

@@ -38,7 +38,8 @@ TEST(Discretize_Options, ReaderTakesEveryKeyOfTheTable) {
   EXPECT_EQ(*s.ghat_den, (std::vector<double>{1, -0.92}));
   EXPECT_EQ(s.c_prefix, "sp2");
   // Absent keys keep the defaults the docs' table shows.
-  const d::PredictorSettings none = d::predictor_settings_from_config(Config::from_string("[sampling]\nT = 0.02\n", "t.toml"));
+  const d::PredictorSettings none =
+      d::predictor_settings_from_config(Config::from_string("[sampling]\nT = 0.02\n", "t.toml"));
   EXPECT_EQ(none.series, "dfr");
   EXPECT_EQ(none.series_method, d::Method::tustin);
   EXPECT_EQ(none.plant_method, "euler");

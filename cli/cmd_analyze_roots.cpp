@@ -217,10 +217,34 @@ void print_sweep_table(const tds::SweepResult& r, const tds::DdeSpec& spec) {
   t.print(std::cout);
 }
 
-/// Fig. 9: real parts of the 4 rightmost roots vs delay, labelled by rank at each delay (rank k = the k-th
+/// Fig. 9's lines: the real parts of the kRanks rightmost roots at each delay, by rank (rank k = the k-th
 /// largest real part in the upper half plane; a conjugate pair counts once). Ranked real parts are continuous
-/// in tau, so no line appears or vanishes when two roots swap places (branch numbers would). The plot has
-/// its own sweep with enough roots for 4 ranks, whatever --count is.
+/// in tau, so no line appears or vanishes when two roots swap places (branch numbers would).
+std::vector<render::Series> rank_series(const tds::SweepResult& pr, const std::vector<double>& taus, int ranks_n) {
+  std::vector<render::Series> ranks(static_cast<std::size_t>(ranks_n));
+  for (std::size_t i = 0; i < pr.points.size(); ++i) {
+    std::vector<double> re;
+    for (const auto& x : pr.points[i].roots)
+      if (x.s.imag() >= 0)
+        for (int m = 0; m < x.multiplicity; ++m) re.push_back(x.s.real());
+    std::sort(re.begin(), re.end(), std::greater<>());
+    for (int k = 0; k < ranks_n && k < static_cast<int>(re.size()); ++k) {
+      ranks[static_cast<std::size_t>(k)].x.push_back(taus[i]);
+      ranks[static_cast<std::size_t>(k)].y.push_back(re[static_cast<std::size_t>(k)]);
+    }
+  }
+  std::vector<render::Series> out;
+  for (int k = 0; k < ranks_n; ++k) {
+    auto& sr = ranks[static_cast<std::size_t>(k)];
+    sr.title = k == 0 ? "rank 1 (rightmost root)" : fmt::format("rank {}", k + 1);
+    sr.style = "lines";
+    if (!sr.x.empty()) out.push_back(sr);
+  }
+  return out;
+}
+
+/// Fig. 9: the ranked real parts vs delay, t_crit marked. The plot has its own sweep with enough roots for
+/// 4 ranks, whatever --count is.
 void plot_fig9(const Request& q, const std::vector<double>& taus, const std::vector<double>& loop_taus,
                tds::SweepOptions popt) {
   constexpr int kRanks = 4;
@@ -232,24 +256,7 @@ void plot_fig9(const Request& q, const std::vector<double>& taus, const std::vec
   panel.title = "Real parts of the 4 rightmost characteristic roots, by rank (Fig. 9)";
   panel.xlabel = spec.from_loop ? "network delay t_d [s]" : "delay tau [s]";
   panel.ylabel = "Re s [1/s]";
-  std::vector<render::Series> ranks(kRanks);
-  for (std::size_t i = 0; i < pr.points.size(); ++i) {
-    std::vector<double> re;
-    for (const auto& x : pr.points[i].roots)
-      if (x.s.imag() >= 0)
-        for (int m = 0; m < x.multiplicity; ++m) re.push_back(x.s.real());
-    std::sort(re.begin(), re.end(), std::greater<>());
-    for (int k = 0; k < kRanks && k < static_cast<int>(re.size()); ++k) {
-      ranks[static_cast<std::size_t>(k)].x.push_back(taus[i]);
-      ranks[static_cast<std::size_t>(k)].y.push_back(re[static_cast<std::size_t>(k)]);
-    }
-  }
-  for (int k = 0; k < kRanks; ++k) {
-    auto& sr = ranks[static_cast<std::size_t>(k)];
-    sr.title = k == 0 ? "rank 1 (rightmost root)" : fmt::format("rank {}", k + 1);
-    sr.style = "lines";
-    if (!sr.x.empty()) panel.series.push_back(sr);
-  }
+  panel.series = rank_series(pr, taus, kRanks);
   panel.hlines.push_back({0.0, ""});
   // Far-left roots (small delays) would flatten the picture: the range is set by the rightmost rank, where
   // the crossing is, with the other ranks shown down to 3 times its depth (at most -20 1/s, as in Fig. 9).

@@ -16,6 +16,7 @@
 #include "wncs/discretize/emit.hpp"
 #include "wncs/discretize/options.hpp"
 #include "wncs/discretize/predictor.hpp"
+#include "wncs/sim/options.hpp"
 
 namespace wncs::cli {
 
@@ -107,7 +108,8 @@ std::optional<Request> parse_request(const Args& args) {
                  kDescription, kExamples);
   if (!p) return std::nullopt;
   Request q{{}, load_config(*p), {}, 0, p->format};
-  q.s = discretize::predictor_settings_from_config(q.cfg);
+  // [predictor] also holds simulate's keys (lib/sim's table): accepted here, read there.
+  q.s = discretize::predictor_settings_from_config(q.cfg, option_keys(sim::sim_option_table(), "predictor"));
   q.sys = system_from_config(q.cfg);
   apply_flags(p->vm, table, q.s);
   q.T = q.s.T.value_or(q.sys.T);

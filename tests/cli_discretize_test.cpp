@@ -148,6 +148,11 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
   auto rk = run_wncs({"discretize", "predictor", "--config", k});
   EXPECT_EQ(rk.exit_code, 1);
   EXPECT_NE(rk.err.find("serie"), std::string::npos) << rk.err;
+  // [predictor] is shared with simulate: its fractional key is accepted (and ignored) here.
+  auto fr = wncs::test::write_temp_file("fractional.toml", "[predictor]\nseries = \"pade\"\nfractional = true\n");
+  auto rfr = run_wncs({"discretize", "predictor", "--config", fr, "--tau", "0.1", "--format", "json"});
+  EXPECT_EQ(rfr.exit_code, 0) << rfr.err;
+  EXPECT_NE(rfr.out.find("\"pade\""), std::string::npos) << rfr.out;
   // A bad [predictor] value names the key and the file's line (an input error, exit 1).
   auto m = wncs::test::write_temp_file("bad_method.toml", "[predictor]\nseries = \"dfr\"\nplant_method = \"zz\"\n");
   auto rm = run_wncs({"discretize", "predictor", "--config", m});

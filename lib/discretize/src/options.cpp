@@ -117,9 +117,11 @@ const Row kRows[] = {
 
 std::span<const OptionRow<PredictorSettings>> predictor_option_table() { return kRows; }
 
-PredictorSettings predictor_settings_from_config(const Config& cfg) {
+PredictorSettings predictor_settings_from_config(const Config& cfg, const std::vector<std::string>& also_known) {
   const auto table = predictor_option_table();
-  cfg.require_known_keys("predictor", option_keys(table, "predictor"));
+  std::vector<std::string> known = option_keys(table, "predictor");
+  known.insert(known.end(), also_known.begin(), also_known.end());
+  cfg.require_known_keys("predictor", known);
   PredictorSettings s;
   read_options(cfg, table, s);
   return s;

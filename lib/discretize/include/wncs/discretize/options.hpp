@@ -33,7 +33,9 @@ struct PredictorSettings {
 /// The rows, in --help order.
 std::span<const OptionRow<PredictorSettings>> predictor_option_table();
 
-/// The [predictor] keys of `cfg` over the defaults (unknown keys are an error naming the file and line).
-PredictorSettings predictor_settings_from_config(const Config& cfg);
+/// The [predictor] keys of `cfg` over the defaults. [predictor] is shared: `also_known` are the section's keys
+/// another reader owns (simulate's `fractional`, lib/sim's table), accepted and ignored here; any other key is
+/// an error naming the file and line.
+PredictorSettings predictor_settings_from_config(const Config& cfg, const std::vector<std::string>& also_known = {});
 
 }  // namespace wncs::discretize

@@ -113,6 +113,17 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     j["series"] = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
     j["delay"] = sim::describe(net);
     j["round_trip"] = {{"d", dist.d}, {"p", dist.p}, {"method", dist.method}};
+    if (dist.markov()) {  // the bursty model's channel chain: states, P(s -> s') per step, stationary law
+      std::vector<std::vector<double>> P;
+      for (long r = 0; r < dist.channel.P.rows(); ++r) {
+        P.emplace_back();
+        for (long c = 0; c < dist.channel.P.cols(); ++c) P.back().push_back(dist.channel.P(r, c));
+      }
+      const Eigen::RowVectorXd pi = dist.channel.pi.transpose();
+      j["round_trip"]["channel"] = {{"states", dist.channel.names},
+                                    {"transition", P},
+                                    {"stationary", std::vector<double>(pi.data(), pi.data() + pi.size())}};
+    }
     j["ms_spectral_radius"] = r.ms_spectral_radius;
     j["ms_stable"] = r.ms_stable;
     j["decay_rate"] = jnum(r.decay_rate);

@@ -131,7 +131,8 @@ namespace {
 
 // issue 14 part 1: the jump-linear verdict of `analyze loop --delay` agrees with `simulate --runs N` (the
 // full nonlinear loop: float controller, estimator, clamps; N = 50 runs of 20 s, seed 1, set-point step 10)
-// away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013 (at least 0.01 from 1), and the
+// away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013, and 0.906 for the bursty model
+// (the channel's Markov chain; near its boundary: tests/loop_test.cpp Jump_Bursty) (at least 0.01 from 1), and the
 // simulation's verdict is unanimous (stable share 1 or 0). The stationary variance cannot be compared yet:
 // simulate has no measurement noise (lib/sim), so that half of the check is not done.
 TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
@@ -142,7 +143,8 @@ TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
   for (const Case& c : std::vector<Case>{{{"none"}, "uniform:0.03:0.13"},
                                          {{"none"}, "uniform:0.37:0.636"},
                                          {{"asp"}, "uniform:0.37:0.636"},
-                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"}}) {
+                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"},
+                                         {{"none"}, "bursty:0.03:0.13:0.5"}}) {
     std::vector<std::string> a = {"analyze", "loop", "--predictor"};
     a.insert(a.end(), c.pred.begin(), c.pred.end());
     a.insert(a.end(), {"--delay", c.delay});

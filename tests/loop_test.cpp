@@ -618,3 +618,229 @@ TEST(Jump_Noise, SimulateNoiseIsSeededAndLeavesTheDelaysAlone) {
 }
 
 }  // namespace
+
+// ---- the bursty model as a Markov chain (issue 14 section 1).
+namespace {
+
+sim::NetworkOptions bursty(const std::string& spec, double p_gb, double p_bg) {
+  auto net = sim::parse_delay_spec(spec);
+  net.p_good_to_bad = p_gb;
+  net.p_bad_to_good = p_bg;
+  return net;
+}
+
+RoundTripDistribution iid(RoundTripDistribution d) {
+  d.channel = {};
+  return d;
+}
+
+}  // namespace
+
+TEST(Jump_Bursty, ChannelChainIsTheNetworksRoundTripProcess) {
+  // Against lib/sim's Network draws (another computation: sampling 200000 steps of one forward and one backward
+  // message each): the marginal P(d) and the lag-1 and lag-3 joint laws of the round trip's "long" class (d beyond
+  // the good state's largest), which the i.i.d. mixture gets wrong (bursts last), within 5 standard errors.
+  const double T = 0.02;
+  const auto net = bursty("bursty:0.03:0.13:0.4", 0.05, 0.25);
+  const auto dist = round_trip_distribution(net, T);
+  ASSERT_TRUE(dist.markov());
+  const int good_top = 7;  // ceil(0.13 / 0.02)
+  sim::Network nw(net, 3);
+  const int n = 200000;
+  std::vector<int> d;
+  for (int i = 0; i < n + 100; ++i) {
+    const int v = static_cast<int>(std::ceil((nw.backward() + nw.forward()) / T - 1e-9));
+    if (i >= 100) d.push_back(v);  // past the channels' start in the good state
+  }
+  std::map<int, int> h;
+  for (int v : d) ++h[v];
+  for (std::size_t i = 0; i < dist.d.size(); ++i) {
+    const double p = dist.p[i], se = std::sqrt(p * (1 - p) / n);
+    EXPECT_NEAR(static_cast<double>(h[dist.d[i]]) / n, p, 5 * se + 1e-12) << "d = " << dist.d[i];
+  }
+  const auto& ch = dist.channel;
+  Eigen::VectorXd longv = Eigen::VectorXd::Zero(static_cast<long>(dist.d.size()));
+  for (std::size_t i = 0; i < dist.d.size(); ++i) longv(static_cast<long>(i)) = dist.d[i] > good_top ? 1.0 : 0.0;
+  const Eigen::VectorXd ql = ch.q * longv;  // P(long | s)
+  for (int lag : {1, 3}) {
+    Eigen::MatrixXd Pl = Eigen::MatrixXd::Identity(3, 3);
+    for (int i = 0; i < lag; ++i) Pl = Pl * ch.P;
+    double model = 0;  // P(long at k and at k + lag)
+    for (int s = 0; s < 3; ++s)
+      for (int s2 = 0; s2 < 3; ++s2) model += ch.pi(s) * ql(s) * Pl(s, s2) * ql(s2);
+    int both = 0;
+    for (std::size_t k = 0; k + static_cast<std::size_t>(lag) < d.size(); ++k)
+      both += d[k] > good_top && d[k + static_cast<std::size_t>(lag)] > good_top;
+    const double share = static_cast<double>(both) / n, se = std::sqrt(model * (1 - model) / n);
+    const double pl = ch.pi.dot(ql);
+    EXPECT_NEAR(share, model, 5 * se) << "lag " << lag;
+    EXPECT_GT(share, (lag == 1 ? 2.0 : 1.3) * pl * pl) << "lag " << lag << ": the bursts make long round trips cluster";
+  }
+}
+
+TEST(Jump_Bursty, EqualRowsOfTheChannelGiveTheIidResult) {
+  // p_gb + p_bg = 1: each direction is bad with probability p_gb whatever its state, so the chain's rows are equal
+  // and the round trips i.i.d. with the mixture: the Markov operator (3 x the blocks) must give the i.i.d. figures.
+  const System sys = paper();
+  const auto dist = round_trip_distribution(bursty("bursty:0.03:0.13:0.25", 0.3, 0.7), sys.T);
+  ASSERT_TRUE(dist.markov());
+  EXPECT_NEAR((dist.channel.P.rowwise() - dist.channel.P.row(0)).cwiseAbs().maxCoeff(), 0.0, 1e-15);
+  for (auto pred : {Predictor::none, Predictor::asp}) {
+    LoopOptions o;
+    o.predictor = pred;
+    const LoopModel m(sys, o);
+    JumpOptions jo;
+    jo.setpoint = 10;
+    jo.noise = 1;
+    jo.tol = 1e-13;
+    const auto a = analyze_jump(m, dist, jo), b = analyze_jump(m, iid(dist), jo);
+    ASSERT_TRUE(b.ms_stable) << predictor_name(pred);
+    auto rel = [](double x, double y) { return std::abs(x - y) / std::abs(y); };
+    EXPECT_LE(rel(a.ms_spectral_radius, b.ms_spectral_radius), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.cost, b.cost), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.variance_error, b.variance_error), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.variance_drive, b.variance_drive), 1e-10) << predictor_name(pred);
+    const auto ea = mean_step_error(m, dist, jo, 200), eb = mean_step_error(m, iid(dist), jo, 200);
+    for (std::size_t k = 0; k < ea.size(); ++k) EXPECT_NEAR(ea[k], eb[k], 1e-10 * 10) << "tick " << k;
+    std::printf("%s: rho %.15f (i.i.d. %.15f), J %.12g (%.12g), var e %.12g (%.12g)\n",
+                std::string(predictor_name(pred)).c_str(), a.ms_spectral_radius, b.ms_spectral_radius, a.cost, b.cost,
+                a.variance_error, b.variance_error);
+  }
+}
+
+TEST(Jump_Bursty, MatrixFreeSpectralRadiusEqualsTheDenseMarkovForm) {
+  // The full Costa-Fragoso operator over the modes (s, d_k[, d_{k-1}]) with the channel's transition matrix,
+  // formed densely for a small case (round trips of 2 or 3 samples), against the reduced matrix-free operator.
+  const System sys = paper();
+  const auto dist = round_trip_distribution(bursty("bursty:0.03:0.05:0.06", 0.2, 0.3), sys.T);
+  ASSERT_TRUE(dist.markov());
+  ASSERT_EQ(dist.d.size(), 2u);
+  for (auto pred : {Predictor::none, Predictor::csp, Predictor::asp}) {
+    LoopOptions o;
+    o.predictor = pred;
+    o.tm_max = 0.12;
+    const LoopModel m(sys, o);
+    const Eigen::MatrixXd D = dense_second_moment_operator(m, dist);
+    const double dense = D.eigenvalues().cwiseAbs().maxCoeff();
+    const auto r = analyze_jump(m, dist);
+    EXPECT_NEAR(r.ms_spectral_radius, dense, 1e-8) << predictor_name(pred) << " (" << D.rows() << " unknowns)";
+    const double i = analyze_jump(m, iid(dist)).ms_spectral_radius;
+    std::printf("%s: Markov %.10f (dense %.10f, %ld unknowns), i.i.d. mixture %.10f\n",
+                std::string(predictor_name(pred)).c_str(), r.ms_spectral_radius, dense, static_cast<long>(D.rows()), i);
+  }
+}
+TEST(Jump_Bursty, VerdictsAgreeWithSimulateOnBothSidesOfTheBoundary) {
+  // bursty:0.03:0.13:0.5 (lib/sim's default chain: good -> bad 0.02, bad -> good 0.2 per message), no predictor,
+  // the paper's gains scaled by f. The Markov model puts the mean-square boundary at f = 1.989, the i.i.d. mixture
+  // at 2.260 (bisection, measured). Mean-square stability implies almost-sure stability, so where the model says
+  // stable every simulated run must settle; lib/sim's Monte Carlo (the full nonlinear event loop, as simulate
+  // --runs: N = 50 runs of 30 s, set-point step 10, seed 1) at f = 1.8 (Markov 0.982): stable share 1; at f = 2.2
+  // (Markov 1.019 unstable, the i.i.d. mixture 0.996 "stable"): about half the runs do not settle, which the
+  // i.i.d. verdict excludes and the Markov one allows; at f = 2.6 both models say unstable and the runs agree.
+  const auto net = sim::parse_delay_spec("bursty:0.03:0.13:0.5");
+  struct Case {
+    double f;
+    bool markov_stable, iid_stable;
+    double share_lo, share_hi;
+  };
+  for (const Case& c :
+       std::vector<Case>{{1.8, true, true, 1.0, 1.0}, {2.2, false, true, 0.0, 0.8}, {2.6, false, false, 0.0, 0.3}}) {
+    System sys = paper();
+    sys.pi.kp *= c.f;
+    sys.pi.ki *= c.f;
+    const LoopModel m(sys, {});
+    const auto dist = round_trip_distribution(net, sys.T);
+    const auto a = analyze_jump(m, dist), b = analyze_jump(m, iid(dist));
+    EXPECT_EQ(a.ms_stable, c.markov_stable) << "f " << c.f << ": Markov rho " << a.ms_spectral_radius;
+    EXPECT_EQ(b.ms_stable, c.iid_stable) << "f " << c.f << ": i.i.d. rho " << b.ms_spectral_radius;
+    EXPECT_GT(std::abs(a.ms_spectral_radius - 1), 0.015) << "f " << c.f << ": too near the boundary";
+    SimOptions o;
+    o.predictor = PredictorKind::none;
+    o.network = net;
+    o.setpoint = 10;
+    o.duration = 30;
+    o.seed = 1;
+    const auto mc = sim::monte_carlo(sim::make_design(sys, o), sim::run_options(o), 50, 1, {});
+    EXPECT_GE(mc.stable_share, c.share_lo) << "f " << c.f;
+    EXPECT_LE(mc.stable_share, c.share_hi) << "f " << c.f;
+    std::printf("f %.2f: Markov rho %.4f, i.i.d. mixture %.4f, simulate stable share %.2f (50 runs)\n", c.f,
+                a.ms_spectral_radius, b.ms_spectral_radius, mc.stable_share);
+  }
+}
+
+TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
+  // No predictor, clamps out of play (drive +-1e6, I_thres 1e9: lib/sim's loop is linear in r), r = 1, 8 s (400
+  // ticks), N = 400 simulate runs (seeds mix_seed(5, i)). The cost: the mean ISE of the runs (sum e^2 T over the
+  // 8 s) against J's error part, in standard errors of that mean; the mean step response against mean_step_error,
+  // the largest deviation over the ticks in standard errors (+ 1e-3). The i.i.d. case (uniform:0.03:0.13) is the
+  // yardstick: J 0.27 se, E e(k) 6.4 se (the lumped model's residual). Measured (docs/analysis.md):
+  //   bursty:0.03:0.13:0.2, lib/sim's chain (0.02, 0.2): J 0.32 se, E e 7.1 se (the i.i.d. mixture 8.1 se): as
+  //     close as the i.i.d. case (+ 1 se), which is asserted;
+  //   bursty:0.03:0.13:0.5, same chain: E e 6.8 se (mixture 8.2 se), asserted as above; J 8.5 se: NOT inside;
+  //   bursty:0.03:0.13:0.2 with long, frequent bursts (0.05, 0.05: half the time in a burst): E e 20.7 se against
+  //     the mixture's 39.8 se, J 0.208 (mixture 0.216, simulate 0.188 +- 0.0024): closer, NOT inside; asserted:
+  //     the Markov model is the closer one. The rest is the event loop's reordering inside bursts (section 2).
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  const LoopModel m(sys, {});
+  double iid_cost_se = 0, iid_step_se = 0;
+  for (const std::string spec :
+       {"uniform:0.03:0.13", "bursty:0.03:0.13:0.2", "bursty:0.03:0.13:0.5", "bursty:0.03:0.13:0.2x"}) {
+    SimOptions o;
+    o.predictor = PredictorKind::none;
+    o.network = sim::parse_delay_spec(spec.back() == 'x' ? spec.substr(0, spec.size() - 1) : spec);
+    if (spec.back() == 'x') {
+      o.network.p_good_to_bad = 0.05;
+      o.network.p_bad_to_good = 0.05;
+    }
+    o.setpoint = 1;
+    o.duration = 8;
+    const int N = 400;
+    const SimMean mc = simulate_mean_error(sys, o, N, 5);
+    double s = 0, s2 = 0;
+    {
+      const auto design = sim::make_design(sys, o);
+      for (int i = 0; i < N; ++i) {
+        sim::RunOptions ro = sim::run_options(o);
+        ro.seed = sim::mix_seed(5, static_cast<std::uint64_t>(i));
+        const double ise = sim::simulate(design, ro).metrics.ise;
+        s += ise;
+        s2 += ise * ise;
+      }
+    }
+    const double ise = s / N, ise_se = std::sqrt((s2 / N - ise * ise) / (N - 1));
+    const auto dist = round_trip_distribution(o.network, sys.T);
+    JumpOptions jo;
+    jo.setpoint = 1;
+    const auto r = analyze_jump(m, dist, jo), ri = analyze_jump(m, iid(dist), jo);
+    const auto steps = static_cast<int>(mc.mean.size());
+    const auto e = mean_step_error(m, dist, jo, steps), ei = mean_step_error(m, iid(dist), jo, steps);
+    double worst = 0, worst_iid = 0;
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      worst = std::max(worst, std::abs(e[k] - mc.mean[k]) / (mc.se[k] + 1e-3));
+      worst_iid = std::max(worst_iid, std::abs(ei[k] - mc.mean[k]) / (mc.se[k] + 1e-3));
+    }
+    const double cost_se = std::abs(r.cost_error - ise) / ise_se;
+    std::printf(
+        "%s: J %.5f (i.i.d. mixture %.5f), simulate ISE %.5f +- %.5f: %.2f se; E e(k): largest deviation %.2f se "
+        "(i.i.d. mixture %.2f se)\n",
+        spec.c_str(), r.cost_error, ri.cost_error, ise, ise_se, cost_se, worst, worst_iid);
+    const double cost_se_iid = std::abs(ri.cost_error - ise) / ise_se;
+    if (!dist.markov()) {
+      iid_cost_se = cost_se;
+      iid_step_se = worst;
+      EXPECT_LE(cost_se, 4.0) << spec;
+    } else if (spec == "bursty:0.03:0.13:0.2") {
+      EXPECT_LE(cost_se, std::max(4.0, iid_cost_se + 1)) << spec;
+      EXPECT_LE(worst, iid_step_se + 1) << spec;
+    } else if (spec == "bursty:0.03:0.13:0.5") {
+      EXPECT_LE(worst, iid_step_se + 1) << spec;
+      EXPECT_LT(worst, worst_iid) << spec;
+    } else {
+      EXPECT_LT(worst, 0.6 * worst_iid) << spec;
+      EXPECT_LT(cost_se, cost_se_iid) << spec;
+    }
+  }
+}

@@ -75,14 +75,30 @@ RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vect
 /// sample at every j T, each arrival makes the controller send a drive at once, and the plant applies the
 /// first drive to arrive: D0 = min_j (j + d_j), d_j the i.i.d. round trip of sample j's answer, so
 /// P(D0 > k) = prod_{i=0..k} P(d > i) (the first j + d_j > k for every j <= k).
+/// With a Markov channel the round trip of sample j has the law of message j, p_j = init^T P^(j+1) q (the channels
+/// start in their `init` state, lib/sim's good state), and P(D0 > k) = prod_{j<=k} P_j(d > k - j) (the round trips
+/// of the first samples taken as independent: their correlation is left out).
+std::vector<double> message_law(const RoundTripDistribution& r, int j) {
+  if (!r.markov()) return r.p;
+  Eigen::RowVectorXd s = r.channel.init.transpose();
+  for (int i = 0; i <= j; ++i) s = s * r.channel.P;
+  const Eigen::RowVectorXd p = s * r.channel.q;
+  return std::vector<double>(p.data(), p.data() + p.size());
+}
+
 std::vector<double> start_wait(const RoundTripDistribution& r) {
   std::vector<double> w;
-  double none = 1.0;  // P(D0 > k - 1)
+  double none = 1.0;                     // P(D0 > k - 1)
+  std::vector<std::vector<double>> law;  // law[j]: message j's
   for (int k = 0; none > 1e-15; ++k) {
-    double longer = 0;  // P(d > k)
-    for (std::size_t i = 0; i < r.d.size(); ++i)
-      if (r.d[i] > k) longer += r.p[i];
-    const double after = none * longer;
+    law.push_back(message_law(r, k));
+    double after = 1;  // P(D0 > k) = P(j + d_j > k for every j <= k)
+    for (int j = 0; j <= k; ++j) {
+      double gt = 0;  // P_j(d > k - j)
+      for (std::size_t i = 0; i < r.d.size(); ++i)
+        if (r.d[i] > k - j) gt += law[static_cast<std::size_t>(j)][i];
+      after *= gt;
+    }
     w.push_back(none - after);
     none = after;
   }
@@ -299,7 +315,11 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   j.n = m.states(lb);
   // Bound on the work (issue 12): the second moments are modes x n^2 doubles and the Arnoldi iteration
   // keeps about 30 such vectors; uniform:3:13 (a few hundred samples) used to run out of memory.
-  const double modes = pair ? static_cast<double>(K) * K : K;
+  const int S = dist.markov() ? static_cast<int>(dist.channel.P.rows()) : 1;
+  if (dist.markov() && (dist.channel.P.cols() != S || dist.channel.q.rows() != S || dist.channel.q.cols() != K ||
+                        dist.channel.pi.size() != S))
+    throw InputError("round-trip distribution: the channel's matrices do not match its states and round trips");
+  const double modes = (pair ? static_cast<double>(K) * K : K) * S;
   const double size = modes * j.n * j.n;
   if (size > 2e6)
     throw InputError(
@@ -317,6 +337,34 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
     j.modes.push_back({d, m.options().predictor == Predictor::none ? 0.0 : m.effective_tm(tm), pi});
     yd.push_back(cl.yd_state);
   };
+  if (dist.markov()) {
+    // The channel's Markov chain (Costa-Fragoso with the transition matrix P(s -> s') q(s', a)): the full mode is
+    // (s_k, d_k, d_{k-1}) (asp/dsp) or (s_k, d_k); d_k depends on the past only through s_k, so the second
+    // moments reduce to the blocks W_(s, b) = E[x x^T 1{s_{k-1} = s, d_{k-1} = b}] (or W_s), one per previous
+    // channel state (and round trip): W'_(s', a) = sum_(s, b) P_ss' q_s'a A_ab W_(s, b) A_ab^T. With equal rows
+    // of P this is the i.i.d. operator on S times the blocks (same nonzero spectrum). The matrices are the
+    // i.i.d. case's (one per (d_k, t_m)); pi of a mode: its stationary probability.
+    const auto& ch = dist.channel;
+    const int KB = pair ? K : 1;
+    for (int a = 0; a < K; ++a)
+      for (int b = 0; b < KB; ++b) {
+        double pm = 0;  // P(d_k = a, d_{k-1} = b) in the stationary chain
+        for (int s0 = 0; s0 < S; ++s0)
+          for (int s1 = 0; s1 < S; ++s1) pm += ch.pi(s0) * (pair ? ch.q(s0, b) : 1.0) * ch.P(s0, s1) * ch.q(s1, a);
+        add(dist.d[a], pair ? dist.d[b] * m.T() : 0.0, pm);
+      }
+    for (int s0 = 0; s0 < S; ++s0)
+      for (int b = 0; b < KB; ++b)
+        for (int s1 = 0; s1 < S; ++s1)
+          for (int a = 0; a < K; ++a) {
+            const double w = ch.P(s0, s1) * ch.q(s1, a);
+            if (w > 0) j.terms.push_back({s0 * KB + b, s1 * KB + a * (pair ? 1 : 0), w, a * KB + b});
+          }
+    for (int s0 = 0; s0 < S; ++s0)
+      for (int b = 0; b < KB; ++b) j.pi.push_back(ch.pi(s0) * (pair ? ch.q(s0, b) : 1.0));
+    j.index_rows();
+    return j;  // no grouping: the grouped path's shared destination weights (pair_weight) do not hold here
+  }
   if (pair) {
     // mode (a, b): round trip d_a, t_m = d_b T (measured at the previous step); block b = d_{k-1}.
     for (int a = 0; a < K; ++a)
@@ -439,8 +487,11 @@ struct Ramp {
   struct Step {
     std::vector<Eigen::SparseMatrix<double>> A;  // per round trip a
     std::vector<Eigen::RowVectorXd> Cu;
-    double leave = 0;  // P(R = c + 1 | R > c)
-    long to = -1;      // block of d = c + 1
+    std::vector<double> p;  // P(d = d[a]) at this step (the channel's law at message c; i.i.d.: dist.p)
+    double leave = 0;       // P(R = c + 1 | R > c)
+    /// The blocks of d = c + 1 and the share of each (one block, or one per channel state with P(s | d) of the
+    /// stationary chain); empty: none.
+    std::vector<std::pair<long, double>> to;
   };
   std::vector<Step> steps;
   std::vector<double> enter;  // initial mass of each block (the rest, 1 - sum, starts the ramp)
@@ -483,27 +534,51 @@ Ramp make_ramp(const LoopModel& m, const RoundTripDistribution& dist, const Jump
     r.bh.head(np) = cl.B.head(np);
     r.u0 = cl.Du;
   }
-  if (j.blocks() == 1) {  // no t_m: step 0 from the single block, then the block
+  const long S = dist.markov() ? dist.channel.P.rows() : 1;
+  if (j.blocks() == S) {  // no t_m: step 0 from the single block (per channel state), then the block
     Ramp::Step st;
     for (std::size_t a = 0; a < K; ++a) {
       st.A.push_back(j.A[a]);
       st.Cu.push_back(j.Cu[a]);
     }
     st.leave = 1.0;
-    st.to = 0;
+    st.p = message_law(dist, 0);
+    // The state after step 0 from rest (x = 0: B r) does not depend on its round trip, so the channel state s_0 is
+    // independent of it: the law of message 0, init^T P.
+    const Eigen::VectorXd s0 =
+        dist.markov() ? Eigen::VectorXd(dist.channel.P.transpose() * dist.channel.init) : Eigen::VectorXd::Ones(1);
+    for (long s = 0; s < S; ++s) st.to.push_back({s, s0(s)});
     r.steps.push_back(std::move(st));
     return r;
   }
+  // R, the first measured round trip, is the first drive's (message 0's). The blocks of R = d after step d - 1:
+  // (s, d) with P(s_{d-1} = s | d_0 = d) = sum_s0 P(s_0 = s0 | d_0 = d) (P^(d-1))_(s0, s) (the channels from
+  // their start); i.i.d.: the block of d.
+  const std::vector<double> law0 = message_law(dist, 0);
   auto block_of = [&](int d) {
+    std::vector<std::pair<long, double>> to;
     for (std::size_t b = 0; b < K; ++b)
-      if (dist.d[b] == d) return static_cast<long>(b);
-    return -1L;
+      if (dist.d[b] == d) {
+        const auto bl = static_cast<long>(b);
+        if (!dist.markov()) return std::vector<std::pair<long, double>>{{bl, 1.0}};
+        const auto& ch = dist.channel;
+        Eigen::RowVectorXd post = (ch.P.transpose() * ch.init).transpose();  // s_0's law
+        if (d == 0) post = ch.init.transpose();  // no step before the chain: the channels' start
+        for (long s = 0; s < S; ++s) post(s) *= ch.q(s, bl);
+        post /= post.sum();
+        for (int i = 1; i < d; ++i) post = post * ch.P;
+        for (long s = 0; s < S; ++s) to.push_back({s * static_cast<long>(K) + bl, post(s)});
+      }
+    return to;
+  };
+  auto prob = [&](int d) {
+    for (std::size_t b = 0; b < K; ++b)
+      if (dist.d[b] == d) return law0[b];
+    return 0.0;
   };
   double surv = 1.0;  // P(R > c)
-  if (long b0 = block_of(0); b0 >= 0) {
-    r.enter[static_cast<std::size_t>(b0)] = dist.p[static_cast<std::size_t>(b0)];
-    surv -= dist.p[static_cast<std::size_t>(b0)];
-  }
+  for (const auto& [bl, w] : block_of(0)) r.enter[static_cast<std::size_t>(bl)] = w * prob(0);
+  surv -= prob(0);
   for (int c = 0; surv > 1e-14 && c < lb; ++c) {
     Ramp::Step st;
     for (std::size_t a = 0; a < K; ++a) {
@@ -513,8 +588,9 @@ Ramp make_ramp(const LoopModel& m, const RoundTripDistribution& dist, const Jump
       st.A.push_back(cl.A.sparseView());
       st.Cu.push_back(cl.Cu);
     }
+    st.p = message_law(dist, c);
     st.to = block_of(c + 1);
-    const double pr = st.to >= 0 ? dist.p[static_cast<std::size_t>(st.to)] : 0.0;
+    const double pr = prob(c + 1);
     st.leave = c + 1 == lb ? 1.0 : std::min(1.0, pr / surv);
     surv -= pr;
     r.steps.push_back(std::move(st));
@@ -565,12 +641,52 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
       return r;
     }
     case sim::DelayModel::bursty: {
-      const double pb = net.p_good_to_bad / (net.p_good_to_bad + net.p_bad_to_good);
+      // lib/sim's Network::draw: per direction and message, bad' = bad ? !(u < p_bg) : u < p_gb, then the delay
+      // uniform on [lo, hi] (good) or [hi, burst_max / 2] (bad). One message each way per step: the pair of
+      // channel states moves by P_dir (x) P_dir, lumped to the number of bad directions.
+      const double pgb = net.p_good_to_bad, pbg = net.p_bad_to_good;
+      const double pb = pgb / (pgb + pbg);
       std::vector<Piece> dir = {{lo, hi, 1 - pb}, {hi, 0.5 * net.burst_max, pb}};
-      auto r = from_pieces(dir, dir, T, max_samples,
-                           fmt::format("bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (bad with "
-                                       "probability {:.4g} per direction); the burst correlation is not modelled",
-                                       pb));
+      const Piece good{lo, hi, 1}, bad{hi, 0.5 * net.burst_max, 1};
+      RoundTripDistribution r;
+      if (pgb == 0) {  // never a burst: the good state's i.i.d. round trips
+        r = from_pieces({good}, {good}, T, max_samples, "bursty without bursts (p_good_to_bad = 0): i.i.d. good state");
+      } else {
+        const RoundTripDistribution per[3] = {from_pieces({good}, {good}, T, max_samples, ""),
+                                              from_pieces({good}, {bad}, T, max_samples, ""),
+                                              from_pieces({bad}, {bad}, T, max_samples, "")};
+        std::map<int, int> index;  // the union of the three supports
+        for (const auto& q : per)
+          for (int d : q.d) index[d] = 0;
+        for (auto& [d, i] : index) {
+          i = static_cast<int>(r.d.size());
+          r.d.push_back(d);
+        }
+        auto& ch = r.channel;
+        ch.names = {"both directions good", "one direction in a burst", "both directions in a burst"};
+        ch.q = Eigen::MatrixXd::Zero(3, static_cast<long>(r.d.size()));
+        for (int s = 0; s < 3; ++s)
+          for (std::size_t i = 0; i < per[s].d.size(); ++i) ch.q(s, index[per[s].d[i]]) = per[s].p[i];
+        // Bin(g, pgb) goods turn bad, Bin(c, 1 - pbg) bads stay bad: s' = their sum.
+        auto bin = [](int n, double x, int k) {
+          if (k < 0 || k > n) return 0.0;
+          const double c = n == 2 && k == 1 ? 2.0 : 1.0;
+          return c * std::pow(x, k) * std::pow(1 - x, n - k);
+        };
+        ch.P = Eigen::MatrixXd::Zero(3, 3);
+        for (int c = 0; c < 3; ++c)
+          for (int x = 0; x <= 2 - c; ++x)
+            for (int y = 0; y <= c; ++y) ch.P(c, x + y) += bin(2 - c, pgb, x) * bin(c, 1 - pbg, y);
+        ch.pi = Eigen::Vector3d((1 - pb) * (1 - pb), 2 * pb * (1 - pb), pb * pb);
+        ch.init = Eigen::Vector3d(1, 0, 0);  // Network: both directions start good
+        const Eigen::VectorXd p = ch.q.transpose() * ch.pi;
+        r.p.assign(p.data(), p.data() + p.size());
+        r.method = fmt::format(
+            "bursty as a Markov chain: the number of directions in a burst (0, 1, 2; per direction and step "
+            "good -> bad {:.4g}, bad -> good {:.4g}, in a burst {:.4g} of the time), the round trip given it in "
+            "closed form",
+            pgb, pbg, pb);
+      }
       r.start = start_wait(r);
       r.ramp = fluid_ramp(dir, T, r.d.back() + 1);
       return r;
@@ -611,11 +727,16 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
   r.ms_spectral_radius = operator_radius(j, opt.tol);
   r.ms_stable = r.ms_spectral_radius < 1.0;
   r.decay_rate = -std::log(r.ms_spectral_radius) / (2 * T);
+  const bool pair = m.options().predictor == Predictor::asp || m.options().predictor == Predictor::dsp;
+  const long channels = dist.markov() ? dist.channel.P.rows() : 1;
+  const std::string per =
+      dist.markov() ? (pair ? "one per previous channel state and round trip" : "one per previous channel state")
+                    : (pair ? "one per previous round trip" : "one");
   r.method = fmt::format(
-      "Markov jump-linear, {} modes of {} states; second-moment operator on {} blocks (one per previous round trip), "
-      "matrix-free, "
+      "Markov jump-linear, {} modes of {} states{}; second-moment operator on {} blocks ({}), matrix-free, "
       "Spectra Arnoldi for its spectral radius, GMRES for the cost and variances",
-      j.modes.size(), j.n, j.blocks());
+      static_cast<long>(j.modes.size()) * channels, j.n,
+      dist.markov() ? fmt::format(" ({} channel states x {})", channels, j.modes.size()) : "", j.blocks(), per);
   if (!r.ms_stable) {
     r.cost = r.cost_error = r.cost_drive = std::numeric_limits<double>::quiet_NaN();
     r.variance_error = r.variance_drive = std::numeric_limits<double>::quiet_NaN();
@@ -646,10 +767,10 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
       Wn.setZero();
       mn.setZero();
       for (std::size_t a = 0; a < st.A.size(); ++a) {
-        ramp_u += dist.p[a] * (st.Cu[a] * W * st.Cu[a].transpose())(0, 0);
+        ramp_u += st.p[a] * (st.Cu[a] * W * st.Cu[a].transpose())(0, 0);
         const Eigen::MatrixXd AW = st.A[a] * W;
-        Wn.noalias() += dist.p[a] * (st.A[a] * AW.transpose()).transpose();
-        mn += dist.p[a] * (st.A[a] * mu);
+        Wn.noalias() += st.p[a] * (st.A[a] * AW.transpose()).transpose();
+        mn += st.p[a] * (st.A[a] * mu);
       }
       if (c == 0 && ramp.hold.size() > 1 && mass > 0) {
         // After step 0 the state is the same for every round trip (the buffer is at rest): xi1 = mn / mass. The
@@ -672,7 +793,7 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
           }
         }
       }
-      if (st.to >= 0) Eigen::Map<Eigen::MatrixXd>(X0.data() + st.to * nn, j.n, j.n) += st.leave * Wn;
+      for (const auto& [bl, w] : st.to) Eigen::Map<Eigen::MatrixXd>(X0.data() + bl * nn, j.n, j.n) += st.leave * w * Wn;
       W = (1 - st.leave) * Wn;
       mu = (1 - st.leave) * mn;
       mass *= 1 - st.leave;
@@ -770,10 +891,10 @@ std::vector<double> mean_step_error(const LoopModel& m, const RoundTripDistribut
       if (c < ramp.steps.size()) {
         const auto& st = ramp.steps[c];
         nn.setZero();
-        for (std::size_t a = 0; a < st.A.size(); ++a) nn += dist.p[a] * (st.A[a] * nu);
-        if (st.to >= 0) {
-          next[static_cast<std::size_t>(st.to)] += st.leave * nn;
-          next_mass[static_cast<std::size_t>(st.to)] += st.leave * ramp_mass;
+        for (std::size_t a = 0; a < st.A.size(); ++a) nn += st.p[a] * (st.A[a] * nu);
+        for (const auto& [bl, w] : st.to) {
+          next[static_cast<std::size_t>(bl)] += st.leave * w * nn;
+          next_mass[static_cast<std::size_t>(bl)] += st.leave * w * ramp_mass;
         }
         nu = (1 - st.leave) * nn;
         ramp_mass *= 1 - st.leave;
@@ -802,28 +923,35 @@ std::vector<double> mean_step_error(const LoopModel& m, const RoundTripDistribut
 
 Eigen::MatrixXd dense_second_moment_operator(const LoopModel& m, const RoundTripDistribution& dist) {
   // The full Costa-Fragoso operator over every mode (not the reduced one analyze_jump iterates): an
-  // independent form for the tests. Mode i = a K + b (asp/dsp) or a; next mode (a', a) or a', weight p_a'.
+  // independent form for the tests. i.i.d.: mode i = a K + b (asp/dsp) or a; next mode (a', a) or a', weight
+  // p_a'. Markov channel: mode (s, a, b) or (s, a), next (s', a', a) or (s', a') with weight P_ss' q_s'a'; the
+  // matrix of (s, a, b) is the one of (a, b).
   const Jump j = build(m, dist);
   const long nn = static_cast<long>(j.n) * j.n;
-  const long M = static_cast<long>(j.modes.size());
   const int K = static_cast<int>(dist.d.size());
-  const bool pair = M == static_cast<long>(K) * K && K > 1;
+  const bool pair = m.options().predictor == Predictor::asp || m.options().predictor == Predictor::dsp;
+  const int KB = pair ? K : 1;
+  const int S = dist.markov() ? static_cast<int>(dist.channel.P.rows()) : 1;
+  auto P = [&](int s0, int s1) { return dist.markov() ? dist.channel.P(s0, s1) : 1.0; };
+  auto q = [&](int s, int a) { return dist.markov() ? dist.channel.q(s, a) : dist.p[static_cast<std::size_t>(a)]; };
+  const long M = static_cast<long>(S) * K * KB;
+  auto id = [&](int s, int a, int b) { return (static_cast<long>(s) * K + a) * KB + b; };
   struct Edge {
     long from, to;
     double w;
+    std::size_t matrix;
   };
   std::vector<Edge> edges;
-  if (pair) {
+  for (int s = 0; s < S; ++s)
     for (int a = 0; a < K; ++a)
-      for (int b = 0; b < K; ++b)
-        for (int a2 = 0; a2 < K; ++a2) edges.push_back({a * K + b, a2 * K + a, dist.p[static_cast<std::size_t>(a2)]});
-  } else {
-    for (long a = 0; a < M; ++a)
-      for (long a2 = 0; a2 < M; ++a2) edges.push_back({a, a2, dist.p[static_cast<std::size_t>(a2)]});
-  }
+      for (int b = 0; b < KB; ++b)
+        for (int s2 = 0; s2 < S; ++s2)
+          for (int a2 = 0; a2 < K; ++a2)
+            edges.push_back(
+                {id(s, a, b), id(s2, a2, pair ? a : 0), P(s, s2) * q(s2, a2), static_cast<std::size_t>(a * KB + b)});
   Eigen::MatrixXd D = Eigen::MatrixXd::Zero(M * nn, M * nn);
   for (const auto& e : edges) {
-    const Eigen::MatrixXd A(j.A[static_cast<std::size_t>(e.from)]);
+    const Eigen::MatrixXd A(j.A[e.matrix]);
     // vec(A X A^T) = (A kron A) vec(X), column-major vec.
     for (long r1 = 0; r1 < j.n; ++r1)
       for (long c1 = 0; c1 < j.n; ++c1)

@@ -2,7 +2,8 @@
 /// @file jump.hpp
 /// The loop of closed_loop.hpp under a random round trip: a Markov jump-linear system
 /// x(k+1) = A(sigma_k) x(k), sigma_k the mode of step k. The round trip d_k (whole samples, as
-/// ceil(RTT / T)) is i.i.d. per step with the distribution of lib/sim's network model; for asp and dsp
+/// ceil(RTT / T)) is i.i.d. per step with the distribution of lib/sim's network model, or (the bursty
+/// model) drawn given the state of a Markov channel (RoundTripDistribution::channel); for asp and dsp
 /// the mode also carries the model delay, t_m = the round trip measured at the previous step (the
 /// estimator's rule for one arrival per tick; the step uses the t_m of the last tick), so the mode
 /// sigma_k = (d_k, d_{k-1}) is a Markov chain. Mean-square stability, expected step cost and stationary
@@ -32,11 +33,29 @@ struct RoundTripDistribution {
   /// fluid approximation of the arrivals, jump.cpp fluid_ramp), which the estimator's vacant-sampling rule
   /// adds to t_m in ticks. Empty: c T.
   std::vector<double> ramp{};
+  /// The bursty model's Gilbert-Elliott channels as one Markov chain (empty `P`: d i.i.d.). lib/sim draws each
+  /// direction's state per message (one sample and one drive per step), so the step's channel state is the
+  /// number of directions in a burst, s in {0, 1, 2} (the two directions are independent and alike: the
+  /// count is a Markov chain of its own), P(s -> s') per step, and the round trip given the state,
+  /// q(s, i) = P(d = d[i] | s); pi the chain's stationary law, p = sum_s pi_s q(s, .).
+  struct Channel {
+    Eigen::MatrixXd P;   ///< states x states, rows sum to 1
+    Eigen::MatrixXd q;   ///< states x d.size(), rows sum to 1
+    Eigen::VectorXd pi;  ///< stationary: pi^T P = pi^T
+    /// The state before the first message (lib/sim's channels start good): message j has the state law
+    /// init^T P^(j+1). The start-up (wait, ramp, and the entry into the chain) follows it; the chain then
+    /// relaxes to pi by P itself.
+    Eigen::VectorXd init{};
+    std::vector<std::string> names{};
+  };
+  Channel channel{};
+  bool markov() const { return channel.P.size() > 0; }
 };
 /// From lib/sim's network options, with the start-up wait of its d: constant and uniform exactly (each direction
 /// uniform on half the RTT range: the sum's distribution in closed form), trace from its (forward, backward) pairs,
-/// bursty as i.i.d. draws from the Gilbert-Elliott stationary mixture (the burst correlation is not modelled). Throws
-/// InputError for loss or duplication (not modelled) or a distribution wider than max_samples.
+/// bursty as the Markov chain of its channels (`channel`; p the stationary mixture; the start-up from the channels'
+/// good state, as lib/sim starts them). Throws InputError for loss or duplication (not
+/// modelled) or a distribution wider than max_samples.
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples = 2000);
 
 struct JumpMode {

@@ -13,6 +13,7 @@
 #include "wncs/core/poly.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
+#include "wncs/discretize/stepper.hpp"
 #include "wncs/loop/closed_loop.hpp"
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
@@ -843,4 +844,248 @@ TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
       EXPECT_LT(cost_se, cost_se_iid) << spec;
     }
   }
+}
+
+// ---- why the stationary variance under a random delay differs from simulate (issue 14 section 1, item 2).
+namespace {
+
+/// One semantic of the loop per variant, all with the paper's PI (u = Kp e2 + Ki I, I += e2), no predictor, the
+/// clamps out of play, r = 0, white noise (std 1) on the measured speed, each direction's delay uniform on
+/// [lo, hi] per message. At every plant tick k the plant applies u_k = Kp e2(P_k) + Ki Int_k (0 before any drive):
+///  real:      the event loop of lib/sim: samples processed in arrival order, each once, drives sent at once, the
+///             plant holding the LAST ARRIVED drive; P_k = the sample behind the held drive, Int_k = the e2 of
+///             the samples processed before it; the noise is the sample's;
+///  newest:    as real, but the plant holds the arrived drive of the newest sample (no older overwrites newer);
+///  held:      P_k of real; a drive the plant already held is kept (u_k = u_{k-1}), a new one computed with the
+///             integral of the applied samples only (a sample whose drive is never applied is not counted);
+///  real_age:  P_k of real, but the integral of the model (Int_{k+1} = Int_k + e2(P_k): a held drive's sample
+///             counted again, a skipped one not); the noise the sample's;
+///  real_age_fresh: real_age with a fresh noise draw per tick (the model's white noise per step);
+///  iid_age:   P_k = k - a_k with a_k i.i.d. from the real held drive's age distribution (measured here), the
+///             model's integral and noise;
+///  model:     the jump model: P_k = k - d_k, d_k = ceil((t1 + t2) / T) i.i.d., model integral, fresh noise.
+enum class Variant { real, newest, held, real_age, real_age_fresh, iid_age, model };
+
+struct Replay {
+  double mean = 0, se = 0;    // of the per-run mean of e^2 over t >= 10 s
+  std::map<int, double> age;  // the held drive's age k - P_k (real timing), its distribution over t >= 10 s
+  double hold_share = 0;      // ticks whose drive is the previous tick's (real timing)
+  double skip_share = 0;      // samples whose drive the plant never holds
+};
+
+Replay replay(const System& sys, Variant v, double lo, double hi, int runs, double seconds,
+              const std::map<int, double>& age_law = {}) {
+  const double T = sys.T, kp = sys.pi.kp, ki = sys.pi.ki;
+  const discretize::PlantStepper rest(sys.plant, T);
+  const long ticks = static_cast<long>(seconds / T) + 1, from = static_cast<long>(10.0 / T);
+  Replay out;
+  std::vector<double> age_p;
+  std::vector<int> age_v;
+  for (auto [a, p] : age_law) {
+    age_v.push_back(a);
+    age_p.push_back(p);
+  }
+  std::mt19937_64 rng(78);
+  std::uniform_real_distribution<double> dl(lo, hi);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  double s = 0, s2 = 0, age_n = 0;
+  for (int run = 0; run < runs; ++run) {
+    // Timing first (it does not depend on the values): sample j sent at j T, arrives at t_j; processed in
+    // arrival order (rank); its drive arrives at t_j + f (f drawn in processing order, as lib/sim does).
+    std::vector<double> arrive(static_cast<std::size_t>(ticks)), noise(static_cast<std::size_t>(ticks));
+    for (long j = 0; j < ticks; ++j) {
+      arrive[static_cast<std::size_t>(j)] = j * T + dl(rng);
+      noise[static_cast<std::size_t>(j)] = gauss(rng);
+    }
+    std::vector<long> order(static_cast<std::size_t>(ticks));
+    for (long j = 0; j < ticks; ++j) order[static_cast<std::size_t>(j)] = j;
+    std::stable_sort(order.begin(), order.end(), [&](long a, long b) {
+      return arrive[static_cast<std::size_t>(a)] < arrive[static_cast<std::size_t>(b)];
+    });
+    std::vector<long> rank(static_cast<std::size_t>(ticks));
+    std::vector<std::pair<double, long>> drives;  // (arrival at the plant, sample), in sending order
+    for (long r = 0; r < ticks; ++r) {
+      const long j = order[static_cast<std::size_t>(r)];
+      rank[static_cast<std::size_t>(j)] = r;
+      drives.push_back({arrive[static_cast<std::size_t>(j)] + dl(rng), j});
+    }
+    std::vector<std::pair<double, long>> by_arrival = drives;
+    std::stable_sort(by_arrival.begin(), by_arrival.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    // held[k]: the sample behind the drive the plant holds at tick k (-1: none yet).
+    std::vector<long> held(static_cast<std::size_t>(ticks), -1);
+    {
+      std::size_t q = 0;
+      long cur = -1;
+      for (long k = 0; k < ticks; ++k) {
+        while (q < by_arrival.size() && by_arrival[q].first <= k * T + 1e-12) {
+          const long j = by_arrival[q].second;
+          if (v != Variant::newest || j > cur) cur = j;
+          ++q;
+        }
+        held[static_cast<std::size_t>(k)] = cur;
+      }
+    }
+    {
+      std::vector<char> used(static_cast<std::size_t>(ticks), 0);
+      long holds = 0, skips = 0, seen = 0;
+      for (long k = from; k < ticks; ++k) {
+        holds += held[static_cast<std::size_t>(k)] == held[static_cast<std::size_t>(k) - 1];
+        if (held[static_cast<std::size_t>(k)] >= 0)
+          used[static_cast<std::size_t>(held[static_cast<std::size_t>(k)])] = 1;
+      }
+      for (long j = from; j < ticks - 20; ++j, ++seen) skips += !used[static_cast<std::size_t>(j)];
+      out.hold_share += static_cast<double>(holds) / static_cast<double>(ticks - from) / runs;
+      out.skip_share += static_cast<double>(skips) / static_cast<double>(seen) / runs;
+    }
+    discretize::PlantStepper plant = rest;
+    std::vector<double> y(static_cast<std::size_t>(ticks), 0.0), pref(static_cast<std::size_t>(ticks) + 1, 0.0);
+    long pref_n = 0;  // pref[r] = sum of e2 over ranks < r, known up to pref_n
+    double integral = 0, acc = 0, last_u = 0;
+    long n = 0;
+    for (long k = 0; k < ticks; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      y[kk] = plant.output();
+      if (k >= from) {
+        acc += y[kk] * y[kk];
+        ++n;
+      }
+      long p = held[kk];
+      if (v == Variant::iid_age || v == Variant::model) {
+        int a = 0;
+        if (v == Variant::model) {
+          a = static_cast<int>(std::ceil((dl(rng) + dl(rng)) / T - 1e-9));
+        } else {
+          std::discrete_distribution<int> pick(age_p.begin(), age_p.end());
+          a = age_v[static_cast<std::size_t>(pick(rng))];
+        }
+        p = k - a;
+      }
+      if (k >= from && p >= 0 && v != Variant::iid_age && v != Variant::model) {
+        out.age[static_cast<int>(k - p)] += 1;
+        age_n += 1;
+      }
+      double u = 0;
+      if (p >= 0 || v == Variant::model || v == Variant::iid_age) {
+        const bool fresh = v == Variant::real_age_fresh || v == Variant::iid_age || v == Variant::model;
+        auto e2_of = [&](long i) {
+          return -(i >= 0 ? y[static_cast<std::size_t>(i)] : 0.0) - noise[static_cast<std::size_t>(std::max(0L, i))];
+        };
+        const double e2 = fresh ? -(p >= 0 ? y[static_cast<std::size_t>(p)] : 0.0) - gauss(rng) : e2_of(p);
+        if (v == Variant::held) {
+          if (k > 0 && p == held[kk - 1]) {
+            u = last_u;
+          } else {
+            u = kp * e2 + ki * integral;
+            integral += e2;
+          }
+        } else if (v == Variant::real || v == Variant::newest) {
+          const long r = rank[static_cast<std::size_t>(p)];
+          for (; pref_n < r; ++pref_n) {
+            const long i = order[static_cast<std::size_t>(pref_n)];  // processed before p: its sample is past
+            pref[static_cast<std::size_t>(pref_n) + 1] = pref[static_cast<std::size_t>(pref_n)] + e2_of(i);
+          }
+          u = kp * e2 + ki * pref[static_cast<std::size_t>(r)];
+        } else {
+          u = kp * e2 + ki * integral;
+          integral += e2;
+        }
+      }
+      plant.step(u);
+      last_u = u;
+    }
+    const double m = acc / static_cast<double>(n);
+    s += m;
+    s2 += m * m;
+  }
+  out.mean = s / runs;
+  out.se = std::sqrt((s2 / runs - out.mean * out.mean) / (runs - 1));
+  for (auto& [a, c] : out.age) c /= std::max(1.0, age_n);
+  return out;
+}
+
+}  // namespace
+
+TEST(Jump_EventLoop, WhatMakesTheRandomDelayVarianceDiffer) {
+  // none under fig10's uniform:0.03:0.13 (each direction uniform on [0.015, 0.065] s), noise 1: the stationary
+  // variance of e. N = 100 runs of 40 s per variant, the mean of e^2 over t >= 10 s; interval mean +- 4 se.
+  // Checks: the replay of the event loop equals lib/sim's simulate --noise (same semantics, other random numbers),
+  // the model replay equals analyze_jump's variance (same model, sampled); the variants between them attribute the
+  // difference (printed; docs/analysis.md).
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  const double lo = 0.015, hi = 0.065;
+  const int N = 100;
+  const double secs = 40;
+  const Replay real = replay(sys, Variant::real, lo, hi, N, secs);
+  const Replay newest = replay(sys, Variant::newest, lo, hi, N, secs);
+  const Replay held = replay(sys, Variant::held, lo, hi, N, secs);
+  const Replay real_age = replay(sys, Variant::real_age, lo, hi, N, secs);
+  const Replay fresh = replay(sys, Variant::real_age_fresh, lo, hi, N, secs);
+  const Replay iid_age = replay(sys, Variant::iid_age, lo, hi, N, secs, real.age);
+  const Replay model = replay(sys, Variant::model, lo, hi, N, secs);
+  // lib/sim, the same loop (r = 10: its set-point, the variance about it), N runs of 40 s, t >= 10 s.
+  SimOptions o;
+  o.predictor = PredictorKind::none;
+  o.network = sim::parse_delay_spec("uniform:0.03:0.13");
+  o.setpoint = 10;
+  o.duration = secs;
+  o.noise = 1;
+  const auto design = sim::make_design(sys, o);
+  double s = 0, s2 = 0;
+  for (int i = 0; i < N; ++i) {
+    auto ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(9, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    double a = 0;
+    int n = 0;
+    for (std::size_t k = 0; k < res.trace.y.size(); ++k)
+      if (res.trace.t[k] >= 10) {
+        a += (10 - res.trace.y[k]) * (10 - res.trace.y[k]);
+        ++n;
+      }
+    a /= n;
+    s += a;
+    s2 += a * a;
+  }
+  const double sm = s / N, sse = std::sqrt((s2 / N - sm * sm) / (N - 1));
+  LoopOptions lo_opt;
+  const LoopModel m(sys, lo_opt);
+  JumpOptions jo;
+  jo.noise = 1;
+  const double jv = analyze_jump(m, round_trip_distribution(o.network, sys.T), jo).variance_error;
+  EXPECT_NEAR(real.mean, sm, 4 * std::hypot(real.se, sse)) << "the replay of the event loop against lib/sim";
+  EXPECT_NEAR(model.mean, jv, 4 * model.se) << "the model replay against analyze_jump";
+  // The attribution (measured, seed 78 of the replay; docs/analysis.md): the held drive's age law (iid_age) and its
+  // correlation over the ticks with fresh noise (real_age_fresh) each move the model by less than 15 % of the gap
+  // to the event loop; holding a drive's value, its sample's noise with it, for the ticks no newer drive arrives
+  // (held) about half the gap; the integral of every processed sample, also those whose drive is never applied
+  // (real), the other 40 %. Tying the noise to the sample with the model's integral instead (real_age) overshoots.
+  const double gap = real.mean - model.mean;
+  EXPECT_GT(gap, 20 * std::hypot(real.se, model.se));
+  EXPECT_LT(std::abs(iid_age.mean - model.mean), 0.15 * gap);
+  EXPECT_LT(std::abs(fresh.mean - model.mean), 0.15 * gap);
+  EXPECT_GT(real_age.mean - model.mean, gap);
+  EXPECT_GT(real_age.mean - real.mean, 0.25 * gap);
+  EXPECT_GT(held.mean - fresh.mean, 0.3 * gap);
+  EXPECT_GT(real.mean - held.mean, 0.3 * gap);
+  double mean_age = 0, mean_d = 0;
+  for (auto [a, p] : real.age) mean_age += a * p;
+  const auto dist = round_trip_distribution(o.network, sys.T);
+  for (std::size_t i = 0; i < dist.d.size(); ++i) mean_d += dist.d[i] * dist.p[i];
+  std::printf("simulate %.6f +- %.6f; analyze_jump %.6f; replay %.6f\n", sm, sse, jv, real.mean);
+  std::printf(
+      "variant held %.4f +- %.4f; real timing: %.4f of the ticks hold the previous drive, %.4f of the samples' drives "
+      "never held\n",
+      held.mean, held.se, real.hold_share, real.skip_share);
+  std::printf(
+      "real %.4f +- %.4f | newest %.4f +- %.4f | real_age %.4f +- %.4f | real_age_fresh %.4f +- %.4f | "
+      "iid_age %.4f +- %.4f | model %.4f +- %.4f\n",
+      real.mean, real.se, newest.mean, newest.se, real_age.mean, real_age.se, fresh.mean, fresh.se, iid_age.mean,
+      iid_age.se, model.mean, model.se);
+  std::printf("held drive's age: mean %.3f samples (round trip d: %.3f); law:", mean_age, mean_d);
+  for (auto [a, p] : real.age) std::printf(" %d:%.4f", a, p);
+  std::printf("\n");
 }

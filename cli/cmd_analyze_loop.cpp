@@ -205,8 +205,9 @@ int cmd_analyze_loop(const Args& args) {
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
-      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX, "
-      "trace:FILE): mean-square stability, expected step cost and variances of the jump-linear loop")(
+      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (its "
+      "channels' Markov chain), trace:FILE): mean-square stability, expected step cost and variances of the "
+      "jump-linear loop")(
       "noise", po::value<std::string>()->value_name("SIGMA"),
       "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),

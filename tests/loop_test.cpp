@@ -736,8 +736,8 @@ TEST(Jump_Bursty, VerdictsAgreeWithSimulateOnBothSidesOfTheBoundary) {
   // at 2.260 (bisection, measured). Mean-square stability implies almost-sure stability, so where the model says
   // stable every simulated run must settle; lib/sim's Monte Carlo (the full nonlinear event loop, as simulate
   // --runs: N = 50 runs of 30 s, set-point step 10, seed 1) at f = 1.8 (Markov 0.982): stable share 1; at f = 2.2
-  // (Markov 1.019 unstable, the i.i.d. mixture 0.996 "stable"): about half the runs do not settle, which the
-  // i.i.d. verdict excludes and the Markov one allows; at f = 2.6 both models say unstable and the runs agree.
+  // (Markov 1.019 unstable, the i.i.d. mixture 0.996 "stable"): 32 % of the runs settle, which the
+  // i.i.d. verdict excludes and the Markov one allows; at f = 2.6 both models say unstable and 18 % of the runs settle.
   const auto net = sim::parse_delay_spec("bursty:0.03:0.13:0.5");
   struct Case {
     double f;

@@ -84,6 +84,31 @@ TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
   }
 }
 
+TEST(CliAnalyzeLoop_Json, BurstyChannelChain) {
+  // round_trip.channel: lib/sim's default chain (good -> bad 0.02, bad -> good 0.2 per direction and message) as the
+  // number of directions in a burst. Against the closed form of two independent two-state chains: P(0 -> 0) =
+  // 0.98^2, P(2 -> 2) = 0.8^2, P(1 -> 1) = 0.98 x 0.8 + 0.02 x 0.2, the stationary law Bin(2, 0.02 / 0.22), and
+  // p = pi^T q (the marginal the i.i.d. analysis used).
+  auto j = run_json({"analyze", "loop", "--predictor", "none", "--delay", "bursty:0.03:0.13:0.5"});
+  const auto& ch = j["round_trip"]["channel"];
+  ASSERT_EQ(ch["transition"].size(), 3u);
+  EXPECT_NEAR(ch["transition"][0][0].get<double>(), 0.98 * 0.98, 1e-12);
+  EXPECT_NEAR(ch["transition"][1][1].get<double>(), 0.98 * 0.8 + 0.02 * 0.2, 1e-12);
+  EXPECT_NEAR(ch["transition"][2][2].get<double>(), 0.8 * 0.8, 1e-12);
+  const double pb = 0.02 / 0.22;
+  EXPECT_NEAR(ch["stationary"][0].get<double>(), (1 - pb) * (1 - pb), 1e-12);
+  EXPECT_NEAR(ch["stationary"][1].get<double>(), 2 * pb * (1 - pb), 1e-12);
+  EXPECT_NEAR(ch["stationary"][2].get<double>(), pb * pb, 1e-12);
+  for (const auto& row : ch["transition"]) {
+    double sum = 0;
+    for (const auto& v : row) sum += v.get<double>();
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  EXPECT_EQ(j["round_trip"]["d"].front().get<int>(), 2);  // 0.03 s
+  EXPECT_EQ(j["round_trip"]["d"].back().get<int>(), 25);  // 0.5 s, both directions in a burst
+  EXPECT_TRUE(j["ms_stable"].get<bool>());
+}
+
 TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
   // Under a constant delay the csp with a fixed t_m is the asp with that t_m: simulate csp just inside
   // and just outside each edge of the stable interval at d = 25 (RTT 0.49 s).

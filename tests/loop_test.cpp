@@ -630,8 +630,20 @@ sim::NetworkOptions bursty(const std::string& spec, double p_gb, double p_bg) {
   return net;
 }
 
+/// The model before the Markov chain: the stationary mixture as i.i.d. round trips, its start-up wait
+/// P(D0 > k) = prod_{i<=k} P(d > i) (the ramp's clock is the mixture's already).
 RoundTripDistribution iid(RoundTripDistribution d) {
   d.channel = {};
+  if (d.start.empty()) return d;
+  d.start.clear();
+  double none = 1;
+  for (int k = 0; none > 1e-15; ++k) {
+    double longer = 0;
+    for (std::size_t i = 0; i < d.d.size(); ++i)
+      if (d.d[i] > k) longer += d.p[i];
+    d.start.push_back(none - none * longer);
+    none *= longer;
+  }
   return d;
 }
 
@@ -774,13 +786,15 @@ TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
   // ticks), N = 400 simulate runs (seeds mix_seed(5, i)). The cost: the mean ISE of the runs (sum e^2 T over the
   // 8 s) against J's error part, in standard errors of that mean; the mean step response against mean_step_error,
   // the largest deviation over the ticks in standard errors (+ 1e-3). The i.i.d. case (uniform:0.03:0.13) is the
-  // yardstick: J 0.27 se, E e(k) 6.4 se (the lumped model's residual). Measured (docs/analysis.md):
-  //   bursty:0.03:0.13:0.2, lib/sim's chain (0.02, 0.2): J 0.32 se, E e 7.1 se (the i.i.d. mixture 8.1 se): as
-  //     close as the i.i.d. case (+ 1 se), which is asserted;
-  //   bursty:0.03:0.13:0.5, same chain: E e 6.8 se (mixture 8.2 se), asserted as above; J 8.5 se: NOT inside;
-  //   bursty:0.03:0.13:0.2 with long, frequent bursts (0.05, 0.05: half the time in a burst): E e 20.7 se against
-  //     the mixture's 39.8 se, J 0.208 (mixture 0.216, simulate 0.188 +- 0.0024): closer, NOT inside; asserted:
-  //     the Markov model is the closer one. The rest is the event loop's reordering inside bursts (section 2).
+  // yardstick: J 0.27 se, E e(k) 6.4 se (the lumped model's residual). "mixture": the model before the chain (the
+  // stationary mixture as i.i.d. round trips, its wait). Measured (docs/analysis.md):
+  //   bursty:0.03:0.13:0.2, lib/sim's chain (0.02, 0.2): J 0.81 se (mixture 2.2 se), E e 6.1 se (mixture 4.4 se):
+  //     as close as the i.i.d. case (+ 1 se), which is asserted;
+  //   bursty:0.03:0.13:0.5, same chain: E e 7.3 se (mixture 7.6 se), asserted as above; J 9.3 se (mixture 3.7 se):
+  //     NOT inside the interval, and farther than the mixture;
+  //   bursty:0.03:0.13:0.2 with long, frequent bursts (0.05, 0.05: half the time in a burst): J 9.0 se (mixture
+  //     23.6 se), E e 18.8 se (mixture 24.9 se): NOT inside; asserted: closer than the mixture.
+  // The rest is the event loop's reordering inside bursts (Jump_EventLoop).
   System sys = paper();
   sys.pi.drive_min = -1e6;
   sys.pi.drive_max = 1e6;
@@ -840,7 +854,7 @@ TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
       EXPECT_LE(worst, iid_step_se + 1) << spec;
       EXPECT_LT(worst, worst_iid) << spec;
     } else {
-      EXPECT_LT(worst, 0.6 * worst_iid) << spec;
+      EXPECT_LT(worst, worst_iid) << spec;
       EXPECT_LT(cost_se, cost_se_iid) << spec;
     }
   }
@@ -1088,4 +1102,43 @@ TEST(Jump_EventLoop, WhatMakesTheRandomDelayVarianceDiffer) {
   std::printf("held drive's age: mean %.3f samples (round trip d: %.3f); law:", mean_age, mean_d);
   for (auto [a, p] : real.age) std::printf(" %d:%.4f", a, p);
   std::printf("\n");
+}
+
+TEST(Jump_Bursty, StartWaitEqualsTheFirstDriveTickOfSimulate) {
+  // As Jump_Startup's check, under bursts: the tick from which the plant applies its first drive over 4000 runs of
+  // lib/sim against P(D0) from the channels' good start (the hidden chain's forward recursion); with frequent, long
+  // bursts (good -> bad 0.1, bad -> good 0.1 per message: half the time in a burst once mixed) the start differs
+  // from the stationary mixture's (printed beside: 6.55 against simulate's 5.08).
+  const System sys = paper();
+  SimOptions o;
+  o.predictor = PredictorKind::none;
+  o.network = bursty("bursty:0.03:0.13:0.5", 0.1, 0.1);
+  o.duration = 1.2;
+  o.setpoint = 10;
+  const auto dist = round_trip_distribution(o.network, sys.T);
+  const auto mixture = iid(dist);
+  double mean_mix = 0;
+  for (std::size_t k = 0; k < mixture.start.size(); ++k) mean_mix += static_cast<double>(k) * mixture.start[k];
+  const auto design = sim::make_design(sys, o);
+  const int n = 4000;
+  std::map<int, int> h;
+  for (int i = 0; i < n; ++i) {
+    sim::RunOptions ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(12, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    int k = 0;
+    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
+    ++h[k];
+  }
+  double mean_sim = 0, mean_model = 0;
+  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) {
+    mean_model += static_cast<double>(k) * dist.start[k];
+    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
+    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
+  }
+  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+  EXPECT_GT(std::abs(mean_mix - mean_sim), 1.0);
+  std::printf("mean D0: simulate %.4f, model from the good start %.4f, stationary mixture %.4f\n", mean_sim, mean_model,
+              mean_mix);
 }

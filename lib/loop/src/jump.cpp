@@ -75,9 +75,10 @@ RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vect
 /// sample at every j T, each arrival makes the controller send a drive at once, and the plant applies the
 /// first drive to arrive: D0 = min_j (j + d_j), d_j the i.i.d. round trip of sample j's answer, so
 /// P(D0 > k) = prod_{i=0..k} P(d > i) (the first j + d_j > k for every j <= k).
-/// With a Markov channel the round trip of sample j has the law of message j, p_j = init^T P^(j+1) q (the channels
-/// start in their `init` state, lib/sim's good state), and P(D0 > k) = prod_{j<=k} P_j(d > k - j) (the round trips
-/// of the first samples taken as independent: their correlation is left out).
+/// With a Markov channel the round trip of sample j depends on the state s_j of message j (the channels start in
+/// their `init` state, lib/sim's good one, and move by P per message), and given the states the round trips are
+/// independent: P(D0 > k) = init^T prod_{j=0..k} (P diag_s P(d > k - j | s)) 1, the hidden chain's forward
+/// recursion (the correlation of the first round trips included). message_law(j) = init^T P^(j+1) q.
 std::vector<double> message_law(const RoundTripDistribution& r, int j) {
   if (!r.markov()) return r.p;
   Eigen::RowVectorXd s = r.channel.init.transpose();
@@ -88,16 +89,29 @@ std::vector<double> message_law(const RoundTripDistribution& r, int j) {
 
 std::vector<double> start_wait(const RoundTripDistribution& r) {
   std::vector<double> w;
-  double none = 1.0;                     // P(D0 > k - 1)
-  std::vector<std::vector<double>> law;  // law[j]: message j's
+  double none = 1.0;  // P(D0 > k - 1)
   for (int k = 0; none > 1e-15; ++k) {
-    law.push_back(message_law(r, k));
     double after = 1;  // P(D0 > k) = P(j + d_j > k for every j <= k)
-    for (int j = 0; j <= k; ++j) {
-      double gt = 0;  // P_j(d > k - j)
-      for (std::size_t i = 0; i < r.d.size(); ++i)
-        if (r.d[i] > k - j) gt += law[static_cast<std::size_t>(j)][i];
-      after *= gt;
+    if (!r.markov()) {
+      for (int j = 0; j <= k; ++j) {
+        double gt = 0;  // P(d > k - j)
+        for (std::size_t i = 0; i < r.d.size(); ++i)
+          if (r.d[i] > k - j) gt += r.p[i];
+        after *= gt;
+      }
+    } else {
+      const auto& ch = r.channel;
+      Eigen::RowVectorXd f = ch.init.transpose();
+      for (int j = 0; j <= k; ++j) {
+        f = f * ch.P;  // message j's state
+        for (long s = 0; s < ch.q.rows(); ++s) {
+          double gt = 0;  // P(d > k - j | s)
+          for (std::size_t i = 0; i < r.d.size(); ++i)
+            if (r.d[i] > k - j) gt += ch.q(s, static_cast<long>(i));
+          f(s) *= gt;
+        }
+      }
+      after = f.sum();
     }
     w.push_back(none - after);
     none = after;

@@ -114,6 +114,17 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     j["series"] = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
     j["delay"] = sim::describe(net);
     j["round_trip"] = {{"d", dist.d}, {"p", dist.p}, {"method", dist.method}};
+    if (dist.markov()) {  // the bursty model's channel chain: states, P(s -> s') per step, stationary law
+      std::vector<std::vector<double>> P;
+      for (long r = 0; r < dist.channel.P.rows(); ++r) {
+        P.emplace_back();
+        for (long c = 0; c < dist.channel.P.cols(); ++c) P.back().push_back(dist.channel.P(r, c));
+      }
+      const Eigen::RowVectorXd pi = dist.channel.pi.transpose();
+      j["round_trip"]["channel"] = {{"states", dist.channel.names},
+                                    {"transition", P},
+                                    {"stationary", std::vector<double>(pi.data(), pi.data() + pi.size())}};
+    }
     j["ms_spectral_radius"] = r.ms_spectral_radius;
     j["ms_stable"] = r.ms_stable;
     j["decay_rate"] = jnum(r.decay_rate);
@@ -195,8 +206,9 @@ int cmd_analyze_loop(const Args& args) {
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
-      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX, "
-      "trace:FILE): mean-square stability, expected step cost and variances of the jump-linear loop")(
+      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (its "
+      "channels' Markov chain), trace:FILE): mean-square stability, expected step cost and variances of the "
+      "jump-linear loop")(
       "noise", po::value<std::string>()->value_name("SIGMA"),
       "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),

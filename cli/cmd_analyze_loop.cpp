@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/number.hpp"
@@ -113,6 +114,17 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     j["series"] = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
     j["delay"] = sim::describe(net);
     j["round_trip"] = {{"d", dist.d}, {"p", dist.p}, {"method", dist.method}};
+    if (dist.markov()) {  // the bursty model's channel chain: states, P(s -> s') per step, stationary law
+      std::vector<std::vector<double>> P;
+      for (long r = 0; r < dist.channel.P.rows(); ++r) {
+        P.emplace_back();
+        for (long c = 0; c < dist.channel.P.cols(); ++c) P.back().push_back(dist.channel.P(r, c));
+      }
+      const Eigen::RowVectorXd pi = dist.channel.pi.transpose();
+      j["round_trip"]["channel"] = {{"states", dist.channel.names},
+                                    {"transition", P},
+                                    {"stationary", std::vector<double>(pi.data(), pi.data() + pi.size())}};
+    }
     j["ms_spectral_radius"] = r.ms_spectral_radius;
     j["ms_stable"] = r.ms_stable;
     j["decay_rate"] = jnum(r.decay_rate);
@@ -194,8 +206,9 @@ int cmd_analyze_loop(const Args& args) {
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
-      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX, "
-      "trace:FILE): mean-square stability, expected step cost and variances of the jump-linear loop")(
+      "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (its "
+      "channels' Markov chain), trace:FILE): mean-square stability, expected step cost and variances of the "
+      "jump-linear loop")(
       "noise", po::value<std::string>()->value_name("SIGMA"),
       "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
@@ -251,7 +264,7 @@ int cmd_analyze_loop(const Args& args) {
   if (vm.count("tm")) {
     if (lo.predictor != loop::Predictor::csp) throw UsageError("--tm applies to --predictor csp (asp/dsp: --tm-error)");
     lo.tm_fixed = parse_seconds(vm["tm"].as<std::string>(), "--tm");
-    if (lo.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", lo.tm_fixed));
+    check_flag_value(OptionType::duration, Range::non_negative(), lo.tm_fixed, "--tm");  // exit 2, as every flag
   }
   double tm_error = 0.0;
   if (vm.count("tm-error")) {
@@ -261,8 +274,7 @@ int cmd_analyze_loop(const Args& args) {
   }
   if (vm.count("tm-max")) {
     lo.tm_max = parse_seconds(vm["tm-max"].as<std::string>(), "--tm-max");
-    if (!(lo.tm_max >= 0 && lo.tm_max <= 3600))
-      throw InputError(fmt::format("--tm-max must be in [0, 3600] s, got {}", lo.tm_max));
+    check_flag_value(OptionType::duration, Range::closed(0, 3600), lo.tm_max, "--tm-max");
   }
   if (vm.count("fractional")) {
     if (lo.predictor != loop::Predictor::dsp) throw UsageError("--fractional applies to --predictor dsp");
@@ -278,8 +290,7 @@ int cmd_analyze_loop(const Args& args) {
   int search_max = std::max(250, delays.back());
   if (vm.count("search-max")) {
     search_max = vm["search-max"].as<int>();
-    if (search_max < 0 || search_max > 5000)
-      throw InputError(fmt::format("--search-max must be in [0, 5000], got {}", search_max));
+    check_flag_value(OptionType::integer, Range::closed(0, 5000), search_max, "--search-max");
   }
   const bool want_map = vm.count("map") > 0;
   if (want_map && lo.predictor == loop::Predictor::none) throw UsageError("--map needs --predictor csp, asp or dsp");

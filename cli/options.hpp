@@ -3,6 +3,8 @@
 // option with the row's help, and apply_flags stores the given values with the row's type and range. A value
 // the table refuses (not a number, out of range, an unknown choice) is a usage error, exit 2, naming the flag;
 // what the library finds in an accepted value (a delay spec, a series name) stays an input error, exit 1.
+// A text row's setter may throw UsageError itself (a malformed flag-only value such as --general M,N).
+#include <cmath>
 #include <span>
 #include <string>
 #include <string_view>
@@ -12,12 +14,27 @@
 
 namespace wncs::cli {
 
+/// The table's range check of one flag value typed outside a table (a command not yet table-driven): a value
+/// out of `range` is a usage error (exit 2) naming the flag, worded as check_option_value words it.
+inline void check_flag_value(OptionType type, const Range& range, double v, std::string_view flag) {
+  try {
+    check_option_value(type, range, v, flag);
+  } catch (const InputError& e) {
+    throw UsageError(e.what());
+  }
+}
+
 /// A row of an option table as a flag of `desc` (nothing for a file key only).
 template <class Opts>
 void add_flag(po::options_description& desc, const OptionRow<Opts>& r) {
   if (!r.flag) return;
   if (r.type == OptionType::boolean) {
     desc.add_options()(r.flag, r.help);
+  } else if (r.type == OptionType::integer && r.flag_default) {
+    desc.add_options()(
+        r.flag,
+        po::value<long long>()->default_value(std::stoll(r.flag_default), r.flag_default)->value_name(r.value_name),
+        r.help);
   } else if (r.type == OptionType::integer) {
     desc.add_options()(r.flag, po::value<long long>()->value_name(r.value_name), r.help);
   } else if (r.flag_default) {
@@ -59,10 +76,24 @@ void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> r
         case OptionType::number:
         case OptionType::duration: {
           const std::string& s = vm[name].as<std::string>();
-          v.number = r.type == OptionType::number ? parse_number(s, what) : parse_duration(s, what);
+          if (s == "inf" && std::isinf(r.range.hi) && !r.range.hi_open)  // "inf" where the range ends at infinity
+            v.number = r.range.hi;
+          else
+            v.number = r.type == OptionType::number ? parse_number(s, what) : parse_duration(s, what);
           check_option_value(r.type, r.range, v.number, what);
           break;
         }
+        case OptionType::duration_list:
+        case OptionType::duration_grid: {
+          const std::string& s = vm[name].as<std::string>();
+          v.list = r.type == OptionType::duration_list ? parse_duration_list(s, what) : parse_duration_range(s, what);
+          for (double x : v.list) check_option_value(r.type, r.range, x, what);
+          break;
+        }
+        case OptionType::number_list:
+          v.list = parse_number_list(vm[name].as<std::string>(), what);
+          for (double x : v.list) check_option_value(r.type, r.range, x, what);
+          break;
         case OptionType::choice:
         case OptionType::text: v.text = vm[name].as<std::string>(); break;
       }

@@ -84,6 +84,31 @@ TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
   }
 }
 
+TEST(CliAnalyzeLoop_Json, BurstyChannelChain) {
+  // round_trip.channel: lib/sim's default chain (good -> bad 0.02, bad -> good 0.2 per direction and message) as the
+  // number of directions in a burst. Against the closed form of two independent two-state chains: P(0 -> 0) =
+  // 0.98^2, P(2 -> 2) = 0.8^2, P(1 -> 1) = 0.98 x 0.8 + 0.02 x 0.2, the stationary law Bin(2, 0.02 / 0.22), and
+  // p = pi^T q (the marginal the i.i.d. analysis used).
+  auto j = run_json({"analyze", "loop", "--predictor", "none", "--delay", "bursty:0.03:0.13:0.5"});
+  const auto& ch = j["round_trip"]["channel"];
+  ASSERT_EQ(ch["transition"].size(), 3u);
+  EXPECT_NEAR(ch["transition"][0][0].get<double>(), 0.98 * 0.98, 1e-12);
+  EXPECT_NEAR(ch["transition"][1][1].get<double>(), 0.98 * 0.8 + 0.02 * 0.2, 1e-12);
+  EXPECT_NEAR(ch["transition"][2][2].get<double>(), 0.8 * 0.8, 1e-12);
+  const double pb = 0.02 / 0.22;
+  EXPECT_NEAR(ch["stationary"][0].get<double>(), (1 - pb) * (1 - pb), 1e-12);
+  EXPECT_NEAR(ch["stationary"][1].get<double>(), 2 * pb * (1 - pb), 1e-12);
+  EXPECT_NEAR(ch["stationary"][2].get<double>(), pb * pb, 1e-12);
+  for (const auto& row : ch["transition"]) {
+    double sum = 0;
+    for (const auto& v : row) sum += v.get<double>();
+    EXPECT_NEAR(sum, 1.0, 1e-12);
+  }
+  EXPECT_EQ(j["round_trip"]["d"].front().get<int>(), 2);  // 0.03 s
+  EXPECT_EQ(j["round_trip"]["d"].back().get<int>(), 25);  // 0.5 s, both directions in a burst
+  EXPECT_TRUE(j["ms_stable"].get<bool>());
+}
+
 TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
   // Under a constant delay the csp with a fixed t_m is the asp with that t_m: simulate csp just inside
   // and just outside each edge of the stable interval at d = 25 (RTT 0.49 s).
@@ -113,7 +138,9 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                         {{"--map"}, 2, "--map needs"},
                         {{"--series", "dfr"}, 2, "--series applies"},
                         {{"--predictor", "asp", "--series", "nope"}, 1, "nope"},
-                        {{"--predictor", "asp", "--tm-max", "-1"}, 1, "--tm-max"},
+                        {{"--predictor", "asp", "--tm-max", "-1"}, 2, "--tm-max must be in [0, 3600] s"},
+                        {{"--predictor", "csp", "--tm", "-1"}, 2, "--tm must be >= 0 s"},
+                        {{"--search-max", "6000"}, 2, "--search-max must be in [0, 5000]"},
                         {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
     std::vector<std::string> a = {"analyze", "loop"};
     a.insert(a.end(), b.args.begin(), b.args.end());
@@ -131,7 +158,8 @@ namespace {
 
 // issue 14 part 1: the jump-linear verdict of `analyze loop --delay` agrees with `simulate --runs N` (the
 // full nonlinear loop: float controller, estimator, clamps; N = 50 runs of 20 s, seed 1, set-point step 10)
-// away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013 (at least 0.01 from 1), and the
+// away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013, and 0.906 for the bursty model
+// (the channel's Markov chain; near its boundary: tests/loop_test.cpp Jump_Bursty) (at least 0.01 from 1), and the
 // simulation's verdict is unanimous (stable share 1 or 0). The stationary variance cannot be compared yet:
 // simulate has no measurement noise (lib/sim), so that half of the check is not done.
 TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
@@ -142,7 +170,8 @@ TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
   for (const Case& c : std::vector<Case>{{{"none"}, "uniform:0.03:0.13"},
                                          {{"none"}, "uniform:0.37:0.636"},
                                          {{"asp"}, "uniform:0.37:0.636"},
-                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"}}) {
+                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"},
+                                         {{"none"}, "bursty:0.03:0.13:0.5"}}) {
     std::vector<std::string> a = {"analyze", "loop", "--predictor"};
     a.insert(a.end(), c.pred.begin(), c.pred.end());
     a.insert(a.end(), {"--delay", c.delay});

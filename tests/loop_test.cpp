@@ -13,6 +13,7 @@
 #include "wncs/core/poly.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/discretize/predictor.hpp"
+#include "wncs/discretize/stepper.hpp"
 #include "wncs/loop/closed_loop.hpp"
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
@@ -618,3 +619,526 @@ TEST(Jump_Noise, SimulateNoiseIsSeededAndLeavesTheDelaysAlone) {
 }
 
 }  // namespace
+
+// ---- the bursty model as a Markov chain (issue 14 section 1).
+namespace {
+
+sim::NetworkOptions bursty(const std::string& spec, double p_gb, double p_bg) {
+  auto net = sim::parse_delay_spec(spec);
+  net.p_good_to_bad = p_gb;
+  net.p_bad_to_good = p_bg;
+  return net;
+}
+
+/// The model before the Markov chain: the stationary mixture as i.i.d. round trips, its start-up wait
+/// P(D0 > k) = prod_{i<=k} P(d > i) (the ramp's clock is the mixture's already).
+RoundTripDistribution iid(RoundTripDistribution d) {
+  d.channel = {};
+  if (d.start.empty()) return d;
+  d.start.clear();
+  double none = 1;
+  for (int k = 0; none > 1e-15; ++k) {
+    double longer = 0;
+    for (std::size_t i = 0; i < d.d.size(); ++i)
+      if (d.d[i] > k) longer += d.p[i];
+    d.start.push_back(none - none * longer);
+    none *= longer;
+  }
+  return d;
+}
+
+}  // namespace
+
+TEST(Jump_Bursty, ChannelChainIsTheNetworksRoundTripProcess) {
+  // Against lib/sim's Network draws (another computation: sampling 200000 steps of one forward and one backward
+  // message each): the marginal P(d) and the lag-1 and lag-3 joint laws of the round trip's "long" class (d beyond
+  // the good state's largest), which the i.i.d. mixture gets wrong (bursts last), within 5 standard errors.
+  const double T = 0.02;
+  const auto net = bursty("bursty:0.03:0.13:0.4", 0.05, 0.25);
+  const auto dist = round_trip_distribution(net, T);
+  ASSERT_TRUE(dist.markov());
+  const int good_top = 7;  // ceil(0.13 / 0.02)
+  sim::Network nw(net, 3);
+  const int n = 200000;
+  std::vector<int> d;
+  for (int i = 0; i < n + 100; ++i) {
+    const int v = static_cast<int>(std::ceil((nw.backward() + nw.forward()) / T - 1e-9));
+    if (i >= 100) d.push_back(v);  // past the channels' start in the good state
+  }
+  std::map<int, int> h;
+  for (int v : d) ++h[v];
+  for (std::size_t i = 0; i < dist.d.size(); ++i) {
+    const double p = dist.p[i], se = std::sqrt(p * (1 - p) / n);
+    EXPECT_NEAR(static_cast<double>(h[dist.d[i]]) / n, p, 5 * se + 1e-12) << "d = " << dist.d[i];
+  }
+  const auto& ch = dist.channel;
+  Eigen::VectorXd longv = Eigen::VectorXd::Zero(static_cast<long>(dist.d.size()));
+  for (std::size_t i = 0; i < dist.d.size(); ++i) longv(static_cast<long>(i)) = dist.d[i] > good_top ? 1.0 : 0.0;
+  const Eigen::VectorXd ql = ch.q * longv;  // P(long | s)
+  for (int lag : {1, 3}) {
+    Eigen::MatrixXd Pl = Eigen::MatrixXd::Identity(3, 3);
+    for (int i = 0; i < lag; ++i) Pl = Pl * ch.P;
+    double model = 0;  // P(long at k and at k + lag)
+    for (int s = 0; s < 3; ++s)
+      for (int s2 = 0; s2 < 3; ++s2) model += ch.pi(s) * ql(s) * Pl(s, s2) * ql(s2);
+    int both = 0;
+    for (std::size_t k = 0; k + static_cast<std::size_t>(lag) < d.size(); ++k)
+      both += d[k] > good_top && d[k + static_cast<std::size_t>(lag)] > good_top;
+    const double share = static_cast<double>(both) / n, se = std::sqrt(model * (1 - model) / n);
+    const double pl = ch.pi.dot(ql);
+    EXPECT_NEAR(share, model, 5 * se) << "lag " << lag;
+    EXPECT_GT(share, (lag == 1 ? 2.0 : 1.3) * pl * pl) << "lag " << lag << ": the bursts make long round trips cluster";
+  }
+}
+
+TEST(Jump_Bursty, EqualRowsOfTheChannelGiveTheIidResult) {
+  // p_gb + p_bg = 1: each direction is bad with probability p_gb whatever its state, so the chain's rows are equal
+  // and the round trips i.i.d. with the mixture: the Markov operator (3 x the blocks) must give the i.i.d. figures.
+  const System sys = paper();
+  const auto dist = round_trip_distribution(bursty("bursty:0.03:0.13:0.25", 0.3, 0.7), sys.T);
+  ASSERT_TRUE(dist.markov());
+  EXPECT_NEAR((dist.channel.P.rowwise() - dist.channel.P.row(0)).cwiseAbs().maxCoeff(), 0.0, 1e-15);
+  for (auto pred : {Predictor::none, Predictor::asp}) {
+    LoopOptions o;
+    o.predictor = pred;
+    const LoopModel m(sys, o);
+    JumpOptions jo;
+    jo.setpoint = 10;
+    jo.noise = 1;
+    jo.tol = 1e-13;
+    const auto a = analyze_jump(m, dist, jo), b = analyze_jump(m, iid(dist), jo);
+    ASSERT_TRUE(b.ms_stable) << predictor_name(pred);
+    auto rel = [](double x, double y) { return std::abs(x - y) / std::abs(y); };
+    EXPECT_LE(rel(a.ms_spectral_radius, b.ms_spectral_radius), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.cost, b.cost), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.variance_error, b.variance_error), 1e-10) << predictor_name(pred);
+    EXPECT_LE(rel(a.variance_drive, b.variance_drive), 1e-10) << predictor_name(pred);
+    const auto ea = mean_step_error(m, dist, jo, 200), eb = mean_step_error(m, iid(dist), jo, 200);
+    for (std::size_t k = 0; k < ea.size(); ++k) EXPECT_NEAR(ea[k], eb[k], 1e-10 * 10) << "tick " << k;
+    std::printf("%s: rho %.15f (i.i.d. %.15f), J %.12g (%.12g), var e %.12g (%.12g)\n",
+                std::string(predictor_name(pred)).c_str(), a.ms_spectral_radius, b.ms_spectral_radius, a.cost, b.cost,
+                a.variance_error, b.variance_error);
+  }
+}
+
+TEST(Jump_Bursty, MatrixFreeSpectralRadiusEqualsTheDenseMarkovForm) {
+  // The full Costa-Fragoso operator over the modes (s, d_k[, d_{k-1}]) with the channel's transition matrix,
+  // formed densely for a small case (round trips of 2 or 3 samples), against the reduced matrix-free operator.
+  const System sys = paper();
+  const auto dist = round_trip_distribution(bursty("bursty:0.03:0.05:0.06", 0.2, 0.3), sys.T);
+  ASSERT_TRUE(dist.markov());
+  ASSERT_EQ(dist.d.size(), 2u);
+  for (auto pred : {Predictor::none, Predictor::csp, Predictor::asp}) {
+    LoopOptions o;
+    o.predictor = pred;
+    o.tm_max = 0.12;
+    const LoopModel m(sys, o);
+    const Eigen::MatrixXd D = dense_second_moment_operator(m, dist);
+    const double dense = D.eigenvalues().cwiseAbs().maxCoeff();
+    const auto r = analyze_jump(m, dist);
+    EXPECT_NEAR(r.ms_spectral_radius, dense, 1e-8) << predictor_name(pred) << " (" << D.rows() << " unknowns)";
+    const double i = analyze_jump(m, iid(dist)).ms_spectral_radius;
+    std::printf("%s: Markov %.10f (dense %.10f, %ld unknowns), i.i.d. mixture %.10f\n",
+                std::string(predictor_name(pred)).c_str(), r.ms_spectral_radius, dense, static_cast<long>(D.rows()), i);
+  }
+}
+TEST(Jump_Bursty, VerdictsAgreeWithSimulateOnBothSidesOfTheBoundary) {
+  // bursty:0.03:0.13:0.5 (lib/sim's default chain: good -> bad 0.02, bad -> good 0.2 per message), no predictor,
+  // the paper's gains scaled by f. The Markov model puts the mean-square boundary at f = 1.989, the i.i.d. mixture
+  // at 2.260 (bisection, measured). Mean-square stability implies almost-sure stability, so where the model says
+  // stable every simulated run must settle; lib/sim's Monte Carlo (the full nonlinear event loop, as simulate
+  // --runs: N = 50 runs of 30 s, set-point step 10, seed 1) at f = 1.8 (Markov 0.982): stable share 1; at f = 2.2
+  // (Markov 1.019 unstable, the i.i.d. mixture 0.996 "stable"): 32 % of the runs settle, which the
+  // i.i.d. verdict excludes and the Markov one allows; at f = 2.6 both models say unstable and 18 % of the runs settle.
+  const auto net = sim::parse_delay_spec("bursty:0.03:0.13:0.5");
+  struct Case {
+    double f;
+    bool markov_stable, iid_stable;
+    double share_lo, share_hi;
+  };
+  for (const Case& c :
+       std::vector<Case>{{1.8, true, true, 1.0, 1.0}, {2.2, false, true, 0.0, 0.8}, {2.6, false, false, 0.0, 0.3}}) {
+    System sys = paper();
+    sys.pi.kp *= c.f;
+    sys.pi.ki *= c.f;
+    const LoopModel m(sys, {});
+    const auto dist = round_trip_distribution(net, sys.T);
+    const auto a = analyze_jump(m, dist), b = analyze_jump(m, iid(dist));
+    EXPECT_EQ(a.ms_stable, c.markov_stable) << "f " << c.f << ": Markov rho " << a.ms_spectral_radius;
+    EXPECT_EQ(b.ms_stable, c.iid_stable) << "f " << c.f << ": i.i.d. rho " << b.ms_spectral_radius;
+    EXPECT_GT(std::abs(a.ms_spectral_radius - 1), 0.015) << "f " << c.f << ": too near the boundary";
+    SimOptions o;
+    o.predictor = PredictorKind::none;
+    o.network = net;
+    o.setpoint = 10;
+    o.duration = 30;
+    o.seed = 1;
+    const auto mc = sim::monte_carlo(sim::make_design(sys, o), sim::run_options(o), 50, 1, {});
+    EXPECT_GE(mc.stable_share, c.share_lo) << "f " << c.f;
+    EXPECT_LE(mc.stable_share, c.share_hi) << "f " << c.f;
+    std::printf("f %.2f: Markov rho %.4f, i.i.d. mixture %.4f, simulate stable share %.2f (50 runs)\n", c.f,
+                a.ms_spectral_radius, b.ms_spectral_radius, mc.stable_share);
+  }
+}
+
+TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
+  // No predictor, clamps out of play (drive +-1e6, I_thres 1e9: lib/sim's loop is linear in r), r = 1, 8 s (400
+  // ticks), N = 400 simulate runs (seeds mix_seed(5, i)). The cost: the mean ISE of the runs (sum e^2 T over the
+  // 8 s) against J's error part, in standard errors of that mean; the mean step response against mean_step_error,
+  // the largest deviation over the ticks in standard errors (+ 1e-3). The i.i.d. case (uniform:0.03:0.13) is the
+  // yardstick: J 0.27 se, E e(k) 6.4 se (the lumped model's residual). "mixture": the model before the chain (the
+  // stationary mixture as i.i.d. round trips, its wait). Measured (docs/analysis.md):
+  //   bursty:0.03:0.13:0.2, lib/sim's chain (0.02, 0.2): J 0.81 se (mixture 2.2 se), E e 6.1 se (mixture 4.4 se):
+  //     as close as the i.i.d. case (+ 1 se), which is asserted;
+  //   bursty:0.03:0.13:0.5, same chain: E e 7.3 se (mixture 7.6 se), asserted as above; J 9.3 se (mixture 3.7 se):
+  //     NOT inside the interval, and farther than the mixture;
+  //   bursty:0.03:0.13:0.2 with long, frequent bursts (0.05, 0.05: half the time in a burst): J 9.0 se (mixture
+  //     23.6 se), E e 18.8 se (mixture 24.9 se): NOT inside; asserted: closer than the mixture.
+  // The rest is the event loop's reordering inside bursts (Jump_EventLoop).
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  const LoopModel m(sys, {});
+  double iid_cost_se = 0, iid_step_se = 0;
+  for (const std::string spec :
+       {"uniform:0.03:0.13", "bursty:0.03:0.13:0.2", "bursty:0.03:0.13:0.5", "bursty:0.03:0.13:0.2x"}) {
+    SimOptions o;
+    o.predictor = PredictorKind::none;
+    o.network = sim::parse_delay_spec(spec.back() == 'x' ? spec.substr(0, spec.size() - 1) : spec);
+    if (spec.back() == 'x') {
+      o.network.p_good_to_bad = 0.05;
+      o.network.p_bad_to_good = 0.05;
+    }
+    o.setpoint = 1;
+    o.duration = 8;
+    const int N = 400;
+    const SimMean mc = simulate_mean_error(sys, o, N, 5);
+    double s = 0, s2 = 0;
+    {
+      const auto design = sim::make_design(sys, o);
+      for (int i = 0; i < N; ++i) {
+        sim::RunOptions ro = sim::run_options(o);
+        ro.seed = sim::mix_seed(5, static_cast<std::uint64_t>(i));
+        const double ise = sim::simulate(design, ro).metrics.ise;
+        s += ise;
+        s2 += ise * ise;
+      }
+    }
+    const double ise = s / N, ise_se = std::sqrt((s2 / N - ise * ise) / (N - 1));
+    const auto dist = round_trip_distribution(o.network, sys.T);
+    JumpOptions jo;
+    jo.setpoint = 1;
+    const auto r = analyze_jump(m, dist, jo), ri = analyze_jump(m, iid(dist), jo);
+    const auto steps = static_cast<int>(mc.mean.size());
+    const auto e = mean_step_error(m, dist, jo, steps), ei = mean_step_error(m, iid(dist), jo, steps);
+    double worst = 0, worst_iid = 0;
+    for (std::size_t k = 0; k < e.size(); ++k) {
+      worst = std::max(worst, std::abs(e[k] - mc.mean[k]) / (mc.se[k] + 1e-3));
+      worst_iid = std::max(worst_iid, std::abs(ei[k] - mc.mean[k]) / (mc.se[k] + 1e-3));
+    }
+    const double cost_se = std::abs(r.cost_error - ise) / ise_se;
+    std::printf(
+        "%s: J %.5f (i.i.d. mixture %.5f), simulate ISE %.5f +- %.5f: %.2f se; E e(k): largest deviation %.2f se "
+        "(i.i.d. mixture %.2f se)\n",
+        spec.c_str(), r.cost_error, ri.cost_error, ise, ise_se, cost_se, worst, worst_iid);
+    const double cost_se_iid = std::abs(ri.cost_error - ise) / ise_se;
+    if (!dist.markov()) {
+      iid_cost_se = cost_se;
+      iid_step_se = worst;
+      EXPECT_LE(cost_se, 4.0) << spec;
+    } else if (spec == "bursty:0.03:0.13:0.2") {
+      EXPECT_LE(cost_se, std::max(4.0, iid_cost_se + 1)) << spec;
+      EXPECT_LE(worst, iid_step_se + 1) << spec;
+    } else if (spec == "bursty:0.03:0.13:0.5") {
+      EXPECT_LE(worst, iid_step_se + 1) << spec;
+      EXPECT_LT(worst, worst_iid) << spec;
+    } else {
+      EXPECT_LT(worst, worst_iid) << spec;
+      EXPECT_LT(cost_se, cost_se_iid) << spec;
+    }
+  }
+}
+
+// ---- why the stationary variance under a random delay differs from simulate (issue 14 section 1, item 2).
+namespace {
+
+/// One semantic of the loop per variant, all with the paper's PI (u = Kp e2 + Ki I, I += e2), no predictor, the
+/// clamps out of play, r = 0, white noise (std 1) on the measured speed, each direction's delay uniform on
+/// [lo, hi] per message. At every plant tick k the plant applies u_k = Kp e2(P_k) + Ki Int_k (0 before any drive):
+///  real:      the event loop of lib/sim: samples processed in arrival order, each once, drives sent at once, the
+///             plant holding the LAST ARRIVED drive; P_k = the sample behind the held drive, Int_k = the e2 of
+///             the samples processed before it; the noise is the sample's;
+///  newest:    as real, but the plant holds the arrived drive of the newest sample (no older overwrites newer);
+///  held:      P_k of real; a drive the plant already held is kept (u_k = u_{k-1}), a new one computed with the
+///             integral of the applied samples only (a sample whose drive is never applied is not counted);
+///  real_age:  P_k of real, but the integral of the model (Int_{k+1} = Int_k + e2(P_k): a held drive's sample
+///             counted again, a skipped one not); the noise the sample's;
+///  real_age_fresh: real_age with a fresh noise draw per tick (the model's white noise per step);
+///  iid_age:   P_k = k - a_k with a_k i.i.d. from the real held drive's age distribution (measured here), the
+///             model's integral and noise;
+///  model:     the jump model: P_k = k - d_k, d_k = ceil((t1 + t2) / T) i.i.d., model integral, fresh noise.
+enum class Variant { real, newest, held, real_age, real_age_fresh, iid_age, model };
+
+struct Replay {
+  double mean = 0, se = 0;    // of the per-run mean of e^2 over t >= 10 s
+  std::map<int, double> age;  // the held drive's age k - P_k (real timing), its distribution over t >= 10 s
+  double hold_share = 0;      // ticks whose drive is the previous tick's (real timing)
+  double skip_share = 0;      // samples whose drive the plant never holds
+};
+
+Replay replay(const System& sys, Variant v, double lo, double hi, int runs, double seconds,
+              const std::map<int, double>& age_law = {}) {
+  const double T = sys.T, kp = sys.pi.kp, ki = sys.pi.ki;
+  const discretize::PlantStepper rest(sys.plant, T);
+  const long ticks = static_cast<long>(seconds / T) + 1, from = static_cast<long>(10.0 / T);
+  Replay out;
+  std::vector<double> age_p;
+  std::vector<int> age_v;
+  for (auto [a, p] : age_law) {
+    age_v.push_back(a);
+    age_p.push_back(p);
+  }
+  std::mt19937_64 rng(78);
+  std::uniform_real_distribution<double> dl(lo, hi);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  double s = 0, s2 = 0, age_n = 0;
+  for (int run = 0; run < runs; ++run) {
+    // Timing first (it does not depend on the values): sample j sent at j T, arrives at t_j; processed in
+    // arrival order (rank); its drive arrives at t_j + f (f drawn in processing order, as lib/sim does).
+    std::vector<double> arrive(static_cast<std::size_t>(ticks)), noise(static_cast<std::size_t>(ticks));
+    for (long j = 0; j < ticks; ++j) {
+      arrive[static_cast<std::size_t>(j)] = j * T + dl(rng);
+      noise[static_cast<std::size_t>(j)] = gauss(rng);
+    }
+    std::vector<long> order(static_cast<std::size_t>(ticks));
+    for (long j = 0; j < ticks; ++j) order[static_cast<std::size_t>(j)] = j;
+    std::stable_sort(order.begin(), order.end(), [&](long a, long b) {
+      return arrive[static_cast<std::size_t>(a)] < arrive[static_cast<std::size_t>(b)];
+    });
+    std::vector<long> rank(static_cast<std::size_t>(ticks));
+    std::vector<std::pair<double, long>> drives;  // (arrival at the plant, sample), in sending order
+    for (long r = 0; r < ticks; ++r) {
+      const long j = order[static_cast<std::size_t>(r)];
+      rank[static_cast<std::size_t>(j)] = r;
+      drives.push_back({arrive[static_cast<std::size_t>(j)] + dl(rng), j});
+    }
+    std::vector<std::pair<double, long>> by_arrival = drives;
+    std::stable_sort(by_arrival.begin(), by_arrival.end(),
+                     [](const auto& a, const auto& b) { return a.first < b.first; });
+    // held[k]: the sample behind the drive the plant holds at tick k (-1: none yet).
+    std::vector<long> held(static_cast<std::size_t>(ticks), -1);
+    {
+      std::size_t q = 0;
+      long cur = -1;
+      for (long k = 0; k < ticks; ++k) {
+        while (q < by_arrival.size() && by_arrival[q].first <= k * T + 1e-12) {
+          const long j = by_arrival[q].second;
+          if (v != Variant::newest || j > cur) cur = j;
+          ++q;
+        }
+        held[static_cast<std::size_t>(k)] = cur;
+      }
+    }
+    {
+      std::vector<char> used(static_cast<std::size_t>(ticks), 0);
+      long holds = 0, skips = 0, seen = 0;
+      for (long k = from; k < ticks; ++k) {
+        holds += held[static_cast<std::size_t>(k)] == held[static_cast<std::size_t>(k) - 1];
+        if (held[static_cast<std::size_t>(k)] >= 0)
+          used[static_cast<std::size_t>(held[static_cast<std::size_t>(k)])] = 1;
+      }
+      for (long j = from; j < ticks - 20; ++j, ++seen) skips += !used[static_cast<std::size_t>(j)];
+      out.hold_share += static_cast<double>(holds) / static_cast<double>(ticks - from) / runs;
+      out.skip_share += static_cast<double>(skips) / static_cast<double>(seen) / runs;
+    }
+    discretize::PlantStepper plant = rest;
+    std::vector<double> y(static_cast<std::size_t>(ticks), 0.0), pref(static_cast<std::size_t>(ticks) + 1, 0.0);
+    long pref_n = 0;  // pref[r] = sum of e2 over ranks < r, known up to pref_n
+    double integral = 0, acc = 0, last_u = 0;
+    long n = 0;
+    for (long k = 0; k < ticks; ++k) {
+      const auto kk = static_cast<std::size_t>(k);
+      y[kk] = plant.output();
+      if (k >= from) {
+        acc += y[kk] * y[kk];
+        ++n;
+      }
+      long p = held[kk];
+      if (v == Variant::iid_age || v == Variant::model) {
+        int a = 0;
+        if (v == Variant::model) {
+          a = static_cast<int>(std::ceil((dl(rng) + dl(rng)) / T - 1e-9));
+        } else {
+          std::discrete_distribution<int> pick(age_p.begin(), age_p.end());
+          a = age_v[static_cast<std::size_t>(pick(rng))];
+        }
+        p = k - a;
+      }
+      if (k >= from && p >= 0 && v != Variant::iid_age && v != Variant::model) {
+        out.age[static_cast<int>(k - p)] += 1;
+        age_n += 1;
+      }
+      double u = 0;
+      if (p >= 0 || v == Variant::model || v == Variant::iid_age) {
+        const bool fresh = v == Variant::real_age_fresh || v == Variant::iid_age || v == Variant::model;
+        auto e2_of = [&](long i) {
+          return -(i >= 0 ? y[static_cast<std::size_t>(i)] : 0.0) - noise[static_cast<std::size_t>(std::max(0L, i))];
+        };
+        const double e2 = fresh ? -(p >= 0 ? y[static_cast<std::size_t>(p)] : 0.0) - gauss(rng) : e2_of(p);
+        if (v == Variant::held) {
+          if (k > 0 && p == held[kk - 1]) {
+            u = last_u;
+          } else {
+            u = kp * e2 + ki * integral;
+            integral += e2;
+          }
+        } else if (v == Variant::real || v == Variant::newest) {
+          const long r = rank[static_cast<std::size_t>(p)];
+          for (; pref_n < r; ++pref_n) {
+            const long i = order[static_cast<std::size_t>(pref_n)];  // processed before p: its sample is past
+            pref[static_cast<std::size_t>(pref_n) + 1] = pref[static_cast<std::size_t>(pref_n)] + e2_of(i);
+          }
+          u = kp * e2 + ki * pref[static_cast<std::size_t>(r)];
+        } else {
+          u = kp * e2 + ki * integral;
+          integral += e2;
+        }
+      }
+      plant.step(u);
+      last_u = u;
+    }
+    const double m = acc / static_cast<double>(n);
+    s += m;
+    s2 += m * m;
+  }
+  out.mean = s / runs;
+  out.se = std::sqrt((s2 / runs - out.mean * out.mean) / (runs - 1));
+  for (auto& [a, c] : out.age) c /= std::max(1.0, age_n);
+  return out;
+}
+
+}  // namespace
+
+TEST(Jump_EventLoop, WhatMakesTheRandomDelayVarianceDiffer) {
+  // none under fig10's uniform:0.03:0.13 (each direction uniform on [0.015, 0.065] s), noise 1: the stationary
+  // variance of e. N = 100 runs of 40 s per variant, the mean of e^2 over t >= 10 s; interval mean +- 4 se.
+  // Checks: the replay of the event loop equals lib/sim's simulate --noise (same semantics, other random numbers),
+  // the model replay equals analyze_jump's variance (same model, sampled); the variants between them attribute the
+  // difference (printed; docs/analysis.md).
+  System sys = paper();
+  sys.pi.drive_min = -1e6;
+  sys.pi.drive_max = 1e6;
+  sys.pi.i_thres = 1e9;
+  const double lo = 0.015, hi = 0.065;
+  const int N = 100;
+  const double secs = 40;
+  const Replay real = replay(sys, Variant::real, lo, hi, N, secs);
+  const Replay newest = replay(sys, Variant::newest, lo, hi, N, secs);
+  const Replay held = replay(sys, Variant::held, lo, hi, N, secs);
+  const Replay real_age = replay(sys, Variant::real_age, lo, hi, N, secs);
+  const Replay fresh = replay(sys, Variant::real_age_fresh, lo, hi, N, secs);
+  const Replay iid_age = replay(sys, Variant::iid_age, lo, hi, N, secs, real.age);
+  const Replay model = replay(sys, Variant::model, lo, hi, N, secs);
+  // lib/sim, the same loop (r = 10: its set-point, the variance about it), N runs of 40 s, t >= 10 s.
+  SimOptions o;
+  o.predictor = PredictorKind::none;
+  o.network = sim::parse_delay_spec("uniform:0.03:0.13");
+  o.setpoint = 10;
+  o.duration = secs;
+  o.noise = 1;
+  const auto design = sim::make_design(sys, o);
+  double s = 0, s2 = 0;
+  for (int i = 0; i < N; ++i) {
+    auto ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(9, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    double a = 0;
+    int n = 0;
+    for (std::size_t k = 0; k < res.trace.y.size(); ++k)
+      if (res.trace.t[k] >= 10) {
+        a += (10 - res.trace.y[k]) * (10 - res.trace.y[k]);
+        ++n;
+      }
+    a /= n;
+    s += a;
+    s2 += a * a;
+  }
+  const double sm = s / N, sse = std::sqrt((s2 / N - sm * sm) / (N - 1));
+  LoopOptions lo_opt;
+  const LoopModel m(sys, lo_opt);
+  JumpOptions jo;
+  jo.noise = 1;
+  const double jv = analyze_jump(m, round_trip_distribution(o.network, sys.T), jo).variance_error;
+  EXPECT_NEAR(real.mean, sm, 4 * std::hypot(real.se, sse)) << "the replay of the event loop against lib/sim";
+  EXPECT_NEAR(model.mean, jv, 4 * model.se) << "the model replay against analyze_jump";
+  // The attribution (measured, seed 78 of the replay; docs/analysis.md): the held drive's age law (iid_age) and its
+  // correlation over the ticks with fresh noise (real_age_fresh) each move the model by less than 15 % of the gap
+  // to the event loop; holding a drive's value, its sample's noise with it, for the ticks no newer drive arrives
+  // (held) about half the gap; the integral of every processed sample, also those whose drive is never applied
+  // (real), the other 40 %. Tying the noise to the sample with the model's integral instead (real_age) overshoots.
+  const double gap = real.mean - model.mean;
+  EXPECT_GT(gap, 20 * std::hypot(real.se, model.se));
+  EXPECT_LT(std::abs(iid_age.mean - model.mean), 0.15 * gap);
+  EXPECT_LT(std::abs(fresh.mean - model.mean), 0.15 * gap);
+  EXPECT_GT(real_age.mean - model.mean, gap);
+  EXPECT_GT(real_age.mean - real.mean, 0.25 * gap);
+  EXPECT_GT(held.mean - fresh.mean, 0.3 * gap);
+  EXPECT_GT(real.mean - held.mean, 0.3 * gap);
+  double mean_age = 0, mean_d = 0;
+  for (auto [a, p] : real.age) mean_age += a * p;
+  const auto dist = round_trip_distribution(o.network, sys.T);
+  for (std::size_t i = 0; i < dist.d.size(); ++i) mean_d += dist.d[i] * dist.p[i];
+  std::printf("simulate %.6f +- %.6f; analyze_jump %.6f; replay %.6f\n", sm, sse, jv, real.mean);
+  std::printf(
+      "variant held %.4f +- %.4f; real timing: %.4f of the ticks hold the previous drive, %.4f of the samples' drives "
+      "never held\n",
+      held.mean, held.se, real.hold_share, real.skip_share);
+  std::printf(
+      "real %.4f +- %.4f | newest %.4f +- %.4f | real_age %.4f +- %.4f | real_age_fresh %.4f +- %.4f | "
+      "iid_age %.4f +- %.4f | model %.4f +- %.4f\n",
+      real.mean, real.se, newest.mean, newest.se, real_age.mean, real_age.se, fresh.mean, fresh.se, iid_age.mean,
+      iid_age.se, model.mean, model.se);
+  std::printf("held drive's age: mean %.3f samples (round trip d: %.3f); law:", mean_age, mean_d);
+  for (auto [a, p] : real.age) std::printf(" %d:%.4f", a, p);
+  std::printf("\n");
+}
+
+TEST(Jump_Bursty, StartWaitEqualsTheFirstDriveTickOfSimulate) {
+  // As Jump_Startup's check, under bursts: the tick from which the plant applies its first drive over 4000 runs of
+  // lib/sim against P(D0) from the channels' good start (the hidden chain's forward recursion); with frequent, long
+  // bursts (good -> bad 0.1, bad -> good 0.1 per message: half the time in a burst once mixed) the start differs
+  // from the stationary mixture's (printed beside: 6.55 against simulate's 5.08).
+  const System sys = paper();
+  SimOptions o;
+  o.predictor = PredictorKind::none;
+  o.network = bursty("bursty:0.03:0.13:0.5", 0.1, 0.1);
+  o.duration = 1.2;
+  o.setpoint = 10;
+  const auto dist = round_trip_distribution(o.network, sys.T);
+  const auto mixture = iid(dist);
+  double mean_mix = 0;
+  for (std::size_t k = 0; k < mixture.start.size(); ++k) mean_mix += static_cast<double>(k) * mixture.start[k];
+  const auto design = sim::make_design(sys, o);
+  const int n = 4000;
+  std::map<int, int> h;
+  for (int i = 0; i < n; ++i) {
+    sim::RunOptions ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(12, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    int k = 0;
+    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
+    ++h[k];
+  }
+  double mean_sim = 0, mean_model = 0;
+  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) {
+    mean_model += static_cast<double>(k) * dist.start[k];
+    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
+    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
+  }
+  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+  EXPECT_GT(std::abs(mean_mix - mean_sim), 1.0);
+  std::printf("mean D0: simulate %.4f, model from the good start %.4f, stationary mixture %.4f\n", mean_sim, mean_model,
+              mean_mix);
+}

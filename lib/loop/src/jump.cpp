@@ -511,7 +511,9 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
     for (int s0 = 0; s0 < S; ++s0)
       for (int b = 0; b < KB; ++b) j.pi.push_back(ch.pi(s0) * (pair ? ch.q(s0, b) : 1.0));
     j.index_rows();
-    return j;  // no grouping: the grouped path's shared destination weights (pair_weight) do not hold here
+    j.group(yd);  // the destination classes: one per channel state s' (w = P_ss' q_s'a)
+    j.reduce_setup();
+    return j;
   }
   if (pair) {
     // mode (a, b): round trip d_a, t_m = d_b T (measured at the previous step); block b = d_{k-1}.

@@ -88,18 +88,17 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
   loop::JumpOptions jo;
   if (vm.count("noise")) {
     jo.noise = parse_number(vm["noise"].as<std::string>(), "--noise");
-    if (jo.noise < 0) throw InputError(fmt::format("--noise must be >= 0, got {}", jo.noise));
+    check_flag_value(OptionType::number, Range::non_negative(), jo.noise, "--noise");  // exit 2, as every flag
   }
   if (vm.count("cost-weights")) {
     jo.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
-    if (jo.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", jo.rho));
+    check_flag_value(OptionType::number, Range::non_negative(), jo.rho, "--cost-weights");
   }
   jo.setpoint = vm.count("setpoint") ? parse_number(vm["setpoint"].as<std::string>(), "--setpoint") : sys.pi.setpoint;
   jo.startup = vm.count("no-startup") == 0;
   if (vm.count("tm-initial")) {
     jo.tm_initial = parse_seconds(vm["tm-initial"].as<std::string>(), "--tm-initial");
-    if (!(jo.tm_initial >= 0 && jo.tm_initial <= 3600))
-      throw InputError(fmt::format("--tm-initial must be in [0, 3600] s, got {}", jo.tm_initial));
+    check_flag_value(OptionType::duration, Range::closed(0, 3600), jo.tm_initial, "--tm-initial");
   }
   const loop::RoundTripDistribution dist = loop::round_trip_distribution(net, sys.T);
   const loop::JumpResult r = loop::analyze_jump(model, dist, jo);

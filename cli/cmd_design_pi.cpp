@@ -28,14 +28,14 @@ std::pair<double, double> parse_bounds(const std::string& s, std::string_view wh
   const auto c = s.find(':');
   if (c == std::string::npos) throw UsageError(fmt::format("{} must be MIN:MAX, got '{}'", what, s));
   const double a = parse_number(s.substr(0, c), what), b = parse_number(s.substr(c + 1), what);
-  if (!(a > 0 && a <= b)) throw InputError(fmt::format("{} must satisfy 0 < MIN <= MAX, got '{}'", what, s));
+  if (!(a > 0 && a <= b)) throw UsageError(fmt::format("{} must satisfy 0 < MIN <= MAX, got '{}'", what, s));
   return {a, b};
 }
 
 int positive_int(const po::variables_map& vm, const char* key, int def, int hi) {
   if (!vm.count(key)) return def;
   const int v = vm[key].as<int>();
-  if (v < 1 || v > hi) throw InputError(fmt::format("--{} must be in [1, {}], got {}", key, hi, v));
+  if (v < 1 || v > hi) throw UsageError(fmt::format("--{} must be in [1, {}], got {}", key, hi, v));
   return v;
 }
 
@@ -152,12 +152,12 @@ int cmd_design_pi(const Args& args) {
   }
   if (vm.count("tm")) {
     o.tm_fixed = parse_duration(vm["tm"].as<std::string>(), "--tm");
-    if (o.tm_fixed < 0) throw InputError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
+    if (o.tm_fixed < 0) throw UsageError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
   }
   if (vm.count("tm-max")) {
     o.tm_max = parse_duration(vm["tm-max"].as<std::string>(), "--tm-max");
     if (!(o.tm_max >= o.tm_min && o.tm_max <= 3600))
-      throw InputError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
+      throw UsageError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
   }
   if (vm.count("delay")) {
     o.network = sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network);
@@ -176,7 +176,7 @@ int cmd_design_pi(const Args& args) {
   }
   if (vm.count("tau")) {
     t.tau = parse_duration(vm["tau"].as<std::string>(), "--tau");
-    if (!(t.tau >= 0 && t.tau <= 3600)) throw InputError(fmt::format("--tau must be in [0, 3600] s, got {}", t.tau));
+    if (!(t.tau >= 0 && t.tau <= 3600)) throw UsageError(fmt::format("--tau must be in [0, 3600] s, got {}", t.tau));
   }
   if (t.objective == tune::Objective::cost && !have_delay)
     throw UsageError("--objective cost needs --delay SPEC or --scenario NAME (the random round trip of the cost)");
@@ -196,21 +196,21 @@ int cmd_design_pi(const Args& args) {
   if (vm.count("ki-range")) std::tie(t.ki_min, t.ki_max) = parse_bounds(vm["ki-range"].as<std::string>(), "--ki-range");
   if (vm.count("cost-weights")) {
     t.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
-    if (t.rho < 0) throw InputError(fmt::format("--cost-weights must be >= 0, got {}", t.rho));
+    if (t.rho < 0) throw UsageError(fmt::format("--cost-weights must be >= 0, got {}", t.rho));
   }
   if (vm.count("cost-slack")) {
     t.cost_slack = parse_number(vm["cost-slack"].as<std::string>(), "--cost-slack");
     if (!(t.cost_slack >= 0 && t.cost_slack <= 100))
-      throw InputError(fmt::format("--cost-slack must be in [0, 100], got {}", t.cost_slack));
+      throw UsageError(fmt::format("--cost-slack must be in [0, 100], got {}", t.cost_slack));
   }
   t.starts = positive_int(vm, "starts", t.starts, 100);
   t.max_evals = positive_int(vm, "max-evals", t.max_evals, 10000);
-  if (t.max_evals < 4) throw InputError("--max-evals must be >= 4");
+  if (t.max_evals < 4) throw UsageError("--max-evals must be >= 4");
   t.runs = positive_int(vm, "iae-runs", t.runs, 100000);
   if (vm.count("max-overshoot")) {
     t.max_overshoot = parse_number(vm["max-overshoot"].as<std::string>(), "--max-overshoot");
     if (!(t.max_overshoot > 0 && t.max_overshoot <= 1e6))
-      throw InputError(fmt::format("--max-overshoot must be a percentage > 0, got {}", t.max_overshoot));
+      throw UsageError(fmt::format("--max-overshoot must be a percentage > 0, got {}", t.max_overshoot));
   }
   const int runs = positive_int(vm, "runs", 200, 1000000);
   const design::Design d = sim::make_design(sys, o, sim::design_source(cfg));

@@ -61,7 +61,20 @@ TEST(CliDesignPi_Errors, ExitCodes) {
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "cost"}).exit_code, 2);
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "speed"}).exit_code, 2);
   EXPECT_EQ(run_wncs({"design", "pi", "--kp-range", "2"}).exit_code, 2);
-  EXPECT_EQ(run_wncs({"design", "pi", "--kp-range", "3:1"}).exit_code, 1);
+  // A flag value out of its range: a usage error too (exit 2), as in every command.
+  EXPECT_EQ(run_wncs({"design", "pi", "--kp-range", "3:1"}).exit_code, 2);
+  for (const auto& bad : std::vector<std::vector<std::string>>{{"--cost-slack", "101"},
+                                                               {"--cost-weights", "-1"},
+                                                               {"--starts", "0"},
+                                                               {"--max-evals", "3"},
+                                                               {"--max-overshoot", "0"},
+                                                               {"--tm", "-1"}}) {
+    std::vector<std::string> a = {"design", "pi"};
+    a.insert(a.end(), bad.begin(), bad.end());
+    const auto r = run_wncs(a);
+    EXPECT_EQ(r.exit_code, 2) << bad[0] << ": " << r.err;
+    EXPECT_NE(r.err.find(bad[0]), std::string::npos) << r.err;
+  }
 }
 
 // The abscissa design re-evaluated by `analyze roots` (the DDE (15)-(16) of the written gains, the PI's Ki / T
@@ -100,7 +113,7 @@ TEST(CliDesignPi_Abscissa, RightmostRootReevaluatedByAnalyzeRootsIsALocalMinimum
     }
   // Usage: the abscissa is the loop without predictor.
   EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--predictor", "asp"}).exit_code, 2);
-  EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "-1"}).exit_code, 1);
+  EXPECT_EQ(run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "-1"}).exit_code, 2);
   // No gain pair in the bounds makes the DDE stable at tau = 2 s: exit 3, one line.
   auto none = run_wncs({"design", "pi", "--objective", "abscissa", "--tau", "2", "--kp-range", "2:2.5", "--ki-range",
                         "1:2", "--runs", "5"});

@@ -141,6 +141,11 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                         {{"--predictor", "asp", "--tm-max", "-1"}, 2, "--tm-max must be in [0, 3600] s"},
                         {{"--predictor", "csp", "--tm", "-1"}, 2, "--tm must be >= 0 s"},
                         {{"--search-max", "6000"}, 2, "--search-max must be in [0, 5000]"},
+                        {{"--delay", "uniform:0.03:0.13", "--noise", "-1"}, 2, "--noise must be >= 0"},
+                        {{"--delay", "uniform:0.03:0.13", "--cost-weights", "-1"}, 2, "--cost-weights must be >= 0"},
+                        {{"--predictor", "asp", "--delay", "uniform:0.03:0.13", "--tm-initial", "3601"},
+                         2,
+                         "--tm-initial must be in [0, 3600] s"},
                         {{"--predictor", "asp", "--map", "--plot", "x.txt"}, 1, ".svg, .png or .pdf"}}) {
     std::vector<std::string> a = {"analyze", "loop"};
     a.insert(a.end(), b.args.begin(), b.args.end());

@@ -426,6 +426,37 @@ TEST(Jump_Variance, StationaryVarianceOfOneModeIsTheLyapunovSolution) {
   EXPECT_NEAR(r.variance_drive, (c.Cu * X * c.Cu.transpose())(0, 0) + c.Du * c.Du * 0.25, 1e-9 * r.variance_drive);
 }
 
+// Near the mean-square boundary (I - L) is nearly singular: the answer is either a finite cost that grows as
+// the boundary comes closer, or one error that says how close the loop is (never NaN, never a quiet zero).
+// fig12 (asp-DFR) with the paper's gains scaled by f: the radius crosses 1 between f = 1.5541 (0.999992) and
+// 1.5545 (1.00001); at f = 1.5538 (2.1e-5 below) restarted GMRES stalls on this machine's Release build.
+TEST(Jump_Cost, NearTheBoundaryEitherAFiniteGrowingCostOrAnErrorSayingHowClose) {
+  auto cost = [](double f) {
+    System sys = paper();
+    sys.pi.kp *= f;
+    sys.pi.ki *= f;
+    LoopOptions o;
+    o.predictor = Predictor::asp;
+    loop::LoopModel m(sys, o);
+    return analyze_jump(m, round_trip_distribution(sim::parse_delay_spec("uniform:0.37:0.636"), sys.T), {});
+  };
+  const JumpResult far = cost(1.54);
+  ASSERT_TRUE(far.ms_stable);
+  ASSERT_TRUE(std::isfinite(far.cost));
+  try {
+    const JumpResult near = cost(1.5538);
+    ASSERT_TRUE(near.ms_stable);
+    EXPECT_GT(near.ms_spectral_radius, far.ms_spectral_radius);
+    EXPECT_TRUE(std::isfinite(near.cost));
+    EXPECT_GT(near.cost, far.cost);
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("GMRES did not converge"), std::string::npos) << what;
+    EXPECT_NE(what.find("below the stability boundary"), std::string::npos) << what;
+    EXPECT_NE(what.find("0.99997"), std::string::npos) << what;  // the radius, 0.999979
+  }
+}
+
 // ---- the start-up transient (issue 14 section 1).
 
 TEST(Jump_Startup, StartWaitOfAConstantDelayIsItsRoundTrip) {

@@ -982,8 +982,21 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
   }
   double mean_wait = 0;
   for (std::size_t k = 0; k < ramp.wait.size(); ++k) mean_wait += static_cast<double>(k) * ramp.wait[k];
+  // Near the boundary (I - L) is nearly singular (J grows as 1 / (1 - radius)) and restarted GMRES may stall:
+  // say where the loop stands instead of only that the solver stopped.
+  auto solve = [&](const Eigen::VectorXd& b, int& iterations) {
+    try {
+      return solve_i_minus_l(j, b, opt.tol, iterations);
+    } catch (const InputError& e) {
+      throw InputError(fmt::format(
+          "{} (mean-square spectral radius {:.6f}, {:.1e} below the stability boundary: the loop is barely "
+          "mean-square stable, so its cost and variances are ill-conditioned; move the gains or the delay away "
+          "from the boundary)",
+          e.what(), r.ms_spectral_radius, 1.0 - r.ms_spectral_radius));
+    }
+  };
   int it = 0;
-  const Eigen::VectorXd S = solve_i_minus_l(j, X0, opt.tol, it);
+  const Eigen::VectorXd S = solve(X0, it);
   r.solver_iterations = it;
   auto quad = [&](const Eigen::VectorXd& X, const std::vector<Eigen::RowVectorXd>& C) {
     double s = 0;
@@ -1009,7 +1022,7 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
       Wj += t.w * j.pi[static_cast<std::size_t>(t.from)] * s2 * j.B[m] * j.B[m].transpose();
     }
     int it2 = 0;
-    const Eigen::VectorXd X = solve_i_minus_l(j, W, opt.tol, it2);
+    const Eigen::VectorXd X = solve(W, it2);
     r.solver_iterations += it2;
     double du2 = 0;
     for (const auto& t : j.terms) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "option_edges.hpp"
 #include "test_support.hpp"
 #include "wncs/approx/options.hpp"
 #include "wncs/core/error.hpp"
@@ -32,35 +33,10 @@ TEST(Approx_Options, DocsFlagTablesAreTheTables) {
       << fit;
 }
 
-/// Every numeric row accepts its closed edges, refuses its open ones and a step beyond (the flags' check).
-template <class Opts>
-int check_edges(std::span<const wncs::OptionRow<Opts>> rows) {
-  int checked = 0;
-  for (const auto& r : rows) {
-    if (r.type == OptionType::text || r.type == OptionType::choice || r.type == OptionType::boolean) continue;
-    const double step = r.type == OptionType::integer ? 1.0 : 1e-6;
-    for (const bool low : {true, false}) {
-      const double edge = low ? r.range.lo : r.range.hi;
-      if (std::abs(edge) > 1e300 && std::isfinite(edge)) continue;
-      const bool open = low ? r.range.lo_open : r.range.hi_open;
-      if (open)
-        EXPECT_THROW(wncs::check_option_value(r.type, r.range, edge, "--x"), InputError) << r.flag << " " << edge;
-      else
-        EXPECT_NO_THROW(wncs::check_option_value(r.type, r.range, edge, "--x")) << r.flag << " " << edge;
-      if (std::isfinite(edge)) {
-        EXPECT_THROW(wncs::check_option_value(r.type, r.range, low ? edge - step : edge + step, "--x"), InputError)
-            << r.flag;
-      }
-      ++checked;
-    }
-  }
-  return checked;
-}
-
 TEST(Approx_Options, ValuesAcceptedExactlyInsideTheRowsRanges) {
   // compare: tau, horizon (0 and inf), fallback-horizon, average-over, plot-tau; fit: order (1, 6), tau, plot-tau
-  EXPECT_EQ(check_edges(approx::compare_option_table()), 6);
-  EXPECT_EQ(check_edges(approx::fit_option_table()), 4);
+  EXPECT_EQ(wncs::test::check_edges(approx::compare_option_table()), 6);
+  EXPECT_EQ(wncs::test::check_edges(approx::fit_option_table()), 4);
   // --horizon's range ends at a closed infinity: "inf" is the infinite-horizon ISE (nullopt in IseOptions).
   const auto& horizon = approx::compare_option_table()[2];
   ASSERT_STREQ(horizon.flag, "horizon");

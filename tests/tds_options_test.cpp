@@ -6,6 +6,7 @@
 #include <cmath>
 #include <string>
 
+#include "option_edges.hpp"
 #include "test_support.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/tds/options.hpp"
@@ -30,33 +31,10 @@ TEST(Tds_Options, DocsFlagTablesAreTheTables) {
       << tcrit;
 }
 
-/// Every finite edge of every numeric row: accepted when closed, refused when open, refused a step beyond.
-template <class Opts>
-int check_edges(std::span<const wncs::OptionRow<Opts>> rows) {
-  int checked = 0;
-  for (const auto& r : rows) {
-    if (r.type == OptionType::text || r.type == OptionType::choice || r.type == OptionType::boolean) continue;
-    const double step = r.type == OptionType::integer ? 1.0 : 1e-6;
-    for (const bool low : {true, false}) {
-      const double edge = low ? r.range.lo : r.range.hi;
-      if (std::abs(edge) > 1e300) continue;
-      if (low ? r.range.lo_open : r.range.hi_open) {
-        EXPECT_THROW(wncs::check_option_value(r.type, r.range, edge, "--x"), InputError) << r.flag << " " << edge;
-      } else {
-        EXPECT_NO_THROW(wncs::check_option_value(r.type, r.range, edge, "--x")) << r.flag << " " << edge;
-      }
-      EXPECT_THROW(wncs::check_option_value(r.type, r.range, low ? edge - step : edge + step, "--x"), InputError)
-          << r.flag;
-      ++checked;
-    }
-  }
-  return checked;
-}
-
 TEST(Tds_Options, FlagsAcceptExactlyTheRowsRanges) {
   // roots: tau, sweep (>= 0), count [1, 1000], order [0, 2000], threads [1, 64]; tcrit: max-tau (0, 1e6], require > 0
-  EXPECT_EQ(check_edges(tds::roots_option_table()), 8);
-  EXPECT_EQ(check_edges(tds::tcrit_option_table()), 3);
+  EXPECT_EQ(wncs::test::check_edges(tds::roots_option_table()), 8);
+  EXPECT_EQ(wncs::test::check_edges(tds::tcrit_option_table()), 3);
 }
 
 TEST(Tds_Options, SettersStoreWhatTheLibraryTakes) {

@@ -459,6 +459,25 @@ TEST(Jump_Cost, NearTheBoundaryEitherAFiniteGrowingCostOrAnErrorSayingHowClose) 
 
 // ---- the start-up transient (issue 14 section 1).
 
+namespace {
+
+/// The tick from which the plant applies its first drive in `n` simulate runs (seeds mix_seed(seed, i)), as a
+/// histogram: y(k + 1) is the first nonzero sample when the drive was applied from tick k.
+std::map<int, int> first_drive_ticks(const design::Design& design, const SimOptions& o, std::uint64_t seed, int n) {
+  std::map<int, int> h;
+  for (int i = 0; i < n; ++i) {
+    sim::RunOptions ro = sim::run_options(o);
+    ro.seed = sim::mix_seed(seed, static_cast<std::uint64_t>(i));
+    const auto res = sim::simulate(design, ro);
+    int k = 0;
+    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
+    ++h[k];
+  }
+  return h;
+}
+
+}  // namespace
+
 TEST(Jump_Startup, StartWaitOfAConstantDelayIsItsRoundTrip) {
   // constant:0.1 at T = 0.02: sample 0 arrives at 0.05, the drive at 0.1 = 5 T exactly (applied at tick 5).
   auto dist = round_trip_distribution(sim::parse_delay_spec("constant:0.1"), 0.02);
@@ -475,15 +494,7 @@ TEST(Jump_Startup, StartWaitEqualsTheFirstDriveTickOfSimulate) {
   auto dist = round_trip_distribution(o.network, sys.T);
   const auto design = sim::make_design(sys, o);
   const int n = 4000;
-  std::map<int, int> h;
-  for (int i = 0; i < n; ++i) {
-    sim::RunOptions ro = sim::run_options(o);
-    ro.seed = sim::mix_seed(11, static_cast<std::uint64_t>(i));
-    const auto res = sim::simulate(design, ro);
-    int k = 0;
-    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
-    ++h[k];  // y(k + 1) is the first nonzero sample: the drive was applied from tick k
-  }
+  std::map<int, int> h = first_drive_ticks(design, o, 11, n);
   double mean_sim = 0, mean_model = 0;
   for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
   for (std::size_t k = 0; k < dist.start.size(); ++k) {
@@ -1152,15 +1163,7 @@ TEST(Jump_Bursty, StartWaitEqualsTheFirstDriveTickOfSimulate) {
   for (std::size_t k = 0; k < mixture.start.size(); ++k) mean_mix += static_cast<double>(k) * mixture.start[k];
   const auto design = sim::make_design(sys, o);
   const int n = 4000;
-  std::map<int, int> h;
-  for (int i = 0; i < n; ++i) {
-    sim::RunOptions ro = sim::run_options(o);
-    ro.seed = sim::mix_seed(12, static_cast<std::uint64_t>(i));
-    const auto res = sim::simulate(design, ro);
-    int k = 0;
-    while (k + 1 < static_cast<int>(res.trace.y.size()) && res.trace.y[static_cast<std::size_t>(k) + 1] == 0.0) ++k;
-    ++h[k];
-  }
+  std::map<int, int> h = first_drive_ticks(design, o, 12, n);
   double mean_sim = 0, mean_model = 0;
   for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
   for (std::size_t k = 0; k < dist.start.size(); ++k) {

@@ -476,6 +476,20 @@ std::map<int, int> first_drive_ticks(const design::Design& design, const SimOpti
   return h;
 }
 
+/// P(D0 = k) of the model against the histogram of n runs, each within 4 standard errors (+ 1e-3), and the
+/// means within 0.05 ticks; returns the runs' mean.
+double expect_start_wait(const RoundTripDistribution& dist, std::map<int, int> h, int n) {
+  double mean_sim = 0, mean_model = 0;
+  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) {
+    mean_model += static_cast<double>(k) * dist.start[k];
+    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
+    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
+  }
+  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+  return mean_sim;
+}
+
 }  // namespace
 
 TEST(Jump_Startup, StartWaitOfAConstantDelayIsItsRoundTrip) {
@@ -494,15 +508,7 @@ TEST(Jump_Startup, StartWaitEqualsTheFirstDriveTickOfSimulate) {
   auto dist = round_trip_distribution(o.network, sys.T);
   const auto design = sim::make_design(sys, o);
   const int n = 4000;
-  std::map<int, int> h = first_drive_ticks(design, o, 11, n);
-  double mean_sim = 0, mean_model = 0;
-  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
-  for (std::size_t k = 0; k < dist.start.size(); ++k) {
-    mean_model += static_cast<double>(k) * dist.start[k];
-    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
-    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
-  }
-  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+  expect_start_wait(dist, first_drive_ticks(design, o, 11, n), n);
 }
 
 /// Mean and standard error of e(k) = r - y(k) over `runs` lib/sim runs (seeds mix_seed(seed, i)).
@@ -1163,15 +1169,9 @@ TEST(Jump_Bursty, StartWaitEqualsTheFirstDriveTickOfSimulate) {
   for (std::size_t k = 0; k < mixture.start.size(); ++k) mean_mix += static_cast<double>(k) * mixture.start[k];
   const auto design = sim::make_design(sys, o);
   const int n = 4000;
-  std::map<int, int> h = first_drive_ticks(design, o, 12, n);
-  double mean_sim = 0, mean_model = 0;
-  for (auto [k, c] : h) mean_sim += k * static_cast<double>(c) / n;
-  for (std::size_t k = 0; k < dist.start.size(); ++k) {
-    mean_model += static_cast<double>(k) * dist.start[k];
-    const double p = dist.start[k], se = std::sqrt(std::max(p * (1 - p), 1e-12) / n);
-    EXPECT_NEAR(static_cast<double>(h[static_cast<int>(k)]) / n, p, 4 * se + 1e-3) << "D0 = " << k;
-  }
-  EXPECT_NEAR(mean_sim, mean_model, 0.05);
+  const double mean_sim = expect_start_wait(dist, first_drive_ticks(design, o, 12, n), n);
+  double mean_model = 0;
+  for (std::size_t k = 0; k < dist.start.size(); ++k) mean_model += static_cast<double>(k) * dist.start[k];
   EXPECT_GT(std::abs(mean_mix - mean_sim), 1.0);
   std::printf("mean D0: simulate %.4f, model from the good start %.4f, stationary mixture %.4f\n", mean_sim, mean_model,
               mean_mix);

@@ -32,12 +32,12 @@ int delay_samples(const std::string& s, double T, std::string_view what) {
   const bool with_unit = !s.empty() && s.back() == 's';
   auto v = with_unit ? wncs::parse_duration(s) : parse_finite(s);
   if (!v) throw UsageError(fmt::format("{}: '{}' is not a number of samples or a duration like 0.64s", what, echo(s)));
-  if (*v < 0) throw InputError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
+  if (*v < 0) throw UsageError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
   double d = with_unit ? std::ceil(*v / T - 1e-9) : *v;
   if (!with_unit && std::abs(d - std::round(d)) > 1e-9)
-    throw InputError(
+    throw UsageError(
         fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, echo(s)));
-  if (d > 100000) throw InputError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
+  if (d > 100000) throw UsageError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
   return static_cast<int>(std::lround(d));
 }
 
@@ -61,8 +61,8 @@ std::vector<int> parse_delays(const std::string& s, double T) {
     b = delay_samples(parts[1], T, "--delays");
     if (parts.size() == 3) step = delay_samples(parts[2], T, "--delays STEP");
   }
-  if (step < 1) throw InputError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(s)));
-  if (b < a) throw InputError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(s)));
+  if (step < 1) throw UsageError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(s)));
+  if (b < a) throw UsageError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(s)));
   std::vector<int> d;
   for (int x = a; x <= b; x += step) d.push_back(x);
   return d;
@@ -130,7 +130,7 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     j["cost"] = jnum(r.cost);
     j["cost_parts"] = {{"error", jnum(r.cost_error)}, {"drive", jnum(r.cost_drive)}};
     j["cost_weights"] = jo.rho;
-    j["setpoint"] = jo.setpoint;
+    j["setpoint"] = *jo.setpoint;
     j["noise"] = jo.noise;
     j["startup"] = jo.startup ? nlohmann::json{{"tm_initial", jo.tm_initial}, {"mean_wait_samples", mean_wait}}
                               : nlohmann::json(nullptr);
@@ -169,7 +169,7 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
   t.add({"verdict", r.ms_stable ? "mean-square stable" : "NOT mean-square stable"});
   if (r.ms_stable) {
     t.add({"decay rate of the RMS envelope [1/s]", num(r.decay_rate, 6)});
-    t.add({fmt::format("expected step cost J (r = {}, rho = {})", num(jo.setpoint), num(jo.rho)), num(r.cost, 8)});
+    t.add({fmt::format("expected step cost J (r = {}, rho = {})", num(*jo.setpoint), num(jo.rho)), num(r.cost, 8)});
     t.add({"  E sum e^2 T", num(r.cost_error, 8)});
     t.add({"  E sum (u - u_ss)^2 T", num(r.cost_drive, 8)});
     if (jo.noise > 0) {
@@ -313,8 +313,8 @@ int cmd_analyze_loop(const Args& args) {
     std::vector<double> tm;
     if (vm.count("tm-range")) {
       tm = parse_duration_range(vm["tm-range"].as<std::string>(), "--tm-range");
-      if (tm.front() < 0) throw InputError("--tm-range must start at >= 0 s");
-      if (tm.size() > 2000) throw InputError("--tm-range: more than 2000 model delays");
+      if (tm.front() < 0) throw UsageError("--tm-range must start at >= 0 s");
+      if (tm.size() > 2000) throw UsageError("--tm-range: more than 2000 model delays");
     } else {
       const double top = std::max(2.0 * delays.back() * sys.T, 4 * sys.T);
       for (int j = 0; j * sys.T / 2 <= top + 1e-12; ++j) tm.push_back(j * sys.T / 2);

@@ -35,8 +35,8 @@ TEST(Approx_Options, DocsFlagTablesAreTheTables) {
 
 TEST(Approx_Options, ValuesAcceptedExactlyInsideTheRowsRanges) {
   // compare: tau, horizon (0 and inf), fallback-horizon, average-over, plot-tau; fit: order (1, 6), tau, plot-tau
-  EXPECT_EQ(wncs::test::check_edges(approx::compare_option_table()), 6);
-  EXPECT_EQ(wncs::test::check_edges(approx::fit_option_table()), 4);
+  EXPECT_EQ(wncs::test::check_edges(approx::compare_option_table()), 8);  // --tau and --average-over end at 3600 s
+  EXPECT_EQ(wncs::test::check_edges(approx::fit_option_table()), 5);
   // --horizon's range ends at a closed infinity: "inf" is the infinite-horizon ISE (nullopt in IseOptions).
   const auto& horizon = approx::compare_option_table()[2];
   ASSERT_STREQ(horizon.flag, "horizon");

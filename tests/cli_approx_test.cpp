@@ -136,10 +136,11 @@ TEST(Cli_Approx, BadInputGetsOneClearError) {
   const std::string bad = wncs::test::write_temp_file("bad.toml", "[approx.series.b]\nnum = [1.0, 2.0]\n");
   for (const Case& c : std::vector<Case>{
            // A flag value out of its table range is a usage error (exit 2), as in every command.
-           {{"approx", "compare", "--tau", "-0.1"}, 2, "--tau must be >= 0 s"},
-           {{"approx", "compare", "--average-over", "-1:1:0.5"}, 2, "--average-over must be >= 0 s"},
+           {{"approx", "compare", "--tau", "-0.1"}, 2, "--tau must be in [0, 3600] s"},
+           {{"approx", "compare", "--average-over", "-1:1:0.5"}, 2, "--average-over must be in [0, 3600] s"},
            {{"approx", "compare", "--plot-tau", "0"}, 2, "--plot-tau must be > 0 s"},
-           {{"approx", "fit", "--tau", "0.1,-1"}, 2, "--tau must be >= 0 s"},
+           {{"approx", "fit", "--tau", "0.1,-1"}, 2, "--tau must be in [0, 3600] s"},
+           {{"approx", "compare", "--tau", "1e300"}, 2, "--tau must be in [0, 3600] s"},
            {{"approx", "fit", "--plot-tau", "-1"}, 2, "--plot-tau"},
            {{"approx", "fit", "--order", "7"}, 2, "--order must be in [1, 6], got 7"},
            {{"approx", "compare", "--series", "nosuch"}, 1, "unknown delay series 'nosuch'"},

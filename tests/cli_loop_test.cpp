@@ -124,6 +124,16 @@ TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
   EXPECT_FALSE(sim(hi + 0.02));
 }
 
+// A step of 0 costs 0 (it used to fall back to the file's set-point); the variance does not depend on r.
+TEST(CliAnalyzeLoop_Jump, ZeroStepCostsNothing) {
+  auto j = run_json({"analyze", "loop", "--delay", "uniform:0.03:0.13", "--setpoint", "0", "--noise", "1"});
+  EXPECT_EQ(j["cost"].get<double>(), 0.0);
+  auto k = run_json({"analyze", "loop", "--delay", "uniform:0.03:0.13", "--noise", "1"});
+  EXPECT_GT(k["cost"].get<double>(), 0.0);
+  EXPECT_NEAR(j["variance"]["error"].get<double>(), k["variance"]["error"].get<double>(),
+              1e-9 * k["variance"]["error"].get<double>());
+}
+
 TEST(CliAnalyzeLoop_Errors, OneClearLine) {
   struct Bad {
     std::vector<std::string> args;
@@ -132,8 +142,8 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
   };
   for (const auto& b :
        std::vector<Bad>{{{"--predictor", "xyz"}, 2, "--predictor must be one of none, csp, asp, dsp"},
-                        {{"--delays", "1.5"}, 1, "whole number"},
-                        {{"--delays", "5:2"}, 1, "end must be"},
+                        {{"--delays", "1.5"}, 2, "whole number"},
+                        {{"--delays", "5:2"}, 2, "end must be"},
                         {{"--delays", "abc"}, 2, "--delays"},
                         {{"--map"}, 2, "--map needs"},
                         {{"--series", "dfr"}, 2, "--series applies"},
@@ -142,6 +152,9 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                         {{"--predictor", "csp", "--tm", "-1"}, 2, "--tm must be >= 0 s"},
                         {{"--search-max", "6000"}, 2, "--search-max must be in [0, 5000]"},
                         {{"--delay", "uniform:0.03:0.13", "--noise", "-1"}, 2, "--noise must be >= 0"},
+                        {{"--delay", "bursty:0.01:0.02:1e8"}, 1, "BURST_MAX must be <= 3600 s"},
+                        {{"--delay", "uniform:0.03:0.13", "--setpoint", "1e200"}, 1, "at most 1e100"},
+                        {{"--delay", "uniform:0.03:0.13", "--cost-weights", "1e308"}, 1, "at most 1e100"},
                         {{"--delay", "uniform:0.03:0.13", "--cost-weights", "-1"}, 2, "--cost-weights must be >= 0"},
                         {{"--predictor", "asp", "--delay", "uniform:0.03:0.13", "--tm-initial", "3601"},
                          2,

@@ -457,6 +457,36 @@ TEST(Jump_Cost, NearTheBoundaryEitherAFiniteGrowingCostOrAnErrorSayingHowClose) 
   }
 }
 
+// A tau filter whose numerator vanishes in every mode (csp at t_m = 0; asp when every round trip is 0) starts at
+// rest and stays there: the jump model's radius is the loop's without it (review of the at-rest states: the
+// full operator's Arnoldi had found the recursion's double pole at -1, radius 1.00016, "not stable").
+TEST(Jump_Operator, AFilterAtRestInEveryModeLeavesTheLoopWithoutPredictor) {
+  const System sys = paper();
+  auto radius = [&](Predictor p, double tm, const std::string& spec) {
+    LoopOptions o;
+    o.predictor = p;
+    o.tm_fixed = tm;
+    loop::LoopModel m(sys, o);
+    return analyze_jump(m, round_trip_distribution(sim::parse_delay_spec(spec), sys.T), {});
+  };
+  for (const std::string spec : {"uniform:0.03:0.13", "uniform:0.37:0.636"}) {
+    const JumpResult none = radius(Predictor::none, 0, spec), csp0 = radius(Predictor::csp, 0, spec);
+    EXPECT_NEAR(csp0.ms_spectral_radius, none.ms_spectral_radius, 1e-9) << spec;
+    EXPECT_EQ(csp0.ms_stable, none.ms_stable) << spec;
+    if (none.ms_stable) {
+      EXPECT_NEAR(csp0.cost, none.cost, 1e-6 * none.cost) << spec;
+    }
+  }
+  // asp at a constant round trip of 0: the mean-square radius is the constant-delay radius squared (one mode).
+  LoopOptions o;
+  o.predictor = Predictor::asp;
+  loop::LoopModel m(sys, o);
+  const double rho0 = analyze_delay(m, 0, 0.0).spectral_radius;
+  const JumpResult asp0 = radius(Predictor::asp, 0, "constant:0");
+  EXPECT_NEAR(asp0.ms_spectral_radius, rho0 * rho0, 1e-9);
+  EXPECT_TRUE(asp0.ms_stable);
+}
+
 // ---- the start-up transient (issue 14 section 1).
 
 namespace {

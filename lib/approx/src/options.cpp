@@ -36,7 +36,7 @@ int order(const std::string& w, std::string_view what, int lo, int hi) {
   return v;
 }
 
-const Range kDelays = Range::non_negative();
+const Range kDelays = Range::closed(0, 3600);  // s: as every other duration (an hour)
 const Range kUpToInf{0, std::numeric_limits<double>::infinity(), true, false};
 constexpr const char* kPlotHelp =
     "plot (.svg, .png or .pdf): top panel step responses at --plot-tau vs H(t - tau); bottom panel phase error vs w "

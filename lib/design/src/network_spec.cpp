@@ -129,6 +129,8 @@ NetworkOptions parse_delay_spec(std::string_view spec, NetworkOptions opt, std::
           fmt::format("{}: BURST_MAX must be >= MAX, got {} < {} in '{}'", what, opt.burst_max, opt.rtt_max, spec));
     if (opt.rtt_max > 3600)
       throw InputError(fmt::format("{}: delays must be <= 3600 s, got {} in '{}'", what, opt.rtt_max, spec));
+    if (opt.model == DelayModel::bursty && opt.burst_max > 3600)
+      throw InputError(fmt::format("{}: BURST_MAX must be <= 3600 s, got {} in '{}'", what, opt.burst_max, spec));
   }
   return opt;
 }

@@ -43,10 +43,11 @@ RoundTripDistribution from_pieces(const std::vector<Piece>& fwd, const std::vect
   double top = 0;
   for (const auto& f : fwd)
     for (const auto& b : bwd) top = std::max(top, f.hi + b.hi);
-  const int dmax = static_cast<int>(std::ceil(top / T - 1e-9));
-  if (dmax > max_samples)
-    throw InputError(fmt::format("the round trip reaches {} samples (> {}): too long for the jump-linear analysis",
-                                 dmax, max_samples));
+  const double samples = std::ceil(top / T - 1e-9);  // compared as a double: a huge delay must not overflow the int
+  if (!(samples <= max_samples))
+    throw InputError(fmt::format("the round trip reaches {:.4g} samples (> {}): too long for the jump-linear analysis",
+                                 samples, max_samples));
+  const int dmax = static_cast<int>(samples);
   RoundTripDistribution r;
   r.method = std::move(method);
   auto F = [&](double t) {
@@ -167,6 +168,11 @@ std::vector<double> fluid_ramp(const std::vector<Piece>& bwd, double T, int step
 /// probabilities `pi`, and terms (from, to, w, matrix) meaning W'_to += w A_m W_from A_m^T.
 struct Jump {
   int n = 0;
+  /// States at rest in every mode (ClosedLoop::at_rest of all modes, with no input from the other states: a
+  /// tau filter with a zero numerator whenever t_m is 0 in every mode, csp at t_m = 0 or asp with every round
+  /// trip 0). They start at zero (the runtime's reset_filter) and stay there, so the spectral radius is that of
+  /// the operator on the second moments with zero rows and columns there (an invariant subspace).
+  std::vector<long> rest;
   std::vector<Eigen::SparseMatrix<double>> A;  // one per mode
   std::vector<Eigen::VectorXd> B;
   std::vector<Eigen::RowVectorXd> Ce, Cu;
@@ -251,6 +257,38 @@ struct Jump {
   std::vector<double> dest_scale;          // per block: p_a
   std::vector<Eigen::VectorXd> class_src;  // per class: c_bk over the source blocks b
   long classes() const { return static_cast<long>(class_src.size()); }
+
+  /// `rest`: the states at rest in every mode's ClosedLoop::at_rest that no mode drives from outside the set
+  /// (A_m(i, j) = 0 for j outside, B_m(i) = 0, not the state y_d reads), found as a fixed point.
+  void find_rest(const std::vector<std::vector<long>>& sets, const std::vector<long>& yd) {
+    rest.clear();
+    if (sets.empty()) return;
+    std::vector<long> r = sets.front();
+    for (const auto& s : sets) {
+      std::vector<long> keep;
+      for (long i : r)
+        if (std::find(s.begin(), s.end(), i) != s.end()) keep.push_back(i);
+      r = keep;
+    }
+    for (bool changed = true; changed && !r.empty();) {
+      changed = false;
+      auto in = [&](long i) { return std::find(r.begin(), r.end(), i) != r.end(); };
+      for (std::size_t k = 0; k < r.size() && !changed; ++k) {
+        const long i = r[k];
+        for (std::size_t mi = 0; mi < A.size() && !changed; ++mi) {
+          bool driven = B[mi](i) != 0.0 || yd[mi] == i;
+          for (long c = 0; c < A[mi].outerSize() && !driven; ++c)
+            for (Eigen::SparseMatrix<double>::InnerIterator it(A[mi], c); it; ++it)
+              if (it.row() == i && it.value() != 0.0 && !in(it.col())) driven = true;
+          if (driven) {
+            r.erase(r.begin() + static_cast<long>(k));
+            changed = true;
+          }
+        }
+      }
+    }
+    rest = r;
+  }
 
   long blocks() const { return static_cast<long>(pi.size()); }
   long size() const { return blocks() * n * n; }
@@ -467,16 +505,20 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   if (dist.markov() && (dist.channel.P.cols() != S || dist.channel.q.rows() != S || dist.channel.q.cols() != K ||
                         dist.channel.pi.size() != S))
     throw InputError("round-trip distribution: the channel's matrices do not match its states and round trips");
-  const double modes = (pair ? static_cast<double>(K) * K : K) * S;
-  const double size = modes * j.n * j.n;
+  // The unknowns are the blocks' second moments (one block per previous round trip for asp/dsp, per channel
+  // state for the bursty chain), not one per mode.
+  const double blocks = static_cast<double>(pair ? K : 1) * S;
+  const double size = blocks * j.n * j.n;
   if (size > 2e6)
     throw InputError(
-        fmt::format("the jump-linear analysis needs {:.3g} second moments ({:.0f} modes x {} states^2; at "
+        fmt::format("the jump-linear analysis needs {:.3g} second moments ({:.0f} blocks x {} states^2; at "
                     "most 2e6, about 0.5 GB): narrow the delay range or use a longer sampling period",
-                    size, modes, j.n));
+                    size, blocks, j.n));
   std::vector<long> yd;
+  std::vector<std::vector<long>> rest_sets;
   auto add = [&](int d, double tm, double pi) {
     const ClosedLoop cl = m.closed_loop(d, tm, lb);
+    rest_sets.push_back(cl.at_rest);
     j.A.push_back(cl.A.sparseView());
     j.B.push_back(cl.B);
     j.Ce.push_back(cl.Ce);
@@ -513,6 +555,7 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
     j.index_rows();
     j.group(yd);  // the destination classes: one per channel state s' (w = P_ss' q_s'a)
     j.reduce_setup();
+    j.find_rest(rest_sets, yd);
     return j;
   }
   if (pair) {
@@ -533,6 +576,7 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   j.index_rows();
   j.group(yd);
   j.reduce_setup();
+  j.find_rest(rest_sets, yd);
   return j;
 }
 
@@ -550,7 +594,60 @@ struct SpectraOp {
   }
 };
 
+/// The operator on the second moments whose rows and columns of the at-rest states (Jump::rest) are zero: the
+/// invariant subspace the loop moves in. Arnoldi on the full operator would leave it (a Krylov space that closes
+/// early is refilled with random vectors) and find the at-rest recursion's own poles.
+struct RestOp {
+  using Scalar = double;
+  const Jump* j;
+  std::vector<long> idx;  // positions in the block vector of the entries kept
+  mutable Eigen::VectorXd x, y;
+  explicit RestOp(const Jump& jj) : j(&jj), x(Eigen::VectorXd::Zero(jj.size())), y(jj.size()) {
+    std::vector<int> moving;
+    for (int k = 0; k < jj.n; ++k)
+      if (std::find(jj.rest.begin(), jj.rest.end(), k) == jj.rest.end()) moving.push_back(k);
+    const long nn = static_cast<long>(jj.n) * jj.n;
+    for (long b = 0; b < jj.blocks(); ++b)
+      for (int c : moving)
+        for (int r : moving) idx.push_back(b * nn + static_cast<long>(c) * jj.n + r);
+  }
+  Eigen::Index rows() const { return static_cast<Eigen::Index>(idx.size()); }
+  Eigen::Index cols() const { return rows(); }
+  void perform_op(const double* in, double* out) const {
+    for (std::size_t i = 0; i < idx.size(); ++i) x(idx[i]) = in[i];
+    j->apply(x.data(), y.data());
+    for (std::size_t i = 0; i < idx.size(); ++i) out[i] = y(idx[i]);
+  }
+};
+
+double rest_radius(const Jump& j, double tol) {
+  RestOp op(j);
+  const long N = op.rows();
+  if (N <= 600) {  // small (one block): the dense restricted operator's eigenvalues
+    Eigen::MatrixXd D(N, N);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(N), y(N);
+    for (long c = 0; c < N; ++c) {
+      e.setZero();
+      e(c) = 1;
+      op.perform_op(e.data(), y.data());
+      D.col(c) = y;
+    }
+    return D.eigenvalues().cwiseAbs().maxCoeff();
+  }
+  Spectra::GenEigsSolver<RestOp> eigs(op, 1, std::min<Eigen::Index>(N, 40));
+  Eigen::VectorXd v0 = Eigen::VectorXd::Zero(N);
+  const long per = N / j.blocks(), m = static_cast<long>(std::lround(std::sqrt(static_cast<double>(per))));
+  for (long b = 0; b < j.blocks(); ++b)
+    for (long k = 0; k < m; ++k) v0(b * per + k * m + k) = j.pi[static_cast<std::size_t>(b)];
+  eigs.init(v0.data());
+  eigs.compute(Spectra::SortRule::LargestMagn, 2000, tol);
+  if (eigs.info() != Spectra::CompInfo::Successful)
+    throw InputError("mean-square spectral radius: the Arnoldi iteration did not converge");
+  return eigs.eigenvalues().cwiseAbs().maxCoeff();
+}
+
 double operator_radius(const Jump& j, double tol) {
+  if (!j.rest.empty()) return rest_radius(j, tol);
   SpectraOp op{&j};
   const long N = op.rows();
   if (N <= 40) {
@@ -878,9 +975,10 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
       if (n == 0) throw InputError("trace delay model without samples");
       for (std::size_t i = 0; i < n; ++i) {
         const double rtt = net.trace_forward[i] + net.trace_backward[i];
-        const int d = std::max(0, static_cast<int>(std::ceil(rtt / T - 1e-9)));
-        if (d > max_samples)
+        const double samples = std::max(0.0, std::ceil(rtt / T - 1e-9));
+        if (!(samples <= max_samples))
           throw InputError(fmt::format("trace round trip {} s is more than {} samples", rtt, max_samples));
+        const int d = static_cast<int>(samples);
         h[d] += 1.0 / static_cast<double>(n);
       }
       RoundTripDistribution r;
@@ -897,6 +995,15 @@ RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, do
     }
   }
   throw InputError("unknown delay model");
+}
+
+/// The step, the weight and the noise enter squared: beyond 1e100 the moments overflow a double.
+static void check_scales(double rr, const JumpOptions& opt) {
+  if (!(std::abs(rr) <= 1e100 && opt.noise >= 0 && opt.noise <= 1e100 && opt.rho >= 0 && opt.rho <= 1e100))
+    throw InputError(fmt::format(
+        "the step r = {}, the cost weight {} and the noise {} must be finite and at most 1e100 (the cost and the "
+        "variances grow with their squares), the weight and the noise >= 0",
+        rr, opt.rho, opt.noise));
 }
 
 JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, const JumpOptions& opt) {
@@ -924,7 +1031,8 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     return r;
   }
   const long nn = static_cast<long>(j.n) * j.n;
-  const double rr = opt.setpoint != 0 ? opt.setpoint : m.system().pi.setpoint;
+  const double rr = opt.setpoint.value_or(m.system().pi.setpoint);
+  check_scales(rr, opt);
   const Eigen::VectorXd xss = equilibrium(j, rr);
   const Ramp ramp = make_ramp(m, dist, j, opt);
   // Cost: S = sum_k W(k) solves (I - L) S = X0, xi = x - x_ss (xi = -x_ss from rest). The start-up ramp is
@@ -988,11 +1096,14 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     try {
       return solve_i_minus_l(j, b, opt.tol, iterations);
     } catch (const InputError& e) {
-      throw InputError(fmt::format(
-          "{} (mean-square spectral radius {:.6f}, {:.1e} below the stability boundary: the loop is barely "
-          "mean-square stable, so its cost and variances are ill-conditioned; move the gains or the delay away "
-          "from the boundary)",
-          e.what(), r.ms_spectral_radius, 1.0 - r.ms_spectral_radius));
+      const double gap = 1.0 - r.ms_spectral_radius;
+      if (gap < 1e-3)
+        throw InputError(fmt::format(
+            "{} (mean-square spectral radius {:.6f}, {:.1e} below the stability boundary: the loop is barely "
+            "mean-square stable, so its cost and variances are ill-conditioned; move the gains or the delay away "
+            "from the boundary)",
+            e.what(), r.ms_spectral_radius, gap));
+      throw InputError(fmt::format("{} (mean-square spectral radius {:.6f})", e.what(), r.ms_spectral_radius));
     }
   };
   int it = 0;
@@ -1032,6 +1143,14 @@ JumpResult analyze_jump(const LoopModel& m, const RoundTripDistribution& dist, c
     r.variance_error = quad(X, j.Ce);
     r.variance_drive = quad(X, j.Cu) + du2;
   }
+  // The cost scales with r^2 and the variances with the noise's: a step or a weight near the largest double
+  // overflows. One error, never an infinite answer.
+  for (double v : {r.cost, r.cost_error, r.cost_drive, r.variance_error, r.variance_drive})
+    if (!std::isfinite(v))
+      throw InputError(
+          fmt::format("the expected cost or a variance is not a finite number (step r = {}, cost weight {}, noise {}): "
+                      "they scale with r^2, the weight and the noise's variance; use values that fit a double",
+                      rr, opt.rho, opt.noise));
   return r;
 }
 
@@ -1039,7 +1158,8 @@ std::vector<double> mean_step_error(const LoopModel& m, const RoundTripDistribut
                                     int steps) {
   if (steps < 1 || steps > 1000000) throw InputError(fmt::format("steps must be in [1, 1e6], got {}", steps));
   const Jump j = build(m, dist);
-  const double rr = opt.setpoint != 0 ? opt.setpoint : m.system().pi.setpoint;
+  const double rr = opt.setpoint.value_or(m.system().pi.setpoint);
+  check_scales(rr, opt);
   const Eigen::VectorXd xss = equilibrium(j, rr);
   const Ramp ramp = make_ramp(m, dist, j, opt);
   // First moments of xi = x - x_ss per block, mu_b(k) = E[xi 1{block b}], with the same terms as the second

@@ -11,6 +11,7 @@
 ///   L(X)_j = sum_i P_ij A_i X_i A_i^T   (X_i = E[x x^T 1{sigma = i}], Costa & Fragoso's MJLS form),
 /// applied matrix-free (sparse A_i), never as the dense Kronecker sum; its spectral radius by Spectra's
 /// Arnoldi, the linear solves by GMRES.
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -65,10 +66,10 @@ struct JumpMode {
 };
 
 struct JumpOptions {
-  double rho = 0.0;       ///< weight of the drive deviation in the cost
-  double setpoint = 0.0;  ///< step size r (0: the system's set-point)
-  double noise = 0.0;     ///< standard deviation of a white measurement noise on y_d (0: no variance)
-  double tol = 1e-10;     ///< relative tolerance of the eigen and linear solvers
+  double rho = 0.0;                  ///< weight of the drive deviation in the cost
+  std::optional<double> setpoint{};  ///< step size r (unset: the system's set-point; 0 is a step of 0)
+  double noise = 0.0;                ///< standard deviation of a white measurement noise on y_d (0: no variance)
+  double tol = 1e-10;                ///< relative tolerance of the eigen and linear solvers
   /// The firmware's start (issue 14, docs/analysis.md): with a distribution that has `start`, the loop
   /// starts as lib/sim's (and the boards') does: the plant gets no drive for the first D0 ticks (e = r,
   /// u = 0), then the controller's steps run from rest with the estimator's start-up ramp, t_m =

@@ -178,6 +178,10 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     }
   }
   t.print(std::cout);
+  if (r.ms_stable && jo.noise > 0 && dist.d.size() > 1)
+    std::cout << "note: the variances are the one-step-per-tick model's, exact under a constant delay; under a random "
+                 "delay the event loop (simulate --noise) holds drives and integrates per arrival, and its variance "
+                 "is higher (fig12 asp: 0.382 here, 0.584 +- 0.007 simulated; docs/analysis.md)\n";
   return 0;
 }
 

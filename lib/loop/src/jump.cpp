@@ -620,19 +620,25 @@ struct RestOp {
   }
 };
 
+/// The spectral radius of a small operator from its dense matrix (N applications to the unit vectors).
+template <class Op>
+double dense_radius(const Op& op, long N) {
+  Eigen::MatrixXd D(N, N);
+  Eigen::VectorXd e = Eigen::VectorXd::Zero(N), y(N);
+  for (long c = 0; c < N; ++c) {
+    e.setZero();
+    e(c) = 1;
+    op.perform_op(e.data(), y.data());
+    D.col(c) = y;
+  }
+  return D.eigenvalues().cwiseAbs().maxCoeff();
+}
+
 double rest_radius(const Jump& j, double tol) {
   RestOp op(j);
   const long N = op.rows();
   if (N <= 600) {  // small (one block): the dense restricted operator's eigenvalues
-    Eigen::MatrixXd D(N, N);
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(N), y(N);
-    for (long c = 0; c < N; ++c) {
-      e.setZero();
-      e(c) = 1;
-      op.perform_op(e.data(), y.data());
-      D.col(c) = y;
-    }
-    return D.eigenvalues().cwiseAbs().maxCoeff();
+    return dense_radius(op, N);
   }
   Spectra::GenEigsSolver<RestOp> eigs(op, 1, std::min<Eigen::Index>(N, 40));
   Eigen::VectorXd v0 = Eigen::VectorXd::Zero(N);
@@ -651,15 +657,7 @@ double operator_radius(const Jump& j, double tol) {
   SpectraOp op{&j};
   const long N = op.rows();
   if (N <= 40) {
-    Eigen::MatrixXd D(N, N);
-    Eigen::VectorXd e = Eigen::VectorXd::Zero(N), y(N);
-    for (long c = 0; c < N; ++c) {
-      e.setZero();
-      e(c) = 1;
-      op.perform_op(e.data(), y.data());
-      D.col(c) = y;
-    }
-    return D.eigenvalues().cwiseAbs().maxCoeff();
+    return dense_radius(op, N);
   }
   // nev = 1: the spectral radius of this positive (cone-preserving) operator is itself an eigenvalue (Krein-Rutman);
   // asking for more (3) cost three times the applications on fig12 (close moduli, 0.9647 and 0.9619), 40 vectors the

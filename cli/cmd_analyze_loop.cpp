@@ -18,6 +18,7 @@
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
 #include "wncs/loop/margin.hpp"
+#include "wncs/sim/loop.hpp"
 #include "wncs/sim/network.hpp"
 
 namespace wncs::cli {
@@ -25,24 +26,28 @@ namespace {
 
 using render::num;
 
-/// One bound of --delays: samples (a bare number, a whole number >= 0) or seconds with a unit (s, ms),
-/// turned into samples as the loop sees them: a round trip in ((d-1)T, dT] acts as d samples.
-int delay_samples(const std::string& s, double T, std::string_view what) {
-  // A unit suffix (s, ms, us: lib/core parse_duration) means seconds; a bare number means samples.
-  const bool with_unit = !s.empty() && s.back() == 's';
-  auto v = with_unit ? wncs::parse_duration(s) : parse_finite(s);
-  if (!v) throw UsageError(fmt::format("{}: '{}' is not a number of samples or a duration like 0.64s", what, echo(s)));
+/// One bound of --delays as the loop sees it, in samples: a duration (seconds, as every duration, or with a
+/// unit: 0.64s, 640ms) acts as d samples when it lies in ((d-1)T, dT]; with `samples` a whole number of samples.
+int delay_samples(const std::string& s, double T, bool samples, std::string_view what) {
+  auto v = samples ? parse_finite(s) : wncs::parse_duration(s);
+  if (!v)
+    throw UsageError(fmt::format("{}: '{}' is not {}", what, echo(s),
+                                 samples ? "a whole number of samples" : "a duration (seconds, or 0.64s, 640ms)"));
   if (*v < 0) throw UsageError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
-  double d = with_unit ? std::ceil(*v / T - 1e-9) : *v;
-  if (!with_unit && std::abs(d - std::round(d)) > 1e-9)
-    throw UsageError(
-        fmt::format("{}: '{}' samples is not a whole number (give seconds with a unit: 0.64s)", what, echo(s)));
+  const double d = samples ? *v : std::ceil(*v / T - 1e-9);
+  if (samples && std::abs(d - std::round(d)) > 1e-9)
+    throw UsageError(fmt::format("{}: '{}' samples is not a whole number", what, echo(s)));
   if (d > 100000) throw UsageError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
   return static_cast<int>(std::lround(d));
 }
 
-/// --delays: D (= 0:D), A:B or A:B:STEP (STEP in samples).
-std::vector<int> parse_delays(const std::string& s, double T) {
+/// --delays: D (= 0:D), A:B or A:B:STEP; durations in seconds (0:0.6, 0:600ms:20ms), or samples when the spec
+/// ends in "samples" (0:30samples, 13:16samples).
+std::vector<int> parse_delays(std::string s, double T) {
+  constexpr std::string_view kSamples = "samples";
+  const bool samples = s.size() > kSamples.size() && s.ends_with(kSamples);
+  const std::string spec = s;
+  if (samples) s.resize(s.size() - kSamples.size());
   std::vector<std::string> parts;
   std::size_t start = 0;
   while (true) {
@@ -52,17 +57,18 @@ std::vector<int> parse_delays(const std::string& s, double T) {
     start = c + 1;
   }
   if (parts.size() > 3 || s.empty())
-    throw UsageError(fmt::format("--delays must be D, A:B or A:B:STEP, got '{}'", echo(s)));
+    throw UsageError(
+        fmt::format("--delays must be D, A:B or A:B:STEP (seconds, or samples: 0:30samples), got '{}'", echo(spec)));
   int a = 0, b = 0, step = 1;
   if (parts.size() == 1) {
-    b = delay_samples(parts[0], T, "--delays");
+    b = delay_samples(parts[0], T, samples, "--delays");
   } else {
-    a = delay_samples(parts[0], T, "--delays");
-    b = delay_samples(parts[1], T, "--delays");
-    if (parts.size() == 3) step = delay_samples(parts[2], T, "--delays STEP");
+    a = delay_samples(parts[0], T, samples, "--delays");
+    b = delay_samples(parts[1], T, samples, "--delays");
+    if (parts.size() == 3) step = delay_samples(parts[2], T, samples, "--delays STEP");
   }
-  if (step < 1) throw UsageError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(s)));
-  if (b < a) throw UsageError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(s)));
+  if (step < 1) throw UsageError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(spec)));
+  if (b < a) throw UsageError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(spec)));
   std::vector<int> d;
   for (int x = a; x <= b; x += step) d.push_back(x);
   return d;
@@ -83,7 +89,8 @@ std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n
 
 int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
   const auto& vm = parsed.vm;
-  const sim::NetworkOptions net = sim::parse_delay_spec(vm["delay"].as<std::string>());
+  // A bad --delay is a usage error (exit 2), as every other flag value.
+  const sim::NetworkOptions net = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>()); });
   implausible(design::implausible_delays(net, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
   loop::JumpOptions jo;
   if (vm.count("noise")) {
@@ -189,22 +196,26 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
 
 int cmd_analyze_loop(const Args& args) {
   po::options_description desc("Options");
-  desc.add_options()("predictor", po::value<std::string>()->default_value("none")->value_name("KIND"),
+  desc.add_options()("predictor", po::value<std::string>()->value_name("KIND"),
                      "none | csp (fixed --tm) | asp (t_m = the measured delay) | dsp (digital Smith predictor: "
-                     "ZOH model and a delay line)")("series", po::value<std::string>()->value_name("NAME"),
-                                                    "csp/asp: delay approximant of G_sp (default: dfr)")(
-      "tm", po::value<std::string>()->value_name("SECONDS"), "csp: the fixed model delay t_m (default: 0.06)")(
+                     "ZOH model and a delay line) (default: [sim] predictor of the file, else none)")(
+      "series", po::value<std::string>()->value_name("NAME"),
+      "csp/asp: delay approximant of G_sp (default: [sim] series, else dfr)")(
+      "tm", po::value<std::string>()->value_name("SECONDS"),
+      "csp: the fixed model delay t_m (default: [sim] tm_fixed, else 0.06)")(
       "tm-error", po::value<std::string>()->value_name("SECONDS"),
       "asp/dsp: the model delay is the true round trip plus this error (default: 0)")(
       "tm-max", po::value<std::string>()->value_name("SECONDS"),
-      "asp/dsp: clamp of the estimate (runtime tm_max); dsp's delay line has ceil(tm_max / T) samples (default: 1)")(
-      "fractional", "dsp: linear interpolation between whole-sample taps of the delay line")(
-      "model", po::value<std::string>()->value_name("METHOD"),
-      "dsp: plant model discretisation, zoh or euler (default: zoh)")(
-      "delays", po::value<std::string>()->default_value("0:30")->value_name("SPEC"),
-      "constant round trips: D, A:B or A:B:STEP in samples, or with a unit (0:0.64s)")(
-      "search-max", po::value<int>()->value_name("N"),
-      "search the first instability up to N samples (default: max(250, end of --delays))")(
+      "asp/dsp: clamp of the estimate (runtime tm_max); dsp's delay line has ceil(tm_max / T) samples (default: [sim] "
+      "tm_max of the file, else 1)")(
+      "fractional",
+      "dsp: linear interpolation between whole-sample taps of the delay line (default: [predictor] "
+      "fractional of the file)")("model", po::value<std::string>()->value_name("METHOD"),
+                                 "dsp: plant model discretisation, zoh or euler (default: zoh)")(
+      "delays", po::value<std::string>()->default_value("0:30samples")->value_name("SPEC"),
+      "constant round trips: D, A:B or A:B:STEP in seconds (0:0.64, 0:640ms), or in samples when the spec ends in "
+      "samples (0:30samples)")("search-max", po::value<int>()->value_name("N"),
+                               "search the first instability up to N samples (default: max(250, end of --delays))")(
       "map", "spectral radius over (d, t_m) and the stable t_m interval for each d (csp/asp/dsp)")(
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
@@ -245,20 +256,30 @@ int cmd_analyze_loop(const Args& args) {
       "max_stable_delay_samples, max_stable_delay, limited; with --map also map {d, tm, spectral_radius}\n"
       "and tm_interval [{d, tm_min, tm_max}] (null bounds: unstable at the true delay).",
       "  wncs analyze loop                                   # no predictor: agrees with analyze tcrit's sampled loop\n"
-      "  wncs analyze loop --predictor csp --tm 0.06 --delays 0:20\n"
+      "  wncs analyze loop --predictor csp --tm 0.06 --delays 0:20samples\n"
       "  wncs analyze loop --predictor asp --series pade --delays 0:0.64s\n"
-      "  wncs analyze loop --predictor asp --tm-error 0.04 --delays 20:30\n"
-      "  wncs analyze loop --predictor dsp --delays 0:60\n"
-      "  wncs analyze loop --predictor asp --map --delays 0:40 --plot asp-map.png\n");
+      "  wncs analyze loop --predictor asp --tm-error 0.04 --delays 20:30samples\n"
+      "  wncs analyze loop --predictor dsp --delays 0:60samples\n"
+      "  wncs analyze loop --predictor asp --map --delays 0:40samples --plot asp-map.png\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), vm.count("allow-implausible") > 0);
 
+  // The predictor and its settings as every command reads them: [sim] of the system file (the same keys as
+  // simulate and design pi), then the flags. Without a [sim] predictor key the loop has none.
+  const sim::SimOptions file = sim::design_settings(cfg, sys);
   loop::LoopOptions lo;
   lo.config = &cfg;
-  lo.predictor = usage_choice([&] { return loop::predictor_from_name(vm["predictor"].as<std::string>()); });
+  lo.predictor = cfg.has("sim.predictor") ? file.predictor : loop::Predictor::none;
+  lo.series = file.series;
+  lo.tm_fixed = file.tm_fixed;
+  lo.tm_min = file.tm_min;
+  lo.tm_max = file.tm_max;
+  lo.fractional = file.fractional;
+  if (vm.count("predictor"))
+    lo.predictor = usage_choice([&] { return loop::predictor_from_name(vm["predictor"].as<std::string>()); });
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
   if (vm.count("series")) {
     if (!has_series) throw UsageError("--series applies to --predictor csp or asp");

@@ -103,7 +103,8 @@ std::optional<Request> parse_request(const Args& args) {
       "a margin without crossing (infinite) is null.",
       "  wncs analyze margins\n  wncs analyze margins --format json\n  wncs analyze margins --plot bode.png\n");
   if (!p) return std::nullopt;
-  Request q{{}, load_config(*p), {}, p->format};
+  Config cfg = load_config(*p);  // before the aggregate: see load_config in common.cpp
+  Request q{{}, std::move(cfg), {}, p->format};
   apply_flags(p->vm, freq::margins_option_table(), q.s);
   q.sys = system_from_config(q.cfg);
   implausible(implausible_sampling(q.sys, q.sys.T, "sampling.T"), q.s.allow_implausible);
@@ -122,7 +123,8 @@ struct MarginsResult {
 };
 
 MarginsResult compute(const System& sys) {
-  MarginsResult m{sys, freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki), {}, {}, {}, {}, {}, false};
+  auto Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki);  // before the aggregate (common.hpp)
+  MarginsResult m{sys, std::move(Lc), {}, {}, {}, {}, {}, false};
   m.mc = freq::continuous_margins(m.Lc, sys.plant.dead_time);
   m.g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
   m.Ld = freq::sampled_pi_loop(m.g, sys.pi.kp, sys.pi.ki);

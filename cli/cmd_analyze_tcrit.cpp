@@ -62,9 +62,9 @@ std::optional<Request> parse_request(const Args& args) {
   auto parsed =
       parse(args, desc, "[--max-tau T] [--require-tcrit X] [--format table|json|csv]", kDescription, kExamples);
   if (!parsed) return std::nullopt;
-  Request q{{}, Config::builtin_default(), parsed->format};
+  Config cfg = load_config(*parsed);  // before the aggregate: see load_config in common.cpp
+  Request q{{}, std::move(cfg), parsed->format};
   apply_flags(parsed->vm, tds::tcrit_option_table(), q.s);
-  q.cfg = load_config(*parsed);
   return q;
 }
 

@@ -260,7 +260,8 @@ std::optional<CompareRequest> parse_compare(const Args& args) {
   auto parsed =
       parse(args, desc, "[--tau LIST] [--series LIST] [--horizon SECONDS|inf] [--plot FILE]", kDescription, kExamples);
   if (!parsed) return std::nullopt;
-  CompareRequest q{{}, load_config(*parsed), parsed->format};
+  Config cfg = load_config(*parsed);  // before the aggregate: see load_config in common.cpp
+  CompareRequest q{{}, std::move(cfg), parsed->format};
   apply_flags(parsed->vm, approx::compare_option_table(), q.s);
   return q;
 }

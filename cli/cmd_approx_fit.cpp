@@ -162,6 +162,12 @@ std::optional<FitRequest> parse_fit(const Args& args) {
   const auto& vm = parsed->vm;
   if (vm.count("general") && !vm["order"].defaulted())
     throw UsageError("give either --order N (all-pass) or --general M,N, not both");
+  // The fit reads nothing from the system file, but a command that takes --config reads it: a malformed file
+  // or a bad [approx] series is an error here as in approx compare, never ignored.
+  if (parsed->config_path) {
+    const Config cfg = load_config(*parsed);
+    (void)approx::series_names(&cfg);
+  }
   FitRequest q{{}, parsed->format};
   apply_flags(vm, approx::fit_option_table(), q.s);
   return q;

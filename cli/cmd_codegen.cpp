@@ -41,7 +41,8 @@ constexpr std::string_view kDescription =
     "--report compiles the node with the target's gcc (avr-gcc or arm-none-eabi-gcc, -Os) and prints\n"
     "flash and RAM of the image (avr-size / arm-none-eabi-size) and of the controller's own code,\n"
     "configuration and variables (nm -S on the linked ELF); for the controller it also runs the\n"
-    "firmware on simulated hardware over a fig12 run and gives the cycles per control period in\n"
+    "firmware on simulated hardware over a closed-loop run (the system file's [sim] delay, seed and\n"
+    "duration; fig12's when the file gives no delay) and gives the cycles per control period in\n"
     "simavr (uno) or the instructions under qemu-system-arm (due), and how many drives differ from\n"
     "the host run of the same runtime (0 expected). Nothing is written with --report.\n\n"
     "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
@@ -145,6 +146,7 @@ struct Request {
   sim::SimOptions settings;
   codegen::FirmwareOptions opt;
   design::Design design;
+  bool file_network = false;  ///< the system file gives [sim] delay (--report runs it)
 };
 
 /// --target, --node, --series, --name and --predictor over [codegen] and [sim] of the system file; the
@@ -170,8 +172,10 @@ std::optional<Request> parse_request(const Args& args) {
   // As simulate refuses it (lib/sim validate): firmware sampling a settled plant cannot control it.
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), false);
   q.settings = sim::design_settings(cfg, sys);
+  q.file_network = cfg.has("sim.delay");
   if (!q.opt.series.empty()) q.settings.series = q.opt.series;
-  if (vm.count("predictor")) q.settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
+  if (vm.count("predictor"))
+    q.settings.predictor = usage_choice([&] { return sim::predictor_from_name(vm["predictor"].as<std::string>()); });
   q.design = sim::make_design(sys, q.settings, sim::design_source(cfg));
   return q;
 }
@@ -203,11 +207,13 @@ int run_check(const Request& q, const codegen::Firmware& fw) {
   return 0;
 }
 
-/// --report: build and measure the node over a fig12 run (lib/firmware), with progress on a terminal.
+/// --report: build and measure the node over a closed-loop run (lib/firmware), with progress on a terminal.
+/// The run's network, seed and duration are the system file's [sim] when it gives a delay, else fig12's.
 int run_report(const Request& q, const codegen::Firmware& fw) {
-  const sim::SimOptions fig12 = sim::scenario("fig12", q.settings);
+  const sim::SimOptions fig12 = q.file_network ? q.settings : sim::scenario("fig12", q.settings);
   Progress progress(q.vm["quiet"].as<bool>());
-  firmware::MeasureRun mrun{fig12.network, fig12.seed, fig12.duration, {}};
+  firmware::MeasureRun mrun{
+      fig12.network, fig12.seed, fig12.duration, q.file_network ? "[sim] of the system file" : "fig12", {}};
   mrun.progress = [&](const std::string& stage, double t) {
     if (!progress.enabled()) return;
     if (stage == "build")

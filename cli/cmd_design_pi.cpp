@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "plant_note.hpp"
 #include "progress.hpp"
 #include "render/table.hpp"
 #include "wncs/core/config.hpp"
@@ -49,6 +50,30 @@ sim::MonteCarloResult check_runs(design::Design d, double kp, double ki, const s
   return sim::monte_carlo(d, run, runs);
 }
 
+/// Say what the plant is and refuse what a PI with Kp, Ki > 0 cannot do on it: a stable plant with a negative
+/// DC gain (positive feedback), or a set-point whose holding drive u_ss = r / G(0) lies outside the drive range.
+/// An unstable plant whose set-point is reachable is designed (the searches keep only stabilising gains) and
+/// said so on stderr.
+PlantCharacter refuse_unreachable(const System& sys, double r) {
+  const PlantCharacter c = plant_character(sys);
+  if (c.dc_gain && *c.dc_gain < 0 && !c.unstable)
+    throw InputError(
+        fmt::format("the plant is {}: a PI with Kp, Ki > 0 (what design pi searches) is positive "
+                    "feedback on it; write the plant with its output's sign flipped (negate plant.num "
+                    "and the set-point){}",
+                    c.describe(), sys.source.empty() ? "" : " (in " + sys.source + ")"));
+  if (c.dc_gain && *c.dc_gain != 0) {
+    const double uss = r / *c.dc_gain;
+    if (std::isfinite(uss) && (uss < sys.pi.drive_min || uss > sys.pi.drive_max))
+      throw InputError(fmt::format(
+          "the plant is {}: holding the set-point r = {} needs the drive u_ss = r / G(0) = {:.6g}, outside the "
+          "drive range [{}, {}] (controller.drive_min, drive_max); no controller holds it",
+          c.describe(), num(r), uss, num(sys.pi.drive_min), num(sys.pi.drive_max)));
+  }
+  if (c.unstable) std::cerr << fmt::format("wncs design pi: note: the plant is {}\n", c.describe());
+  return c;
+}
+
 }  // namespace
 
 int cmd_design_pi(const Args& args) {
@@ -64,10 +89,10 @@ int cmd_design_pi(const Args& args) {
       "series", po::value<std::string>()->value_name("NAME"), "csp/asp: the delay approximant (default: dfr)")(
       "tm", po::value<std::string>()->value_name("SECONDS"), "csp: the fixed model delay (default: 0.06)")(
       "tm-max", po::value<std::string>()->value_name("SECONDS"),
-      "asp/dsp: clamp of the estimate; dsp's line length (default: 1)")(
+      "asp/dsp: clamp of the estimate; dsp's line length (default: [sim] tm_max of the file, else 1)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
-      "the random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:..., trace:FILE); required "
-      "for cost, and adds the mean-square figures to the report")(
+      "the random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:..., trace:FILE; default: "
+      "[sim] delay of the file, else none); required for cost, and adds the mean-square figures to the report")(
       "kp-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Kp (default: 0.01:10)")(
       "ki-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Ki per sample (default: 0.0001:2)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
@@ -138,7 +163,7 @@ int cmd_design_pi(const Args& args) {
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
   sim::SimOptions o = sim::design_settings(cfg, sys);
-  bool have_delay = false;
+  bool have_delay = cfg.has("sim.delay");  // the file's network, as every command reads it; then the flags
   if (vm.count("scenario")) {
     o = usage_choice([&] { return sim::scenario(vm["scenario"].as<std::string>(), o); });
     have_delay = true;
@@ -160,11 +185,12 @@ int cmd_design_pi(const Args& args) {
       throw UsageError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
   }
   if (vm.count("delay")) {
-    o.network = sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network);
+    o.network = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network); });
     have_delay = true;
   }
   if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
+  const PlantCharacter plant = refuse_unreachable(sys, o.setpoint);
 
   tune::TuneOptions t;
   t.objective = usage_choice([&] { return tune::objective_from_name(vm["objective"].as<std::string>()); });
@@ -316,12 +342,13 @@ int cmd_design_pi(const Args& args) {
                            has_series ? " (" + o.series + ")" : "",
                            have_delay ? ", delay " + sim::describe(o.network) : "", tune::objective_name(t.objective));
   std::cout << fmt::format("{}; {} evaluations, last start {}\n", r.algorithm, r.evaluations, r.termination);
+  const double uss = plant.dc_gain ? t.setpoint / *plant.dc_gain : 0.0;  // signed: the drive that holds r
   std::cout << fmt::format(
       "constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}{}\n\n", num(t.kp_min),
       num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(std::max(t.ki_min, r.ki_min_integral)),
       num(t.ki_max),
-      r.ki_min_integral > t.ki_min ? fmt::format(" (integral clamp: Ki i_thres >= u_ss = r / G(0) = {})",
-                                                 num(r.ki_min_integral * sys.pi.i_thres))
+      r.ki_min_integral > t.ki_min ? fmt::format(" (integral clamp: Ki i_thres >= {} = r / G(0) = {})",
+                                                 uss < 0 ? "|u_ss|, u_ss" : "u_ss", num(uss))
                                    : "",
       t.objective == tune::Objective::delay_margin
           ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))

@@ -13,6 +13,7 @@
 #include "commands.hpp"
 #include "options.hpp"
 #include "render/table.hpp"
+#include "wncs/core/sampling.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/freq/format.hpp"
@@ -82,10 +83,13 @@ std::optional<PlantRequest> parse_plant_request(const Args& args) {
                  "  wncs discretize plant --method gbt --alpha 0.25\n");
   if (!p) return std::nullopt;
   const auto& vm = p->vm;
-  PlantRequest q{load_config(*p), System{}, 0, vm["method"].as<std::string>(), {}, {}, p->format};
+  Config cfg = load_config(*p);  // before the aggregate: see load_config in common.cpp
+  std::string method = vm["method"].as<std::string>();
+  PlantRequest q{std::move(cfg), System{}, 0, std::move(method), {}, {}, p->format};
   q.sys = system_from_config(q.cfg, /*allow_biproper=*/true);
   q.T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : q.sys.T;
-  if (vm.count("T")) check_flag_value(OptionType::duration, Range::positive(), q.T, "--T");  // exit 2, as every flag
+  // The one range of a sampling period, as for sampling.T; exit 2, as every flag.
+  if (vm.count("T")) check_flag_value(OptionType::duration, sampling_period_range(), q.T, "--T");
   implausible(implausible_sampling(q.sys, q.T, vm.count("T") ? "--T" : "sampling.T"),
               vm.count("allow-implausible") > 0);
   if (vm.count("prewarp")) q.opt.prewarp = vm["prewarp"].as<double>();

@@ -107,7 +107,8 @@ std::optional<Request> parse_request(const Args& args) {
                  "[--series NAME] [--T SECONDS] [--emit text|json|c|latex] [--tau SECONDS [--format table|json|csv]]",
                  kDescription, kExamples);
   if (!p) return std::nullopt;
-  Request q{{}, load_config(*p), {}, 0, p->format};
+  Config cfg = load_config(*p);  // before the aggregate: see load_config in common.cpp
+  Request q{{}, std::move(cfg), {}, 0, p->format};
   // [predictor] also holds simulate's keys (lib/sim's table): accepted here, read there.
   q.s = discretize::predictor_settings_from_config(q.cfg, option_keys(sim::sim_option_table(), "predictor"));
   q.sys = system_from_config(q.cfg);

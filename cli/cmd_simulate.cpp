@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "options.hpp"
+#include "plant_note.hpp"
 #include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
@@ -242,6 +243,25 @@ std::optional<std::string> path_of(const po::variables_map& vm, const char* name
   return vm.count(name) ? std::optional<std::string>(vm[name].as<std::string>()) : std::nullopt;
 }
 
+/// Say on stderr what the plant is when the loop cannot be read as usual: an unstable plant (the run shows
+/// whether the PI stabilises it), a negative DC gain (a PI with positive gains is positive feedback on a
+/// stable one), or a set-point whose holding drive r / G(0) lies outside the drive range.
+void note_plant(const System& sys, double r) {
+  using render::num;
+  const PlantCharacter c = plant_character(sys);
+  std::string why;
+  if (c.unstable) why = "; the run shows whether the PI stabilises it";
+  if (c.dc_gain && *c.dc_gain < 0 && !c.unstable)
+    why = "; a PI with Kp, Ki > 0 is positive feedback on it (negate plant.num and the set-point)";
+  if (c.dc_gain && *c.dc_gain != 0) {
+    const double uss = r / *c.dc_gain;
+    if (std::isfinite(uss) && (uss < sys.pi.drive_min || uss > sys.pi.drive_max))
+      why += fmt::format("; holding r = {} needs the drive r / G(0) = {:.6g}, outside [{}, {}]", num(r), uss,
+                         num(sys.pi.drive_min), num(sys.pi.drive_max));
+  }
+  if (!why.empty()) std::cerr << fmt::format("wncs simulate: note: the plant is {}{}\n", c.describe(), why);
+}
+
 /// The settings: [sim] of the system file, then --scenario, then the flags (sim_option_table); the
 /// plausibility of the delays and the output targets checked before any work. nullopt: --help was shown.
 std::optional<Request> parse_request(const Args& args) {
@@ -266,6 +286,7 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
+  note_plant(q.sys, q.o.setpoint);
   // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
   if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
@@ -353,7 +374,7 @@ nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one
 void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
   freq::StepInfoOptions si_opt;
   si_opt.settling_band = q.o.settling_band;
-  si_opt.target = q.sys.pi.setpoint;
+  si_opt.target = q.o.setpoint;  // the run's set-point (--setpoint, else the file's)
   const render::Fields fields = run_fields(one, q.o.network.duplicate > 0, step_info_of(one, si_opt), si_opt);
   if (q.format == Format::json) {
     os << render::to_json(fields, settings_json(q, one)).dump(2) << "\n";

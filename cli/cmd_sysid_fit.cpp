@@ -15,6 +15,7 @@
 #include "render/plot.hpp"
 #include "render/table.hpp"
 #include "wncs/core/output.hpp"
+#include "wncs/core/sampling.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/core/text.hpp"
 #include "wncs/sysid/fit.hpp"
@@ -249,10 +250,12 @@ std::optional<Request> parse_request(const Args& args) {
   const auto& vm = parsed->vm;
   if (!vm.count("data")) throw UsageError("missing DATA.csv (see --help)");
   const Config cfg = load_config(*parsed);
-  Request q{*parsed, vm["data"].as<std::string>(), fit_options(vm, cfg), 0};
+  sysid::FitOptions fit = fit_options(vm, cfg);  // before the aggregate: see load_config in common.cpp
+  Request q{*parsed, vm["data"].as<std::string>(), std::move(fit), 0};
   const System sys = system_from_config(cfg);
   q.T = vm.count("T") ? parse_duration(vm["T"].as<std::string>(), "--T") : sys.T;
-  if (!(q.T > 0)) throw UsageError(fmt::format("--T must be > 0, got {}", q.T));
+  if (!sampling_period_range().contains(q.T))
+    throw UsageError(fmt::format("--T {} s, got {}", sampling_period_range().describe(), q.T));
   return q;
 }
 

@@ -59,6 +59,9 @@ std::optional<Parsed> parse(const Args& args, po::options_description& desc, std
   return p;
 }
 
+// Call it (and any other function that may throw) before a brace-initialised aggregate, never inside one: GCC 12
+// destroys the members already built twice when a later initialiser throws (`R q{{}, load_config(p)}` aborted
+// with "double free" on a malformed file in the Release build).
 Config load_config(const Parsed& p) {
   return p.config_path ? Config::from_file(*p.config_path) : Config::builtin_default();
 }

@@ -1,9 +1,9 @@
 #pragma once
 // The flags of an option table (lib/core options.hpp): each row with a flag becomes a Boost.Program_options
 // option with the row's help, and apply_flags stores the given values with the row's type and range. A value
-// the table refuses (not a number, out of range, an unknown choice) is a usage error, exit 2, naming the flag;
-// what the library finds in an accepted value (a delay spec, a series name) stays an input error, exit 1.
-// A text row's setter may throw UsageError itself (a malformed flag-only value such as --general M,N).
+// the table or the library refuses (not a number, out of range, an unknown choice, a malformed delay spec, an
+// unknown series) is a usage error, exit 2, naming the flag; the same value in the system file is an input
+// error, exit 1, with its file and line. A text row's setter may throw UsageError itself (--general M,N).
 #include <cmath>
 #include <span>
 #include <string>
@@ -97,14 +97,11 @@ void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> r
         case OptionType::choice:
         case OptionType::text: v.text = vm[name].as<std::string>(); break;
       }
-      if (r.type == OptionType::text) {
-        r.set(o, v, what);  // what the library finds in the value (a delay spec, a file): an input error
-        continue;
-      }
       r.set(o, v, what);
     } catch (const InputError& e) {
-      if (r.type == OptionType::text) throw;
-      throw UsageError(e.what());  // the table refused the value: a usage error naming the flag
+      // The table or the library refused the flag's value (out of range, a malformed delay spec, an unknown
+      // series): a usage error naming the flag, exit 2, as every bad flag value.
+      throw UsageError(e.what());
     }
   }
 }

@@ -192,10 +192,10 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
       {{"analyze", "roots"}, "--sweep", "0:100ms:50000us", "0:0.1:0.05"},
       {{"analyze", "tcrit"}, "--max-tau", "500ms", "0.5"},
       {{"analyze", "tcrit"}, "--require-tcrit", "100ms", "0.1"},
-      {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3"}, "--tm", "60ms", "0.06"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-error", "20ms", "0.02"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-max", "500ms", "0.5"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2", "--map"},
+      {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3samples"}, "--tm", "60ms", "0.06"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3samples"}, "--tm-error", "20ms", "0.02"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3samples"}, "--tm-max", "500ms", "0.5"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2samples", "--map"},
        "--tm-range",
        "0:40ms:20ms",
        "0:0.04:0.02"},
@@ -226,7 +226,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
     auto a = f.cmd, b = f.cmd, bad = f.cmd;
     a.insert(a.end(), {f.flag, f.with_unit, "--format", "json"});
     b.insert(b.end(), {f.flag, f.seconds, "--format", "json"});
-    // a --delay spec is checked by lib/design's parser (exit 1, an input error naming --delay)
+    // a --delay spec is checked by lib/design's parser, and a bad one is a usage error as every flag value
     const bool spec = f.flag == "--delay";
     bad.insert(bad.end(), {f.flag, spec ? "uniform:20 parsecs:1" : "20 parsecs"});
     const auto ra = run_wncs(a), rb = run_wncs(b);
@@ -235,7 +235,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
     EXPECT_EQ(ra.out, rb.out) << join(a);
     EXPECT_FALSE(ra.out.empty()) << join(a);
     const auto rbad = run_wncs(bad);
-    EXPECT_EQ(rbad.exit_code, spec ? 1 : 2) << join(bad) << "\n" << rbad.err;
+    EXPECT_EQ(rbad.exit_code, 2) << join(bad) << "\n" << rbad.err;
     EXPECT_NE(rbad.err.find(f.flag), std::string::npos) << join(bad) << "\n" << rbad.err;
     EXPECT_EQ(wncs::test::count_lines(rbad.err), 1) << join(bad) << "\n" << rbad.err;
   }

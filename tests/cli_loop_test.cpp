@@ -70,8 +70,8 @@ TEST(CliAnalyzeLoop_Json, KeysAndVerdictsAsDocumented) {
   }
   EXPECT_TRUE(j.contains("max_stable_delay_samples"));
   EXPECT_TRUE(j.contains("max_stable_delay"));
-  auto m =
-      run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "24:26", "--tm-range", "0:0.8:0.05"});
+  auto m = run_json(
+      {"analyze", "loop", "--predictor", "asp", "--map", "--delays", "24:26samples", "--tm-range", "0:0.8:0.05"});
   ASSERT_EQ(m["map"]["d"].size(), 3u);
   ASSERT_EQ(m["map"]["tm"].size(), 17u);
   ASSERT_EQ(m["map"]["spectral_radius"].size(), 3u);
@@ -112,8 +112,8 @@ TEST(CliAnalyzeLoop_Json, BurstyChannelChain) {
 TEST(CliAnalyzeLoop_Map, TmIntervalAtD25IsConfirmedBySimulateWithCsp) {
   // Under a constant delay the csp with a fixed t_m is the asp with that t_m: simulate csp just inside
   // and just outside each edge of the stable interval at d = 25 (RTT 0.49 s).
-  auto m =
-      run_json({"analyze", "loop", "--predictor", "asp", "--map", "--delays", "25:25", "--tm-range", "0:1.5:0.02"});
+  auto m = run_json(
+      {"analyze", "loop", "--predictor", "asp", "--map", "--delays", "25:25samples", "--tm-range", "0:1.5:0.02"});
   const auto& iv = m["tm_interval"][0];
   const double lo = iv["tm_min"].get<double>(), hi = iv["tm_max"].get<double>();
   ASSERT_FALSE(iv["tm_max_at_grid_end"].get<bool>());
@@ -142,8 +142,8 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
   };
   for (const auto& b :
        std::vector<Bad>{{{"--predictor", "xyz"}, 2, "--predictor must be one of none, csp, asp, dsp"},
-                        {{"--delays", "1.5"}, 2, "whole number"},
-                        {{"--delays", "5:2"}, 2, "end must be"},
+                        {{"--delays", "1.5samples"}, 2, "whole number"},
+                        {{"--delays", "5:2samples"}, 2, "end must be"},
                         {{"--delays", "abc"}, 2, "--delays"},
                         {{"--map"}, 2, "--map needs"},
                         {{"--series", "dfr"}, 2, "--series applies"},
@@ -152,7 +152,7 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
                         {{"--predictor", "csp", "--tm", "-1"}, 2, "--tm must be >= 0 s"},
                         {{"--search-max", "6000"}, 2, "--search-max must be in [0, 5000]"},
                         {{"--delay", "uniform:0.03:0.13", "--noise", "-1"}, 2, "--noise must be >= 0"},
-                        {{"--delay", "bursty:0.01:0.02:1e8"}, 1, "BURST_MAX must be <= 3600 s"},
+                        {{"--delay", "bursty:0.01:0.02:1e8"}, 2, "BURST_MAX must be <= 3600 s"},
                         {{"--delay", "uniform:0.03:0.13", "--setpoint", "1e200"}, 1, "at most 1e100"},
                         {{"--delay", "uniform:0.03:0.13", "--cost-weights", "1e308"}, 1, "at most 1e100"},
                         {{"--delay", "uniform:0.03:0.13", "--cost-weights", "-1"}, 2, "--cost-weights must be >= 0"},

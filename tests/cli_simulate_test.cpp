@@ -146,14 +146,11 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
     std::string needle;
   };
   std::vector<Case> cases{
-      {{"simulate", "--delay", "uniform:-0.1:0.2"}, ">= 0"},
-      {{"simulate", "--delay", "uniform:0.5:0.2"}, "MIN must be <= MAX"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim3.toml", "[sim]\nduplicate = 2\n")}, "sim.duplicate"},
       {{"simulate", "--predictor", "dsp", "--tm-max", "30"}, "WNCS_RT_DSP_LINE"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim4.toml", "[predictor]\nfractional = 3\n")},
        "predictor.fractional"},
       {{"simulate", "--series", "nope"}, "nope"},
-      {{"simulate", "--delay", "trace:/nonexistent/trace.csv"}, "cannot read delay trace"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
        "sim.delay: MIN must be <= MAX"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim2.toml", "[sim]\nlos = 0.1\n")}, "unknown key 'los'"},
@@ -164,17 +161,22 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty());
   }
-  // An unknown choice or a value outside the option table's range (lib/sim options.hpp) on the command line
-  // is a usage error (exit 2), like any bad option; the same value in the system file is exit 1 (above).
-  for (const Case& c : std::vector<Case>{{{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
-                                         {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"},
-                                         {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
-                                         {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
-                                         {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
-                                         {{"simulate", "--tm-max", "-1"}, "--tm-max"},
-                                         {{"simulate", "--duration", "0"}, "--duration"},
-                                         {{"simulate", "--runs", "0"}, "--runs"},
-                                         {{"simulate", "--tm-initial", "-1"}, "--tm-initial"}}) {
+  // An unknown choice, a value outside the option table's range (lib/sim options.hpp) or a delay spec the
+  // parser refuses, on the command line, is a usage error (exit 2), like any bad option; the same value in the
+  // system file is exit 1 (above).
+  for (const Case& c :
+       std::vector<Case>{{{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
+                         {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"},
+                         {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
+                         {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
+                         {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},
+                         {{"simulate", "--tm-max", "-1"}, "--tm-max"},
+                         {{"simulate", "--duration", "0"}, "--duration"},
+                         {{"simulate", "--runs", "0"}, "--runs"},
+                         {{"simulate", "--tm-initial", "-1"}, "--tm-initial"},
+                         {{"simulate", "--delay", "uniform:-0.1:0.2"}, ">= 0"},
+                         {{"simulate", "--delay", "uniform:0.5:0.2"}, "MIN must be <= MAX"},
+                         {{"simulate", "--delay", "trace:/nonexistent/trace.csv"}, "cannot read delay trace"}}) {
     auto r = run_wncs(c.args);
     EXPECT_EQ(r.exit_code, 2) << c.args.back() << ": " << r.err;
     EXPECT_NE(r.err.find(c.needle), std::string::npos) << r.err;

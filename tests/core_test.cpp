@@ -60,7 +60,7 @@ std::string error_of(const std::string& text) {
 TEST(Config_Errors, NameKeyLineAndConstraint) {
   std::string e = error_of("[sampling]\n\nT = -0.1\n");
   EXPECT_NE(e.find("sampling.T"), std::string::npos) << e;
-  EXPECT_NE(e.find("must be in (0, 86400] s"), std::string::npos) << e;
+  EXPECT_NE(e.find("must be in (0, 60] s"), std::string::npos) << e;
   EXPECT_NE(e.find("sys.toml:3"), std::string::npos) << e;
 }
 

@@ -257,6 +257,19 @@ int main(int argc, char** argv) {
   toml.push_back(
       "[approx.series.mine]\nnum = [1.0, -0.5]\nden = [1.0, 0.5]\n[sim]\nseries = \"mine\"\ndelay = "
       "\"uniform:30ms:130ms\"\n");
+  // Shapes that overflowed toml++'s recursion (a header of 100,000 dotted parts) or aborted the Release build
+  // (malformed TOML), and near-limit ones the shape check must let through: mutations grow and cut them.
+  {
+    std::string header = "[a", nested = "x = ", inline_tables = "y = ";
+    for (int i = 0; i < 2000; ++i) header += ".a";
+    for (int i = 0; i < 40; ++i) nested += "[", inline_tables += "{b = ";
+    toml.push_back("[plant]\nnum = [1.0]\n" + header + "]\n");
+    toml.push_back(nested + "1.5\n");
+    toml.push_back(inline_tables + "1\n");
+    toml.push_back("[a.b.c.d.e.f.g.h.i.j.k.l.m.n.o]\nx = [[1.5, 2.5], [{p.q.r = 1979-05-27T07:32:00.999}]]\n");
+    toml.push_back("[plant\nnum = [1.0]\n");
+    toml.push_back("s = \"\"\"a.b.c\n[[[\"\"\"\nt = 'x.y'\n");
+  }
   csv.push_back("# comment\nt,u,y\n0,1,0\n0.02,1,0.1\n0.04,1,0.2\n");
   events.push_back("t,event,seq\n0,send,0\n35,recv,0\n20,send,1\n");
   trace.push_back("forward,backward\n0.01,0.02\n0.015,0.03\n");

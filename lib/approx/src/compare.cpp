@@ -53,6 +53,18 @@ std::vector<int> ranks(const std::vector<std::optional<double>>& key,
 }
 }  // namespace
 
+namespace {
+// The ISE, or InputError when it is not a number: an overflow is an error, never a rank.
+IseResult checked_ise(const Approximant& a, double tau, const IseOptions& o) {
+  IseResult r = ise(a, tau, o);
+  for (const auto& v : {r.value, r.finite_value})
+    if (v && !std::isfinite(*v))
+      throw InputError(fmt::format("the ISE of series '{}' at tau = {} s overflows ({}); rescale its coefficients",
+                                   a.name, tau, *v));
+  return r;
+}
+}  // namespace
+
 CompareResult compare(const CompareOptions& opt, const Config* cfg) {
   if (opt.taus.empty()) throw InputError("compare needs at least one delay tau");
   for (double t : opt.taus)
@@ -74,7 +86,7 @@ CompareResult compare(const CompareOptions& opt, const Config* cfg) {
     for (double tau : opt.taus) {
       CompareCell c;
       c.tau = tau;
-      c.ise = ise(row.approximant, tau, opt.ise);
+      c.ise = checked_ise(row.approximant, tau, opt.ise);
       if (row.approximant.id != SeriesId::user) c.paper = paper_ise(row.approximant.name, tau);
       const auto v = c.ise.value ? c.ise.value : c.ise.finite_value;
       if (c.paper && v && *c.paper != 0) c.ratio = *v / *c.paper;
@@ -83,7 +95,7 @@ CompareResult compare(const CompareOptions& opt, const Config* cfg) {
     double sum = 0, sum_finite = 0;
     bool all = true, all_finite = true;
     for (double tau : res.average_taus) {
-      const IseResult r = ise(row.approximant, tau, opt.ise);
+      const IseResult r = checked_ise(row.approximant, tau, opt.ise);
       if (r.value) {
         sum += *r.value;
         sum_finite += *r.value;

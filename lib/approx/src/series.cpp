@@ -93,6 +93,13 @@ Approximant series_by_name(std::string_view name, const Config* cfg) {
     auto den = cfg->numbers(base + ".den");
     if (!num) cfg->fail(base, "needs num = [..] (coefficients ascending in x = s tau)");
     if (!den) cfg->fail(base, "needs den = [..] (coefficients ascending in x = s tau)");
+    // As for the plant (system.cpp): coefficients this large overflow the ISE (-1e308 gave ISE nan, ranked first).
+    for (const auto& [key, c] : {std::pair{".num", &*num}, std::pair{".den", &*den}})
+      for (double v : *c)
+        if (std::abs(v) > 1e150)
+          cfg->fail(base + key, fmt::format("has a coefficient {:.6g}: so large that the computations overflow; "
+                                            "rescale the series (coefficients ascending in x = s tau)",
+                                            v));
     Approximant a{s, SeriesId::user, Poly(*num), Poly(*den)};
     if (a.den.is_zero()) cfg->fail(base + ".den", "must not be zero");
     if (a.den(0.0) == 0.0) cfg->fail(base + ".den", "must have a non-zero constant term (den(0) != 0)");

@@ -21,6 +21,75 @@ namespace {
 #include "paper_toml.inc"
 
 std::string fmt_num(double v) { return fmt::format("{:.6g}", v); }
+
+/// toml++ builds and destroys nested tables and arrays recursively: a header `[a.a. ... .a]` with 100,000 parts
+/// overflowed the stack in every command. The raw text is checked first, in one linear pass that skips strings
+/// and comments: at most kMaxKeyParts parts in a dotted key or table header, kMaxNesting open brackets and braces,
+/// and kMaxKeys keys in the file. A system file needs a handful of each.
+constexpr int kMaxKeyParts = 16;
+constexpr std::size_t kMaxNesting = 16;
+constexpr long kMaxKeys = 100000;
+
+void check_toml_shape(std::string_view s, const std::string& source) {
+  int line = 1, dots = 0;
+  long keys = 0;
+  std::string open;       // the open brackets: 'h' a table header, '[' an array, '{' an inline table
+  bool in_value = false;  // after '=' (or inside an array): dots there belong to numbers (1.5) and times
+  auto fail = [&](const std::string& what) { throw InputError(fmt::format("{}:{}: {}", echo(source), line, what)); };
+  const std::size_t n = s.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const char c = s[i];
+    if (c == '\n') {
+      ++line;
+      if (open.empty()) in_value = false;  // a key = value line ends here (an array value may span lines)
+      dots = 0;
+    } else if (c == '#') {  // a comment, to the end of the line
+      while (i + 1 < n && s[i + 1] != '\n') ++i;
+    } else if (c == '"' || c == '\'') {  // a basic or literal string, one-line or multi-line (three quotes)
+      const bool multi = i + 2 < n && s[i + 1] == c && s[i + 2] == c;
+      for (i += multi ? 3 : 1; i < n; ++i) {
+        if (s[i] == '\n') {
+          if (!multi) break;  // unterminated: toml++ reports it
+          ++line;
+        } else if (c == '"' && s[i] == '\\') {
+          if (i + 1 < n && s[i + 1] == '\n') ++line;
+          ++i;
+        } else if (s[i] == c && (!multi || (i + 2 < n && s[i + 1] == c && s[i + 2] == c))) {
+          if (multi) i += 2;
+          break;
+        }
+      }
+      if (i < n && s[i] == '\n') --i;  // the newline is counted by the outer loop
+    } else if (c == '.') {
+      const bool key = open.empty() ? !in_value : open.back() == 'h' || (open.back() == '{' && !in_value);
+      if (key && ++dots >= kMaxKeyParts)
+        fail(fmt::format("a key or table header has more than {} dotted parts; a system file nests a few tables",
+                         kMaxKeyParts));
+    } else if (c == '[' || c == '{') {
+      if (open.size() >= kMaxNesting)
+        fail(fmt::format("more than {} nested brackets or braces; a system file nests a few tables and arrays",
+                         kMaxNesting));
+      const bool header = c == '[' && !in_value && (open.empty() || open.back() == 'h');
+      open.push_back(header ? 'h' : c);
+      in_value = c == '[' && !header;
+      dots = 0;
+    } else if (c == ']' || c == '}') {
+      if (!open.empty()) {
+        const char was = open.back();
+        open.pop_back();
+        in_value = was != 'h';  // an array or inline table was the value of a key
+      }
+      dots = 0;
+    } else if (c == '=') {
+      if (++keys > kMaxKeys) fail(fmt::format("more than {} keys; a system file is a short text file", kMaxKeys));
+      in_value = true;
+      dots = 0;
+    } else if (c == ',') {
+      if (!open.empty() && open.back() == '{') in_value = false;  // the next key of an inline table
+      dots = 0;
+    }
+  }
+}
 }  // namespace
 
 bool Range::contains(double v) const {
@@ -66,6 +135,7 @@ Config Config::from_string(std::string_view text, std::string source) {
   for (char ch : text)
     if (!std::isspace(static_cast<unsigned char>(ch))) blank = false;
   if (blank) throw InputError(fmt::format("{}: the system file is empty", echo(impl->source)));
+  check_toml_shape(text, impl->source);
   try {
     impl->root = toml::parse(text, impl->source);
   } catch (const toml::parse_error& e) {

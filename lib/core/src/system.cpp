@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/sampling.hpp"
 #include "wncs/core/state_space.hpp"
 
 namespace wncs {
@@ -135,7 +136,7 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
   }
   check_conditioning(cfg, s.plant.tf);
   s.plant.dead_time = cfg.duration("plant.dead_time", 0.0, Range::closed(0.0, kMaxDuration));
-  s.T = cfg.duration("sampling.T", 0.02, Range{0.0, kMaxDuration, true, false});
+  s.T = cfg.duration("sampling.T", 0.02, sampling_period_range());
   PiController& pi = s.pi;
   pi.kp = cfg.number("controller.kp", pi.kp, Range::any());
   pi.ki = cfg.number("controller.ki", pi.ki, Range::any());

@@ -75,7 +75,7 @@ struct LoopOptions;
 
 namespace wncs::firmware::detail {
 /// Cortex-M3: replay the host run's controller events on the runtime under qemu-system-arm and count
-/// instructions per step; fills r like measure_steps.
+/// instructions per step; fills r like measure_steps (`origin` names the run's network in the method line).
 void measure_due(const Firmware& fw, const BuiltFirmware& b, const hil::LoopResult& host,
-                 const std::filesystem::path& dir, Report& r);
+                 const std::filesystem::path& dir, const std::string& origin, Report& r);
 }  // namespace wncs::firmware::detail

@@ -43,11 +43,11 @@ void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOp
     r.method = fmt::format(
         "{}; cycles: simavr ATmega328P at 16 MHz, GPIOR0 markers around wncs_ctrl_on_tick and "
         "wncs_ctrl_on_feedback, summed per control period T, closed loop with the network ({}) and motor for {} s "
-        "(fig12, seed {})",
-        r.method, design::describe(lo.network), lo.duration, lo.seed);
+        "({}, seed {})",
+        r.method, design::describe(lo.network), lo.duration, run.origin, lo.seed);
   } else {
     if (run.progress) run.progress("qemu", 0.0);
-    measure_due(fw, b, host, dir, r);
+    measure_due(fw, b, host, dir, run.origin, r);
   }
 }
 

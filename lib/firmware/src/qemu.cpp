@@ -120,7 +120,7 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
 namespace detail {
 
 void measure_due(const Firmware& fw, const BuiltFirmware&, const hil::LoopResult& host,
-                 const std::filesystem::path& dir, Report& r) {
+                 const std::filesystem::path& dir, const std::string& origin, Report& r) {
   // T in ms from the first two ticks of the host run (the events are on the ms grid).
   std::uint32_t T_ms = 20;
   for (const auto& e : host.events)
@@ -136,9 +136,9 @@ void measure_due(const Firmware& fw, const BuiltFirmware&, const hil::LoopResult
   r.drives_compared = q.compared;
   r.drive_mismatches = q.mismatches;
   r.method = fmt::format(
-      "{}; instructions: the host run's runtime calls (fig12 closed loop) replayed on the runtime built for "
+      "{}; instructions: the host run's runtime calls ({} closed loop) replayed on the runtime built for "
       "Cortex-M3, qemu-system-arm -M mps2-an385 -icount shift=10, SysTick ticks / 25.6, summed per period T",
-      r.method);
+      r.method, origin);
 }
 
 }  // namespace detail

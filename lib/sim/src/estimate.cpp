@@ -1,6 +1,7 @@
 #include "wncs/sim/estimate.hpp"
 
 #include "wncs/core/number.hpp"
+#include "wncs/core/sampling.hpp"
 
 #include <fmt/format.h>
 
@@ -155,7 +156,8 @@ std::optional<std::string> check_tick_spacing(const EventLog& log, double T) {
 }
 
 std::vector<TickEstimate> replay_estimator(const std::vector<TraceEvent>& events, double T, double tm_initial) {
-  if (!(T > 0 && T <= 60)) throw InputError(fmt::format("sampling period T must be in (0, 60] s, got {}", T));
+  if (!sampling_period_range().contains(T))
+    throw InputError(fmt::format("sampling period T {} s, got {} s", sampling_period_range().describe(), T));
   if (!(tm_initial >= 0 && tm_initial <= 3600))
     throw InputError(fmt::format("initial t_m must be in [0, 3600] s, got {}", tm_initial));
   auto us = [](double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); };

@@ -1,4 +1,5 @@
 #include "wncs/sim/loop.hpp"
+#include "wncs/core/sampling.hpp"
 #include "wncs/core/text.hpp"
 
 #include <fmt/format.h>
@@ -77,7 +78,10 @@ design::Design make_design(const System& sys, const SimOptions& o, const DesignS
   d.predictor.tm_min = o.tm_min;
   d.predictor.tm_max = o.tm_max;
   d.predictor.tm_initial = o.tm_initial;
+  // One set-point: --setpoint replaces the file's in the system too, so nothing downstream (step info, the
+  // firmware's configuration) reads the file's 100 while the run tracks another.
   d.setpoint = o.setpoint;
+  d.system.pi.setpoint = o.setpoint;
   d.network = o.network;
   d.origin = src.origin;
   return d;
@@ -110,7 +114,8 @@ void validate(const design::Design& d, const RunOptions& run) {
     bad(fmt::format("t_m range must satisfy 0 <= tm_min <= tm_max <= 3600 s, got [{}, {}]", o.tm_min, o.tm_max));
   if (!(o.tm_initial >= 0 && o.tm_initial <= 3600))
     bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
-  if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
+  if (!sampling_period_range().contains(sys.T))
+    bad(fmt::format("sampling.T {} s, got {} s", sampling_period_range().describe(), sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
   // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
   const double steps = run.duration / sys.T;

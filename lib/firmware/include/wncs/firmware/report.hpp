@@ -52,6 +52,7 @@ struct MeasureRun {
   design::NetworkOptions network;
   std::uint64_t seed = 1;
   double duration = 20.0;
+  std::string origin = "fig12";  ///< where the run's network came from, for the method line
   /// Called (may be empty) with the stage ("build", "host run", "simavr", "qemu") and the simulated time
   /// reached in it [s] (0 for a stage without one), for the caller's progress line.
   std::function<void(const std::string& stage, double simulated_s)> progress;

@@ -242,7 +242,7 @@ std::string double_root_file(double tau) {
 }
 }  // namespace
 
-TEST(CliAnalyzeRootsIssue11, DoubleRootAtLongDelaysWithMultiplicityOrAClearRefusal) {
+TEST(CliAnalyzeRootsVerdicts, DoubleRootAtLongDelaysWithMultiplicityOrAClearRefusal) {
   for (double tau : {10.0, 20.0, 40.0}) {
     const auto r = run_wncs({"analyze", "roots", "--config", double_root_file(tau), "--format", "json"});
     ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -262,7 +262,7 @@ TEST(CliAnalyzeRootsIssue11, DoubleRootAtLongDelaysWithMultiplicityOrAClearRefus
       "only 2 of 4 roots");
 }
 
-TEST(CliAnalyzeRootsIssue11, MarginalVerdictWithTolerance) {
+TEST(CliAnalyzeRootsVerdicts, MarginalVerdictWithTolerance) {
   const std::string file = write_temp_file("zero.toml", "[dde]\nA0 = [[0.0]]\nA = [ [[0.0]] ]\ndelays = [1.0]\n");
   const auto r = run_wncs({"analyze", "roots", "--config", file});
   ASSERT_EQ(r.exit_code, 0) << r.err;
@@ -272,7 +272,7 @@ TEST(CliAnalyzeRootsIssue11, MarginalVerdictWithTolerance) {
   EXPECT_TRUE(r.err.empty()) << r.err;  // no "NOT converged" false alarm
 }
 
-TEST(CliAnalyzeRootsIssue12, HugeDelayRefusedAndManyRootsAreRoots) {
+TEST(CliAnalyzeRootsBounds, HugeDelayRefusedAndManyRootsAreRoots) {
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "1e14"}), 1, "exceeds the bound");
   const auto r = run_wncs({"analyze", "roots", "--tau", "0.3", "--count", "100", "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -468,7 +468,7 @@ Dde double_root(double tau) {
 }
 }  // namespace
 
-TEST(Issue11_Residual, NeverPassesThroughOverflowOrUnderflow) {
+TEST(Roots_Residual, NeverPassesThroughOverflowOrUnderflow) {
   const Dde d = double_root(20);
   // -36 + 48j was reported with residual 0: e^{-Re(s) tau} = e^{720} overflowed the scale. It is no root
   // (det = (s+1)^2 = 3.5e3 there); the residual must not read as a pass.
@@ -485,7 +485,7 @@ TEST(Issue11_Residual, NeverPassesThroughOverflowOrUnderflow) {
   EXPECT_FALSE(newton_refine(d, cplx(INFINITY, 1)).converged);
 }
 
-TEST(Issue11_DoubleRoot, FoundWithMultiplicityAtEveryDelayAndNoSpuriousRoot) {
+TEST(Roots_DoubleRoot, FoundWithMultiplicityAtEveryDelayAndNoSpuriousRoot) {
   for (double tau : {0.5, 8.0, 10.0, 20.0, 40.0, 100.0}) {
     RootsOptions o;
     o.count = 2;
@@ -512,12 +512,12 @@ TEST(Issue11_DoubleRoot, FoundWithMultiplicityAtEveryDelayAndNoSpuriousRoot) {
   }
 }
 
-TEST(Issue11_Multiplicity, ArgumentPrincipleCountsTheDoubleRoot) {
+TEST(Roots_Multiplicity, ArgumentPrincipleCountsTheDoubleRoot) {
   EXPECT_EQ(count_roots_in_circle(double_root(5), cplx(-1, 0), 0.1), 2);
   EXPECT_EQ(count_roots_in_circle(double_root(5), cplx(-3, 0), 0.5), 0);
 }
 
-TEST(Issue11_Verdicts, StableMarginalUnstableWithTheTolerance) {
+TEST(Roots_Verdicts, StableMarginalUnstableWithTheTolerance) {
   // x' = 0 x(t - 1): det Delta = s, the single root 0 (simple): marginally stable, not "UNSTABLE".
   const RootsResult z = rightmost_roots(scalar(0.0, 0.0, 1.0), count(4));
   ASSERT_TRUE(z.converged) << z.message;
@@ -537,7 +537,7 @@ TEST(Issue11_Verdicts, StableMarginalUnstableWithTheTolerance) {
   EXPECT_EQ(classify(dbl).verdict, Verdict::unstable);
 }
 
-TEST(Issue11_Convergence, NoFalseAlarmOnRightAnswers) {
+TEST(Roots_Convergence, NoFalseAlarmOnRightAnswers) {
   for (double tau : {1.0, 4.0, 8.0}) {
     const RootsResult r = rightmost_roots(double_root(tau), count(4));
     EXPECT_TRUE(r.converged) << "tau=" << tau << ": " << r.message;
@@ -556,7 +556,7 @@ TEST(Issue11_Convergence, NoFalseAlarmOnRightAnswers) {
   EXPECT_EQ(total, 2);
 }
 
-TEST(Issue12_Roots, HugeDelayIsRefusedNotAnsweredWrongly) {
+TEST(Roots_Bounds, HugeDelayIsRefusedNotAnsweredWrongly) {
   // At tau = 1e14 the paper's loop has ~1e13 roots just right of the axis (Re s tau ~ 27); the collocation
   // returned genuine roots that were not the rightmost. Exit with the reason instead.
   const RootsResult r = rightmost_roots(paper().at(1e14));
@@ -605,7 +605,7 @@ int rect_count(const Dde& d, double x0, double x1, double y0, double y1) {
 }  // namespace
 
 // Seeded (WNCS_SEED overrides the seed, to explore more systems by hand).
-TEST(Issue11_Randomized, RootsMatchGridNewtonAndTheArgumentPrinciple) {
+TEST(Roots_Randomized, RootsMatchGridNewtonAndTheArgumentPrinciple) {
   std::mt19937 rng(std::getenv("WNCS_SEED") ? std::atoi(std::getenv("WNCS_SEED")) : 20261215);
   std::uniform_real_distribution<double> u(-1, 1), pos(0, 1);
   int systems = 0;

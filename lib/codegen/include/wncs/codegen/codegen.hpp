@@ -74,7 +74,8 @@ struct FirmwareOptions {
 std::span<const OptionRow<FirmwareOptions>> codegen_option_table();
 
 /// Read [codegen] (the keys of codegen_option_table: baud, encoder_lines, speed_scale, relay_seed, series, name,
-/// log, ident, ident_low, ident_high, ident_hold, ident_duration) over `base`. Throws InputError naming the key for an unknown key or a value out of range.
+/// log, ident, ident_low, ident_high, ident_hold, ident_duration) over `base`. Throws InputError naming the key for an
+/// unknown key or a value out of range.
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
 
 /// One generated file; path relative to the sketch folder, '/'-separated.

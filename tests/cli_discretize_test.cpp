@@ -117,7 +117,7 @@ TEST(Cli_Discretize, BadInputGivesOneClearError) {
       {{"discretize", "predictor", "--T", "-0.02", "--tau", "0.1"}, 2, "--T must be > 0 s"},
       {{"discretize", "predictor", "--plant-method", "zz"}, 2, "--plant-method must be one of"},
       {{"discretize", "predictor", "--series-method", "zz"}, 2, "--series-method must be one of"},
-      {{"discretize", "plant", "--T", "0"}, 2, "--T must be > 0 s, got 0 s"},
+      {{"discretize", "plant", "--T", "0"}, 2, "--T must be in (0, 60] s, got 0 s"},
       {{"discretize", "predictor", "--series", "nope"}, 1, "unknown delay series 'nope'"},
       {{"discretize", "plant", "--method", "trapezoid"}, 2, "--method must be one of"},
       {{"discretize", "predictor", "--emit", "pdf"}, 2, "--emit must be one of"},

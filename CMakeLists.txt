@@ -12,10 +12,36 @@ endif()
 
 option(WNCS_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(WNCS_BUILD_TESTS "Build the GoogleTest suite" ON)
-option(WNCS_BUILD_BENCH "Build the Google Benchmark programs" ON)
-option(WNCS_FIRMWARE_TESTS "Run the firmware tests (avr-gcc, simavr, arm-none-eabi-gcc, qemu)" ON)
+# Off by default, as a packager expects (they need Google Benchmark, or the AVR and ARM toolchains and simulators):
+# scripts/test.sh turns the firmware tests on for CI; docs/benchmarks.md builds the benchmarks by hand.
+option(WNCS_BUILD_BENCH "Build the Google Benchmark programs (bench/)" OFF)
+option(WNCS_FIRMWARE_TESTS "Build and run the firmware tests (avr-gcc, simavr, arm-none-eabi-gcc, qemu)" OFF)
 
 add_compile_options(-Wall -Wextra -Wpedantic)
+
+# Precompiled headers: most sources spend most of their compile time parsing the same heavy headers (a small
+# CLI test: 5.9 s of its 6.7 s of CPU at -O3), so each library, the CLI and each test program parses them once
+# (docs/ci.md). Off by default under a compiler launcher such as ccache, which caches nothing that uses a
+# precompiled header unless told to be sloppy about it: there the cache is the faster path.
+if(CMAKE_CXX_COMPILER_LAUNCHER)
+  set(wncs_pch_default OFF)
+else()
+  set(wncs_pch_default ON)
+endif()
+option(WNCS_PCH "Precompile the common heavy headers (Eigen, fmt, the standard library; GoogleTest in the tests)"
+       ${wncs_pch_default})
+# wncs_precompile(TARGET [HEADER...]): the common headers and any given (<name> or "file") for TARGET's C++.
+function(wncs_precompile target)
+  if(WNCS_PCH)
+    set(headers)
+    foreach(h <Eigen/Dense> <fmt/format.h> <algorithm> <cmath> <complex> <functional> <optional> <string>
+              <vector> ${ARGN})
+      list(APPEND headers "$<$<COMPILE_LANGUAGE:CXX>:${h}>")
+    endforeach()
+    string(REPLACE ">>" "$<ANGLE-R>>" headers "${headers}")
+    target_precompile_headers(${target} PRIVATE ${headers})
+  endif()
+endfunction()
 if(WNCS_SANITIZE)
   # float-cast-overflow: a double out of an integer's range cast to it (e.g. a huge count or horizon) is UB;
   # it is not part of -fsanitize=undefined in Clang, so it is named.
@@ -48,8 +74,13 @@ find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 add_library(wncs_suitesparse INTERFACE)
-target_include_directories(wncs_suitesparse SYSTEM INTERFACE ${UMFPACK_INCLUDE_DIR})
-target_link_libraries(wncs_suitesparse INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
+# In the build the found files; in the exported package (find_package(wncs)) the libraries by name, so the package
+# holds no absolute path of this machine and the consumer's linker finds them on its own system.
+target_include_directories(wncs_suitesparse SYSTEM INTERFACE $<BUILD_INTERFACE:${UMFPACK_INCLUDE_DIR}>)
+target_link_libraries(wncs_suitesparse INTERFACE
+                      $<BUILD_INTERFACE:${UMFPACK_LIBRARY}> $<BUILD_INTERFACE:${AMD_LIBRARY}>
+                      $<BUILD_INTERFACE:${SUITESPARSECONFIG_LIBRARY}>
+                      $<INSTALL_INTERFACE:umfpack> $<INSTALL_INTERFACE:amd> $<INSTALL_INTERFACE:suitesparseconfig>)
 find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
 
 # The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
@@ -57,12 +88,14 @@ configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/ve
 add_library(wncs_version INTERFACE)
 target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
-# One library target per lib/ module; dependency arrows point one way: cli -> lib/* -> lib/core.
-add_subdirectory(lib/core)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/lib/${mod}/CMakeLists.txt)
-    add_subdirectory(lib/${mod})
-  endif()
+# The modules, in the one place they are listed: lib/<module> defines the library wncs_<module>; dependency
+# arrows point one way (cli -> lib/* -> lib/core), and a module comes after the modules it links. The CLI links
+# them all; cmake/install.cmake installs and exports every wncs_* library target defined under lib/; the tests
+# link tests/<module>_*_test.cpp with wncs_<module> (tests/CMakeLists.txt).
+set(WNCS_MODULES core tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
+foreach(mod ${WNCS_MODULES})
+  add_subdirectory(lib/${mod})
+  wncs_precompile(wncs_${mod})
 endforeach()
 add_subdirectory(cli)
 

@@ -6,8 +6,8 @@ target_link_libraries(wncs_cli_support PUBLIC wncs_core Boost::program_options f
 
 add_executable(wncs main.cpp ${cmd_sources})
 target_link_libraries(wncs PRIVATE wncs_cli_support wncs_version Threads::Threads)
-foreach(mod tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
-  if(TARGET wncs_${mod})
-    target_link_libraries(wncs PRIVATE wncs_${mod})
-  endif()
+wncs_precompile(wncs_cli_support <nlohmann/json.hpp>)
+wncs_precompile(wncs <nlohmann/json.hpp>)
+foreach(mod ${WNCS_MODULES})  # (the top-level CMakeLists.txt lists them)
+  target_link_libraries(wncs PRIVATE wncs_${mod})
 endforeach()

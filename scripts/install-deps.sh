@@ -5,7 +5,7 @@ set -euo pipefail
 
 packages=(
   # build
-  cmake g++ make pkg-config git clang-format   # clang-format: scripts/format.sh
+  cmake ninja-build g++ make pkg-config git clang-format   # ninja: scripts/test.sh; clang-format: its format check (scripts/format.sh)
   clang libclang-rt-14-dev   # the sanitizer stage of scripts/test.sh (Clang builds it faster than GCC; the ASan/UBSan runtimes)
   # numerics and CLI
   libeigen3-dev libsuitesparse-dev libspectra-dev libnlopt-dev libnlopt-cxx-dev

@@ -1,5 +1,15 @@
-# GoogleTest suite, one file per lib module: tests/<module>_test.cpp links wncs_<module>;
-# tests/cli_<name>_test.cpp run the wncs executable (its path is WNCS_EXE).
+# GoogleTest suite. The rule a new test file relies on (no line here to add):
+#   tests/<module>_test.cpp and tests/<module>_<topic>_test.cpp, with <module> the name up to the first "_",
+#   are compiled into one executable per module, tests/<module>_tests, linked with wncs_<module> (when
+#   lib/<module> defines it), wncs_core, GoogleTest's main and the helpers of test_support.hpp. Re-run cmake
+#   after adding a file (the glob is CONFIGURE_DEPENDS, so ninja does it itself).
+#   tests/cli_<topic>_test.cpp run the wncs executable (its path is WNCS_EXE) and go into cli_tests.
+#   Every TEST is its own ctest (gtest_discover_tests), so a failure names Suite.Test and the tests of one
+#   program run in parallel. The files of one module share an executable: names at file scope must differ
+#   between them (keep helpers in an anonymous namespace, and TEST suite names unique per file).
+# Why one program per module rather than per file: each program links the static libraries, and the test
+# sources share their heavy headers (GoogleTest, nlohmann::json, Eigen) through one precompiled header per
+# program; 47 programs made the test build most of CI's time (docs/ci.md gives the figures).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
@@ -7,30 +17,38 @@ include(GoogleTest)
 add_library(wncs_test_support STATIC test_support.cpp)
 target_include_directories(wncs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(wncs_test_support PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>")
-target_link_libraries(wncs_test_support PUBLIC GTest::gtest Threads::Threads)  # run_json and doc_key_block assert
+target_link_libraries(wncs_test_support PUBLIC GTest::gtest Threads::Threads nlohmann_json::nlohmann_json)
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+set(test_modules)
 foreach(src ${test_sources})
   get_filename_component(stem ${src} NAME_WE)
   string(REGEX MATCH "^[a-z]+" mod ${stem})
-  add_executable(${stem} ${src})
-  target_link_libraries(${stem} PRIVATE wncs_test_support GTest::gtest GTest::gtest_main wncs_core Threads::Threads)
+  list(APPEND test_modules ${mod})
+  list(APPEND test_sources_${mod} ${src})
+endforeach()
+list(REMOVE_DUPLICATES test_modules)
+
+foreach(mod ${test_modules})
+  set(exe ${mod}_tests)
+  add_executable(${exe} ${test_sources_${mod}})
+  target_link_libraries(${exe} PRIVATE wncs_test_support GTest::gtest GTest::gtest_main wncs_core Threads::Threads)
   if(TARGET wncs_${mod})
-    target_link_libraries(${stem} PRIVATE wncs_${mod})
+    target_link_libraries(${exe} PRIVATE wncs_${mod})
   endif()
   if(mod STREQUAL "cli")
-    add_dependencies(${stem} wncs)
+    add_dependencies(${exe} wncs)
   endif()
-  target_compile_definitions(${stem} PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>"
-                                            WNCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(${stem} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  target_compile_definitions(${exe} PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>" WNCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # The headers nearly every test source includes, parsed once per program instead of once per file.
+  wncs_precompile(${exe} <gtest/gtest.h> <nlohmann/json.hpp> <sstream> <fstream> <filesystem>)
+  gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 endforeach()
 
-# codegen_test builds its designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
-target_link_libraries(codegen_test PRIVATE wncs_sim)
-target_link_libraries(codegen_sketch_files_test PRIVATE wncs_sim)
+# codegen's tests build their designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
+target_link_libraries(codegen_tests PRIVATE wncs_sim)
 # sim_stepinfo_test checks lib/sim's step metrics against lib/freq's step_info on the same trajectories.
-target_link_libraries(sim_stepinfo_test PRIVATE wncs_freq)
+target_link_libraries(sim_tests PRIVATE wncs_freq)
 
 # install tree + consumer project, the .deb (tests/install/). Not in the sanitizer build: the installed static
 # libraries would carry ASan/UBSan instrumentation that a plain consumer build cannot link; the packaging is
@@ -44,5 +62,13 @@ if(WNCS_FIRMWARE_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/firmware/CMakeList
   add_subdirectory(firmware)
 endif()
 
-# The parsers' mutation fuzzer (issue 12).
+# The parsers' mutation fuzzer.
 add_subdirectory(fuzz)
+
+# Everything the host tests run (not the firmware's, the install's or the benchmarks'): what scripts/test.sh's
+# sanitizer stage builds instead of `all`.
+set(host_test_programs wncs wncs_fuzz)
+foreach(mod ${test_modules})
+  list(APPEND host_test_programs ${mod}_tests)
+endforeach()
+add_custom_target(wncs_host_tests DEPENDS ${host_test_programs})

@@ -1,4 +1,4 @@
-# Install, link, package (issue 15): the install tree works for another project, and the .deb is sound.
+# Install, link, package: the install tree works for another project, and the .deb is sound.
 find_program(SH sh REQUIRED)
 add_test(NAME install.consumer_builds_against_install
          COMMAND ${SH} ${CMAKE_CURRENT_SOURCE_DIR}/consumer_test.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR}

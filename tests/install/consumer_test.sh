@@ -17,7 +17,14 @@ test -f "$comp" || { echo "no bash completion"; exit 1; }
 got=$(bash -c ". '$comp'; COMP_WORDS=(wncs analyze tcrit --max); COMP_CWORD=3; _wncs; echo \${COMPREPLY[*]}")
 [ "$got" = "--max-tau" ] || { echo "completion of 'wncs analyze tcrit --max': '$got'"; exit 1; }
 test -f "$prefix/include/wncs/tds/crossing.hpp" || { echo "headers not installed"; exit 1; }
-echo "install tree: wncs --version, man page, completion, headers: OK"
+# The exported package names the libraries it needs, never a file of the machine that built it.
+targets=$(find "$prefix" -name 'wncsTargets*.cmake')
+[ -n "$targets" ] || { echo "no wncsTargets.cmake installed"; exit 1; }
+# shellcheck disable=SC2086
+if grep -nE '(LINK_LIBRARIES|LOCATION[A-Z_]*) "([^"]*;)?/' $targets; then
+  echo "the exported CMake package links absolute library paths (above)"; exit 1
+fi
+echo "install tree: wncs --version, man page, completion, headers, relocatable CMake package: OK"
 
 cmake -S "$src/examples/consumer" -B "$work/consumer" -DCMAKE_PREFIX_PATH="$prefix" -DCMAKE_BUILD_TYPE=Release > "$work/consumer.log" 2>&1 ||
   { cat "$work/consumer.log"; exit 1; }

@@ -1,4 +1,4 @@
-// Speed of the jump-linear analysis (issue 14): the fig12 distribution (uniform:0.37:0.636, round trips
+// Speed of the jump-linear analysis: the fig12 distribution (uniform:0.37:0.636, round trips
 // of 19..32 samples) with asp in <= 0.5 s and with dsp and a 1 s line in <= 2 s, spectral radius plus the
 // expected step cost. Baseline in the same process: the constant-delay analysis of the same loop at the
 // distribution's largest round trip (one dense eigenvalue problem). Results: docs/benchmarks.md, "## loop".

@@ -1,4 +1,4 @@
-// Speed of the controller and the simulator (issue 4): >= 10 million controller steps per second on one
+// Speed of the controller and the simulator: >= 10 million controller steps per second on one
 // core, and a 1000-run Monte Carlo of fig12 (30 s each) in under 2 s on the 2 cores. Results:
 // docs/benchmarks.md, "## sim". Baselines measured in the same run: a bare PI step written inline (the
 // cost of Algorithm 1 without estimator or predictor), and the same Monte Carlo on one thread.

@@ -1,4 +1,4 @@
-// lib/tds speed (docs/benchmarks.md, "## tds"). Targets of issue 2: the 4 rightmost roots of DDE (16) at one
+// lib/tds speed (docs/benchmarks.md, "## tds"). Targets: the 4 rightmost roots of DDE (16) at one
 // delay to 1e-12 in < 100 us; a 1000-delay sweep on [0.001, 1] in < 0.1 s; for n (N + 1) >= 5000 the sparse
 // path >= 10x faster than dense. Each target has its baseline in the same run:
 //   BM_Paper4Roots (automatic order)      vs BM_Paper4Roots_FixedOrder60 (a fixed high order, dense)
@@ -81,8 +81,8 @@ void BM_Chain_Dense(benchmark::State& st) { chain_roots(st, Path::dense); }
 BENCHMARK(BM_Chain_Sparse)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Chain_Dense)->ArgName("n")->Arg(40)->Arg(100)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-/// Random stable system of issue 11's DDE-BIFTOOL comparison: n states, `ndel` delays in [0.5, 1.5], seeded.
-/// A0 = Q (D + T) Q^T with D = diag(-1 .. -3) and a small strictly upper T; A_k with entries 0.2 / sqrt(n)
+/// Random stable system of the DDE-BIFTOOL comparison (docs/benchmarks.md): n states, `ndel` delays in [0.5, 1.5],
+/// seeded. A0 = Q (D + T) Q^T with D = diag(-1 .. -3) and a small strictly upper T; A_k with entries 0.2 / sqrt(n)
 /// uniform in [-1, 1], so that ||A_k||_2 < 0.5 and the system is stable for every delay (|e^{-s tau}| <= 1 on
 /// the right half plane).
 Dde random_stable(int n, int ndel, unsigned seed) {
@@ -126,8 +126,8 @@ void random_roots(benchmark::State& st, Path path) {
 void BM_Random_Auto(benchmark::State& st) { random_roots(st, Path::automatic); }
 void BM_Random_Dense(benchmark::State& st) { random_roots(st, Path::dense); }
 void BM_Random_Sparse(benchmark::State& st) { random_roots(st, Path::sparse); }
-// Issue 11's sizes: n = 200 with 1 and 3 delays, n = 1000 with 3 delays; the dense path as the in-run baseline
-// where it is affordable on a shared machine (n = 20, 50).
+// The sizes of the DDE-BIFTOOL comparison: n = 200 with 1 and 3 delays, n = 1000 with 3 delays; the dense path as the
+// in-run baseline where it is affordable on a shared machine (n = 20, 50).
 BENCHMARK(BM_Random_Auto)
     ->ArgNames({"n", "delays"})
     ->Args({20, 1})

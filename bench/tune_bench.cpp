@@ -1,4 +1,4 @@
-// Speed of `wncs design pi --scenario fig12 --objective cost` (issue 14 section 2): NLopt over (Kp, Ki), one
+// Speed of `wncs design pi --scenario fig12 --objective cost`: NLopt over (Kp, Ki), one
 // jump-linear analysis of the fig12 loop (asp, uniform:0.37:0.636, 196 modes with the start-up) per candidate,
 // 3 starts x 40 evaluations, then the figures of both gain pairs (without the command's simulate check).
 // Baseline in the same process: loop_bench's, the constant-delay analysis of the same asp loop at 32 samples

@@ -26,7 +26,8 @@ namespace {
 
 using render::num;
 
-/// |Re s| <= kAxisTol (1 + |s|) counts as on the imaginary axis (the three verdicts of issue 11).
+/// |Re s| <= kAxisTol (1 + |s|) counts as on the imaginary axis (one of the three verdicts: stable, marginal,
+/// unstable).
 constexpr double kAxisTol = 1e-9;
 
 std::string describe(const tds::DdeSpec& spec) {
@@ -55,7 +56,7 @@ struct OneDelay {
 OneDelay roots_at(const tds::Dde& d, double tau, const tds::RootsOptions& opt) {
   OneDelay o{tau, tds::rightmost_roots(d, opt), {}, 0, {}};
   const tds::RootsResult& r = o.r;
-  // Exit 0 means the requested roots are all there (issue 11): otherwise one line with the reason, exit 1.
+  // Exit 0 means the requested roots are all there: otherwise one line with the reason, exit 1.
   if (!r.converged || r.roots.empty())
     throw InputError(fmt::format("analyze roots at tau = {} s: {}", num(tau, 10),
                                  r.message.empty() ? "no root passed Newton refinement" : r.message));

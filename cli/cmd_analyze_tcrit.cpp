@@ -24,7 +24,7 @@ using render::num;
 
 /// The paper's own figure for DDE (16): its Galerkin estimate read from Fig. 9 (section 5).
 constexpr double kPaperTcrit = 0.369;
-/// The bound on the work a user can ask for (issue 12): 1e6 delays printed 932k lines. (--max-tau's own
+/// The bound on the work a user can ask for: 1e6 delays printed 932k lines. (--max-tau's own
 /// bound, (0, 1e6] s, is its row in tds::tcrit_option_table.)
 constexpr int kMaxCrossingsListed = 1000;
 
@@ -84,7 +84,7 @@ Tcrit compute(const Request& q) {
   t.opt.max_crossings = kMaxCrossingsListed;
   t.opt.offset = t.spec.from_loop ? t.spec.dead_time : 0.0;
   t.r = tds::critical_delay(t.spec.dde, t.opt);
-  // The loop as actually implemented (issue 4): G(z) by ZOH, the PI of eq. (3), delay in whole samples.
+  // The loop as actually implemented: G(z) by ZOH, the PI of eq. (3), delay in whole samples.
   if (t.spec.from_loop) {
     const System sys = system_from_config(q.cfg);
     const double d = sys.plant.dead_time / sys.T;

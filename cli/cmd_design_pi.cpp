@@ -1,5 +1,5 @@
 // wncs design pi: tune Kp and Ki of eq. (3) for the loop with its predictor and the delay it will meet
-// (issue 14, lib/tune): the largest stable constant delay, the expected step cost of the jump-linear loop
+// (lib/tune): the largest stable constant delay, the expected step cost of the jump-linear loop
 // under a random delay, or the median IAE of Monte Carlo runs; the paper's (the system file's) gains and
 // the designed ones side by side, checked by `simulate --runs N` with the same seeds.
 #include <fmt/format.h>

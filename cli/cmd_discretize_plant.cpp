@@ -150,7 +150,7 @@ void print_plant_json(std::ostream& os, const PlantRequest& q, const std::vector
 
 void print_plant_csv(std::ostream& os, const PlantRequest& q, const std::vector<DiscreteTf>& out, bool paper_system) {
   const DiscreteTf& paper = kPaperEq2;
-  // One column per number (issue 15): num_k / den_k the coefficients of z^-k, pole_i_re / pole_i_im, the
+  // One column per number: num_k / den_k the coefficients of z^-k, pole_i_re / pole_i_im, the
   // method's parameters in their own columns (empty where they do not apply).
   std::size_t nn = 0, nd = 0, np = 0;
   for (const auto& g : out) {

@@ -40,7 +40,7 @@ nlohmann::json constants(const discretize::QPoly& q) {
   return a;
 }
 
-/// The symbolic result as one long-format CSV table (issue 15: one table, numbers only in numeric columns):
+/// The symbolic result as one long-format CSV table (one table, numbers only in numeric columns):
 /// filter (gdm | ghat | sp), part (num | den), k (the coefficient of z^-k), tau_power j, coefficient of tau^j
 /// (the same numbers as the JSON's gdm/ghat/num/den arrays).
 std::string symbolic_csv(const discretize::ExactPredictor& ex) {

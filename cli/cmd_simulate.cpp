@@ -67,7 +67,7 @@ void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions
   render::plot(outputs, {speed, duty, delay}, path, 900, 300);
 }
 
-/// The single run as a one-row CSV (issue 15: every column typed, as pandas reads it): the JSON form
+/// The single run as a one-row CSV (every column typed, as pandas reads it): the JSON form
 /// flattened, nested objects' keys joined by '_' (evidence_tail_crossings, counters_drives_lost,
 /// step_info_rise_time), booleans true/false, null an empty cell.
 void print_csv_row(std::ostream& os, const nlohmann::ordered_json& j) {
@@ -266,7 +266,7 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
-  // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
+  // Plausibility: delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
   if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
     implausible(design::implausible_delays(q.o.network, q.sys.T, slowest_time_constant(q.sys)),
@@ -279,7 +279,7 @@ std::optional<Request> parse_request(const Args& args) {
   return q;
 }
 
-/// Backstop (issue 12): a NaN or inf never reaches an output with exit 0.
+/// Backstop: a NaN or inf never reaches an output with exit 0.
 void require_finite(const sim::SimResult& one) {
   const auto& m = one.metrics;
   bool finite = true;

@@ -70,7 +70,7 @@ auto usage_choice(F&& f) -> decltype(f()) {
   }
 }
 
-/// The plausibility checks of issue 12 (a unit mistake caught before it gives a quiet wrong answer): an
+/// The plausibility checks (a unit mistake caught before it gives a quiet wrong answer): an
 /// error (InputError naming --allow-implausible) unless `allow`, then a one-line warning on stderr.
 void implausible(const std::optional<std::string>& problem, bool allow);
 /// T [s] more than 20 times the plant's slowest time constant (the sampled loop sees a settled plant each

@@ -106,7 +106,7 @@ int dispatch(int argc, char** argv) {
 
 }  // namespace
 
-/// Every message is one line (issue 12): control characters in it (from echoed input) are escaped
+/// Every message is one line: control characters in it (from echoed input) are escaped
 /// at this one place too, and a runaway message is cut.
 constexpr std::size_t kMessageMax = 1000;
 

@@ -1,5 +1,5 @@
 #pragma once
-// Progress on stderr for jobs that can take more than about a second (issue 15): one line rewritten in
+// Progress on stderr for jobs that can take more than about a second: one line rewritten in
 // place ("\r"), shown only when stderr is a terminal, only once the job has run for `delay` (a job that
 // ends sooner prints nothing), at most 4 times a second, and erased by done(). --quiet turns it off.
 // Header-only; every command uses this one helper. WNCS_PROGRESS_DELAY_MS (an integer >= 0) overrides

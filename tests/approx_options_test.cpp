@@ -1,4 +1,4 @@
-// The option tables of `wncs approx compare` and `wncs approx fit` (lib/approx options.hpp, issue 10 item 5):
+// The option tables of `wncs approx compare` and `wncs approx fit` (lib/approx options.hpp):
 // docs/approximations.md's flag tables are the tables' rows; a value is accepted exactly inside its row's range
 // (the check the flags use); the --series list and --general M,N are split as the commands read them.
 #include <gtest/gtest.h>

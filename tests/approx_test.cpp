@@ -192,7 +192,7 @@ TEST(Approx_Ise, FiniteHorizonAgreesWithQuadratureAndConvergesToTheInfiniteOne) 
 }
 
 TEST(Approx_Ise, AnyHorizonIsExactOrRefused) {
-  // issue 12: --horizon 1e15 gave a negative ISE for pade (the doubling of e^{F l} over 2^55 pieces lost
+  // --horizon 1e15 gave a negative ISE for pade (the doubling of e^{F l} over 2^55 pieces lost
   // every digit) and 1e308 an int overflow. The reference is the quadrature of the step error up to
   // where its tail is below 1e-18 (quadrature_ise above), independent of both Van Loan and Lyapunov.
   for (const auto& a : stable_series()) {

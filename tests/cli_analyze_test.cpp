@@ -122,7 +122,7 @@ TEST(CliAnalyze, ThreeStateExampleFromFile) {
 TEST(CliAnalyze, BadInputGetsOneClearLineAndItsExitCode) {
   // A flag value out of its table range (tds::roots_option_table, tcrit_option_table) is a usage error, exit 2.
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau=-0.1"}), 2, "--tau must be >= 0 s, got -0.1 s");
-  // not a finite duration: a usage error, from the one duration parser every duration flag uses (issue 12)
+  // not a finite duration: a usage error, from the one duration parser every duration flag uses
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "nan"}), 2, "--tau must be a duration");
   expect_one_line_error(run_wncs({"analyze", "roots", "--tau", "abc"}), 2, "--tau must be a duration");
   expect_one_line_error(run_wncs({"analyze", "roots", "--sweep=-0.2:0.1:0.1"}), 2, "--sweep must be >= 0 s");

@@ -1,4 +1,4 @@
-// wncs codegen with [codegen] ident (issue 15): the plant node gets lib/runtime's ident.c/.h and the run's
+// wncs codegen with [codegen] ident: the plant node gets lib/runtime's ident.c/.h and the run's
 // configuration; the controller and the relay are unchanged; bad ident keys are one clear message, nothing
 // written.
 #include <gtest/gtest.h>

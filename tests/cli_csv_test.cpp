@@ -1,4 +1,4 @@
-// The CSVs fixed under issue 15 part 4 (every column typed; tests/csv/check_csv.py checks all commands'
+// The CSVs of the commands (every column typed; tests/csv/check_csv.py checks all commands'
 // shapes): here their numbers, against an independent computation.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// wncs design pi through the executable (issue 14): the delay-margin design written with --write-config is
+// wncs design pi through the executable: the delay-margin design written with --write-config is
 // confirmed by `wncs analyze tcrit` (its sampled-loop margin, from the characteristic polynomial) to beat
 // the paper's gains; the JSON contract; exit 3 when no gain in the bounds is stable; usage errors.
 #include <gtest/gtest.h>

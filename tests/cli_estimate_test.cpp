@@ -1,4 +1,4 @@
-// wncs estimate: Table 1 from its event log, JSON contract, units (issue 12: seconds like every other
+// wncs estimate: Table 1 from its event log, JSON contract, units (seconds like every other
 // command; ms logs read through a t_ms header or --time-unit ms), bad logs.
 #include <gtest/gtest.h>
 
@@ -36,7 +36,7 @@ TEST(Cli_Estimate, ReproducesTable1FromTheExampleLog) {
 }
 
 // The same trace with its time column in seconds, in ms under a bare 't' with --time-unit ms, and with --T
-// given with every unit suffix: the same estimates (issue 12: one convention, seconds).
+// given with every unit suffix: the same estimates (one convention, seconds).
 TEST(Cli_Estimate, SecondsMsHeaderAndTimeUnitGiveTheSameEstimates) {
   const std::string ms_body = "0,send,0\n5,send,1\n12,recv,1\n14,recv,0\n20,tick,\n40,tick,\n";
   const std::string s_body = "0,send,0\n0.005,send,1\n0.012,recv,1\n0.014,recv,0\n0.020,tick,\n0.040,tick,\n";

@@ -1,4 +1,4 @@
-// Quiet wrong answers and absurd sizes (issue 12): each case gave exit 0 with a wrong or empty answer,
+// Quiet wrong answers and absurd sizes: each case gave exit 0 with a wrong or empty answer,
 // or crashed, before; now it is exact or refused with one line naming the input.
 #include <gtest/gtest.h>
 
@@ -246,7 +246,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
   EXPECT_NE(cap.err.find("--duration must be a duration"), std::string::npos) << cap.err;
 }
 
-// Plausibility checks (issue 12): the usual unit mistakes are refused with a message naming the fix
+// Plausibility checks: the usual unit mistakes are refused with a message naming the fix
 // (exit 1); --allow-implausible proceeds with a one-line warning.
 TEST(Cli_Hardening, UnitMistakesAreCaughtWithAFlagToProceed) {
   // A sysid log whose time column is in ms: the same samples with t x 1000. The fit that used to print
@@ -344,7 +344,7 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
       expect_refused({a, 1, needle});
     }
   }
-  // A 200-state [dde] is work analyze roots does in a fraction of a second (issue 11); the crossing scan of
+  // A 200-state [dde] is work analyze roots does in a fraction of a second; the crossing scan of
   // analyze tcrit (n^3 per point) refuses it at once, and the reader refuses more than 1000 states.
   expect_refused({{"analyze", "tcrit", "--config", dde}, 1, "at most 50 states (this DDE has 200)"});
   // 200 decoupled states x_i' = -(1 + i/100) x_i + 0.5 x_i(t - 0.1): the rightmost root is real and simple,
@@ -367,7 +367,7 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
   EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 1) << roots.out.substr(0, 400);
 }
 
-// Messages (issue 12): one line, the echoed input at most ~80 characters with control characters escaped,
+// Messages: one line, the echoed input at most ~80 characters with control characters escaped,
 // whatever the command and whatever the bad value (a terminal escape, a tab, a newline, 300 characters).
 TEST(Cli_Hardening, EchoedInputIsShortAndEscaped) {
   const std::string hostile = "a\x1b[2J\tb\nc" + std::string(300, 'x');

@@ -174,7 +174,7 @@ TEST(CliAnalyzeLoop_Errors, OneClearLine) {
 
 namespace {
 
-// issue 14 part 1: the jump-linear verdict of `analyze loop --delay` agrees with `simulate --runs N` (the
+// The jump-linear verdict of `analyze loop --delay` agrees with `simulate --runs N` (the
 // full nonlinear loop: float controller, estimator, clamps; N = 50 runs of 20 s, seed 1, set-point step 10)
 // away from the boundary: mean-square spectral radii 0.813, 1.051, 0.965, 1.013, and 0.906 for the bursty model
 // (the channel's Markov chain; near its boundary: tests/loop_test.cpp Jump_Bursty) (at least 0.01 from 1), and the

@@ -1,4 +1,4 @@
-// Progress on stderr (issue 15 part 4): shown when stderr is a terminal, never on a pipe, silenced by
+// Progress on stderr: shown when stderr is a terminal, never on a pipe, silenced by
 // --quiet; one implementation (cli/progress.hpp). wncs runs here with its stderr on the slave of a
 // pseudo-terminal the test made (as a user's shell gives it), WNCS_PROGRESS_DELAY_MS=0 so that a short job
 // shows it too; the master side is what the user would see.

@@ -1,4 +1,4 @@
-// Hostile input never runs a command and never replaces what is not a regular file (issue 12):
+// Hostile input never runs a command and never replaces what is not a regular file:
 // file names, series names and config strings with backquotes, $(..), system("..."), newlines and
 // quotes go through the real commands; a marker file that `touch` would create must not appear.
 #include <gtest/gtest.h>

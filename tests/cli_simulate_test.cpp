@@ -72,7 +72,7 @@ TEST(Cli_Simulate, SameSeedSameOutputAndMonteCarloSummary) {
             run_wncs({"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "6", "--format", "json"}).out);
 }
 
-// Monte Carlo step information (issue 16): JSON step_info per quantity, the CSV/table step_* rows; the numbers
+// Monte Carlo step information: JSON step_info per quantity, the CSV/table step_* rows; the numbers
 // themselves are checked against lib/freq's step_info per run in tests/sim_stepinfo_test.cpp. Here: the band
 // reaches the runs (a wider band settles no later), and with --runs 1 the summary is that one run's value
 // (median = p95 = min = max).

@@ -1,4 +1,4 @@
-// The [codegen] option table (lib/codegen codegen.hpp, issue 10 item 5): docs/codegen.md's key table is the
+// The [codegen] option table (lib/codegen codegen.hpp): docs/codegen.md's key table is the
 // table's rows, and the reader refuses exactly what the rows refuse (a baud rate outside the HC-05 set, a
 // sketch name that is not a C identifier, a value outside a row's range, an unknown key), naming the key.
 #include <gtest/gtest.h>

@@ -1,4 +1,4 @@
-// The option table of `wncs discretize predictor` (lib/discretize options.hpp, issue 10 item 5):
+// The option table of `wncs discretize predictor` (lib/discretize options.hpp):
 // docs/discretization.md's [predictor] key table is the table's rows; the reader takes each key with its
 // row's type, refuses unknown keys and bad choices naming the file and line; the flags' check accepts
 // exactly each numeric row's range.

@@ -1,4 +1,4 @@
-// The option table of `wncs analyze margins` (lib/freq options.hpp, issue 10 item 5): docs/analysis.md's flag
+// The option table of `wncs analyze margins` (lib/freq options.hpp): docs/analysis.md's flag
 // table is the table's rows.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// lib/loop's constant-delay analysis at t_m = 0 (issue 14): the ASP's DFR filter at t_m = 0 has a zero
+// lib/loop's constant-delay analysis at t_m = 0: the ASP's DFR filter at t_m = 0 has a zero
 // numerator (G_sp = (1 - G_dm) G_hat = 0) and the denominator (1 + z^-1)^2 (1 - 0.922 z^-1); the runtime's
 // recursion (controller.c predictor_step: y = -sum a_j y_past, every b_j = 0) starts from reset_filter's zeros
 // and has no input, so those poles are never the loop's. The analysis leaves them out (ClosedLoop::at_rest).

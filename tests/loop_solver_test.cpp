@@ -1,4 +1,4 @@
-// lib/loop's jump-linear solvers (issue 14's speed work): the operator on its range (jump.cpp, Jump::rank: the
+// lib/loop's jump-linear solvers: the operator on its range (jump.cpp, Jump::rank: the
 // Krylov vectors of Arnoldi and GMRES on n^2 + blocks (n r + r^2) unknowns instead of blocks n^2) against
 // computations that do not use it: the full Costa-Fragoso form over every mode, as dense matrices. (The spectral
 // radius on the range against the dense operator's eigenvalues: loop_test's Jump_Operator, whose case takes it too.)

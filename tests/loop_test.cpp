@@ -487,7 +487,7 @@ TEST(Jump_Operator, AFilterAtRestInEveryModeLeavesTheLoopWithoutPredictor) {
   EXPECT_TRUE(asp0.ms_stable);
 }
 
-// ---- the start-up transient (issue 14 section 1).
+// ---- the start-up transient.
 
 namespace {
 
@@ -618,7 +618,7 @@ TEST(Jump_Startup, MeanStepResponseOfFig12FollowsTheMeanOfSimulateRuns) {
       "peak E e %.4f (simulate %.4f); stationary model: largest deviation %.3f r\n",
       N, worst, worst_se, inside, steps, peak_model, peak_sim, worst_stationary);
 }
-// ---- measurement noise: the stationary variances against lib/sim (issue 14 section 1).
+// ---- measurement noise: the stationary variances against lib/sim.
 
 TEST(Jump_Noise, StationaryVarianceEqualsSimulateUnderAConstantDelay) {
   // simulate --noise 1 (white Gaussian noise on the speed the controller sees), clamps out of play (drive
@@ -698,7 +698,7 @@ TEST(Jump_Noise, SimulateNoiseIsSeededAndLeavesTheDelaysAlone) {
 
 }  // namespace
 
-// ---- the bursty model as a Markov chain (issue 14 section 1).
+// ---- the bursty model as a Markov chain.
 namespace {
 
 sim::NetworkOptions bursty(const std::string& spec, double p_gb, double p_bg) {
@@ -938,7 +938,7 @@ TEST(Jump_Bursty, StepCostAndMeanStepResponseAgainstSimulate) {
   }
 }
 
-// ---- why the stationary variance under a random delay differs from simulate (issue 14 section 1, item 2).
+// ---- why the stationary variance under a random delay differs from simulate.
 namespace {
 
 /// One semantic of the loop per variant, all with the paper's PI (u = Kp e2 + Ki I, I += e2), no predictor, the

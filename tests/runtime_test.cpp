@@ -367,7 +367,7 @@ TEST(TauTable, EvaluatesRatiosOfPolynomialsInTau) {
 
 }  // namespace
 
-// ---- Digital Smith predictor (WNCS_PRED_DSP, issue 13): G_sp(z) = G_zoh(z) (1 - z^-d) ----
+// ---- Digital Smith predictor (WNCS_PRED_DSP): G_sp(z) = G_zoh(z) (1 - z^-d) ----
 
 // The paper's plant G(s) = 4.159 / (s + 3.888) (eq. (1)) under a zero-order hold at T: the closed form
 // G_zoh(z) = (K/p)(1 - e^{-pT}) z^-1 / (1 - e^{-pT} z^-1), computed here in double independently of

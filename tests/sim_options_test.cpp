@@ -1,4 +1,4 @@
-// The option table of `wncs simulate` (lib/sim options.hpp, issue 10 item 5): docs/simulation.md's key
+// The option table of `wncs simulate` (lib/sim options.hpp): docs/simulation.md's key
 // tables are the table's rows; the file reader and the flags' check accept exactly each row's bounds; the
 // reader knows every key of the table and refuses others.
 #include <fmt/format.h>

@@ -1,4 +1,4 @@
-// lib/sim step information (step.hpp) in every run and in the Monte Carlo summaries (issue 16):
+// lib/sim step information (step.hpp) in every run and in the Monte Carlo summaries:
 // - closed forms: a first-order response r(1 - e^{-t/tau}) has rise time tau ln 9 (10-90 %), settling time
 //   tau ln(1/band), no overshoot; a second-order one (zeta, wn) overshoots 100 exp(-zeta pi / sqrt(1 - zeta^2)) %
 //   at t_p = pi / (wn sqrt(1 - zeta^2));

@@ -551,7 +551,7 @@ TEST(Options, SysidTableSetsDefaultsAndRejectsTypos) {
   }
 }
 
-// The option table (issue 10 item 5) is the one place a setting's range lives: the [sysid] reader and
+// The option table is the one place a setting's range lives: the [sysid] reader and
 // the flag check (check_option_value) accept exactly the table's bounds, and every row's key is a known key;
 // docs/sysid.md's key table is the table's rows.
 TEST(Options, OneTableDrivesTheReaderTheFlagCheckAndTheDocs) {

@@ -1,4 +1,4 @@
-// The option tables of `wncs analyze roots` and `wncs analyze tcrit` (lib/tds options.hpp, issue 10 item 5):
+// The option tables of `wncs analyze roots` and `wncs analyze tcrit` (lib/tds options.hpp):
 // docs/analysis.md's flag tables are the tables' rows; each numeric row accepts exactly its range (the check
 // the flags use); the setters store what the commands pass to the library.
 #include <gtest/gtest.h>

@@ -453,7 +453,7 @@ TEST(Sweep_Paper, MatchesPointSolvesKeepsIdentityAndIsDeterministic) {
     }
 }
 
-// ---- issue 11: wrong answers that looked right ----------------------------------------------------------
+// ---- wrong answers that looked right -----------------------------------------------------------------
 namespace {
 /// x' = -x + y(t - tau), y' = -y: det Delta(s) = (s + 1)^2 for every tau (A1 is nilpotent), so the only root
 /// is s = -1, double. Closed form, independent of the method.
@@ -571,7 +571,7 @@ TEST(Roots_Bounds, HugeDelayIsRefusedNotAnsweredWrongly) {
   }
 }
 
-// ---- issue 11: randomized check against Newton from a grid and the argument principle -------------------
+// ---- randomized check against Newton from a grid and the argument principle -------------------
 namespace {
 /// Zeros of det Delta in the rectangle [x0, x1] x [y0, y1]: the winding number of det Delta (as e^{-L} Delta:
 /// the argument is unchanged, nothing overflows), with adaptive steps so that the phase moves < pi/4 a step.
@@ -695,7 +695,7 @@ Dde rotated_scalars(const std::vector<double>& a, const std::vector<double>& b, 
 }
 }  // namespace
 
-// Issue 11: systems above 16 states refine from Arnoldi's eigenpairs (Rayleigh functional, inverse iteration with
+// Systems above 16 states refine from Arnoldi's eigenpairs (Rayleigh functional, inverse iteration with
 // one frozen LU) instead of Newton on det Delta. Checked against the Lambert W roots of 40 decoupled scalar DDEs
 // hidden by a random rotation, on the sparse path at the automatic order, and against the dense
 // path with Newton at a fixed order.

@@ -1,4 +1,4 @@
-// lib/tune: PI tuning (issue 14, `wncs design pi`). Every designed figure is checked by another
+// lib/tune: PI tuning (`wncs design pi`). Every designed figure is checked by another
 // computation: the delay margin by the characteristic polynomial's roots (lib/loop's margin.hpp, not the
 // state-space eigenvalues the tuner uses), the nominal cost by stepping the linear loop, the cost optimum by
 // perturbing the designed gains, the IAE by lib/sim's Monte Carlo of the full loop with the same seeds.

@@ -1,6 +1,6 @@
 #pragma once
 // Compute, then render from one field list: a command builds its result as Fields (name, unit, value)
-// once, and the same list is written as the table, the CSV and the JSON (issue 10).
+// once, and the same list is written as the table, the CSV and the JSON.
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <ostream>

@@ -1,4 +1,4 @@
-# lib/tune: PI tuning of the networked loop (issue 14, `wncs design pi`): NLopt over (Kp, Ki) for the
+# lib/tune: PI tuning of the networked loop (`wncs design pi`): NLopt over (Kp, Ki) for the
 # largest stable constant delay (lib/loop), the expected step cost of the jump-linear loop under a random
 # delay (lib/loop), the median IAE of Monte Carlo runs of the full loop (lib/sim) or the spectral abscissa of
 # the loop's DDE (15)-(16) (lib/tds).

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Every CSV the tools write parses with Python's csv module with typed columns (issue 15, part 4):
+"""Every CSV the tools write parses with Python's csv module with typed columns:
 a column is numeric (every field a number, or empty for a missing value), boolean (true/false, or
 empty), or text (no field of it a number: labels, rule names); never a mix such as "-" or "0 of 990"
 in a numeric column. Comment lines (#) before the header are allowed.
@@ -80,8 +80,7 @@ def check(name, text):
     return errs
 
 
-# Writers that still break the convention, with whose code they are (issue 15 lists them; the CSV
-# renderer is being rebuilt as a field-list renderer by the reshape of issue 10). Their errors are
+# Writers that still break the convention, with whose code they are. Their errors are
 # printed but do not fail the test; remove an entry when its writer is fixed (the test says so).
 KNOWN = {
 }

@@ -1,4 +1,4 @@
-# Firmware tests on simulated hardware (issue 5): the generated firmware and the runtime compiled with
+# Firmware tests on simulated hardware: the generated firmware and the runtime compiled with
 # avr-gcc (ATmega328P, run in libsimavr by a harness) and arm-none-eabi-gcc (Cortex-M3, run under
 # qemu-system-arm -M mps2-an385 with semihosting). A test whose tool is missing is reported as
 # skipped (return code 77); scripts/install-deps.sh installs all of them, so in CI they all run.
@@ -100,7 +100,7 @@ foreach(target uno due)
   endforeach()
 endforeach()
 
-# The digital Smith predictor's controller (issue 13), in its own folders: generated/<target>_dsp/.
+# The digital Smith predictor's controller, in its own folders: generated/<target>_dsp/.
 foreach(target uno due)
   set(stamp ${gen_dir}/${target}_dsp_controller.stamp)
   add_custom_command(OUTPUT ${stamp}
@@ -110,14 +110,14 @@ foreach(target uno due)
   set(stamp_${target}_dsp_controller ${stamp})
 endforeach()
 
-# [codegen] log = true (issue 15): the UNO controller streaming its event log, in generated/uno_log/.
+# [codegen] log = true: the UNO controller streaming its event log, in generated/uno_log/.
 set(stamp_uno_log_controller ${gen_dir}/uno_log_controller.stamp)
 add_custom_command(OUTPUT ${stamp_uno_log_controller}
   COMMAND $<TARGET_FILE:wncs> codegen --target uno --config ${fw_dir}/log.toml --out ${gen_dir}/uno_log --force
   COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_log_controller}
   DEPENDS wncs ${fw_dir}/log.toml COMMENT "wncs codegen --target uno ([codegen] log = true)" VERBATIM)
 
-# [codegen] ident = "prbs" (issue 15): the UNO plant node running its identification run, in generated/uno_ident/.
+# [codegen] ident = "prbs": the UNO plant node running its identification run, in generated/uno_ident/.
 set(stamp_uno_ident_plant ${gen_dir}/uno_ident_plant.stamp)
 add_custom_command(OUTPUT ${stamp_uno_ident_plant}
   COMMAND $<TARGET_FILE:wncs> codegen --target uno --node plant --config ${fw_dir}/ident.toml --out ${gen_dir}/uno_ident --force

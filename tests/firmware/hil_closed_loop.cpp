@@ -1,4 +1,4 @@
-// Closed loop on simulated hardware (issue 5): the generated UNO controller firmware in libsimavr
+// Closed loop on simulated hardware: the generated UNO controller firmware in libsimavr
 // against the host build of lib/runtime, same world (lib/sim network, motor, faults), same seed.
 // Passes when every step happens at the same ms with the same seq in both runs (board glue, protocol,
 // time stamps, fault handling), every drive is identical (avr-libc's float +, -, *, / round like

@@ -1,4 +1,4 @@
-// Live end to end with no hardware (issue 15 part 1): the UNO *plant* node generated with [codegen] ident
+// Live end to end with no hardware: the UNO *plant* node generated with [codegen] ident
 // (tests/firmware/ident.toml) runs in libsimavr against a simulated motor and encoder (lib/firmware's
 // plant_run.hpp: the [plant] of the system, pulses on INT0); while it runs, every byte its UART sends is
 // written at the board's own pace (simulated time no faster than the wall clock) into a pseudo-terminal pair

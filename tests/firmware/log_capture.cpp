@@ -1,4 +1,4 @@
-// End to end with no hardware (issue 15 part 1): the UNO controller generated with [codegen] log = true runs
+// End to end with no hardware: the UNO controller generated with [codegen] log = true runs
 // in libsimavr in the closed loop of the HIL harness (network, motor); LIVE: while it runs, every byte its
 // UART sends is written, after each simulated ms, into a pseudo-terminal pair made here, and `wncs capture
 // --events` (started before the firmware) reads the other end as it arrives; the run ends with Ctrl-C (SIGINT).

@@ -1,4 +1,4 @@
-// Seeded mutation fuzzer for every parser of user files and specs (issue 12, "keep it that way"):
+// Seeded mutation fuzzer for every parser of user files and specs, so that they stay robust:
 // the TOML system file (through every module's reader), sysid CSV logs, estimator event logs, delay
 // traces and --delay specs. Each target starts from a corpus of real inputs (examples/ and a few
 // hand-written specs), applies random byte-level and token-level mutations, and feeds the result to

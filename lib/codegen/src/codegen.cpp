@@ -57,7 +57,7 @@ std::string replace_all(std::string s, std::string_view from, std::string_view t
 
 /// A float literal that reads back as exactly the same float.
 std::string float_lit(float v) {
-  // Backstop: "inf.0f" does not compile and a flushed-to-zero gain is refused at init (issue 12).
+  // Backstop: "inf.0f" does not compile and a flushed-to-zero gain is refused at init.
   if (!std::isfinite(v) || (v != 0.0f && std::fabs(v) < FLT_MIN))
     throw InputError(
         fmt::format("a firmware constant ({:.6g}) is not a finite, normal binary32 float", static_cast<double>(v)));

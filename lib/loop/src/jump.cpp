@@ -499,7 +499,7 @@ Jump build(const LoopModel& m, const RoundTripDistribution& dist) {
   const int K = static_cast<int>(dist.d.size());
   Jump j;
   j.n = m.states(lb);
-  // Bound on the work (issue 12): the second moments are modes x n^2 doubles and the Arnoldi iteration
+  // Bound on the work: the second moments are modes x n^2 doubles and the Arnoldi iteration
   // keeps about 30 such vectors; uniform:3:13 (a few hundred samples) used to run out of memory.
   const int S = dist.markov() ? static_cast<int>(dist.channel.P.rows()) : 1;
   if (dist.markov() && (dist.channel.P.cols() != S || dist.channel.q.rows() != S || dist.channel.q.cols() != K ||

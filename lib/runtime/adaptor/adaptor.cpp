@@ -63,7 +63,7 @@ ControllerSetup make_controller_config(const design::Design& d) {
     case design::PredictorKind::dsp: c.predictor = WNCS_PRED_DSP; break;
   }
   if (p.kind == design::PredictorKind::dsp) {
-    // The digital Smith predictor (issue 13): the plant model is the exact ZOH discretisation, a
+    // The digital Smith predictor: the plant model is the exact ZOH discretisation, a
     // tau-free table (n_pow = 1) the runtime evaluates once; the delay is a line of its outputs.
     c.fractional = p.fractional ? 1u : 0u;
     out.model = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);

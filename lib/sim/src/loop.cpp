@@ -112,7 +112,7 @@ void validate(const design::Design& d, const RunOptions& run) {
     bad(fmt::format("tm_initial must be in [0, 3600] s, got {}", o.tm_initial));
   if (!(sys.T > 0 && sys.T <= 60)) bad(fmt::format("sampling.T must be in (0, 60] s, got {}", sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
-  // Memory before allocating: the trace holds 6 doubles per controller step (issue 12: T = 1e-6 took 1.3 GB).
+  // Memory before allocating: the trace holds 6 doubles per controller step (T = 1e-6 took 1.3 GB).
   const double steps = run.duration / sys.T;
   if (steps > 5e6)
     bad(
@@ -120,7 +120,7 @@ void validate(const design::Design& d, const RunOptions& run) {
                     "longer sampling.T or a shorter duration",
                     steps, steps * 48 / 1e6));
   validate(d.network);
-  // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
+  // Plausibility: a round trip longer than the whole run means no feedback ever arrives;
   // the usual cause is milliseconds typed as seconds (uniform:30:130).
   if (d.network.model != DelayModel::trace && d.network.rtt_min >= run.duration)
     bad(

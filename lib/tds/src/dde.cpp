@@ -122,7 +122,7 @@ DdeSpec dde_from_config(const Config& cfg, double default_tau) {
     d.A0 = to_matrix(*a0);
     if (d.A0.rows() != d.A0.cols())
       cfg.fail("dde.A0", fmt::format("must be square, got {}x{}", d.A0.rows(), d.A0.cols()));
-    // Bounds on the work (issue 12): analyze roots handles n = 1000 in seconds (structured shift-invert, issue 11);
+    // Bounds on the work: analyze roots handles n = 1000 in seconds (structured shift-invert);
     // analyze tcrit, whose scan costs n^3 per point, has its own, lower bound (kMaxCrossingStates).
     if (d.A0.rows() > kMaxDdeStates)
       cfg.fail("dde.A0", fmt::format("has {} states; at most {} are supported", d.A0.rows(), kMaxDdeStates));

@@ -111,7 +111,7 @@ std::vector<cplx> collocation_eigenvalues(const Dde& d, int order) {
 namespace {
 
 /// Largest exponent -Re(s) tau_k a root check accepts: beyond it e^{-L} (sI - A0) underflows and the check can
-/// no longer see the undelayed part (issue 11: such residuals read 0 although s is no root).
+/// no longer see the undelayed part (such residuals read 0 although s is no root).
 constexpr double kMaxExponent = 700.0;
 
 /// L = max(0, max_k -Re(s) tau_k): every matrix below is Delta(s) e^{-L}, so nothing overflows.
@@ -312,7 +312,7 @@ int count_roots_in_circle(const Dde& d, cplx c, double rho, int points) {
 
 namespace {
 
-// Refinement of a large system's root from the Arnoldi eigenpair (issue 11: n = 1000 spent 90 % of its time in
+// Refinement of a large system's root from the Arnoldi eigenpair (n = 1000 spent 90 % of its time in
 // the n x n complex LUs and n right-hand sides of Newton on det Delta). The eigenvector v makes every step O(n^2):
 // s from the Rayleigh functional v^H Delta(s) v = 0 (a scalar equation), and the backward error of the pair
 // ||Delta(s) v|| / (scale ||v||), which bounds sigma_min(Delta(s)) / scale (Root::residual) from above. Only when
@@ -599,7 +599,7 @@ std::vector<Root> roots_at_order(const Dde& d, int N, const RootsOptions& opt, P
     if (tried_all) *tried_all = false;  // Arnoldi returns a few eigenvalues only: never proof of "no more roots"
     return r;
   }
-  // Bounded work (issue 12): Eigen's dense eigenvalues cost O((n (N + 1))^3), about 0.4 s at 550 and minutes
+  // Bounded work: Eigen's dense eigenvalues cost O((n (N + 1))^3), about 0.4 s at 550 and minutes
   // beyond a few thousand; the automatic path never goes dense above sparse_threshold (600).
   if (const long size = static_cast<long>(d.dim()) * (N + 1); size > kMaxDenseSize)
     throw InputError(
@@ -719,7 +719,7 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
   }
   if (const double stiff = delay_stiffness(d); !(stiff <= kMaxDelayStiffness)) {
     // The collocation error grows with tau_max times the size of A0 and A_k: beyond the bound it returns genuine
-    // roots that are not the rightmost ones (the paper's loop at tau = 1e14: issue 12). Refuse instead.
+    // roots that are not the rightmost ones (the paper's loop at tau = 1e14). Refuse instead.
     res.converged = false;
     res.message = fmt::format(
         "tau_max (rho(A0) + sum ||A_k||) = {:.3g} exceeds the bound {:.0e} up to which the "
@@ -743,7 +743,7 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
   int N = opt.min_order;
   res.path = choose_path(d, N, opt);
   // The sparse path's cost is Arnoldi's products with the A_k, nearly independent of N (O(n^2 K + n N^2) per
-  // solve): start it where the eigenpairs are accurate enough to need no LU in refine_pair (issue 11).
+  // solve): start it where the eigenpairs are accurate enough to need no LU in refine_pair.
   if (res.path == Path::sparse) N = std::max(N, kSparseFirstOrder);
   bool tried = false;
   std::vector<Root> prev = roots_at_order(d, N, opt, res.path, &tried);

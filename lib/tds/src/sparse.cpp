@@ -1,6 +1,6 @@
 // The shift-invert path: Spectra's shift-invert Arnoldi for the eigenvalues of the collocation matrix nearest
 // sigma (Spectra's OpType concept), each solve through the structure of the collocated generator: one LU of an
-// n x n matrix per shift (issue 11; it replaced UMFPACK's sparse LU of the whole n (N + 1) matrix).
+// n x n matrix per shift (it replaced UMFPACK's sparse LU of the whole n (N + 1) matrix).
 // GCC 12 reports a false -Wuse-after-free inside Eigen's Memory.h when inlining Spectra's Hessenberg code
 // (a known GCC 12 false positive); it must be silenced before Eigen is first included in this file.
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ >= 12
@@ -120,7 +120,7 @@ double spectral_radius(const Eigen::MatrixXd& A) {
   if (n == 0) return 0.0;
   if (n > 64) {
     // Arnoldi for the few eigenvalues of largest magnitude: O(n^2) per step instead of the O(10 n^3) of a full
-    // Hessenberg QR (about 3 s at n = 1000, issue 11). If it does not converge, the 1-norm bounds rho from above.
+    // Hessenberg QR (about 3 s at n = 1000). If it does not converge, the 1-norm bounds rho from above.
     try {
       Spectra::DenseGenMatProd<double> op(A);
       const int nev = 3;

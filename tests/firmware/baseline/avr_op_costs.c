@@ -1,4 +1,4 @@
-/* What one arithmetic operation costs on the ATmega328P with avr-gcc -Os and avr-libc (issue 5's cycle
+/* What one arithmetic operation costs on the ATmega328P with avr-gcc -Os and avr-libc (the cycle
  * budget, docs/codegen.md "Cost on the boards"). Each operation sits between GPIOR0 markers
  * 0x10 + i and 0x02; operands are volatile so nothing is folded; block 0 is empty (the marker and
  * volatile-load overhead, subtracted by the harness avr_op_costs.cpp). Ends with cli + sleep. */

@@ -1,4 +1,4 @@
-/* avr-libc's float arithmetic against IEEE-754 binary32 (issue 5: the UNO must compute the drives the
+/* avr-libc's float arithmetic against IEEE-754 binary32 (the UNO must compute the drives the
  * host computes, bit for bit). Draws operand pairs from a 32-bit LCG over every normal exponent, and
  * writes the bits of a+b, a-b, a*b, a/b, (float)int16 and (float)uint32 to GPIOR0, byte by byte, for
  * the harness (float_ops_check.cpp) to compare with the host. Ends with cli + sleep. */

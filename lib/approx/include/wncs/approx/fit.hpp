@@ -1,6 +1,6 @@
 #pragma once
 /// @file fit.hpp
-/// Delay approximants that minimise the exact ISE of ise.hpp (issue 3, `wncs approx fit`).
+/// Delay approximants that minimise the exact ISE of ise.hpp (`wncs approx fit`).
 /// The ISE scales exactly with the delay (ISE(tau) = tau ISE(1), time scaling t -> t / tau), so every
 /// fit is done once at tau = 1 and the optimum holds for every delay.
 #include <string>

@@ -1,7 +1,7 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs approx compare` and `wncs approx fit` as option tables (lib/core options.hpp; issue 10
-/// item 5): flags only (the system file's [approx.series.NAME] are series, not settings), each row with its flag,
+/// The settings of `wncs approx compare` and `wncs approx fit` as option tables (lib/core options.hpp):
+/// flags only (the system file's [approx.series.NAME] are series, not settings), each row with its flag,
 /// type, range, --help and docs text. The tables drive the flags, their --help, the one range check (a flag value
 /// out of range: exit 2 naming the flag) and docs/approximations.md's flag tables.
 #include <optional>

@@ -1,6 +1,6 @@
 #pragma once
 /// @file options.hpp
-/// Each option once (issue 10 item 5): a command group's settings as one table of rows, each with its
+/// Each option once: a command group's settings as one table of rows, each with its
 /// system-file key, command-line flag, type, range or choices, help text and docs text. The table drives
 /// the system-file reader (read_options), the flags and their --help (cli/options.hpp), the one range
 /// check of a value (check_option_value: the same bounds and wording for the file and the flag) and the

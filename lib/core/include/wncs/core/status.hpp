@@ -1,6 +1,6 @@
 #pragma once
 /// @file status.hpp
-/// How a local optimisation ended, as an enum (issue 10: numerical outcomes as status enums, not bool +
+/// How a local optimisation ended, as an enum (numerical outcomes as status enums, not bool +
 /// string). The values are NLopt's `nlopt_result` codes (nlopt.h), so a library that calls NLopt converts
 /// with a cast; lib/core itself does not depend on NLopt. Names are NLopt's (nlopt_result_to_string).
 #include <string>

@@ -19,7 +19,7 @@ namespace wncs::design {
 
 /// The Smith predictor of the controller node (Algorithm 1): none, the classical one with a fixed
 /// delay t_m (CSP, Figs. 10-11) or the adaptive one whose coefficients follow the estimated t_m (ASP,
-/// eqs. (9)-(12), Fig. 12), or the digital one (issue 13): the plant's ZOH model and a delay line of
+/// eqs. (9)-(12), Fig. 12), or the digital one: the plant's ZOH model and a delay line of
 /// its outputs, G_sp(z) = G_zoh(z) (1 - z^-round(t_m/T)), no series.
 enum class PredictorKind { none, csp, asp, dsp };
 /// "none", "csp", "asp", "dsp"; throws InputError naming `what`.

@@ -39,7 +39,7 @@ struct NetworkOptions {
 NetworkOptions parse_delay_spec(std::string_view spec, NetworkOptions opt = {}, std::string_view what = "--delay");
 /// Validate every field (ranges above); throws InputError naming the field.
 void validate(const NetworkOptions& opt);
-/// Plausibility (issue 12): a smallest round trip of 1000 or more sampling periods T and 100 or more times
+/// Plausibility: a smallest round trip of 1000 or more sampling periods T and 100 or more times
 /// the plant's slowest time constant `slowest_tc` [s] (0: none known) is milliseconds typed as seconds
 /// (uniform:30:130 for 30..130 ms). Returns a one-line description, or nullopt when plausible. Trace
 /// delays: their smallest round trip forward + backward.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file exact.hpp
-/// Exact arithmetic for the symbolic discretization (issue 3): rational numbers
+/// Exact arithmetic for the symbolic discretization: rational numbers
 /// (boost::multiprecision::cpp_rational), polynomials in one variable with rational coefficients
 /// (RPoly, used for polynomials in tau and in s), and polynomials in q = z^-1 whose coefficients are
 /// polynomials in tau (QPoly). Everything is exact; conversion to double happens only on evaluation.

@@ -1,6 +1,6 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs discretize predictor` as one option table (lib/core options.hpp; issue 10 item 5): the
+/// The settings of `wncs discretize predictor` as one option table (lib/core options.hpp): the
 /// [predictor] keys it reads (series, series_method, plant_method, ghat_num, ghat_den, c_prefix) and its flags,
 /// each with its type, range or choices, --help and docs text. The table drives the [predictor] reader
 /// (predictor_settings_from_config), the flags, their --help, the one range check (file: exit 1 naming file:line;

@@ -1,6 +1,6 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs analyze margins` as an option table (lib/core options.hpp; issue 10 item 5): flags
+/// The settings of `wncs analyze margins` as an option table (lib/core options.hpp): flags
 /// only (the loop comes from [plant], [sampling], [controller]). It drives the flags, their --help and
 /// docs/analysis.md's flag table.
 #include <optional>

@@ -70,7 +70,7 @@ struct JumpOptions {
   std::optional<double> setpoint{};  ///< step size r (unset: the system's set-point; 0 is a step of 0)
   double noise = 0.0;                ///< standard deviation of a white measurement noise on y_d (0: no variance)
   double tol = 1e-10;                ///< relative tolerance of the eigen and linear solvers
-  /// The firmware's start (issue 14, docs/analysis.md): with a distribution that has `start`, the loop
+  /// The firmware's start (docs/analysis.md): with a distribution that has `start`, the loop
   /// starts as lib/sim's (and the boards') does: the plant gets no drive for the first D0 ticks (e = r,
   /// u = 0), then the controller's steps run from rest with the estimator's start-up ramp, t_m =
   /// tm_initial + (t_c - t_0) at controller step c (Table 1's initial value, then the vacant-sampling

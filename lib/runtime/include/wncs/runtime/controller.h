@@ -1,9 +1,9 @@
 /**
  * @file controller.h
- * The embedded controller of the paper, written once in portable C99 (issue 4): the online delay
+ * The embedded controller of the paper, written once in portable C99: the online delay
  * estimator of section 3 (rules of section 3.1, eq. (4), Table 1), the Smith predictors of section 4
  * (none, classical with a fixed t_m, adaptive with t_m from the estimator, eq. (12); and the digital
- * Smith predictor, a ZOH plant model with a delay line of its outputs, issue 13), the error
+ * Smith predictor, a ZOH plant model with a delay line of its outputs), the error
  * structure of eq. (13) and the PI controller of eq. (3) exactly as in Algorithm 1.
  *
  * Portability contract (the same source is compiled into the simulator and flashed by codegen on

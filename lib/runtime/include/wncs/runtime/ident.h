@@ -1,6 +1,6 @@
 /**
  * @file ident.h
- * The plant node's identification run (issue 15): the drive sequence the plant board applies to the
+ * The plant node's identification run: the drive sequence the plant board applies to the
  * motor, one drive per sampling period T, while it streams (time, drive, speed) for `wncs sysid fit`
  * (docs/protocol.md, "Identification run"). Two inputs: a step (low for `hold` periods, then high) and a
  * PRBS, a maximum-length binary sequence of an `order`-bit Galois LFSR (period 2^order - 1 bits, each bit

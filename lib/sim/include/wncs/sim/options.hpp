@@ -1,6 +1,6 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs simulate` and `wncs estimate` as option tables (lib/core options.hpp; issue 10 item 5): the
+/// The settings of `wncs simulate` and `wncs estimate` as option tables (lib/core options.hpp): the
 /// [sim] keys, [predictor] fractional and the run's flags, each with its flag, type, range, help and docs text. It
 /// drives sim_options_from_config, simulate's flags and --help, the range check of every value (file: exit 1 naming
 /// file:line; flag: exit 2 naming the flag) and docs/simulation.md's key tables.

@@ -35,8 +35,8 @@ IoData read_csv(std::istream& in, const std::string& source, const CsvColumns& c
 /// Read a CSV file (throws InputError when it cannot be opened).
 IoData read_csv_file(const std::string& path, const CsvColumns& cols = {});
 
-/// The plausibility check of the time column against the sampling period T [s] the model is for
-/// (issue 12): a median sampling interval 100 or more times T is a time column in ms read as seconds
+/// The plausibility check of the time column against the sampling period T [s] the model is for:
+/// a median sampling interval 100 or more times T is a time column in ms read as seconds
 /// (20 "seconds" between samples of a plant with a 0.26 s time constant fits G = 0.00416/(s + 0.00389)
 /// at "98.8 %"). Returns a one-line description, or nullopt when plausible.
 std::optional<std::string> check_sampling_interval(const IoData& d, double T);

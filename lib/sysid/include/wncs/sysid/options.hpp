@@ -1,6 +1,6 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs sysid fit` as one option table (lib/core options.hpp; issue 10 item 5: each option
+/// The settings of `wncs sysid fit` as one option table (lib/core options.hpp: each option
 /// once): for every setting its [sysid] key, its command-line flag, type, range or choices, help and docs text.
 /// The table drives the [sysid] reader (fit_options_from_config), the flags and their --help
 /// (cli/cmd_sysid_fit.cpp, cli/options.hpp), the one range check of each value (check_option_value: file exit 1

@@ -31,7 +31,7 @@ struct Dde {
 /// one matrix per delay, delays finite and >= 0. `what` names the source in the message.
 void validate(const Dde& d, const std::string& what = "dde");
 
-/// Largest [dde] a system file may give (issue 12: bounded work). rightmost_roots takes 3.4 s of CPU at n = 1000
+/// Largest [dde] a system file may give (bounded work). rightmost_roots takes 3.4 s of CPU at n = 1000
 /// with 3 delays (docs/benchmarks.md); a 1000 x 1000 matrix in TOML is close to the 4 MB file limit anyway.
 inline constexpr int kMaxDdeStates = 1000;
 inline constexpr int kMaxDdeDelays = 100;

@@ -1,7 +1,7 @@
 #pragma once
 /// @file options.hpp
-/// The settings of `wncs analyze roots` and `wncs analyze tcrit` as option tables (lib/core options.hpp; issue 10
-/// item 5): flags only (the system file's [dde] holds matrices, read by dde_from_config), each row with its flag,
+/// The settings of `wncs analyze roots` and `wncs analyze tcrit` as option tables (lib/core options.hpp):
+/// flags only (the system file's [dde] holds matrices, read by dde_from_config), each row with its flag,
 /// type, range, --help and docs text. The tables drive the flags, their --help, the one range check (a flag value
 /// out of range: exit 2 naming the flag) and docs/analysis.md's flag tables.
 #include <optional>

@@ -51,7 +51,7 @@ struct Root {
   int multiplicity = 1;       ///< roots of det Delta counted inside a small circle (argument principle), >= 1
 };
 
-/// Three verdicts on a list of rightmost roots (issue 11).
+/// Three verdicts on a list of rightmost roots.
 enum class Verdict {
   stable,    ///< every root has Re s < -tol (u + |s|)
   marginal,  ///< simple roots with |Re s| <= tol (u + |s|), none right of them
@@ -69,7 +69,7 @@ struct Stability {
 Stability classify(const std::vector<Root>& roots, double tol = 1e-9, double unit = 1.0);
 
 /// The absolute part u of every relative root tolerance tol (u + |s|): 1, or 1 / tau_max when tau_max > 1 s
-/// (roots scale like 1 / tau: at tau = 1e14 a step of 1e-12 is not "converged", issue 12).
+/// (roots scale like 1 / tau: at tau = 1e14 a step of 1e-12 is not "converged").
 double root_unit(const Dde& d);
 
 /// Keep the rightmost roots up to `count` counted with multiplicity (a cut conjugate pair is completed).

@@ -1,6 +1,6 @@
 #pragma once
 /// @file pi.hpp
-/// PI tuning of the loop of Fig. 6 (issue 14): Kp and Ki of eq. (3) chosen by NLopt (derivative-free
+/// PI tuning of the loop of Fig. 6: Kp and Ki of eq. (3) chosen by NLopt (derivative-free
 /// SBPLX in log-gain coordinates, the paper's gains and seeded random points as starts) for one of
 ///  - delay_margin: the largest stable constant round trip of the sampled loop with its predictor
 ///    (lib/loop's first instability), made continuous as D + 1 / rho(D + 1) (D the largest stable delay in

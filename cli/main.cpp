@@ -25,7 +25,7 @@ struct Command {
   int (*run)(const Args&);
 };
 
-// The command table (DESIGN.md example 1: families are data). The order is the workflow's order.
+// The command table (the commands are data, not code paths). The order is the workflow's order.
 constexpr std::array kCommands{
     Command{"sysid", "fit", "identify a first-order (+ dead time) plant from logged data (NLopt)", cmd_sysid_fit},
     Command{"analyze", "roots", "rightmost characteristic roots of the delayed loop, one delay or a sweep",

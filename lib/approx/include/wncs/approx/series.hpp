@@ -13,7 +13,7 @@
 
 namespace wncs::approx {
 
-/// The named families (DESIGN.md example 1: families are data, one table below).
+/// The named families (data: one table below, not code paths).
 enum class SeriesId { pade, marshall, product, laguerre, paynter, dfr, pade_mn, user, fitted };
 
 /// One approximant of e^{-x}, x = s tau: num(x)/den(x), coefficients ascending in x.

@@ -20,7 +20,7 @@
 
 namespace wncs::codegen {
 
-/// The boards (DESIGN.md example 1: a table of data, see target_info()).
+/// The boards (a table of data, see target_info()).
 enum class Target { uno, due };
 /// The three nodes of Fig. 6.
 enum class Node { controller, plant, relay };

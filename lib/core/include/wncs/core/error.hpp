@@ -1,6 +1,6 @@
 #pragma once
 /// @file error.hpp
-/// The two error channels of wncs (DESIGN.md, example 4):
+/// The two error channels of wncs:
 ///  - bad input throws InputError, whose message names the input and the constraint it broke;
 ///  - numerical outcomes (not converged, ill-conditioned) are a status inside a result, never an exception.
 #include <stdexcept>
@@ -8,7 +8,7 @@
 
 namespace wncs {
 
-/// Named process exit codes (DESIGN.md, example 9).
+/// Named process exit codes (the table in README.md and docs/ci.md).
 enum class ExitCode : int {
   ok = 0,                  ///< success
   error = 1,               ///< bad input or a computation that could not be done

@@ -12,7 +12,7 @@
 
 namespace wncs::discretize {
 
-/// Discretization methods, with the field's spellings (DESIGN.md example 3).
+/// Discretization methods, with the field's spellings.
 /// Names and conventions of python-control's c2d and scipy's cont2discrete (docs/discretization.md).
 enum class Method {
   zoh,            ///< zero-order hold: G(z) = (1 - z^-1) Z{G(s)/s}; numeric (matrix exponential)

@@ -43,6 +43,12 @@ foreach(mod ${test_modules})
   # The headers nearly every test source includes, parsed once per program instead of once per file.
   wncs_precompile(${exe} <gtest/gtest.h> <nlohmann/json.hpp> <sstream> <fstream> <filesystem>)
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+  # Each file's name is also a build target (`ninja -C build loop_constant_test`) that builds its module's program:
+  # build what you test by the file you edit, run it with ctest -R or build/tests/<module>_tests --gtest_filter.
+  foreach(src ${test_sources_${mod}})
+    get_filename_component(stem ${src} NAME_WE)
+    add_custom_target(${stem} DEPENDS ${exe})
+  endforeach()
 endforeach()
 
 # codegen's tests build their designs the way `wncs codegen` does (sim::design_settings + sim::make_design).

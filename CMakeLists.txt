@@ -19,10 +19,14 @@ option(WNCS_FIRMWARE_TESTS "Build and run the firmware tests (avr-gcc, simavr, a
 
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-# Precompiled headers: most sources spend most of their compile time parsing the same heavy headers (a small
-# CLI test: 5.9 s of its 6.7 s of CPU at -O3), so each library, the CLI and each test program parses them once
-# (docs/ci.md). Off by default under a compiler launcher such as ccache, which caches nothing that uses a
-# precompiled header unless told to be sloppy about it: there the cache is the faster path.
+# Precompiled headers: a test source spends much of its compile time on the same heavy headers (cli_main_test.cpp:
+# 6.7 s of CPU at -O3 without, 3.6 s with; cli_hardening_test.cpp 25.3 s and 16.3 s), but building the precompiled
+# header costs about 15 s of CPU itself (docs/ci.md). So with GCC, which accepts one precompiled header for targets
+# whose include folders and unrelated macros differ (-Winvalid-pch says so if not), every library and the CLI
+# reuse wncs_core's and every test program reuses wncs_test_support's: two in all. With another compiler (Clang,
+# which refuses a precompiled header built with other macros) a target gets its own when it has 3 or more C++
+# sources. Targets with C sources (lib/runtime, lib/codegen) go without. Off by default under a compiler launcher such as ccache, which caches nothing that uses a precompiled
+# header unless told to be sloppy about it: there the cache is the faster path.
 if(CMAKE_CXX_COMPILER_LAUNCHER)
   set(wncs_pch_default OFF)
 else()
@@ -30,17 +34,36 @@ else()
 endif()
 option(WNCS_PCH "Precompile the common heavy headers (Eigen, fmt, the standard library; GoogleTest in the tests)"
        ${wncs_pch_default})
-# wncs_precompile(TARGET [HEADER...]): the common headers and any given (<name> or "file") for TARGET's C++.
-function(wncs_precompile target)
-  if(WNCS_PCH)
-    set(headers)
-    foreach(h <Eigen/Dense> <fmt/format.h> <algorithm> <cmath> <complex> <functional> <optional> <string>
-              <vector> ${ARGN})
-      list(APPEND headers "$<$<COMPILE_LANGUAGE:CXX>:${h}>")
-    endforeach()
-    string(REPLACE ">>" "$<ANGLE-R>>" headers "${headers}")
-    target_precompile_headers(${target} PRIVATE ${headers})
+# wncs_precompile(TARGET OWNER [HEADER...]): TARGET's C++ sources get the common headers and the given ones
+# (<name> or "file") precompiled. GCC: OWNER builds them and any other TARGET reuses OWNER's. Other compilers:
+# TARGET builds its own if it has 3 or more C++ sources.
+function(wncs_precompile target owner)
+  if(NOT WNCS_PCH)
+    return()
   endif()
+  get_target_property(sources ${target} SOURCES)
+  if(NOT target STREQUAL owner AND sources MATCHES "\\.c(;|$)")
+    return()  # (a C source: REUSE_FROM would look for the owner's C header, which has none)
+  endif()
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    if(NOT target STREQUAL owner)
+      target_precompile_headers(${target} REUSE_FROM ${owner})
+      return()
+    endif()
+  else()
+    list(FILTER sources INCLUDE REGEX "\\.(cpp|cc|cxx)$")
+    list(LENGTH sources n)
+    if(n LESS 3)
+      return()
+    endif()
+  endif()
+  set(headers)
+  foreach(h <Eigen/Dense> <fmt/format.h> <algorithm> <cmath> <complex> <functional> <optional> <string> <vector>
+            ${ARGN})
+    list(APPEND headers "$<$<COMPILE_LANGUAGE:CXX>:${h}>")
+  endforeach()
+  string(REPLACE ">>" "$<ANGLE-R>>" headers "${headers}")
+  target_precompile_headers(${target} PRIVATE ${headers})
 endfunction()
 if(WNCS_SANITIZE)
   # float-cast-overflow: a double out of an integer's range cast to it (e.g. a huge count or horizon) is UB;
@@ -95,7 +118,7 @@ target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generate
 set(WNCS_MODULES core tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
 foreach(mod ${WNCS_MODULES})
   add_subdirectory(lib/${mod})
-  wncs_precompile(wncs_${mod})
+  wncs_precompile(wncs_${mod} wncs_core)
 endforeach()
 add_subdirectory(cli)
 

@@ -8,16 +8,20 @@
 #   program run in parallel. The files of one module share an executable: names at file scope must differ
 #   between them (keep helpers in an anonymous namespace, and TEST suite names unique per file).
 # Why one program per module rather than per file: each program links the static libraries, and the test
-# sources share their heavy headers (GoogleTest, nlohmann::json, Eigen) through one precompiled header per
-# program; 47 programs made the test build most of CI's time (docs/ci.md gives the figures).
+# sources share their heavy headers (GoogleTest, nlohmann::json, Eigen) through a precompiled header (see
+# wncs_precompile in the top-level CMakeLists.txt); 47 programs made the test build most of CI's time (docs/ci.md).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
 # The helpers every test may use (run the wncs executable, temporary files): compiled once, not per test.
 add_library(wncs_test_support STATIC test_support.cpp)
 target_include_directories(wncs_test_support PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_compile_definitions(wncs_test_support PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>")
-target_link_libraries(wncs_test_support PUBLIC GTest::gtest Threads::Threads nlohmann_json::nlohmann_json)
+# It owns the test programs' precompiled header (with GCC they all reuse it), so it is compiled with their
+# macros and include folders: wncs_core's, and the two paths.
+target_compile_definitions(wncs_test_support PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>" WNCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(wncs_test_support PUBLIC GTest::gtest Threads::Threads nlohmann_json::nlohmann_json wncs_core)
+set(test_pch_headers <gtest/gtest.h> <nlohmann/json.hpp> <sstream> <fstream> <filesystem>)
+wncs_precompile(wncs_test_support wncs_test_support ${test_pch_headers})
 
 file(GLOB test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 set(test_modules)
@@ -41,7 +45,7 @@ foreach(mod ${test_modules})
   endif()
   target_compile_definitions(${exe} PRIVATE WNCS_EXE="$<TARGET_FILE:wncs>" WNCS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   # The headers nearly every test source includes, parsed once per program instead of once per file.
-  wncs_precompile(${exe} <gtest/gtest.h> <nlohmann/json.hpp> <sstream> <fstream> <filesystem>)
+  wncs_precompile(${exe} wncs_test_support ${test_pch_headers})
   gtest_discover_tests(${exe} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
   # Each file's name is also a build target (`ninja -C build loop_constant_test`) that builds its module's program:
   # build what you test by the file you edit, run it with ctest -R or build/tests/<module>_tests --gtest_filter.

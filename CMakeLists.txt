@@ -23,7 +23,7 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # 6.7 s of CPU at -O3 without, 3.6 s with; cli_hardening_test.cpp 25.3 s and 16.3 s), but building the precompiled
 # header costs about 15 s of CPU itself (docs/ci.md). So with GCC, which accepts one precompiled header for targets
 # whose include folders and unrelated macros differ (-Winvalid-pch says so if not), every library and the CLI
-# reuse wncs_core's and every test program reuses wncs_test_support's: two in all. With another compiler (Clang,
+# reuse wncs_pch's and every test program reuses wncs_test_support's: two in all. With another compiler (Clang,
 # which refuses a precompiled header built with other macros) a target gets its own when it has 3 or more C++
 # sources. Targets with C sources (lib/runtime, lib/codegen) go without. Off by default under a compiler launcher such as ccache, which caches nothing that uses a precompiled
 # header unless told to be sloppy about it: there the cache is the faster path.
@@ -111,6 +111,12 @@ configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/ve
 add_library(wncs_version INTERFACE)
 target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generated)
 
+# The owner of the libraries' and the CLI's precompiled header under GCC: compiled with only the macros and include
+# folders every library has (fmt's and Eigen's), since GCC refuses a header built with a macro the user lacks.
+add_library(wncs_pch OBJECT cmake/pch.cpp)
+target_link_libraries(wncs_pch PRIVATE fmt::fmt Eigen3::Eigen)
+wncs_precompile(wncs_pch wncs_pch)
+
 # The modules, in the one place they are listed: lib/<module> defines the library wncs_<module>; dependency
 # arrows point one way (cli -> lib/* -> lib/core), and a module comes after the modules it links. The CLI links
 # them all; cmake/install.cmake installs and exports every wncs_* library target defined under lib/; the tests
@@ -118,7 +124,7 @@ target_include_directories(wncs_version INTERFACE ${PROJECT_BINARY_DIR}/generate
 set(WNCS_MODULES core tds approx design discretize sysid runtime sim loop freq codegen firmware capture tune)
 foreach(mod ${WNCS_MODULES})
   add_subdirectory(lib/${mod})
-  wncs_precompile(wncs_${mod} wncs_core)
+  wncs_precompile(wncs_${mod} wncs_pch)
 endforeach()
 add_subdirectory(cli)
 

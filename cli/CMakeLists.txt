@@ -6,8 +6,8 @@ target_link_libraries(wncs_cli_support PUBLIC wncs_core Boost::program_options f
 
 add_executable(wncs main.cpp ${cmd_sources})
 target_link_libraries(wncs PRIVATE wncs_cli_support wncs_version Threads::Threads)
-wncs_precompile(wncs_cli_support wncs_core)
-wncs_precompile(wncs wncs_core)
+wncs_precompile(wncs_cli_support wncs_pch)
+wncs_precompile(wncs wncs_pch)
 foreach(mod ${WNCS_MODULES})  # (the top-level CMakeLists.txt lists them)
   target_link_libraries(wncs PRIVATE wncs_${mod})
 endforeach()

@@ -173,6 +173,10 @@ std::optional<Request> parse_request(const Args& args) {
   if (!q.opt.series.empty()) q.settings.series = q.opt.series;
   if (vm.count("predictor")) q.settings.predictor = sim::predictor_from_name(vm["predictor"].as<std::string>());
   q.design = sim::make_design(sys, q.settings, sim::design_source(cfg));
+  if (q.design.timing != design::Timing::per_arrival)
+    throw InputError(
+        "sim.timing = \"periodic\" is simulated only: the generated nodes run the per-arrival controller of "
+        "Algorithm 1 (set sim.timing = \"per-arrival\" or leave it out to generate firmware)");
   return q;
 }
 

@@ -326,6 +326,11 @@ void stage_outputs(OutputSet& outputs, const Request& q, const sim::SimResult& o
   }
 }
 
+/// ", periodic controller" when the controller steps once per period (the per-arrival default says nothing).
+std::string timing_note(const sim::SimOptions& o) {
+  return o.timing == design::Timing::per_arrival ? "" : ", " + design::timing_name(o.timing) + " controller";
+}
+
 /// The run's settings, the head of the JSON (and the tail of the CSV row).
 nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one) {
   using J = nlohmann::ordered_json;
@@ -339,6 +344,7 @@ nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one
     head["line_samples"] = static_cast<long>(std::ceil(o.tm_max / q.sys.T - 1e-9));
     head["fractional"] = o.fractional;
   }
+  if (o.timing != design::Timing::per_arrival) head["timing"] = design::timing_name(o.timing);  // the default: no key
   head["tm"] = o.predictor == sim::PredictorKind::csp ? J(o.tm_fixed) : J(nullptr);
   head["delay"] = one.network;
   head["loss"] = o.network.loss;
@@ -363,9 +369,9 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
     print_csv_row(os, row);
   } else {
     const std::string detail = predictor_detail(q.o, q.sys);
-    os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
+    os << fmt::format("{}predictor {}{}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
                       q.scenario.empty() ? "" : q.scenario + ": ", one.predictor,
-                      detail.empty() ? "" : " (" + detail + ")", one.network, q.o.network.loss, q.o.setpoint,
+                      detail.empty() ? "" : " (" + detail + ")", timing_note(q.o), one.network, q.o.network.loss, q.o.setpoint,
                       q.o.duration, q.o.seed);
     render::print_table(os, fields);
   }
@@ -425,8 +431,9 @@ void render_monte_carlo(std::ostream& os, const Request& q, const sim::SimResult
     render::print_csv(os, {"metric", "median", "p95", "min", "max", "runs"}, rows);
     return;
   }
-  os << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
-                    q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, one.network, q.o.network.loss,
+  os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
+                    q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, timing_note(q.o), one.network,
+                    q.o.network.loss,
                     q.o.setpoint, q.o.duration, r.runs, q.o.seed);
   os << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
                     num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));

@@ -72,6 +72,13 @@ TEST(Cli_Codegen, BadInputWritesNothing) {
   EXPECT_EQ(huge.exit_code, 1);
   EXPECT_NE(huge.err.find("float range"), std::string::npos) << huge.err;
   EXPECT_FALSE(fs::exists(dir / "wncs_controller"));
+  // The periodic controller is simulated only: the generated nodes run the per-arrival one.
+  std::string periodic = wncs::test::write_temp_file("periodic.toml", "[sim]\ntiming = \"periodic\"\n");
+  auto timing = run_wncs({"codegen", "--target", "uno", "--config", periodic, "--out", dir.string()});
+  EXPECT_EQ(timing.exit_code, 1);
+  EXPECT_NE(timing.err.find("sim.timing"), std::string::npos) << timing.err;
+  EXPECT_EQ(wncs::test::count_lines(timing.err), 1);
+  EXPECT_FALSE(fs::exists(dir / "wncs_controller"));
   auto check_missing = run_wncs({"codegen", "--target", "uno", "--check", (dir / "nope").string()});
   EXPECT_EQ(check_missing.exit_code, 1);
 }

@@ -157,6 +157,8 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
        "sim.delay: MIN must be <= MAX"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim2.toml", "[sim]\nlos = 0.1\n")}, "unknown key 'los'"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim5.toml", "[sim]\ntiming = \"each\"\n")},
+       "sim.timing"},
   };
   for (const auto& c : cases) {
     auto r = run_wncs(c.args);
@@ -168,6 +170,7 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
   // is a usage error (exit 2), like any bad option; the same value in the system file is exit 1 (above).
   for (const Case& c : std::vector<Case>{{{"simulate", "--scenario", "fig13"}, "fig10, fig11, fig12"},
                                          {{"simulate", "--predictor", "smith"}, "none, csp, asp, dsp"},
+                                         {{"simulate", "--timing", "sometimes"}, "periodic, per-arrival"},
                                          {{"simulate", "--loss", "1.5"}, "--loss must be in [0, 1]"},
                                          {{"simulate", "--loss", "-0.1"}, "--loss must be in [0, 1]"},
                                          {{"simulate", "--duplicate", "1.01"}, "--duplicate must be in [0, 1]"},

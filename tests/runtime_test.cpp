@@ -581,3 +581,117 @@ TEST(Controller_Dsp, WrongEstimateDiffersAndOverflowRestartsTheLine) {
     EXPECT_TRUE(std::isfinite(ctl.y));
   }
 }
+
+// ---- The periodic mode: one step per period on the newest sample (controller.h). ----
+namespace {
+
+// A per-tick loop in the periodic mode: at tick k the controller steps on the newest sample that arrived
+// (ages a_k in whole periods, drawn by `age`), and the plant applies the newest drive that arrived
+// (forward ages), tagging each sample with the drive it applies. `extra` delivers a sample once more
+// (a duplicate) or an older one (stale) right before the step; it must change nothing.
+struct PeriodicRun {
+  std::vector<double> y, u;
+};
+PeriodicRun periodic_loop(const wncs_ctrl_config& cfg, const FirstOrderZoh& plant, int n, int fwd, int bwd,
+                          bool extra) {
+  wncs_controller ctl;
+  EXPECT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  PeriodicRun r;
+  r.y.assign(static_cast<std::size_t>(n) + 1, 0.0);
+  std::vector<double> sent;
+  std::vector<uint16_t> ack(static_cast<std::size_t>(n) + 1, WNCS_SEQ_NONE);
+  double applied = 0.0;
+  int applied_seq = -1;
+  int newest = -1;
+  for (int k = 0; k < n; ++k) {
+    // Samples j with j + bwd == k arrive before the controller's tick k.
+    const int j = k - bwd;
+    if (j >= 0) {
+      wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(j), ack[static_cast<std::size_t>(j)],
+                          static_cast<float>(r.y[static_cast<std::size_t>(j)]), 0);
+      newest = j;
+    }
+    if (extra && newest >= 1) {
+      EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(newest), ack[static_cast<std::size_t>(newest)],
+                                    static_cast<float>(r.y[static_cast<std::size_t>(newest)]), 0),
+                0);  // a duplicate: not kept
+      EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(newest - 1), ack[static_cast<std::size_t>(newest - 1)],
+                                    -1e3f, 0),
+                0);  // stale: not kept
+    }
+    uint16_t s = WNCS_SEQ_NONE;
+    const float u = wncs_ctrl_step(&ctl, 0, &s);
+    if (s != WNCS_SEQ_NONE) {
+      EXPECT_EQ(s, sent.size());
+      sent.push_back(u);
+    }
+    r.u.push_back(u);
+    // Plant tick k: the drive sent fwd ticks ago (a constant forward delay: they arrive in order).
+    const int i = static_cast<int>(sent.size()) - 1 - fwd;
+    if (i >= 0 && i > applied_seq) {
+      applied = sent[static_cast<std::size_t>(i)];
+      applied_seq = i;
+    }
+    ack[static_cast<std::size_t>(k)] = applied_seq < 0 ? WNCS_SEQ_NONE : static_cast<uint16_t>(applied_seq);
+    r.y[static_cast<std::size_t>(k) + 1] = plant.a * r.y[static_cast<std::size_t>(k)] + plant.b * applied;
+  }
+  return r;
+}
+
+}  // namespace
+
+// With an exact model and a constant delay the periodic DSP needs no estimate: the line is read at the
+// sample's echoed round trip, so the loop is the delay-free loop delayed, for every split of the delay
+// between the directions; and a duplicate or a stale sample delivered before a step changes nothing.
+TEST(Controller_Periodic, DspWithAnExactModelIsTheDelayFreeLoopDelayedWithoutAnEstimate) {
+  const auto z = paper_zoh();
+  const FirstOrderZoh plant{static_cast<double>(static_cast<float>(z.a)), static_cast<double>(static_cast<float>(z.b))};
+  const int n = 1200;
+  auto none = pi_only(1714.0f);
+  const auto free = periodic_loop(none, plant, n, 0, 0, false);  // no delay in either direction
+  EXPECT_NEAR(free.y.back(), 100.0, 0.5);
+  for (auto [fwd, bwd] : {std::pair{0, 1}, {3, 2}, {10, 15}, {1, 30}}) {
+    auto cfg = dsp_config(z);
+    cfg.est.tm_initial_us = 0u;  // the estimate is not used in this mode
+    const auto run = periodic_loop(cfg, plant, n, fwd, bwd, false);
+    const int shift = bwd + fwd;  // the first step is at tick bwd (sample 0 arrives), its drive fwd later
+    for (int k = 0; k + shift < n; ++k)
+      ASSERT_NEAR(run.y[static_cast<std::size_t>(k + shift)], free.y[static_cast<std::size_t>(k)], 1e-3)
+          << "fwd " << fwd << " bwd " << bwd << " k " << k;
+    const auto repeated = periodic_loop(cfg, plant, n, fwd, bwd, true);
+    EXPECT_EQ(repeated.u, run.u) << "fwd " << fwd << " bwd " << bwd;
+  }
+}
+
+// No step before the first sample; then one step per period whether or not a sample arrived (a lost
+// sample is a period stepped on the previous one), so the model advances with the plant's clock; and
+// a non-finite sample is not kept.
+TEST(Controller_Periodic, StepsOncePerPeriodOnTheNewestSample) {
+  auto cfg = dsp_config(paper_zoh());
+  wncs_controller ctl;
+  ASSERT_EQ(wncs_ctrl_init(&ctl, &cfg, 0), 0);
+  uint16_t s = 0;
+  wncs_ctrl_step(&ctl, 0, &s);
+  EXPECT_EQ(s, WNCS_SEQ_NONE);
+  EXPECT_EQ(ctl.steps, 0u);
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 7, WNCS_SEQ_NONE, std::numeric_limits<float>::quiet_NaN(), 0), 0);
+  EXPECT_EQ(ctl.rejected_inputs, 1u);
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 7, WNCS_SEQ_NONE, 10.0f, 0), 1);
+  const float u0 = wncs_ctrl_step(&ctl, 0, &s);
+  EXPECT_EQ(s, 0u);
+  EXPECT_FLOAT_EQ(u0, cfg.kp * (cfg.setpoint - 10.0f));  // the first step: no integral, no model output yet
+  float sum_e2 = ctl.e2;
+  for (int k = 1; k < 5; ++k) {  // four periods without a sample: stepped on the same one
+    wncs_ctrl_step(&ctl, 0, &s);
+    EXPECT_FLOAT_EQ(ctl.e1, cfg.setpoint - 10.0f);
+    sum_e2 += ctl.e2;
+  }
+  EXPECT_EQ(s, 4u);
+  EXPECT_EQ(ctl.steps, 5u);
+  EXPECT_EQ(ctl.dsp.head, 5u % ctl.dsp.len);  // the model advanced once per period
+  EXPECT_NEAR(ctl.i_sum, sum_e2, 1e-3);
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 6, 0, 20.0f, 0), 0);        // older than the kept one
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 8, 0, 20.0f, 0), 1);
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(8 + 0x8000), 0, 20.0f, 0), 0);  // half the range: stale
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(8 + 0x7FFF), 0, 20.0f, 0), 1);
+}

@@ -82,12 +82,14 @@ TEST(Sim_Options, ReaderKnowsTheTablesKeysOnly) {
              : k == "series"  ? "\"pade\""
              : k == "delay"   ? "\"constant:0.1\""
              : k == "seed"    ? "7"
+             : k == "timing"  ? "\"periodic\""
                               : "0.5") +
             "\n";
   const SimOptions o = wncs::sim::sim_options_from_config(Config::from_string(text, "t.toml"));
   EXPECT_EQ(o.predictor, wncs::sim::PredictorKind::csp);
   EXPECT_EQ(o.series, "pade");
   EXPECT_EQ(o.seed, 7u);
+  EXPECT_EQ(o.timing, wncs::design::Timing::periodic);
   EXPECT_DOUBLE_EQ(o.network.loss, 0.5);
   EXPECT_DOUBLE_EQ(o.tm_max, 0.5);
   EXPECT_DOUBLE_EQ(o.network.rtt_min, 0.1);

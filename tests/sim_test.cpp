@@ -353,3 +353,49 @@ TEST(Network_Trace, CyclesTheRecordedDelays) {
 }
 
 }  // namespace
+
+// The periodic controller keeps the plant's clock: under fig12's delays the DSP stays stable with 30 %
+// loss in every run, its IAE median within 1.3 times the lossless one, and 30 % duplicates change the
+// IAE median by under 5 % (docs/simulation.md's table, there over 100 runs). The per-arrival controller
+// (Algorithm 1 as printed) loses stability in most runs at 30 % loss (its model's clock drifts).
+TEST(Simulator_Periodic, DspUnderLossAndDuplicatesKeepsThePlantsClock) {
+  const System sys = paper();
+  SimOptions o = scenario("fig12");
+  o.predictor = PredictorKind::dsp;
+  o.timing = design::Timing::periodic;
+  o.record = false;
+  const int runs = 24;
+  const auto lossless = monte_carlo(sys, o, runs, 2);
+  EXPECT_EQ(lossless.stable_share, 1.0);
+  o.network.loss = 0.3;
+  const auto lossy = monte_carlo(sys, o, runs, 2);
+  EXPECT_EQ(lossy.stable_share, 1.0);
+  EXPECT_LE(lossy.iae.median, 1.3 * lossless.iae.median);
+  o.network.loss = 0.0;
+  o.network.duplicate = 0.3;
+  const auto dup = monte_carlo(sys, o, runs, 2);
+  EXPECT_EQ(dup.stable_share, 1.0);
+  EXPECT_NEAR(dup.iae.median, lossless.iae.median, 0.05 * lossless.iae.median);
+  o.network.duplicate = 0.0;
+  o.network.loss = 0.3;
+  o.timing = design::Timing::per_arrival;
+  const auto paper_mode = monte_carlo(sys, o, runs, 2);
+  EXPECT_LT(paper_mode.stable_share, 0.8);
+}
+
+// In the periodic mode the controller steps once per tick from the first arrival on, whatever the link
+// loses or repeats, and the plant applies only the newest drive (a run with duplicates has as many steps).
+TEST(Simulator_Periodic, OneStepPerTickFromTheFirstArrival) {
+  const System sys = paper();
+  SimOptions o = scenario("fig10");
+  o.timing = design::Timing::periodic;
+  o.duration = 4.0;
+  o.network.loss = 0.2;
+  const auto a = simulate(sys, o);
+  o.network.duplicate = 0.5;
+  const auto b = simulate(sys, o);
+  EXPECT_GT(a.counters.controller_steps, 190u);
+  EXPECT_LE(a.counters.controller_steps, a.counters.ticks);
+  EXPECT_EQ(a.counters.controller_steps, b.counters.controller_steps);
+  EXPECT_GT(b.counters.feedback_duplicated, 0u);
+}

@@ -29,6 +29,14 @@ std::string predictor_name(PredictorKind k) {
   return "?";
 }
 
+Timing timing_from_name(std::string_view name, std::string_view what) {
+  if (name == "periodic") return Timing::periodic;
+  if (name == "per-arrival") return Timing::per_arrival;
+  throw InputError(fmt::format("{} must be one of periodic, per-arrival; got '{}'", what, echo(name)));
+}
+
+std::string timing_name(Timing t) { return t == Timing::periodic ? "periodic" : "per-arrival"; }
+
 void validate_binary32(const design::Design& d) {
   // The runtime (and the firmware codegen writes) computes in binary32: every value it gets must be 0
   // or a finite, normal float (kp = 1e39 became inf, i_thres = 1e-50 became 0).

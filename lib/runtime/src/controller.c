@@ -165,6 +165,9 @@ int wncs_ctrl_init(wncs_controller* ctl, const WNCS_RT_ROM wncs_ctrl_config* cfg
   ctl->steps = 0;
   ctl->rejected_inputs = 0;
   ctl->tm_coeff_s = -1.0f;
+  ctl->have_sample = 0u;
+  ctl->sample_seq = ctl->sample_ack = WNCS_SEQ_NONE;
+  ctl->sample_y = 0.0f;
   for (k = 0; k < WNCS_RT_MAX_COEFFS; ++k) {
     ctl->b[k] = 0.0f;
     ctl->a[k] = 0.0f;
@@ -338,11 +341,30 @@ static int dsp_step(wncs_controller* ctl, float drive) {
 }
 #endif
 
+/* Algorithm 1, lines 9-14: position form, integral of the past errors only; both modes' step. */
+static float pi_step(wncs_controller* ctl, float e1, float e2) {
+  const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
+  float drive = e2 * c->kp + ctl->i_sum * c->ki;
+  ctl->i_sum = clampf(ctl->i_sum + e2, -c->i_thres, c->i_thres);
+  drive = clampf(drive, c->drive_min, c->drive_max);
+  if (!finite_f(drive)) drive = c->drive_min;
+  ctl->e1 = e1;
+  ctl->e2 = e2;
+  ctl->drive = drive;
+  ++ctl->steps;
+  return drive;
+}
+
+static uint16_t take_seq(wncs_controller* ctl) {
+  uint16_t s = ctl->next_seq;
+  ctl->next_seq = (uint16_t)(s + 1u == WNCS_SEQ_NONE ? 0u : s + 1u);
+  return s;
+}
+
 float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq) {
   const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
   float e1, e2, drive;
-  uint16_t s = ctl->next_seq;
-  ctl->next_seq = (uint16_t)(s + 1u == WNCS_SEQ_NONE ? 0u : s + 1u);
+  uint16_t s = take_seq(ctl);
   if (out_seq) *out_seq = s;
   wncs_estimator_on_recv(&ctl->est, seq, t_us);
   if (!ctl->config_ok) return ctl->drive;
@@ -352,15 +374,7 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
     ++ctl->rejected_inputs;
     return ctl->drive;
   }
-  /* Algorithm 1, lines 9-14: position form, integral of the past errors only. */
-  drive = e2 * c->kp + ctl->i_sum * c->ki;
-  ctl->i_sum = clampf(ctl->i_sum + e2, -c->i_thres, c->i_thres);
-  drive = clampf(drive, c->drive_min, c->drive_max);
-  if (!finite_f(drive)) drive = c->drive_min;
-  ctl->e1 = e1;
-  ctl->e2 = e2;
-  ctl->drive = drive;
-  ++ctl->steps;
+  drive = pi_step(ctl, e1, e2);
 #if WNCS_RT_WITH_DSP
   if (c->predictor == WNCS_PRED_DSP) {
     if (dsp_step(ctl, drive) != 0) reset_filter(ctl); /* never let the predictor poison the loop */
@@ -370,6 +384,109 @@ float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint3
 #if WNCS_RT_WITH_TAU_FILTER
   if (c->predictor == WNCS_PRED_ASP) update_coefficients(ctl);
   if (c->predictor != WNCS_PRED_NONE) predictor_step(ctl, drive);
+#endif
+  return drive;
+}
+
+/* ---- The periodic mode (controller.h): one step per period on the newest sample. ---- */
+
+int wncs_ctrl_on_sample(wncs_controller* ctl, uint16_t sample_seq, uint16_t ack, float y_d, uint32_t t_us) {
+  uint16_t ahead;
+  wncs_estimator_on_recv(&ctl->est, ack, t_us);
+  if (!finite_f(y_d)) {
+    ++ctl->rejected_inputs;
+    return 0;
+  }
+  ahead = (uint16_t)(sample_seq - ctl->sample_seq);
+  if (ctl->have_sample && (ahead == 0u || ahead >= 0x8000u)) return 0; /* duplicate or stale */
+  ctl->have_sample = 1u;
+  ctl->sample_seq = sample_seq;
+  ctl->sample_ack = ack;
+  ctl->sample_y = y_d;
+  return 1;
+}
+
+#if WNCS_RT_WITH_DSP
+/* Periods from the drive `ack` to the step with seq `now` (seqs run 0 .. 0xFFFE and wrap). */
+static uint16_t seq_distance(uint16_t now, uint16_t ack) {
+  return now >= ack ? (uint16_t)(now - ack) : (uint16_t)(now + (uint16_t)(WNCS_SEQ_NONE - ack));
+}
+
+/* m(ack - 1), the model output the sample corresponds to (the plant had applied drives up to ack - 1
+ * when it took it): d = now - ack periods back from m(now - 1) = line[head]; 0 when the plant had not
+ * yet applied a drive this controller sent (ack none, or older than the first step); the oldest entry
+ * when d + 1 exceeds the line. */
+static float dsp_sample_model(const wncs_controller* ctl, uint16_t now) {
+  const wncs_dsp_state* s = &ctl->dsp;
+  uint16_t d;
+  if (ctl->sample_ack == WNCS_SEQ_NONE) return 0.0f;
+  d = seq_distance(now, ctl->sample_ack);
+  if ((uint32_t)d >= ctl->steps) return 0.0f;
+  if ((uint32_t)d + 1u > s->len) d = (uint16_t)(s->len - 1u);
+  return s->line[dsp_index(s, (uint16_t)(d + 1u))];
+}
+
+/* The model advanced one period with DRIVE: m(k) into the line (dsp_step's recursion, no delay read). */
+static void dsp_advance(wncs_controller* ctl, float drive) {
+  const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
+  wncs_dsp_state* s = &ctl->dsp;
+  const float* b = ctl->b;
+  const float* a = ctl->a;
+  float* x = ctl->x;
+  const uint8_t nb = c->table.n_num, na = c->table.n_den;
+  uint16_t i;
+  float m;
+  uint8_t k;
+  for (k = (uint8_t)(nb > 2u ? nb - 2u : 0u); k > 0u; --k) x[k] = x[k - 1u];
+  x[0] = drive;
+  m = nb > 1u ? b[1] * drive : 0.0f;
+  if (!zero_f(b[0])) m += b[0] * drive;
+  for (k = 2; k < nb; ++k)
+    if (!zero_f(b[k])) m += b[k] * x[k - 1u];
+  for (k = 1, i = s->head; k < na; ++k) {
+    if (!zero_f(a[k])) m -= a[k] * s->line[i];
+    i = i > 0u ? (uint16_t)(i - 1u) : (uint16_t)(s->len - 1u);
+  }
+  if (!finite_f(m)) {
+    reset_filter(ctl);
+    return;
+  }
+  i = (uint16_t)(s->head + 1u);
+  if (i >= s->len) i = 0;
+  s->head = i;
+  s->line[i] = m;
+}
+#endif
+
+float wncs_ctrl_step(wncs_controller* ctl, uint32_t t_us, uint16_t* out_seq) {
+  const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
+  float e1, e2, drive;
+  uint16_t s;
+  (void)t_us;
+  if (out_seq) *out_seq = WNCS_SEQ_NONE;
+  if (!ctl->config_ok || !ctl->have_sample) return ctl->drive;
+  s = take_seq(ctl);
+  if (out_seq) *out_seq = s;
+  e1 = c->setpoint - ctl->sample_y;
+  e2 = e1;
+#if WNCS_RT_WITH_DSP
+  if (c->predictor == WNCS_PRED_DSP) e2 = e1 - (ctl->dsp.line[ctl->dsp.head] - dsp_sample_model(ctl, s));
+#endif
+#if WNCS_RT_WITH_TAU_FILTER
+  if (c->predictor == WNCS_PRED_CSP || c->predictor == WNCS_PRED_ASP) e2 = e1 - ctl->y;
+#endif
+  if (!finite_f(e2)) {
+    ++ctl->rejected_inputs;
+    reset_filter(ctl);
+    e2 = e1;
+  }
+  drive = pi_step(ctl, e1, e2);
+#if WNCS_RT_WITH_DSP
+  if (c->predictor == WNCS_PRED_DSP) dsp_advance(ctl, drive);
+#endif
+#if WNCS_RT_WITH_TAU_FILTER
+  if (c->predictor == WNCS_PRED_ASP) update_coefficients(ctl);
+  if (c->predictor == WNCS_PRED_CSP || c->predictor == WNCS_PRED_ASP) predictor_step(ctl, drive);
 #endif
   return drive;
 }

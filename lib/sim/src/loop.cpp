@@ -79,6 +79,7 @@ design::Design make_design(const System& sys, const SimOptions& o, const DesignS
   d.predictor.tm_initial = o.tm_initial;
   d.setpoint = o.setpoint;
   d.network = o.network;
+  d.timing = o.timing;
   d.origin = src.origin;
   return d;
 }
@@ -154,11 +155,18 @@ std::string runtime_rejection(int code) {
 
 using runtime::to_us;
 
+/// Drive seqs run 0 .. 0xFFFE and wrap: a is newer than b when it is at most half the range ahead.
+bool newer_seq(std::uint16_t a, std::uint16_t b) {
+  const unsigned ahead = a >= b ? a - b : a + 0xFFFFu - b;
+  return ahead != 0 && ahead < 0x8000u;
+}
+
 struct Msg {
   double t;
   std::uint64_t order;
   bool to_plant;
-  std::uint16_t seq;
+  std::uint16_t seq;     ///< drive: its seq; feedback: the drive the plant was applying (the echo)
+  std::uint16_t sample;  ///< feedback: the plant's own sequence number of the sample
   float value;
   bool operator>(const Msg& o) const { return t != o.t ? t > o.t : order > o.order; }
 };
@@ -297,6 +305,25 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
     if (record_events) res.events.push_back({t * 1e3, ev, seq});
   };
 
+  const bool periodic = pr.design.timing == design::Timing::periodic;
+  // The controller sends the drive `d` with seq `s` at time t: log, count, and the network's copies.
+  auto send = [&](double t, std::uint16_t s, float d) {
+    wncs_ctrl_on_sent(&ctl, s, to_us(t));
+    log(t, "send", s);
+    drives.push_back(d);
+    ++res.counters.controller_steps;
+    ++res.counters.drives_sent;
+    double dl = net.forward();
+    if (dl < 0)
+      ++res.counters.drives_lost;
+    else
+      q.push({t + dl, order++, true, s, 0, d});
+    if (double dc = net.forward_copy(dl); dc >= 0) {
+      q.push({t + dc, order++, true, s, 0, d});
+      ++res.counters.drives_duplicated;
+    }
+  };
+
   while (plant_k < ticks || ctrl_k < ticks) {
     const double tp = plant_k < ticks ? plant_k * T : std::numeric_limits<double>::infinity();
     const double tc = ctrl_k < ticks ? ctrl_k * T : std::numeric_limits<double>::infinity();
@@ -305,34 +332,35 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       Msg m = q.top();
       q.pop();
       if (m.to_plant) {
-        last_drive = m.value;
-        last_seq = m.seq;
+        // Per arrival: the last drive that arrived; periodic: the newest (an older or repeated one is dropped,
+        // as the generated plant node does).
+        if (!periodic || last_seq == WNCS_SEQ_NONE || newer_seq(m.seq, last_seq)) {
+          last_drive = m.value;
+          last_seq = m.seq;
+        }
       } else {
         std::uint32_t tus = to_us(m.t);
         log(m.t, "recv", m.seq == WNCS_SEQ_NONE ? -1 : m.seq);
-        std::uint16_t s = 0;
-        float d = wncs_ctrl_on_feedback(&ctl, m.seq, m.value, tus, &s);
-        wncs_ctrl_on_sent(&ctl, s, tus);
-        log(m.t, "send", s);
-        drives.push_back(d);
-        ++res.counters.controller_steps;
-        ++res.counters.drives_sent;
-        double dl = net.forward();
-        if (dl < 0)
-          ++res.counters.drives_lost;
-        else
-          q.push({m.t + dl, order++, true, s, d});
-        if (double dc = net.forward_copy(dl); dc >= 0) {
-          q.push({m.t + dc, order++, true, s, d});
-          ++res.counters.drives_duplicated;
+        if (periodic) {
+          wncs_ctrl_on_sample(&ctl, m.sample, m.seq, m.value, tus);
+        } else {
+          std::uint16_t s = 0;
+          float d = wncs_ctrl_on_feedback(&ctl, m.seq, m.value, tus, &s);
+          send(m.t, s, d);
         }
       }
     } else if (tc <= tp) {
       wncs_ctrl_on_tick(&ctl, to_us(tc));
       log(tc, "tick", -1);
+      if (periodic) {
+        std::uint16_t s = WNCS_SEQ_NONE;
+        float d = wncs_ctrl_step(&ctl, to_us(tc), &s);
+        if (s != WNCS_SEQ_NONE) send(tc, s, d);
+      }
       ++ctrl_k;
     } else {
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
+      const auto sample_seq = static_cast<std::uint16_t>(plant_k & 0xFFFF);
       double y = plant.output();
       ys.push_back(y);
       const float measured = static_cast<float>(y + noise());
@@ -349,9 +377,9 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       if (dl < 0)
         ++res.counters.feedback_lost;
       else
-        q.push({tp + dl, order++, false, last_seq, measured});
+        q.push({tp + dl, order++, false, last_seq, sample_seq, measured});
       if (double dc = net.backward_copy(dl); dc >= 0) {
-        q.push({tp + dc, order++, false, last_seq, measured});
+        q.push({tp + dc, order++, false, last_seq, sample_seq, measured});
         ++res.counters.feedback_duplicated;
       }
       plant.step(last_drive);  // the drive applied from this tick on

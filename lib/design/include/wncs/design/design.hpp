@@ -26,6 +26,16 @@ enum class PredictorKind { none, csp, asp, dsp };
 PredictorKind predictor_from_name(std::string_view name, std::string_view what = "--predictor");
 std::string predictor_name(PredictorKind k);
 
+/// When the controller node steps (lib/runtime controller.h). periodic: once per sampling period on the
+/// newest sample, the plant applying the newest drive it received, the DSP reading its line at the
+/// sample's echoed round trip (the predictor keeps the plant's clock under loss and duplicates; the loop
+/// is a Markov jump-linear system, docs/analysis.md). per_arrival: Algorithm 1 as printed, one step per
+/// feedback arrival, the plant applying the last drive that arrived (the reproduction of Figs. 10-12).
+enum class Timing { periodic, per_arrival };
+/// "periodic", "per-arrival"; throws InputError naming `what`.
+Timing timing_from_name(std::string_view name, std::string_view what = "--timing");
+std::string timing_name(Timing t);
+
 /// The predictor: its kind, the delay approximant (resolved once) and the t_m limits.
 struct PredictorDesign {
   PredictorKind kind = PredictorKind::asp;
@@ -52,6 +62,7 @@ struct Design {
   PredictorDesign predictor;
   double setpoint = 100.0;  ///< r (plant output units)
   NetworkOptions network;
+  Timing timing = Timing::per_arrival;  ///< when the controller steps ([sim] timing)
   Origin origin;
 };
 

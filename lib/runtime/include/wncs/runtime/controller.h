@@ -231,6 +231,11 @@ typedef struct {
   uint32_t steps;                       /**< controller steps taken (feedback arrivals processed) */
   uint32_t rejected_inputs;             /**< NaN/inf feedback values ignored */
   int config_ok;                        /**< 1 when wncs_ctrl_init accepted the configuration */
+  /* The periodic mode's newest sample (wncs_ctrl_on_sample / wncs_ctrl_step). */
+  uint8_t have_sample;                  /**< 1 once a finite sample arrived */
+  uint16_t sample_seq;                  /**< the plant's sequence number of the newest sample */
+  uint16_t sample_ack;                  /**< the drive the plant was applying when it took it */
+  float sample_y;                       /**< its value y_d */
 } wncs_controller;
 
 /** Validate the configuration and reset the state (Algorithm 1 lines 1-2: I_sum = 0, x = y = 0).
@@ -246,6 +251,30 @@ void wncs_ctrl_on_tick(wncs_controller* ctl, uint32_t t_us);
  *  receives the sequence number to send it with. A NaN/inf y_d is ignored: the previous drive is
  *  returned again (with a new seq). */
 float wncs_ctrl_on_feedback(wncs_controller* ctl, uint16_t seq, float y_d, uint32_t t_us, uint16_t* out_seq);
+/**
+ * The periodic mode: the controller keeps the plant's clock. Instead of one step per feedback arrival
+ * (wncs_ctrl_on_feedback, Algorithm 1 as printed), the arrivals only update the newest sample and the
+ * controller steps once per sampling period T on it, right after wncs_ctrl_on_tick:
+ *   on feedback:  wncs_ctrl_on_sample(&ctl, sample_seq, ack, y, now_us);
+ *   every T:      wncs_ctrl_on_tick(&ctl, now_us); drive = wncs_ctrl_step(&ctl, now_us, &seq);
+ *                 if (seq != WNCS_SEQ_NONE) transmit (seq, drive) and wncs_ctrl_on_sent(&ctl, seq, now_us).
+ * A lost sample is a period stepped on the previous one, a duplicate or a stale (reordered) sample
+ * changes nothing, so the predictor's model and delay line advance once per period as the plant does.
+ * The DSP reads its line at the sample's own round trip in periods, d = (seq of this step) - ack (the
+ * plant echoes the drive it applied): y = m(k-1) - m(ack - 1), 0 before the plant applied any drive,
+ * no estimate involved; with a plant that applies the newest drive it receives this makes the loop a
+ * Markov jump-linear system (docs/analysis.md). CSP and ASP run their filter once per period, the ASP
+ * at the estimator's t_m. The estimator keeps measuring round trips from the arrivals.
+ */
+/** A sample y_d taken by the plant with its own sequence number `sample_seq` (wraps at 65536), tagged
+ *  with `ack`, the drive it was applying (WNCS_SEQ_NONE: none yet), arrived at t_us. The estimator sees
+ *  every arrival; the sample is kept if it is newer than the one kept (by sample_seq, modulo 2^16, within
+ *  half the range) and finite. Returns 1 if it was kept, 0 if not (stale, duplicate or not finite). */
+int wncs_ctrl_on_sample(wncs_controller* ctl, uint16_t sample_seq, uint16_t ack, float y_d, uint32_t t_us);
+/** One periodic step on the newest sample (PI of eq. (3) with the clamps of Algorithm 1, e2 of eq. (13),
+ *  the predictor advanced one period). Returns the drive; *out_seq (if not NULL) receives its sequence
+ *  number, or WNCS_SEQ_NONE (nothing to send) while no sample has arrived yet: then no step is taken. */
+float wncs_ctrl_step(wncs_controller* ctl, uint32_t t_us, uint16_t* out_seq);
 /** Record that the drive with sequence number `seq` was transmitted at t_us (Algorithm 1 line 17). */
 void wncs_ctrl_on_sent(wncs_controller* ctl, uint16_t seq, uint32_t t_us);
 /** The estimate t_m [s] as the predictor uses it (clamped to [tm_min_s, tm_max_s] for the ASP). */

@@ -39,6 +39,7 @@ struct SimOptions {
   bool fractional = false;     ///< DSP: interpolate m(k - t_m/T) linearly instead of rounding ([predictor] fractional)
   double tm_initial = 0.0;     ///< s, estimate before the first measurement (Table 1: 0)
   NetworkOptions network;
+  design::Timing timing = design::Timing::per_arrival;  ///< when the controller steps ([sim] timing, --timing)
   double setpoint = 100.0;  ///< r (plant output units); simulate takes it from System unless overridden
   double duration = 20.0;   ///< s, (0, 3600]
   std::uint64_t seed = 1;

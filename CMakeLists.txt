@@ -51,6 +51,13 @@ add_library(wncs_suitesparse INTERFACE)
 target_include_directories(wncs_suitesparse SYSTEM INTERFACE ${UMFPACK_INCLUDE_DIR})
 target_link_libraries(wncs_suitesparse INTERFACE ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
+# CSDP (libsdp-dev: the SDP solver of lib/loop's worst-case certificates) has no CMake or pkg-config file.
+find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
+find_library(CSDP_LIBRARY sdp REQUIRED)
+find_package(LAPACK REQUIRED)
+add_library(wncs_csdp INTERFACE)
+target_include_directories(wncs_csdp SYSTEM INTERFACE ${CSDP_INCLUDE_DIR})
+target_link_libraries(wncs_csdp INTERFACE ${CSDP_LIBRARY} ${LAPACK_LIBRARIES} m)
 
 # The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
 configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/version.hpp @ONLY)

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <nlohmann/json.hpp>
 
+#include "analyze_loop_switched.hpp"
 #include "commands.hpp"
 #include "options.hpp"
 #include "render/plot.hpp"
@@ -204,14 +205,22 @@ int cmd_analyze_loop(const Args& args) {
       "delays", po::value<std::string>()->default_value("0:30")->value_name("SPEC"),
       "constant round trips: D, A:B or A:B:STEP in samples, or with a unit (0:0.64s)")(
       "search-max", po::value<int>()->value_name("N"),
-      "search the first instability up to N samples (default: max(250, end of --delays))")(
+      "search the first instability up to N samples (default: max(250, end of --delays)); bounded:MIN:auto: "
+      "the largest MAX tried (default: MIN + 60 samples)")(
       "map", "spectral radius over (d, t_m) and the stable t_m interval for each d (csp/asp/dsp)")(
       "tm-range", po::value<std::string>()->value_name("A:B:STEP"),
       "--map: the model delays [s] (default: 0 to twice the largest delay, step T/2)")(
       "delay", po::value<std::string>()->value_name("SPEC"),
       "random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:MIN:MAX:BURST_MAX (its "
       "channels' Markov chain), trace:FILE): mean-square stability, expected step cost and variances of the "
-      "jump-linear loop")(
+      "jump-linear loop; or bounded:MIN:MAX [s]: the worst case over every round-trip sequence in the range "
+      "(certified, not stable or undecided, with bounds on the joint spectral radius); bounded:MIN:auto: the "
+      "largest certified MAX and the smallest with a counterexample")(
+      "switching", po::value<std::string>()->value_name("MODEL"),
+      "--delay bounded: newest-wins (the applied drive's age grows by at most one sample per step; default) or "
+      "arbitrary (any round trip of the range at any step)")(
+      "trace-out", po::value<std::string>()->value_name("FILE"),
+      "--delay bounded: write the counterexample (the growing pattern) as a trace for simulate --delay trace:FILE")(
       "noise", po::value<std::string>()->value_name("SIGMA"),
       "--delay: standard deviation of a white measurement noise on y_d for the stationary variances (default: 0)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
@@ -243,13 +252,18 @@ int cmd_analyze_loop(const Args& args) {
       "d, the interval of t_m around the true delay that keeps the loop stable.\n"
       "JSON keys: predictor, series, delays [{d, tau, tm, spectral_radius, stable, poles, poles_at_rest}],\n"
       "max_stable_delay_samples, max_stable_delay, limited; with --map also map {d, tm, spectral_radius}\n"
-      "and tm_interval [{d, tm_min, tm_max}] (null bounds: unstable at the true delay).",
+      "and tm_interval [{d, tm_min, tm_max}] (null bounds: unstable at the true delay).\n"
+      "--delay bounded:MIN:MAX: the same loop as a switched linear system over the round trips of the range\n"
+      "(docs/analysis.md). JSON keys: verdict, jsr_lower, jsr_upper, worst_pattern (samples), worst_pattern_s,\n"
+      "worst_pattern_radius, certificate {kind, gamma, min_relative_eigenvalue}, trace_file, method, states.",
       "  wncs analyze loop                                   # no predictor: agrees with analyze tcrit's sampled loop\n"
       "  wncs analyze loop --predictor csp --tm 0.06 --delays 0:20\n"
       "  wncs analyze loop --predictor asp --series pade --delays 0:0.64s\n"
       "  wncs analyze loop --predictor asp --tm-error 0.04 --delays 20:30\n"
       "  wncs analyze loop --predictor dsp --delays 0:60\n"
-      "  wncs analyze loop --predictor asp --map --delays 0:40 --plot asp-map.png\n");
+      "  wncs analyze loop --predictor asp --map --delays 0:40 --plot asp-map.png\n"
+      "  wncs analyze loop --delay bounded:0.03:0.13 --switching arbitrary\n"
+      "  wncs analyze loop --predictor asp --delay bounded:0.03:auto\n");
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
@@ -305,9 +319,16 @@ int cmd_analyze_loop(const Args& args) {
       if (vm.count(o)) throw UsageError(fmt::format("--{} does not apply with --delay (constant delays only)", o));
     if (vm.count("tm-error"))
       throw UsageError("--tm-error does not apply with --delay (t_m is the measured round trip)");
+    if (is_bounded_delay(vm["delay"].as<std::string>())) {
+      for (const char* o : {"noise", "cost-weights", "setpoint", "tm-initial", "no-startup"})
+        if (vm.count(o)) throw UsageError(fmt::format("--{} does not apply with --delay bounded", o));
+      return run_switched(*parsed, sys, model, lo);
+    }
+    for (const char* o : {"switching", "trace-out"})
+      if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay bounded:MIN:MAX", o));
     return run_jump(*parsed, sys, model, lo);
   }
-  for (const char* o : {"noise", "cost-weights", "setpoint", "tm-initial", "no-startup"})
+  for (const char* o : {"noise", "cost-weights", "setpoint", "tm-initial", "no-startup", "switching", "trace-out"})
     if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay", o));
   std::vector<loop::DelayPoint> points;
   for (int d : delays) points.push_back(loop::analyze_delay(model, d, loop::model_delay(model, d, tm_error)));

@@ -15,7 +15,7 @@ set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SECTION science)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_PACKAGE_RECOMMENDS
-    "gnuplot-nox, gcc-avr, avr-libc, binutils-avr, libeigen3-dev, libfmt-dev, libnlopt-cxx-dev, nlohmann-json3-dev, libtomlplusplus-dev, libsuitesparse-dev, pkg-config")
+    "gnuplot-nox, gcc-avr, avr-libc, binutils-avr, libeigen3-dev, libfmt-dev, libnlopt-cxx-dev, nlohmann-json3-dev, libtomlplusplus-dev, libsuitesparse-dev, libsdp-dev, pkg-config")
 set(CPACK_DEBIAN_PACKAGE_SUGGESTS "arduino-mk, arduino-core-avr, simavr, gcc-arm-none-eabi")
 set(CPACK_DEBIAN_PACKAGE_DESCRIPTION
     "From a motor's logged data to firmware: time-delay stability analysis (critical delay, rightmost roots),\nrational delay approximations, exact discretization of the Smith predictor, identification,\nMonte Carlo simulation of the networked loop, and Arduino firmware generation.")

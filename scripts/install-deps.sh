@@ -9,6 +9,7 @@ packages=(
   clang libclang-rt-14-dev   # the sanitizer stage of scripts/test.sh (Clang builds it faster than GCC; the ASan/UBSan runtimes)
   # numerics and CLI
   libeigen3-dev libsuitesparse-dev libspectra-dev libnlopt-dev libnlopt-cxx-dev
+  libsdp-dev   # CSDP: the SDP solver of analyze loop --delay bounded (docs/analysis.md)
   libboost-dev libboost-program-options-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -97,21 +97,27 @@ find_library(UMFPACK_LIBRARY umfpack REQUIRED)
 find_library(AMD_LIBRARY amd REQUIRED)
 find_library(SUITESPARSECONFIG_LIBRARY suitesparseconfig REQUIRED)
 add_library(wncs_suitesparse INTERFACE)
-# In the build the found files; in the exported package (find_package(wncs)) the libraries by name, so the package
-# holds no absolute path of this machine and the consumer's linker finds them on its own system.
+# wncs_link_system(TARGET LIBRARY...): TARGET (an INTERFACE library) links the found library files in the build,
+# and in the exported package (find_package(wncs)) the same libraries by name, so the package holds no absolute
+# path of this machine and the consumer's linker finds them on its own system (tests/install checks it).
+function(wncs_link_system target)
+  foreach(lib ${ARGN})
+    get_filename_component(name ${lib} NAME_WE)
+    string(REGEX REPLACE "^lib" "" name ${name})
+    target_link_libraries(${target} INTERFACE $<BUILD_INTERFACE:${lib}> $<INSTALL_INTERFACE:${name}>)
+  endforeach()
+endfunction()
 target_include_directories(wncs_suitesparse SYSTEM INTERFACE $<BUILD_INTERFACE:${UMFPACK_INCLUDE_DIR}>)
-target_link_libraries(wncs_suitesparse INTERFACE
-                      $<BUILD_INTERFACE:${UMFPACK_LIBRARY}> $<BUILD_INTERFACE:${AMD_LIBRARY}>
-                      $<BUILD_INTERFACE:${SUITESPARSECONFIG_LIBRARY}>
-                      $<INSTALL_INTERFACE:umfpack> $<INSTALL_INTERFACE:amd> $<INSTALL_INTERFACE:suitesparseconfig>)
+wncs_link_system(wncs_suitesparse ${UMFPACK_LIBRARY} ${AMD_LIBRARY} ${SUITESPARSECONFIG_LIBRARY})
 find_path(SPECTRA_INCLUDE_DIR Spectra/GenEigsRealShiftSolver.h REQUIRED)
 # CSDP (libsdp-dev: the SDP solver of lib/loop's worst-case certificates) has no CMake or pkg-config file.
 find_path(CSDP_INCLUDE_DIR csdp/declarations.h REQUIRED)
 find_library(CSDP_LIBRARY sdp REQUIRED)
 find_package(LAPACK REQUIRED)
 add_library(wncs_csdp INTERFACE)
-target_include_directories(wncs_csdp SYSTEM INTERFACE ${CSDP_INCLUDE_DIR})
-target_link_libraries(wncs_csdp INTERFACE ${CSDP_LIBRARY} ${LAPACK_LIBRARIES} m)
+target_include_directories(wncs_csdp SYSTEM INTERFACE $<BUILD_INTERFACE:${CSDP_INCLUDE_DIR}>)
+wncs_link_system(wncs_csdp ${CSDP_LIBRARY} ${LAPACK_LIBRARIES})
+target_link_libraries(wncs_csdp INTERFACE m)
 
 # The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
 configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/version.hpp @ONLY)

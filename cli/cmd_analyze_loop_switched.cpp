@@ -25,13 +25,13 @@ using render::num;
 int bound_samples(const std::string& s, double T, std::string_view what) {
   const auto v = wncs::parse_duration(s);
   if (!v || !std::isfinite(*v))
-    throw UsageError(fmt::format("--delay bounded: {} '{}' is not a duration (seconds, or with a unit: 130ms)", what,
-                                 echo(s)));
+    throw UsageError(
+        fmt::format("--delay bounded: {} '{}' is not a duration (seconds, or with a unit: 130ms)", what, echo(s)));
   if (*v < 0) throw UsageError(fmt::format("--delay bounded: {} must be >= 0 s, got '{}'", what, echo(s)));
   const double d = std::ceil(*v / T - 1e-9);
   if (!(d <= 2000))
-    throw UsageError(fmt::format("--delay bounded: {} '{}' is more than 2000 samples of T = {} s", what, echo(s),
-                                 num(T)));
+    throw UsageError(
+        fmt::format("--delay bounded: {} '{}' is more than 2000 samples of T = {} s", what, echo(s), num(T)));
   return static_cast<int>(std::max(0.0, d));
 }
 
@@ -108,8 +108,8 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
     so.switching = usage_choice([&] { return loop::switching_from_name(vm["switching"].as<std::string>()); });
   const std::string pred = loop::predictor_name(lo.predictor);
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
-  const std::string what = fmt::format("{} with predictor {}{}", sys.source, pred,
-                                       has_series ? " (" + lo.series + ")" : "");
+  const std::string what =
+      fmt::format("{} with predictor {}{}", sys.source, pred, has_series ? " (" + lo.series + ")" : "");
   if (autorange) {
     if (vm.count("trace-out")) throw UsageError("--trace-out applies to --delay bounded:MIN:MAX, not to auto");
     int limit = so.dmin + 60;
@@ -152,8 +152,8 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
       render::print_csv(std::cout, {"min_samples", "max_samples", "max_s", "verdict", "jsr_lower", "jsr_upper"}, rows);
       return 0;
     }
-    std::cout << fmt::format("Largest certified round-trip range from {} samples ({} s) of {}, {} switching\n",
-                             so.dmin, num(so.dmin * sys.T), what, loop::switching_name(so.switching));
+    std::cout << fmt::format("Largest certified round-trip range from {} samples ({} s) of {}, {} switching\n", so.dmin,
+                             num(so.dmin * sys.T), what, loop::switching_name(so.switching));
     render::Table t({"MAX [samples]", "MAX [s]", "verdict", "JSR lower", "JSR upper", "worst pattern"});
     for (const auto& [dmax, r] : rs.steps)
       t.add({std::to_string(dmax), num(dmax * sys.T, 6), loop::verdict_name(r.verdict), num(r.jsr_lower, 8),
@@ -164,8 +164,8 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
                                                  num(*rs.certified_max * sys.T, 6))
                                    : std::string("no MAX certified"))
               << "\n"
-              << (rs.unstable_min ? fmt::format("smallest MAX with a counterexample: {} samples = {} s", *rs.unstable_min,
-                                                num(*rs.unstable_min * sys.T, 6))
+              << (rs.unstable_min ? fmt::format("smallest MAX with a counterexample: {} samples = {} s",
+                                                *rs.unstable_min, num(*rs.unstable_min * sys.T, 6))
                                   : fmt::format("no counterexample found ({})", rs.stop_reason))
               << "\n";
     return 0;
@@ -187,8 +187,8 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
     j["series"] = has_series ? nlohmann::json(lo.series) : nlohmann::json(nullptr);
     j["switching"] = loop::switching_name(so.switching);
     j["T"] = sys.T;
-    j["round_trip"] = {{"min_samples", so.dmin}, {"max_samples", so.dmax}, {"min", so.dmin * sys.T},
-                       {"max", so.dmax * sys.T}};
+    j["round_trip"] = {
+        {"min_samples", so.dmin}, {"max_samples", so.dmax}, {"min", so.dmin * sys.T}, {"max", so.dmax * sys.T}};
     auto body_j = result_json(r, sys.T);
     for (auto it = body_j.begin(); it != body_j.end(); ++it) j[it.key()] = it.value();
     j["trace_file"] = trace_path ? nlohmann::json(*trace_path) : nlohmann::json(nullptr);
@@ -196,9 +196,9 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
     return 0;
   }
   if (parsed.format == Format::csv) {
-    render::print_csv(std::cout, {"verdict", "jsr_lower", "jsr_upper", "worst_pattern_samples"},
-                      {{loop::verdict_name(r.verdict), num(r.jsr_lower, 12), num(r.jsr_upper, 12),
-                        pattern_text(r.worst.d)}});
+    render::print_csv(
+        std::cout, {"verdict", "jsr_lower", "jsr_upper", "worst_pattern_samples"},
+        {{loop::verdict_name(r.verdict), num(r.jsr_lower, 12), num(r.jsr_upper, 12), pattern_text(r.worst.d)}});
     return 0;
   }
   std::cout << fmt::format("Worst case of {} over every round trip of {} to {} samples ({} to {} s), {} switching\n",

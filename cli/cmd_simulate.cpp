@@ -392,8 +392,8 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
     const std::string detail = predictor_detail(q.o, q.sys);
     os << fmt::format("{}predictor {}{}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
                       q.scenario.empty() ? "" : q.scenario + ": ", one.predictor,
-                      detail.empty() ? "" : " (" + detail + ")", timing_note(q.o), one.network, q.o.network.loss, q.o.setpoint,
-                      q.o.duration, q.o.seed);
+                      detail.empty() ? "" : " (" + detail + ")", timing_note(q.o), one.network, q.o.network.loss,
+                      q.o.setpoint, q.o.duration, q.o.seed);
     render::print_table(os, fields);
   }
 }
@@ -454,8 +454,7 @@ void render_monte_carlo(std::ostream& os, const Request& q, const sim::SimResult
   }
   os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
                     q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, timing_note(q.o), one.network,
-                    q.o.network.loss,
-                    q.o.setpoint, q.o.duration, r.runs, q.o.seed);
+                    q.o.network.loss, q.o.setpoint, q.o.duration, r.runs, q.o.seed);
   os << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
                     num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));
   render::Table t({"metric", "median", "p95", "min", "max", "runs"});

@@ -154,8 +154,7 @@ TEST(Cli_Simulate, BadInputGetsOneClearErrorAndExit1) {
       {{"simulate", "--config", wncs::test::write_temp_file("sim.toml", "[sim]\ndelay = \"uniform:0.3:0.1\"\n")},
        "sim.delay: MIN must be <= MAX"},
       {{"simulate", "--config", wncs::test::write_temp_file("sim2.toml", "[sim]\nlos = 0.1\n")}, "unknown key 'los'"},
-      {{"simulate", "--config", wncs::test::write_temp_file("sim5.toml", "[sim]\ntiming = \"each\"\n")},
-       "sim.timing"},
+      {{"simulate", "--config", wncs::test::write_temp_file("sim5.toml", "[sim]\ntiming = \"each\"\n")}, "sim.timing"},
   };
   for (const auto& c : cases) {
     auto r = run_wncs(c.args);

@@ -142,7 +142,8 @@ TEST(Switched_Fig10, NoPredictorIsCertifiedUnderBothModels) {
     EXPECT_LT(r.jsr_upper, 1.0);
     // Every constant delay of the range is a pattern: the lower bound is at least their largest radius.
     double worst_constant = 0;
-    for (int d = 2; d <= 7; ++d) worst_constant = std::max(worst_constant, analyze_delay(m, d, 0.0, false).spectral_radius);
+    for (int d = 2; d <= 7; ++d)
+      worst_constant = std::max(worst_constant, analyze_delay(m, d, 0.0, false).spectral_radius);
     EXPECT_GE(r.jsr_lower, worst_constant - 1e-12);
     expect_certificate_holds(switched_system(m, 2, 7, sw), *r.cert);
   }

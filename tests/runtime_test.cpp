@@ -690,7 +690,7 @@ TEST(Controller_Periodic, StepsOncePerPeriodOnTheNewestSample) {
   EXPECT_EQ(ctl.steps, 5u);
   EXPECT_EQ(ctl.dsp.head, 5u % ctl.dsp.len);  // the model advanced once per period
   EXPECT_NEAR(ctl.i_sum, sum_e2, 1e-3);
-  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 6, 0, 20.0f, 0), 0);        // older than the kept one
+  EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 6, 0, 20.0f, 0), 0);  // older than the kept one
   EXPECT_EQ(wncs_ctrl_on_sample(&ctl, 8, 0, 20.0f, 0), 1);
   EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(8 + 0x8000), 0, 20.0f, 0), 0);  // half the range: stale
   EXPECT_EQ(wncs_ctrl_on_sample(&ctl, static_cast<uint16_t>(8 + 0x7FFF), 0, 20.0f, 0), 1);

@@ -64,9 +64,10 @@ SwitchedSystem switched_system(const LoopModel& m, int dmin, int dmax, Switching
   s.full_states = m.states(dmax);
   const double mats = static_cast<double>(pair ? K * K : K);
   if (mats * s.full_states * s.full_states > 4e7)
-    throw InputError(fmt::format("the switched loop needs {:.0f} matrices of {} states (more than 4e7 entries, 320 MB): "
-                                 "narrow the range or use a longer T",
-                                 mats, s.full_states));
+    throw InputError(
+        fmt::format("the switched loop needs {:.0f} matrices of {} states (more than 4e7 entries, 320 MB): "
+                    "narrow the range or use a longer T",
+                    mats, s.full_states));
   // Matrices in the loop's coordinates, one per (to, from) pair used (to only without a model delay).
   std::map<std::pair<int, int>, int> index;
   std::vector<ClosedLoop> cls;
@@ -156,8 +157,8 @@ Eigen::MatrixXd pattern_product(const SwitchedSystem& s, const std::vector<int>&
   for (std::size_t i = 0; i < p; ++i) {
     const auto* e = find_edge(s, d[(i + p - 1) % p], d[i]);
     if (!e)
-      throw InputError(fmt::format("round trip {} after {} is not admissible in this switching model", d[i],
-                                   d[(i + p - 1) % p]));
+      throw InputError(
+          fmt::format("round trip {} after {} is not admissible in this switching model", d[i], d[(i + p - 1) % p]));
     P = s.A[static_cast<std::size_t>(e->mat)] * P;
   }
   return P;
@@ -237,7 +238,7 @@ std::optional<std::vector<Eigen::MatrixXd>> solve_lmis(const SwitchedSystem& s, 
   p.m = nP * per + 1;
   const int tvar = p.m;
   p.c.assign(static_cast<std::size_t>(p.m), 0.0);
-  p.c.back() = -1.0;  // min -t
+  p.c.back() = -1.0;                        // min -t
   auto var = [&](int node, int i, int j) {  // 0-based i <= j
     const int pi = mode_dependent ? node : 0;
     return pi * per + j * (j + 1) / 2 + i + 1;
@@ -396,7 +397,8 @@ SwitchedResult analyze_switched(const LoopModel& m, const SwitchedOptions& opt) 
   const long budget = std::max<long>(1000, static_cast<long>(std::min<double>(opt.max_products, 4e9 / cube)));
   Search sr{s, budget, 0, {}, {}};
   sr.out.assign(s.ages.size(), {});
-  for (std::size_t k = 0; k < s.edges.size(); ++k) sr.out[static_cast<std::size_t>(s.edges[k].from)].push_back(static_cast<int>(k));
+  for (std::size_t k = 0; k < s.edges.size(); ++k)
+    sr.out[static_cast<std::size_t>(s.edges[k].from)].push_back(static_cast<int>(k));
   int L = 1;
   while (L < opt.max_pattern_length && walks(s, L + 1) <= static_cast<double>(budget) / 2) ++L;
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(s.states, s.states);
@@ -411,7 +413,8 @@ SwitchedResult analyze_switched(const LoopModel& m, const SwitchedOptions& opt) 
     const int J = std::min(3 * K + 3, 60);
     auto edge_mat = [&](int from, int to) -> const Eigen::MatrixXd* {
       for (int ei : sr.out[static_cast<std::size_t>(from)])
-        if (s.edges[static_cast<std::size_t>(ei)].to == to) return &s.A[static_cast<std::size_t>(s.edges[static_cast<std::size_t>(ei)].mat)];
+        if (s.edges[static_cast<std::size_t>(ei)].to == to)
+          return &s.A[static_cast<std::size_t>(s.edges[static_cast<std::size_t>(ei)].mat)];
       return nullptr;
     };
     for (int x = 0; x < K && sr.products < 2 * budget; ++x)
@@ -501,14 +504,14 @@ SwitchedResult analyze_switched(const LoopModel& m, const SwitchedOptions& opt) 
     if (r.jsr_lower < 1.0 && hi >= 1.0) attempt(1.0);
     for (int it = 0; it < opt.bisection_steps && hi > lo * (1 + 1e-4); ++it) attempt(0.5 * (lo + hi));
     r.jsr_upper = hi;
-    sdp_text = fmt::format(
-        "{} quadratic Lyapunov function{} by SDP (CSDP, {} solves at gamma {}), re-checked in long double",
-        md ? "mode-dependent" : "common", md ? fmt::format("s (one per previous round trip, {} nodes)", s.ages.size()) : "",
-        solved, [&] {
-          std::string o;
-          for (double g : tries) o += (o.empty() ? "" : ", ") + fmt::format("{:.6g}", g);
-          return o;
-        }());
+    sdp_text =
+        fmt::format("{} quadratic Lyapunov function{} by SDP (CSDP, {} solves at gamma {}), re-checked in long double",
+                    md ? "mode-dependent" : "common",
+                    md ? fmt::format("s (one per previous round trip, {} nodes)", s.ages.size()) : "", solved, [&] {
+                      std::string o;
+                      for (double g : tries) o += (o.empty() ? "" : ", ") + fmt::format("{:.6g}", g);
+                      return o;
+                    }());
   } else {
     sdp_text = fmt::format(
         "no SDP: the LMIs of {} states would cost about {:.2g} flops per interior-point iteration (> {:.2g}); upper "

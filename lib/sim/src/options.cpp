@@ -100,7 +100,9 @@ const Row kRows[] = {
      "periodic (one controller step per period on the newest sample, the plant applies the newest drive) | "
      "per-arrival (Algorithm 1 as printed: one step per feedback arrival)  (default: per-arrival)",
      "when the controller steps",
-     [](SimOptions& o, const OptionValue& v, std::string_view what) { o.timing = design::timing_from_name(v.text, what); },
+     [](SimOptions& o, const OptionValue& v, std::string_view what) {
+       o.timing = design::timing_from_name(v.text, what);
+     },
      [](const SimOptions& o) { return quoted(design::timing_name(o.timing)); }},
     {nullptr, "setpoint", T::number, "R", Range::any(), nullptr,
      "speed set-point r (default: [controller] setpoint, 100)", "",

@@ -64,7 +64,7 @@ Eigen::MatrixXd pattern_product(const SwitchedSystem& s, const std::vector<int>&
 struct Certificate {
   std::vector<Eigen::MatrixXd> P;  ///< one per node (mode-dependent) or one (common)
   bool mode_dependent = false;
-  double gamma = 0;  ///< verified: gamma^2 P_from - A^T P_to A >= margin I on every edge, P >= margin I
+  double gamma = 0;    ///< verified: gamma^2 P_from - A^T P_to A >= margin I on every edge, P >= margin I
   double min_eig = 0;  ///< smallest eigenvalue over the verified LMIs (long double), relative to their norm
 };
 /// The long-double re-check: the smallest gamma' >= gamma_try such that every LMI gamma'^2 P_from - A^T P_to A
@@ -98,7 +98,7 @@ struct SwitchedResult {
   int states = 0, full_states = 0, nodes = 0, edges = 0, unread_tail = 0, at_rest = 0;
   int pattern_length = 0;  ///< every cycle up to this length was searched
   long products = 0;
-  std::string method;  ///< what was solved, in words
+  std::string method;          ///< what was solved, in words
   std::string undecided_hint;  ///< what would decide it (undecided only)
 };
 

@@ -15,6 +15,7 @@
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "wncs/codegen/codegen.hpp"
 #include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/freq/stepinfo.hpp"
@@ -100,8 +101,8 @@ std::string dsp_label(const sim::SimOptions& o, const System& sys) {
 }
 
 /// The metrics and counters of one run, once: the table, the CSV and the JSON are rendered from it.
-render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std::optional<freq::StepInfo>& si,
-                          const freq::StepInfoOptions& si_opt) {
+render::Fields run_fields(const sim::SimResult& one, bool duplicates, bool outage,
+                          const std::optional<freq::StepInfo>& si, const freq::StepInfoOptions& si_opt) {
   using render::Field;
   using J = nlohmann::ordered_json;
   const auto& m = one.metrics;
@@ -172,6 +173,16 @@ render::Fields run_fields(const sim::SimResult& one, bool duplicates, const std:
     f.push_back(
         {"feedback_duplicated", "", nullptr, of(c.feedback_duplicated, c.feedback_sent), Field::Show::text_only});
   }
+  if (outage) {  // --outage: what the link loss cost and what the fail-safe did
+    f.push_back({"link_outage", "",
+                 J{{"lost", c.outage_lost}, {"failsafe_entries", c.failsafe_entries}, {"frozen_ticks", c.frozen_ticks}},
+                 "", Field::Show::json_only});
+    f.push_back({"outage_lost", "", nullptr, render::num(static_cast<double>(c.outage_lost)), Field::Show::text_only});
+    f.push_back({"plant_failsafe_entries", "", nullptr, render::num(static_cast<double>(c.failsafe_entries)),
+                 Field::Show::text_only});
+    f.push_back({"controller_frozen_ticks", "", nullptr, render::num(static_cast<double>(c.frozen_ticks)),
+                 Field::Show::text_only});
+  }
   return f;
 }
 
@@ -186,7 +197,8 @@ constexpr const char* kDescription =
     "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
     "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
     "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
-    "the delays.\n"
+    "the delays. --outage START:DURATION takes the link down; the nodes then fail safe as the firmware does\n"
+    "([codegen] link_timeout, safe_drive: the plant applies the safe drive, the controller's estimator is frozen).\n"
     "Metrics (on the plant samples): IAE, ISE, overshoot %, settling time (5 % band; = duration if never),\n"
     "steady-state error (mean of r - y over the last 20 %), min/max duty %, time in saturation %, and the\n"
     "verdicts: oscillating (>= 4 crossings of r +- 2 % in the second half), stable (peak-to-peak of y over\n"
@@ -205,6 +217,7 @@ constexpr const char* kExamples =
     "  wncs simulate --scenario fig12 --predictor dsp\n"
     "  wncs simulate --predictor none --delay constant:0.15 --duration 30\n"
     "  wncs simulate --scenario fig12 --loss 0.2 --runs 1000 --format json\n"
+    "  wncs simulate --scenario fig10 --outage 5:2\n"
     "  wncs simulate --scenario fig12 --events log.csv && wncs estimate log.csv\n";
 
 /// The flags: the rows of sim_option_table (lib/sim options.hpp) and the command's own.
@@ -224,7 +237,7 @@ void add_simulate_flags(po::options_description& desc) {
       "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"),
       "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
-  add_flags(desc, table, "noise", "noise");
+  add_flags(desc, table, "noise", "outage");
 }
 
 /// What the command line asks for: the system, the settings, and what to write where.
@@ -266,6 +279,11 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
+  {  // the nodes' fail-safe, as the firmware of this system file runs it ([codegen] link_timeout, safe_drive)
+    const codegen::FirmwareOptions fo = codegen::options_from_config(q.cfg);
+    q.o.link_timeout = fo.link_timeout;
+    q.o.safe_drive = fo.safe_drive;
+  }
   // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
   if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
@@ -354,7 +372,8 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
   freq::StepInfoOptions si_opt;
   si_opt.settling_band = q.o.settling_band;
   si_opt.target = q.sys.pi.setpoint;
-  const render::Fields fields = run_fields(one, q.o.network.duplicate > 0, step_info_of(one, si_opt), si_opt);
+  const render::Fields fields =
+      run_fields(one, q.o.network.duplicate > 0, q.o.outage_duration > 0, step_info_of(one, si_opt), si_opt);
   if (q.format == Format::json) {
     os << render::to_json(fields, settings_json(q, one)).dump(2) << "\n";
   } else if (q.format == Format::csv) {

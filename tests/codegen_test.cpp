@@ -263,6 +263,68 @@ TEST(Codegen_Generate, RelayDelayIsTheSimNetworkPerDirection) {
   EXPECT_NE(h.find("#define WNCS_RELAY_DELAY_MIN_MS 185u"), std::string::npos);
 }
 
+// The link budget: a node whose frames per period do not fit in T at the baud rate is refused (the controller
+// with log sends 5 frames = 450 bits per 20 ms: 22,500 baud, so 9600 and 19200 are refused, 38400 accepted).
+TEST(Codegen_Generate, RefusesALinkTooSlowForTheFramesOfAPeriod) {
+  Config cfg = Config::builtin_default();
+  FirmwareOptions o;
+  o.log = true;
+  for (long baud : {9600L, 19200L}) {
+    o.baud = baud;
+    try {
+      generate(cfg, o);
+      ADD_FAILURE() << "log at " << baud << " baud accepted";
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find("baud to 38400 or more, or log = false"), std::string::npos) << e.what();
+    }
+  }
+  o.baud = 38400;
+  EXPECT_NO_THROW(generate(cfg, o));
+  o.log = false;  // one frame: 90 bits in 20 ms is 4500 baud
+  o.baud = 9600;
+  EXPECT_NO_THROW(generate(cfg, o));
+  // T = 5 ms: one 9-byte frame at 9600 baud takes 9.4 ms; the plant node too.
+  std::string text(Config::builtin_default_text());
+  text.replace(text.find("T = 0.02"), 8, "T = 0.005");
+  o.node = Node::plant;
+  EXPECT_THROW(generate(Config::from_string(text, "t.toml"), o), InputError);
+  o.baud = 19200;
+  EXPECT_NO_THROW(generate(Config::from_string(text, "t.toml"), o));
+}
+
+// The fail-safe settings reach wncs_config.h: the default timeout is tm_max + 3 T (1 + 0.06 s for the built-in
+// system), a given one is rounded up to whole ms; below 2 T (it would trip in normal operation), above 60 s, or a
+// safe drive that is not a whole PWM count is refused.
+TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
+  Config cfg = Config::builtin_default();
+  for (Node n : {Node::controller, Node::plant, Node::relay}) {
+    FirmwareOptions o;
+    o.node = n;
+    const std::string& h = find(generate(cfg, o), "wncs_config.h")->content;
+    EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 1060u"), std::string::npos) << h;
+    EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 0u"), std::string::npos);
+    EXPECT_NE(h.find("#define WNCS_WATCHDOG_MS 250u"), std::string::npos);
+  }
+  std::string text(Config::builtin_default_text());
+  text += "\n[codegen]\nlink_timeout = \"250.4ms\"\nsafe_drive = 30\n";
+  const Config given = Config::from_string(text, "fs.toml");
+  FirmwareOptions o = options_from_config(given);
+  o.node = Node::plant;
+  const std::string& h = find(generate(given, o), "wncs_config.h")->content;
+  EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 251u"), std::string::npos) << h;
+  EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 30u"), std::string::npos);
+  o.link_timeout = 0.039;  // below 2 T = 0.04 s
+  EXPECT_THROW(generate(given, o), InputError);
+  o.link_timeout = 61;
+  EXPECT_THROW(generate(given, o), InputError);
+  o.link_timeout = 0;
+  o.safe_drive = 12.5;
+  EXPECT_THROW(generate(given, o), InputError);
+  EXPECT_THROW(options_from_config(Config::from_string(
+                   std::string(Config::builtin_default_text()) + "\n[codegen]\nsafe_drive = 256\n", "bad.toml")),
+               InputError);
+}
+
 TEST(Codegen_Protocol, Crc8MatchesTheCatalogueCheckValue) {
   // CRC-8/SMBUS (poly 0x07, init 0): check value of "123456789" is 0xF4 (Williams' catalogue).
   const char* s = "123456789";
@@ -365,6 +427,18 @@ TEST(Codegen_Write, IsAtomicRefusesAnExistingFolderAndCheckFindsDifferences) {
   // --force replaces the folder as a whole.
   write_firmware(fw, dir.string(), true);
   EXPECT_TRUE(check_firmware(fw, dir.string()).empty());
+  // The Makefiles' build outputs (the generated .gitignore lists them) are not differences; other files are.
+  const std::string& ignore = find(fw, ".gitignore")->content;
+  for (const char* p : {"/build-*/", "/plain/*.elf", "/plain/*.hex", "/plain/*.bin", "/plain/*.o", "/plain/*.map"})
+    EXPECT_NE(ignore.find(p), std::string::npos) << p;
+  fs::create_directories(fs::path(folder) / "build-uno" / "src");
+  for (const char* p : {"build-uno/wncs_controller.hex", "build-uno/src/x.o", "plain/wncs_controller.elf",
+                        "plain/wncs_controller.hex", "plain/main.o"})
+    std::ofstream(fs::path(folder) / p) << "x\n";
+  EXPECT_TRUE(check_firmware(fw, dir.string()).empty());
+  std::ofstream(fs::path(folder) / "plain" / "notes.txt") << "x\n";
+  std::ofstream(fs::path(folder) / "wncs_controller.elf") << "x\n";  // not where a Makefile writes it
+  EXPECT_EQ(check_firmware(fw, dir.string()).size(), 2u);
   EXPECT_THROW(check_firmware(fw, (dir / "nope").string()), InputError);
   fs::remove_all(dir);
 }

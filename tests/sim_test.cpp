@@ -353,3 +353,64 @@ TEST(Network_Trace, CyclesTheRecordedDelays) {
 }
 
 }  // namespace
+
+namespace {
+// The sampling instant k T nearest t (the trace holds one row per plant tick from t = 0).
+std::size_t tick_at(double t, double T) { return static_cast<std::size_t>(std::lround(t / T)); }
+}  // namespace
+
+// A link outage [5.005, 7.005) s under a constant RTT of 0.11 s (0.055 s each way), so every instant is known in
+// closed form, at least 5 ms from any tick: the last feedback sent before the outage (the sample of 5.00 s) reaches
+// the controller at 5.055 s; the last drive (sent at the arrival of the sample of 4.94 s, 4.995 s) the plant at
+// 5.05 s. With the default link_timeout tm_max + 3 T = 1.06 s the plant applies safe_drive from its first tick at or
+// after 6.11 s (6.12 s); the controller skips its ticks from 6.12 s (>= 5.055 + 1.06) until the first feedback after
+// the outage (the sample of 7.02 s, at 7.075 s): 6.12 .. 7.06 s, 48 ticks; the drive that feedback triggers reaches
+// the plant at 7.13 s, applied from the tick of 7.14 s. Lost to the outage: the samples 5.02 .. 7.00 s (100) and the
+// drives sent at 5.015, 5.035 and 5.055 s (3).
+TEST(Simulator_Outage, PlantFailsSafeAfterTheTimeoutAndTheControllerFreezesUntilFeedback) {
+  System sys = paper();
+  SimOptions o;
+  o.network = parse_delay_spec("constant:0.11", o.network, "--delay");
+  o.duration = 10;
+  o.outage_start = 5.005;
+  o.outage_duration = 2;
+  const double T = sys.T;
+  for (const double safe : {0.0, 40.0}) {
+    o.safe_drive = safe;
+    const auto r = simulate(sys, o);
+    const auto& d = r.trace.drive_percent;
+    const double safe_duty = safe / 255.0 * 100.0;
+    EXPECT_EQ(r.counters.failsafe_entries, 1u);
+    EXPECT_EQ(r.counters.frozen_ticks, 48u);
+    EXPECT_EQ(r.counters.outage_lost, 100u + 3u);
+    // Until the timeout the plant holds the last drive (not the safe one), from 6.12 s to 7.12 s the safe drive.
+    EXPECT_NE(d[tick_at(6.10, T)], safe_duty);
+    EXPECT_EQ(d[tick_at(6.10, T)], d[tick_at(5.06, T)]);
+    for (double t = 6.12; t < 7.125; t += T) ASSERT_EQ(d[tick_at(t, T)], safe_duty) << "t = " << t;
+    EXPECT_NE(d[tick_at(7.14, T)], safe_duty);
+    // t_m is frozen while the controller hears nothing: the same at every tick from 6.12 s to 7.06 s.
+    for (double t = 6.12; t < 7.065; t += T) ASSERT_EQ(r.trace.tm[tick_at(t, T)], r.trace.tm[tick_at(6.12, T)]);
+    // ... and the loop recovers: back within 5 % of r by the end.
+    EXPECT_NEAR(r.trace.y.back(), 100.0, 5.0);
+  }
+  // Without the outage nothing of this happens (the plant's boot fail-safe ends with the first drive).
+  o.outage_duration = 0;
+  o.safe_drive = 0;
+  const auto r = simulate(sys, o);
+  EXPECT_EQ(r.counters.failsafe_entries + r.counters.frozen_ticks + r.counters.outage_lost, 0u);
+}
+
+TEST(Simulator_Outage, BadSettingsGetOneClearError) {
+  System sys = paper();
+  SimOptions o;
+  o.duration = 2;
+  o.safe_drive = 300;  // beyond drive_max 255
+  EXPECT_THROW(simulate(sys, o), InputError);
+  o.safe_drive = 0;
+  o.link_timeout = 100;
+  EXPECT_THROW(simulate(sys, o), InputError);
+  o.link_timeout = 0;
+  o.outage_start = -1;
+  o.outage_duration = 1;
+  EXPECT_THROW(simulate(sys, o), InputError);
+}

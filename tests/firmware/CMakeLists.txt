@@ -235,6 +235,18 @@ if(AVR_GCC AND SIMAVR_FOUND)
   string(REPLACE ";" " " strict "${strict}")
   add_test(NAME firmware.uno_ident_runtime_compiles_as_strict_c99
            COMMAND sh -c "${strict} ${sk}/src/runtime/ident.c -o /dev/null")
+  # The plant node's fail-safe on a silent link and its watchdog (tests/firmware/failsafe_plant.cpp); the timeout
+  # is the generated one (wncs_config.h), the hang address avr-libc's endless loop in the image.
+  find_program(AVR_NM avr-nm)
+  add_executable(fw_failsafe_plant failsafe_plant.cpp)
+  target_link_libraries(fw_failsafe_plant PRIVATE fw_avrsim wncs_capture)
+  add_dependencies(fw_failsafe_plant fw_gen_uno_plant)
+  set(sk ${gen_dir}/uno/wncs_plant)
+  add_test(NAME firmware.uno_plant_failsafe_on_link_loss_and_watchdog
+           COMMAND sh ${fw_dir}/failsafe_plant.sh $<TARGET_FILE:fw_failsafe_plant> ${fw_out}/uno_plant.elf
+                   ${sk}/wncs_config.h ${AVR_NM})
+  set_tests_properties(firmware.uno_plant_failsafe_on_link_loss_and_watchdog PROPERTIES TIMEOUT 60
+                       PASS_REGULAR_EXPRESSION "PASS")
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host

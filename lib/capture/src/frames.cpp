@@ -43,7 +43,7 @@ void Decoder::feed(std::span<const std::uint8_t> bytes, std::vector<Frame>& out)
       f.value = static_cast<std::int16_t>(static_cast<std::uint16_t>(buf_[6] | (buf_[7] << 8)));
       n_ = 0;
       if (f.type == kDrive || f.type == kSpeed || f.type == kLogTick || f.type == kLogRecv || f.type == kLogSend ||
-          f.type == kLogTm || f.type == kIdentHead || f.type == kIdent) {
+          f.type == kLogTm || f.type == kIdentHead || f.type == kIdent || f.type == kSafe) {
         ++stats_.frames;
         out.push_back(f);
       } else {

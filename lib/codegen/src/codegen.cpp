@@ -316,6 +316,17 @@ const Row kRows[] = {
      "identification: the run's length [s], a whole number of T, at most 65535 T",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_duration = v.number; },
      [](const FirmwareOptions& o) { return show_num(o.ident_duration) + " s"; }},
+    {"codegen.link_timeout", nullptr, OT::duration, nullptr, Range::positive(), nullptr, "",
+     "fail-safe: no valid frame for this long [s] and the plant applies `safe_drive`, the controller freezes its "
+     "estimator (whole ms, at least 2 T, at most 60 s)",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.link_timeout = v.number; },
+     [](const FirmwareOptions& o) {
+       return o.link_timeout > 0 ? show_num(o.link_timeout) + " s" : std::string("tm_max + 3 T");
+     }},
+    {"codegen.safe_drive", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
+     "fail-safe: the plant node's drive while the link is lost, whole PWM counts",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.safe_drive = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.safe_drive); }},
 };
 }  // namespace
 
@@ -330,6 +341,19 @@ FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base) {
         cfg.has("codegen.ident_high") ? "codegen.ident_high" : "codegen.ident_low",
         fmt::format("codegen.ident_low ({}) must be below codegen.ident_high ({})", base.ident_low, base.ident_high));
   return base;
+}
+
+std::uint32_t link_timeout_ms(const design::Design& d, const FirmwareOptions& opt) {
+  const double T = d.system.T;
+  const bool given = opt.link_timeout > 0;
+  const double s = given ? opt.link_timeout : d.predictor.tm_max + 3.0 * T;
+  const double ms = std::ceil(s * 1000.0 - 1e-6);
+  if (!std::isfinite(s) || ms < std::ceil(2000.0 * T - 1e-6) || ms > 60000.0)
+    throw InputError(fmt::format(
+        "{} = {} s must lie in [2 T, 60 s] = [{}, 60] s (shorter trips the fail-safe in normal operation){}",
+        given ? "codegen.link_timeout" : "the default link timeout tm_max + 3 T", s, 2 * T,
+        given ? "" : "; set [codegen] link_timeout"));
+  return static_cast<std::uint32_t>(ms);
 }
 
 Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
@@ -411,6 +435,30 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
       fw.ident_prbs_order = wncs_ident_prbs_order(static_cast<std::uint16_t>(fw.ident_samples),
                                                   static_cast<std::uint16_t>(fw.ident_hold_periods));
   }
+  // The link budget: what the node transmits per period T must fit in T at the baud rate (10 bits per byte, 8N1),
+  // else its UART queue grows without bound. Controller: a drive frame per feedback (one per period), with log 4
+  // log frames more (tick, t_m, recv, send); plant: a speed frame (ident: a sample frame); relay: both directions.
+  {
+    const int frames = opt.node == Node::controller ? (opt.log ? 5 : 1) : opt.node == Node::plant ? 1 : 2;
+    const double bits = frames * 9.0 * 10.0, need = bits / sys.T;
+    if (need > static_cast<double>(opt.baud)) {
+      const bool log = opt.log && opt.node == Node::controller;
+      const auto fast =
+          std::find_if(kBauds.begin(), kBauds.end(), [&](long b) { return static_cast<double>(b) >= need; });
+      const std::string fix =
+          fast != kBauds.end() ? fmt::format("set [codegen] baud to {} or more{}", *fast, log ? ", or log = false" : "")
+                               : std::string(log ? "no HC-05 rate is fast enough: log = false, or a longer sampling.T"
+                                                 : "no HC-05 rate is fast enough: use a longer sampling.T");
+      throw InputError(fmt::format(
+          "the {} node sends {} frame{} per period ({} bits{}) and at {} baud that takes {:.3g} ms, longer than T = {} "
+          "ms: {}",
+          node_name(opt.node), frames, frames > 1 ? "s" : "", bits, log ? ", with log" : "", opt.baud,
+          bits / static_cast<double>(opt.baud) * 1000.0, t_ms, fix));
+    }
+  }
+  const std::uint32_t timeout_ms = link_timeout_ms(d, opt);
+  if (!(opt.safe_drive >= 0 && opt.safe_drive <= 255) || opt.safe_drive != std::round(opt.safe_drive))
+    throw InputError(fmt::format("safe_drive must be a whole PWM count in [0, 255], got {}", opt.safe_drive));
   fw.relay_delay_min_ms = static_cast<std::uint32_t>(std::lround(d_lo * 1000.0));
   fw.relay_delay_max_ms = static_cast<std::uint32_t>(std::lround(d_hi * 1000.0));
 
@@ -436,6 +484,15 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
       "#define WNCS_SPEED_INV_SCALE {}  /* 1 / WNCS_SPEED_SCALE: the controller multiplies (a division costs ~500 AVR "
       "cycles) */\n",
       float_lit(static_cast<float>(1.0 / opt.speed_scale)));
+  h += fmt::format(
+      "#define WNCS_LINK_TIMEOUT_MS {}u /* [codegen] link_timeout{}: no valid frame for this long -> fail-safe "
+      "(docs/protocol.md) */\n",
+      timeout_ms,
+      opt.link_timeout > 0 ? std::string()
+                           : fmt::format(" (default tm_max + 3 T = {} + 3 x {} s)", d.predictor.tm_max, sys.T));
+  h += fmt::format("#define WNCS_SAFE_DRIVE {}u /* [codegen] safe_drive: the plant's drive while the link is lost */\n",
+                   std::lround(opt.safe_drive));
+  h += fmt::format("#define WNCS_WATCHDOG_MS {}u /* a main loop stalled this long resets the board */\n", kWatchdogMs);
   h += fmt::format("#define WNCS_RELAY_DELAY_MIN_MS {}u /* relay: per-frame delay, uniform ([sim] delay {}) */\n",
                    fw.relay_delay_min_ms, design::describe(net));
   h += fmt::format("#define WNCS_RELAY_DELAY_MAX_MS {}u\n", fw.relay_delay_max_ms);
@@ -508,6 +565,10 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     return s;
   };
   fw.files.push_back({fw.name + ".ino", tpl("sketch.ino")});
+  // What the generated Makefiles build (`codegen --check` ignores the same files, files.cpp is_build_output).
+  fw.files.push_back({".gitignore",
+                      "# Build outputs of the generated Makefiles; `wncs codegen --check` ignores them too.\n"
+                      "/build-*/\n/plain/*.elf\n/plain/*.hex\n/plain/*.bin\n/plain/*.o\n/plain/*.map\n"});
   fw.files.push_back({"wncs_config.h", h});
   fw.files.push_back({"wncs_board.h", tpl("wncs_board.h")});
   fw.files.push_back({"wncs_node.h", tpl("wncs_node.h")});

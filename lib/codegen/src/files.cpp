@@ -35,6 +35,18 @@ std::string read_text(const fs::path& p) {
   return ss.str();
 }
 
+/// A build output of the generated Makefiles (what the generated .gitignore lists): arduino-mk's build-<board>/
+/// folder and the plain-C build's .elf, .hex, .bin, .o and .map files in plain/.
+bool is_build_output(const std::string& rel) {
+  if (rel.rfind("build-", 0) == 0 && rel.find('/') != std::string::npos) return true;
+  if (rel.rfind("plain/", 0) != 0 || rel.find('/', 6) != std::string::npos) return false;
+  for (const char* ext : {".elf", ".hex", ".bin", ".o", ".map"}) {
+    const std::string e(ext);
+    if (rel.size() > e.size() && rel.compare(rel.size() - e.size(), e.size(), e) == 0) return true;
+  }
+  return false;
+}
+
 fs::path unique_sibling(const fs::path& dir, const std::string& name, const char* tag) {
   for (int i = 0;; ++i) {
     fs::path p = dir / fmt::format(".{}.{}{}.{}", name, tag, static_cast<long>(::getpid()), i);
@@ -111,7 +123,7 @@ std::vector<Difference> check_firmware(const Firmware& fw, const std::string& di
   for (const auto& e : fs::recursive_directory_iterator(d)) {
     if (!e.is_regular_file()) continue;
     std::string rel = fs::relative(e.path(), d).generic_string();
-    if (!expected.count(rel)) extra.push_back(rel);
+    if (!expected.count(rel) && !is_build_output(rel)) extra.push_back(rel);
   }
   std::sort(extra.begin(), extra.end());
   for (auto& x : extra) diffs.push_back({x, "unexpected"});

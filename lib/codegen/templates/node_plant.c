@@ -2,6 +2,10 @@
  * into a speed (pulses / (lines * T)), sends it with the seq of the drive it is applying (the
  * controller's RTT match), and applies every newer drive frame to the PWM (L293D enable input).
  * Duplicate and late drive frames are ignored (newest wins).
+ * Fail-safe (docs/protocol.md, "Link loss"): with no valid drive frame for WNCS_LINK_TIMEOUT_MS (and from boot
+ * until the first one) the node applies WNCS_SAFE_DRIVE, lights the LED, sends an 'F' frame (again every
+ * timeout while it lasts) and acknowledges no drive in its speed frames; it forgets the drive sequence numbers,
+ * so the next drive frame of any seq (a rebooted controller's too) ends it.
  * With [codegen] ident (WNCS_IDENT != 0) it runs an identification run instead: from boot it applies the
  * step or PRBS drive of lib/runtime's ident.h (src/runtime/), one drive per period, and streams one 'I' frame
  * per period (sample k, the drive applied from it on, the speed measured at it) after an 'H' frame; drive
@@ -23,6 +27,8 @@ static wncs_ident ident;
 #else
 static uint16_t applied_seq = WNCS_SEQ_NO_ACK;
 static uint16_t my_seq;
+static uint8_t safe;           /* 1: in the fail-safe state */
+static uint32_t last_drive_ms; /* when the last drive frame was accepted (or the fail-safe was last reported) */
 #endif
 
 static void send_frame(uint8_t type, uint16_t seq, uint16_t ack, int16_t value) {
@@ -36,6 +42,33 @@ static void send_frame(uint8_t type, uint16_t seq, uint16_t ack, int16_t value) 
   wncs_board_uart_write(wire, WNCS_FRAME_LEN);
 }
 
+#if !WNCS_IDENT
+static void failsafe_enter(void) {
+  safe = 1u;
+  wncs_board_pwm(WNCS_SAFE_DRIVE);
+  wncs_board_led(1u);
+  wncs_seq_filter_init(&filter); /* the next drive of any seq ends it */
+}
+
+/* Called every pass: after WNCS_LINK_TIMEOUT_MS without a drive frame, enter (or stay in) the fail-safe and
+ * report it, the 'F' frame carrying the drive applied before it. */
+static void failsafe_check(uint32_t now) {
+  if ((int32_t)(now - last_drive_ms) < (int32_t)WNCS_LINK_TIMEOUT_MS) return;
+  if (!safe) failsafe_enter();
+  send_frame(WNCS_FRAME_SAFE, my_seq, applied_seq, (int16_t)WNCS_SAFE_DRIVE);
+  applied_seq = WNCS_SEQ_NO_ACK; /* the speed frames acknowledge no drive of the controller's now */
+  last_drive_ms = now;           /* the next report one timeout later */
+}
+
+/* A drive frame was accepted: leave the fail-safe. */
+static void failsafe_leave(uint32_t now) {
+  last_drive_ms = now;
+  if (!safe) return;
+  safe = 0u;
+  wncs_board_led(0u);
+}
+#endif
+
 void wncs_node_init(void) {
   wncs_board_init();
   wncs_parser_init(&parser);
@@ -43,6 +76,10 @@ void wncs_node_init(void) {
   wncs_board_pwm(0u);
   (void)wncs_board_encoder_take();
   next_tick_ms = wncs_board_ms() + WNCS_T_MS;
+#if !WNCS_IDENT
+  failsafe_enter(); /* until the first drive frame */
+  last_drive_ms = wncs_board_ms();
+#endif
 #if WNCS_IDENT
   {
     /* field by field: an initialiser would be a copy of a constant in RAM on the AVR; the state keeps its own */
@@ -63,6 +100,10 @@ void wncs_node_poll(void) {
   uint8_t byte;
   wncs_frame in;
   uint32_t now = wncs_board_ms();
+  wncs_board_watchdog_kick();
+#if !WNCS_IDENT
+  failsafe_check(now);
+#endif
   if ((int32_t)(now - next_tick_ms) >= 0) {
     uint16_t pulses = wncs_board_encoder_take();
     /* speed = pulses / (lines * T) in revolutions per second, scaled for the wire */
@@ -89,6 +130,7 @@ void wncs_node_poll(void) {
     if (!wncs_parser_feed(&parser, byte, &in)) continue;
     if (in.type != WNCS_FRAME_DRIVE || !wncs_seq_accept_newest(&filter, in.seq)) continue;
 #if !WNCS_IDENT
+    failsafe_leave(wncs_board_ms());
     applied_seq = in.seq;
     wncs_board_pwm(in.value < 0 ? 0u : (in.value > 255 ? 255u : (uint8_t)in.value));
 #endif

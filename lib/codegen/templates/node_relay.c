@@ -43,6 +43,7 @@ void wncs_node_init(void) {
 }
 
 void wncs_node_poll(void) {
+  wncs_board_watchdog_kick();
   uint8_t byte, i;
   wncs_frame in;
   uint32_t now = wncs_board_ms();

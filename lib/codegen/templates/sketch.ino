@@ -4,8 +4,12 @@
 // the .c files next to this sketch and in src/runtime/ (lib/runtime, unchanged); this file only
 // binds the board interface (wncs_board.h) to the Arduino core: Serial for the HC-05 (pins 0/1,
 // @BAUD@ baud, 8N1; unplug the HC-05 while uploading), millis() for time stamps, analogWrite() on
-// pin @PWM_PIN@ for the PWM, and an encoder interrupt on pin @ENC_PIN@ that only counts.
+// pin @PWM_PIN@ for the PWM (0 is fully off: analogWrite(pin, 0) drives the pin low), an encoder interrupt on pin
+// @ENC_PIN@ that only counts, the LED on pin 13 (the fail-safe state) and the watchdog (WNCS_WATCHDOG_MS).
 #include <Arduino.h>
+#if defined(__AVR__)
+#include <avr/wdt.h>
+#endif
 
 #include "wncs_board.h"
 #include "wncs_config.h"
@@ -15,9 +19,21 @@ static volatile uint16_t encoder_pulses;
 
 static void encoder_isr() { encoder_pulses = (uint16_t)(encoder_pulses + 1u); }  // integer only
 
+#if !defined(__AVR__)
+// The SAM3X's watchdog runs from reset and its mode register can be written once: the core's init() calls
+// watchdogSetup(), whose default disables it; this one enables it with the node's timeout instead.
+void watchdogSetup(void) { watchdogEnable(WNCS_WATCHDOG_MS); }
+#endif
+
 extern "C" {
 void wncs_board_init(void) {
+#if defined(__AVR__)
+  MCUSR = 0;  // a watchdog reset leaves WDRF set, which keeps the watchdog on: clear it, then start it
+  wdt_enable(WDTO_250MS);
+#endif
   Serial.begin(WNCS_BAUD);
+  pinMode(LED_BUILTIN, OUTPUT);
+  digitalWrite(LED_BUILTIN, LOW);
   pinMode(WNCS_PWM_PIN, OUTPUT);
   analogWrite(WNCS_PWM_PIN, 0);
 #if WNCS_NODE_PLANT
@@ -36,6 +52,18 @@ uint8_t wncs_board_uart_read(uint8_t* b) {
   return 1u;
 }
 void wncs_board_uart_write(const uint8_t* p, uint8_t n) { Serial.write(p, n); }
+uint8_t wncs_board_uart_room(void) {
+  int n = Serial.availableForWrite();
+  return (uint8_t)(n < 0 ? 0 : (n > 255 ? 255 : n));
+}
+void wncs_board_watchdog_kick(void) {
+#if defined(__AVR__)
+  wdt_reset();
+#else
+  watchdogReset();
+#endif
+}
+void wncs_board_led(uint8_t on) { digitalWrite(LED_BUILTIN, on ? HIGH : LOW); }
 void wncs_board_pwm(uint8_t duty) { analogWrite(WNCS_PWM_PIN, duty); }
 uint16_t wncs_board_encoder_take(void) {
   noInterrupts();

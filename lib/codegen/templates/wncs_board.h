@@ -22,6 +22,13 @@ void wncs_board_uart_write(const uint8_t* p, uint8_t n);
 void wncs_board_pwm(uint8_t duty);
 /** Encoder pulses counted since the previous call (plant node; read and cleared atomically). */
 uint16_t wncs_board_encoder_take(void);
+/** Feed the watchdog (started by wncs_board_init: a main loop stalled for WNCS_WATCHDOG_MS resets the board).
+ *  Every node calls it once per pass of its main loop (wncs_node_poll). */
+void wncs_board_watchdog_kick(void);
+/** The board's LED (pin 13 on the UNO and the DUE): on while the node is in its fail-safe state. */
+void wncs_board_led(uint8_t on);
+/** Free bytes in the transmit buffer: a log frame is sent only when it leaves room for a drive frame. */
+uint8_t wncs_board_uart_room(void);
 /** Timing marker for the simulated-hardware tests (GPIOR0 on the AVR; nothing on the DUE). */
 void wncs_board_marker(uint8_t v);
 

@@ -26,6 +26,10 @@ extern "C" {
  * measured at it (pulses over the period ending there) * WNCS_SPEED_SCALE. */
 #define WNCS_FRAME_IDENT_HEAD 0x48u /**< 'H': an identification run starts */
 #define WNCS_FRAME_IDENT 0x49u      /**< 'I': one sample of the run (k, drive, speed) */
+/* Fail-safe of the plant node (docs/protocol.md, "Link loss"): sent when no valid drive frame came for
+ * WNCS_LINK_TIMEOUT_MS, and again every WNCS_LINK_TIMEOUT_MS while none comes: seq = the seq of the plant's next
+ * speed frame, ack = the last drive it applied before (0xFFFF: none), value = the drive it applies now. */
+#define WNCS_FRAME_SAFE 0x46u /**< 'F': the plant is in its fail-safe state */
 #define WNCS_SEQ_NO_ACK 0xFFFFu /**< ack of a speed frame sent before any drive was applied */
 
 /** One decoded frame. Multi-byte fields are little-endian on the wire. */

@@ -48,6 +48,9 @@ class AvrSim {
   /// Drive input pin `bit` of I/O port `port` ('B', 'C', 'D') to `level` (0 or 1), as an external signal
   /// would: an edge on PD2 is INT0's.
   void pin(char port, int bit, int level);
+  /// Continue at flash byte address `pc`, as a corrupted return address would (the watchdog tests hang the
+  /// firmware this way in an endless loop of its own, e.g. avr-libc's `__stop_program`).
+  void jump(uint32_t pc) { avr_->pc = pc; }
 
   std::deque<uint8_t> uart_out;                  ///< bytes the firmware transmitted, in order
   std::vector<uint64_t> uart_out_cycle;          ///< cycle of each transmitted byte (appended with uart_out)

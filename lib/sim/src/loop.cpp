@@ -62,7 +62,8 @@ SimOptions design_settings(const Config& cfg, const System& sys) {
 }
 
 RunOptions run_options(const SimOptions& o) {
-  return RunOptions{o.duration, o.seed, o.record, o.record_events, o.settling_band, o.noise};
+  return RunOptions{o.duration, o.seed,         o.record,          o.record_events, o.settling_band,
+                    o.noise,    o.outage_start, o.outage_duration, o.link_timeout,  o.safe_drive};
 }
 
 design::Design make_design(const System& sys, const SimOptions& o, const DesignSource& src) {
@@ -120,6 +121,14 @@ void validate(const design::Design& d, const RunOptions& run) {
                     "longer sampling.T or a shorter duration",
                     steps, steps * 48 / 1e6));
   validate(d.network);
+  if (!(run.outage_start >= 0 && run.outage_start <= 3600 && run.outage_duration >= 0 && run.outage_duration <= 3600))
+    bad(fmt::format("outage START:DURATION must lie in [0, 3600] s each, got {}:{}", run.outage_start,
+                    run.outage_duration));
+  if (!(run.link_timeout >= 0 && run.link_timeout <= 60))
+    bad(fmt::format("link_timeout must be in (0, 60] s, got {}", run.link_timeout));
+  if (!std::isfinite(run.safe_drive) || run.safe_drive < sys.pi.drive_min || run.safe_drive > sys.pi.drive_max)
+    bad(fmt::format("safe_drive must lie in the drive range [{}, {}], got {}", sys.pi.drive_min, sys.pi.drive_max,
+                    run.safe_drive));
   // Plausibility (issue 12): a round trip longer than the whole run means no feedback ever arrives;
   // the usual cause is milliseconds typed as seconds (uniform:30:130).
   if (d.network.model != DelayModel::trace && d.network.rtt_min >= run.duration)
@@ -253,6 +262,27 @@ Prepared prepare(const design::Design& d, const RunOptions& run) {
                   discretize::PlantStepper(d.system.plant, d.system.T)};
 }
 
+/// The link outage and the nodes' fail-safe (RunOptions): the one place both nodes' timers live.
+struct LinkLoss {
+  double start = 0, end = 0;  // the outage [start, end)
+  double timeout = 0;         // s without a frame before a node's fail-safe
+  double plant_heard = 0;     // the last drive the plant received
+  double ctrl_heard = 0;      // the last feedback the controller received
+  bool plant_safe = true;     // from boot until the first drive, as the firmware
+  LinkLoss(const RunOptions& o, const design::Design& d)
+      : start(o.outage_start),
+        end(o.outage_duration > 0 ? o.outage_start + o.outage_duration : o.outage_start),
+        timeout(o.link_timeout > 0 ? o.link_timeout : d.predictor.tm_max + 3.0 * d.system.T) {}
+  bool down(double t) const { return t >= start && t < end; }
+  /// The plant's sampling instant at t: is it (still, or now) in its fail-safe? `entered` says it just entered.
+  bool plant_lost(double t, bool& entered) {
+    entered = false;
+    if (!plant_safe && t - plant_heard >= timeout - 1e-9) plant_safe = entered = true;
+    return plant_safe;
+  }
+  bool ctrl_lost(double t) const { return t - ctrl_heard >= timeout - 1e-9; }
+};
+
 SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_events) {
   const System& sys = pr.design.system;
   const RunOptions& opt = pr.opt;
@@ -281,7 +311,8 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
 
   std::priority_queue<Msg, std::vector<Msg>, std::greater<>> q;
   std::uint64_t order = 0;
-  double last_drive = 0.0;
+  LinkLoss link(opt, pr.design);
+  double last_drive = opt.safe_drive;  // the plant boots into its fail-safe
   std::uint16_t last_seq = WNCS_SEQ_NONE;
   const long ticks = static_cast<long>(std::floor(opt.duration / T + 1e-9)) + 1;
   long plant_k = 0, ctrl_k = 0;
@@ -307,7 +338,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       if (m.to_plant) {
         last_drive = m.value;
         last_seq = m.seq;
+        link.plant_heard = m.t;
+        link.plant_safe = false;
       } else {
+        link.ctrl_heard = m.t;
         std::uint32_t tus = to_us(m.t);
         log(m.t, "recv", m.seq == WNCS_SEQ_NONE ? -1 : m.seq);
         std::uint16_t s = 0;
@@ -318,6 +352,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         ++res.counters.controller_steps;
         ++res.counters.drives_sent;
         double dl = net.forward();
+        if (dl >= 0 && link.down(m.t)) {
+          dl = -1;
+          ++res.counters.outage_lost;
+        }
         if (dl < 0)
           ++res.counters.drives_lost;
         else
@@ -328,11 +366,21 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
         }
       }
     } else if (tc <= tp) {
-      wncs_ctrl_on_tick(&ctl, to_us(tc));
-      log(tc, "tick", -1);
+      if (link.ctrl_lost(tc)) {
+        ++res.counters.frozen_ticks;  // the estimator frozen while nothing is heard, as the firmware
+      } else {
+        wncs_ctrl_on_tick(&ctl, to_us(tc));
+        log(tc, "tick", -1);
+      }
       ++ctrl_k;
     } else {
       // Plant node: sample, apply the last drive received, send the sample back, advance to the next tick.
+      bool entered = false;
+      if (link.plant_lost(tp, entered)) {
+        last_drive = opt.safe_drive;
+        last_seq = WNCS_SEQ_NONE;
+        res.counters.failsafe_entries += entered ? 1 : 0;
+      }
       double y = plant.output();
       ys.push_back(y);
       const float measured = static_cast<float>(y + noise());
@@ -346,6 +394,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       }
       ++res.counters.feedback_sent;
       double dl = net.backward();
+      if (dl >= 0 && link.down(tp)) {
+        dl = -1;
+        ++res.counters.outage_lost;
+      }
       if (dl < 0)
         ++res.counters.feedback_lost;
       else

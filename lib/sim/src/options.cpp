@@ -4,6 +4,10 @@
 
 #include <cstdint>
 
+#include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
+#include "wncs/core/text.hpp"
+
 namespace wncs::sim {
 namespace {
 
@@ -117,6 +121,28 @@ const Row kRows[] = {
      "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
      "metrics use the true speed; its own random stream of --seed) (default: 0)",
      "", [](SimOptions& o, const OptionValue& v, std::string_view) { o.noise = v.number; }, nullptr},
+    {nullptr,
+     "outage",
+     T::text,
+     "START:DURATION",
+     {},
+     nullptr,
+     "a link outage: every message sent in [START, START + DURATION) s is lost, both directions (seconds or with a "
+     "unit: 5:2 or 5s:1500ms); the nodes' fail-safe follows [codegen] link_timeout and safe_drive (default: none)",
+     "",
+     [](SimOptions& o, const OptionValue& v, std::string_view what) {
+       const auto colon = v.text.find(':');
+       const auto a = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(0, colon));
+       const auto b = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(colon + 1));
+       if (!a || !b || !(*a >= 0 && *a <= 3600) || !(*b > 0 && *b <= 3600))
+         throw InputError(
+             fmt::format("{} must be START:DURATION in seconds (START in [0, 3600], DURATION in (0, 3600]), "
+                         "got '{}'",
+                         what, echo(v.text)));
+       o.outage_start = *a;
+       o.outage_duration = *b;
+     },
+     nullptr},
 };
 
 using ReplayRow = OptionRow<ReplayOptions>;

@@ -27,6 +27,9 @@ inline constexpr std::uint8_t kLogTm = 0x4D;    ///< 'M' t_m [us] after the prec
 // * speed_scale).
 inline constexpr std::uint8_t kIdentHead = 0x48;  ///< 'H' an identification run starts
 inline constexpr std::uint8_t kIdent = 0x49;      ///< 'I' one sample (k, drive, speed)
+// The plant node's fail-safe (docs/protocol.md, "Link loss"): seq = the plant's next speed seq, ack = the last drive
+// applied before it (kNoAck: none), value = the drive it applies now.
+inline constexpr std::uint8_t kSafe = 0x46;  ///< 'F' the plant lost the link and applies its safe drive
 
 struct Frame {
   std::uint8_t type = 0;

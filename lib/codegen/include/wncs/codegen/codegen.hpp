@@ -67,15 +67,26 @@ struct FirmwareOptions {
   double ident_high = 200.0;     ///< [codegen] ident_high: drive level [PWM counts], in (0, 255]
   double ident_hold = 0.1;       ///< [codegen] ident_hold [s]: step: time at low first; PRBS: time per bit
   double ident_duration = 10.0;  ///< [codegen] ident_duration [s]: the run, at most 65535 periods T
+  /// [codegen] link_timeout [s]: a node that hears no valid frame for this long enters its fail-safe state (the
+  /// plant applies safe_drive, the controller freezes its estimator); 0: the default tm_max + 3 T of the design
+  /// (link_timeout_ms). Whole ms, rounded up; at least 2 T, at most 60 s.
+  double link_timeout = 0.0;
+  double safe_drive = 0.0;  ///< [codegen] safe_drive: the plant's drive in the fail-safe state, whole PWM counts
 };
+
+/// The fail-safe timeout the firmware uses [ms]: opt.link_timeout, or tm_max + 3 T of the design when it is 0,
+/// rounded up to whole ms. Throws InputError when it is below 2 T or above 60 s.
+std::uint32_t link_timeout_ms(const design::Design& d, const FirmwareOptions& opt);
+/// The watchdog's timeout of every generated node [ms] (UNO: WDTO_250MS; DUE: 64 ticks of 256 Hz).
+inline constexpr std::uint32_t kWatchdogMs = 250;
 
 /// The [codegen] settings as one option table (lib/core options.hpp: key, flag, type, range, help, docs text):
 /// it drives options_from_config, codegen's --series and --name, and docs/codegen.md's key table.
 std::span<const OptionRow<FirmwareOptions>> codegen_option_table();
 
 /// Read [codegen] (the keys of codegen_option_table: baud, encoder_lines, speed_scale, relay_seed, series, name,
-/// log, ident, ident_low, ident_high, ident_hold, ident_duration) over `base`. Throws InputError naming the key for an
-/// unknown key or a value out of range.
+/// log, ident, ident_low, ident_high, ident_hold, ident_duration, link_timeout, safe_drive) over `base`. Throws
+/// InputError naming the key for an unknown key or a value out of range.
 FirmwareOptions options_from_config(const Config& cfg, FirmwareOptions base = {});
 
 /// One generated file; path relative to the sketch folder, '/'-separated.

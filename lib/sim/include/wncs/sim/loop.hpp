@@ -48,6 +48,10 @@ struct SimOptions {
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
   double settling_band = 0.02;  ///< step info's settling band, a fraction of the step, (0, 1) (--settling-band)
   double noise = 0.0;           ///< standard deviation of a white measurement noise on the speed the controller sees
+  double outage_start = 0.0;  ///< s, --outage START:DURATION: the link carries nothing sent in [START, START+DURATION)
+  double outage_duration = 0.0;  ///< s; 0: no outage
+  double link_timeout = 0.0;     ///< s, [codegen] link_timeout of the nodes' fail-safe; 0: tm_max + 3 T
+  double safe_drive = 0.0;       ///< [codegen] safe_drive: the plant's drive in its fail-safe state
 };
 
 /// What a run needs besides the Design.
@@ -61,6 +65,15 @@ struct RunOptions {
   /// controller sees y + v; the metrics use the true y), >= 0; its own stream of the seed (the delays do not
   /// change with it).
   double noise = 0.0;
+  /// A link outage (docs/simulation.md, "Link outage and the fail-safe"): every message sent in
+  /// [outage_start, outage_start + outage_duration) is lost, in both directions; duration 0: none.
+  double outage_start = 0.0, outage_duration = 0.0;
+  /// The nodes' fail-safe, as the generated firmware runs it (docs/protocol.md, "Link loss"): the plant hears no
+  /// drive for link_timeout [s] (0: tm_max + 3 T of the design) and applies safe_drive from its next sampling
+  /// instant, acknowledging no drive, until the next drive arrives; the controller hears no feedback for
+  /// link_timeout and skips the estimator's ticks (t_m frozen) until the next feedback.
+  double link_timeout = 0.0;
+  double safe_drive = 0.0;
 };
 RunOptions run_options(const SimOptions& o);
 
@@ -118,6 +131,9 @@ struct Counters {
   std::uint64_t drives_sent = 0, drives_lost = 0, feedback_sent = 0, feedback_lost = 0;
   std::uint64_t drives_duplicated = 0, feedback_duplicated = 0;  ///< extra copies the network delivered
   std::uint64_t controller_steps = 0, ticks = 0;
+  std::uint64_t outage_lost = 0;       ///< messages lost because they were sent during the outage
+  std::uint64_t failsafe_entries = 0;  ///< times the plant entered its fail-safe (boot not counted)
+  std::uint64_t frozen_ticks = 0;      ///< controller ticks skipped while it heard nothing (estimator frozen)
 };
 
 /// Per-tick traces (plant samples and the controller's view at the same instants).

@@ -13,6 +13,18 @@ using namespace wncs::capture;
 
 namespace {
 
+/// What a capture would have written of the run or the event log (the chunks taken so far, applied in order).
+std::string run_text(Recorder& r) {
+  Text t;
+  t.apply(r.take_run());
+  return t.s;
+}
+std::string events_text(Recorder& r) {
+  Text t;
+  t.apply(r.take_events());
+  return t.s;
+}
+
 std::vector<std::uint8_t> bytes_of(std::string_view s) { return {s.begin(), s.end()}; }
 
 TEST(Capture_Crc, CheckValueOfCrc8Smbus) {
@@ -193,10 +205,10 @@ TEST(Capture_Recorder, RunRowsUseThePlantClockAndTheDriveHeldAfterEachSample) {
   EXPECT_EQ(r.run_rows(), 2u);
   EXPECT_EQ(r.stats().duplicates, 2u);
   EXPECT_EQ(r.stats().unmatched, 1u);
-  const std::string csv = r.run_csv();
+  const std::string csv = run_text(r);
   EXPECT_NE(csv.find("t,u,y\n0.000000,200,0\n0.020000,40,1.5\n"), std::string::npos) << csv;
   EXPECT_EQ(csv.find("0.060000"), std::string::npos) << csv;
-  const std::string ev = r.events_csv();
+  const std::string ev = events_text(r);
   EXPECT_NE(ev.find("t_ms,event,seq\n0.000,tick,\n0.000,recv,\n1.000,send,10\n20.000,tick,\n20.000,recv,10\n"),
             std::string::npos)
       << ev;
@@ -230,9 +242,11 @@ TEST(Capture_Recorder, FirmwareLogFramesGiveTheControllersEventsAndTm) {
   Recorder r({0.02, 100.0});
   for (const auto& f : frames) r.add(1.0, f);
   ASSERT_TRUE(r.has_firmware_log());
-  const std::string ev = r.events_csv();
+  const std::string ev = events_text(r);
   EXPECT_NE(ev.find("t_ms,event,seq\n70000,tick,\n70003,recv,7\n70003,send,8\n"), std::string::npos) << ev;
-  ASSERT_EQ(r.firmware_tm().size(), 1u);
-  EXPECT_EQ(r.firmware_tm()[0].t_ms, 70000.0);
-  EXPECT_NEAR(r.firmware_tm()[0].tm_s, 0.123456, 1e-15);
+  const auto tm = r.take_firmware_tm();
+  ASSERT_EQ(tm.size(), 1u);
+  EXPECT_EQ(tm[0].t_ms, 70000.0);
+  EXPECT_NEAR(tm[0].tm_s, 0.123456, 1e-15);
+  EXPECT_TRUE(r.take_firmware_tm().empty());  // taken: not kept
 }

@@ -229,7 +229,9 @@ TEST(Cli_Capture, CtrlCEndsTheCaptureWithTheFileComplete) {
   ASSERT_EQ(WEXITSTATUS(status), 0) << slurp(dir + "/err");
   EXPECT_NE(slurp(dir + "/out").find("(interrupted)"), std::string::npos) << slurp(dir + "/out");
   const std::string csv = slurp(dir + "/run.csv");
-  EXPECT_EQ(wncs::test::count_lines(csv), 4 + 100) << csv.substr(0, 300);  // 3 comment lines, header, rows
+  // 3 comment lines, header, rows, and the closing line of a clean end
+  EXPECT_EQ(wncs::test::count_lines(csv), 4 + 100 + 1) << csv.substr(0, 300);
+  EXPECT_NE(csv.find("\n# end of the capture: 100 rows.\n"), std::string::npos) << csv.substr(csv.size() - 200);
 }
 
 TEST(Cli_Capture, BadPortsAndOptionsGetOneClearMessage) {

@@ -8,6 +8,6 @@ add_custom_command(
   DEPENDS ${paper_toml} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "Embedding examples/paper.toml as the built-in default system")
 add_library(wncs_core src/poly.cpp src/config.cpp src/system.cpp src/number.cpp src/state_space.cpp src/text.cpp
-            src/output.cpp src/options.cpp ${paper_inc})
+            src/output.cpp src/append_file.cpp src/options.cpp ${paper_inc})
 target_include_directories(wncs_core PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wncs_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE PkgConfig::TOMLPP)

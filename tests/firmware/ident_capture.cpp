@@ -127,10 +127,14 @@ int main(int argc, char** argv) {
   std::vector<capture::Frame> frames;
   dec.feed(avr.uart_out, frames);
   capture::Recorder rec({sys.T, fo.speed_scale});
-  for (const auto& f : frames) rec.add(0.0, f);
+  capture::Text run;
+  for (const auto& f : frames) {
+    rec.add(0.0, f);
+    run.apply(rec.take_run());
+  }
   if (dec.stats().bad_crc != 0) return fail("corrupt frames in the firmware's own output");
   const std::string csv = wncs::test::read_file(run_csv);
-  if (csv != rec.run_csv()) return fail("the captured CSV differs from the firmware's decoded stream");
+  if (csv != run.s + rec.run_trailer()) return fail("the captured CSV differs from the firmware's decoded stream");
   if (static_cast<long>(rec.run_rows()) != samples)
     return fail("captured " + std::to_string(rec.run_rows()) + " rows, the run has " + std::to_string(samples));
   std::istringstream is(csv);

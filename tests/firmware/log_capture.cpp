@@ -94,12 +94,18 @@ int main(int argc, char** argv) {
   std::vector<capture::Frame> frames;
   dec.feed(avr.uart_out, frames);
   capture::Recorder rec({sys.T, 100.0});
-  for (const auto& f : frames) rec.add(0.0, f);
+  capture::Text events;
+  std::vector<capture::Recorder::TmSample> fw;
+  for (const auto& f : frames) {
+    rec.add(0.0, f);
+    events.apply(rec.take_events());
+    for (const auto& m : rec.take_firmware_tm()) fw.push_back(m);
+  }
   if (!rec.has_firmware_log()) return fail("no log frames in the firmware's output");
   if (dec.stats().bad_crc != 0) return fail("corrupt frames in the firmware's own output");
   long host_ticks = 0, host_steps = 0;
   for (const auto& e : host.events) (e.kind == 0 ? host_ticks : host_steps)++;
-  const std::string ev = rec.events_csv();
+  const std::string ev = events.s;
   long ticks = 0, recvs = 0, sends = 0;
   std::istringstream is(ev);
   for (std::string line; std::getline(is, line);) {
@@ -108,7 +114,7 @@ int main(int argc, char** argv) {
     sends += line.find(",send,") != std::string::npos;
   }
   std::printf("log: %ld ticks, %ld recv, %ld send; host run: %ld ticks, %ld steps; %zu t_m frames\n", ticks, recvs,
-              sends, host_ticks, host_steps, rec.firmware_tm().size());
+              sends, host_ticks, host_steps, fw.size());
   // The host run may stop a tick earlier or later at the end of the run (the firmware's last ms).
   if (std::labs(ticks - host_ticks) > 1 || recvs != sends || std::labs(sends - host_steps) > 1)
     return fail("the firmware's log does not match the host run's runtime calls");
@@ -121,7 +127,7 @@ int main(int argc, char** argv) {
   ::close(master);
   if (rc != 0)
     return fail("wncs capture exit " + std::to_string(rc) + ": " + wncs::test::read_file(work + "/capture.out"));
-  if (wncs::test::read_file(log_csv) != ev) return fail("wncs capture's event log differs from the decoded stream");
+  if (wncs::test::read_file(log_csv) != ev + rec.events_trailer()) return fail("wncs capture's event log differs from the decoded stream");
 
   // 3. The captured log through the estimator: its t_m after each tick = the firmware's 'M' frames.
   const pid_t epid = wncs::test::spawn_process({exe, "estimate", log_csv, "--format", "csv"}, work + "/estimate.csv",
@@ -153,7 +159,6 @@ int main(int argc, char** argv) {
     }
     if (f.size() > tm_col) est_tm_ms.push_back(1e3 * std::atof(f[tm_col].c_str()));  // estimate prints seconds
   }
-  const auto& fw = rec.firmware_tm();
   // The run may end between a tick's 'T' frame and its 'M' frame (still in the UART): one tick less.
   if (est_tm_ms.size() != fw.size() && est_tm_ms.size() != fw.size() + 1)
     return fail("estimate gave " + std::to_string(est_tm_ms.size()) + " ticks, the firmware " +

@@ -29,6 +29,9 @@ endforeach()
 # codegen_test builds its designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
 target_link_libraries(codegen_test PRIVATE wncs_sim)
 target_link_libraries(codegen_sketch_files_test PRIVATE wncs_sim)
+# firmware_wrap_test runs the closed-loop harness of lib/firmware (harness/, for tests only) with the host runtime.
+target_include_directories(firmware_wrap_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
+target_link_libraries(firmware_wrap_test PRIVATE wncs_sim wncs_runtime_adaptor wncs_runtime)
 # sim_stepinfo_test checks lib/sim's step metrics against lib/freq's step_info on the same trajectories.
 target_link_libraries(sim_stepinfo_test PRIVATE wncs_freq)
 

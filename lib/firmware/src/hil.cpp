@@ -37,17 +37,22 @@ class ControllerUnderTest {
 
 class HostController final : public ControllerUnderTest {
  public:
-  HostController(const wncs_ctrl_config& cfg, std::uint32_t T_ms, double scale, LoopResult& res)
-      : cfg_(cfg), T_ms_(T_ms), scale_(scale), res_(res) {
-    wncs_ctrl_init(&ctl_, &cfg_, 0u);
+  HostController(const wncs_ctrl_config& cfg, std::uint32_t T_ms, double scale, LoopResult& res,
+                 std::uint32_t clock_start_ms = 0, std::uint16_t seq_start = 0)
+      : cfg_(cfg), T_ms_(T_ms), scale_(scale), res_(res), clock0_(clock_start_ms) {
+    wncs_ctrl_init(&ctl_, &cfg_, clock0_ * 1000u);
+    ctl_.next_seq = seq_start == WNCS_SEQ_NONE ? 0u : seq_start;
     wncs_parser_init(&parser_);
     wncs_seq_filter_init(&filter_);
   }
   std::vector<StepLog> step(std::uint32_t t, const std::vector<Wire>& now, const std::vector<Wire>&) override {
     std::vector<StepLog> out;
+    // The board's clock: ms in 32 bits (from clock0_), us stamps = ms x 1000 in 32 bits (both wrap).
+    const std::uint32_t us = (clock0_ + t) * 1000u;
     if (t > 0 && t % T_ms_ == 0) {
-      wncs_ctrl_on_tick(&ctl_, t * 1000u);
-      res_.events.push_back({0, t * 1000u, 0, 0.0f, 0, 0.0f});
+      wncs_ctrl_on_tick(&ctl_, us);
+      res_.events.push_back({0, us, 0, 0.0f, 0, 0.0f});
+      res_.tm_us.push_back(ctl_.est.tm_us);
     }
     for (const auto& w : now) {
       wncs_frame f{};
@@ -57,10 +62,10 @@ class HostController final : public ControllerUnderTest {
       std::uint16_t seq = 0;
       // As the firmware: value * WNCS_SPEED_INV_SCALE, the float nearest 1 / scale.
       float y = static_cast<float>(f.value) * static_cast<float>(1.0 / scale_);
-      float drive = wncs_ctrl_on_feedback(&ctl_, f.ack, y, t * 1000u, &seq);
+      float drive = wncs_ctrl_on_feedback(&ctl_, f.ack, y, us, &seq);
       auto counts = static_cast<std::int16_t>(drive >= 0.0f ? drive + 0.5f : drive - 0.5f);
-      wncs_ctrl_on_sent(&ctl_, seq, t * 1000u);
-      res_.events.push_back({1, t * 1000u, f.ack, y, seq, drive});
+      wncs_ctrl_on_sent(&ctl_, seq, us);
+      res_.events.push_back({1, us, f.ack, y, seq, drive});
       out.push_back({t, f.ack, f.value, seq, counts});
     }
     return out;
@@ -74,6 +79,7 @@ class HostController final : public ControllerUnderTest {
   std::uint32_t T_ms_;
   double scale_;
   LoopResult& res_;
+  std::uint32_t clock0_;
 };
 
 #ifdef WNCS_HAVE_SIMAVR
@@ -208,7 +214,7 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
   std::map<std::uint32_t, Wire> to_ctl;  // arrival ms -> speed frame (one per ms)
   std::multimap<std::uint32_t, std::pair<std::uint16_t, std::int16_t>> to_plant;  // arrival ms -> (seq, drive)
   bool have_drive = false;
-  std::uint16_t applied_seq = WNCS_SEQ_NO_ACK, plant_seq = 0;
+  std::uint16_t applied_seq = WNCS_SEQ_NO_ACK, plant_seq = opt.speed_seq_start;
   double u = 0.0;
   res.setpoint = sys.pi.setpoint;
 
@@ -316,7 +322,8 @@ Stats stats(const std::vector<double>& v) {
 
 LoopResult run_host(const System& sys, const wncs_ctrl_config& cfg, const LoopOptions& opt) {
   LoopResult res;
-  HostController c(cfg, static_cast<std::uint32_t>(std::lround(sys.T * 1000.0)), opt.speed_scale, res);
+  HostController c(cfg, static_cast<std::uint32_t>(std::lround(sys.T * 1000.0)), opt.speed_scale, res,
+                   opt.clock_start_ms, opt.drive_seq_start);
   run_world(c, res, sys, opt);
   return res;
 }

@@ -37,6 +37,12 @@ struct LoopOptions {
   double corrupt = 0.0;                                 ///< per speed frame, [0, 1]
   double speed_scale = 100.0;                           ///< as in the firmware's WNCS_SPEED_SCALE
   std::uint32_t baud = 115200;                          ///< firmware UART baud (for byte timing)
+  /// Host run only: the controller's ms clock at the harness's ms 0 (its us stamps are ms x 1000 in 32 bits,
+  /// as on the boards, so they wrap every 4294967.296 ms and the ms clock every 2^32 ms), the seq of its first
+  /// drive (it skips 0xFFFF) and of the plant node's first speed frame: to start each just before its wrap.
+  std::uint32_t clock_start_ms = 0;
+  std::uint16_t drive_seq_start = 0;
+  std::uint16_t speed_seq_start = 0;
   std::function<void(double simulated_s)> on_progress;  ///< every 0.1 s of simulated time (may be empty)
   /// Firmware only: called after every simulated ms with the bytes the firmware's UART sent in it (may be
   /// empty), while the run goes on (a test bridges them live to a pseudo-terminal).
@@ -66,6 +72,7 @@ struct LoopResult {
   std::vector<Event> events;   ///< host run only: every runtime call, in order
   std::vector<StepLog> steps;  ///< every drive frame the controller sent, in order
   std::vector<double> y;       ///< plant output at the plant node's ticks
+  std::vector<std::uint32_t> tm_us;  ///< host run only: the estimator's t_m [us] after every tick
   double setpoint = 0;
   std::uint64_t speed_frames = 0, dropped = 0, duplicated = 0, corrupted = 0, lost_in_network = 0;
   // Firmware only (simavr cycle counter, 16 MHz):

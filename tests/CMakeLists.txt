@@ -57,6 +57,9 @@ endforeach()
 
 # codegen's tests build their designs the way `wncs codegen` does (sim::design_settings + sim::make_design).
 target_link_libraries(codegen_tests PRIVATE wncs_sim)
+# firmware's tests run the closed-loop harness of lib/firmware (harness/, for tests only) with the host runtime.
+target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)
+target_link_libraries(firmware_tests PRIVATE wncs_sim wncs_runtime_adaptor wncs_runtime)
 # sim_stepinfo_test checks lib/sim's step metrics against lib/freq's step_info on the same trajectories.
 target_link_libraries(sim_tests PRIVATE wncs_freq)
 

@@ -44,6 +44,7 @@ Fields result_fields(const sysid::FitResult& r, const sysid::FitOptions& opt, co
   const auto& P = r.params;
   Fields f{render::json_only("model", sysid::model_name(r.model)),
            render::number("K", "", P.K, 10),
+           render::number("dc_gain", "", P.K / P.a, 10),
            render::number("a", "1/s", P.a, 10),
            render::number("time_constant", "s", 1.0 / P.a, 10),
            render::number("theta", "s", P.theta, 10),
@@ -117,7 +118,9 @@ void print_fit_table(const sysid::FitResult& r, const sysid::FitOptions& opt, co
                            r.local_searches);
   render::Table t({"parameter", "value", "std error", "initial guess"});
   auto se = [](double v) { return std::isfinite(v) ? num(v, 3) : std::string("-"); };
-  t.add({"K", num(r.params.K), se(r.std_errors.K), num(r.initial_guess.K)});
+  t.add({"K (numerator)", num(r.params.K), se(r.std_errors.K), num(r.initial_guess.K)});
+  // The DC gain G(0) = K/a; its standard error needs the K-a covariance, which the fit does not report: "-".
+  t.add({"DC gain K/a", num(r.params.K / r.params.a), "-", num(r.initial_guess.K / r.initial_guess.a)});
   t.add({"a [1/s]", num(r.params.a), se(r.std_errors.a), num(r.initial_guess.a)});
   t.add({"1/a [s]", num(1 / r.params.a), se(r.std_errors.a / (r.params.a * r.params.a)), num(1 / r.initial_guess.a)});
   if (delay) t.add({"theta [s]", num(r.params.theta), se(r.std_errors.theta), num(r.initial_guess.theta)});

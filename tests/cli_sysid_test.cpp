@@ -38,6 +38,8 @@ TEST(Cli_Sysid, JsonContractAndConsistentNumbers) {
   EXPECT_GE(j["theta"].get<double>(), 0.0);
   const double K = j["K"], a = j["a"], T = j["discrete"]["T"];
   EXPECT_DOUBLE_EQ(j["time_constant"].get<double>(), 1 / a);
+  // G(0) = K/a, the DC gain, beside the numerator K.
+  EXPECT_DOUBLE_EQ(j["dc_gain"].get<double>(), j["K"].get<double>() / a);
   EXPECT_DOUBLE_EQ(j["discrete"]["paper_form"]["b"].get<double>(), K * T);
   EXPECT_DOUBLE_EQ(j["discrete"]["zoh"]["p"].get<double>(), std::exp(-a * T));
   const double fit = j["fit_percent"], r2 = j["r2"];

@@ -1,5 +1,6 @@
-// wncs analyze margins: gain, phase and delay margins of the loop without predictor (paper eq. (15):
-// Gc(s) = Kp + Ki/s times the plant), continuous and as sampled on the boards (ZOH G(z), the PI of eq. (3)),
+// wncs analyze margins: gain, phase and delay margins of the loop without predictor, continuous (Gc(s) =
+// Kp + (Ki/T)/s times the plant, the PI of eq. (3) as built; --model dde16-as-printed: Kp + Ki/s as eq. (15)
+// prints it) and as sampled on the boards (ZOH G(z), the PI of eq. (3)),
 // like MATLAB's allmargin; --plot draws the Bode diagram with the margins marked. Calls lib/freq.
 #include <fmt/format.h>
 
@@ -85,11 +86,13 @@ struct Request {
 
 std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
-  add_flags(desc, freq::margins_option_table(), "allow-implausible", "plot");
+  add_flags(desc, freq::margins_option_table(), "allow-implausible", "model");
   auto p = parse(
-      args, desc, "[--plot FILE] [--format table|json|csv]",
+      args, desc, "[--plot FILE] [--model as-built|dde16-as-printed] [--format table|json|csv]",
       "Gain, phase and delay margins of the loop without predictor, like MATLAB's allmargin, for\n"
-      "  continuous: L(s) = (Kp + Ki/s) G(s) e^{-theta s} (eq. (15), the loop of DDE (16)), and\n"
+      "  continuous: L(s) = (Kp + ki_c/s) G(s) e^{-theta s}, ki_c = Ki/T (--model as-built, the default: the PI\n"
+      "              of eq. (3) adds Ki e(i) every period) or ki_c = Ki (--model dde16-as-printed: eq. (15) as\n"
+      "              the paper prints it, the loop of DDE (16)), and\n"
       "  sampled:    L(z) = (Kp + Ki/(z - 1)) G_zoh(z) (the boards: the PI of eq. (3) sums Ki e(i) once per\n"
       "              sample; G(z) the ZOH of the plant at T, a fractional dead time by the modified z-transform).\n"
       "Phase crossover: arg L = -180 deg, where the gain margin 1/|L| is measured; gain crossover: |L| = 1,\n"
@@ -113,6 +116,8 @@ std::optional<Request> parse_request(const Args& args) {
 /// Both loops and their margins: continuous L(s) (eq. (15)) and sampled L(z) (ZOH G(z), the PI of eq. (3)).
 struct MarginsResult {
   System sys;
+  PiModel model = PiModel::as_built;
+  double ki_c = 0.0;  ///< the continuous loop's integral gain per second
   TransferFunction Lc;
   freq::Margins mc;
   discretize::DiscreteTf g, Ld;
@@ -121,8 +126,9 @@ struct MarginsResult {
   bool stable_d = false;
 };
 
-MarginsResult compute(const System& sys) {
-  MarginsResult m{sys, freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki), {}, {}, {}, {}, {}, false};
+MarginsResult compute(const System& sys, PiModel model) {
+  MarginsResult m{sys, model, continuous_ki(sys, model), {}, {}, {}, {}, {}, {}, false};
+  m.Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, m.ki_c);
   m.mc = freq::continuous_margins(m.Lc, sys.plant.dead_time);
   m.g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
   m.Ld = freq::sampled_pi_loop(m.g, sys.pi.kp, sys.pi.ki);
@@ -136,7 +142,8 @@ void print_json(const MarginsResult& m) {
   const System& sys = m.sys;
   ordered_json j = margins_json(m.mc, std::nullopt);
   j["closed_loop_stable"] = m.stable_c ? ordered_json(*m.stable_c) : ordered_json(nullptr);
-  j["loop"] = fmt::format("({} + {}/s) G(s)", num(sys.pi.kp), num(sys.pi.ki));
+  j["loop"] = fmt::format("({} + {}/s) G(s)", num(sys.pi.kp), num(m.ki_c));
+  j["model"] = pi_model_name(m.model);
   j["plant"] = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
   ordered_json s = margins_json(m.md, sys.T);
   s["closed_loop_stable"] = m.stable_d;
@@ -162,13 +169,15 @@ std::vector<std::vector<std::string>> margin_rows(const MarginsResult& m) {
   };
 }
 
-const std::vector<std::string> kHeaders{"margin", "continuous (eq. 15)", "sampled (ZOH, eq. (3))"};
+const std::vector<std::string> kHeaders{"margin", "continuous", "sampled (ZOH, eq. (3))"};
 
 void print_table(const MarginsResult& m, const Config& cfg) {
   const System& sys = m.sys;
   std::cout << fmt::format("Margins of the loop without predictor of {}:\n", cfg.source());
-  std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}\n", num(sys.pi.kp), num(sys.pi.ki),
-                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time));
+  std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}   ({})\n", num(sys.pi.kp), num(m.ki_c),
+                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time),
+                           m.model == PiModel::as_built ? "PI as built: Ki/T per second"
+                                                        : "PI as DDE (16) prints it: Ki read per second");
   std::cout << fmt::format("  sampled    L(z) = ({} + {}/(z - 1)) G(z),  G(z) = {}\n\n", num(sys.pi.kp), num(sys.pi.ki),
                            freq::discrete_tf_string(m.g.num, m.g.den, sys.T));
   render::Table t(kHeaders);
@@ -261,7 +270,7 @@ void plot_bode(const MarginsResult& m, const std::string& file) {
 int cmd_analyze_margins(const Args& args) {
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
-  const MarginsResult m = compute(q->sys);
+  const MarginsResult m = compute(q->sys, q->s.model);
   if (q->format == Format::json)
     print_json(m);
   else if (q->format == Format::csv)

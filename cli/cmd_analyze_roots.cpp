@@ -32,7 +32,12 @@ constexpr double kAxisTol = 1e-9;
 std::string describe(const tds::DdeSpec& spec) {
   if (!spec.from_loop)
     return fmt::format("[dde] of {}: n = {}, {} delay(s)", spec.source, spec.dde.dim(), spec.dde.delays.size());
-  return fmt::format("loop without predictor (eq. 14) of {}{}", spec.source, spec.is_paper ? ": DDE (16)" : "");
+  const std::string model =
+      spec.model == PiModel::as_built
+          ? fmt::format("PI as built, Kp + (Ki/T)/s = {} + {}/s", num(spec.kp, 6), num(spec.ki_c, 6))
+          : fmt::format("{}PI as printed, Kp + Ki/s = {} + {}/s", spec.is_paper ? "DDE (16), " : "", num(spec.kp, 6),
+                        num(spec.ki_c, 6));
+  return fmt::format("loop without predictor{} of {} ({})", spec.is_paper ? " (eq. 14)" : "", spec.source, model);
 }
 
 /// What the command line asks for: the settings (tds::roots_option_table), the DDE of the system file, the
@@ -304,14 +309,16 @@ int sweep(const Request& q, const std::vector<double>& taus) {
 
 std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
-  add_flags(desc, tds::roots_option_table(), "tau", "plot");
+  add_flags(desc, tds::roots_option_table(), "tau", "model");
   auto parsed =
       parse(args, desc,
             "[--tau T | --sweep START:STOP:STEP] [--count K] [--order N] [--method dense|sparse|auto] [--format "
-            "table|json|csv] [--plot FILE]",
+            "table|json|csv] [--plot FILE] [--model as-built|dde16-as-printed]",
             "The rightmost characteristic roots of the loop without predictor (paper eq. 14), i.e. of the DDE built\n"
-            "from the plant and the PI gains: s den(s) + (Kp s + Ki) num(s) e^{-s tau} = 0 (eq. 15; DDE (16) for the\n"
-            "paper's system), or of the [dde] table x' = A0 x + sum_k A_k x(t - tau_k) of the system file.\n"
+            "from the plant and the PI gains: s den(s) + (Kp s + ki_c) num(s) e^{-s tau} = 0, or of the [dde] table\n"
+            "x' = A0 x + sum_k A_k x(t - tau_k) of the system file. ki_c = Ki/T by default (--model as-built: the PI\n"
+            "of eq. (3) adds Ki e(i) every period, the controller the boards run); --model dde16-as-printed reads Ki\n"
+            "per second (ki_c = Ki), as eq. (15) and DDE (16) print it for the paper's system (a reproduction).\n"
             "Method: Chebyshev collocation of the DDE's infinitesimal generator (order N, matrix n (N+1)); the\n"
             "rightmost eigenvalues are refined by Newton on det(s I - A0 - sum A_k e^{-s tau_k}) = 0 and kept only\n"
             "with a residual (normwise backward error, evaluated in logs so it cannot overflow into a pass) <= 1e-9;\n"
@@ -335,7 +342,7 @@ std::optional<Request> parse_request(const Args& args) {
   Request q;
   q.format = parsed->format;
   apply_flags(vm, tds::roots_option_table(), q.s);
-  q.spec = tds::dde_from_config(load_config(*parsed));
+  q.spec = tds::dde_from_config(load_config(*parsed), 0.2, q.s.model);
   return q;
 }
 

@@ -29,25 +29,30 @@ constexpr double kPaperTcrit = 0.369;
 constexpr int kMaxCrossingsListed = 1000;
 
 constexpr const char* kDescription =
-    "The critical delay t_crit (delay margin) of the loop without predictor (paper eq. 14): the\n"
-    "smallest delay at which a characteristic root reaches the imaginary axis, and every crossing\n"
-    "up to --max-tau with its direction. One delay: exact crossing conditions; s = i omega is a root\n"
-    "at delay tau iff i omega is an eigenvalue of A0 + A1 e^{-i theta} with omega tau = theta + 2 pi k\n"
-    "(for P(s) + Q(s) e^{-s tau}: |P(i omega)| = |Q(i omega)|); the direction is the sign of\n"
-    "Re ds/dtau. Several delays ([dde] with more delays): all delays scaled together, sweep of the\n"
-    "rightmost real part plus bisection. For the paper's system the exact t_crit is printed beside\n"
-    "the paper's Galerkin estimate (0.369 s, Fig. 9). Default: --max-tau 2.\n\n"
-    "Also reported: the critical delay of the loop as implemented on the boards (JSON key\n"
-    "sampled_loop): G(z) by ZOH at T, the PI of eq. (3) summing errors per sample, and a round-trip\n"
-    "delay of d whole samples; the largest d for which every closed-loop pole is inside the unit\n"
-    "circle, and tau_crit = d T. It differs from DDE (16), which uses Ki as a continuous gain\n"
-    "(docs/paper-errata.md).";
+    "The critical delay t_crit (delay margin) of the loop without predictor: the smallest delay at\n"
+    "which a characteristic root reaches the imaginary axis, and every crossing up to --max-tau with\n"
+    "its direction. The continuous loop is the controller the boards run: the PI of eq. (3) adds\n"
+    "Ki e(i) every period T, so Gc(s) = Kp + (Ki/T)/s (--model as-built, the default and what\n"
+    "--require-tcrit gates). --model dde16-as-printed reads Ki per second, Kp + Ki/s, as the paper's\n"
+    "DDE (16) does (a reproduction). One delay: exact crossing conditions; s = i omega is a root at\n"
+    "delay tau iff i omega is an eigenvalue of A0 + A1 e^{-i theta} with omega tau = theta + 2 pi k (for\n"
+    "P(s) + Q(s) e^{-s tau}: |P(i omega)| = |Q(i omega)|); the direction is the sign of Re ds/dtau.\n"
+    "Several delays ([dde] with more delays): all delays scaled together, sweep of the rightmost real\n"
+    "part plus bisection. Default --max-tau: 10 time scales of the loop (1/|slowest non-zero pole| at\n"
+    "zero delay), with one delay widened until the first crossing (at most 1e6 s); the window is printed.\n"
+    "For the paper's system the output shows DDE (16) as printed beside the paper's Galerkin estimate\n"
+    "(0.369 s, Fig. 9) and the loop as built.\n\n"
+    "Also reported: the critical delay of the sampled loop (JSON key sampled_loop): G(z) by ZOH at T,\n"
+    "the PI of eq. (3) summing errors per sample, and a round-trip delay of d whole samples; the\n"
+    "largest d for which every closed-loop pole is inside the unit circle, and tau_crit = d T\n"
+    "(docs/analysis.md, continuous and sampled).";
 
 constexpr const char* kExamples =
     "  wncs analyze tcrit\n"
     "  wncs analyze tcrit --format json\n"
     "  wncs analyze tcrit --config examples/dde-3state.toml --max-tau 5\n"
-    "  wncs analyze tcrit --require-tcrit 0.3 && echo 'delay margin ok'   # exit 3 if not\n";
+    "  wncs analyze tcrit --model dde16-as-printed   # the paper's DDE (16) as printed\n"
+    "  wncs analyze tcrit --require-tcrit 0.15 && echo 'delay margin ok'   # exit 3 if not\n";
 
 /// What the command line asks for (tds::tcrit_option_table), with the system file and the output format.
 struct Request {
@@ -58,9 +63,9 @@ struct Request {
 
 std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
-  add_flags(desc, tds::tcrit_option_table(), "max-tau", "require-tcrit");
-  auto parsed =
-      parse(args, desc, "[--max-tau T] [--require-tcrit X] [--format table|json|csv]", kDescription, kExamples);
+  add_flags(desc, tds::tcrit_option_table(), "max-tau", "model");
+  auto parsed = parse(args, desc, "[--max-tau T] [--require-tcrit X] [--model M] [--format table|json|csv]",
+                      kDescription, kExamples);
   if (!parsed) return std::nullopt;
   Request q{{}, Config::builtin_default(), parsed->format};
   apply_flags(parsed->vm, tds::tcrit_option_table(), q.s);
@@ -73,18 +78,33 @@ struct Tcrit {
   tds::DdeSpec spec;
   tds::CriticalOptions opt;
   tds::CriticalResult r;
+  std::optional<tds::AutoWindow> window;  ///< the window from the system (no --max-tau)
+  /// The paper's system only: the same loop under the other PI model (DDE (16) as printed, or as built).
+  std::optional<tds::CriticalResult> other;
   std::optional<loop::SampledLoopMargin> sampled;
   std::string sampled_note;  ///< why `sampled` was not computed ("" when it was, or not asked)
 };
 
+PiModel other_model(PiModel m) {
+  return m == PiModel::as_built ? PiModel::dde16_as_printed : PiModel::as_built;
+}
+
 Tcrit compute(const Request& q) {
   Tcrit t;
-  t.spec = tds::dde_from_config(q.cfg);
-  t.opt.max_tau = q.s.max_tau;
+  t.spec = tds::dde_from_config(q.cfg, 0.2, q.s.model);
   t.opt.max_crossings = kMaxCrossingsListed;
   t.opt.offset = t.spec.from_loop ? t.spec.dead_time : 0.0;
-  t.r = tds::critical_delay(t.spec.dde, t.opt);
-  // The loop as actually implemented (issue 4): G(z) by ZOH, the PI of eq. (3), delay in whole samples.
+  if (q.s.max_tau) {
+    t.opt.max_tau = *q.s.max_tau;
+    t.r = tds::critical_delay(t.spec.dde, t.opt);
+  } else {
+    t.window.emplace();
+    t.r = tds::critical_delay_auto(t.spec.dde, t.opt, *t.window);
+    t.opt.max_tau = t.window->max_tau;
+  }
+  if (t.spec.is_paper)  // the paper's three numbers side by side: DDE (16) as printed, as built, sampled
+    t.other = tds::critical_delay(tds::dde_from_config(q.cfg, 0.2, other_model(q.s.model)).dde, t.opt);
+  // The loop as actually implemented: G(z) by ZOH, the PI of eq. (3), delay in whole samples.
   if (t.spec.from_loop) {
     const System sys = system_from_config(q.cfg);
     const double d = sys.plant.dead_time / sys.T;
@@ -112,10 +132,26 @@ void print_json(const Tcrit& t) {
   for (const auto& c : r.crossings) j["crossings"].push_back(render::to_json(crossing_fields(c)));
   j["stable_at_zero"] = r.stable_at_zero;
   j["max_tau"] = t.opt.max_tau;
+  if (t.window)
+    j["window"] = {{"from", "system"},
+                   {"time_scale", t.window->time_scale},
+                   {"to_first_crossing", t.window->to_first_crossing},
+                   {"capped", t.window->capped}};
+  else
+    j["window"] = {{"from", "--max-tau"}};
+  if (t.spec.from_loop) {
+    j["model"] = pi_model_name(t.spec.model);
+    j["ki_per_second"] = t.spec.ki_c;
+  }
   j["crossings_truncated"] = r.truncated;
   j["max_crossings"] = t.opt.max_crossings;
   j["method"] = r.method;
-  if (t.spec.is_paper) j["paper_tau_crit"] = kPaperTcrit;
+  if (t.spec.is_paper) {
+    j["paper_tau_crit"] = kPaperTcrit;
+    const tds::CriticalResult& o = *t.other;
+    j[t.spec.model == PiModel::as_built ? "dde16_as_printed_tau_crit" : "as_built_tau_crit"] =
+        o.tau_crit ? nlohmann::json(*o.tau_crit) : nlohmann::json(nullptr);
+  }
   if (t.sampled)
     j["sampled_loop"] = {{"max_stable_delay_samples", t.sampled->max_stable_delay_samples},
                          {"tau_crit", t.sampled->tau_crit},
@@ -131,25 +167,56 @@ void print_csv(const Tcrit& t) {
   render::print_csv(std::cout, records);
 }
 
+/// "Kp + ki_c/s" of the loop's model, and the model's words.
+std::string model_text(const tds::DdeSpec& spec) {
+  return spec.model == PiModel::as_built
+             ? fmt::format("PI as built, Kp + (Ki/T)/s = {} + {}/s", num(spec.kp, 6), num(spec.ki_c, 6))
+             : fmt::format("PI as DDE (16) prints it, Kp + Ki/s = {} + {}/s (Ki read per second)", num(spec.kp, 6),
+                           num(spec.ki_c, 6));
+}
+
+/// The line of a t_crit (or its absence over the window).
+std::string tcrit_text(const tds::CriticalResult& r, const Tcrit& t) {
+  if (r.tau_crit) return fmt::format("t_crit = {} s at omega = {} rad/s", num(*r.tau_crit, 6), num(r.omega, 6));
+  if (t.window && !t.window->capped && t.spec.single_delay() && r.omegas.empty())
+    return "t_crit: none (no crossing frequency: stable for every delay)";
+  return fmt::format("t_crit > {} s (no destabilizing crossing up to {})", num(t.opt.max_tau),
+                     t.window ? "the window" : "--max-tau");
+}
+
+/// The search window in words.
+std::string window_text(const Tcrit& t) {
+  if (!t.window) return fmt::format("[0, {}] s (--max-tau)", num(t.opt.max_tau));
+  const tds::AutoWindow& w = *t.window;
+  std::string why = fmt::format("{} x the loop's time scale {} s", num(tds::kAutoWindowScales), num(w.time_scale, 4));
+  if (w.to_first_crossing) why = "widened to the first crossing of every crossing frequency";
+  if (w.capped) why += fmt::format(", cut at the bound {} s", num(tds::kMaxAutoTau));
+  return fmt::format("[0, {}] s ({}; --max-tau to change)", num(t.opt.max_tau, 6), why);
+}
+
 /// The table's head: what was analysed, t_crit (beside the paper's), the sampled loop.
 void print_summary(const Tcrit& t) {
   const tds::DdeSpec& spec = t.spec;
   const tds::CriticalResult& r = t.r;
-  std::cout << fmt::format("Critical delay of {}\n",
-                           spec.from_loop ? fmt::format("the loop without predictor (eq. 14) of {}{}", spec.source,
-                                                        spec.is_paper ? ", DDE (16)" : "")
-                                          : fmt::format("[dde] of {} ({} delay{})", spec.source, spec.dde.delays.size(),
-                                                        spec.dde.delays.size() == 1 ? "" : "s"));
+  if (spec.from_loop)
+    std::cout << fmt::format("Critical delay of the loop without predictor{} of {}\n", spec.is_paper ? " (eq. 14)" : "",
+                             spec.source)
+              << fmt::format("continuous loop: {}\n", model_text(spec));
+  else
+    std::cout << fmt::format("Critical delay of [dde] of {} ({} delay{})\n", spec.source, spec.dde.delays.size(),
+                             spec.dde.delays.size() == 1 ? "" : "s");
   std::cout << fmt::format("method: {}\n", r.method);
   std::cout << fmt::format("stable at tau = 0: {} (rightmost real part {})\n", r.stable_at_zero ? "yes" : "no",
                            num(r.rightmost_at_zero, 6));
-  if (r.tau_crit)
-    std::cout << fmt::format("t_crit = {} s at omega = {} rad/s\n", num(*r.tau_crit, 6), num(r.omega, 6));
-  else
-    std::cout << fmt::format("t_crit > {} s (no destabilizing crossing up to --max-tau)\n", num(t.opt.max_tau));
-  if (spec.is_paper)
-    std::cout << fmt::format("paper (Galerkin, Fig. 9): {} s   (exact crossing above; see docs/analysis.md)\n",
+  std::cout << tcrit_text(r, t) << "\n";
+  if (spec.is_paper) {
+    const bool built = spec.model == PiModel::as_built;
+    const std::string other = tcrit_text(*t.other, t);
+    std::cout << fmt::format("{}: {}\n", built ? "DDE (16) as printed (Ki per second)" : "continuous loop as built (Ki/T)",
+                             other);
+    std::cout << fmt::format("paper (Galerkin, Fig. 9, DDE (16) as printed): {} s   (see docs/analysis.md)\n",
                              num(kPaperTcrit));
+  }
   if (!t.sampled_note.empty()) std::cout << "sampled loop as implemented: " << t.sampled_note << "\n";
   if (!t.sampled) return;
   if (t.sampled->max_stable_delay_samples < 0)
@@ -157,13 +224,13 @@ void print_summary(const Tcrit& t) {
   else
     std::cout << fmt::format(
         "sampled loop as implemented (ZOH G(z), PI of eq. (3)): stable up to {}{} samples of round-trip delay,\n"
-        "  tau_crit = {} s (a different loop from DDE (16): see docs/paper-errata.md)\n",
+        "  tau_crit = {} s (whole samples: docs/analysis.md, continuous and sampled)\n",
         t.sampled->limited ? ">= " : "", t.sampled->max_stable_delay_samples, num(t.sampled->tau_crit, 6));
 }
 
 void print_table(const Tcrit& t) {
   print_summary(t);
-  std::cout << fmt::format("\ncrossings for tau in [0, {}] s:\n", num(t.opt.max_tau));
+  std::cout << fmt::format("\ncrossings for tau in {}:\n", window_text(t));
   render::Table tab({"tau [s]", "omega [rad/s]", "direction", "Re ds/dtau", "residual"});
   for (const auto& c : t.r.crossings)
     tab.add({num(c.tau, 10), num(c.omega, 10), c.destabilizing ? "destabilizing" : "stabilizing", num(c.re_dsdtau, 4),
@@ -176,9 +243,10 @@ void print_table(const Tcrit& t) {
 
 /// --require-tcrit: exit 3 when t_crit is below it; an error when the search did not reach it.
 int check_requirement(const Tcrit& t, double require) {
-  if (!t.r.tau_crit && t.opt.max_tau < require)
-    throw InputError(
-        fmt::format("--require-tcrit {} is beyond --max-tau {}: raise --max-tau to check it", require, t.opt.max_tau));
+  const bool every_delay = t.window && !t.window->capped && t.spec.single_delay() && t.r.omegas.empty();
+  if (!t.r.tau_crit && !every_delay && t.opt.max_tau < require)
+    throw InputError(fmt::format("--require-tcrit {} is beyond the window searched ({} s): raise --max-tau to check it",
+                                 require, t.opt.max_tau));
   if (t.r.tau_crit && *t.r.tau_crit < require) {
     std::cerr << fmt::format("requirement not met: t_crit = {} s < --require-tcrit {} s\n", num(*t.r.tau_crit, 6),
                              num(require));

@@ -44,7 +44,8 @@ void expect_one_line_error(const wncs::test::RunResult& r, int code, const std::
 }  // namespace
 
 TEST(CliAnalyzeRoots, JsonContractSortedWithConjugates) {
-  const auto r = run_wncs({"analyze", "roots", "--tau", "0.3", "--format", "json"});
+  // DDE (16) as the paper prints it (Ki read per second): the named reproduction.
+  const auto r = run_wncs({"analyze", "roots", "--tau", "0.3", "--model", "dde16-as-printed", "--format", "json"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_DOUBLE_EQ(j["tau"].get<double>(), 0.3);
@@ -89,18 +90,22 @@ TEST(CliAnalyzeRoots, SweepJsonAndDeterministicOutput) {
 TEST(CliAnalyzeTcrit, ExactValueBesideThePaperAndRequirement) {
   const auto t = run_wncs({"analyze", "tcrit"});
   ASSERT_EQ(t.exit_code, 0) << t.err;
-  EXPECT_NE(t.out.find("paper (Galerkin, Fig. 9): 0.369 s"), std::string::npos) << t.out;
-  EXPECT_NE(t.out.find("t_crit = 0.365727 s"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("paper (Galerkin, Fig. 9, DDE (16) as printed): 0.369 s"), std::string::npos) << t.out;
+  EXPECT_NE(t.out.find("DDE (16) as printed (Ki per second): t_crit = 0.365727 s"), std::string::npos) << t.out;
+  // The headline (the first t_crit line) is the continuous loop as built, Kp + (Ki/T)/s.
+  EXPECT_EQ(t.out.find("t_crit = "), t.out.find("t_crit = 0.209375 s")) << t.out;
 
-  const auto j = nlohmann::json::parse(run_wncs({"analyze", "tcrit", "--format", "json"}).out);
+  const auto j = nlohmann::json::parse(
+      run_wncs({"analyze", "tcrit", "--model", "dde16-as-printed", "--format", "json"}).out);
   EXPECT_NEAR(j["tau_crit"].get<double>(), exact_tcrit(), 1e-10);
   EXPECT_GT(j["omega"].get<double>(), 0);
   ASSERT_GE(j["crossings"].size(), 1u);
   EXPECT_EQ(j["crossings"][0]["direction"], "destabilizing");
   EXPECT_DOUBLE_EQ(j["crossings"][0]["tau"].get<double>(), j["tau_crit"].get<double>());
 
-  EXPECT_EQ(run_wncs({"analyze", "tcrit", "--require-tcrit", "0.3"}).exit_code, 0);
-  const auto fail = run_wncs({"analyze", "tcrit", "--require-tcrit", "0.4", "--format", "json"});
+  // --require-tcrit gates on the loop as built (0.2094 s), not on DDE (16) as printed (0.3657 s).
+  EXPECT_EQ(run_wncs({"analyze", "tcrit", "--require-tcrit", "0.2"}).exit_code, 0);
+  const auto fail = run_wncs({"analyze", "tcrit", "--require-tcrit", "0.3", "--format", "json"});
   EXPECT_EQ(fail.exit_code, 3);
   EXPECT_EQ(count_lines(fail.err), 1) << fail.err;
   EXPECT_NE(fail.err.find("requirement not met"), std::string::npos);
@@ -278,9 +283,10 @@ TEST(CliAnalyzeRootsBounds, HugeDelayRefusedAndManyRootsAreRoots) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const auto j = nlohmann::json::parse(r.out);
   EXPECT_GE(j["found"].get<int>(), 100);
-  for (const auto& x : j["roots"]) {  // the quasi-polynomial of eq. (15), evaluated here
+  for (const auto& x : j["roots"]) {  // the loop as built, Kp + (Ki/T)/s, as a quasi-polynomial evaluated here
     const std::complex<double> s(x["re"].get<double>(), x["im"].get<double>());
-    const std::complex<double> P = s * s + 3.888 * s, Qe = (1.69 * 4.159 * s + 0.1488 * 4.159) * std::exp(-s * 0.3);
+    const std::complex<double> P = s * s + 3.888 * s,
+                               Qe = (1.69 * 4.159 * s + 0.1488 / 0.02 * 4.159) * std::exp(-s * 0.3);
     EXPECT_LT(std::abs(P + Qe) / (std::abs(P) + std::abs(Qe)), 1e-12) << s;
   }
 }

@@ -77,8 +77,8 @@ TEST(CliDesignPi_Errors, ExitCodes) {
   }
 }
 
-// The abscissa design re-evaluated by `analyze roots` (the DDE (15)-(16) of the written gains, the PI's Ki / T
-// as its integral gain per second): the same rightmost root, and a local minimum (2 % steps in either gain
+// The abscissa design re-evaluated by `analyze roots` (the loop of the written gains; both model the PI as built,
+// Ki / T its integral gain per second): the same rightmost root, and a local minimum (2 % steps in either gain
 // give no lower abscissa).
 TEST(CliDesignPi_Abscissa, RightmostRootReevaluatedByAnalyzeRootsIsALocalMinimum) {
   const auto dir = std::filesystem::temp_directory_path() / "wncs_design_pi_abscissa";
@@ -91,15 +91,14 @@ TEST(CliDesignPi_Abscissa, RightmostRootReevaluatedByAnalyzeRootsIsALocalMinimum
   EXPECT_EQ(j["predictor"], "none");
   EXPECT_EQ(j["tau"].get<double>(), 0.2);
   const double kp = j["designed"]["kp"].get<double>(), ki = j["designed"]["ki"].get<double>();
-  const double T = 0.02;  // the paper's sampling period (examples/paper.toml)
   auto abscissa = [&](double p, double i) {
     const std::string f = (dir / "eval.toml").string();
     std::ifstream in(cfg);
     std::stringstream text;
     text << in.rdbuf();
-    // analyze roots takes [controller] ki as the coefficient of 1/s (eq. 15): give it Ki / T.
+    // The file's [controller] ki is per sample, as design pi writes it; analyze roots divides by T itself.
     std::string s = std::regex_replace(text.str(), std::regex("\nkp = [^\n]*"), "\nkp = " + fmt_double(p));
-    s = std::regex_replace(s, std::regex("\nki = [^\n]*"), "\nki = " + fmt_double(i / T));
+    s = std::regex_replace(s, std::regex("\nki = [^\n]*"), "\nki = " + fmt_double(i));
     std::ofstream(f) << s;
     const auto r = run_json({"analyze", "roots", "--config", f, "--tau", "0.2", "--count", "1"});
     return r["roots"][0]["re"].get<double>();

@@ -28,8 +28,8 @@ TEST(Cli_Margins, DelayMarginsAgreeWithTcrit) {
   auto t = run_wncs({"analyze", "tcrit", "--format", "json"});
   ASSERT_EQ(t.exit_code, 0) << t.err;
   auto jt = json::parse(t.out);
-  // The continuous loop (Kp + Ki/s) G(s): the delay margin is DDE (16)'s critical delay (lib/tds, exact
-  // crossing conditions), at the same frequency.
+  // The continuous loop as built (Kp + (Ki/T)/s) G(s): the delay margin is analyze tcrit's critical delay
+  // (lib/tds, exact crossing conditions), at the same frequency.
   EXPECT_NEAR(j["delay_margin"].get<double>(), jt["tau_crit"].get<double>(), 1e-9);
   EXPECT_NEAR(j["gain_crossover"].get<double>(), jt["omega"].get<double>(), 1e-8);
   EXPECT_TRUE(j["gain_margin"].is_null());  // first order plant + PI: the phase never reaches -180 deg
@@ -48,7 +48,7 @@ TEST(Cli_Margins, DelayMarginsAgreeWithTcrit) {
 TEST(Cli_Margins, TableAndPlot) {
   auto r = run_wncs({"analyze", "margins"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  for (const char* s : {"delay margin [s]", "0.365727", "T = 0.02 s", "G(s) = 4.159/(s + 3.888)"})
+  for (const char* s : {"delay margin [s]", "0.209375", "T = 0.02 s", "G(s) = 4.159/(s + 3.888)"})
     EXPECT_NE(r.out.find(s), std::string::npos) << s;
   EXPECT_EQ(r.out.find("e^(-0 s)"), std::string::npos);
   const std::string png = wncs::test::temp_dir() + "/bode.png";

@@ -87,7 +87,8 @@ RootsOptions count(int k) {
   return o;
 }
 
-DdeSpec paper() { return dde_from_config(Config::builtin_default()); }
+/// DDE (16) exactly as the paper prints it (Ki read per second): the named reproduction.
+DdeSpec paper() { return dde_from_config(Config::builtin_default(), 0.2, wncs::PiModel::dde16_as_printed); }
 
 /// The exact crossing of P(s) + Q(s) e^{-s tau} for the paper's loop, computed here independently:
 /// |P(i w)|^2 = |Q(i w)|^2 is a quadratic in w^2; then w tau = arg(-P/Q) mod 2 pi.
@@ -117,14 +118,46 @@ TEST(Dde_LoopDde, CharacteristicMatrixIsTheQuasiPolynomialOfEq15) {
   sys.plant.tf.den = Poly{3.0, 4.0, 2.0};
   sys.pi.kp = 0.7;
   sys.pi.ki = 0.2;
+  sys.T = 0.05;
   const double tau = 0.37;
-  const Dde d = loop_dde(sys, tau);
-  ASSERT_EQ(d.dim(), 3);
-  const Poly P = Poly{0.0, 1.0} * sys.plant.tf.den, Q = Poly{0.2, 0.7} * sys.plant.tf.num;
-  for (cplx s : {cplx(0.3, 1.1), cplx(-2.0, 5.0), cplx(1.0, -0.4)}) {
-    const cplx want = (P(s) + Q(s) * std::exp(-s * tau)) / P.lead();
-    EXPECT_LT(std::abs(characteristic_matrix(d, s).determinant() - want), 1e-12 * std::abs(want));
+  // As printed (eq. (15)): Ki is the coefficient of 1/s; as built (the default): Ki/T, eq. (3) sums per period.
+  for (const auto [model, ki_c] : {std::pair{wncs::PiModel::dde16_as_printed, 0.2}, std::pair{wncs::PiModel::as_built, 4.0}}) {
+    const Dde d = model == wncs::PiModel::as_built ? loop_dde(sys, tau) : loop_dde(sys, tau, model);
+    ASSERT_EQ(d.dim(), 3);
+    const Poly P = Poly{0.0, 1.0} * sys.plant.tf.den, Q = Poly{ki_c, 0.7} * sys.plant.tf.num;
+    for (cplx s : {cplx(0.3, 1.1), cplx(-2.0, 5.0), cplx(1.0, -0.4)}) {
+      const cplx want = (P(s) + Q(s) * std::exp(-s * tau)) / P.lead();
+      EXPECT_LT(std::abs(characteristic_matrix(d, s).determinant() - want), 1e-12 * std::abs(want));
+    }
   }
+}
+
+TEST(Critical_Auto, WindowFromTheSystemReachesTheFirstCrossing) {
+  // First order b/(s + a) with PI Kp + kc/s: |P| = |Q| at w^2 = (-B + sqrt(B^2 + 4 b^2 kc^2))/2, B = a^2 - b^2 Kp^2
+  // (closed form), tau = (-arg(-P/Q) mod 2 pi)/w. A slow plant (a = 0.001, time scale ~1/0.0016 s at zero delay)
+  // and a tiny crossing frequency: the window widens to 2 pi / w_min and finds it.
+  System sys;
+  sys.plant.tf.num = Poly{0.002};
+  sys.plant.tf.den = Poly{0.001, 1.0};
+  sys.pi.kp = 3.0;
+  sys.pi.ki = 0.0005;
+  sys.T = 1.0;
+  const double a = 0.001, b = 0.002, kp = 3.0, kc = 0.0005;
+  const double B = a * a - b * b * kp * kp, w = std::sqrt((-B + std::sqrt(B * B + 4 * b * b * kc * kc)) / 2);
+  const cplx s(0, w), P = s * s + a * s, Q = b * (kp * s + kc);
+  double th = -std::arg(-P / Q);
+  while (th < 0) th += 2 * pi;
+  AutoWindow win;
+  const CriticalResult r = critical_delay_auto(loop_dde(sys, 0.0), {}, win);
+  ASSERT_TRUE(r.tau_crit.has_value());
+  EXPECT_NEAR(*r.tau_crit, th / w, 1e-8 * th / w);
+  EXPECT_GE(win.max_tau, *r.tau_crit);
+  EXPECT_FALSE(win.capped);
+  // x' = -2 x + x(t - tau): |s + 2| > 1 on the whole axis, no crossing frequency: stable for every delay.
+  const CriticalResult n = critical_delay_auto(scalar(-2.0, 1.0, 0.2), {}, win);
+  EXPECT_TRUE(n.stable_at_zero);
+  EXPECT_FALSE(n.tau_crit.has_value());
+  EXPECT_TRUE(n.omegas.empty());
 }
 
 TEST(Dde_LoopDde, PaperSystemGivesDde16) {

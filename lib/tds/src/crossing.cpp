@@ -182,4 +182,32 @@ CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt) {
   return res;
 }
 
+double time_scale(const Dde& d, double floor) {
+  validate(d);
+  Eigen::MatrixXd M = d.A0;
+  for (const auto& a : d.A) M += a;
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(M, false).eigenvalues();
+  const double scale = 1.0 + M.cwiseAbs().maxCoeff();
+  double slow = 0.0;  // the smallest non-zero |lambda|
+  for (const auto& e : ev)
+    if (std::abs(e) > 1e-12 * scale && (slow == 0.0 || std::abs(e) < slow)) slow = std::abs(e);
+  return std::max(slow > 0 ? 1.0 / slow : 1.0, floor);
+}
+
+CriticalResult critical_delay_auto(const Dde& d, CriticalOptions opt, AutoWindow& w) {
+  w = {};
+  w.time_scale = time_scale(d, opt.offset);
+  w.max_tau = std::min(kAutoWindowScales * w.time_scale, kMaxAutoTau);
+  opt.max_tau = w.max_tau;
+  CriticalResult r = critical_delay(d, opt);
+  if (d.delays.size() != 1 || !r.stable_at_zero || r.tau_crit || r.omegas.empty()) return r;
+  const double reach = 2.0 * std::numbers::pi / r.omegas.front() * (1.0 + 1e-9);
+  if (reach <= w.max_tau) return r;
+  w.to_first_crossing = true;
+  w.capped = reach > kMaxAutoTau;
+  w.max_tau = std::min(reach, kMaxAutoTau);
+  opt.max_tau = w.max_tau;
+  return critical_delay(d, opt);
+}
+
 }  // namespace wncs::tds

@@ -57,11 +57,11 @@ Eigen::MatrixXcd characteristic_matrix_ds(const Dde& d, cplx s) {
   return M;
 }
 
-Dde loop_dde(const System& sys, double tau) {
+Dde loop_dde(const System& sys, double tau, PiModel model) {
   if (!std::isfinite(tau) || tau < 0) throw InputError(fmt::format("tau must be finite and >= 0, got {}", tau));
   const Poly s_poly{0.0, 1.0};
   const Poly P = s_poly * sys.plant.tf.den;                      // s den(s)
-  const Poly Q = Poly{sys.pi.ki, sys.pi.kp} * sys.plant.tf.num;  // (Kp s + Ki) num(s)
+  const Poly Q = Poly{continuous_ki(sys, model), sys.pi.kp} * sys.plant.tf.num;  // (Kp s + ki_c) num(s)
   const int m = P.degree();
   if (m < 1) throw InputError("plant.den: the loop has no dynamics (den is the zero polynomial)");
   if (Q.degree() >= m)
@@ -99,14 +99,14 @@ Eigen::MatrixXd to_matrix(const std::vector<std::vector<double>>& rows) {
       M(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = rows[i][j];
   return M;
 }
+}  // namespace
 
 bool is_paper_system(const System& s) {
   return s.plant.tf.num == Poly{4.159} && s.plant.tf.den == Poly{3.888, 1.0} && s.pi.kp == 1.69 && s.pi.ki == 0.1488 &&
-         s.plant.dead_time == 0.0;
+         s.T == 0.02 && s.plant.dead_time == 0.0;
 }
-}  // namespace
 
-DdeSpec dde_from_config(const Config& cfg, double default_tau) {
+DdeSpec dde_from_config(const Config& cfg, double default_tau, PiModel model) {
   const System sys = system_from_config(cfg);
   DdeSpec spec;
   spec.source = cfg.source();
@@ -154,7 +154,10 @@ DdeSpec dde_from_config(const Config& cfg, double default_tau) {
     return spec;
   }
   spec.dead_time = sys.plant.dead_time;
-  spec.dde = loop_dde(sys, default_tau + spec.dead_time);
+  spec.model = model;
+  spec.kp = sys.pi.kp;
+  spec.ki_c = continuous_ki(sys, model);
+  spec.dde = loop_dde(sys, default_tau + spec.dead_time, model);
   spec.is_paper = is_paper_system(sys);
   return spec;
 }

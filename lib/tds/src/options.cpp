@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "wncs/core/pi_model.hpp"
 #include "wncs/core/text.hpp"
 
 namespace wncs::tds {
@@ -80,19 +81,35 @@ const RRow kRootsRows[] = {
      "plot file: the spectrum (one delay) or Fig. 9 (a sweep, t_crit marked)",
      [](RootsSettings& o, const OptionValue& v, std::string_view) { o.plot = v.text; },
      none},
+    {nullptr, "model", T::choice, "M", {}, kPiModelChoices, kPiModelHelp, kPiModelDoc,
+     [](RootsSettings& o, const OptionValue& v, std::string_view what) {
+       const auto m = pi_model_from_name(v.text);
+       if (!m) throw InputError(fmt::format("{} must be as-built or dde16-as-printed, got '{}'", what, echo(v.text)));
+       o.model = *m;
+     },
+     [](const RootsSettings& o) { return std::string(pi_model_name(o.model)); }, true, "as-built"},
 };
 
 const CRow kTcritRows[] = {
     {nullptr, "max-tau", T::duration, "T", Range{0, 1e6, true, false}, nullptr,
-     "list crossings for delays in [0, T] [s], 0 < T <= 1e6 (at most 1000 crossings are listed)",
-     "crossings are listed for delays in [0, T] (at most 1000)",
+     "list crossings for delays in [0, T] [s], 0 < T <= 1e6 (at most 1000 crossings are listed; default: 10 time "
+     "scales of the loop, widened to its first crossing, at most 1e6 s)",
+     "crossings are listed for delays in [0, T] (at most 1000); default: 10 time scales of the loop (the inverse "
+     "of its slowest non-zero pole at zero delay), widened until the first crossing, at most 1e6 s",
      [](TcritSettings& o, const OptionValue& v, std::string_view) { o.max_tau = v.number; },
-     [](const TcritSettings& o) { return fmt::format("{}", o.max_tau); }, true, "2"},
+     [](const TcritSettings&) { return std::string("from the system"); }},
     {nullptr, "require-tcrit", T::duration, "X", Range::positive(), nullptr,
      "design requirement: exit 3 (requirement not met) when t_crit < X [s]",
      "design requirement: exit 3 (requirement not met) when t_crit < X",
      [](TcritSettings& o, const OptionValue& v, std::string_view) { o.require_tcrit = v.number; },
      [](const TcritSettings&) { return std::string("none"); }},
+    {nullptr, "model", T::choice, "M", {}, kPiModelChoices, kPiModelHelp, kPiModelDoc,
+     [](TcritSettings& o, const OptionValue& v, std::string_view what) {
+       const auto m = pi_model_from_name(v.text);
+       if (!m) throw InputError(fmt::format("{} must be as-built or dde16-as-printed, got '{}'", what, echo(v.text)));
+       o.model = *m;
+     },
+     [](const TcritSettings& o) { return std::string(pi_model_name(o.model)); }, true, "as-built"},
 };
 
 }  // namespace

@@ -36,11 +36,9 @@ AbscissaFigure spectral_abscissa(const tds::Dde& d) {
 AbscissaFigure loop_abscissa(const System& sys, double tau) {
   if (!(tau >= 0) || !std::isfinite(tau)) throw InputError(fmt::format("tau must be finite and >= 0, got {}", tau));
   // The PI of eq. (3) sums e once per sample: its continuous-time equivalent is Kp + (Ki / T) / s. (Eq. (15)
-  // itself, and `analyze roots`, take the per-sample Ki as the coefficient of 1/s: 0.6188 = 4.159 x 0.1488;
-  // designing on that DDE gives a Ki fifty times too large for the sampled loop.)
-  System c = sys;
-  c.pi.ki = sys.pi.ki / sys.T;
-  return spectral_abscissa(tds::loop_dde(c, tau + sys.plant.dead_time));
+  // as printed takes the per-sample Ki as the coefficient of 1/s: 0.6188 = 4.159 x 0.1488; designing on that
+  // DDE gives a Ki fifty times too large for the sampled loop.)
+  return spectral_abscissa(tds::loop_dde(sys, tau + sys.plant.dead_time, PiModel::as_built));
 }
 
 }  // namespace wncs::tune

@@ -8,6 +8,7 @@
 #include <string>
 
 #include "wncs/core/options.hpp"
+#include "wncs/core/pi_model.hpp"
 
 namespace wncs::freq {
 
@@ -15,6 +16,7 @@ namespace wncs::freq {
 struct MarginsSettings {
   bool allow_implausible = false;   ///< T much longer than the plant: a warning, not an error
   std::optional<std::string> plot;  ///< the Bode diagram's file
+  PiModel model = PiModel::as_built;  ///< how the continuous loop reads Ki
 };
 /// Its rows, in --help order.
 std::span<const OptionRow<MarginsSettings>> margins_option_table();

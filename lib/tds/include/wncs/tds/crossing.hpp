@@ -51,4 +51,26 @@ struct CriticalResult {
 /// Critical delay and crossings of `d` (one or more delays; validated; throws InputError for bad options).
 CriticalResult critical_delay(const Dde& d, const CriticalOptions& opt = {});
 
+/// The DDE's own time scale [s]: 1/|lambda| of the slowest non-zero eigenvalue of A0 + sum_k A_k (the system at
+/// zero delay), at least T_floor; 1 s when every eigenvalue is zero.
+double time_scale(const Dde& d, double floor = 0.0);
+
+/// The search window `analyze tcrit` uses without --max-tau, from the system instead of a fixed number.
+struct AutoWindow {
+  double time_scale = 0.0;         ///< time_scale(d, offset) [s]
+  double max_tau = 0.0;            ///< the window searched [s]
+  bool to_first_crossing = false;  ///< widened beyond kAutoWindowScales time scales to reach the first crossing
+  bool capped = false;             ///< kMaxAutoTau cut the widening: a first crossing may lie beyond max_tau
+};
+/// The first window: this many time scales.
+inline constexpr double kAutoWindowScales = 10.0;
+/// The bound on the widened window [s] (the --max-tau range's upper end).
+inline constexpr double kMaxAutoTau = 1e6;
+
+/// critical_delay over a window from the system: first kAutoWindowScales time scales; with one delay, when no
+/// crossing lies there but crossing frequencies exist, widened to 2 pi / omega_min, which holds the first crossing
+/// of every frequency (tau_k = (theta + 2 pi k)/omega - offset, theta in [0, 2 pi)), at most kMaxAutoTau. One
+/// delay without a crossing frequency is stable for every delay (res.omegas empty). `opt.max_tau` is ignored.
+CriticalResult critical_delay_auto(const Dde& d, CriticalOptions opt, AutoWindow& w);
+
 }  // namespace wncs::tds

@@ -9,6 +9,7 @@
 #include <Eigen/Dense>
 
 #include "wncs/core/config.hpp"
+#include "wncs/core/pi_model.hpp"
 #include "wncs/core/system.hpp"
 
 namespace wncs::tds {
@@ -43,20 +44,25 @@ Eigen::MatrixXcd characteristic_matrix(const Dde& d, cplx s);
 /// dDelta/ds = I + sum_k tau_k A_k e^{-s tau_k}.
 Eigen::MatrixXcd characteristic_matrix_ds(const Dde& d, cplx s);
 
-/// The closed loop without predictor (paper eq. 14) as a DDE in companion form. With Gc(s) = Kp + Ki/s
-/// (eq. 15) the characteristic quasi-polynomial is
-///   s den(s) + (Kp s + Ki) num(s) e^{-s tau} = 0,
-/// for the paper's system s^2 + 3.888 s + (7.0287 s + 0.6188) e^{-s tau} (eq. 15), i.e. DDE (16).
+/// The closed loop without predictor (paper eq. 14) as a DDE in companion form. With Gc(s) = Kp + ki_c/s,
+/// ki_c = continuous_ki(sys, model), the characteristic quasi-polynomial is
+///   s den(s) + (Kp s + ki_c) num(s) e^{-s tau} = 0.
+/// PiModel::as_built (the default) is the controller the boards run, ki_c = Ki/T (eq. (3) sums Ki e(i) once per
+/// period); PiModel::dde16_as_printed reads Ki per second as the paper's eq. (15) does: for the paper's system
+/// s^2 + 3.888 s + (7.0287 s + 0.6188) e^{-s tau}, i.e. DDE (16) as printed.
 /// The state is x = (y, y', ..., y^(m-1)), m = deg den + 1. Throws InputError when deg((Kp s + Ki) num)
 /// >= m (the DDE would be neutral) or when the loop has no dynamics. `tau` >= 0 is the loop delay
 /// (network round trip plus the plant's dead time).
-Dde loop_dde(const System& sys, double tau);
+Dde loop_dde(const System& sys, double tau, PiModel model = PiModel::as_built);
 
 /// What a command analyses: either the loop of [plant]/[controller] or the [dde] table of the file.
 struct DdeSpec {
   Dde dde;                 ///< with its delays set (loop: tau = default_tau + dead_time)
   bool from_loop = true;   ///< true: built from the plant and PI gains
   bool is_paper = false;   ///< true: the built-in paper system (prints the paper's 0.369 s beside ours)
+  PiModel model = PiModel::as_built;  ///< how the loop reads Ki (loop only)
+  double kp = 0.0;                    ///< the loop's proportional gain (loop only)
+  double ki_c = 0.0;                  ///< the loop's integral gain per second, continuous_ki(sys, model) (loop only)
   double dead_time = 0.0;  ///< the plant's dead time, added to the network delay (loop only)
   std::string source;      ///< for messages
 
@@ -67,7 +73,11 @@ struct DdeSpec {
 };
 
 /// Read the [dde] table (keys A0, A, delays; sizes, finiteness and delays >= 0 checked, errors name the key
-/// and line) when present, otherwise build the loop DDE from [plant] and [controller] at `default_tau`.
-DdeSpec dde_from_config(const Config& cfg, double default_tau = 0.2);
+/// and line) when present, otherwise build the loop DDE from [plant] and [controller] at `default_tau`, the PI
+/// read as `model` says.
+DdeSpec dde_from_config(const Config& cfg, double default_tau = 0.2, PiModel model = PiModel::as_built);
+
+/// True for the paper's motor and PI (eq. (1), section 7): the commands print the paper's figures beside theirs.
+bool is_paper_system(const System& s);
 
 }  // namespace wncs::tds

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "wncs/core/options.hpp"
+#include "wncs/core/pi_model.hpp"
 #include "wncs/tds/crossing.hpp"
 #include "wncs/tds/roots.hpp"
 
@@ -23,14 +24,17 @@ struct RootsSettings {
   int threads = 2;                           ///< a sweep's worker threads, [1, 64]
   bool quiet = false;                        ///< no progress line
   std::optional<std::string> plot;
+  PiModel model = PiModel::as_built;  ///< how the loop reads Ki (a [dde] table: not used)
 };
 /// Its rows, in --help order.
 std::span<const OptionRow<RootsSettings>> roots_option_table();
 
 /// What `analyze tcrit` is asked: the crossings' bound and the design requirement.
 struct TcritSettings {
-  double max_tau = 2.0;                 ///< s, (0, 1e6]: crossings listed for delays in [0, max_tau]
+  std::optional<double> max_tau;        ///< s, (0, 1e6]: crossings listed for delays in [0, max_tau]; nullopt: from
+                                        ///< the system (tds::critical_delay_auto)
   std::optional<double> require_tcrit;  ///< s, > 0: exit 3 when t_crit is below it
+  PiModel model = PiModel::as_built;    ///< how the loop reads Ki (a [dde] table: not used)
 };
 /// Its rows, in --help order.
 std::span<const OptionRow<TcritSettings>> tcrit_option_table();

@@ -106,7 +106,8 @@ std::optional<Request> parse_request(const Args& args) {
       "a margin without crossing (infinite) is null.",
       "  wncs analyze margins\n  wncs analyze margins --format json\n  wncs analyze margins --plot bode.png\n");
   if (!p) return std::nullopt;
-  Request q{{}, load_config(*p), {}, p->format};
+  Config cfg = load_config(*p);  // before the aggregate: see load_config in common.cpp
+  Request q{{}, std::move(cfg), {}, p->format};
   apply_flags(p->vm, freq::margins_option_table(), q.s);
   q.sys = system_from_config(q.cfg);
   implausible(implausible_sampling(q.sys, q.sys.T, "sampling.T"), q.s.allow_implausible);
@@ -128,7 +129,7 @@ struct MarginsResult {
 
 MarginsResult compute(const System& sys, PiModel model) {
   MarginsResult m{sys, model, continuous_ki(sys, model), {}, {}, {}, {}, {}, {}, false};
-  m.Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, m.ki_c);
+  m.Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, m.ki_c);  // after the aggregate: it may throw (common.hpp)
   m.mc = freq::continuous_margins(m.Lc, sys.plant.dead_time);
   m.g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
   m.Ld = freq::sampled_pi_loop(m.g, sys.pi.kp, sys.pi.ki);

@@ -11,6 +11,7 @@
 
 #include "commands.hpp"
 #include "options.hpp"
+#include "plant_note.hpp"
 #include "progress.hpp"
 #include "render/fields.hpp"
 #include "render/plot.hpp"
@@ -242,6 +243,25 @@ std::optional<std::string> path_of(const po::variables_map& vm, const char* name
   return vm.count(name) ? std::optional<std::string>(vm[name].as<std::string>()) : std::nullopt;
 }
 
+/// Say on stderr what the plant is when the loop cannot be read as usual: an unstable plant (the run shows
+/// whether the PI stabilises it), a negative DC gain (a PI with positive gains is positive feedback on a
+/// stable one), or a set-point whose holding drive r / G(0) lies outside the drive range.
+void note_plant(const System& sys, double r) {
+  using render::num;
+  const PlantCharacter c = plant_character(sys);
+  std::string why;
+  if (c.unstable) why = "; the run shows whether the PI stabilises it";
+  if (c.dc_gain && *c.dc_gain < 0 && !c.unstable)
+    why = "; a PI with Kp, Ki > 0 is positive feedback on it (negate plant.num and the set-point)";
+  if (c.dc_gain && *c.dc_gain != 0) {
+    const double uss = r / *c.dc_gain;
+    if (std::isfinite(uss) && (uss < sys.pi.drive_min || uss > sys.pi.drive_max))
+      why += fmt::format("; holding r = {} needs the drive r / G(0) = {:.6g}, outside [{}, {}]", num(r), uss,
+                         num(sys.pi.drive_min), num(sys.pi.drive_max));
+  }
+  if (!why.empty()) std::cerr << fmt::format("wncs simulate: note: the plant is {}{}\n", c.describe(), why);
+}
+
 /// The settings: [sim] of the system file, then --scenario, then the flags (sim_option_table); the
 /// plausibility of the delays and the output targets checked before any work. nullopt: --help was shown.
 std::optional<Request> parse_request(const Args& args) {
@@ -266,6 +286,7 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
+  note_plant(q.sys, q.o.setpoint);
   // Plausibility (issue 12): delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
   if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
@@ -326,6 +347,11 @@ void stage_outputs(OutputSet& outputs, const Request& q, const sim::SimResult& o
   }
 }
 
+/// ", periodic controller" when the controller steps once per period (the per-arrival default says nothing).
+std::string timing_note(const sim::SimOptions& o) {
+  return o.timing == design::Timing::per_arrival ? "" : ", " + design::timing_name(o.timing) + " controller";
+}
+
 /// The run's settings, the head of the JSON (and the tail of the CSV row).
 nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one) {
   using J = nlohmann::ordered_json;
@@ -339,6 +365,7 @@ nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one
     head["line_samples"] = static_cast<long>(std::ceil(o.tm_max / q.sys.T - 1e-9));
     head["fractional"] = o.fractional;
   }
+  if (o.timing != design::Timing::per_arrival) head["timing"] = design::timing_name(o.timing);  // the default: no key
   head["tm"] = o.predictor == sim::PredictorKind::csp ? J(o.tm_fixed) : J(nullptr);
   head["delay"] = one.network;
   head["loss"] = o.network.loss;
@@ -353,7 +380,7 @@ nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one
 void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
   freq::StepInfoOptions si_opt;
   si_opt.settling_band = q.o.settling_band;
-  si_opt.target = q.sys.pi.setpoint;
+  si_opt.target = q.o.setpoint;  // the run's set-point (--setpoint, else the file's)
   const render::Fields fields = run_fields(one, q.o.network.duplicate > 0, step_info_of(one, si_opt), si_opt);
   if (q.format == Format::json) {
     os << render::to_json(fields, settings_json(q, one)).dump(2) << "\n";
@@ -363,9 +390,9 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
     print_csv_row(os, row);
   } else {
     const std::string detail = predictor_detail(q.o, q.sys);
-    os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
+    os << fmt::format("{}predictor {}{}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
                       q.scenario.empty() ? "" : q.scenario + ": ", one.predictor,
-                      detail.empty() ? "" : " (" + detail + ")", one.network, q.o.network.loss, q.o.setpoint,
+                      detail.empty() ? "" : " (" + detail + ")", timing_note(q.o), one.network, q.o.network.loss, q.o.setpoint,
                       q.o.duration, q.o.seed);
     render::print_table(os, fields);
   }
@@ -425,8 +452,9 @@ void render_monte_carlo(std::ostream& os, const Request& q, const sim::SimResult
     render::print_csv(os, {"metric", "median", "p95", "min", "max", "runs"}, rows);
     return;
   }
-  os << fmt::format("{}predictor {}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
-                    q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, one.network, q.o.network.loss,
+  os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
+                    q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, timing_note(q.o), one.network,
+                    q.o.network.loss,
                     q.o.setpoint, q.o.duration, r.runs, q.o.seed);
   os << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
                     num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));

@@ -341,8 +341,16 @@ static int dsp_step(wncs_controller* ctl, float drive) {
 }
 #endif
 
+/* Inlined into each caller: on the AVR a call would add its register saves to the per-arrival step,
+ * whose cycle budget (docs/codegen.md) has little room. */
+#if defined(__GNUC__)
+#define WNCS_RT_INLINE static inline __attribute__((always_inline))
+#else
+#define WNCS_RT_INLINE static inline
+#endif
+
 /* Algorithm 1, lines 9-14: position form, integral of the past errors only; both modes' step. */
-static float pi_step(wncs_controller* ctl, float e1, float e2) {
+WNCS_RT_INLINE float pi_step(wncs_controller* ctl, float e1, float e2) {
   const WNCS_RT_ROM wncs_ctrl_config* c = ctl->cfg;
   float drive = e2 * c->kp + ctl->i_sum * c->ki;
   ctl->i_sum = clampf(ctl->i_sum + e2, -c->i_thres, c->i_thres);
@@ -355,7 +363,7 @@ static float pi_step(wncs_controller* ctl, float e1, float e2) {
   return drive;
 }
 
-static uint16_t take_seq(wncs_controller* ctl) {
+WNCS_RT_INLINE uint16_t take_seq(wncs_controller* ctl) {
   uint16_t s = ctl->next_seq;
   ctl->next_seq = (uint16_t)(s + 1u == WNCS_SEQ_NONE ? 0u : s + 1u);
   return s;

@@ -14,6 +14,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots
   gnuplot-nox
+  # the Python module (python/, for Debian's /usr/bin/python3) and its tests, examples/python (matplotlib)
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-scipy python3-pytest python3-matplotlib
   # man page (help2man from --help), doc transcript tests (cram; jq in the documented commands), the .deb's Depends (dpkg-shlibdeps)
   help2man python3 python3-cram dpkg-dev jq
   # firmware: AVR (UNO) and Cortex-M3 (DUE) toolchains, simulators, Arduino core

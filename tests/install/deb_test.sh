@@ -39,4 +39,11 @@ done
 root=$work/root
 dpkg -x "$deb" "$root"
 "$root/usr/bin/wncs" --version
+# The Python module, when the build has it: in the interpreter's site directory, and it imports from there.
+if [ -f "$build/python/wncs/__init__.py" ]; then
+  site=$(grep -E '^./usr/lib/python3[^/]*/dist-packages/wncs/__init__.py$' "$work/files" | sed 's|^\./||; s|/wncs/__init__.py$||')
+  [ -n "$site" ] || { echo "the .deb lacks the python module wncs"; exit 1; }
+  grep -qE "^./$site/wncs/_wncs[^/]*\.so$" "$work/files" || { echo "the .deb lacks wncs/_wncs*.so"; exit 1; }
+  PYTHONPATH="$root/$site" /usr/bin/python3 -c "import wncs; print(wncs.tds.critical_delay(wncs.System.paper()).tau_crit)"
+fi
 echo "deb: control, files, wncs --version from the unpacked root: OK"

@@ -1,0 +1,26 @@
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+class Fit:
+    model: str
+    K: float
+    a: float
+    theta: float
+    offset: float
+    std_errors: dict[str, float]
+    estimation: dict[str, float]
+    validation: dict[str, float] | None
+    status: str
+    termination: str
+    evaluations: int
+    local_searches: int
+    yhat: np.ndarray
+    def num(self) -> np.ndarray: ...
+    def den(self) -> np.ndarray: ...
+    def to_dict(self) -> dict[str, Any]: ...
+
+# options: model ("first-order", "first-order-delay"), no_offset, initial ("rest", "steady"), algorithm
+# ("lbfgs", "bobyqa"), restarts, max_evaluations; see help(wncs.sysid.fit).
+def fit(t: npt.ArrayLike, u: npt.ArrayLike, y: npt.ArrayLike, **options: Any) -> Fit: ...

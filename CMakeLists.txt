@@ -35,22 +35,26 @@ if(WNCS_SANITIZE)
 endif()
 
 # The Python module `wncs` (python/, docs/python.md): built for Debian's interpreter (/usr/bin/python3: its
-# python3-numpy, python3-pybind11), not the first python3 on PATH (a pyenv or venv one may lack numpy). Off by
-# default until its suite has run green in CI; -DWNCS_BUILD_PYTHON=ON builds it (pybind11 and numpy required).
-option(WNCS_BUILD_PYTHON "Build the Python module wncs (pybind11, numpy)" OFF)
-if(WNCS_BUILD_PYTHON)
-  if(WNCS_SANITIZE)
-    message(FATAL_ERROR "WNCS_BUILD_PYTHON: the module is not built with the sanitizers (python would need their runtime preloaded)")
-  endif()
+# python3-numpy, python3-pybind11), not the first python3 on PATH (a pyenv or venv one may lack numpy). ON by
+# default when pybind11 and numpy are there (never with the sanitizers: python would need their runtime).
+set(wncs_python_default OFF)
+if(NOT WNCS_SANITIZE)
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
     set(Python3_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "the Python interpreter the wncs module is built for")
   endif()
-  find_package(Python3 REQUIRED COMPONENTS Interpreter Development.Module)
-  find_package(pybind11 2.6 CONFIG REQUIRED)
-  execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy" RESULT_VARIABLE wncs_numpy_rc OUTPUT_QUIET ERROR_QUIET)
-  if(NOT wncs_numpy_rc EQUAL 0)
-    message(FATAL_ERROR "WNCS_BUILD_PYTHON: ${Python3_EXECUTABLE} has no numpy (Debian: python3-numpy)")
+  find_package(Python3 COMPONENTS Interpreter Development.Module)
+  find_package(pybind11 2.6 CONFIG QUIET)
+  if(Python3_FOUND AND pybind11_FOUND)
+    execute_process(COMMAND ${Python3_EXECUTABLE} -c "import numpy" RESULT_VARIABLE wncs_numpy_rc OUTPUT_QUIET
+                    ERROR_QUIET)
+    if(wncs_numpy_rc EQUAL 0)
+      set(wncs_python_default ON)
+    endif()
   endif()
+endif()
+option(WNCS_BUILD_PYTHON "Build the Python module wncs (pybind11, numpy)" ${wncs_python_default})
+if(WNCS_BUILD_PYTHON AND NOT wncs_python_default)
+  message(FATAL_ERROR "WNCS_BUILD_PYTHON needs pybind11 and numpy for ${Python3_EXECUTABLE}, and no WNCS_SANITIZE")
 endif()
 
 find_package(PkgConfig REQUIRED)

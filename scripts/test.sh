@@ -11,7 +11,10 @@ stage() { echo "== $1 (at $((SECONDS - start)) s)" >&2; }
 stage "Release build and tests"
 # The benchmarks (bench/, Google Benchmark) are not built here: they are measured by hand (docs/benchmarks.md
 # gives each command), and leaving their seven programs out keeps .ci/run inside its 25 min budget (docs/ci.md).
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DWNCS_BUILD_BENCH=OFF >/dev/null
+# The Python module (python/) is built and its pytest suite run here, for Debian's /usr/bin/python3 (the one
+# python3-numpy and python3-pybind11 are for, whatever python3 comes first on PATH).
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release -DWNCS_BUILD_BENCH=OFF -DWNCS_BUILD_PYTHON=ON \
+      -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 

@@ -35,7 +35,7 @@ def test_ise_equals_the_integral_of_the_squared_step_error(name, tau):
 
 
 def test_compare_equals_the_cli():
-    c = wncs.approx.compare(taus=[0.04, 0.24, 1.0], series=["dfr", "pade(2,2)"])
+    c = wncs.approx.compare(tau=[0.04, 0.24, 1.0], series=["dfr", "pade(2,2)"])
     j = cli_json("approx", "compare", "--tau", "0.04,0.24,1", "--series", "dfr,pade(2,2)")
     assert len(c.rows) == len(j["series"]) == 2
     for r, rj in zip(c.rows, j["series"]):

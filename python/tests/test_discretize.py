@@ -76,13 +76,12 @@ def test_zoh_step_response_is_the_sampled_continuous_one(dead_time):
     num, den, T = [2.0], [1.0, 3.0, 2.0], 0.02
     g = wncs.discretize.c2d(wncs.System(num, den, T=T, kp=1, ki=0.1, dead_time=dead_time), "zoh")
     n = max(len(g.num), len(g.den))
-    d = signal.dlti(np.pad(g.num, (0, n - len(g.num))), np.pad(g.den, (0, n - len(g.den))), dt=T)
+    # in positive powers of z: both padded to one length (leading zeros of the numerator dropped: same polynomial)
+    d = signal.dlti(np.trim_zeros(np.pad(g.num, (0, n - len(g.num))), "f"), np.pad(g.den, (0, n - len(g.den))), dt=T)
     t, (y,) = d.step(n=200)
     tc = np.clip(t - dead_time, 0, None)
-    _, yc = signal.step(signal.lti(num, den), T=np.concatenate([[0.0], tc[tc > 0]]))
-    expected = np.concatenate([np.zeros(np.count_nonzero(tc <= 0)), yc[1:]])
-    assert np.ravel(y) == pytest.approx(expected, abs=1e-9)
-
+    expected = 1 - 2 * np.exp(-tc) + np.exp(-2 * tc)  # the step response of 2/((s + 1)(s + 2)), closed form
+    assert np.ravel(y) == pytest.approx(expected, abs=1e-12)
 
 def test_predictor_equals_the_cli_and_its_definition():
     p = wncs.discretize.predictor(wncs.System.paper(), series="dfr")

@@ -33,15 +33,16 @@ def test_margins_satisfy_their_definitions(other):
     m = wncs.freq.margins(other).continuous
     L = loop_response(other, m.gain_crossover)
     assert abs(L) == pytest.approx(1, rel=1e-9)
-    assert 180 + np.degrees(np.angle(L)) == pytest.approx(m.phase_margin, rel=1e-9)
-    assert m.delay_margin == pytest.approx(np.radians(m.phase_margin) / m.gain_crossover, rel=1e-9)
+    pm = (180 + np.degrees(np.angle(L)) + 180) % 360 - 180  # in (-180, 180]
+    assert pm == pytest.approx(m.phase_margin, rel=1e-9)
+    assert m.delay_margin == pytest.approx(np.radians(pm % 360) / m.gain_crossover, rel=1e-9)
     # the sampled loop: ZOH G(z) from scipy, C(z) = Kp + Ki/(z - 1)
     s = wncs.freq.margins(other).sampled
     bn, an, _ = signal.cont2discrete((other.num, other.den), other.T, method="zoh")
     z = np.exp(1j * s.gain_crossover * other.T)
     Ld = (other.kp + other.ki / (z - 1)) * np.polyval(np.ravel(bn), z) / np.polyval(an, z)
     assert abs(Ld) == pytest.approx(1, rel=1e-9)
-    assert 180 + np.degrees(np.angle(Ld)) == pytest.approx(s.phase_margin, rel=1e-9)
+    assert (180 + np.degrees(np.angle(Ld)) + 180) % 360 - 180 == pytest.approx(s.phase_margin, rel=1e-9)
 
 
 def test_step_info_of_a_first_order_lag_is_its_closed_form():
@@ -60,7 +61,7 @@ def test_step_info_of_a_first_order_lag_is_its_closed_form():
 def test_step_info_of_a_dlti_step_response():
     # a discrete second-order step response (scipy.signal.dlti), held between samples: the overshoot and peak
     # are the samples' own
-    d = signal.dlti([0, 0.2], [1, -1.2, 0.52], dt=0.1)
+    d = signal.dlti([0.2], [1, -1.2, 0.52], dt=0.1)
     t, (y,) = d.step(n=300)
     y = np.ravel(y)
     si = wncs.freq.step_info(t, y, interpolate=False)

@@ -64,7 +64,7 @@ def test_long_calls_release_the_gil():
     ticks = 0
 
     def work():
-        wncs.sim.monte_carlo(wncs.System.paper(), 40, "fig12", duration=5, threads=1)
+        wncs.sim.monte_carlo(wncs.System.paper(), 300, "fig12", threads=1)
         done.set()
 
     th = threading.Thread(target=work)

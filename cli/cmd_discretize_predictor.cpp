@@ -40,7 +40,7 @@ nlohmann::json constants(const discretize::QPoly& q) {
   return a;
 }
 
-/// The symbolic result as one long-format CSV table (issue 15: one table, numbers only in numeric columns):
+/// The symbolic result as one long-format CSV table (one table, numbers only in numeric columns):
 /// filter (gdm | ghat | sp), part (num | den), k (the coefficient of z^-k), tau_power j, coefficient of tau^j
 /// (the same numbers as the JSON's gdm/ghat/num/den arrays).
 std::string symbolic_csv(const discretize::ExactPredictor& ex) {
@@ -107,7 +107,8 @@ std::optional<Request> parse_request(const Args& args) {
                  "[--series NAME] [--T SECONDS] [--emit text|json|c|latex] [--tau SECONDS [--format table|json|csv]]",
                  kDescription, kExamples);
   if (!p) return std::nullopt;
-  Request q{{}, load_config(*p), {}, 0, p->format};
+  Config cfg = load_config(*p);  // before the aggregate: see load_config in common.cpp
+  Request q{{}, std::move(cfg), {}, 0, p->format};
   // [predictor] also holds simulate's keys (lib/sim's table): accepted here, read there.
   q.s = discretize::predictor_settings_from_config(q.cfg, option_keys(sim::sim_option_table(), "predictor"));
   q.sys = system_from_config(q.cfg);

@@ -1,4 +1,4 @@
-// Quiet wrong answers and absurd sizes (issue 12): each case gave exit 0 with a wrong or empty answer,
+// Quiet wrong answers and absurd sizes: each case gave exit 0 with a wrong or empty answer,
 // or crashed, before; now it is exact or refused with one line naming the input.
 #include <gtest/gtest.h>
 
@@ -192,10 +192,10 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
       {{"analyze", "roots"}, "--sweep", "0:100ms:50000us", "0:0.1:0.05"},
       {{"analyze", "tcrit"}, "--max-tau", "500ms", "0.5"},
       {{"analyze", "tcrit"}, "--require-tcrit", "100ms", "0.1"},
-      {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3"}, "--tm", "60ms", "0.06"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-error", "20ms", "0.02"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3"}, "--tm-max", "500ms", "0.5"},
-      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2", "--map"},
+      {{"analyze", "loop", "--predictor", "csp", "--delays", "0:3samples"}, "--tm", "60ms", "0.06"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3samples"}, "--tm-error", "20ms", "0.02"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:3samples"}, "--tm-max", "500ms", "0.5"},
+      {{"analyze", "loop", "--predictor", "asp", "--delays", "0:2samples", "--map"},
        "--tm-range",
        "0:40ms:20ms",
        "0:0.04:0.02"},
@@ -226,7 +226,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
     auto a = f.cmd, b = f.cmd, bad = f.cmd;
     a.insert(a.end(), {f.flag, f.with_unit, "--format", "json"});
     b.insert(b.end(), {f.flag, f.seconds, "--format", "json"});
-    // a --delay spec is checked by lib/design's parser (exit 1, an input error naming --delay)
+    // a --delay spec is checked by lib/design's parser, and a bad one is a usage error as every flag value
     const bool spec = f.flag == "--delay";
     bad.insert(bad.end(), {f.flag, spec ? "uniform:20 parsecs:1" : "20 parsecs"});
     const auto ra = run_wncs(a), rb = run_wncs(b);
@@ -235,7 +235,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
     EXPECT_EQ(ra.out, rb.out) << join(a);
     EXPECT_FALSE(ra.out.empty()) << join(a);
     const auto rbad = run_wncs(bad);
-    EXPECT_EQ(rbad.exit_code, spec ? 1 : 2) << join(bad) << "\n" << rbad.err;
+    EXPECT_EQ(rbad.exit_code, 2) << join(bad) << "\n" << rbad.err;
     EXPECT_NE(rbad.err.find(f.flag), std::string::npos) << join(bad) << "\n" << rbad.err;
     EXPECT_EQ(wncs::test::count_lines(rbad.err), 1) << join(bad) << "\n" << rbad.err;
   }
@@ -246,7 +246,7 @@ TEST(Cli_Hardening, EveryDurationFlagTakesAUnitSuffix) {
   EXPECT_NE(cap.err.find("--duration must be a duration"), std::string::npos) << cap.err;
 }
 
-// Plausibility checks (issue 12): the usual unit mistakes are refused with a message naming the fix
+// Plausibility checks: the usual unit mistakes are refused with a message naming the fix
 // (exit 1); --allow-implausible proceeds with a one-line warning.
 TEST(Cli_Hardening, UnitMistakesAreCaughtWithAFlagToProceed) {
   // A sysid log whose time column is in ms: the same samples with t x 1000. The fit that used to print
@@ -344,7 +344,7 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
       expect_refused({a, 1, needle});
     }
   }
-  // A 200-state [dde] is work analyze roots does in a fraction of a second (issue 11); the crossing scan of
+  // A 200-state [dde] is work analyze roots does in a fraction of a second; the crossing scan of
   // analyze tcrit (n^3 per point) refuses it at once, and the reader refuses more than 1000 states.
   expect_refused({{"analyze", "tcrit", "--config", dde}, 1, "at most 50 states (this DDE has 200)"});
   // 200 decoupled states x_i' = -(1 + i/100) x_i + 0.5 x_i(t - 0.1): the rightmost root is real and simple,
@@ -367,7 +367,7 @@ TEST(Cli_Hardening, Order200IsRefusedByEveryCommand) {
   EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 1) << roots.out.substr(0, 400);
 }
 
-// Messages (issue 12): one line, the echoed input at most ~80 characters with control characters escaped,
+// Messages: one line, the echoed input at most ~80 characters with control characters escaped,
 // whatever the command and whatever the bad value (a terminal escape, a tab, a newline, 300 characters).
 TEST(Cli_Hardening, EchoedInputIsShortAndEscaped) {
   const std::string hostile = "a\x1b[2J\tb\nc" + std::string(300, 'x');

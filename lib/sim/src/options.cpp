@@ -4,6 +4,10 @@
 
 #include <cstdint>
 
+#include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
+#include "wncs/core/text.hpp"
+
 namespace wncs::sim {
 namespace {
 
@@ -91,6 +95,19 @@ const Row kRows[] = {
      "probability per message and direction of a second, later copy",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.network.duplicate = v.number; },
      [](const SimOptions& o) { return num(o.network.duplicate); }},
+    {"sim.timing",
+     "timing",
+     T::choice,
+     "MODE",
+     {},
+     "periodic, per-arrival",
+     "periodic (one controller step per period on the newest sample, the plant applies the newest drive) | "
+     "per-arrival (Algorithm 1 as printed: one step per feedback arrival)  (default: per-arrival)",
+     "when the controller steps",
+     [](SimOptions& o, const OptionValue& v, std::string_view what) {
+       o.timing = design::timing_from_name(v.text, what);
+     },
+     [](const SimOptions& o) { return quoted(design::timing_name(o.timing)); }},
     {nullptr, "setpoint", T::number, "R", Range::any(), nullptr,
      "speed set-point r (default: [controller] setpoint, 100)", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.setpoint = v.number; }, nullptr},
@@ -117,6 +134,28 @@ const Row kRows[] = {
      "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
      "metrics use the true speed; its own random stream of --seed) (default: 0)",
      "", [](SimOptions& o, const OptionValue& v, std::string_view) { o.noise = v.number; }, nullptr},
+    {nullptr,
+     "outage",
+     T::text,
+     "START:DURATION",
+     {},
+     nullptr,
+     "a link outage: every message sent in [START, START + DURATION) s is lost, both directions (seconds or with a "
+     "unit: 5:2 or 5s:1500ms); the nodes' fail-safe follows [codegen] link_timeout and safe_drive (default: none)",
+     "",
+     [](SimOptions& o, const OptionValue& v, std::string_view what) {
+       const auto colon = v.text.find(':');
+       const auto a = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(0, colon));
+       const auto b = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(colon + 1));
+       if (!a || !b || !(*a >= 0 && *a <= 3600) || !(*b > 0 && *b <= 3600))
+         throw InputError(
+             fmt::format("{} must be START:DURATION in seconds (START in [0, 3600], DURATION in (0, 3600]), "
+                         "got '{}'",
+                         what, echo(v.text)));
+       o.outage_start = *a;
+       o.outage_duration = *b;
+     },
+     nullptr},
 };
 
 using ReplayRow = OptionRow<ReplayOptions>;

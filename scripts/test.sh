@@ -15,7 +15,10 @@ bash scripts/format.sh --check
 stage "Release build and tests"
 # The benchmarks (bench/, Google Benchmark) are off (the default): they are measured by hand, docs/benchmarks.md
 # gives each command. The firmware tests are off by default too (they need the AVR and ARM toolchains): CI runs them.
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWNCS_FIRMWARE_TESTS=ON >/dev/null
+# The Python module (python/) is built and its pytest suite run here, for Debian's /usr/bin/python3 (the one
+# python3-numpy and python3-pybind11 are for, whatever python3 comes first on PATH).
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWNCS_FIRMWARE_TESTS=ON -DWNCS_BUILD_PYTHON=ON \
+      -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
 

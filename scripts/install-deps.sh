@@ -5,15 +5,18 @@ set -euo pipefail
 
 packages=(
   # build
-  cmake g++ make pkg-config git clang-format   # clang-format: scripts/format.sh
+  cmake ninja-build g++ make pkg-config git clang-format   # ninja: scripts/test.sh; clang-format: its format check (scripts/format.sh)
   clang libclang-rt-14-dev   # the sanitizer stage of scripts/test.sh (Clang builds it faster than GCC; the ASan/UBSan runtimes)
   # numerics and CLI
   libeigen3-dev libsuitesparse-dev libspectra-dev libnlopt-dev libnlopt-cxx-dev
+  libsdp-dev   # CSDP: the SDP solver of analyze loop --delay bounded (docs/analysis.md)
   libboost-dev libboost-program-options-dev libfmt-dev libtomlplusplus-dev nlohmann-json3-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   # plots
   gnuplot-nox
+  # the Python module (python/, for Debian's /usr/bin/python3) and its tests, examples/python (matplotlib)
+  python3-dev pybind11-dev python3-pybind11 python3-numpy python3-scipy python3-pytest python3-matplotlib
   # man page (help2man from --help), doc transcript tests (cram; jq in the documented commands), the .deb's Depends (dpkg-shlibdeps)
   help2man python3 python3-cram dpkg-dev jq
   # firmware: AVR (UNO) and Cortex-M3 (DUE) toolchains, simulators, Arduino core

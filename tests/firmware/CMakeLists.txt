@@ -1,4 +1,4 @@
-# Firmware tests on simulated hardware (issue 5): the generated firmware and the runtime compiled with
+# Firmware tests on simulated hardware: the generated firmware and the runtime compiled with
 # avr-gcc (ATmega328P, run in libsimavr by a harness) and arm-none-eabi-gcc (Cortex-M3, run under
 # qemu-system-arm -M mps2-an385 with semihosting). A test whose tool is missing is reported as
 # skipped (return code 77); scripts/install-deps.sh installs all of them, so in CI they all run.
@@ -100,7 +100,7 @@ foreach(target uno due)
   endforeach()
 endforeach()
 
-# The digital Smith predictor's controller (issue 13), in its own folders: generated/<target>_dsp/.
+# The digital Smith predictor's controller, in its own folders: generated/<target>_dsp/.
 foreach(target uno due)
   set(stamp ${gen_dir}/${target}_dsp_controller.stamp)
   add_custom_command(OUTPUT ${stamp}
@@ -110,14 +110,14 @@ foreach(target uno due)
   set(stamp_${target}_dsp_controller ${stamp})
 endforeach()
 
-# [codegen] log = true (issue 15): the UNO controller streaming its event log, in generated/uno_log/.
+# [codegen] log = true: the UNO controller streaming its event log, in generated/uno_log/.
 set(stamp_uno_log_controller ${gen_dir}/uno_log_controller.stamp)
 add_custom_command(OUTPUT ${stamp_uno_log_controller}
   COMMAND $<TARGET_FILE:wncs> codegen --target uno --config ${fw_dir}/log.toml --out ${gen_dir}/uno_log --force
   COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_log_controller}
   DEPENDS wncs ${fw_dir}/log.toml COMMENT "wncs codegen --target uno ([codegen] log = true)" VERBATIM)
 
-# [codegen] ident = "prbs" (issue 15): the UNO plant node running its identification run, in generated/uno_ident/.
+# [codegen] ident = "prbs": the UNO plant node running its identification run, in generated/uno_ident/.
 set(stamp_uno_ident_plant ${gen_dir}/uno_ident_plant.stamp)
 add_custom_command(OUTPUT ${stamp_uno_ident_plant}
   COMMAND $<TARGET_FILE:wncs> codegen --target uno --node plant --config ${fw_dir}/ident.toml --out ${gen_dir}/uno_ident --force
@@ -235,6 +235,18 @@ if(AVR_GCC AND SIMAVR_FOUND)
   string(REPLACE ";" " " strict "${strict}")
   add_test(NAME firmware.uno_ident_runtime_compiles_as_strict_c99
            COMMAND sh -c "${strict} ${sk}/src/runtime/ident.c -o /dev/null")
+  # The plant node's fail-safe on a silent link and its watchdog (tests/firmware/failsafe_plant.cpp); the timeout
+  # is the generated one (wncs_config.h), the hang address avr-libc's endless loop in the image.
+  find_program(AVR_NM avr-nm)
+  add_executable(fw_failsafe_plant failsafe_plant.cpp)
+  target_link_libraries(fw_failsafe_plant PRIVATE fw_avrsim wncs_capture)
+  add_dependencies(fw_failsafe_plant fw_gen_uno_plant)
+  set(sk ${gen_dir}/uno/wncs_plant)
+  add_test(NAME firmware.uno_plant_failsafe_on_link_loss_and_watchdog
+           COMMAND sh ${fw_dir}/failsafe_plant.sh $<TARGET_FILE:fw_failsafe_plant> ${fw_out}/uno_plant.elf
+                   ${sk}/wncs_config.h ${AVR_NM})
+  set_tests_properties(firmware.uno_plant_failsafe_on_link_loss_and_watchdog PROPERTIES TIMEOUT 60
+                       PASS_REGULAR_EXPRESSION "PASS")
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host

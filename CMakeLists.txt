@@ -57,7 +57,7 @@ find_library(CSDP_LIBRARY sdp REQUIRED)
 find_package(LAPACK REQUIRED)
 add_library(wncs_csdp INTERFACE)
 target_include_directories(wncs_csdp SYSTEM INTERFACE ${CSDP_INCLUDE_DIR})
-target_link_libraries(wncs_csdp INTERFACE ${CSDP_LIBRARY} ${LAPACK_LIBRARIES} m)
+target_link_libraries(wncs_csdp INTERFACE ${CSDP_LIBRARY} ${LAPACK_LIBRARIES} ${CMAKE_DL_LIBS} m)
 
 # The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
 configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/version.hpp @ONLY)

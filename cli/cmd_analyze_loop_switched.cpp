@@ -208,12 +208,12 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
   render::Table t({"quantity", "value"});
   t.add({"verdict", verdict_text(r.verdict)});
   t.add({"JSR lower bound (worst pattern found)", num(r.jsr_lower, 8)});
-  t.add({r.cert ? "JSR upper bound (verified certificate)" : "JSR upper bound (largest induced 2-norm)",
+  t.add({r.cert ? "JSR upper bound (verified Lyapunov function)" : "JSR upper bound (largest induced 2-norm)",
          num(r.jsr_upper, 8)});
   t.add({"worst pattern [samples]", pattern_text(r.worst.d)});
   t.add({"  its product's spectral radius", num(r.worst.radius, 8)});
   if (r.cert)
-    t.add({"certificate", fmt::format("{} P, smallest LMI eigenvalue {} of its scale",
+    t.add({"Lyapunov function", fmt::format("{} P, smallest LMI eigenvalue {} of its scale",
                                       r.cert->mode_dependent ? "mode-dependent" : "common", num(r.cert->min_eig, 3))});
   t.print(std::cout);
   if (trace_path)

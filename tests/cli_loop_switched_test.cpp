@@ -72,11 +72,12 @@ TEST(CliSwitched, BadInputIsOneMessageAndExit2) {
 }
 
 TEST(CliSwitched, AutoRangeBracketsTheBoundary) {
-  const auto j = run_json({"analyze", "loop", "--delay", "bounded:0.03:auto"});
+  const auto j = run_json({"analyze", "loop", "--delay", "bounded:0.16:auto"});  // from 8 samples
   ASSERT_FALSE(j["certified_max_samples"].is_null()) << j.dump();
   ASSERT_FALSE(j["unstable_min_samples"].is_null()) << j.dump();
   const int cmax = j["certified_max_samples"], umin = j["unstable_min_samples"];
   EXPECT_LT(cmax, umin);
+  EXPECT_GE(cmax, 8);
   // No predictor: every constant round trip up to 10 samples is stable, 11 is not.
   EXPECT_LE(umin, 11);
   for (const auto& st : j["steps"]) {

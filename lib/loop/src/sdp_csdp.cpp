@@ -1,6 +1,7 @@
 // CSDP driver for sdp.hpp. CSDP's easy_sdp prints its iterations on stdout (and reads optional parameters from
 // a file param.csdp in the working directory); the library must not print, so fd 1 is pointed at /dev/null for
 // the call, under a mutex. Whatever CSDP returns is re-checked by the caller (switched.cpp verify_certificate).
+#include <dlfcn.h>
 #include <fcntl.h>
 #include <unistd.h>
 
@@ -52,6 +53,13 @@ class Silence {
 };
 
 std::mutex csdp_mutex;
+
+/// CSDP's factorisations go through LAPACK; when that is OpenBLAS, its threads spin (sched_yield) on these small
+/// Cholesky factors and multiply the wall time on a shared machine. One thread, if the library offers the call.
+void single_threaded_blas() {
+  using SetThreads = void (*)(int);
+  if (auto* f = reinterpret_cast<SetThreads>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"))) f(1);
+}
 
 }  // namespace
 
@@ -147,6 +155,7 @@ SdpSolution solve_sdp(const SdpProblem& p) {
   {
     std::lock_guard<std::mutex> lock(csdp_mutex);
     Silence quiet;
+    single_threaded_blas();
     initsoln(n, p.m, C, a, cons, &X, &y, &Z);
     s.status = easy_sdp(n, p.m, C, a, cons, 0.0, &X, &y, &Z, &pobj, &dobj);
   }

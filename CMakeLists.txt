@@ -140,7 +140,7 @@ find_package(LAPACK REQUIRED)
 add_library(wncs_csdp INTERFACE)
 target_include_directories(wncs_csdp SYSTEM INTERFACE $<BUILD_INTERFACE:${CSDP_INCLUDE_DIR}>)
 wncs_link_system(wncs_csdp ${CSDP_LIBRARY} ${LAPACK_LIBRARIES})
-target_link_libraries(wncs_csdp INTERFACE m)
+target_link_libraries(wncs_csdp INTERFACE ${CMAKE_DL_LIBS} m)
 
 # The version, from project(VERSION) only: a generated header (wncs/version.hpp) for --version and firmware.
 configure_file(cmake/wncs_version.hpp.in ${PROJECT_BINARY_DIR}/generated/wncs/version.hpp @ONLY)

@@ -4,10 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
-cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+# Ninja, as scripts/test.sh configures the same build folder: either script may run first.
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build build --target wncs -j"$(nproc)"
 echo
-echo "== wncs analyze tcrit   (critical delay of DDE (16), paper: 0.369 s)"
+echo "== wncs analyze tcrit   (critical delay of the loop as built; DDE (16) as printed and the sampled loop beside it)"
 ./build/cli/wncs analyze tcrit
 echo
 echo "== wncs analyze roots --tau 0.2   (4 rightmost characteristic roots)"

@@ -10,6 +10,7 @@
 #include <termios.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -109,6 +110,22 @@ struct Capture {
   std::string dir;
 };
 
+/// The data rows (lines starting with a digit) in dir's run.csv and run.csv.partial-* files, the largest count.
+long data_rows_in_run_files(const std::string& dir) {
+  long best = 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name != "run.csv" && name.rfind("run.csv.partial-", 0) != 0) continue;
+    std::ifstream in(e.path());
+    std::string line;
+    long n = 0;
+    while (std::getline(in, line))
+      if (!line.empty() && line[0] >= '0' && line[0] <= '9') ++n;
+    best = std::max(best, n);
+  }
+  return best;
+}
+
 /// wncs capture on `pty`, then `periods` periods written live (one every ms: 20 x the board's pace).
 Capture start_and_stream(const Pty& pty, const std::string& dir, long periods, std::vector<std::string> extra = {}) {
   Capture c;
@@ -125,8 +142,13 @@ Capture start_and_stream(const Pty& pty, const std::string& dir, long periods, s
     pty.write(period(k));
     std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
-  // The capture has read and written everything (it writes after every read; 1 s is ample on a loaded machine).
-  std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+  // Wait until the capture has read and written everything (it writes after every read): its run file (run.csv,
+  // or the partial file beside an existing one) holds a row per period, polled up to 30 s for a loaded machine
+  // (two tests at once on two cores, or the sanitizers), then a moment for the event file written with it.
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(30);
+  while (data_rows_in_run_files(dir) < periods && std::chrono::steady_clock::now() < deadline)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
   return c;
 }
 

@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Fig. 9 and a Monte Carlo band of Fig. 12 from Python, with matplotlib (headless: the Agg backend).
 
-Left: the real parts of the four rightmost characteristic roots of the loop without predictor (eq. 14, DDE (16)
-for the paper's motor) against the network delay, by rank, with the critical delay marked (wncs.tds.sweep,
+Left: the real parts of the four rightmost characteristic roots of the loop without predictor (DDE (16) as the
+paper prints it, by default: --model as-built for the PI the boards run) against the network delay, by rank, with the critical delay marked (wncs.tds.sweep,
 wncs.tds.critical_delay). Right: the speed of the fig12 scenario (RTT uniform on 0.370-0.636 s, adaptive Smith
 predictor with DFR) over many seeds, its median and 5-95 % band, and one run (wncs.sim.simulate).
 
@@ -35,13 +35,16 @@ def main():
     ap.add_argument("out", nargs="?", default="fig9_fig12.png")
     ap.add_argument("--config", help="a system file (default: the paper's motor)")
     ap.add_argument("--quick", action="store_true", help="fewer delays and runs (CI)")
+    ap.add_argument("--model", default="dde16-as-printed", choices=["dde16-as-printed", "as-built"],
+                    help="how the loop reads Ki: DDE (16) as the paper prints it (Fig. 9, the default here) or the "
+                    "PI the boards run, Kp + (Ki/T)/s")
     a = ap.parse_args()
     system = wncs.System.from_file(a.config) if a.config else wncs.System.paper()
 
     taus = np.linspace(0.0, 1.0, 51 if a.quick else 501)
-    sweep = wncs.tds.sweep(system, taus, count=8)
+    sweep = wncs.tds.sweep(system, taus, count=8, model=a.model)
     re = ranked_real_parts(sweep, 4)
-    tc = wncs.tds.critical_delay(system, max_tau=1.0)
+    tc = wncs.tds.critical_delay(system, max_tau=1.0, model=a.model)
 
     runs = 8 if a.quick else 100
     traces = [wncs.sim.simulate(system, "fig12", seed=seed) for seed in range(1, runs + 1)]

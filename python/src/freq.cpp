@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "wncs/core/pi_model.hpp"
 #include "wncs/core/poly.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/freq/format.hpp"
@@ -93,21 +94,25 @@ void bind_freq(py::module_& top) {
       .field("loop", [](const LoopMargins& l) { return l.loop; })
       .field("plant", [](const LoopMargins& l) { return l.plant; })
       .done();
-  Record<MarginsResult>(m, "Margins", "The loop without predictor: continuous (eq. 15) and sampled (ZOH, eq. (3)).")
+  Record<MarginsResult>(m, "Margins", "The loop without predictor: continuous and sampled (ZOH, eq. (3)).")
       .field("continuous", [](const MarginsResult& r) { return r.continuous; })
       .field("sampled", [](const MarginsResult& r) { return r.sampled; })
       .done();
 
   m.def(
       "margins",
-      [](const py::object& system) {
+      [](const py::object& system, const std::string& model_name) {
         const System sys = system_from_config(as_system(system).cfg);
+        const std::optional<PiModel> model = pi_model_from_name(model_name);
+        if (!model)
+          throw py::value_error(fmt::format("model must be one of {}, got '{}'", kPiModelChoices, model_name));
+        const double ki_c = continuous_ki(sys, *model);  // the PI the boards run: Ki / T per second (as-built)
         return nogil([&] {
           MarginsResult r;
-          const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, sys.pi.ki);
+          const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, ki_c);
           r.continuous.m = freq::continuous_margins(Lc, sys.plant.dead_time);
           r.continuous.stable = closed_loop_stable(Lc, sys.plant.dead_time);
-          r.continuous.loop = fmt::format("({:.6g} + {:.6g}/s) G(s)", sys.pi.kp, sys.pi.ki);
+          r.continuous.loop = fmt::format("({:.6g} + {:.6g}/s) G(s)", sys.pi.kp, ki_c);
           r.continuous.plant = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
           const auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
           const auto Ld = freq::sampled_pi_loop(g, sys.pi.kp, sys.pi.ki);
@@ -119,10 +124,11 @@ void bind_freq(py::module_& top) {
           return r;
         });
       },
-      py::arg("system"),
-      "margins(system) -> Margins\n\n"
+      py::arg("system"), py::arg("model") = std::string("as-built"),
+      "margins(system, model='as-built') -> Margins\n\n"
       "Gain, phase and delay margins of the loop without predictor (`wncs analyze margins`): continuous, the PI "
-      "Kp + Ki/s times G(s) e^{-theta s} (eq. 15), and sampled as the boards run it (ZOH G(z), the PI of "
+      "the boards run Kp + (Ki/T)/s times G(s) e^{-theta s} (model='dde16-as-printed': Kp + Ki/s, eq. 15 as the "
+      "paper prints it), and sampled as the boards run it (ZOH G(z), the PI of "
       "eq. (3)), every crossing listed, closed-loop stability without extra delay.");
 
   Record<freq::StepInfo>(m, "StepInfo", "Step-response characteristics (MATLAB's stepinfo); None: undefined.")

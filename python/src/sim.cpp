@@ -215,7 +215,7 @@ void bind_sim(py::module_& top) {
         require_finite(x.r);
         freq::StepInfoOptions si;
         si.settling_band = o.settling_band;
-        si.target = s.sys.pi.setpoint;
+        si.target = o.setpoint;  // the run's set-point (keyword, scenario, else the file's), as simulate does
         try {
           x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
         } catch (const InputError&) {

@@ -38,7 +38,7 @@ Eigen::MatrixXd matrix(const py::handle& o, const char* what) {
 }
 
 /// What an analysis is of: a System (its file's [dde], else the loop), a path, or a Dde.
-tds::DdeSpec spec_of(const py::object& o) {
+tds::DdeSpec spec_of(const py::object& o, PiModel model) {
   if (py::isinstance<tds::Dde>(o)) {
     tds::DdeSpec s;
     s.dde = o.cast<tds::Dde>();
@@ -47,7 +47,7 @@ tds::DdeSpec spec_of(const py::object& o) {
     return s;
   }
   const PySystem s = as_system(o);
-  return tds::dde_from_config(s.cfg);
+  return tds::dde_from_config(s.cfg, 0.2, model);
 }
 
 template <class Opts>
@@ -236,7 +236,7 @@ void bind_tds(py::module_& top) {
       [](const py::object& system, const py::kwargs& kw) {
         tds::RootsSettings s;
         apply_kwargs(tds::roots_option_table(), s, kw, kRootsSkip, "rightmost_roots");
-        const tds::DdeSpec spec = spec_of(system);
+        const tds::DdeSpec spec = spec_of(system, s.model);
         return nogil([&] {
           if (s.tau) return roots_at(spec.at(*s.tau), *s.tau, s.roots);
           const double tau = spec.from_loop ? spec.dde.max_delay() - spec.dead_time : spec.dde.max_delay();
@@ -258,7 +258,7 @@ void bind_tds(py::module_& top) {
         apply_kwargs(tds::roots_option_table(), s, kw, kSweepSkip, "sweep");
         const auto& row = row_of(tds::roots_option_table(), "sweep");
         const std::vector<double> grid = option_value(row.type, row.range, taus, "taus").list;
-        const tds::DdeSpec spec = spec_of(system);
+        const tds::DdeSpec spec = spec_of(system, s.model);
         return nogil([&] {
           tds::SweepOptions opt;
           opt.roots = s.roots;
@@ -282,16 +282,22 @@ void bind_tds(py::module_& top) {
   auto tcrit = [](const py::object& system, const py::kwargs& kw) {
     tds::TcritSettings s;
     apply_kwargs(tds::tcrit_option_table(), s, kw, kTcritSkip, "critical_delay");
-    const tds::DdeSpec spec = spec_of(system);
+    const tds::DdeSpec spec = spec_of(system, s.model);
     std::optional<System> sys;
     if (spec.from_loop) sys = system_from_config(as_system(system).cfg);
     return nogil([&] {
       Tcrit t;
       tds::CriticalOptions opt;
-      opt.max_tau = s.max_tau;
       opt.max_crossings = kMaxCrossingsListed;
       opt.offset = spec.from_loop ? spec.dead_time : 0.0;
-      t.r = tds::critical_delay(spec.dde, opt);
+      if (s.max_tau) {  // as analyze tcrit: the window given, else one from the system's own time scale
+        opt.max_tau = *s.max_tau;
+        t.r = tds::critical_delay(spec.dde, opt);
+      } else {
+        tds::AutoWindow w;
+        t.r = tds::critical_delay_auto(spec.dde, opt, w);
+        opt.max_tau = w.max_tau;
+      }
       t.max_tau = opt.max_tau;
       t.is_paper = spec.is_paper;
       if (sys) {

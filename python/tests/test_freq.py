@@ -7,9 +7,10 @@ from conftest import cli_json
 
 
 def loop_response(system, w):
-    """L(jw) of the loop the continuous margins are of: the PI Kp + Ki/s times G(s) e^{-s theta} (eq. 15)."""
+    """L(jw) of the loop the continuous margins are of: the PI the boards run, Kp + (Ki/T)/s (eq. (3) adds Ki e(i)
+    once per period), times G(s) e^{-s theta}."""
     s = 1j * w
-    return (system.kp + system.ki / s) * np.polyval(system.num, s) / np.polyval(system.den, s) * np.exp(-s * system.dead_time)
+    return (system.kp + system.ki / system.T / s) * np.polyval(system.num, s) / np.polyval(system.den, s) * np.exp(-s * system.dead_time)
 
 
 def same(a, b, what):

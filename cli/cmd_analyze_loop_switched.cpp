@@ -213,8 +213,9 @@ int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel&
   t.add({"worst pattern [samples]", pattern_text(r.worst.d)});
   t.add({"  its product's spectral radius", num(r.worst.radius, 8)});
   if (r.cert)
-    t.add({"Lyapunov function", fmt::format("{} P, smallest LMI eigenvalue {} of its scale",
-                                      r.cert->mode_dependent ? "mode-dependent" : "common", num(r.cert->min_eig, 3))});
+    t.add({"Lyapunov function",
+           fmt::format("{} P, smallest LMI eigenvalue {} of its scale",
+                       r.cert->mode_dependent ? "mode-dependent" : "common", num(r.cert->min_eig, 3))});
   t.print(std::cout);
   if (trace_path)
     std::cout << fmt::format("\ncounterexample written to {} (replay: wncs simulate --delay trace:{})\n",

@@ -175,10 +175,10 @@ const std::vector<std::string> kHeaders{"margin", "continuous", "sampled (ZOH, e
 void print_table(const MarginsResult& m, const Config& cfg) {
   const System& sys = m.sys;
   std::cout << fmt::format("Margins of the loop without predictor of {}:\n", cfg.source());
-  std::cout << fmt::format("  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}   ({})\n", num(sys.pi.kp), num(m.ki_c),
-                           freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time),
-                           m.model == PiModel::as_built ? "PI as built: Ki/T per second"
-                                                        : "PI as DDE (16) prints it: Ki read per second");
+  std::cout << fmt::format(
+      "  continuous L(s) = ({} + {}/s) G(s),  G(s) = {}   ({})\n", num(sys.pi.kp), num(m.ki_c),
+      freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time),
+      m.model == PiModel::as_built ? "PI as built: Ki/T per second" : "PI as DDE (16) prints it: Ki read per second");
   std::cout << fmt::format("  sampled    L(z) = ({} + {}/(z - 1)) G(z),  G(z) = {}\n\n", num(sys.pi.kp), num(sys.pi.ki),
                            freq::discrete_tf_string(m.g.num, m.g.den, sys.T));
   render::Table t(kHeaders);

@@ -85,9 +85,7 @@ struct Tcrit {
   std::string sampled_note;  ///< why `sampled` was not computed ("" when it was, or not asked)
 };
 
-PiModel other_model(PiModel m) {
-  return m == PiModel::as_built ? PiModel::dde16_as_printed : PiModel::as_built;
-}
+PiModel other_model(PiModel m) { return m == PiModel::as_built ? PiModel::dde16_as_printed : PiModel::as_built; }
 
 Tcrit compute(const Request& q) {
   Tcrit t;
@@ -212,8 +210,8 @@ void print_summary(const Tcrit& t) {
   if (spec.is_paper) {
     const bool built = spec.model == PiModel::as_built;
     const std::string other = tcrit_text(*t.other, t);
-    std::cout << fmt::format("{}: {}\n", built ? "DDE (16) as printed (Ki per second)" : "continuous loop as built (Ki/T)",
-                             other);
+    std::cout << fmt::format("{}: {}\n",
+                             built ? "DDE (16) as printed (Ki per second)" : "continuous loop as built (Ki/T)", other);
     std::cout << fmt::format("paper (Galerkin, Fig. 9, DDE (16) as printed): {} s   (see docs/analysis.md)\n",
                              num(kPaperTcrit));
   }

@@ -7,10 +7,10 @@
 // one is written beside it, then renamed over it).
 #include <fcntl.h>
 #include <fmt/format.h>
-#include <memory>
 #include <poll.h>
 #include <termios.h>
 #include <unistd.h>
+#include <memory>
 
 #include <cerrno>
 #include <chrono>
@@ -192,8 +192,8 @@ int cmd_capture(const Args& args) {
   if (!events_path.empty()) files.events = std::make_unique<AppendFile>(events_path, "--events");
   for (const AppendFile* f : {files.run.get(), files.events.get()})
     if (f && f->beside())
-      std::cerr << fmt::format("{} exists: the capture is written to {} and renamed over it when it ends\n",
-                               f->path(), f->partial_path());
+      std::cerr << fmt::format("{} exists: the capture is written to {} and renamed over it when it ends\n", f->path(),
+                               f->partial_path());
   g_stop = 0;
   struct sigaction sa {
   }, old_int{}, old_term{}, old_hup{}, old_pipe{};
@@ -244,7 +244,7 @@ int cmd_capture(const Args& args) {
           frames.clear();
           dec.feed(std::span<const std::uint8_t>(buf, static_cast<std::size_t>(n)), frames);
           for (const auto& f : frames) rec.add(t, f);
-          files.drain(rec);  // every row completed by this read: at least one write per period
+          files.drain(rec);            // every row completed by this read: at least one write per period
           if (rec.ident_complete()) {  // the plant's identification run announced its length: all of it is here
             ended = "identification run complete";
             break;

@@ -110,8 +110,8 @@ TEST(Capture_Stream, SequenceWrapNeitherInventsDuplicatesNorMatchesAStaleDrive) 
     if (k == lost) ++k;
     double t = 0, u = 0, y = 0;
     ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf", &t, &u, &y), 3) << line;
-    const bool wrong = std::abs(t - 0.02 * k) > 5e-7 || u != k % 200 ||
-                       std::abs(y - ((k == 0 ? 0 : (k - 1) % 1000) / 100.0)) > 1e-9;
+    const bool wrong =
+        std::abs(t - 0.02 * k) > 5e-7 || u != k % 200 || std::abs(y - ((k == 0 ? 0 : (k - 1) % 1000) / 100.0)) > 1e-9;
     if (wrong && bad == 0) ADD_FAILURE() << "row " << k << ": " << line;
     bad += wrong;
     ++k;

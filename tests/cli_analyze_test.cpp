@@ -95,8 +95,8 @@ TEST(CliAnalyzeTcrit, ExactValueBesideThePaperAndRequirement) {
   // The headline (the first t_crit line) is the continuous loop as built, Kp + (Ki/T)/s.
   EXPECT_EQ(t.out.find("t_crit = "), t.out.find("t_crit = 0.209375 s")) << t.out;
 
-  const auto j = nlohmann::json::parse(
-      run_wncs({"analyze", "tcrit", "--model", "dde16-as-printed", "--format", "json"}).out);
+  const auto j =
+      nlohmann::json::parse(run_wncs({"analyze", "tcrit", "--model", "dde16-as-printed", "--format", "json"}).out);
   EXPECT_NEAR(j["tau_crit"].get<double>(), exact_tcrit(), 1e-10);
   EXPECT_GT(j["omega"].get<double>(), 0);
   ASSERT_GE(j["crossings"].size(), 1u);

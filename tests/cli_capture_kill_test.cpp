@@ -130,8 +130,8 @@ long data_rows_in_run_files(const std::string& dir) {
 Capture start_and_stream(const Pty& pty, const std::string& dir, long periods, std::vector<std::string> extra = {}) {
   Capture c;
   c.dir = dir;
-  std::vector<std::string> argv{WNCS_EXE, "capture", "--port", pty.name, "--out", dir + "/run.csv", "--events",
-                                dir + "/log.csv", "--quiet"};
+  std::vector<std::string> argv{WNCS_EXE,         "capture",  "--port",         pty.name, "--out",
+                                dir + "/run.csv", "--events", dir + "/log.csv", "--quiet"};
   argv.insert(argv.end(), extra.begin(), extra.end());
   c.pid = wncs::test::spawn_process(argv, dir + "/out", dir + "/err");
   EXPECT_TRUE(wncs::test::wait_until_open(c.pid, pty.name, 20.0));

@@ -303,8 +303,8 @@ TEST(CliCatalogue, EffectiveSettingsAreTheFiles) {
     EXPECT_EQ(r.out.find("eq. 14"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("DDE (16)"), std::string::npos) << r.out;
     EXPECT_EQ(r.out.find("paper"), std::string::npos) << r.out;
-    const auto rr = run_wncs(
-        {"analyze", "roots", "--config", path(p), "--tau", fmt_num(0.5 * t["tau_crit"].get<double>())});
+    const auto rr =
+        run_wncs({"analyze", "roots", "--config", path(p), "--tau", fmt_num(0.5 * t["tau_crit"].get<double>())});
     ASSERT_EQ(rr.exit_code, 0) << rr.err;
     EXPECT_EQ(rr.out.find("DDE (16)"), std::string::npos) << rr.out;
   }
@@ -316,7 +316,8 @@ TEST(CliCatalogue, PaperSystemShowsItsThreeNumbers) {
   const Plant paper{"-", {4.159}, {1.0, 3.888}, 0.0, 0.02, 1.69, 0.1488};
   Plant printed = paper;
   printed.ki *= printed.T;
-  const double built = *expected_tcrit(as_built(paper)).tau_crit, as_printed = *expected_tcrit(as_built(printed)).tau_crit;
+  const double built = *expected_tcrit(as_built(paper)).tau_crit,
+               as_printed = *expected_tcrit(as_built(printed)).tau_crit;
   EXPECT_NEAR(built, 0.2094, 1e-4);
   EXPECT_NEAR(as_printed, 0.3657, 1e-4);
   const auto j = run_json({"analyze", "tcrit", "--format", "json"});

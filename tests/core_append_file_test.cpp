@@ -17,7 +17,8 @@ namespace {
 
 int partials(const std::string& dir) {
   int n = 0;
-  for (const auto& e : fs::directory_iterator(dir)) n += e.path().filename().string().find(".partial-") != std::string::npos;
+  for (const auto& e : fs::directory_iterator(dir))
+    n += e.path().filename().string().find(".partial-") != std::string::npos;
   return n;
 }
 

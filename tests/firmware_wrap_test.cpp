@@ -43,9 +43,7 @@ Loop fig12(design::PredictorKind p) {
 }
 
 /// The drive seq `k` drives after `start` (the controller skips 0xFFFF: a cycle of 65535).
-std::uint16_t drive_seq(std::uint16_t start, std::size_t k) {
-  return static_cast<std::uint16_t>((start + k) % 65535u);
-}
+std::uint16_t drive_seq(std::uint16_t start, std::size_t k) { return static_cast<std::uint16_t>((start + k) % 65535u); }
 
 void expect_same_run(const Loop& l, std::uint32_t clock_ms, std::uint16_t drive0, std::uint16_t speed0,
                      const std::string& what) {
@@ -62,8 +60,7 @@ void expect_same_run(const Loop& l, std::uint32_t clock_ms, std::uint16_t drive0
   long differ = 0;
   for (std::size_t i = 0; i < base.steps.size(); ++i) {
     const auto &a = base.steps[i], &b = r.steps[i];
-    differ += a.t_ms != b.t_ms || a.drive != b.drive || b.seq != drive_seq(drive0, a.seq) ||
-              a.speed != b.speed;
+    differ += a.t_ms != b.t_ms || a.drive != b.drive || b.seq != drive_seq(drive0, a.seq) || a.speed != b.speed;
   }
   EXPECT_EQ(differ, 0) << "steps that differ from the run started at 0";
   // The runtime's float drive, bit for bit, at every feedback.

@@ -121,7 +121,8 @@ TEST(Dde_LoopDde, CharacteristicMatrixIsTheQuasiPolynomialOfEq15) {
   sys.T = 0.05;
   const double tau = 0.37;
   // As printed (eq. (15)): Ki is the coefficient of 1/s; as built (the default): Ki/T, eq. (3) sums per period.
-  for (const auto [model, ki_c] : {std::pair{wncs::PiModel::dde16_as_printed, 0.2}, std::pair{wncs::PiModel::as_built, 4.0}}) {
+  for (const auto [model, ki_c] :
+       {std::pair{wncs::PiModel::dde16_as_printed, 0.2}, std::pair{wncs::PiModel::as_built, 4.0}}) {
     const Dde d = model == wncs::PiModel::as_built ? loop_dde(sys, tau) : loop_dde(sys, tau, model);
     ASSERT_EQ(d.dim(), 3);
     const Poly P = Poly{0.0, 1.0} * sys.plant.tf.den, Q = Poly{ki_c, 0.7} * sys.plant.tf.num;

@@ -127,7 +127,8 @@ int main(int argc, char** argv) {
   ::close(master);
   if (rc != 0)
     return fail("wncs capture exit " + std::to_string(rc) + ": " + wncs::test::read_file(work + "/capture.out"));
-  if (wncs::test::read_file(log_csv) != ev + rec.events_trailer()) return fail("wncs capture's event log differs from the decoded stream");
+  if (wncs::test::read_file(log_csv) != ev + rec.events_trailer())
+    return fail("wncs capture's event log differs from the decoded stream");
 
   // 3. The captured log through the estimator: its t_m after each tick = the firmware's 'M' frames.
   const pid_t epid = wncs::test::spawn_process({exe, "estimate", log_csv, "--format", "csv"}, work + "/estimate.csv",

@@ -29,9 +29,10 @@ std::string label(const std::string& what, const std::string& path) {
 
 AppendFile::AppendFile(const std::string& path, const std::string& what) : path_(path), what_(what) {
   if (path == "-")
-    throw InputError(fmt::format("{}: standard output (-) is not available for a file written as it is captured; "
-                                 "give a file name",
-                                 what.empty() ? "output" : what));
+    throw InputError(
+        fmt::format("{}: standard output (-) is not available for a file written as it is captured; "
+                    "give a file name",
+                    what.empty() ? "output" : what));
   check_output_target(path, what);
   const mode_t mask = ::umask(0);
   ::umask(mask);

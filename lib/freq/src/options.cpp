@@ -28,13 +28,22 @@ const OptionRow<MarginsSettings> kRows[] = {
      "plot file: the Bode diagram with the margins marked",
      [](MarginsSettings& o, const OptionValue& v, std::string_view) { o.plot = v.text; },
      [](const MarginsSettings&) { return std::string("none"); }},
-    {nullptr, "model", OptionType::choice, "M", {}, kPiModelChoices, kPiModelHelp, kPiModelDoc,
+    {nullptr,
+     "model",
+     OptionType::choice,
+     "M",
+     {},
+     kPiModelChoices,
+     kPiModelHelp,
+     kPiModelDoc,
      [](MarginsSettings& o, const OptionValue& v, std::string_view what) {
        const auto m = pi_model_from_name(v.text);
        if (!m) throw InputError(fmt::format("{} must be as-built or dde16-as-printed, got '{}'", what, echo(v.text)));
        o.model = *m;
      },
-     [](const MarginsSettings& o) { return std::string(pi_model_name(o.model)); }, true, "as-built"},
+     [](const MarginsSettings& o) { return std::string(pi_model_name(o.model)); },
+     true,
+     "as-built"},
 };
 
 }  // namespace

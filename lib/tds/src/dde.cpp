@@ -60,7 +60,7 @@ Eigen::MatrixXcd characteristic_matrix_ds(const Dde& d, cplx s) {
 Dde loop_dde(const System& sys, double tau, PiModel model) {
   if (!std::isfinite(tau) || tau < 0) throw InputError(fmt::format("tau must be finite and >= 0, got {}", tau));
   const Poly s_poly{0.0, 1.0};
-  const Poly P = s_poly * sys.plant.tf.den;                      // s den(s)
+  const Poly P = s_poly * sys.plant.tf.den;                                      // s den(s)
   const Poly Q = Poly{continuous_ki(sys, model), sys.pi.kp} * sys.plant.tf.num;  // (Kp s + ki_c) num(s)
   const int m = P.degree();
   if (m < 1) throw InputError("plant.den: the loop has no dynamics (den is the zero polynomial)");

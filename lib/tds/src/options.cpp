@@ -81,13 +81,22 @@ const RRow kRootsRows[] = {
      "plot file: the spectrum (one delay) or Fig. 9 (a sweep, t_crit marked)",
      [](RootsSettings& o, const OptionValue& v, std::string_view) { o.plot = v.text; },
      none},
-    {nullptr, "model", T::choice, "M", {}, kPiModelChoices, kPiModelHelp, kPiModelDoc,
+    {nullptr,
+     "model",
+     T::choice,
+     "M",
+     {},
+     kPiModelChoices,
+     kPiModelHelp,
+     kPiModelDoc,
      [](RootsSettings& o, const OptionValue& v, std::string_view what) {
        const auto m = pi_model_from_name(v.text);
        if (!m) throw InputError(fmt::format("{} must be as-built or dde16-as-printed, got '{}'", what, echo(v.text)));
        o.model = *m;
      },
-     [](const RootsSettings& o) { return std::string(pi_model_name(o.model)); }, true, "as-built"},
+     [](const RootsSettings& o) { return std::string(pi_model_name(o.model)); },
+     true,
+     "as-built"},
 };
 
 const CRow kTcritRows[] = {
@@ -103,13 +112,22 @@ const CRow kTcritRows[] = {
      "design requirement: exit 3 (requirement not met) when t_crit < X",
      [](TcritSettings& o, const OptionValue& v, std::string_view) { o.require_tcrit = v.number; },
      [](const TcritSettings&) { return std::string("none"); }},
-    {nullptr, "model", T::choice, "M", {}, kPiModelChoices, kPiModelHelp, kPiModelDoc,
+    {nullptr,
+     "model",
+     T::choice,
+     "M",
+     {},
+     kPiModelChoices,
+     kPiModelHelp,
+     kPiModelDoc,
      [](TcritSettings& o, const OptionValue& v, std::string_view what) {
        const auto m = pi_model_from_name(v.text);
        if (!m) throw InputError(fmt::format("{} must be as-built or dde16-as-printed, got '{}'", what, echo(v.text)));
        o.model = *m;
      },
-     [](const TcritSettings& o) { return std::string(pi_model_name(o.model)); }, true, "as-built"},
+     [](const TcritSettings& o) { return std::string(pi_model_name(o.model)); },
+     true,
+     "as-built"},
 };
 
 }  // namespace

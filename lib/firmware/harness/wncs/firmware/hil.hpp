@@ -29,14 +29,14 @@
 namespace wncs::firmware::hil {
 
 struct LoopOptions {
-  double duration = 6.0;                                ///< s, simulated time, (0, 600]
-  std::uint64_t seed = 1;                               ///< network and fault streams
-  sim::NetworkOptions network;                          ///< delays ([sim] delay / scenario)
-  double drop = 0.0;                                    ///< per speed frame, [0, 1]
-  double duplicate = 0.0;                               ///< per speed frame, [0, 1]
-  double corrupt = 0.0;                                 ///< per speed frame, [0, 1]
-  double speed_scale = 100.0;                           ///< as in the firmware's WNCS_SPEED_SCALE
-  std::uint32_t baud = 115200;                          ///< firmware UART baud (for byte timing)
+  double duration = 6.0;        ///< s, simulated time, (0, 600]
+  std::uint64_t seed = 1;       ///< network and fault streams
+  sim::NetworkOptions network;  ///< delays ([sim] delay / scenario)
+  double drop = 0.0;            ///< per speed frame, [0, 1]
+  double duplicate = 0.0;       ///< per speed frame, [0, 1]
+  double corrupt = 0.0;         ///< per speed frame, [0, 1]
+  double speed_scale = 100.0;   ///< as in the firmware's WNCS_SPEED_SCALE
+  std::uint32_t baud = 115200;  ///< firmware UART baud (for byte timing)
   /// Host run only: the controller's ms clock at the harness's ms 0 (its us stamps are ms x 1000 in 32 bits,
   /// as on the boards, so they wrap every 4294967.296 ms and the ms clock every 2^32 ms), the seq of its first
   /// drive (it skips 0xFFFF) and of the plant node's first speed frame: to start each just before its wrap.
@@ -69,9 +69,9 @@ struct Event {
 };
 
 struct LoopResult {
-  std::vector<Event> events;   ///< host run only: every runtime call, in order
-  std::vector<StepLog> steps;  ///< every drive frame the controller sent, in order
-  std::vector<double> y;       ///< plant output at the plant node's ticks
+  std::vector<Event> events;         ///< host run only: every runtime call, in order
+  std::vector<StepLog> steps;        ///< every drive frame the controller sent, in order
+  std::vector<double> y;             ///< plant output at the plant node's ticks
   std::vector<std::uint32_t> tm_us;  ///< host run only: the estimator's t_m [us] after every tick
   double setpoint = 0;
   std::uint64_t speed_frames = 0, dropped = 0, duplicated = 0, corrupted = 0, lost_in_network = 0;

@@ -14,8 +14,8 @@ namespace wncs::freq {
 
 /// What `analyze margins` is asked besides the system.
 struct MarginsSettings {
-  bool allow_implausible = false;   ///< T much longer than the plant: a warning, not an error
-  std::optional<std::string> plot;  ///< the Bode diagram's file
+  bool allow_implausible = false;     ///< T much longer than the plant: a warning, not an error
+  std::optional<std::string> plot;    ///< the Bode diagram's file
   PiModel model = PiModel::as_built;  ///< how the continuous loop reads Ki
 };
 /// Its rows, in --help order.

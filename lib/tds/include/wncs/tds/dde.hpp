@@ -57,14 +57,14 @@ Dde loop_dde(const System& sys, double tau, PiModel model = PiModel::as_built);
 
 /// What a command analyses: either the loop of [plant]/[controller] or the [dde] table of the file.
 struct DdeSpec {
-  Dde dde;                 ///< with its delays set (loop: tau = default_tau + dead_time)
-  bool from_loop = true;   ///< true: built from the plant and PI gains
-  bool is_paper = false;   ///< true: the built-in paper system (prints the paper's 0.369 s beside ours)
+  Dde dde;                            ///< with its delays set (loop: tau = default_tau + dead_time)
+  bool from_loop = true;              ///< true: built from the plant and PI gains
+  bool is_paper = false;              ///< true: the built-in paper system (prints the paper's 0.369 s beside ours)
   PiModel model = PiModel::as_built;  ///< how the loop reads Ki (loop only)
   double kp = 0.0;                    ///< the loop's proportional gain (loop only)
   double ki_c = 0.0;                  ///< the loop's integral gain per second, continuous_ki(sys, model) (loop only)
-  double dead_time = 0.0;  ///< the plant's dead time, added to the network delay (loop only)
-  std::string source;      ///< for messages
+  double dead_time = 0.0;             ///< the plant's dead time, added to the network delay (loop only)
+  std::string source;                 ///< for messages
 
   /// The DDE at network delay `tau` (loop: delay tau + dead_time; [dde]: its single delay := tau).
   /// Throws InputError for tau < 0 or NaN, or for a [dde] with several delays.

@@ -37,7 +37,10 @@ int bound_samples(const std::string& s, double T, std::string_view what) {
 
 std::string pattern_text(const std::vector<int>& d) {
   std::string o;
-  for (int v : d) o += (o.empty() ? "" : " ") + std::to_string(v);
+  for (int v : d) {
+    if (!o.empty()) o += ' ';
+    o += std::to_string(v);
+  }
   return o;
 }
 

@@ -105,6 +105,12 @@ option(WNCS_BUILD_PYTHON "Build the Python module wncs (pybind11, numpy)" ${wncs
 if(WNCS_BUILD_PYTHON AND NOT wncs_python_default)
   message(FATAL_ERROR "WNCS_BUILD_PYTHON needs pybind11 and numpy for ${Python3_EXECUTABLE}, and no WNCS_SANITIZE")
 endif()
+if(WNCS_BUILD_PYTHON)
+  # The module is a shared object, so the libraries it links need position-independent code. Every object gets
+  # -fPIC (not only those libraries): GCC refuses a precompiled header built with other -fpic/-fpie settings than
+  # its user's, and the CLI and the test programs reuse the libraries' and the test helpers' headers.
+  add_compile_options(-fPIC)
+endif()
 
 find_package(PkgConfig REQUIRED)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)

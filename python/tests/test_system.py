@@ -57,7 +57,7 @@ def test_bad_file_raises_the_cli_message(tmp_path, plant, T, message_key):
 
 
 def test_bad_arrays_raise_value_error():
-    with pytest.raises(ValueError, match=r"sampling.T must be in \(0, 86400\] s, got -1 s"):
+    with pytest.raises(ValueError, match=r"sampling.T must be in \(0, 60\] s, got -1 s"):
         wncs.System([1], [1, 1], T=-1, kp=1, ki=0.1)
     with pytest.raises(ValueError, match="duration"):
         wncs.System([1], [1, 1], T="20 parsecs", kp=1, ki=0.1)

@@ -20,10 +20,13 @@ depends=$(sed -n 's/^Depends: //p' "$work/control")
 for lib in libc6 libstdc++6 libboost-program-options libfmt libnlopt; do  # (lib/tds no longer needs UMFPACK: its shift-invert solves one n x n LU)
   echo "$depends" | grep -q "$lib" || { echo "Depends lacks $lib"; exit 1; }
 done
-# every Depends entry names a package Debian knows (installed here, since the build linked to it)
+# every Depends entry names a package Debian knows: installed here (the build linked to it), or one the archive
+# has (dpkg-shlibdeps may name the metapackage of an alternative, e.g. libopenblas0 for OpenBLAS's liblapack.so.3
+# when only libopenblas0-pthread is installed)
 echo "$depends" | tr ',' '\n' | sed 's/(.*//; s/|.*//; s/ //g' | while read -r p; do
   [ -z "$p" ] && continue
-  dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q 'install ok installed' || { echo "Depends: $p not a Debian package here"; exit 1; }
+  dpkg-query -W -f='${Status}\n' "$p" 2>/dev/null | grep -q 'install ok installed' \
+    || apt-cache show "$p" > /dev/null 2>&1 || { echo "Depends: $p not a Debian package here"; exit 1; }
 done
 dpkg-deb -c "$deb" | awk '{print $NF}' > "$work/files"
 grep -q '^./usr/share/man/man1/wncs.1' "$work/files" || { echo "the .deb lacks the man page"; exit 1; }

@@ -300,7 +300,7 @@ TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
   for (Node n : {Node::controller, Node::plant, Node::relay}) {
     FirmwareOptions o;
     o.node = n;
-    const std::string& h = find(generate(cfg, o), "wncs_config.h")->content;
+    const std::string h = find(generate(cfg, o), "wncs_config.h")->content;  // a copy: the Firmware is a temporary
     EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 1060u"), std::string::npos) << h;
     EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 0u"), std::string::npos);
     EXPECT_NE(h.find("#define WNCS_WATCHDOG_MS 250u"), std::string::npos);
@@ -310,7 +310,7 @@ TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
   const Config given = Config::from_string(text, "fs.toml");
   FirmwareOptions o = options_from_config(given);
   o.node = Node::plant;
-  const std::string& h = find(generate(given, o), "wncs_config.h")->content;
+  const std::string h = find(generate(given, o), "wncs_config.h")->content;  // a copy: the Firmware is a temporary
   EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 251u"), std::string::npos) << h;
   EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 30u"), std::string::npos);
   o.link_timeout = 0.039;  // below 2 T = 0.04 s

@@ -23,6 +23,7 @@
 #include "wncs/sim/network.hpp"
 
 namespace wncs::cli {
+namespace cmd_analyze_loop_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::num;
@@ -194,8 +195,10 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
 }
 
 }  // namespace
+}  // namespace cmd_analyze_loop_impl
 
 int cmd_analyze_loop(const Args& args) {
+  using namespace cmd_analyze_loop_impl;
   po::options_description desc("Options");
   desc.add_options()("predictor", po::value<std::string>()->value_name("KIND"),
                      "none | csp (fixed --tm) | asp (t_m = the measured delay) | dsp (digital Smith predictor: "

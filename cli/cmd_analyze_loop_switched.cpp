@@ -16,6 +16,7 @@
 #include "wncs/loop/switched.hpp"
 
 namespace wncs::cli {
+namespace cmd_analyze_loop_switched_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::num;
@@ -88,10 +89,12 @@ std::string verdict_text(loop::Verdict v) {
 }
 
 }  // namespace
+}  // namespace cmd_analyze_loop_switched_impl
 
 bool is_bounded_delay(const std::string& spec) { return spec.rfind("bounded:", 0) == 0; }
 
 int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
+  using namespace cmd_analyze_loop_switched_impl;
   const auto& vm = parsed.vm;
   const std::string spec = vm["delay"].as<std::string>();
   const std::string body = spec.substr(8);

@@ -21,6 +21,7 @@
 #include "wncs/freq/options.hpp"
 
 namespace wncs::cli {
+namespace cmd_analyze_margins_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using nlohmann::ordered_json;
@@ -267,8 +268,10 @@ void plot_bode(const MarginsResult& m, const std::string& file) {
 }
 
 }  // namespace
+}  // namespace cmd_analyze_margins_impl
 
 int cmd_analyze_margins(const Args& args) {
+  using namespace cmd_analyze_margins_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const MarginsResult m = compute(q->sys, q->s.model);

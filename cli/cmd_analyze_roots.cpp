@@ -22,6 +22,7 @@
 #include "wncs/tds/roots.hpp"
 
 namespace wncs::cli {
+namespace cmd_analyze_roots_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::num;
@@ -348,8 +349,10 @@ std::optional<Request> parse_request(const Args& args) {
 }
 
 }  // namespace
+}  // namespace cmd_analyze_roots_impl
 
 int cmd_analyze_roots(const Args& args) {
+  using namespace cmd_analyze_roots_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   if (q->s.sweep) return sweep(*q, *q->s.sweep);

@@ -18,6 +18,7 @@
 #include "wncs/tds/options.hpp"
 
 namespace wncs::cli {
+namespace cmd_analyze_tcrit_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::num;
@@ -254,8 +255,10 @@ int check_requirement(const Tcrit& t, double require) {
 }
 
 }  // namespace
+}  // namespace cmd_analyze_tcrit_impl
 
 int cmd_analyze_tcrit(const Args& args) {
+  using namespace cmd_analyze_tcrit_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const Tcrit t = compute(*q);

@@ -60,6 +60,7 @@ std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approxim
   return {step, phase};
 }
 
+namespace cmd_approx_compare_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::Field;
@@ -275,8 +276,10 @@ void plot_compare(const approx::CompareSettings& s, const approx::CompareResult&
 }
 
 }  // namespace
+}  // namespace cmd_approx_compare_impl
 
 int cmd_approx_compare(const Args& args) {
+  using namespace cmd_approx_compare_impl;
   const std::optional<CompareRequest> q = parse_compare(args);
   if (!q) return 0;
   const approx::CompareResult res = approx::compare(q->s.compare, &q->cfg);

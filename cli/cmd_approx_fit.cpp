@@ -20,6 +20,7 @@ namespace wncs::cli {
 
 std::vector<render::Panel> approx_plot_panels(const std::vector<approx::Approximant>& series, double tau);
 
+namespace cmd_approx_fit_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 std::string poly_text(const Poly& p) {
@@ -191,8 +192,10 @@ void plot_fit(const approx::FitSettings& f, const approx::FitResult& r, const ap
 }
 
 }  // namespace
+}  // namespace cmd_approx_fit_impl
 
 int cmd_approx_fit(const Args& args) {
+  using namespace cmd_approx_fit_impl;
   const std::optional<FitRequest> q = parse_fit(args);
   if (!q) return 0;
   const approx::FitSettings& f = q->s;

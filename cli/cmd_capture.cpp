@@ -29,6 +29,7 @@
 
 namespace wncs::cli {
 
+namespace cmd_capture_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 volatile std::sig_atomic_t g_stop = 0;  ///< the signal that ends the capture (0: none yet)
@@ -145,8 +146,10 @@ constexpr std::string_view kExamples =
     "  wncs capture --port /dev/ttyACM0 --config ident.toml --out run.csv   # a plant node with [codegen] ident";
 
 }  // namespace
+}  // namespace cmd_capture_impl
 
 int cmd_capture(const Args& args) {
+  using namespace cmd_capture_impl;
   po::options_description desc("Options");
   desc.add_options()("port", po::value<std::string>()->value_name("DEV"), "serial port to read (required)")(
       "baud", po::value<long>()->value_name("B"), "baud rate (default: [codegen] baud of the system, 115200)")(

@@ -18,6 +18,7 @@
 
 namespace wncs::cli {
 
+namespace cmd_codegen_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 constexpr std::string_view kSynopsis =
@@ -262,8 +263,10 @@ int run_write(const Request& q, const codegen::Firmware& fw) {
 }
 
 }  // namespace
+}  // namespace cmd_codegen_impl
 
 int cmd_codegen(const Args& args) {
+  using namespace cmd_codegen_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const codegen::Firmware fw = codegen::generate(q->design, q->opt);

@@ -21,6 +21,7 @@
 #include "wncs/tune/pi.hpp"
 
 namespace wncs::cli {
+namespace cmd_design_pi_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using render::num;
@@ -75,8 +76,10 @@ PlantCharacter refuse_unreachable(const System& sys, double r) {
 }
 
 }  // namespace
+}  // namespace cmd_design_pi_impl
 
 int cmd_design_pi(const Args& args) {
+  using namespace cmd_design_pi_impl;
   po::options_description desc("Options");
   desc.add_options()(
       "objective", po::value<std::string>()->default_value("delay-margin")->value_name("NAME"),

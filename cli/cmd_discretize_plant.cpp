@@ -20,6 +20,7 @@
 
 namespace wncs::cli {
 
+namespace cmd_discretize_plant_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 using discretize::DiscreteTf;
@@ -233,8 +234,10 @@ void print_plant_table(std::ostream& os, const PlantRequest& q, const std::vecto
 }
 
 }  // namespace
+}  // namespace cmd_discretize_plant_impl
 
 int cmd_discretize_plant(const Args& args) {
+  using namespace cmd_discretize_plant_impl;
   const std::optional<PlantRequest> q = parse_plant_request(args);
   if (!q) return 0;
   const std::vector<DiscreteTf> out = discretize_all(*q);

@@ -20,6 +20,7 @@
 
 namespace wncs::cli {
 
+namespace cmd_discretize_predictor_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 nlohmann::json tau_polys(const discretize::QPoly& q) {
@@ -204,8 +205,10 @@ std::string symbolic_text(const Request& q, const discretize::ExactPredictor& ex
 }
 
 }  // namespace
+}  // namespace cmd_discretize_predictor_impl
 
 int cmd_discretize_predictor(const Args& args) {
+  using namespace cmd_discretize_predictor_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const discretize::ExactPredictor ex = derive(*q);

@@ -15,6 +15,7 @@
 
 namespace wncs::cli {
 
+namespace cmd_estimate_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 constexpr const char* kDescription =
@@ -106,8 +107,10 @@ void print_ticks(std::ostream& os, const Request& q, const std::vector<sim::Tick
 }
 
 }  // namespace
+}  // namespace cmd_estimate_impl
 
 int cmd_estimate(const Args& args) {
+  using namespace cmd_estimate_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const sim::EventLog log = sim::read_event_log(q->path, q->o.unit);

@@ -24,6 +24,7 @@
 #include "wncs/sim/options.hpp"
 
 namespace wncs::cli {
+namespace cmd_simulate_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 nlohmann::ordered_json dist_json(const sim::Distribution& d) {
@@ -482,8 +483,10 @@ void render_monte_carlo(std::ostream& os, const Request& q, const sim::SimResult
 }
 
 }  // namespace
+}  // namespace cmd_simulate_impl
 
 int cmd_simulate(const Args& args) {
+  using namespace cmd_simulate_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const design::Design design = sim::make_design(q->sys, q->o, sim::design_source(q->cfg));

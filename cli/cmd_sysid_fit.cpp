@@ -22,6 +22,7 @@
 #include "wncs/sysid/options.hpp"
 
 namespace wncs::cli {
+namespace cmd_sysid_fit_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
 namespace {
 
 sysid::Window parse_window(const std::string& s, std::string_view what) {
@@ -301,8 +302,10 @@ sysid::FitResult run_fit(const Request& q, const sysid::IoData& data) {
 }
 
 }  // namespace
+}  // namespace cmd_sysid_fit_impl
 
 int cmd_sysid_fit(const Args& args) {
+  using namespace cmd_sysid_fit_impl;
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
   const sysid::IoData data = read_data(*q);

@@ -14,7 +14,7 @@ using namespace wncs::capture;
 namespace {
 
 /// What a capture would have written of the run or the event log (the chunks taken so far, applied in order).
-std::string run_text(Recorder& r) {
+std::string ident_run_text(Recorder& r) {
   Text t;
   t.apply(r.take_run());
   return t.s;
@@ -53,7 +53,7 @@ TEST(Capture_Ident, SamplesBecomeRowsInSecondsWithUnits) {
   EXPECT_EQ(r.run_rows(), 3u);
   EXPECT_EQ(r.stats().ident_gaps, 1u);  // sample 2 lost (its late copy is older than 3: dropped)
   EXPECT_EQ(r.stats().duplicates, 2u);
-  const std::string csv = run_text(r);
+  const std::string csv = ident_run_text(r);
   EXPECT_NE(csv.find("# t = time [s]"), std::string::npos) << csv;
   EXPECT_NE(csv.find("u = drive [PWM counts]"), std::string::npos);
   EXPECT_NE(csv.find("y = speed [rps]"), std::string::npos);
@@ -93,7 +93,7 @@ TEST(Capture_Ident, WithoutAHeaderTimeCountsFromTheFirstSampleSeen) {
   r.add(0.0, sample(41, 50, 200));
   EXPECT_FALSE(r.ident_complete());
   EXPECT_EQ(r.ident_kind(), "");
-  const std::string csv = run_text(r);
+  const std::string csv = ident_run_text(r);
   EXPECT_NE(csv.find("\nt,u,y\n0.000000,50,1\n0.020000,50,2\n"), std::string::npos) << csv;
 }
 

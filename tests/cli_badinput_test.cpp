@@ -23,7 +23,7 @@ std::vector<std::vector<std::string>> config_commands() {
           {"simulate"},         {"codegen", "--target", "uno"}, {"sysid", "fit", data}};
 }
 
-void expect_one_line_error(const std::vector<std::string>& args, int code, const std::string& needle) {
+void expect_one_bad_input_line(const std::vector<std::string>& args, int code, const std::string& needle) {
   const auto r = run_wncs(args);
   std::string cmd;
   for (const auto& a : args) cmd += a + " ";
@@ -38,7 +38,7 @@ TEST(Cli_BadInput, MalformedTomlIsOneMessageInEveryCommand) {
   const std::string bad = write_temp_file("malformed.toml", "[plant\nnum = [1.0]\n");
   for (auto args : config_commands()) {
     args.insert(args.end(), {"--config", bad});
-    expect_one_line_error(args, 1, "malformed.toml:1:");
+    expect_one_bad_input_line(args, 1, "malformed.toml:1:");
   }
 }
 
@@ -56,12 +56,12 @@ TEST(Cli_BadInput, DeepHeadersAndNestingAreRefusedBeforeParsing) {
   for (auto args : config_commands()) {
     auto a = args;
     a.insert(a.end(), {"--config", deep});
-    expect_one_line_error(a, 1, "deep.toml:3: a key or table header has more than 16 dotted parts");
+    expect_one_bad_input_line(a, 1, "deep.toml:3: a key or table header has more than 16 dotted parts");
     a = args;
     a.insert(a.end(), {"--config", arrays});
-    expect_one_line_error(a, 1, "arrays.toml:2: more than 16 nested brackets");
+    expect_one_bad_input_line(a, 1, "arrays.toml:2: more than 16 nested brackets");
   }
-  expect_one_line_error({"analyze", "tcrit", "--config", keys}, 1, "keys.toml:4: a key or table header");
+  expect_one_bad_input_line({"analyze", "tcrit", "--config", keys}, 1, "keys.toml:4: a key or table header");
   // A header and inline tables of 16 parts, and floats and dates in arrays, are fine: the limits bound keys only.
   const std::string ok = write_temp_file("ok.toml",
                                          "[approx.series.mine]  # a.b.c.d in a comment\n"
@@ -76,7 +76,7 @@ TEST(Cli_BadInput, AnOverflowingSeriesIsAnErrorNotARank) {
   // num = [1, -0.5, -1e308] gave ISE nan with exit 0 and ranked first.
   const std::string f =
       write_temp_file("huge.toml", "[approx.series.mine]\nnum = [1.0, -0.5, -1e308]\nden = [1.0, 0.5, 1.0]\n");
-  expect_one_line_error({"approx", "compare", "--config", f, "--series", "mine,dfr"}, 1,
+  expect_one_bad_input_line({"approx", "compare", "--config", f, "--series", "mine,dfr"}, 1,
                         "approx.series.mine.num has a coefficient -1e+308");
 }
 
@@ -90,18 +90,18 @@ TEST(Cli_BadInput, TheSamplingPeriodHasOneRangeAndOneMessage) {
                                             {"codegen", "--target", "uno"}}) {
     auto a = c;
     a.insert(a.end(), {"--config", f});
-    expect_one_line_error(a, 1, msg);
+    expect_one_bad_input_line(a, 1, msg);
     const auto r = run_wncs(a);
     EXPECT_NE(r.err.find("slow.toml:2)"), std::string::npos) << r.err;
   }
-  expect_one_line_error({"discretize", "plant", "--T", "500"}, 2, "--T must be in (0, 60]");
+  expect_one_bad_input_line({"discretize", "plant", "--T", "500"}, 2, "--T must be in (0, 60]");
 }
 
 TEST(Cli_BadInput, ABadDelayIsAUsageErrorEverywhere) {
   for (const std::vector<std::string>& c : {std::vector<std::string>{"analyze", "loop", "--delay", "uniform:x"},
                                             {"design", "pi", "--delay", "uniform:x"},
                                             {"simulate", "--delay", "uniform:x"}})
-    expect_one_line_error(c, 2, "uniform:x");
+    expect_one_bad_input_line(c, 2, "uniform:x");
 }
 
 TEST(Cli_BadInput, SimulateMeasuresStepInfoAgainstItsOwnSetpoint) {

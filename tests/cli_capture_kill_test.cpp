@@ -29,11 +29,11 @@ using wncs::test::run_wncs;
 namespace {
 
 // The frame of docs/protocol.md, from the document: sync 0xA5, type, seq, ack, value (LE), CRC-8/SMBUS of 1..7.
-constexpr std::uint8_t kDrive = 0x44, kSpeed = 0x59;
-constexpr std::uint16_t kNoAck = 0xFFFF;
+constexpr std::uint8_t kKillDrive = 0x44, kKillSpeed = 0x59;
+constexpr std::uint16_t kKillNoAck = 0xFFFF;
 constexpr double kT = 0.02;  // the built-in system's T (no --config)
 
-std::array<std::uint8_t, 9> encode(std::uint8_t type, std::uint16_t seq, std::uint16_t ack, std::int16_t value) {
+std::array<std::uint8_t, 9> kill_encode(std::uint8_t type, std::uint16_t seq, std::uint16_t ack, std::int16_t value) {
   const auto v = static_cast<std::uint16_t>(value);
   std::array<std::uint8_t, 9> w{0xA5,
                                 type,
@@ -73,16 +73,16 @@ std::int16_t speed(long k) {
 }
 std::vector<std::uint8_t> period(long k) {
   std::vector<std::uint8_t> s;
-  for (const auto& w : {encode(kDrive, static_cast<std::uint16_t>(k), kNoAck, drive(k)),
-                        encode(kSpeed, static_cast<std::uint16_t>(k + 1), static_cast<std::uint16_t>(k), speed(k + 1))})
+  for (const auto& w : {kill_encode(kKillDrive, static_cast<std::uint16_t>(k), kKillNoAck, drive(k)),
+                        kill_encode(kKillSpeed, static_cast<std::uint16_t>(k + 1), static_cast<std::uint16_t>(k), speed(k + 1))})
     s.insert(s.end(), w.begin(), w.end());
   return s;
 }
 
-struct Pty {
+struct KillPty {
   int master = -1, slave = -1;
   std::string name;
-  Pty() {
+  KillPty() {
     master = ::posix_openpt(O_RDWR | O_NOCTTY);
     if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) return;
     name = ::ptsname(master);
@@ -92,7 +92,7 @@ struct Pty {
     ::cfmakeraw(&t);
     ::tcsetattr(slave, TCSANOW, &t);
   }
-  ~Pty() {
+  ~KillPty() {
     if (slave >= 0) ::close(slave);
     if (master >= 0) ::close(master);
   }
@@ -127,7 +127,7 @@ long data_rows_in_run_files(const std::string& dir) {
 }
 
 /// wncs capture on `pty`, then `periods` periods written live (one every ms: 20 x the board's pace).
-Capture start_and_stream(const Pty& pty, const std::string& dir, long periods, std::vector<std::string> extra = {}) {
+Capture start_and_stream(const KillPty& pty, const std::string& dir, long periods, std::vector<std::string> extra = {}) {
   Capture c;
   c.dir = dir;
   std::vector<std::string> argv{WNCS_EXE,         "capture",  "--port",         pty.name, "--out",
@@ -136,7 +136,7 @@ Capture start_and_stream(const Pty& pty, const std::string& dir, long periods, s
   c.pid = wncs::test::spawn_process(argv, dir + "/out", dir + "/err");
   EXPECT_TRUE(wncs::test::wait_until_open(c.pid, pty.name, 20.0));
   std::this_thread::sleep_for(std::chrono::milliseconds(200));  // past open(): raw mode set, reading
-  auto first = encode(kSpeed, 0, kNoAck, speed(0));
+  auto first = kill_encode(kKillSpeed, 0, kKillNoAck, speed(0));
   pty.write({first.begin(), first.end()});
   for (long k = 0; k < periods; ++k) {
     pty.write(period(k));
@@ -225,7 +225,7 @@ long check_events_prefix(const std::string& csv, long* sends) {
 }
 
 TEST(Cli_CaptureKill, SigkillMidStreamLeavesAValidPrefixRowByRow) {
-  Pty pty;
+  KillPty pty;
   ASSERT_GE(pty.slave, 0) << "no pseudo-terminal";
   const std::string dir = wncs::test::temp_dir();
   const long periods = 300;
@@ -251,7 +251,7 @@ TEST(Cli_CaptureKill, SigkillMidStreamLeavesAValidPrefixRowByRow) {
 }
 
 TEST(Cli_CaptureKill, SighupEndsTheCaptureCleanlyWithTheRowCount) {
-  Pty pty;
+  KillPty pty;
   ASSERT_GE(pty.slave, 0);
   const std::string dir = wncs::test::temp_dir();
   const long periods = 150;
@@ -275,7 +275,7 @@ TEST(Cli_CaptureKill, SighupEndsTheCaptureCleanlyWithTheRowCount) {
 // A file that exists is replaced only when the capture ends: killed midway, the old file is intact and the rows
 // are in the file beside it, named on stderr; a clean end renames it over the old one.
 TEST(Cli_CaptureKill, AnExistingFileIsReplacedOnlyAtTheEnd) {
-  Pty pty;
+  KillPty pty;
   ASSERT_GE(pty.slave, 0);
   const std::string dir = wncs::test::temp_dir();
   { std::ofstream(dir + "/run.csv") << "old run\n"; }
@@ -298,7 +298,7 @@ TEST(Cli_CaptureKill, AnExistingFileIsReplacedOnlyAtTheEnd) {
   EXPECT_EQ(partials.size(), 2u);
   for (const auto& p : partials) std::filesystem::remove(p);
 
-  Pty pty2;
+  KillPty pty2;
   c = start_and_stream(pty2, dir, 30);
   ASSERT_EQ(::kill(c.pid, SIGINT), 0);
   ASSERT_EQ(wncs::test::wait_exit(c.pid, 30.0), 0) << wncs::test::read_file(dir + "/err");

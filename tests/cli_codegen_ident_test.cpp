@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string slurp(const fs::path& p) {
+std::string ident_slurp(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream s;
   s << f.rdbuf();
@@ -35,7 +35,7 @@ TEST(Cli_CodegenIdent, PlantNodeGetsTheIdentRuntimeAndItsConfiguration) {
     ASSERT_EQ(r.exit_code, 0) << r.err;
   }
   const fs::path plant = dir / "wncs_plant";
-  const std::string h = slurp(plant / "wncs_config.h");
+  const std::string h = ident_slurp(plant / "wncs_config.h");
   EXPECT_NE(h.find("#define WNCS_IDENT 2"), std::string::npos) << h;
   // 9 s / 0.02 s = 450 samples, 60 ms / 20 ms = 3 periods per bit: 150 bits, the smallest covering
   // maximum-length register has 8 bits (255 >= 150 > 127).
@@ -44,15 +44,15 @@ TEST(Cli_CodegenIdent, PlantNodeGetsTheIdentRuntimeAndItsConfiguration) {
         "#define WNCS_IDENT_HOLD 3u\n", "#define WNCS_IDENT_ORDER 8u\n"})
     EXPECT_NE(h.find(line), std::string::npos) << line << h;
   // lib/runtime's ident files, byte for byte.
-  EXPECT_EQ(slurp(plant / "src/runtime/ident.c"), slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/src/ident.c"));
-  EXPECT_EQ(slurp(plant / "src/runtime/wncs/runtime/ident.h"),
-            slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/include/wncs/runtime/ident.h"));
+  EXPECT_EQ(ident_slurp(plant / "src/runtime/ident.c"), ident_slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/src/ident.c"));
+  EXPECT_EQ(ident_slurp(plant / "src/runtime/wncs/runtime/ident.h"),
+            ident_slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/include/wncs/runtime/ident.h"));
   EXPECT_FALSE(fs::exists(plant / "src/runtime/controller.c"));
   // The controller of the same system file: its runtime only, WNCS_IDENT 0.
   const fs::path ctl = dir / "wncs_controller";
   EXPECT_TRUE(fs::exists(ctl / "src/runtime/controller.c"));
   EXPECT_FALSE(fs::exists(ctl / "src/runtime/ident.c"));
-  EXPECT_NE(slurp(ctl / "wncs_config.h").find("#define WNCS_IDENT 0"), std::string::npos);
+  EXPECT_NE(ident_slurp(ctl / "wncs_config.h").find("#define WNCS_IDENT 0"), std::string::npos);
 }
 
 TEST(Cli_CodegenIdent, WithoutIdentThePlantHasNoRuntime) {
@@ -60,7 +60,7 @@ TEST(Cli_CodegenIdent, WithoutIdentThePlantHasNoRuntime) {
   auto r = run_wncs({"codegen", "--target", "uno", "--node", "plant", "--out", dir.string(), "--force"});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_FALSE(fs::exists(dir / "wncs_plant/src"));
-  EXPECT_NE(slurp(dir / "wncs_plant/wncs_config.h").find("#define WNCS_IDENT 0"), std::string::npos);
+  EXPECT_NE(ident_slurp(dir / "wncs_plant/wncs_config.h").find("#define WNCS_IDENT 0"), std::string::npos);
 }
 
 TEST(Cli_CodegenIdent, BadIdentKeysNameTheKeyAndWriteNothing) {

@@ -26,7 +26,7 @@ bool simulate_stable(const std::vector<std::string>& predictor, double rtt) {
   return j["stable"].get<bool>();
 }
 
-struct Case {
+struct LoopCase {
   std::vector<std::string> analyze, simulate;
 };
 
@@ -35,7 +35,7 @@ TEST(CliAnalyzeLoop_Boundary, EveryFirstInstabilityIsConfirmedBySimulateOnBothSi
   // (D + 0.5) T (D + 1 samples, unstable). dsp (line of 50 samples at the default tm_max = 1 s) first
   // fails at 60 samples, where the estimate sits at tm_max: beyond the estimator's 32 send slots the
   // vacant rule runs it up to the clamp, so the simulated t_m equals the analysed clamped one.
-  const std::vector<Case> cases = {
+  const std::vector<LoopCase> cases = {
       {{"--predictor", "none"}, {"--predictor", "none"}},
       {{"--predictor", "csp", "--tm", "0.06"}, {"--predictor", "csp", "--tm", "0.06"}},
       {{"--predictor", "asp"}, {"--predictor", "asp"}},
@@ -181,11 +181,11 @@ namespace {
 // simulation's verdict is unanimous (stable share 1 or 0). The stationary variance cannot be compared yet:
 // simulate has no measurement noise (lib/sim), so that half of the check is not done.
 TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
-  struct Case {
+  struct LoopCase {
     std::vector<std::string> pred;
     std::string delay;
   };
-  for (const Case& c : std::vector<Case>{{{"none"}, "uniform:0.03:0.13"},
+  for (const LoopCase& c : std::vector<LoopCase>{{{"none"}, "uniform:0.03:0.13"},
                                          {{"none"}, "uniform:0.37:0.636"},
                                          {{"asp"}, "uniform:0.37:0.636"},
                                          {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"},

@@ -71,12 +71,12 @@ PtyRun run_on_pty(const std::vector<std::string>& args) {
   return res;
 }
 
-struct Case {
+struct ProgressCase {
   std::vector<std::string> args;
   std::string shows;  ///< the progress line's text
 };
 
-std::vector<Case> cases() {
+std::vector<ProgressCase> cases() {
   return {
       {{"simulate", "--scenario", "fig12", "--duration", "5", "--runs", "300"}, "simulate: "},
       {{"analyze", "roots", "--sweep", "0.001:0.6:0.001"}, "analyze roots: "},

@@ -14,13 +14,13 @@ using namespace wncs::codegen;
 namespace {
 
 // The design `wncs codegen` builds from the built-in system (as tests/codegen_test.cpp does).
-Firmware generate(const Config& cfg, const FirmwareOptions& o) {
+Firmware sketch_generate(const Config& cfg, const FirmwareOptions& o) {
   const System sys = system_from_config(cfg);
   const sim::SimOptions s = sim::design_settings(cfg, sys);
   return codegen::generate(sim::make_design(sys, s, sim::design_source(cfg)), o);
 }
 
-const File* find(const Firmware& fw, const std::string& path) {
+const File* sketch_find(const Firmware& fw, const std::string& path) {
   for (const auto& f : fw.files)
     if (f.path == path) return &f;
   return nullptr;
@@ -33,9 +33,9 @@ TEST(Codegen_SketchFiles, MakefileAndSketchYamlForEveryTargetAndNode) {
       FirmwareOptions o;
       o.target = t;
       o.node = n;
-      const Firmware fw = generate(cfg, o);
-      const File* mk = find(fw, "Makefile");
-      const File* yaml = find(fw, "sketch.yaml");
+      const Firmware fw = sketch_generate(cfg, o);
+      const File* mk = sketch_find(fw, "Makefile");
+      const File* yaml = sketch_find(fw, "sketch.yaml");
       ASSERT_NE(mk, nullptr);
       ASSERT_NE(yaml, nullptr);
       EXPECT_NE(mk->content.find("LOCAL_C_SRCS = $(wildcard *.c) $(wildcard src/runtime/*.c)"), std::string::npos);

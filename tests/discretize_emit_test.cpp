@@ -18,7 +18,7 @@ using namespace wncs::discretize;
 
 namespace {
 
-Plant paper_plant() { return Plant{TransferFunction{Poly{4.159}, Poly{3.888, 1.0}}, 0.0}; }
+Plant emit_paper_plant() { return Plant{TransferFunction{Poly{4.159}, Poly{3.888, 1.0}}, 0.0}; }
 
 std::string run_capture(const std::string& cmd, int& status) {
   std::string out;
@@ -61,7 +61,7 @@ TEST(Emit_C, CompiledWithHostCompilerEqualsLibrary) {
   const std::string dir = test::temp_dir();
   const std::vector<double> taus{0.0, 0.04, 0.24, 0.369, 1.0, 2.5};
   for (const char* name : {"dfr", "pade", "paynter", "pade(3,3)"}) {
-    auto ex = derive_predictor(approx::series_by_name(name), paper_plant(), 0.02);
+    auto ex = derive_predictor(approx::series_by_name(name), emit_paper_plant(), 0.02);
     const std::string src = dir + "/sp.c";
     {
       std::ofstream o(src);
@@ -109,14 +109,14 @@ TEST(Emit_C, CompiledWithHostCompilerEqualsLibrary) {
 }
 
 TEST(Emit_C, RejectsBadPrefix) {
-  auto ex = derive_predictor(approx::series_by_name("dfr"), paper_plant(), 0.02);
+  auto ex = derive_predictor(approx::series_by_name("dfr"), emit_paper_plant(), 0.02);
   EXPECT_THROW(emit_c(ex, {"9abc"}), InputError);
   EXPECT_THROW(emit_c(ex, {"a-b"}), InputError);
   EXPECT_NO_THROW(emit_c(ex, {"_ok1"}));
 }
 
 TEST(Emit_Text, ShowsEveryCoefficientAndTheDcCheck) {
-  auto ex = derive_predictor(approx::series_by_name("dfr"), paper_plant(), 0.02);
+  auto ex = derive_predictor(approx::series_by_name("dfr"), emit_paper_plant(), 0.02);
   const std::string t = emit_text(ex);
   for (int k = 0; k <= ex.sp.num.degree(); ++k) EXPECT_NE(t.find(to_string(ex.sp.num.at(k))), std::string::npos) << k;
   for (int k = 0; k <= ex.sp.den.degree(); ++k) EXPECT_NE(t.find(to_string(ex.sp.den.at(k))), std::string::npos) << k;

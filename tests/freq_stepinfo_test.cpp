@@ -39,7 +39,7 @@ Response step(const TransferFunction& tf, double dt, double tend) {
   auto g = discretize::discretize_plant(Plant{tf, 0.0}, dt, discretize::Method::zoh);
   return dstep(g, dt, static_cast<int>(std::round(tend / dt)) + 1);
 }
-TransferFunction tf(std::vector<double> n, std::vector<double> d) {
+TransferFunction tf_of(std::vector<double> n, std::vector<double> d) {
   return {Poly::from_descending(n), Poly::from_descending(d)};
 }
 }  // namespace
@@ -48,7 +48,7 @@ TEST(StepInfo_Matlab, siso_tf_kpos_and_kneg) {
   // (-s + 1)/(s^2 + s + 1): RiseTime 1.242, SettlingTime 9.110, SettlingMin 0.90, SettlingMax 1.208,
   // Overshoot 20.840, Undershoot 28.0, Peak 1.208, PeakTime 4.282, SteadyStateValue 1.0. kneg: the negative.
   for (double sign : {1.0, -1.0}) {
-    auto r = step(tf({-sign, sign}, {1, 1, 1}), 1e-3, 40);
+    auto r = step(tf_of({-sign, sign}, {1, 1, 1}), 1e-3, 40);
     StepInfoOptions o;
     o.y_final = sign;  // the DC gain (python-control and MATLAB take it from the model)
     auto s = step_info(r.t, r.y, o);
@@ -70,7 +70,7 @@ TEST(StepInfo_Matlab, siso_tf_kpos_and_kneg) {
 TEST(StepInfo_Matlab, siso_tf_step_matlab_online_help) {
   // (s^2 + 5 s + 5)/(s^4 + 1.65 s^3 + 5 s^2 + 6.5 s + 2): RiseTime 3.8456, SettlingTime 27.9762,
   // SettlingMin 2.0689, SettlingMax 2.6873, Overshoot 7.4915, Undershoot 0, Peak 2.6873, PeakTime 8.0530, 2.5.
-  auto r = step(tf({1, 5, 5}, {1, 1.65, 5, 6.5, 2}), 1e-3, 60);
+  auto r = step(tf_of({1, 5, 5}, {1, 1.65, 5, 6.5, 2}), 1e-3, 60);
   StepInfoOptions o;
   o.y_final = 2.5;
   auto s = step_info(r.t, r.y, o);
@@ -125,7 +125,7 @@ TEST(StepInfo_Matlab, siso_ss_step_matlab_discrete) {
 
 TEST(StepInfo_Closed, FirstAndSecondOrder) {
   // 1/(s + 1): rise ln 9, settling (2 %) ln 50, no overshoot.
-  auto r = step(tf({1}, {1, 1}), 1e-3, 12);
+  auto r = step(tf_of({1}, {1, 1}), 1e-3, 12);
   StepInfoOptions o1;
   o1.y_final = 1.0;
   auto s = step_info(r.t, r.y, o1);
@@ -139,7 +139,7 @@ TEST(StepInfo_Closed, FirstAndSecondOrder) {
   EXPECT_NEAR(*step_info(r.t, r.y, o5).settling_time, std::log(20.0), 1e-6);
   // wn^2/(s^2 + 2 zeta wn s + wn^2): overshoot 100 e^{-zeta pi/sqrt(1 - zeta^2)}, peak time pi/(wn sqrt(1 - zeta^2)).
   const double zeta = 0.3, wn = 2.0, wd = wn * std::sqrt(1 - zeta * zeta);
-  auto r2 = step(tf({wn * wn}, {1, 2 * zeta * wn, wn * wn}), 1e-4, 20);
+  auto r2 = step(tf_of({wn * wn}, {1, 2 * zeta * wn, wn * wn}), 1e-4, 20);
   StepInfoOptions o;
   o.y_final = 1.0;
   o.target = 1.2;

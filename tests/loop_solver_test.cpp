@@ -18,7 +18,7 @@ namespace {
 using namespace wncs;
 using namespace wncs::loop;
 
-System paper() { return system_from_config(Config::builtin_default()); }
+System solver_paper() { return system_from_config(Config::builtin_default()); }
 
 /// The stationary variances of e and of u under white noise of std s on y_d, from the full mode chain:
 /// modes i = (a, b) (round trip d_a, t_m = d_b T), stationary pi_i = p_a p_b, next mode (a', a) with P = p_a';
@@ -67,7 +67,7 @@ TEST(JumpSolver_Reduced, StationaryVarianceEqualsTheDenseSolveOverEveryMode) {
   // asp (the tau filter's input vector moves with t_m: r = 2) and dsp (only the tap moves: r = 1), round
   // trips of 3 to 5 samples (3 blocks, 9 modes): the reduced form is smaller than the blocks there, so
   // analyze_jump takes it.
-  const System sys = paper();
+  const System sys = solver_paper();
   const auto dist = round_trip_distribution(sim::parse_delay_spec("uniform:0.05:0.09"), sys.T);
   ASSERT_EQ(dist.d.size(), 3u);
   for (auto pred : {Predictor::asp, Predictor::dsp}) {

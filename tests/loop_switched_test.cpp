@@ -19,9 +19,9 @@ using namespace wncs::loop;
 using MatL = Eigen::Matrix<long double, Eigen::Dynamic, Eigen::Dynamic>;
 
 // The built-in paper system: G = 4.159 / (s + 3.888), T = 0.02 s, Kp = 1.69, Ki = 0.1488.
-System paper() { return system_from_config(Config::builtin_default()); }
+System switched_paper() { return system_from_config(Config::builtin_default()); }
 
-LoopModel model(Predictor p, const System& sys = paper()) {
+LoopModel model(Predictor p, const System& sys = switched_paper()) {
   LoopOptions o;
   o.predictor = p;
   return LoopModel(sys, o);

@@ -44,7 +44,7 @@ namespace {
 std::string extension(const std::string& path) { return fs::path(path).extension().string(); }
 
 /// A number gnuplot reads as a number (never "inf"/"nan" text that it would parse as a variable).
-std::string num(double v) {
+std::string gnuplot_num(double v) {
   if (!std::isfinite(v)) throw InputError("--plot: a value to plot is not finite");
   return fmt::format("{:.10g}", v);
 }
@@ -158,21 +158,21 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
                           gnuplot_string(p.xlabel), gnuplot_string(p.ylabel));
     if (p.logx) script += "set logscale x\n";
     if (p.xmin || p.xmax)
-      script += fmt::format("set xrange [{}:{}]\n", p.xmin ? num(*p.xmin) : "*", p.xmax ? num(*p.xmax) : "*");
+      script += fmt::format("set xrange [{}:{}]\n", p.xmin ? gnuplot_num(*p.xmin) : "*", p.xmax ? gnuplot_num(*p.xmax) : "*");
     if (p.ymin || p.ymax)
-      script += fmt::format("set yrange [{}:{}]\n", p.ymin ? num(*p.ymin) : "*", p.ymax ? num(*p.ymax) : "*");
+      script += fmt::format("set yrange [{}:{}]\n", p.ymin ? gnuplot_num(*p.ymin) : "*", p.ymax ? gnuplot_num(*p.ymax) : "*");
     for (const auto& m : p.vlines) {
       script +=
-          fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", num(m.at));
+          fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", gnuplot_num(m.at));
       script += fmt::format("set label {} at {},graph 0.95 left offset 0.5,0 textcolor rgb '#cc0000'\n",
-                            gnuplot_string(m.label), num(m.at));
+                            gnuplot_string(m.label), gnuplot_num(m.at));
     }
     for (const auto& m : p.hlines) {
       script += fmt::format("set arrow from graph 0,first {0} to graph 1,first {0} nohead dt 3 lw 1 lc rgb '#444444'\n",
-                            num(m.at));
+                            gnuplot_num(m.at));
       if (!m.label.empty())
         script += fmt::format("set label {} at graph 0.01,first {} left offset 0,0.6 textcolor rgb '#444444'\n",
-                              gnuplot_string(m.label), num(m.at));
+                              gnuplot_string(m.label), gnuplot_num(m.at));
     }
     std::string plots;
     if (heat && &p == &panels.front()) {
@@ -182,11 +182,11 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
       std::ofstream out(data);
       for (std::size_t i = 0; i < h.x.size() && i < h.z.size(); ++i) {
         for (std::size_t j = 0; j < h.y.size() && j < h.z[i].size(); ++j)
-          out << num(h.x[i]) << ' ' << num(h.y[j]) << ' ' << num(h.z[i][j]) << '\n';
+          out << gnuplot_num(h.x[i]) << ' ' << gnuplot_num(h.y[j]) << ' ' << gnuplot_num(h.z[i][j]) << '\n';
         out << "\n";
       }
       script += fmt::format("set cblabel {}\nset cbrange [{}:{}]\nset palette {}\n", gnuplot_string(h.cblabel),
-                            h.cbmin ? num(*h.cbmin) : "*", h.cbmax ? num(*h.cbmax) : "*", h.palette);
+                            h.cbmin ? gnuplot_num(*h.cbmin) : "*", h.cbmax ? gnuplot_num(*h.cbmax) : "*", h.palette);
       plots += fmt::format("{} using 1:2:3 with image notitle", gnuplot_string(data.string()));
     }
     for (const auto& s : p.series) {

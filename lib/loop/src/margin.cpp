@@ -39,7 +39,7 @@ std::vector<double> characteristic(const QLoop& l, int d) {
   return std::vector<double>(p.rbegin(), p.rend());
 }
 
-double spectral_radius(const std::vector<double>& z_ascending) {
+double polynomial_radius(const std::vector<double>& z_ascending) {
   Poly p(z_ascending);
   double r = 0.0;
   for (auto root : p.roots()) r = std::max(r, std::abs(root));
@@ -59,7 +59,7 @@ SampledLoopMargin sampled_loop_margin(const System& sys, int max_delay_samples) 
   const QLoop l = q_loop(sys);
   SampledLoopMargin m;
   for (int d = 0; d <= max_delay_samples; ++d) {
-    double r = spectral_radius(characteristic(l, d));
+    double r = polynomial_radius(characteristic(l, d));
     m.spectral_radius.push_back(r);
     if (!(r < 1.0)) break;
     m.max_stable_delay_samples = d;

@@ -34,6 +34,19 @@ else()
 endif()
 option(WNCS_PCH "Precompile the common heavy headers (Eigen, fmt, the standard library; GoogleTest in the tests)"
        ${wncs_pch_default})
+# Unity builds: each target's sources are compiled in batches of up to 8 as one translation unit. The compile is
+# mostly the front end (parsing the same headers, instantiating the same Eigen and fmt templates in each file:
+# cli/cmd_analyze_loop.cpp takes 16.4 s of CPU at -O3, 15.6 s at -O1, 12.3 s at -O0), so a batch pays for them
+# once; docs/ci.md gives the measured build times. Off under a compiler launcher such as ccache (one edited file
+# would recompile its whole batch) and by default with it, like the precompiled headers. The rule a unity build
+# imposes: names at file scope, also in anonymous namespaces, differ between the sources of one target (a source
+# that cannot follow it is marked SKIP_UNITY_BUILD_INCLUSION, with the reason).
+option(WNCS_UNITY "Compile each target's sources in batches (a unity build: about half the CPU of a full build)"
+       ${wncs_pch_default})
+if(WNCS_UNITY)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE 8)
+endif()
 # wncs_precompile(TARGET OWNER [HEADER...]): TARGET's C++ sources get the common headers and the given ones
 # (<name> or "file") precompiled. GCC: OWNER builds them and any other TARGET reuses OWNER's. Other compilers:
 # TARGET builds its own if it has 3 or more C++ sources.

@@ -5,8 +5,9 @@
 #   after adding a file (the glob is CONFIGURE_DEPENDS, so ninja does it itself).
 #   tests/cli_<topic>_test.cpp run the wncs executable (its path is WNCS_EXE) and go into cli_tests.
 #   Every TEST is its own ctest (gtest_discover_tests), so a failure names Suite.Test and the tests of one
-#   program run in parallel. The files of one module share an executable: names at file scope must differ
-#   between them (keep helpers in an anonymous namespace, and TEST suite names unique per file).
+#   program run in parallel. The files of one module share an executable and, in a unity build (WNCS_UNITY, the
+#   default without ccache), are compiled in batches as one unit: names at file scope, anonymous namespaces
+#   included, must differ between them (name a helper after its file's topic), and TEST suite names too.
 # Why one program per module rather than per file: each program links the static libraries, and the test
 # sources share their heavy headers (GoogleTest, nlohmann::json, Eigen) through a precompiled header (see
 # wncs_precompile in the top-level CMakeLists.txt); 47 programs made the test build most of CI's time (docs/ci.md).

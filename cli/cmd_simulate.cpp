@@ -334,8 +334,24 @@ void require_finite(const sim::SimResult& one) {
 
 /// Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
 /// step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final; none for a run
-/// without a step (y ends at 0) or a diverged one.
+/// without a step (y ends at 0) or a diverged one. A thinned trace (a run of more than sim::kTraceRows periods)
+/// does not hold every sample: its step information is the run's own, computed on every sample as they came
+/// (sim::StepAccumulator, the same definitions).
 std::optional<freq::StepInfo> step_info_of(const sim::SimResult& one, const freq::StepInfoOptions& si_opt) {
+  if (one.trace.every > 1) {
+    const sim::StepMetrics& s = one.metrics.step;
+    if (!s.valid) return std::nullopt;
+    freq::StepInfo si;
+    if (std::isfinite(s.rise_time)) si.rise_time = s.rise_time;
+    si.settling_time = s.settling_time;
+    si.overshoot = s.overshoot_percent;
+    si.undershoot = s.undershoot_percent;
+    si.peak = s.peak;
+    si.peak_time = s.peak_time;
+    si.steady_state_value = s.y_final;
+    si.steady_state_error = s.steady_state_error;
+    return si;
+  }
   try {
     return freq::step_info(one.trace.t, one.trace.y, si_opt);
   } catch (const InputError&) {
@@ -492,6 +508,11 @@ int cmd_simulate(const Args& args) {
   // staged, then all are committed together (lib/core output.hpp), so a failed run writes none of them.
   const sim::SimResult one = sim::simulate(design, run);
   require_finite(one);
+  if (one.trace.every > 1 && (q->csv || q->plot))
+    std::cerr << fmt::format(
+        "wncs simulate: note: {} periods: --csv and --plot hold one period in {} ({} rows); the metrics and the step "
+        "information are over every period\n",
+        one.counters.ticks, one.trace.every, one.trace.t.size());
   OutputSet outputs;
   stage_outputs(outputs, *q, one);
   std::optional<sim::MonteCarloResult> mc;

@@ -70,7 +70,7 @@ TEST(Cli_Hardening, IllConditionedOrOversizedPlantsAreRefused) {
            {{"analyze", "tcrit", "--config", stiff}, 1, "ill-conditioned"},
            {{"simulate", "--config", order}, 1, "order 25; at most 20"},
            {{"simulate", "--config", dead}, 1, "plant.dead_time must be in [0, 86400]"},
-           {{"simulate", "--config", tiny, "--duration", "60"}, 1, "controller steps"},
+           {{"simulate", "--config", tiny, "--duration", "60"}, 1, "periods; at most 5e+06"},
        })
     expect_refused(c);
 }

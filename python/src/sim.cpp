@@ -128,7 +128,8 @@ void bind_sim(py::module_& top) {
       .field("duration", [](const Run& x) { return x.o.duration; })
       .field("seed", [](const Run& x) { return x.o.seed; })
       .field(
-          "t", [](const Run& x) { return array(x.r.trace.t); }, "[s], every T")
+          "t", [](const Run& x) { return array(x.r.trace.t); },
+          "[s], every T (a run of more than 200000 periods: every ceil(periods / 200000) T)")
       .field(
           "y", [](const Run& x) { return array(x.r.trace.y); }, "plant output (speed)")
       .field(
@@ -216,9 +217,25 @@ void bind_sim(py::module_& top) {
         freq::StepInfoOptions si;
         si.settling_band = o.settling_band;
         si.target = o.setpoint;  // the run's set-point (keyword, scenario, else the file's), as simulate does
-        try {
-          x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
-        } catch (const InputError&) {
+        if (x.r.trace.every > 1) {  // a thinned trace: the run's own step information, over every sample
+          const sim::StepMetrics& m = x.r.metrics.step;
+          if (m.valid) {
+            freq::StepInfo f;
+            if (std::isfinite(m.rise_time)) f.rise_time = m.rise_time;
+            f.settling_time = m.settling_time;
+            f.overshoot = m.overshoot_percent;
+            f.undershoot = m.undershoot_percent;
+            f.peak = m.peak;
+            f.peak_time = m.peak_time;
+            f.steady_state_value = m.y_final;
+            f.steady_state_error = m.steady_state_error;
+            x.step = f;
+          }
+        } else {
+          try {
+            x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
+          } catch (const InputError&) {
+          }
         }
         return x;
       },

@@ -103,8 +103,8 @@ void validate(const design::Design& d, const RunOptions& run) {
   auto bad = [](const std::string& m) { throw InputError(m); };
   const System& sys = d.system;
   const design::PredictorDesign& o = d.predictor;
-  if (!(run.duration > 0 && run.duration <= 3600))
-    bad(fmt::format("duration must be in (0, 3600] s, got {}", run.duration));
+  if (!(run.duration > 0 && run.duration <= kMaxDuration))
+    bad(fmt::format("duration must be in (0, {}] s (a week), got {}", kMaxDuration, run.duration));
   if (!(run.noise >= 0 && std::isfinite(run.noise)))
     bad(fmt::format("measurement noise must be finite and >= 0, got {}", run.noise));
   if (!(run.settling_band > 0 && run.settling_band < 1))
@@ -119,16 +119,21 @@ void validate(const design::Design& d, const RunOptions& run) {
   if (!sampling_period_range().contains(sys.T))
     bad(fmt::format("sampling.T {} s, got {} s", sampling_period_range().describe(), sys.T));
   if (!sys.plant.tf.strictly_proper()) bad("the simulated plant must be strictly proper");
-  // Memory before allocating: the trace holds 6 doubles per controller step (T = 1e-6 took 1.3 GB).
+  // The work bound (the memory is bounded apart from it: the trace is thinned to kTraceRows rows, the metrics
+  // are running sums). A day at T = 20 ms is 4.32e6 periods.
   const double steps = run.duration / sys.T;
-  if (steps > 5e6)
-    bad(
-        fmt::format("duration / sampling.T = {:.3g} controller steps (about {:.0f} MB of trace); at most 5e6: use a "
+  if (steps > kMaxPeriods)
+    bad(fmt::format("duration / sampling.T = {:.3g} periods; at most {:.3g} (a day at T = 20 ms is 4.32e6): use a "
                     "longer sampling.T or a shorter duration",
-                    steps, steps * 48 / 1e6));
+                    steps, kMaxPeriods));
+  if (run.record_events && steps > kMaxEventPeriods)
+    bad(fmt::format("the event log (--events) keeps every event of the run in memory: at most {:.3g} periods "
+                    "({} s at T = 20 ms), got duration / sampling.T = {:.3g}",
+                    kMaxEventPeriods, kMaxEventPeriods * 0.02, steps));
   validate(d.network);
-  if (!(run.outage_start >= 0 && run.outage_start <= 3600 && run.outage_duration >= 0 && run.outage_duration <= 3600))
-    bad(fmt::format("outage START:DURATION must lie in [0, 3600] s each, got {}:{}", run.outage_start,
+  if (!(run.outage_start >= 0 && run.outage_start <= kMaxDuration && run.outage_duration >= 0 &&
+        run.outage_duration <= kMaxDuration))
+    bad(fmt::format("outage START:DURATION must lie in [0, {}] s each, got {}:{}", kMaxDuration, run.outage_start,
                     run.outage_duration));
   if (!(run.link_timeout >= 0 && run.link_timeout <= 60))
     bad(fmt::format("link_timeout must be in (0, 60] s, got {}", run.link_timeout));
@@ -189,77 +194,99 @@ double duty(double drive, const System& sys) {
   return (drive - sys.pi.drive_min) / (sys.pi.drive_max - sys.pi.drive_min) * 100.0;
 }
 
-Metrics compute_metrics(const std::vector<double>& y, const std::vector<double>& drives, double r, double T,
-                        double duration, const System& sys) {
-  Metrics m;
-  const std::size_t n = y.size();
-  if (n == 0) return m;
-  const double scale = std::max(std::abs(r), 1e-9);
-  bool finite = true;
-  double ymax = -std::numeric_limits<double>::infinity();
-  for (double v : y) {
-    double e = r - v;
-    m.iae += std::abs(e) * T;
-    m.ise += e * e * T;
-    ymax = std::max(ymax, v);
-    finite = finite && std::isfinite(v);
-  }
-  m.overshoot_percent = r != 0 ? std::max(0.0, (r > 0 ? ymax - r : 0.0)) / scale * 100.0 : 0.0;
-  const double band = 0.05 * scale;
-  std::size_t last_out = n;  // index of the last sample outside the band
-  for (std::size_t i = 0; i < n; ++i)
-    if (std::abs(r - y[i]) > band) last_out = i;
-  if (last_out == n) {
-    m.settled = true;
-    m.settling_time = 0.0;
-  } else if (last_out + 1 < n && n - last_out > n / 20) {
-    m.settled = true;
-    m.settling_time = static_cast<double>(last_out + 1) * T;
-  } else {
-    m.settled = false;
-    m.settling_time = duration;
-  }
-  auto range = [&](std::size_t a, std::size_t b) {
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
-    for (std::size_t i = a; i < b; ++i) {
-      lo = std::min(lo, y[i]);
-      hi = std::max(hi, y[i]);
+/// The metrics of a run (Metrics) from its n plant samples and its drives, one at a time: n is known before the
+/// run, so every window (the last quarter and the one before, the last fifth, the last half) is known in advance
+/// and nothing is kept but sums and extremes. The same arithmetic, in the same order, as over a stored trace.
+class MetricsAccumulator {
+ public:
+  MetricsAccumulator(std::size_t n, double r, double T, double duration, const System& sys)
+      : n_(n), r_(r), T_(T), duration_(duration), sys_(sys), scale_(std::max(std::abs(r), 1e-9)) {}
+
+  void sample(double v) {
+    const std::size_t i = k_++;
+    const double e = r_ - v;
+    m_.iae += std::abs(e) * T_;
+    m_.ise += e * e * T_;
+    ymax_ = std::max(ymax_, v);
+    finite_ = finite_ && std::isfinite(v);
+    if (std::abs(e) > 0.05 * scale_) last_out_ = i;
+    const std::size_t q = n_ / 4;
+    if (i >= n_ - q) extend(tail_, v);
+    else if (i >= n_ - 2 * q) extend(prev_, v);
+    if (i >= n_ - n_ / 5) sum_ += e;
+    if (i >= n_ / 2) {
+      const double d = v - r_, cband = 0.02 * scale_;
+      const int s = d > cband ? 1 : (d < -cband ? -1 : 0);
+      if (s != 0 && s != state_) {
+        if (state_ != 0) ++m_.tail_crossings;
+        state_ = s;
+      }
     }
-    return b > a ? hi - lo : 0.0;
+  }
+
+  void drive(double d) {
+    dmin_ = std::min(dmin_, d);
+    dmax_ = std::max(dmax_, d);
+    if (d <= sys_.pi.drive_min || d >= sys_.pi.drive_max) ++saturated_;
+    ++drives_;
+  }
+
+  Metrics finish() const {
+    Metrics m = m_;
+    const std::size_t n = k_;
+    if (n == 0) return Metrics{};
+    const double r = r_, scale = scale_;
+    m.overshoot_percent = r != 0 ? std::max(0.0, (r > 0 ? ymax_ - r : 0.0)) / scale * 100.0 : 0.0;
+    if (last_out_ == kNone) {
+      m.settled = true;
+      m.settling_time = 0.0;
+    } else if (last_out_ + 1 < n && n - last_out_ > n / 20) {
+      m.settled = true;
+      m.settling_time = static_cast<double>(last_out_ + 1) * T_;
+    } else {
+      m.settled = false;
+      m.settling_time = duration_;
+    }
+    m.tail_peak_to_peak = tail_.range();
+    m.prev_peak_to_peak = prev_.range();
+    const std::size_t s0 = n - n / 5;
+    m.steady_state_error = n > s0 ? sum_ / static_cast<double>(n - s0) : 0.0;
+    m.oscillating = m.tail_crossings >= 4;
+    m.stable = finite_ && (m.tail_peak_to_peak < 0.05 * scale || m.tail_peak_to_peak < 0.8 * m.prev_peak_to_peak);
+    if (drives_ > 0) {
+      m.duty_min_percent = duty(dmin_, sys_);
+      m.duty_max_percent = duty(dmax_, sys_);
+      m.saturation_percent = 100.0 * static_cast<double>(saturated_) / static_cast<double>(drives_);
+    }
+    return m;
+  }
+
+ private:
+  static constexpr std::size_t kNone = std::numeric_limits<std::size_t>::max();
+  struct Extent {
+    double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+    bool any = false;
+    double range() const { return any ? hi - lo : 0.0; }
   };
-  std::size_t q = n / 4;
-  m.tail_peak_to_peak = range(n - q, n);
-  m.prev_peak_to_peak = range(n - 2 * q, n - q);
-  std::size_t s0 = n - n / 5;
-  double sum = 0;
-  for (std::size_t i = s0; i < n; ++i) sum += r - y[i];
-  m.steady_state_error = n > s0 ? sum / static_cast<double>(n - s0) : 0.0;
-  int state = 0;
-  const double cband = 0.02 * scale;
-  for (std::size_t i = n / 2; i < n; ++i) {
-    double e = y[i] - r;
-    int s = e > cband ? 1 : (e < -cband ? -1 : 0);
-    if (s != 0 && s != state) {
-      if (state != 0) ++m.tail_crossings;
-      state = s;
-    }
+  static void extend(Extent& x, double v) {
+    x.lo = std::min(x.lo, v);
+    x.hi = std::max(x.hi, v);
+    x.any = true;
   }
-  m.oscillating = m.tail_crossings >= 4;
-  m.stable = finite && (m.tail_peak_to_peak < 0.05 * scale || m.tail_peak_to_peak < 0.8 * m.prev_peak_to_peak);
-  if (!drives.empty()) {
-    double dmin = std::numeric_limits<double>::infinity(), dmax = -dmin;
-    std::size_t sat = 0;
-    for (double d : drives) {
-      dmin = std::min(dmin, d);
-      dmax = std::max(dmax, d);
-      if (d <= sys.pi.drive_min || d >= sys.pi.drive_max) ++sat;
-    }
-    m.duty_min_percent = duty(dmin, sys);
-    m.duty_max_percent = duty(dmax, sys);
-    m.saturation_percent = 100.0 * static_cast<double>(sat) / static_cast<double>(drives.size());
-  }
-  return m;
-}
+  std::size_t n_, k_ = 0;
+  double r_, T_, duration_;
+  const System& sys_;
+  double scale_;
+  Metrics m_;
+  double ymax_ = -std::numeric_limits<double>::infinity();
+  bool finite_ = true;
+  std::size_t last_out_ = kNone;
+  Extent tail_, prev_;
+  double sum_ = 0;
+  int state_ = 0;
+  double dmin_ = std::numeric_limits<double>::infinity(), dmax_ = -std::numeric_limits<double>::infinity();
+  std::size_t saturated_ = 0, drives_ = 0;
+};
 
 /// Everything that does not change between Monte Carlo runs.
 struct Prepared {
@@ -329,13 +356,14 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   std::uint16_t last_seq = WNCS_SEQ_NONE;
   const long ticks = static_cast<long>(std::floor(opt.duration / T + 1e-9)) + 1;
   long plant_k = 0, ctrl_k = 0;
-  std::vector<double> ys, drives;
-  ys.reserve(static_cast<std::size_t>(ticks));
-  drives.reserve(static_cast<std::size_t>(ticks) * 2);
+  // The metrics and the step information as the samples come (nothing per period is kept but the trace).
+  MetricsAccumulator metrics(static_cast<std::size_t>(ticks), setpoint, T, opt.duration, sys);
+  StepAccumulator step(T, setpoint, opt.settling_band);
+  res.trace.every = trace_stride(ticks);
   if (record) {
     for (auto* v :
          {&res.trace.t, &res.trace.y, &res.trace.setpoint, &res.trace.drive_percent, &res.trace.rtt, &res.trace.tm})
-      v->reserve(static_cast<std::size_t>(ticks));
+      v->reserve(static_cast<std::size_t>((ticks - 1) / res.trace.every + 1));
   }
   auto log = [&](double t, const char* ev, long seq) {
     if (record_events) res.events.push_back({t * 1e3, ev, seq});
@@ -346,7 +374,7 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
   auto send = [&](double t, std::uint16_t s, float d) {
     wncs_ctrl_on_sent(&ctl, s, to_us(t));
     log(t, "send", s);
-    drives.push_back(d);
+    metrics.drive(d);
     ++res.counters.controller_steps;
     ++res.counters.drives_sent;
     double dl = net.forward();
@@ -415,9 +443,10 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       }
       const auto sample_seq = static_cast<std::uint16_t>(plant_k & 0xFFFF);
       double y = plant.output();
-      ys.push_back(y);
+      metrics.sample(y);
+      step.add(y);
       const float measured = static_cast<float>(y + noise());
-      if (record) {
+      if (record && static_cast<std::size_t>(plant_k) % res.trace.every == 0) {
         res.trace.t.push_back(tp);
         res.trace.y.push_back(y);
         res.trace.setpoint.push_back(setpoint);
@@ -444,12 +473,17 @@ SimResult run(const Prepared& pr, std::uint64_t seed, bool record, bool record_e
       ++res.counters.ticks;
     }
   }
-  res.metrics = compute_metrics(ys, drives, setpoint, T, opt.duration, sys);
-  res.metrics.step = step_metrics(ys, T, setpoint, opt.settling_band);
+  res.metrics = metrics.finish();
+  res.metrics.step = step.finish();
   return res;
 }
 
 }  // namespace
+
+std::size_t trace_stride(long periods) {
+  const auto n = static_cast<std::size_t>(std::max(periods, 1L));
+  return (n + kTraceRows - 1) / kTraceRows;
+}
 
 SimResult simulate(const design::Design& d, const RunOptions& run_opt) {
   Prepared pr = prepare(d, run_opt);

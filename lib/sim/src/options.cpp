@@ -111,8 +111,10 @@ const Row kRows[] = {
     {nullptr, "setpoint", T::number, "R", Range::any(), nullptr,
      "speed set-point r (default: [controller] setpoint, 100)", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.setpoint = v.number; }, nullptr},
-    {"sim.duration", "duration", T::duration, "S", Range{0, 3600, true, false}, nullptr,
-     "simulated time [s], (0, 3600] (default: 20)", "simulated time",
+    {"sim.duration", "duration", T::duration, "S", Range{0, kMaxDuration, true, false}, nullptr,
+     "simulated time [s], (0, 604800] (a week), at most 5e6 periods (a day at T = 20 ms is 4.32e6); over 200000 "
+     "periods --csv and --plot keep every ceil(periods / 200000)-th period, the metrics every one (default: 20)",
+     "simulated time, at most 5e6 periods",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.duration = v.number; },
      [](const SimOptions& o) { return num(o.duration); }},
     {"sim.seed", "seed", T::integer, "N", Range::non_negative(), nullptr, "random seed (default: 1)", "random seed",
@@ -147,11 +149,10 @@ const Row kRows[] = {
        const auto colon = v.text.find(':');
        const auto a = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(0, colon));
        const auto b = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(colon + 1));
-       if (!a || !b || !(*a >= 0 && *a <= 3600) || !(*b > 0 && *b <= 3600))
+       if (!a || !b || !(*a >= 0 && *a <= kMaxDuration) || !(*b > 0 && *b <= kMaxDuration))
          throw InputError(
-             fmt::format("{} must be START:DURATION in seconds (START in [0, 3600], DURATION in (0, 3600]), "
-                         "got '{}'",
-                         what, echo(v.text)));
+             fmt::format("{} must be START:DURATION in seconds (START in [0, {}], DURATION in (0, {}]), got '{}'",
+                         what, kMaxDuration, kMaxDuration, echo(v.text)));
        o.outage_start = *a;
        o.outage_duration = *b;
      },

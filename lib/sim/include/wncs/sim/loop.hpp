@@ -6,6 +6,7 @@
 /// the sequence number of the drive it applied. The plant is the continuous model integrated exactly
 /// (discretize::PlantStepper: matrix exponential) between its ticks, the only instants its input changes
 /// (plus its own dead time).
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -41,7 +42,7 @@ struct SimOptions {
   NetworkOptions network;
   design::Timing timing = design::Timing::per_arrival;  ///< when the controller steps ([sim] timing, --timing)
   double setpoint = 100.0;  ///< r (plant output units); simulate takes it from System unless overridden
-  double duration = 20.0;   ///< s, (0, 3600]
+  double duration = 20.0;   ///< s, (0, kMaxDuration], at most kMaxPeriods periods
   std::uint64_t seed = 1;
   int runs = 0;                 ///< Monte Carlo runs, [1, 1e6] (--runs); 0: the single run only
   unsigned threads = 0;         ///< Monte Carlo threads (--threads); 0: all cores
@@ -57,7 +58,7 @@ struct SimOptions {
 
 /// What a run needs besides the Design.
 struct RunOptions {
-  double duration = 20.0;  ///< s, (0, 3600]
+  double duration = 20.0;  ///< s, (0, kMaxDuration], at most kMaxPeriods periods
   std::uint64_t seed = 1;
   bool record = true;           ///< keep the per-tick traces (off for Monte Carlo)
   bool record_events = false;   ///< keep the controller's send/recv/tick log (for `wncs estimate`)
@@ -137,9 +138,23 @@ struct Counters {
   std::uint64_t frozen_ticks = 0;      ///< controller ticks skipped while it heard nothing (estimator frozen)
 };
 
-/// Per-tick traces (plant samples and the controller's view at the same instants).
+/// The bounds of one run: the work (periods, duration / T) and the duration, in s (a week). The memory does not
+/// grow with them beyond the trace's kTraceRows rows: the metrics and the step information are running sums
+/// and extremes (StepAccumulator), the network holds only the messages in flight. The event log keeps every event
+/// (about 3 per period, 24 bytes each): at most kMaxEventPeriods periods.
+inline constexpr double kMaxPeriods = 5e6;
+inline constexpr double kMaxDuration = 604800;
+inline constexpr double kMaxEventPeriods = 5e5;
+/// The trace keeps at most this many rows (an hour at T = 20 ms is 180001 periods: every one of them).
+inline constexpr std::size_t kTraceRows = 200000;
+/// The trace's stride for a run of `periods` samples: ceil(periods / kTraceRows) (1 up to kTraceRows).
+std::size_t trace_stride(long periods);
+
+/// Per-tick traces (plant samples and the controller's view at the same instants): the samples k = 0, every,
+/// 2 every, ... of the run (every = trace_stride(periods): 1, all of them, up to kTraceRows periods).
 struct Trace {
   std::vector<double> t, y, setpoint, drive_percent, rtt, tm;  ///< rtt: last measured RTT [s]; tm [s]
+  std::size_t every = 1;                                       ///< the stride: a row every `every` periods
 };
 
 /// One controller event for the `wncs estimate` log: t [ms], "send" | "recv" | "tick", seq (-1 = none).

@@ -188,6 +188,28 @@ if(AVR_GCC)
            COMMAND sh -c "${strict} ${sk}/src/runtime/controller.c -o /dev/null && ${strict} ${sk}/src/runtime/estimator.c -o /dev/null")
 endif()
 
+# Clocks and counters over days: the UNO controller of generated/<gen>/ compiled with the test-only starts of its ms
+# clock and drive seq (-DWNCS_TEST_CLOCK_START_MS, -DWNCS_TEST_DRIVE_SEQ_START; the user's image has neither, its
+# clock starts at 0): ${fw_out}/uno_wrap_<name>.elf.
+function(uno_wrap_elf name gen clock_ms drive_seq)
+  set(sk ${gen_dir}/${gen}/wncs_controller)
+  set(elf ${fw_out}/uno_wrap_${name}.elf)
+  set(srcs ${sk}/plain/main.c ${sk}/plain/wncs_board_uno.c ${sk}/wncs_node.c ${sk}/wncs_protocol.c
+           ${sk}/src/runtime/controller.c ${sk}/src/runtime/estimator.c)
+  add_custom_command(OUTPUT ${elf}
+    COMMAND ${AVR_GCC} ${AVR_FLAGS} -DWNCS_TEST_CLOCK_START_MS=${clock_ms}u -DWNCS_TEST_DRIVE_SEQ_START=${drive_seq}u
+            -I${sk} -I${sk}/src/runtime -o ${elf} ${srcs} -lm
+    DEPENDS ${stamp_${gen}_controller} COMMENT "compile generated ${gen} controller, clock from ${clock_ms} ms" VERBATIM)
+  add_custom_target(fw_uno_wrap_${name} ALL DEPENDS ${elf})
+endfunction()
+# The starts (as tests/firmware_wrap_test.cpp on the host): 3 s into the 6 s run the us stamps (ms x 1000 in 32 bits)
+# wrap, 71.6 min of clock, or the ms clock itself, 49.7 days (ms and us stamps together); 2 s in the drive seq
+# (0xFFFF skipped), 1.5 s in the plant node's speed seq.
+set(wrap_us_ms 4291967)      # 4294967 - 3000: the us stamps pass 2^32 at ms 4294968
+set(wrap_ms_ms 4294964296)   # 2^32 - 3000
+set(wrap_drive_seq 65435)    # 65535 - 100: 100 drives, ~2 s of fig12's feedback
+set(wrap_speed_seq 65460)    # 65535 - 75: 75 speed frames, 1.5 s
+
 # The UNO controller in simavr, closed loop with the network and motor, against the host runtime.
 if(AVR_GCC AND SIMAVR_FOUND)
   add_executable(fw_hil_closed_loop hil_closed_loop.cpp)
@@ -247,6 +269,21 @@ if(AVR_GCC AND SIMAVR_FOUND)
                    ${sk}/wncs_config.h ${AVR_NM})
   set_tests_properties(firmware.uno_plant_failsafe_on_link_loss_and_watchdog PROPERTIES TIMEOUT 60
                        PASS_REGULAR_EXPRESSION "PASS")
+  # Every clock and counter started just before its wrap, with loss, duplicates, corruption and reordering (fig12's
+  # delays) across it: the drives equal the host run's started there, which equal (with t_m after every tick) the
+  # host run's started at 0.
+  uno_wrap_elf(dsp_us uno_dsp ${wrap_us_ms} ${wrap_drive_seq})
+  uno_wrap_elf(asp_ms uno ${wrap_ms_ms} ${wrap_drive_seq})
+  add_dependencies(fw_hil_closed_loop fw_uno_wrap_dsp_us fw_uno_wrap_asp_ms)
+  add_test(NAME firmware.uno_dsp_controller_across_us_stamp_and_seq_wraps_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_wrap_dsp_us.elf 6 0.1 0.1 0.05 11 dsp
+                   ${wrap_us_ms} ${wrap_drive_seq} ${wrap_speed_seq})
+  add_test(NAME firmware.uno_controller_across_ms_clock_and_seq_wraps_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_wrap_asp_ms.elf 6 0.1 0.1 0.05 11 asp
+                   ${wrap_ms_ms} ${wrap_drive_seq} ${wrap_speed_seq})
+  set_tests_properties(firmware.uno_dsp_controller_across_us_stamp_and_seq_wraps_equals_host
+                       firmware.uno_controller_across_ms_clock_and_seq_wraps_equals_host
+                       PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host
@@ -263,7 +300,16 @@ if(ARM_GCC AND QEMU_ARM)
   target_include_directories(fw_qemu_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)  # the test harness
   add_test(NAME firmware.cm3_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work 6)
   add_test(NAME firmware.cm3_dsp_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work_dsp 6 dsp)
+  # The wraps (as on the UNO): the host run started just before them, with frame faults, replayed from there.
+  add_test(NAME firmware.cm3_dsp_runtime_in_qemu_across_us_stamp_and_seq_wraps_equals_host
+           COMMAND fw_qemu_replay ${fw_out}/qemu_work_wrap_us 6 dsp ${wrap_us_ms} ${wrap_drive_seq} ${wrap_speed_seq}
+                   0.1 0.1 0.05 11)
+  add_test(NAME firmware.cm3_runtime_in_qemu_across_ms_clock_and_seq_wraps_equals_host
+           COMMAND fw_qemu_replay ${fw_out}/qemu_work_wrap_ms 6 asp ${wrap_ms_ms} ${wrap_drive_seq} ${wrap_speed_seq}
+                   0.1 0.1 0.05 11)
   set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host firmware.cm3_dsp_runtime_in_qemu_equals_host
+                       firmware.cm3_dsp_runtime_in_qemu_across_us_stamp_and_seq_wraps_equals_host
+                       firmware.cm3_runtime_in_qemu_across_ms_clock_and_seq_wraps_equals_host
                        PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
 else()
   wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")

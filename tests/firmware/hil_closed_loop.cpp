@@ -5,7 +5,11 @@
 // IEEE-754 binary32, fw_avr_float_ops checks it, so the same runtime gives the same bits), and both
 // loops regulate (mean |r - y| over the last quarter below 10 % of r).
 // usage: fw_hil_closed_loop FIRMWARE.elf [duration_s] [drop] [duplicate] [corrupt] [seed] [predictor]
-// (predictor: the one the firmware was generated with, when not [sim] predictor, e.g. dsp)
+//                           [clock_start_ms drive_seq_start speed_seq_start]
+// (predictor: the one the firmware was generated with, when not [sim] predictor, e.g. dsp). The wrap case: the
+// firmware built with -DWNCS_TEST_CLOCK_START_MS and -DWNCS_TEST_DRIVE_SEQ_START of the same values, the host run
+// started there too; it must also give the drives and the t_m after every tick of the host run started at 0
+// (the estimator's t_m continuous across the wraps), and each clock and counter must pass its wrap in the run.
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -37,6 +41,30 @@ int main(int argc, char** argv) {
   lo.corrupt = argc > 5 ? std::atof(argv[5]) : 0.0;
   lo.seed = argc > 6 ? std::strtoull(argv[6], nullptr, 10) : 1;
 
+  const bool wrap = argc > 10;
+  bool wraps_ok = true;
+  if (wrap) {
+    const codegen::hil::LoopResult base = codegen::hil::run_host(sys, cc, lo);
+    lo.clock_start_ms = static_cast<std::uint32_t>(std::strtoul(argv[8], nullptr, 0));
+    lo.drive_seq_start = static_cast<std::uint16_t>(std::strtoul(argv[9], nullptr, 0));
+    lo.speed_seq_start = static_cast<std::uint16_t>(std::strtoul(argv[10], nullptr, 0));
+    const codegen::hil::LoopResult w = codegen::hil::run_host(sys, cc, lo);
+    long differ = base.steps.size() != w.steps.size() || base.tm_us != w.tm_us;
+    for (std::size_t i = 0; i < std::min(base.steps.size(), w.steps.size()); ++i)
+      differ += base.steps[i].t_ms != w.steps[i].t_ms || base.steps[i].drive != w.steps[i].drive;
+    bool us_wrapped = false, seq_wrapped = false;
+    for (std::size_t i = 1; i < w.events.size(); ++i) us_wrapped |= w.events[i].t_us < w.events[i - 1].t_us;
+    for (std::size_t i = 1; i < w.steps.size(); ++i) seq_wrapped |= w.steps[i].seq < w.steps[i - 1].seq;
+    const bool speed_wrapped = lo.speed_seq_start + w.speed_frames > 65536u;
+    const bool ms_wrapped = lo.clock_start_ms + static_cast<std::uint64_t>(lo.duration * 1000) > 0xFFFFFFFFull;
+    std::printf(
+        "wrap: clock from %u ms (us stamps wrap: %s, ms clock wraps: %s), drive seq from %u (wraps: %s), speed seq "
+        "from %u (wraps: %s); host run against the one started at 0: %ld steps or t_m differ (%zu ticks)\n",
+        lo.clock_start_ms, us_wrapped ? "yes" : "no", ms_wrapped ? "yes" : "no", lo.drive_seq_start,
+        seq_wrapped ? "yes" : "no", lo.speed_seq_start, speed_wrapped ? "yes" : "no", differ, w.tm_us.size());
+    wraps_ok = differ == 0 && us_wrapped && (lo.drive_seq_start == 0 || seq_wrapped) &&
+               (lo.speed_seq_start == 0 || speed_wrapped) && w.tm_us.size() > 100;
+  }
   auto host = codegen::hil::run_host(sys, cc, lo);
   auto avr = codegen::hil::run_avr(argv[1], sys, lo);
   std::printf(
@@ -88,7 +116,7 @@ int main(int argc, char** argv) {
       host.steps.size(), avr.steps.size(), timing_mismatches,
       first_drive_diff < 0 ? static_cast<long>(n) : first_drive_diff, drive_mismatches, max_diff, err_fw, err_host,
       avr.setpoint, cyc.min, cyc.mean, cyc.max);
-  bool ok = timing_mismatches == 0 && host.steps.size() == avr.steps.size() && host.steps.size() > 50 &&
+  bool ok = wraps_ok && timing_mismatches == 0 && host.steps.size() == avr.steps.size() && host.steps.size() > 50 &&
             drive_mismatches == 0 && err_fw < 0.1 * std::fabs(avr.setpoint) && err_host < 0.1 * std::fabs(avr.setpoint);
   std::printf("%s\n", ok ? "PASS" : "FAIL");
   return ok ? 0 : 1;

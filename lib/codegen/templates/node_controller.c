@@ -59,6 +59,9 @@ void wncs_node_init(void) {
   wncs_seq_filter_init(&filter);
   now = wncs_board_ms();
   (void)wncs_ctrl_init(&ctl, &k_cfg, now * 1000u);
+#ifdef WNCS_TEST_DRIVE_SEQ_START /* a test build only: the first drive's seq, to start it just before its wrap */
+  ctl.next_seq = WNCS_TEST_DRIVE_SEQ_START;
+#endif
   next_tick_ms = now + WNCS_T_MS;
   heard_ms = now;
   wncs_board_pwm(0u);

@@ -42,6 +42,8 @@ class HostController final : public ControllerUnderTest {
       : cfg_(cfg), T_ms_(T_ms), scale_(scale), res_(res), clock0_(clock_start_ms) {
     wncs_ctrl_init(&ctl_, &cfg_, clock0_ * 1000u);
     ctl_.next_seq = seq_start == WNCS_SEQ_NONE ? 0u : seq_start;
+    res_.start_us = clock0_ * 1000u;
+    res_.start_seq = ctl_.next_seq;
     wncs_parser_init(&parser_);
     wncs_seq_filter_init(&filter_);
   }

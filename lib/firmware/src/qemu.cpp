@@ -47,6 +47,7 @@ QemuReplay replay_on_qemu(const Firmware& fw, const LoopResult& host, std::uint3
   for (const auto& f : fw.files)
     if (f.path == "wncs_config.h" || f.path.rfind("src/runtime/", 0) == 0) write(dir / f.path, f.content);
   std::string ev = "typedef struct { uint8_t kind; uint32_t t_us; uint16_t ack; uint32_t y_bits; } replay_event;\n";
+  ev += fmt::format("#define REPLAY_T0_US {}u\n#define REPLAY_SEQ0 {}u\n", host.start_us, host.start_seq);
   ev += fmt::format("#define REPLAY_N {}u\nstatic const replay_event replay_events[{}] = {{\n", host.events.size(),
                     std::max<std::size_t>(1, host.events.size()));
   for (const auto& e : host.events)

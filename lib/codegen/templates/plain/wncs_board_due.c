@@ -10,6 +10,12 @@
 #include "../wncs_board.h"
 #include "../wncs_config.h"
 
+/* The clock's value at boot: 0. Only a test build defines another (-DWNCS_TEST_CLOCK_START_MS=...), to start the
+ * ms clock, and the us stamps made from it, just before their wrap (tests/firmware/CMakeLists.txt). */
+#ifndef WNCS_TEST_CLOCK_START_MS
+#define WNCS_TEST_CLOCK_START_MS 0u
+#endif
+
 #define REG(addr) (*(volatile uint32_t*)(addr))
 /* PMC, EFC */
 #define PMC_PCER0 REG(0x400E0610u)
@@ -174,7 +180,7 @@ void wncs_board_init(void) {
   NVIC_ISER0 = 1u << ID_PIOB;
 #endif
   NVIC_ISER0 = 1u << ID_UART;
-  ms_count = 0u;
+  ms_count = WNCS_TEST_CLOCK_START_MS;
   SYST_RVR = MCK_HZ / 1000UL - 1UL;
   SYST_CVR = 0u;
   SYST_CSR = 7u; /* processor clock, interrupt, enable */

@@ -12,6 +12,12 @@
 #include "../wncs_board.h"
 #include "../wncs_config.h"
 
+/* The clock's value at boot: 0. Only a test build defines another (-DWNCS_TEST_CLOCK_START_MS=...), to start the
+ * ms clock, and the us stamps made from it, just before their wrap (tests/firmware/CMakeLists.txt). */
+#ifndef WNCS_TEST_CLOCK_START_MS
+#define WNCS_TEST_CLOCK_START_MS 0u
+#endif
+
 #ifndef F_CPU
 #define F_CPU 16000000UL
 #endif
@@ -81,7 +87,7 @@ void wncs_board_init(void) {
   EICRA = (uint8_t)(_BV(ISC01) | _BV(ISC00));
   EIMSK = _BV(INT0);
 #endif
-  ms_count = 0u;
+  ms_count = WNCS_TEST_CLOCK_START_MS;
   TCCR1B = (uint8_t)(_BV(WGM12) | _BV(CS11) | _BV(CS10)); /* start the clock */
   GPIOR0 = WNCS_MARK_READY;
   sei();

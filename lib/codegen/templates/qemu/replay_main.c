@@ -29,10 +29,12 @@ int main(void) {
   t0 = SYST_CVR;
   t1 = SYST_CVR;
   overhead = elapsed(t0, t1);
-  if (wncs_ctrl_init(&ctl, &cfg, 0u) != 0) {
+  /* The controller's clock and first seq where the host run started them (0, or just before a wrap). */
+  if (wncs_ctrl_init(&ctl, &cfg, REPLAY_T0_US) != 0) {
     semihost_puts("config rejected\n");
     return 1;
   }
+  ctl.next_seq = (uint16_t)REPLAY_SEQ0;
   for (i = 0u; i < REPLAY_N; ++i) {
     const replay_event* e = &replay_events[i];
     pos = 0u;

@@ -80,6 +80,10 @@ struct LoopResult {
   std::vector<std::uint64_t> period_cycles;                 ///< per control period T: sum of both
   std::string firmware_error;                               ///< empty, or why the firmware run stopped early
   std::vector<std::uint8_t> uart_out;  ///< firmware only: every byte its UART transmitted, in order
+  /// Host run only: the controller's us stamp at its init and its first drive's seq (LoopOptions' clock_start_ms
+  /// x 1000 and drive_seq_start), for a replay that starts where it started.
+  std::uint32_t start_us = 0;
+  std::uint16_t start_seq = 0;
 };
 
 /// The loop with the host build of lib/runtime as the controller.

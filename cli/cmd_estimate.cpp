@@ -27,8 +27,9 @@ constexpr const char* kDescription =
     "vacant sampling (no matched arrival: previous t_m + T), normal transmission / delayed\n"
     "transmission (one arrival: its RTT, below / at least T), message rejection (several: the most\n"
     "recent arrival's RTT). Matching by seq survives loss, duplication and reordering. The runtime\n"
-    "counts microseconds. Output per tick, in seconds: t_s, tm_s, rule, matched, unmatched,\n"
-    "duplicates (JSON: T_s and ticks [{t_s, tm_s, ...}]).\n"
+    "counts microseconds in 32 bits (they wrap every 71.6 min): a longer log is read whole, its times\n"
+    "past the wrap or restarting from 0 there (unwrapped). Output per tick, in seconds: t_s, tm_s,\n"
+    "rule, matched, unmatched, duplicates (JSON: T_s and ticks [{t_s, tm_s, ...}]).\n"
     "Plausibility: ticks 100 times more or less than T apart (a log in ms read as seconds, or --T\n"
     "typed in ms) are an error (exit 1); --allow-implausible turns it into a warning.";
 

@@ -2,6 +2,8 @@
 // command; ms logs read through a t_ms header or --time-unit ms), bad logs.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <nlohmann/json.hpp>
 
@@ -126,6 +128,24 @@ TEST(Cli_Estimate, DuplicatesAndReorderingAreHandled) {
   EXPECT_EQ(t["duplicates"], 1);
 }
 
+TEST(Cli_Estimate, ALogPastTheControllersUsClockWrapIsReadWhole) {
+  // 2^32 us = 4294967.296 ms: the sends and their answers 400 ms later on both sides of it, the ticks every 20 ms.
+  std::string text = "t_ms,event,seq\n";
+  for (int k = 0; k < 200; ++k) {
+    const double t = 4294867.296 + 20.0 * k;
+    text += fmt::format("{:.3f},tick,\n{:.3f},send,{}\n", t, t, k);
+    if (k >= 20) text += fmt::format("{:.3f},recv,{}\n", t + 0.001, k - 20);
+  }
+  auto r = run_wncs({"estimate", wncs::test::write_temp_file("wrap.csv", text), "--format", "json"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto ticks = nlohmann::json::parse(r.out)["ticks"];
+  ASSERT_EQ(ticks.size(), 200u);
+  for (std::size_t k = 30; k < ticks.size(); ++k) {
+    EXPECT_NEAR(ticks[k]["t_s"].get<double>(), 4294.867296 + 0.02 * static_cast<double>(k), 1e-9);
+    EXPECT_NEAR(ticks[k]["tm_s"].get<double>(), 0.400001, 1e-9) << k;  // answered 400.001 ms after its send
+  }
+}
+
 TEST(Cli_Estimate, BadLogsGetAClearErrorWithTheLine) {
   struct Case {
     std::string text, needle;
@@ -136,8 +156,9 @@ TEST(Cli_Estimate, BadLogsGetAClearErrorWithTheLine) {
                           {"t,event,seq\n0,send,\n", "a send needs its seq"},
                           {"t,event,seq\n0,send,70000\n", "seq must be an integer in [0, 65534]"},
                           {"t,event,seq\n-1,tick,\n", "t must be >= 0"},
-                          {"t,event,seq\n5000,tick,\n", "t must be <= 4294.967 s"},
-                          {"t_ms,event,seq\n5000000,tick,\n", "t must be <= 4294967 ms"},
+                          {"t,event,seq\n2e9,tick,\n", "t must be <= 1e+09 s"},
+                          {"t_ms,event,seq\n2e12,tick,\n", "t must be <= 1e+12 ms"},
+                          {"t_ms,event,seq\n5000000,tick,\n100,tick,\n", ":3: events must be in time order"},
                           {"", "empty event log"}};
   for (const auto& c : cases) {
     auto path = wncs::test::write_temp_file("bad.csv", c.text);

@@ -40,9 +40,14 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
   EventLog log;
   log.unit = unit.value_or(TimeUnit::s);
   std::vector<TraceEvent>& out = log.events;
-  double last_t = 0;
-  // The 32-bit microsecond clock of the runtime: 4294.967 s = 4294967 ms.
-  auto bound = [&] { return log.unit == TimeUnit::ms ? 4294967.0 : 4294.967; };
+  double last_t = 0, last_raw = 0;
+  // A log longer than the runtime's 32-bit microsecond clock (2^32 us = 4294.967296 s, 71.6 min) is read
+  // whole: its times may run on past it (as `wncs capture` and `simulate --events` write them), or restart
+  // from 0 where a logger wrote the wrapped clock; a step back of more than half the clock's period is that
+  // wrap, unwrapped by adding the period. Any other step back is out of order.
+  auto scale = [&] { return log.unit == TimeUnit::ms ? 1000.0 : 1.0; };  // the header sets the unit
+  double offset = 0;
+  auto bound = [&] { return 1e9 * scale(); };  // 31.7 years: far inside llround's range in us
   while (std::getline(in, line)) {
     ++lineno;
     line = trim(line);
@@ -86,12 +91,19 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
     auto t = parse_finite(f[0]);
     if (!t) throw InputError(fmt::format("{}: t must be a finite number of {}, got '{}'", where(), u, echo(f[0])));
     if (*t < 0) throw InputError(fmt::format("{}: t must be >= 0 {}, got {}", where(), u, *t));
-    if (*t > bound())
-      throw InputError(fmt::format("{}: t must be <= {} {} (the 32-bit us clock), got {}", where(), bound(), u, *t));
-    if (!out.empty() && *t < last_t)
-      throw InputError(fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_t, u));
-    last_t = *t;
-    e.t = log.unit == TimeUnit::ms ? *t / 1000.0 : *t;
+    if (*t > bound()) throw InputError(fmt::format("{}: t must be <= {:g} {}, got {}", where(), bound(), u, *t));
+    if (!out.empty() && *t < last_raw) {
+      const double wrap = 4294.967296 * scale();
+      if (last_raw - *t > wrap / 2 && last_raw <= wrap) {
+        offset += wrap;  // the 32-bit us clock wrapped
+      } else {
+        throw InputError(
+            fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_raw, u));
+      }
+    }
+    last_raw = *t;
+    last_t = *t + offset;
+    e.t = log.unit == TimeUnit::ms ? last_t / 1000.0 : last_t;
     if (f[1] == "send")
       e.kind = EventKind::send;
     else if (f[1] == "recv")
@@ -160,7 +172,11 @@ std::vector<TickEstimate> replay_estimator(const std::vector<TraceEvent>& events
     throw InputError(fmt::format("sampling period T {} s, got {} s", sampling_period_range().describe(), T));
   if (!(tm_initial >= 0 && tm_initial <= 3600))
     throw InputError(fmt::format("initial t_m must be in [0, 3600] s, got {}", tm_initial));
-  auto us = [](double s) { return static_cast<std::uint32_t>(std::llround(s * 1e6)); };
+  // The runtime's clock: microseconds modulo 2^32, as the controller counts them (it wraps every 71.6 min;
+  // the estimator uses differences only). The times reported stay the log's, unwrapped.
+  auto us = [](double s) {
+    return static_cast<std::uint32_t>(static_cast<std::uint64_t>(std::llround(s * 1e6)) & 0xFFFFFFFFu);
+  };
   wncs_estimator_config cfg{us(T), us(tm_initial), 3600000000u};
   wncs_estimator est;
   wncs_estimator_init(&est, &cfg);

@@ -59,7 +59,7 @@ TEST(LongRun_StepAccumulator, EqualsTheStoredTraceBitForBit) {
     for (int k = 0; k < n; ++k) {
       const double t = k * T, wd = 3 * std::sqrt(1 - zeta * zeta);
       double v = sign * (1 - std::exp(-3 * zeta * t) * std::cos(wd * t));  // a decaying oscillation to +-1
-      if (trial % 4 == 1) v = sign * (1 - std::exp(-t));                  // monotone
+      if (trial % 4 == 1) v = sign * (1 - std::exp(-t));                   // monotone
       if (trial % 4 == 2) v = std::round(8 * v) / 8;                       // plateaus (ties everywhere)
       v += level + (trial % 2 ? 0.05 * noise(rng) : 0.0);
       y.push_back(v);

@@ -216,7 +216,7 @@ void bind_sim(py::module_& top) {
         require_finite(x.r);
         freq::StepInfoOptions si;
         si.settling_band = o.settling_band;
-        si.target = o.setpoint;  // the run's set-point (keyword, scenario, else the file's), as simulate does
+        si.target = o.setpoint;     // the run's set-point (keyword, scenario, else the file's), as simulate does
         if (x.r.trace.every > 1) {  // a thinned trace: the run's own step information, over every sample
           const sim::StepMetrics& m = x.r.metrics.step;
           if (m.valid) {

@@ -59,11 +59,12 @@ int main(int argc, char** argv) {
   if (wrap) {
     bool us_wrapped = false;
     for (std::size_t i = 1; i < host.events.size(); ++i) us_wrapped |= host.events[i].t_us < host.events[i - 1].t_us;
-    std::printf("wrap: clock from %u ms, drive seq from %u, speed seq from %u: us stamps wrap: %s; %llu frames "
-                "dropped, %llu duplicated, %llu corrupted\n",
-                lo.clock_start_ms, lo.drive_seq_start, lo.speed_seq_start, us_wrapped ? "yes" : "no",
-                static_cast<unsigned long long>(host.dropped), static_cast<unsigned long long>(host.duplicated),
-                static_cast<unsigned long long>(host.corrupted));
+    std::printf(
+        "wrap: clock from %u ms, drive seq from %u, speed seq from %u: us stamps wrap: %s; %llu frames "
+        "dropped, %llu duplicated, %llu corrupted\n",
+        lo.clock_start_ms, lo.drive_seq_start, lo.speed_seq_start, us_wrapped ? "yes" : "no",
+        static_cast<unsigned long long>(host.dropped), static_cast<unsigned long long>(host.duplicated),
+        static_cast<unsigned long long>(host.corrupted));
     ok = ok && us_wrapped && host.dropped + host.duplicated + host.corrupted > 10;
   }
   std::printf("%s\n", ok ? "PASS" : "FAIL");

@@ -97,8 +97,7 @@ EventLog parse_event_log(const std::string& text, const std::string& source, std
       if (last_raw - *t > wrap / 2 && last_raw <= wrap) {
         offset += wrap;  // the 32-bit us clock wrapped
       } else {
-        throw InputError(
-            fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_raw, u));
+        throw InputError(fmt::format("{}: events must be in time order, t = {} after {} {}", where(), *t, last_raw, u));
       }
     }
     last_raw = *t;

@@ -123,11 +123,13 @@ void validate(const design::Design& d, const RunOptions& run) {
   // are running sums). A day at T = 20 ms is 4.32e6 periods.
   const double steps = run.duration / sys.T;
   if (steps > kMaxPeriods)
-    bad(fmt::format("duration / sampling.T = {:.3g} periods; at most {:.3g} (a day at T = 20 ms is 4.32e6): use a "
+    bad(
+        fmt::format("duration / sampling.T = {:.3g} periods; at most {:.3g} (a day at T = 20 ms is 4.32e6): use a "
                     "longer sampling.T or a shorter duration",
                     steps, kMaxPeriods));
   if (run.record_events && steps > kMaxEventPeriods)
-    bad(fmt::format("the event log (--events) keeps every event of the run in memory: at most {:.3g} periods "
+    bad(
+        fmt::format("the event log (--events) keeps every event of the run in memory: at most {:.3g} periods "
                     "({} s at T = 20 ms), got duration / sampling.T = {:.3g}",
                     kMaxEventPeriods, kMaxEventPeriods * 0.02, steps));
   validate(d.network);
@@ -211,8 +213,10 @@ class MetricsAccumulator {
     finite_ = finite_ && std::isfinite(v);
     if (std::abs(e) > 0.05 * scale_) last_out_ = i;
     const std::size_t q = n_ / 4;
-    if (i >= n_ - q) extend(tail_, v);
-    else if (i >= n_ - 2 * q) extend(prev_, v);
+    if (i >= n_ - q)
+      extend(tail_, v);
+    else if (i >= n_ - 2 * q)
+      extend(prev_, v);
     if (i >= n_ - n_ / 5) sum_ += e;
     if (i >= n_ / 2) {
       const double d = v - r_, cband = 0.02 * scale_;

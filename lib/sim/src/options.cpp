@@ -151,8 +151,8 @@ const Row kRows[] = {
        const auto b = colon == std::string::npos ? std::nullopt : parse_duration(v.text.substr(colon + 1));
        if (!a || !b || !(*a >= 0 && *a <= kMaxDuration) || !(*b > 0 && *b <= kMaxDuration))
          throw InputError(
-             fmt::format("{} must be START:DURATION in seconds (START in [0, {}], DURATION in (0, {}]), got '{}'",
-                         what, kMaxDuration, kMaxDuration, echo(v.text)));
+             fmt::format("{} must be START:DURATION in seconds (START in [0, {}], DURATION in (0, {}]), got '{}'", what,
+                         kMaxDuration, kMaxDuration, echo(v.text)));
        o.outage_start = *a;
        o.outage_duration = *b;
      },

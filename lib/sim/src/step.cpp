@@ -1,7 +1,7 @@
 #include "wncs/sim/step.hpp"
 
-#include <cmath>
 #include <algorithm>
+#include <cmath>
 #include <cstddef>
 #include <limits>
 

@@ -2,6 +2,7 @@
 // or report the firmware's flash, RAM and cycles per control step on simulated hardware.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -42,9 +43,10 @@ constexpr std::string_view kDescription =
     "flash and RAM of the image (avr-size / arm-none-eabi-size) and of the controller's own code,\n"
     "configuration and variables (nm -S on the linked ELF); for the controller it also runs the\n"
     "firmware on simulated hardware over a closed-loop run (the system file's [sim] delay, seed and\n"
-    "duration; fig12's when the file gives no delay) and gives the cycles per control period in\n"
-    "simavr (uno) or the instructions under qemu-system-arm (due), and how many drives differ from\n"
-    "the host run of the same runtime (0 expected). Nothing is written with --report.\n\n"
+    "duration, at most --report-periods periods T; fig12's when the file gives no delay) and gives the\n"
+    "cycles per control period in simavr (uno) or the instructions under qemu-system-arm (due), and how\n"
+    "many drives differ from the host run of the same runtime (0 expected). Progress on stderr (a\n"
+    "terminal, after 1 s; --quiet). Nothing is written with --report.\n\n"
     "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
     "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1).\n"
     "Exit codes: 0 ok, 1 bad input (nothing written), 2 usage, 3 --check found differences.";
@@ -136,7 +138,10 @@ void add_codegen_flags(po::options_description& desc) {
       "force", po::bool_switch(), "replace an existing DIR/NAME")(
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
       "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
-      "quiet,q", po::bool_switch(), "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
+      "report-periods", po::value<long>()->default_value(500),
+      "--report: the closed-loop run measures at most this many control periods T (of the [sim] duration), "
+      "in [10, 100000]")("quiet,q", po::bool_switch(),
+                         "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
 }
 
 /// What the command line asks for: the design, the board settings, and what to do with the firmware.
@@ -216,8 +221,20 @@ int run_check(const Request& q, const codegen::Firmware& fw) {
 int run_report(const Request& q, const codegen::Firmware& fw) {
   const sim::SimOptions fig12 = q.file_network ? q.settings : sim::scenario("fig12", q.settings);
   Progress progress(q.vm["quiet"].as<bool>());
+  // Bounded work: at most --report-periods control periods of the run (simavr runs about 0.5 s of a board per s).
+  const long periods = q.vm["report-periods"].as<long>();
+  if (periods < 10 || periods > 100000)
+    throw UsageError(fmt::format("--report-periods must be in [10, 100000], got {}", periods));
+  const double T = q.design.system.T;
+  const double duration = std::min(fig12.duration, static_cast<double>(periods) * T);
   firmware::MeasureRun mrun{
-      fig12.network, fig12.seed, fig12.duration, q.file_network ? "[sim] of the system file" : "fig12", {}};
+      fig12.network,
+      fig12.seed,
+      duration,
+      fmt::format("{}{}", q.file_network ? "[sim] of the system file" : "fig12",
+                  duration < fig12.duration ? fmt::format(", the first {} periods of its {} s", periods, fig12.duration)
+                                            : std::string()),
+      {}};
   mrun.progress = [&](const std::string& stage, double t) {
     if (!progress.enabled()) return;
     if (stage == "build")
@@ -225,7 +242,7 @@ int run_report(const Request& q, const codegen::Firmware& fw) {
     else if (stage == "qemu")
       progress.update("codegen --report: counting instructions under qemu-system-arm");
     else
-      progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
+      progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, duration));
   };
   firmware::Report r = firmware::measure(fw, q.design, q.opt, mrun);
   progress.done();

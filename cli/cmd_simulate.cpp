@@ -302,7 +302,7 @@ std::optional<Request> parse_request(const Args& args) {
   {  // the nodes' fail-safe, as the firmware of this system file runs it ([codegen] link_timeout, safe_drive)
     const codegen::FirmwareOptions fo = codegen::options_from_config(q.cfg);
     q.o.link_timeout = fo.link_timeout;
-    q.o.safe_drive = fo.safe_drive;
+    q.o.safe_drive = codegen::safe_drive(q.sys, fo);  // the drive closest to 0 unless given
   }
   note_plant(q.sys, q.o.setpoint);
   // Plausibility: delays of 1000 samples and 100 plant time constants are ms typed as

@@ -74,7 +74,7 @@ TEST(Cli_CodegenIdent, BadIdentKeysNameTheKeyAndWriteNothing) {
       {"[codegen]\nident = \"prbs\"\nident_hold = \"30ms\"\n", "ident_hold must be a whole number of sampling periods"},
       {"[codegen]\nident = \"prbs\"\nident_duration = 2000\n", "ident_duration must be a whole number of sampling"},
       {"[codegen]\nident = \"step\"\nident_hold = 10\nident_duration = 10\n", "must be shorter than ident_duration"},
-      {"[codegen]\nident = \"step\"\nident_low = 10.5\n", "whole PWM counts"},
+      {"[codegen]\nident = \"step\"\nident_low = 10.5\n", "whole drive levels"},
   };
   int i = 0;
   for (const auto& c : cases) {

@@ -4,7 +4,10 @@
 
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "test_support.hpp"
 
@@ -81,4 +84,72 @@ TEST(Cli_Codegen, BadInputWritesNothing) {
   EXPECT_FALSE(fs::exists(dir / "wncs_controller"));
   auto check_missing = run_wncs({"codegen", "--target", "uno", "--check", (dir / "nope").string()});
   EXPECT_EQ(check_missing.exit_code, 1);
+}
+
+namespace {
+// The words of a shell command as codegen writes it (words split at spaces, '...' quoted).
+std::vector<std::string> shell_words(const std::string& s) {
+  std::vector<std::string> w;
+  std::string cur;
+  bool quoted = false, any = false;
+  for (char c : s) {
+    if (c == '\'') {
+      quoted = !quoted;
+      any = true;
+    } else if (c == ' ' && !quoted) {
+      if (any) w.push_back(cur);
+      cur.clear();
+      any = false;
+    } else {
+      cur += c;
+      any = true;
+    }
+  }
+  if (any) w.push_back(cur);
+  return w;
+}
+
+std::map<std::string, std::string> folder_files(const fs::path& dir) {
+  std::map<std::string, std::string> m;
+  for (const auto& e : fs::recursive_directory_iterator(dir))
+    if (e.is_regular_file()) {
+      std::ifstream in(e.path(), std::ios::binary);
+      m[fs::relative(e.path(), dir).string()] = std::string(std::istreambuf_iterator<char>(in), {});
+    }
+  return m;
+}
+}  // namespace
+
+// wncs_config.h's "regenerate with" command, run as written (the system file, the predictor, the series, the
+// name: a user's heater with an analog sensor, a predictor and series given as flags against the file's), writes
+// the same files byte for byte, for the controller and the plant node.
+TEST(Cli_Codegen, RegenerateLineReproducesTheSameFiles) {
+  const std::string cfg = wncs::test::write_temp_file(
+      "regen heater.toml",  // a space: the command quotes the path
+      "[plant]\nnum = [0.02]\nden = [1, 0.025]\n[sampling]\nT = 0.5\n[controller]\nkp = 3\nki = 0.0375\n"
+      "drive_min = 0\ndrive_max = 100\nsetpoint = 30\n[sim]\ntm_max = 8\n[codegen]\nsensor = \"analog\"\n"
+      "sensor_scale = 20\n");
+  const fs::path base = fs::path(wncs::test::temp_dir()) / "regen";
+  fs::remove_all(base);
+  for (const char* node : {"controller", "plant"}) {
+    const fs::path a = base / "a", b = base / "b";
+    auto w = run_wncs({"codegen", "--target", "uno", "--node", node, "--config", cfg, "--predictor", "csp", "--series",
+                       "pade", "--name", "mine", "--out", a.string(), "--force"});
+    ASSERT_EQ(w.exit_code, 0) << w.err;
+    std::ifstream in(a / "mine" / "wncs_config.h");
+    const std::string h((std::istreambuf_iterator<char>(in)), {});
+    const auto from = h.find("regenerate with `"), to = h.find('`', from + 17);
+    ASSERT_NE(from, std::string::npos) << h;
+    const std::string command = h.substr(from + 17, to - from - 17);
+    EXPECT_NE(command.find("--config '"), std::string::npos) << command;
+    std::vector<std::string> args = shell_words(command);
+    ASSERT_GE(args.size(), 2u);
+    ASSERT_EQ(args[0], "wncs") << command;
+    args.erase(args.begin());
+    for (const char* more : {"--out", b.c_str(), "--force"}) args.push_back(more);
+    auto again = run_wncs(args);
+    ASSERT_EQ(again.exit_code, 0) << command << "\n" << again.err;
+    EXPECT_EQ(folder_files(a / "mine"), folder_files(b / "mine")) << node << ": " << command;
+    fs::remove_all(base);
+  }
 }

@@ -294,7 +294,7 @@ TEST(Codegen_Generate, RefusesALinkTooSlowForTheFramesOfAPeriod) {
 
 // The fail-safe settings reach wncs_config.h: the default timeout is tm_max + 3 T (1 + 0.06 s for the built-in
 // system), a given one is rounded up to whole ms; below 2 T (it would trip in normal operation), above 60 s, or a
-// safe drive that is not a whole PWM count is refused.
+// safe drive outside the drive range is refused.
 TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
   Config cfg = Config::builtin_default();
   for (Node n : {Node::controller, Node::plant, Node::relay}) {
@@ -302,7 +302,8 @@ TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
     o.node = n;
     const std::string h = find(generate(cfg, o), "wncs_config.h")->content;  // a copy: the Firmware is a temporary
     EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 1060u"), std::string::npos) << h;
-    EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 0u"), std::string::npos);
+    EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 0 "), std::string::npos);
+    EXPECT_NE(h.find("#define WNCS_SAFE_DUTY 0u"), std::string::npos);
     EXPECT_NE(h.find("#define WNCS_WATCHDOG_MS 250u"), std::string::npos);
   }
   std::string text(Config::builtin_default_text());
@@ -312,17 +313,142 @@ TEST(Codegen_Generate, FailSafeTimeoutAndSafeDriveInTheConfigHeader) {
   o.node = Node::plant;
   const std::string h = find(generate(given, o), "wncs_config.h")->content;  // a copy: the Firmware is a temporary
   EXPECT_NE(h.find("#define WNCS_LINK_TIMEOUT_MS 251u"), std::string::npos) << h;
-  EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 30u"), std::string::npos);
+  EXPECT_NE(h.find("#define WNCS_SAFE_DRIVE 30 "), std::string::npos);
+  EXPECT_NE(h.find("#define WNCS_SAFE_DUTY 30u"), std::string::npos);
   o.link_timeout = 0.039;  // below 2 T = 0.04 s
   EXPECT_THROW(generate(given, o), InputError);
   o.link_timeout = 61;
   EXPECT_THROW(generate(given, o), InputError);
   o.link_timeout = 0;
-  o.safe_drive = 12.5;
-  EXPECT_THROW(generate(given, o), InputError);
-  EXPECT_THROW(options_from_config(Config::from_string(
-                   std::string(Config::builtin_default_text()) + "\n[codegen]\nsafe_drive = 256\n", "bad.toml")),
-               InputError);
+  for (double bad : {256.0, -1.0}) {  // outside the drive range [0, 255]
+    o.safe_drive = bad;
+    EXPECT_THROW(generate(given, o), InputError) << bad;
+  }
+}
+
+// The design codegen builds from a system file, for plant_io.
+design::Design design_of(const Config& cfg) {
+  const System sys = system_from_config(cfg);
+  return sim::make_design(sys, sim::design_settings(cfg, sys), sim::design_source(cfg));
+}
+
+const char* kHeater =
+    "[plant]\nnum = [0.02]\nden = [1, 0.025]\n[sampling]\nT = 0.5\n[controller]\nkp = 3\nki = 0.0375\n"
+    "drive_min = 0\ndrive_max = 100\nsetpoint = 30\n";
+
+// The plant node's I/O against hand computations: the paper's motor is the identity on the UNO (drive 0..255 =
+// PWM 0..255, 2.5 rps per pulse at 20 lines and T = 20 ms, x 100 on the wire); on the DUE the same drive spans
+// 12 bits; a heater's 0..100 % travels x 10 and drives 255 / 1000 of a count per wire count; an analog sensor's
+// gain is scale x Vref / 2^bits x speed_scale.
+TEST(Codegen_PlantIo, MapsTheDriveRangeOntoTheActuatorAndTheSensorOntoTheOutput) {
+  const design::Design paper = design_of(Config::builtin_default());
+  FirmwareOptions o;
+  o.node = Node::plant;
+  PlantIo io = plant_io(paper, o);
+  EXPECT_EQ(io.bits, 8);
+  EXPECT_EQ(io.full, 255);
+  EXPECT_EQ(io.drive_scale, 1.0);
+  EXPECT_EQ(io.duty_gain, 1.0);
+  EXPECT_EQ(io.duty_offset, 0.0);
+  EXPECT_EQ(io.safe_duty, 0);
+  EXPECT_DOUBLE_EQ(io.sensor_gain, 100.0 / (20 * 0.02));  // 250 wire counts per pulse
+  EXPECT_EQ(io.sensor_offset_wire, 0.0);
+  o.target = Target::due;
+  io = plant_io(paper, o);
+  EXPECT_EQ(io.bits, 12);
+  EXPECT_EQ(io.full, 4095);
+  EXPECT_DOUBLE_EQ(io.duty_gain, 4095.0 / 255.0);
+  o.pwm_bits = 10;
+  EXPECT_EQ(plant_io(paper, o).full, 1023);
+
+  const design::Design heater = design_of(Config::from_string(kHeater, "heater.toml"));
+  o = {};
+  o.node = Node::plant;
+  io = plant_io(heater, o);
+  EXPECT_EQ(io.drive_scale, 10.0);  // 100 x 10 = 1000 >= 255 steps; x 1 would give 101
+  EXPECT_DOUBLE_EQ(io.duty_gain, 255.0 / 1000.0);
+  EXPECT_DOUBLE_EQ(1000 * io.duty_gain + io.duty_offset, 255.0);  // drive_max -> full
+  o.sensor = Sensor::analog;
+  o.sensor_scale = 20;
+  o.sensor_offset = -10;
+  io = plant_io(heater, o);
+  EXPECT_DOUBLE_EQ(io.sensor_gain, 20 * 5.0 / 1024 * 100);  // 9.765625 wire counts per ADC count
+  EXPECT_DOUBLE_EQ(io.sensor_offset_wire, -1000.0);
+  // A drive range that does not start at 0, and a given scale: [-50, 50] x 100.
+  std::string text(kHeater);
+  text.replace(text.find("drive_min = 0"), 13, "drive_min = -50");
+  text.replace(text.find("drive_max = 100"), 15, "drive_max = 50");
+  const design::Design two_way = design_of(Config::from_string(text, "two-way.toml"));
+  o = {};
+  o.drive_scale = 100;
+  io = plant_io(two_way, o);
+  EXPECT_NEAR(-5000 * io.duty_gain + io.duty_offset, 0.0, 1e-9);
+  EXPECT_DOUBLE_EQ(5000 * io.duty_gain + io.duty_offset, 255.0);
+  EXPECT_DOUBLE_EQ(0 * io.duty_gain + io.duty_offset, 127.5);
+  EXPECT_EQ(io.safe_drive, 0.0);  // the default: the drive closest to 0
+  EXPECT_EQ(io.safe_duty, 128);
+}
+
+TEST(Codegen_PlantIo, RefusesWhatTheBoardCannotDo) {
+  const design::Design paper = design_of(Config::builtin_default());
+  auto refused = [&](FirmwareOptions o, const std::string& says) {
+    try {
+      plant_io(paper, o);
+      ADD_FAILURE() << "accepted: " << says;
+    } catch (const InputError& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+  };
+  FirmwareOptions o;
+  o.node = Node::plant;
+  o.actuator = Actuator::dac;
+  refused(o, "no DAC");
+  o = {};
+  o.pwm_bits = 10;
+  refused(o, "8 bits");
+  o = {};
+  o.node = Node::plant;
+  o.sensor = Sensor::analog;
+  o.analog_pin = 6;
+  refused(o, "A0..A5");
+  o = {};
+  o.drive_scale = 1000;  // 255 x 1000 > 32767
+  refused(o, "int16");
+  o = {};
+  o.safe_drive = 300;
+  refused(o, "drive range");
+  o = {};
+  o.sensor_scale = 0;
+  refused(o, "nonzero");
+  // The DUE takes what the UNO refuses.
+  o = {};
+  o.node = Node::plant;
+  o.target = Target::due;
+  o.actuator = Actuator::dac;
+  o.sensor = Sensor::analog;
+  o.analog_pin = 11;
+  EXPECT_EQ(plant_io(paper, o).full, 4095);
+}
+
+// The plant node's wncs_config.h holds the mapping's constants as floats that read back exactly.
+TEST(Codegen_PlantIo, ConfigHeaderHoldsTheMapping) {
+  Config cfg = Config::from_string(std::string(kHeater) +
+                                       "[codegen]\nsensor = \"analog\"\nanalog_pin = 2\n"
+                                       "sensor_scale = 20\nsensor_offset = -10\n",
+                                   "heater.toml");
+  FirmwareOptions o = options_from_config(cfg);
+  o.node = Node::plant;
+  const std::string h = find(generate(cfg, o), "wncs_config.h")->content;
+  for (const char* line :
+       {"#define WNCS_DRIVE_SCALE 10.0f", "#define WNCS_DRIVE_SCALED 1", "#define WNCS_ACTUATOR_FULL 255u",
+        "#define WNCS_DUTY_GAIN 0.254999995f", "#define WNCS_DUTY_OFFSET 0.0f", "#define WNCS_SENSOR_ANALOG 1",
+        "#define WNCS_ANALOG_PIN 2", "#define WNCS_SENSOR_GAIN 9.765625f", "#define WNCS_SENSOR_OFFSET -1000.0f"})
+    EXPECT_NE(h.find(line), std::string::npos) << line << "\n" << h;
+  // The controller scales its drive the same way.
+  o.node = Node::controller;
+  const std::string c = find(generate(cfg, o), "wncs_config.h")->content;
+  EXPECT_NE(c.find("#define WNCS_DRIVE_SCALE 10.0f"), std::string::npos);
+  EXPECT_NE(c.find("#define WNCS_DRIVE_SCALED 1"), std::string::npos);
 }
 
 TEST(Codegen_Protocol, Crc8MatchesTheCatalogueCheckValue) {

@@ -124,6 +124,23 @@ add_custom_command(OUTPUT ${stamp_uno_ident_plant}
   COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_ident_plant}
   DEPENDS wncs ${fw_dir}/ident.toml COMMENT "wncs codegen --target uno --node plant ([codegen] ident)" VERBATIM)
 
+# A user's plant (examples/heater-plant-node.toml: drive 0..100 %, an analog sensor): the UNO and DUE plant nodes in
+# generated/<target>_heater/, and the DUE's DAC variant (heater_due_dac.toml) in generated/due_dac/.
+foreach(target uno due)
+  set(stamp_${target}_heater_plant ${gen_dir}/${target}_heater_plant.stamp)
+  add_custom_command(OUTPUT ${stamp_${target}_heater_plant}
+    COMMAND $<TARGET_FILE:wncs> codegen --target ${target} --node plant --config ${PROJECT_SOURCE_DIR}/examples/heater-plant-node.toml
+            --out ${gen_dir}/${target}_heater --force
+    COMMAND ${CMAKE_COMMAND} -E touch ${stamp_${target}_heater_plant}
+    DEPENDS wncs ${PROJECT_SOURCE_DIR}/examples/heater-plant-node.toml COMMENT "wncs codegen --target ${target} --node plant (heater)" VERBATIM)
+endforeach()
+set(stamp_due_dac_plant ${gen_dir}/due_dac_plant.stamp)
+add_custom_command(OUTPUT ${stamp_due_dac_plant}
+  COMMAND $<TARGET_FILE:wncs> codegen --target due --node plant --config ${fw_dir}/heater_due_dac.toml
+          --out ${gen_dir}/due_dac --force
+  COMMAND ${CMAKE_COMMAND} -E touch ${stamp_due_dac_plant}
+  DEPENDS wncs ${fw_dir}/heater_due_dac.toml COMMENT "wncs codegen --target due --node plant (DAC)" VERBATIM)
+
 # plain_elf(<target> <node> [<variant>]): ${fw_out}/<target>[_<variant>]_<node>.elf from generated/<target>[_<variant>]/.
 function(plain_elf target node)
   set(tv ${target})
@@ -154,12 +171,15 @@ if(AVR_GCC)
     plain_elf(uno ${node})
   endforeach()
   plain_elf(uno controller dsp)
+  plain_elf(uno plant heater)
 endif()
 if(ARM_GCC)
   foreach(node controller plant relay)
     plain_elf(due ${node})
   endforeach()
   plain_elf(due controller dsp)
+  plain_elf(due plant heater)
+  plain_elf(due plant dac)
 endif()
 
 # Every variant compiled warning-free: a test that checks the ELFs exist and reports their sizes.
@@ -169,7 +189,7 @@ if(AVR_GCC AND ARM_GCC AND AVR_SIZE AND ARM_SIZE)
     list(APPEND all_elves ${fw_out}/${v}.elf)
   endforeach()
   add_test(NAME firmware.every_variant_compiles_with_Werror
-           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf ${fw_out}/uno_dsp_controller.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf ${fw_out}/due_dsp_controller.elf")
+           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf ${fw_out}/uno_dsp_controller.elf ${fw_out}/uno_heater_plant.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf ${fw_out}/due_dsp_controller.elf ${fw_out}/due_heater_plant.elf ${fw_out}/due_dac_plant.elf")
 else()
   wncs_fw_skip(firmware.every_variant_compiles_with_Werror "avr-gcc or arm-none-eabi-gcc not found")
 endif()
@@ -241,6 +261,15 @@ if(AVR_GCC AND SIMAVR_FOUND)
   add_executable(fw_failsafe_plant failsafe_plant.cpp)
   target_link_libraries(fw_failsafe_plant PRIVATE fw_avrsim wncs_capture)
   add_dependencies(fw_failsafe_plant fw_gen_uno_plant)
+  # A user's plant's I/O (tests/firmware/plant_io.cpp): [drive_min, drive_max] onto the PWM's full range, an analog
+  # reading onto the plant's output, on the heater's generated UNO plant node.
+  add_executable(fw_plant_io plant_io.cpp)
+  target_link_libraries(fw_plant_io PRIVATE fw_avrsim wncs_capture)
+  add_dependencies(fw_plant_io fw_gen_uno_heater_plant)
+  add_test(NAME firmware.uno_plant_maps_drive_range_to_full_pwm_and_analog_input_to_output
+           COMMAND fw_plant_io ${fw_out}/uno_heater_plant.elf)
+  set_tests_properties(firmware.uno_plant_maps_drive_range_to_full_pwm_and_analog_input_to_output PROPERTIES
+                       TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
   set(sk ${gen_dir}/uno/wncs_plant)
   add_test(NAME firmware.uno_plant_failsafe_on_link_loss_and_watchdog
            COMMAND sh ${fw_dir}/failsafe_plant.sh $<TARGET_FILE:fw_failsafe_plant> ${fw_out}/uno_plant.elf
@@ -304,6 +333,19 @@ if(ARM_GCC)
            COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due_dsp/wncs_controller ${fw_out}/due_dsp_sketch_controller)
   set_tests_properties(firmware.due_dsp_controller_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  # The DUE folder's own Makefile, as a user runs it: `make` in a copy of the generated folder builds the plain/ image
+  # (.elf and the .bin bossac flashes), as `make` in the UNO's builds its .hex; the heater's plant node (DAC-free PWM
+  # at 12 bits, analog sensor) too.
+  foreach(v due:controller due_heater:plant)
+    string(REPLACE ":" ";" vn ${v})
+    list(GET vn 0 tv)
+    list(GET vn 1 node)
+    set(t firmware.${tv}_${node}_folder_builds_with_make)
+    add_test(NAME ${t}
+             COMMAND sh -c "rm -rf \"$2\" && cp -r \"$1\" \"$2\" && make -s -C \"$2\" && test -s \"$2/plain/wncs_${node}.bin\" && echo 'make: OK'"
+                     sh ${gen_dir}/${tv}/wncs_${node} ${fw_out}/${tv}_make_${node})
+    set_tests_properties(${t} PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "make: OK")
+  endforeach()
 else()
   wncs_fw_skip(firmware.due_controller_sketch_builds_against_sam_api "arm-none-eabi-gcc not found")
 endif()

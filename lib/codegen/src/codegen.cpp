@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cfloat>
 #include <cmath>
 #include <filesystem>
@@ -231,11 +232,11 @@ const Row kRows[] = {
      },
      [](const FirmwareOptions& o) { return show_num(static_cast<double>(o.baud)); }},
     {"codegen.encoder_lines", nullptr, OT::integer, nullptr, Range::closed(1, 1000), nullptr, "",
-     "HC-020K slots per revolution (plant speed = pulses / (lines x T))",
+     "HC-020K slots per revolution (sensor = encoder: rev/s = pulses / (lines x T))",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.encoder_lines = static_cast<int>(v.integer); },
      [](const FirmwareOptions& o) { return show_num(o.encoder_lines); }},
     {"codegen.speed_scale", nullptr, OT::number, nullptr, Range{0.0, 1e4, true, false}, nullptr, "",
-     "speed on the wire = round(speed x scale), int16",
+     "the plant's output (the speed, for the paper's motor) on the wire = round(y x scale), int16",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.speed_scale = v.number; },
      [](const FirmwareOptions& o) { return show_num(o.speed_scale); }},
     {"codegen.relay_seed", nullptr, OT::integer, nullptr, Range::closed(1, 4294967295.0), nullptr, "",
@@ -300,12 +301,12 @@ const Row kRows[] = {
          throw InputError(fmt::format("{} must be one of off, step, prbs, got '{}'", what, echo(v.text)));
      },
      [](const FirmwareOptions& o) { return std::string(ident_name(o.ident)); }},
-    {"codegen.ident_low", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
-     "identification: the low drive level, whole PWM counts, below `ident_high`",
+    {"codegen.ident_low", nullptr, OT::number, nullptr, Range::any(), nullptr, "",
+     "identification: the low drive level, whole units of the drive in [drive_min, drive_max], below `ident_high`",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_low = v.number; },
      [](const FirmwareOptions& o) { return show_num(o.ident_low); }},
-    {"codegen.ident_high", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
-     "identification: the high drive level, whole PWM counts",
+    {"codegen.ident_high", nullptr, OT::number, nullptr, Range::any(), nullptr, "",
+     "identification: the high drive level, whole units of the drive in [drive_min, drive_max]",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.ident_high = v.number; },
      [](const FirmwareOptions& o) { return show_num(o.ident_high); }},
     {"codegen.ident_hold", nullptr, OT::duration, nullptr, Range::positive(), nullptr, "",
@@ -323,10 +324,73 @@ const Row kRows[] = {
      [](const FirmwareOptions& o) {
        return o.link_timeout > 0 ? show_num(o.link_timeout) + " s" : std::string("tm_max + 3 T");
      }},
-    {"codegen.safe_drive", nullptr, OT::number, nullptr, Range::closed(0, 255), nullptr, "",
-     "fail-safe: the plant node's drive while the link is lost, whole PWM counts",
+    {"codegen.safe_drive", nullptr, OT::number, nullptr, Range::any(), nullptr, "",
+     "fail-safe: the plant node's drive while the link is lost, in the drive's units, in [drive_min, drive_max]",
      [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.safe_drive = v.number; },
-     [](const FirmwareOptions& o) { return show_num(o.safe_drive); }},
+     [](const FirmwareOptions& o) {
+       return std::isnan(o.safe_drive) ? std::string("the drive closest to 0") : show_num(o.safe_drive);
+     }},
+    {"codegen.actuator",
+     nullptr,
+     OT::choice,
+     nullptr,
+     {},
+     "pwm, dac",
+     "",
+     "plant node: [drive_min, drive_max] drives the PWM (pin 11 UNO, pin 9 DUE) from 0 to 100 % duty, or (DUE) the "
+     "DAC0 pin over its full 12-bit range",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (v.text == "pwm")
+         o.actuator = Actuator::pwm;
+       else if (v.text == "dac")
+         o.actuator = Actuator::dac;
+       else
+         throw InputError(fmt::format("{} must be one of pwm, dac, got '{}'", what, echo(v.text)));
+     },
+     [](const FirmwareOptions& o) { return std::string(o.actuator == Actuator::dac ? "dac" : "pwm"); }},
+    {"codegen.pwm_bits", nullptr, OT::integer, nullptr, Range::closed(4, 12), nullptr, "",
+     "plant node: the PWM's resolution (UNO: 8; DUE: up to 12, at the same 5.1 kHz)",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.pwm_bits = static_cast<int>(v.integer); },
+     [](const FirmwareOptions& o) {
+       return o.pwm_bits > 0 ? show_num(o.pwm_bits) : std::string("the board's finest (UNO 8, DUE 12)");
+     }},
+    {"codegen.drive_scale", nullptr, OT::number, nullptr, Range{0.0, 1e6, true, false}, nullptr, "",
+     "drive on the wire = round(drive x scale), int16, the same in the controller and the plant node",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.drive_scale = v.number; },
+     [](const FirmwareOptions& o) {
+       return o.drive_scale > 0 ? show_num(o.drive_scale)
+                                : std::string("1, or the power of ten that gives the drive range 255 steps");
+     }},
+    {"codegen.sensor",
+     nullptr,
+     OT::choice,
+     nullptr,
+     {},
+     "encoder, analog",
+     "",
+     "plant node: the plant's output y = sensor_offset + sensor_scale x (the encoder's rev/s, pulses / (lines x T), "
+     "or the volts at `analog_pin`: UNO 10-bit ADC of 5 V, DUE 12-bit of 3.3 V)",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view what) {
+       if (v.text == "encoder")
+         o.sensor = Sensor::encoder;
+       else if (v.text == "analog")
+         o.sensor = Sensor::analog;
+       else
+         throw InputError(fmt::format("{} must be one of encoder, analog, got '{}'", what, echo(v.text)));
+     },
+     [](const FirmwareOptions& o) { return std::string(o.sensor == Sensor::analog ? "analog" : "encoder"); }},
+    {"codegen.analog_pin", nullptr, OT::integer, nullptr, Range::closed(0, 11), nullptr, "",
+     "plant node, sensor = analog: the input A<n> (UNO A0..A5, DUE A0..A11)",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.analog_pin = static_cast<int>(v.integer); },
+     [](const FirmwareOptions& o) { return show_num(o.analog_pin); }},
+    {"codegen.sensor_scale", nullptr, OT::number, nullptr, Range::any(), nullptr, "",
+     "plant node: the plant's output per rev/s (encoder) or per volt (analog), nonzero",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.sensor_scale = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.sensor_scale); }},
+    {"codegen.sensor_offset", nullptr, OT::number, nullptr, Range::any(), nullptr, "",
+     "plant node: the plant's output at 0 rev/s or 0 V",
+     [](FirmwareOptions& o, const OptionValue& v, std::string_view) { o.sensor_offset = v.number; },
+     [](const FirmwareOptions& o) { return show_num(o.sensor_offset); }},
 };
 }  // namespace
 
@@ -356,6 +420,97 @@ std::uint32_t link_timeout_ms(const design::Design& d, const FirmwareOptions& op
   return static_cast<std::uint32_t>(ms);
 }
 
+namespace {
+/// The system file's path as one shell word inside a C comment: as it is when it needs no quoting, else in single
+/// quotes (a ' as '\\'', a "*/" as "*''/" so that it cannot end the comment). A control character (a newline would
+/// end the sketch's // comment) is refused.
+std::string shell_word(const std::string& path) {
+  const bool plain = !path.empty() && std::all_of(path.begin(), path.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("_./+:@%,=-").find(c) != std::string_view::npos;
+  });
+  if (plain) return path;
+  if (std::any_of(path.begin(), path.end(), [](char c) { return static_cast<unsigned char>(c) < 0x20 || c == 0x7f; }))
+    throw InputError(
+        fmt::format("the system file's path '{}' holds a control character: it cannot be written into the "
+                    "generated files' regenerate line; rename the file",
+                    echo(path)));
+  std::string q = replace_all(path, "'", "'\\''");
+  q = replace_all(q, "*/", "*''/");
+  return "'" + q + "'";
+}
+
+/// The command that writes the same files again (wncs_config.h and the sketch say it): the system file (a file, not
+/// the built-in system), the target, the node, the controller's predictor and series, the sketch name.
+std::string regenerate_command(const design::Design& d, const FirmwareOptions& opt, const std::string& name) {
+  std::string c = fmt::format("wncs codegen --target {} --node {}", target_info(opt.target).name, node_name(opt.node));
+  if (d.origin.source != Config::builtin_default().source()) c += " --config " + shell_word(d.origin.source);
+  if (opt.node == Node::controller) {
+    c += fmt::format(" --predictor {}", design::predictor_name(d.predictor.kind));
+    if (d.predictor.kind != design::PredictorKind::dsp) c += fmt::format(" --series {}", d.predictor.series_name);
+  }
+  if (!opt.name.empty()) c += fmt::format(" --name {}", name);
+  return c;
+}
+}  // namespace
+
+double safe_drive(const System& sys, const FirmwareOptions& opt) {
+  return std::isnan(opt.safe_drive) ? std::clamp(0.0, sys.pi.drive_min, sys.pi.drive_max) : opt.safe_drive;
+}
+
+PlantIo plant_io(const design::Design& d, const FirmwareOptions& opt) {
+  const bool uno = opt.target == Target::uno;
+  const double lo = d.system.pi.drive_min, hi = d.system.pi.drive_max, range = hi - lo;
+  PlantIo io;
+  if (opt.actuator == Actuator::dac) {
+    if (uno) throw InputError("codegen.actuator = \"dac\": the Arduino UNO has no DAC (use pwm, or --target due)");
+    if (opt.pwm_bits != 0) throw InputError("codegen.pwm_bits is for actuator = \"pwm\" (the DUE's DAC has 12 bits)");
+    io.bits = 12;
+  } else if (uno) {
+    if (opt.pwm_bits != 0 && opt.pwm_bits != 8)
+      throw InputError(fmt::format("codegen.pwm_bits = {}: the UNO's PWM (Timer2) has 8 bits", opt.pwm_bits));
+    io.bits = 8;
+  } else {
+    io.bits = opt.pwm_bits != 0 ? opt.pwm_bits : 12;
+  }
+  io.full = (1L << io.bits) - 1;
+  // The wire's drive: fine enough for 255 steps over the range by default, and within int16.
+  const double amax = std::max(std::fabs(lo), std::fabs(hi));
+  if (opt.drive_scale > 0) {
+    io.drive_scale = opt.drive_scale;
+  } else {
+    io.drive_scale = 1.0;
+    while (range * io.drive_scale < 255.0 - 1e-9 && amax * io.drive_scale * 10.0 <= 32767.0) io.drive_scale *= 10.0;
+  }
+  if (!(amax * io.drive_scale <= 32767.0))
+    throw InputError(fmt::format(
+        "the drive range [{}, {}] x drive_scale {} does not fit the drive frame's int16 [-32767, 32767]: set [codegen] "
+        "drive_scale to {:.6g} or less{}",
+        lo, hi, io.drive_scale, 32767.0 / amax, d.origin.at("controller.drive_max")));
+  io.duty_gain = static_cast<double>(io.full) / (io.drive_scale * range);
+  io.duty_offset = -lo * static_cast<double>(io.full) / range;
+  io.safe_drive = safe_drive(d.system, opt);
+  if (!(io.safe_drive >= lo && io.safe_drive <= hi))
+    throw InputError(
+        fmt::format("codegen.safe_drive = {} must lie in the drive range [drive_min, drive_max] = [{}, {}]",
+                    io.safe_drive, lo, hi));
+  io.safe_duty = std::lround((io.safe_drive - lo) / range * static_cast<double>(io.full));
+  io.volts_full = uno ? 5.0 : 3.3;
+  io.adc_levels = uno ? 1024 : 4096;
+  if (!std::isfinite(opt.sensor_scale) || opt.sensor_scale == 0)
+    throw InputError(fmt::format("codegen.sensor_scale must be finite and nonzero, got {}", opt.sensor_scale));
+  if (!std::isfinite(opt.sensor_offset))
+    throw InputError(fmt::format("codegen.sensor_offset must be finite, got {}", opt.sensor_offset));
+  if (opt.sensor == Sensor::analog && opt.node == Node::plant && opt.analog_pin > (uno ? 5 : 11))
+    throw InputError(fmt::format("codegen.analog_pin = {}: the {} has A0..A{}", opt.analog_pin,
+                                 target_info(opt.target).board, uno ? 5 : 11));
+  io.sensor_gain = opt.sensor == Sensor::analog
+                       ? opt.sensor_scale * io.volts_full / static_cast<double>(io.adc_levels) * opt.speed_scale
+                       : opt.sensor_scale * opt.speed_scale / (opt.encoder_lines * d.system.T);
+  io.sensor_offset_wire = opt.sensor_offset * opt.speed_scale;
+  return io;
+}
+
 Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   const TargetInfo& ti = target_info(opt.target);
   Firmware fw;
@@ -383,12 +538,7 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   design::validate_binary32(d);  // the same float check simulate runs (the boards compute in float)
 
   std::string source = std::filesystem::path(d.origin.source).filename().string();
-  std::string command = fmt::format("wncs codegen --target {} --node {}", ti.name, node_name(opt.node));
-  if (opt.node == Node::controller && d.predictor.kind == design::PredictorKind::dsp)
-    command += " --predictor dsp";
-  else if (opt.node == Node::controller)
-    command += fmt::format(" --series {}", d.predictor.series_name);
-  if (!opt.name.empty()) command += fmt::format(" --name {}", fw.name);
+  const std::string command = regenerate_command(d, opt, fw.name);
 
   // The relay emulates the network of [sim] delay: each direction's delay t1, t2 uniform on [rtt_min/2, rtt_max/2].
   double d_lo = 0, d_hi = 0;
@@ -407,12 +557,12 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
   // The plant node's identification run: whole periods, levels as PWM counts (lib/runtime ident.h).
   const bool ident = opt.node == Node::plant && opt.ident != Ident::off;
   if (ident) {
-    if (!(opt.ident_low >= 0 && opt.ident_high <= 255 && opt.ident_low < opt.ident_high) ||
+    if (!(opt.ident_low >= sys.pi.drive_min && opt.ident_high <= sys.pi.drive_max && opt.ident_low < opt.ident_high) ||
         opt.ident_low != std::round(opt.ident_low) || opt.ident_high != std::round(opt.ident_high))
       throw InputError(
-          fmt::format("ident_low and ident_high must be whole PWM counts with 0 <= low < high <= 255, "
-                      "got {} and {}",
-                      opt.ident_low, opt.ident_high));
+          fmt::format("codegen.ident_low and codegen.ident_high must be whole drive levels with drive_min <= low < "
+                      "high <= drive_max = [{}, {}], got {} and {}",
+                      sys.pi.drive_min, sys.pi.drive_max, opt.ident_low, opt.ident_high));
     const double hold = opt.ident_hold / sys.T, n = opt.ident_duration / sys.T;
     if (!(std::fabs(hold - std::round(hold)) <= 1e-6 * hold && std::round(hold) >= 1 && hold <= 65535))
       throw InputError(
@@ -457,8 +607,7 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
     }
   }
   const std::uint32_t timeout_ms = link_timeout_ms(d, opt);
-  if (!(opt.safe_drive >= 0 && opt.safe_drive <= 255) || opt.safe_drive != std::round(opt.safe_drive))
-    throw InputError(fmt::format("safe_drive must be a whole PWM count in [0, 255], got {}", opt.safe_drive));
+  const PlantIo io = plant_io(d, opt);
   fw.relay_delay_min_ms = static_cast<std::uint32_t>(std::lround(d_lo * 1000.0));
   fw.relay_delay_max_ms = static_cast<std::uint32_t>(std::lround(d_hi * 1000.0));
 
@@ -490,8 +639,43 @@ Firmware generate(const design::Design& d, const FirmwareOptions& opt) {
       timeout_ms,
       opt.link_timeout > 0 ? std::string()
                            : fmt::format(" (default tm_max + 3 T = {} + 3 x {} s)", d.predictor.tm_max, sys.T));
-  h += fmt::format("#define WNCS_SAFE_DRIVE {}u /* [codegen] safe_drive: the plant's drive while the link is lost */\n",
-                   std::lround(opt.safe_drive));
+  h += fmt::format(
+      "#define WNCS_SAFE_DRIVE {} /* [codegen] safe_drive {}{}: the plant's drive while the link is lost, on the wire "
+      "*/\n",
+      std::lround(io.safe_drive * io.drive_scale), io.safe_drive, std::isnan(opt.safe_drive) ? " (default)" : "");
+  h += fmt::format("#define WNCS_SAFE_DUTY {}u /* its actuator count */\n", io.safe_duty);
+  h += fmt::format(
+      "/* The drive: [controller] drive_min .. drive_max = [{}, {}] is the actuator's 0 .. {} ({} bits{}); on the wire "
+      "round(drive x {}) ([codegen] drive_scale{}) */\n",
+      sys.pi.drive_min, sys.pi.drive_max, io.full, io.bits,
+      opt.actuator == Actuator::dac ? ", DAC0" : fmt::format(", PWM on pin {}", ti.pwm_pin), io.drive_scale,
+      opt.drive_scale > 0 ? "" : ", default");
+  h += fmt::format("#define WNCS_DRIVE_SCALE {}\n#define WNCS_DRIVE_SCALED {}\n",
+                   float_lit(static_cast<float>(io.drive_scale)), io.drive_scale != 1.0 ? 1 : 0);
+  h += fmt::format("#define WNCS_ACTUATOR_DAC {}\n#define WNCS_ACTUATOR_BITS {}\n#define WNCS_ACTUATOR_FULL {}u\n",
+                   opt.actuator == Actuator::dac ? 1 : 0, io.bits, io.full);
+  h += fmt::format(
+      "#define WNCS_DUTY_GAIN {} /* actuator count = clamp(round(wire x gain + offset), 0, full) */\n"
+      "#define WNCS_DUTY_OFFSET {}\n",
+      float_lit(static_cast<float>(io.duty_gain)),
+      io.duty_offset == 0 ? std::string("0.0f") : float_lit(static_cast<float>(io.duty_offset)));
+  if (opt.node == Node::plant) {
+    h += opt.sensor == Sensor::analog
+             ? fmt::format(
+                   "/* The plant's output y = {} + {} x volts at A{} ([codegen] sensor = analog, sensor_offset, "
+                   "sensor_scale; {}-bit ADC of {} V); on the wire round(y x speed_scale) */\n",
+                   opt.sensor_offset, opt.sensor_scale, opt.analog_pin, io.adc_levels == 1024 ? 10 : 12, io.volts_full)
+             : fmt::format(
+                   "/* The plant's output y = {} + {} x rev/s, rev/s = pulses / (lines x T) ([codegen] sensor = "
+                   "encoder, sensor_offset, sensor_scale); on the wire round(y x speed_scale) */\n",
+                   opt.sensor_offset, opt.sensor_scale);
+    h += fmt::format("#define WNCS_SENSOR_ANALOG {}\n#define WNCS_ANALOG_PIN {}\n",
+                     opt.sensor == Sensor::analog ? 1 : 0, opt.analog_pin);
+    h += fmt::format(
+        "#define WNCS_SENSOR_GAIN {} /* wire counts per {} */\n#define WNCS_SENSOR_OFFSET {}\n",
+        float_lit(static_cast<float>(io.sensor_gain)), opt.sensor == Sensor::analog ? "ADC count" : "pulse",
+        io.sensor_offset_wire == 0 ? std::string("0.0f") : float_lit(static_cast<float>(io.sensor_offset_wire)));
+  }
   h += fmt::format("#define WNCS_WATCHDOG_MS {}u /* a main loop stalled this long resets the board */\n", kWatchdogMs);
   h += fmt::format("#define WNCS_RELAY_DELAY_MIN_MS {}u /* relay: per-frame delay, uniform ([sim] delay {}) */\n",
                    fw.relay_delay_min_ms, design::describe(net));

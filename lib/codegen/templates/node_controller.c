@@ -48,8 +48,20 @@ static void wncs_log_frame(uint8_t type, uint16_t seq, uint32_t x) {
 #endif
 
 static int16_t to_counts(float drive) {
-  /* round half away from zero; the drive is already clamped to [drive_min, drive_max] */
+  /* the drive on the wire, drive x WNCS_DRIVE_SCALE rounded half away from zero; the drive is already clamped to
+   * [drive_min, drive_max], which codegen checked fits int16 scaled */
+#if WNCS_DRIVE_SCALED
+  drive *= WNCS_DRIVE_SCALE;
+#endif
   return (int16_t)(drive >= 0.0f ? drive + 0.5f : drive - 0.5f);
+}
+
+/* The drive mirrored on the controller's own PWM pin (a scope probe), drive_min -> 0, drive_max -> full. */
+static uint16_t duty_of(int16_t wire) {
+  float d = (float)wire * WNCS_DUTY_GAIN + WNCS_DUTY_OFFSET;
+  if (!(d > 0.0f)) return 0u;
+  if (d >= (float)WNCS_ACTUATOR_FULL) return (uint16_t)WNCS_ACTUATOR_FULL;
+  return (uint16_t)(d + 0.5f);
 }
 
 void wncs_node_init(void) {
@@ -61,7 +73,7 @@ void wncs_node_init(void) {
   (void)wncs_ctrl_init(&ctl, &k_cfg, now * 1000u);
   next_tick_ms = now + WNCS_T_MS;
   heard_ms = now;
-  wncs_board_pwm(0u);
+  wncs_board_actuator(0u);
 }
 
 /* Link loss: is the tick of ms t one without a speed frame for WNCS_LINK_TIMEOUT_MS? */
@@ -132,6 +144,6 @@ void wncs_node_poll(void) {
      * at most ~11,000 cycles = 0.7 ms on the UNO), so RTTs do not depend on where in the ms it ended */
     wncs_ctrl_on_sent(&ctl, seq, now * 1000u);
     WNCS_LOG_EVENT(WNCS_FRAME_LOG_SEND, seq, now);
-    wncs_board_pwm(counts < 0 ? 0u : (counts > 255 ? 255u : (uint8_t)counts));
+    wncs_board_actuator(duty_of(counts));
   }
 }

@@ -1,6 +1,7 @@
-/* AB2 of Fig. 6: time-driven plant node. Every T it turns the encoder pulses counted by the interrupt
- * into a speed (pulses / (lines * T)), sends it with the seq of the drive it is applying (the
- * controller's RTT match), and applies every newer drive frame to the PWM (L293D enable input).
+/* AB2 of Fig. 6: time-driven plant node. Every T it measures the plant's output (the encoder pulses counted by
+ * the interrupt as rev/s = pulses / (lines * T), or an analog input in volts; y = offset + scale x that), sends it
+ * with the seq of the drive it is applying (the controller's RTT match), and applies every newer drive frame to the
+ * actuator: [drive_min, drive_max] onto the PWM's (L293D enable input) or the DAC's full range, duty_of below.
  * Duplicate and late drive frames are ignored (newest wins).
  * Fail-safe (docs/protocol.md, "Link loss"): with no valid drive frame for WNCS_LINK_TIMEOUT_MS (and from boot
  * until the first one) the node applies WNCS_SAFE_DRIVE, lights the LED, sends an 'F' frame (again every
@@ -42,10 +43,29 @@ static void send_frame(uint8_t type, uint16_t seq, uint16_t ack, int16_t value) 
   wncs_board_uart_write(wire, WNCS_FRAME_LEN);
 }
 
+/* A drive on the wire (drive x WNCS_DRIVE_SCALE) as the actuator's count: drive_min -> 0, drive_max -> full. */
+static uint16_t duty_of(float wire) {
+  float d = wire * WNCS_DUTY_GAIN + WNCS_DUTY_OFFSET;
+  if (!(d > 0.0f)) return 0u;
+  if (d >= (float)WNCS_ACTUATOR_FULL) return (uint16_t)WNCS_ACTUATOR_FULL;
+  return (uint16_t)(d + 0.5f);
+}
+
+/* The plant's output on the wire, round(y x speed_scale) within int16, from this period's reading. */
+static int16_t measure(void) {
+#if WNCS_SENSOR_ANALOG
+  float y = (float)wncs_board_analog_read() * WNCS_SENSOR_GAIN + WNCS_SENSOR_OFFSET;
+#else
+  float y = (float)wncs_board_encoder_take() * WNCS_SENSOR_GAIN + WNCS_SENSOR_OFFSET;
+#endif
+  if (y >= 0.0f) return (int16_t)(y >= 32766.5f ? 32767.0f : y + 0.5f);
+  return (int16_t)(y <= -32767.5f ? -32768.0f : y - 0.5f);
+}
+
 #if !WNCS_IDENT
 static void failsafe_enter(void) {
   safe = 1u;
-  wncs_board_pwm(WNCS_SAFE_DRIVE);
+  wncs_board_actuator(WNCS_SAFE_DUTY);
   wncs_board_led(1u);
   wncs_seq_filter_init(&filter); /* the next drive of any seq ends it */
 }
@@ -73,8 +93,10 @@ void wncs_node_init(void) {
   wncs_board_init();
   wncs_parser_init(&parser);
   wncs_seq_filter_init(&filter);
-  wncs_board_pwm(0u);
+  wncs_board_actuator(WNCS_SAFE_DUTY);
+#if !WNCS_SENSOR_ANALOG
   (void)wncs_board_encoder_take();
+#endif
   next_tick_ms = wncs_board_ms() + WNCS_T_MS;
 #if !WNCS_IDENT
   failsafe_enter(); /* until the first drive frame */
@@ -105,20 +127,16 @@ void wncs_node_poll(void) {
   failsafe_check(now);
 #endif
   if ((int32_t)(now - next_tick_ms) >= 0) {
-    uint16_t pulses = wncs_board_encoder_take();
-    /* speed = pulses / (lines * T) in revolutions per second, scaled for the wire */
-    float speed = (float)pulses * (1000.0f / ((float)WNCS_ENCODER_LINES * (float)WNCS_T_MS));
-    float scaled = speed * WNCS_SPEED_SCALE + 0.5f;
-    int16_t value = (int16_t)(scaled > 32767.0f ? 32767.0f : scaled);
+    int16_t value = measure();
 #if WNCS_IDENT
     {
       int16_t drive;
       uint16_t k = ident.k;
       if (wncs_ident_next(&ident, &drive)) {
-        wncs_board_pwm(drive < 0 ? 0u : (drive > 255 ? 255u : (uint8_t)drive));
+        wncs_board_actuator(duty_of((float)drive * WNCS_DRIVE_SCALE)); /* ident levels are in the drive's units */
         send_frame(WNCS_FRAME_IDENT, k, (uint16_t)drive, value);
       } else {
-        wncs_board_pwm(0u);
+        wncs_board_actuator(WNCS_SAFE_DUTY);
       }
     }
 #else
@@ -132,7 +150,7 @@ void wncs_node_poll(void) {
 #if !WNCS_IDENT
     failsafe_leave(wncs_board_ms());
     applied_seq = in.seq;
-    wncs_board_pwm(in.value < 0 ? 0u : (in.value > 255 ? 255u : (uint8_t)in.value));
+    wncs_board_actuator(duty_of((float)in.value));
 #endif
   }
 }

@@ -4,8 +4,8 @@
 // the .c files next to this sketch and in src/runtime/ (lib/runtime, unchanged); this file only
 // binds the board interface (wncs_board.h) to the Arduino core: Serial for the HC-05 (pins 0/1,
 // @BAUD@ baud, 8N1; unplug the HC-05 while uploading), millis() for time stamps, analogWrite() on
-// pin @PWM_PIN@ for the PWM (0 is fully off: analogWrite(pin, 0) drives the pin low), an encoder interrupt on pin
-// @ENC_PIN@ that only counts, the LED on pin 13 (the fail-safe state) and the watchdog (WNCS_WATCHDOG_MS).
+// pin @PWM_PIN@ for the PWM (0 is fully off: analogWrite(pin, 0) drives the pin low; the DUE at WNCS_ACTUATOR_BITS,
+// or its DAC0), an encoder interrupt on pin @ENC_PIN@ that only counts (or analogRead() of the analog input), the LED on pin 13 (the fail-safe state) and the watchdog (WNCS_WATCHDOG_MS).
 #include <Arduino.h>
 #if defined(__AVR__)
 #include <avr/wdt.h>
@@ -34,9 +34,19 @@ void wncs_board_init(void) {
   Serial.begin(WNCS_BAUD);
   pinMode(LED_BUILTIN, OUTPUT);
   digitalWrite(LED_BUILTIN, LOW);
+#if !defined(__AVR__)
+  analogWriteResolution(WNCS_ACTUATOR_BITS);
+  analogReadResolution(12);
+#endif
+#if WNCS_ACTUATOR_DAC
+  analogWrite(DAC0, 0);
+#else
   pinMode(WNCS_PWM_PIN, OUTPUT);
   analogWrite(WNCS_PWM_PIN, 0);
-#if WNCS_NODE_PLANT
+#endif
+#if WNCS_NODE_PLANT && WNCS_SENSOR_ANALOG
+  (void)encoder_isr;
+#elif WNCS_NODE_PLANT
   pinMode(WNCS_ENCODER_PIN, INPUT);
   attachInterrupt(digitalPinToInterrupt(WNCS_ENCODER_PIN), encoder_isr, RISING);
 #else
@@ -64,7 +74,20 @@ void wncs_board_watchdog_kick(void) {
 #endif
 }
 void wncs_board_led(uint8_t on) { digitalWrite(LED_BUILTIN, on ? HIGH : LOW); }
-void wncs_board_pwm(uint8_t duty) { analogWrite(WNCS_PWM_PIN, duty); }
+void wncs_board_actuator(uint16_t count) {
+#if WNCS_ACTUATOR_DAC
+  analogWrite(DAC0, count);  // 12 bits (analogWriteResolution below)
+#else
+  analogWrite(WNCS_PWM_PIN, count);  // 0 fully off, WNCS_ACTUATOR_FULL fully on
+#endif
+}
+uint16_t wncs_board_analog_read(void) {
+#if WNCS_SENSOR_ANALOG
+  return (uint16_t)analogRead(A0 + WNCS_ANALOG_PIN);
+#else
+  return 0u;
+#endif
+}
 uint16_t wncs_board_encoder_take(void) {
   noInterrupts();
   uint16_t n = encoder_pulses;

@@ -18,10 +18,14 @@ uint32_t wncs_board_ms(void);
 uint8_t wncs_board_uart_read(uint8_t* b);
 /** Queue n bytes for transmission (returns at once unless the transmit buffer is full). */
 void wncs_board_uart_write(const uint8_t* p, uint8_t n);
-/** PWM duty 0..255 on WNCS_PWM_PIN. */
-void wncs_board_pwm(uint8_t duty);
+/** The actuator: 0..WNCS_ACTUATOR_FULL, the PWM duty on WNCS_PWM_PIN (0 fully off, full fully on) or (DUE,
+ *  WNCS_ACTUATOR_DAC) the DAC0 code. */
+void wncs_board_actuator(uint16_t count);
 /** Encoder pulses counted since the previous call (plant node; read and cleared atomically). */
 uint16_t wncs_board_encoder_take(void);
+/** One conversion of the analog input A<WNCS_ANALOG_PIN> (plant node with WNCS_SENSOR_ANALOG): 0..1023 on the UNO
+ *  (5 V reference), 0..4095 on the DUE (3.3 V). Waits for the conversion (about 0.1 ms on the UNO). */
+uint16_t wncs_board_analog_read(void);
 /** Feed the watchdog (started by wncs_board_init: a main loop stalled for WNCS_WATCHDOG_MS resets the board).
  *  Every node calls it once per pass of its main loop (wncs_node_poll). */
 void wncs_board_watchdog_kick(void);

@@ -1,5 +1,7 @@
 #include "avr_sim.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdarg>
 #include <cstdlib>
 #include <stdexcept>
@@ -24,6 +26,7 @@ AvrSim::AvrSim(const std::string& elf) {
   avr_load_firmware(avr_, &fw);
   avr_->frequency = 16000000;
   avr_->log = 0;
+  avr_->vcc = avr_->avcc = avr_->aref = 5000;  // an UNO: 5 V supply, the ADC's AVcc reference
 
   uint32_t flags = 0;
   avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
@@ -72,6 +75,11 @@ void AvrSim::pump() {
     pending_.pop_front();
     avr_raise_irq(uart_irq_, b);
   }
+}
+
+void AvrSim::analog(int channel, double volts) {
+  const auto mv = static_cast<uint32_t>(std::lround(std::clamp(volts, 0.0, 5.0) * 1000.0));
+  avr_raise_irq(avr_io_getirq(avr_, AVR_IOCTL_ADC_GETIRQ, ADC_IRQ_ADC0 + channel), mv);
 }
 
 void AvrSim::pin(char port, int bit, int level) {

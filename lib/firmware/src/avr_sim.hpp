@@ -10,6 +10,7 @@
 #include <vector>
 
 extern "C" {
+#include <simavr/avr_adc.h>
 #include <simavr/avr_ioport.h>
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
@@ -48,6 +49,8 @@ class AvrSim {
   /// Drive input pin `bit` of I/O port `port` ('B', 'C', 'D') to `level` (0 or 1), as an external signal
   /// would: an edge on PD2 is INT0's.
   void pin(char port, int bit, int level);
+  /// Hold the analog input ADC<channel> (A0..A5 of the UNO) at `volts` (0..5 V, whole mV, as simavr takes it).
+  void analog(int channel, double volts);
   /// Continue at flash byte address `pc`, as a corrupted return address would (the watchdog tests hang the
   /// firmware this way in an endless loop of its own, e.g. avr-libc's `__stop_program`).
   void jump(uint32_t pc) { avr_->pc = pc; }

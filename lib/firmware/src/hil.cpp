@@ -38,8 +38,8 @@ class ControllerUnderTest {
 class HostController final : public ControllerUnderTest {
  public:
   HostController(const wncs_ctrl_config& cfg, std::uint32_t T_ms, double scale, LoopResult& res,
-                 std::uint32_t clock_start_ms = 0, std::uint16_t seq_start = 0)
-      : cfg_(cfg), T_ms_(T_ms), scale_(scale), res_(res), clock0_(clock_start_ms) {
+                 std::uint32_t clock_start_ms = 0, std::uint16_t seq_start = 0, double drive_scale = 1.0)
+      : cfg_(cfg), T_ms_(T_ms), scale_(scale), drive_scale_(drive_scale), res_(res), clock0_(clock_start_ms) {
     wncs_ctrl_init(&ctl_, &cfg_, clock0_ * 1000u);
     ctl_.next_seq = seq_start == WNCS_SEQ_NONE ? 0u : seq_start;
     wncs_parser_init(&parser_);
@@ -63,7 +63,9 @@ class HostController final : public ControllerUnderTest {
       // As the firmware: value * WNCS_SPEED_INV_SCALE, the float nearest 1 / scale.
       float y = static_cast<float>(f.value) * static_cast<float>(1.0 / scale_);
       float drive = wncs_ctrl_on_feedback(&ctl_, f.ack, y, us, &seq);
-      auto counts = static_cast<std::int16_t>(drive >= 0.0f ? drive + 0.5f : drive - 0.5f);
+      // As the firmware's to_counts: drive x WNCS_DRIVE_SCALE in float (not at all when the scale is 1), rounded.
+      const float wire = drive_scale_ == 1.0 ? drive : drive * static_cast<float>(drive_scale_);
+      auto counts = static_cast<std::int16_t>(wire >= 0.0f ? wire + 0.5f : wire - 0.5f);
       wncs_ctrl_on_sent(&ctl_, seq, us);
       res_.events.push_back({1, us, f.ack, y, seq, drive});
       out.push_back({t, f.ack, f.value, seq, counts});
@@ -78,6 +80,7 @@ class HostController final : public ControllerUnderTest {
   wncs_seq_filter filter_{};
   std::uint32_t T_ms_;
   double scale_;
+  double drive_scale_;
   LoopResult& res_;
   std::uint32_t clock0_;
 };
@@ -196,6 +199,8 @@ void validate(const LoopOptions& o) {
     throw InputError(fmt::format("hil duration must be in (0, 600] s, got {}", o.duration));
   for (double p : {o.drop, o.duplicate, o.corrupt})
     if (!(p >= 0 && p <= 1)) throw InputError(fmt::format("hil fault probabilities must be in [0, 1], got {}", p));
+  if (!(o.drive_scale > 0 && std::isfinite(o.drive_scale)))
+    throw InputError(fmt::format("hil drive_scale must be positive, got {}", o.drive_scale));
   sim::validate(o.network);
 }
 
@@ -237,7 +242,8 @@ void run_world(ControllerUnderTest& ctl, LoopResult& res, const System& sys, con
       if (!have_drive || static_cast<std::uint16_t>(seq - applied_seq) - 1u < 0x7FFFu) {
         applied_seq = seq;
         have_drive = true;
-        u = std::clamp(static_cast<double>(drive), 0.0, 255.0);
+        // The plant node: the wire's drive / drive_scale within [drive_min, drive_max], onto the actuator's range.
+        u = std::clamp(static_cast<double>(drive) / opt.drive_scale, sys.pi.drive_min, sys.pi.drive_max);
       }
       it = to_plant.erase(it);
     }
@@ -323,7 +329,7 @@ Stats stats(const std::vector<double>& v) {
 LoopResult run_host(const System& sys, const wncs_ctrl_config& cfg, const LoopOptions& opt) {
   LoopResult res;
   HostController c(cfg, static_cast<std::uint32_t>(std::lround(sys.T * 1000.0)), opt.speed_scale, res,
-                   opt.clock_start_ms, opt.drive_seq_start);
+                   opt.clock_start_ms, opt.drive_seq_start, opt.drive_scale);
   run_world(c, res, sys, opt);
   return res;
 }

@@ -21,6 +21,7 @@ void measure_steps(const Firmware& fw, const design::Design& d, const FirmwareOp
   lo.seed = run.seed;
   lo.duration = run.duration;
   lo.speed_scale = opt.speed_scale;
+  lo.drive_scale = codegen::plant_io(d, opt).drive_scale;
   lo.baud = static_cast<std::uint32_t>(opt.baud);
   if (run.progress) lo.on_progress = [&](double t) { run.progress("host run", t); };
   hil::LoopResult host = hil::run_host(sys, cc, lo);

@@ -1,6 +1,6 @@
 // NOT the Arduino SAM core (Debian does not package it): the part of its API that the generated
 // sketches use, declared with the signatures of ArduinoCore-sam (cores/arduino: wiring_digital.h,
-// wiring_analog.h, wiring.h, WInterrupts.h, watchdog.h, Print.h, UARTClass.h), so that the DUE sketch can be
+// wiring_analog.h, variant.h, wiring.h, WInterrupts.h, watchdog.h, Print.h, UARTClass.h), so that the DUE sketch can be
 // compiled and linked with arm-none-eabi-g++ for the Cortex-M3 in CI. Definitions:
 // arduino_sam_stub.cpp (they do nothing; the test only builds).
 #pragma once
@@ -23,6 +23,12 @@
 void pinMode(uint32_t ulPin, uint32_t ulMode);
 void digitalWrite(uint32_t ulPin, uint32_t ulVal);
 void analogWrite(uint32_t ulPin, uint32_t ulValue);
+void analogWriteResolution(int res);
+void analogReadResolution(int res);
+uint32_t analogRead(uint32_t ulPin);
+// variant.h of the DUE: the analog inputs A0..A11 are pins 54..65, the DAC outputs 66 and 67.
+static const uint8_t A0 = 54;
+static const uint8_t DAC0 = 66;
 uint32_t millis(void);
 void attachInterrupt(uint32_t pin, void (*callback)(void), uint32_t mode);
 // watchdog.h: the core calls watchdogSetup() from init(); its weak default disables the watchdog (WDT_MR is

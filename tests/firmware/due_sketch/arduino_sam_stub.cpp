@@ -10,6 +10,9 @@ extern "C" void __cxa_pure_virtual(void) {
 void pinMode(uint32_t, uint32_t) {}
 void digitalWrite(uint32_t, uint32_t) {}
 void analogWrite(uint32_t, uint32_t) {}
+void analogWriteResolution(int) {}
+void analogReadResolution(int) {}
+uint32_t analogRead(uint32_t) { return 0; }
 void watchdogEnable(uint32_t) {}
 void watchdogReset(void) {}
 // The core's default (weak), as in ArduinoCore-sam watchdog.cpp: a sketch's own definition replaces it.

@@ -8,6 +8,7 @@
 /// predictor's coefficient polynomials in tau. Serial protocol: docs/protocol.md. Generation is a pure
 /// function of (system file, options): same input, same bytes.
 #include <cstdint>
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -15,6 +16,7 @@
 
 #include "wncs/core/config.hpp"
 #include "wncs/core/options.hpp"
+#include "wncs/core/system.hpp"
 #include "wncs/design/design.hpp"
 #include "wncs/runtime/adaptor.hpp"
 
@@ -28,6 +30,9 @@ enum class Node { controller, plant, relay };
 enum class Ident { off = 0, step = 1, prbs = 2 };
 /// "off" | "step" | "prbs".
 std::string_view ident_name(Ident i);
+/// The plant node's actuator ([codegen] actuator) and sensor ([codegen] sensor).
+enum class Actuator { pwm, dac };
+enum class Sensor { encoder, analog };
 
 /// What the generator needs to know about a board.
 struct TargetInfo {
@@ -71,8 +76,47 @@ struct FirmwareOptions {
   /// plant applies safe_drive, the controller freezes its estimator); 0: the default tm_max + 3 T of the design
   /// (link_timeout_ms). Whole ms, rounded up; at least 2 T, at most 60 s.
   double link_timeout = 0.0;
-  double safe_drive = 0.0;  ///< [codegen] safe_drive: the plant's drive in the fail-safe state, whole PWM counts
+  /// [codegen] safe_drive: the plant's drive in the fail-safe state, in the drive's units ([controller] drive_min ..
+  /// drive_max); NaN (the default): the drive in [drive_min, drive_max] closest to 0.
+  double safe_drive = std::numeric_limits<double>::quiet_NaN();
+  /// [codegen] actuator: the plant node's output, the board's PWM or (DUE) its DAC0 (12 bits).
+  Actuator actuator = Actuator::pwm;
+  /// [codegen] pwm_bits: the PWM's resolution; 0 (the default): the board's finest (UNO 8, DUE 12). UNO: 8 only.
+  int pwm_bits = 0;
+  /// [codegen] drive_scale: drive on the wire = round(drive x scale), int16; 0 (the default): 1 when the drive range
+  /// spans at least 255 (the paper's PWM counts), else the smallest power of ten that makes it span 255 steps.
+  double drive_scale = 0.0;
+  /// [codegen] sensor: what the plant node measures, encoder pulses (y = offset + scale x rev/s) or an analog input
+  /// (y = offset + scale x volts at the pin).
+  Sensor sensor = Sensor::encoder;
+  int analog_pin = 0;          ///< [codegen] analog_pin: the analog input A<n> (UNO A0..A5, DUE A0..A11)
+  double sensor_scale = 1.0;   ///< [codegen] sensor_scale: plant output per rev/s (encoder) or per volt (analog)
+  double sensor_offset = 0.0;  ///< [codegen] sensor_offset: plant output at 0 rev/s or 0 V
 };
+
+/// How the plant node drives its actuator and reads its sensor, derived from the design and the options (the
+/// numbers wncs_config.h holds). duty = clamp(round(wire x duty_gain + duty_offset), 0, full) maps [drive_min,
+/// drive_max] onto [0, full]; y_wire = round(reading x sensor_gain + sensor_offset_wire) is the plant's output
+/// x speed_scale on the wire.
+struct PlantIo {
+  int bits = 8;                     ///< actuator resolution
+  long full = 255;                  ///< the actuator's full-scale count, 2^bits - 1
+  double drive_scale = 1.0;         ///< drive on the wire = round(drive x drive_scale)
+  double duty_gain = 1.0;           ///< duty per wire count
+  double duty_offset = 0.0;         ///< duty at wire count 0
+  double safe_drive = 0.0;          ///< in the drive's units
+  long safe_duty = 0;               ///< its duty
+  double volts_full = 5.0;          ///< analog: the ADC's reference [V] (UNO 5 V, DUE 3.3 V)
+  long adc_levels = 1024;           ///< analog: 2^bits of the ADC (UNO 10 bits, DUE 12 bits)
+  double sensor_gain = 250.0;       ///< wire counts per encoder pulse in a period, or per ADC count
+  double sensor_offset_wire = 0.0;  ///< wire counts at zero pulses / ADC count 0
+};
+/// The plant's drive in the fail-safe state, in the drive's units: opt.safe_drive, or when it is NaN (not given)
+/// the drive in [drive_min, drive_max] closest to 0 (what the firmware and `wncs simulate --outage` apply).
+double safe_drive(const System& sys, const FirmwareOptions& opt);
+/// Throws InputError for a combination the board cannot do (a DAC or more than 8 PWM bits on the UNO, an
+/// analog pin the board lacks, a safe drive outside the drive range, a drive range that does not fit int16).
+PlantIo plant_io(const design::Design& d, const FirmwareOptions& opt);
 
 /// The fail-safe timeout the firmware uses [ms]: opt.link_timeout, or tm_max + 3 T of the design when it is 0,
 /// rounded up to whole ms. Throws InputError when it is below 2 T or above 60 s.

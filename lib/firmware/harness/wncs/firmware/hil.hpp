@@ -36,6 +36,7 @@ struct LoopOptions {
   double duplicate = 0.0;       ///< per speed frame, [0, 1]
   double corrupt = 0.0;         ///< per speed frame, [0, 1]
   double speed_scale = 100.0;   ///< as in the firmware's WNCS_SPEED_SCALE
+  double drive_scale = 1.0;     ///< as in the firmware's WNCS_DRIVE_SCALE (codegen::plant_io)
   std::uint32_t baud = 115200;  ///< firmware UART baud (for byte timing)
   /// Host run only: the controller's ms clock at the harness's ms 0 (its us stamps are ms x 1000 in 32 bits,
   /// as on the boards, so they wrap every 4294967.296 ms and the ms clock every 2^32 ms), the seq of its first
@@ -55,7 +56,7 @@ struct StepLog {
   std::uint16_t ack = 0;   ///< seq the feedback answered
   std::int16_t speed = 0;  ///< speed value received (scaled)
   std::uint16_t seq = 0;   ///< seq of the drive sent
-  std::int16_t drive = 0;  ///< drive sent (actuator counts)
+  std::int16_t drive = 0;  ///< drive sent (on the wire: drive x drive_scale)
 };
 
 /// One call into the runtime in the host run (for the Cortex-M3 replay).

@@ -2,6 +2,7 @@
 // --check exit codes, bad input that writes nothing.
 #include <gtest/gtest.h>
 
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -152,4 +153,30 @@ TEST(Cli_Codegen, RegenerateLineReproducesTheSameFiles) {
     EXPECT_EQ(folder_files(a / "mine"), folder_files(b / "mine")) << node << ": " << command;
     fs::remove_all(base);
   }
+}
+
+// --report's closed-loop run is bounded by --report-periods, whatever the file's [sim] duration (an hour of a
+// heater at T = 0.5 s is 7200 periods): the report measures at most that many, the method line says so, and a
+// bound outside [10, 100000] is a usage error.
+TEST(Cli_Codegen, ReportRunIsBoundedByReportPeriods) {
+  const std::string cfg = wncs::test::write_temp_file(
+      "long-heater.toml",
+      "[plant]\nnum = [0.02]\nden = [1, 0.025]\n[sampling]\nT = 0.5\n[controller]\nkp = 3\nki = 0.0375\n"
+      "drive_min = 0\ndrive_max = 100\nsetpoint = 30\n[sim]\ndelay = \"uniform:0.2:0.6\"\ntm_max = 1\n"
+      "duration = 3600\n");
+  EXPECT_EQ(run_wncs({"codegen", "--target", "uno", "--config", cfg, "--report", "--report-periods", "9"}).exit_code,
+            2);
+  if (std::system("command -v avr-gcc > /dev/null 2>&1") != 0) GTEST_SKIP() << "avr-gcc not installed";
+  auto r = run_wncs(
+      {"codegen", "--target", "uno", "--config", cfg, "--report", "--report-periods", "30", "--format", "json"});
+  if (r.exit_code != 0 && r.err.find("libsimavr") != std::string::npos) GTEST_SKIP() << r.err;
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto j = nlohmann::json::parse(r.out);
+  EXPECT_GT(j["steps"].get<long>(), 20);
+  EXPECT_LE(j["steps"].get<long>(), 31);  // 30 periods (the first has no work, a last one may start at the end)
+  EXPECT_EQ(j["drive_mismatches"].get<long>(), 0);
+  EXPECT_NE(
+      j["method"].get<std::string>().find("for 15 s ([sim] of the system file, the first 30 periods of its 3600 s"),
+      std::string::npos)
+      << j["method"];
 }

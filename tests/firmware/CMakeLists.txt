@@ -320,6 +320,11 @@ if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
            COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_dsp/wncs_controller ${fw_out}/uno_sketch_dsp_controller)
   set_tests_properties(firmware.uno_dsp_controller_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
+  # A user's plant (examples/heater-plant-node.toml: analogRead for the sensor, analogWrite of the mapped drive).
+  add_test(NAME firmware.uno_heater_plant_sketch_builds_with_arduino_mk
+           COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_heater/wncs_plant ${fw_out}/uno_sketch_heater_plant)
+  set_tests_properties(firmware.uno_heater_plant_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170
+                       SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
 else()
   wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
 endif()
@@ -333,6 +338,13 @@ if(ARM_GCC)
            COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due_dsp/wncs_controller ${fw_out}/due_dsp_sketch_controller)
   set_tests_properties(firmware.due_dsp_controller_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  # A user's plant on the DUE: 12-bit PWM or the DAC, analogRead of the sensor.
+  foreach(tv due_heater due_dac)
+    add_test(NAME firmware.${tv}_plant_sketch_builds_against_sam_api
+             COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/${tv}/wncs_plant ${fw_out}/${tv}_sketch_plant)
+    set_tests_properties(firmware.${tv}_plant_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170
+                         SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  endforeach()
   # The DUE folder's own Makefile, as a user runs it: `make` in a copy of the generated folder builds the plain/ image
   # (.elf and the .bin bossac flashes), as `make` in the UNO's builds its .hex; the heater's plant node (DAC-free PWM
   # at 12 bits, analog sensor) too.

@@ -23,7 +23,8 @@ namespace {
 
 constexpr std::string_view kSynopsis =
     "--target uno|due [--node controller|plant|relay] [--predictor KIND] [--series NAME] [--out DIR]\n"
-    "                    [--force] [--check DIR] [--report] [--config FILE] [--format table|json]";
+    "                    [--force] [--check DIR] [--report [--report-periods N]] [--config FILE]\n"
+    "                    [--format table|json]";
 
 constexpr std::string_view kDescription =
     "Write a ready Arduino sketch folder DIR/NAME (NAME.ino, the node's C sources, the runtime of\n"
@@ -32,7 +33,8 @@ constexpr std::string_view kDescription =
     "polynomials in tau (dsp: the plant's ZOH model and a delay line), kept in flash on the UNO) for one\n"
     "node of the paper's testbed (Fig. 6): the controller AB1 (delay estimator + adaptive Smith\n"
     "predictor + PI, Algorithm 1; --predictor dsp: the digital Smith predictor instead), the\n"
-    "plant AB2 (encoder counting, speed every T, PWM) or the relay AB3 (random delay of [sim] delay).\n"
+    "plant AB2 (encoder or analog input, the plant's output every T, the drive onto the PWM or DAC) or the\n"
+    "relay AB3 (random delay of [sim] delay).\n"
     "plain/ holds the same node without the Arduino core (register-level board code, main.c, Makefile).\n"
     "The controller is configured exactly as `wncs simulate` runs it ([controller], [sampling], [sim]).\n"
     "Serial protocol (frames, checksum, what a node does with bad frames): docs/protocol.md.\n\n"
@@ -48,7 +50,9 @@ constexpr std::string_view kDescription =
     "many drives differ from the host run of the same runtime (0 expected). Progress on stderr (a\n"
     "terminal, after 1 s; --quiet). Nothing is written with --report.\n\n"
     "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
-    "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1).\n"
+    "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1; the plant\n"
+    "node's actuator and sensor: [drive_min, drive_max] onto the PWM's full range, the encoder's rev/s, or\n"
+    "actuator, pwm_bits, drive_scale, sensor, analog_pin, sensor_scale, sensor_offset: docs/codegen.md).\n"
     "Exit codes: 0 ok, 1 bad input (nothing written), 2 usage, 3 --check found differences.";
 
 constexpr std::string_view kExamples =

@@ -2,9 +2,9 @@
 // temperature from an analog sensor on A2, y = -10 + 20 degC per volt) in libsimavr. Checks the plant I/O of
 // docs/codegen.md ("The plant node's actuator and sensor"):
 // - the drive on the wire is round(drive x 10) (drive_scale's default for a range of 100: 255 steps or more);
-//   drive_max (1000 on the wire) gives OCR2A = 255 with OC2A connected, which fast PWM holds high all period
-//   (100 % duty, ATmega328P datasheet 17.7.3: OCR2A = TOP); 40 % gives 102 = 0.4 x 255; drive_min and below give
-//   OC2A disconnected and the pin low (0 %); beyond drive_max stays 255;
+//   drive_max (1000 on the wire) gives duty 255: OC2A disconnected and the pin driven high (100 %); 40 % gives
+//   OCR2A 102 = 0.4 x 255; drive_min and below give OC2A disconnected and the pin low (0 %); beyond drive_max
+//   stays fully on; the pin's level, sampled in simavr, is high for (OCR2A + 1) / 256 of the time in between;
 // - the analog input becomes the plant's output: simavr converts floor(mV x 1023 / 5000) (its avr_adc.c; the
 //   ATmega328P's is x 1024, datasheet 24.7), so at 1.5 V the ADC reads 306 and the firmware's y = -10 + 20 x ADC x
 //   5 / 1024 = -10 + 20 x 306 x 5 / 1024 = 19.8828125 degC, on the wire round(y x 100) = 1988; at 0.2 V: ADC 40,
@@ -21,7 +21,7 @@
 
 namespace {
 constexpr std::uint64_t kHz = 16000000;
-constexpr std::uint16_t kTCCR2A = 0xB0, kADMUX = 0x7C;
+constexpr std::uint16_t kTCCR2A = 0xB0, kADMUX = 0x7C, kPINB = 0x23;
 int failures = 0;
 void check(bool ok, const std::string& what) {
   std::printf("%s: %s\n", ok ? "ok  " : "FAIL", what.c_str());
@@ -93,18 +93,30 @@ int main(int argc, char** argv) {
     bool on;
     const char* what;
   };
-  const Case cases[] = {{1000, 255, true, "drive_max 100 % (wire 1000): OCR2A 255, OC2A connected: 100 % duty"},
+  const Case cases[] = {{1000, 255, false, "drive_max 100 % (wire 1000): duty 255, OC2A disconnected, the pin high"},
                         {400, 102, true, "drive 40 % (wire 400): OCR2A 102 = 0.4 x 255"},
                         {5, 1, true, "drive 0.5 % (wire 5): OCR2A round(1.275) = 1"},
                         {0, 0, false, "drive_min 0 % (wire 0): OC2A disconnected, the pin low: 0 % duty"},
-                        {1200, 255, true, "drive 120 % (beyond drive_max): OCR2A stays 255"},
+                        {1200, 255, false, "drive 120 % (beyond drive_max): stays fully on"},
                         {-50, 0, false, "drive -5 % (below drive_min): off"}};
   double t = 100;
   std::uint16_t seq = 1;
   for (const Case& c : cases) {
     p.drive(seq++, c.wire);
     p.run_to(t + 3);
-    check(p.pwm() == c.duty && p.connected() == c.on,
+    // The pin itself (PINB bit 3, simavr's ioport driven by the timer or PORTB) sampled every 16 cycles over four
+    // PWM periods (4 x 256 x 64 cycles): exactly all or none of the time at 255 / 0; in fast PWM (duty + 1) / 256
+    // of it, within 5 timer ticks (simavr places the timer's edges that closely: 0.419 for 103 / 256 = 0.402).
+    int high = 0, n = 0;
+    for (std::uint64_t k = 0; k < 4096; ++k, ++n) {
+      p.sim.run_until(p.sim.cycle() + 16);
+      high += (p.sim.reg(kPINB) >> 3) & 1;
+    }
+    const double measured = static_cast<double>(high) / n;
+    const double expected = c.duty == 0 ? 0.0 : c.duty == 255 ? 1.0 : (c.duty + 1) / 256.0;
+    std::printf("     pin 11 high %.4f of the time (expected %.4f)\n", measured, expected);
+    const double tolerance = c.duty == 0 || c.duty == 255 ? 0.0 : 5.0 / 256;
+    check(p.pwm() == c.duty && p.connected() == c.on && std::fabs(measured - expected) <= tolerance,
           std::string(c.what) + " (OCR2A = " + std::to_string(p.pwm()) + ")");
     t += 20;
     p.run_to(t);

@@ -2,6 +2,7 @@
 // or report the firmware's flash, RAM and cycles per control step on simulated hardware.
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -22,7 +23,8 @@ namespace {
 
 constexpr std::string_view kSynopsis =
     "--target uno|due [--node controller|plant|relay] [--predictor KIND] [--series NAME] [--out DIR]\n"
-    "                    [--force] [--check DIR] [--report] [--config FILE] [--format table|json]";
+    "                    [--force] [--check DIR] [--report [--report-periods N]] [--config FILE]\n"
+    "                    [--format table|json]";
 
 constexpr std::string_view kDescription =
     "Write a ready Arduino sketch folder DIR/NAME (NAME.ino, the node's C sources, the runtime of\n"
@@ -31,7 +33,8 @@ constexpr std::string_view kDescription =
     "polynomials in tau (dsp: the plant's ZOH model and a delay line), kept in flash on the UNO) for one\n"
     "node of the paper's testbed (Fig. 6): the controller AB1 (delay estimator + adaptive Smith\n"
     "predictor + PI, Algorithm 1; --predictor dsp: the digital Smith predictor instead), the\n"
-    "plant AB2 (encoder counting, speed every T, PWM) or the relay AB3 (random delay of [sim] delay).\n"
+    "plant AB2 (encoder or analog input, the plant's output every T, the drive onto the PWM or DAC) or the\n"
+    "relay AB3 (random delay of [sim] delay).\n"
     "plain/ holds the same node without the Arduino core (register-level board code, main.c, Makefile).\n"
     "The controller is configured exactly as `wncs simulate` runs it ([controller], [sampling], [sim]).\n"
     "Serial protocol (frames, checksum, what a node does with bad frames): docs/protocol.md.\n\n"
@@ -42,11 +45,14 @@ constexpr std::string_view kDescription =
     "flash and RAM of the image (avr-size / arm-none-eabi-size) and of the controller's own code,\n"
     "configuration and variables (nm -S on the linked ELF); for the controller it also runs the\n"
     "firmware on simulated hardware over a closed-loop run (the system file's [sim] delay, seed and\n"
-    "duration; fig12's when the file gives no delay) and gives the cycles per control period in\n"
-    "simavr (uno) or the instructions under qemu-system-arm (due), and how many drives differ from\n"
-    "the host run of the same runtime (0 expected). Nothing is written with --report.\n\n"
+    "duration, at most --report-periods periods T; fig12's when the file gives no delay) and gives the\n"
+    "cycles per control period in simavr (uno) or the instructions under qemu-system-arm (due), and how\n"
+    "many drives differ from the host run of the same runtime (0 expected). Progress on stderr (a\n"
+    "terminal, after 1 s; --quiet). Nothing is written with --report.\n\n"
     "Defaults: --node controller, --out ., --series from [sim] series (dfr), NAME = wncs_<node>;\n"
-    "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1).\n"
+    "board settings from [codegen] (baud 115200, encoder_lines 20, speed_scale 100, relay_seed 1; the plant\n"
+    "node's actuator and sensor: [drive_min, drive_max] onto the PWM's full range, the encoder's rev/s, or\n"
+    "actuator, pwm_bits, drive_scale, sensor, analog_pin, sensor_scale, sensor_offset: docs/codegen.md).\n"
     "Exit codes: 0 ok, 1 bad input (nothing written), 2 usage, 3 --check found differences.";
 
 constexpr std::string_view kExamples =
@@ -136,7 +142,10 @@ void add_codegen_flags(po::options_description& desc) {
       "force", po::bool_switch(), "replace an existing DIR/NAME")(
       "check", po::value<std::string>(), "compare this folder with what would be generated; exit 3 on difference")(
       "report", po::bool_switch(), "compile and measure flash, RAM and cycles per control step (writes nothing)")(
-      "quiet,q", po::bool_switch(), "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
+      "report-periods", po::value<long>()->default_value(500),
+      "--report: the closed-loop run measures at most this many control periods T (of the [sim] duration), "
+      "in [10, 100000]")("quiet,q", po::bool_switch(),
+                         "no progress line on stderr for --report (shown only on a terminal, after 1 s)");
 }
 
 /// What the command line asks for: the design, the board settings, and what to do with the firmware.
@@ -216,8 +225,20 @@ int run_check(const Request& q, const codegen::Firmware& fw) {
 int run_report(const Request& q, const codegen::Firmware& fw) {
   const sim::SimOptions fig12 = q.file_network ? q.settings : sim::scenario("fig12", q.settings);
   Progress progress(q.vm["quiet"].as<bool>());
+  // Bounded work: at most --report-periods control periods of the run (simavr runs about 0.5 s of a board per s).
+  const long periods = q.vm["report-periods"].as<long>();
+  if (periods < 10 || periods > 100000)
+    throw UsageError(fmt::format("--report-periods must be in [10, 100000], got {}", periods));
+  const double T = q.design.system.T;
+  const double duration = std::min(fig12.duration, static_cast<double>(periods) * T);
   firmware::MeasureRun mrun{
-      fig12.network, fig12.seed, fig12.duration, q.file_network ? "[sim] of the system file" : "fig12", {}};
+      fig12.network,
+      fig12.seed,
+      duration,
+      fmt::format("{}{}", q.file_network ? "[sim] of the system file" : "fig12",
+                  duration < fig12.duration ? fmt::format(", the first {} periods of its {} s", periods, fig12.duration)
+                                            : std::string()),
+      {}};
   mrun.progress = [&](const std::string& stage, double t) {
     if (!progress.enabled()) return;
     if (stage == "build")
@@ -225,7 +246,7 @@ int run_report(const Request& q, const codegen::Firmware& fw) {
     else if (stage == "qemu")
       progress.update("codegen --report: counting instructions under qemu-system-arm");
     else
-      progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, fig12.duration));
+      progress.update(fmt::format("codegen --report: {} {:.1f}/{} s", stage, t, duration));
   };
   firmware::Report r = firmware::measure(fw, q.design, q.opt, mrun);
   progress.done();

@@ -6,11 +6,11 @@
 #include "common.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/loop/closed_loop.hpp"
+#include "wncs/loop/request.hpp"
 
 namespace wncs::cli {
 
-/// True when a --delay value is a bounded:MIN:MAX range.
-bool is_bounded_delay(const std::string& spec);
+using loop::is_bounded_delay;  ///< a --delay value that is a bounded:MIN:MAX range
 int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo);
 
 }  // namespace wncs::cli

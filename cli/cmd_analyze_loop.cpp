@@ -10,6 +10,7 @@
 
 #include "analyze_loop_switched.hpp"
 #include "commands.hpp"
+#include "flag_values.hpp"
 #include "options.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
@@ -19,6 +20,7 @@
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
 #include "wncs/loop/margin.hpp"
+#include "wncs/loop/request.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/network.hpp"
 
@@ -26,56 +28,6 @@ namespace wncs::cli {
 namespace {
 
 using render::num;
-
-/// One bound of --delays as the loop sees it, in samples: a duration (seconds, as every duration, or with a
-/// unit: 0.64s, 640ms) acts as d samples when it lies in ((d-1)T, dT]; with `samples` a whole number of samples.
-int delay_samples(const std::string& s, double T, bool samples, std::string_view what) {
-  auto v = samples ? parse_finite(s) : wncs::parse_duration(s);
-  if (!v)
-    throw UsageError(fmt::format("{}: '{}' is not {}", what, echo(s),
-                                 samples ? "a whole number of samples" : "a duration (seconds, or 0.64s, 640ms)"));
-  if (*v < 0) throw UsageError(fmt::format("{}: a delay must be >= 0, got '{}'", what, echo(s)));
-  const double d = samples ? *v : std::ceil(*v / T - 1e-9);
-  if (samples && std::abs(d - std::round(d)) > 1e-9)
-    throw UsageError(fmt::format("{}: '{}' samples is not a whole number", what, echo(s)));
-  if (d > 100000) throw UsageError(fmt::format("{}: '{}' is more than 100000 samples", what, echo(s)));
-  return static_cast<int>(std::lround(d));
-}
-
-/// --delays: D (= 0:D), A:B or A:B:STEP; durations in seconds (0:0.6, 0:600ms:20ms), or samples when the spec
-/// ends in "samples" (0:30samples, 13:16samples).
-std::vector<int> parse_delays(std::string s, double T) {
-  constexpr std::string_view kSamples = "samples";
-  const bool samples = s.size() > kSamples.size() && s.ends_with(kSamples);
-  const std::string spec = s;
-  if (samples) s.resize(s.size() - kSamples.size());
-  std::vector<std::string> parts;
-  std::size_t start = 0;
-  while (true) {
-    auto c = s.find(':', start);
-    parts.push_back(s.substr(start, c == std::string::npos ? std::string::npos : c - start));
-    if (c == std::string::npos) break;
-    start = c + 1;
-  }
-  if (parts.size() > 3 || s.empty())
-    throw UsageError(
-        fmt::format("--delays must be D, A:B or A:B:STEP (seconds, or samples: 0:30samples), got '{}'", echo(spec)));
-  int a = 0, b = 0, step = 1;
-  if (parts.size() == 1) {
-    b = delay_samples(parts[0], T, samples, "--delays");
-  } else {
-    a = delay_samples(parts[0], T, samples, "--delays");
-    b = delay_samples(parts[1], T, samples, "--delays");
-    if (parts.size() == 3) step = delay_samples(parts[2], T, samples, "--delays STEP");
-  }
-  if (step < 1) throw UsageError(fmt::format("--delays: STEP must be >= 1 sample, got '{}'", echo(spec)));
-  if (b < a) throw UsageError(fmt::format("--delays: the end must be >= the start, got '{}'", echo(spec)));
-  std::vector<int> d;
-  for (int x = a; x <= b; x += step) d.push_back(x);
-  return d;
-}
-
-double parse_seconds(const std::string& s, std::string_view what) { return parse_duration(s, what); }
 
 std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n) {
   std::string out;
@@ -93,25 +45,16 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
   // A bad --delay is a usage error (exit 2), as every other flag value.
   const sim::NetworkOptions net = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>()); });
   implausible(design::implausible_delays(net, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
-  loop::JumpOptions jo;
-  if (vm.count("noise")) {
-    jo.noise = parse_number(vm["noise"].as<std::string>(), "--noise");
-    check_flag_value(OptionType::number, Range::non_negative(), jo.noise, "--noise");  // exit 2, as every flag
-  }
-  if (vm.count("cost-weights")) {
-    jo.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
-    check_flag_value(OptionType::number, Range::non_negative(), jo.rho, "--cost-weights");
-  }
-  jo.setpoint = vm.count("setpoint") ? parse_number(vm["setpoint"].as<std::string>(), "--setpoint") : sys.pi.setpoint;
-  jo.startup = vm.count("no-startup") == 0;
-  if (vm.count("tm-initial")) {
-    jo.tm_initial = parse_seconds(vm["tm-initial"].as<std::string>(), "--tm-initial");
-    check_flag_value(OptionType::duration, Range::closed(0, 3600), jo.tm_initial, "--tm-initial");
-  }
+  loop::JumpRequest jr;
+  jr.noise = flag_number(vm, "noise");
+  jr.cost_weights = flag_number(vm, "cost-weights");
+  jr.setpoint = flag_number(vm, "setpoint");
+  jr.tm_initial = flag_seconds(vm, "tm-initial");
+  jr.no_startup = vm.count("no-startup") > 0;
+  const loop::JumpOptions jo = usage_choice([&] { return loop::jump_options(sys, jr); });  // exit 2, as every flag
   const loop::RoundTripDistribution dist = loop::round_trip_distribution(net, sys.T);
   const loop::JumpResult r = loop::analyze_jump(model, dist, jo);
-  double mean_wait = 0;
-  for (std::size_t k = 0; k < dist.start.size(); ++k) mean_wait += static_cast<double>(k) * dist.start[k];
+  const double mean_wait = loop::mean_start_wait(dist);
   const std::string pred = loop::predictor_name(lo.predictor);
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
   auto jnum = [](double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); };
@@ -283,54 +226,26 @@ int cmd_analyze_loop(const Args& args) {
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), vm.count("allow-implausible") > 0);
 
   // The predictor and its settings as every command reads them: [sim] of the system file (the same keys as
-  // simulate and design pi), then the flags. Without a [sim] predictor key the loop has none.
-  const sim::SimOptions file = sim::design_settings(cfg, sys);
-  loop::LoopOptions lo;
-  lo.config = &cfg;
-  lo.predictor = cfg.has("sim.predictor") ? file.predictor : loop::Predictor::none;
-  lo.series = file.series;
-  lo.tm_fixed = file.tm_fixed;
-  lo.tm_min = file.tm_min;
-  lo.tm_max = file.tm_max;
-  lo.fractional = file.fractional;
-  if (vm.count("predictor"))
-    lo.predictor = usage_choice([&] { return loop::predictor_from_name(vm["predictor"].as<std::string>()); });
+  // simulate and design pi), then the flags (lib/loop request.hpp checks both, for wncs.loop too).
+  loop::LoopRequest req;
+  req.predictor = flag_text(vm, "predictor");
+  req.series = flag_text(vm, "series");
+  req.model = flag_text(vm, "model");
+  req.tm = flag_seconds(vm, "tm");
+  req.tm_error = flag_seconds(vm, "tm-error");
+  req.tm_max = flag_seconds(vm, "tm-max");
+  req.fractional = vm.count("fractional") > 0;
+  const loop::LoopOptions file = loop::file_loop_options(cfg, sys);  // a bad [sim] value: exit 1, naming file:line
+  const loop::LoopSettings settings = usage_choice([&] { return loop::loop_settings(file, req); });
+  const loop::LoopOptions& lo = settings.options;
+  const double tm_error = settings.tm_error;
   const bool has_series = lo.predictor == loop::Predictor::csp || lo.predictor == loop::Predictor::asp;
-  if (vm.count("series")) {
-    if (!has_series) throw UsageError("--series applies to --predictor csp or asp");
-    lo.series = vm["series"].as<std::string>();
-  }
-  if (vm.count("tm")) {
-    if (lo.predictor != loop::Predictor::csp) throw UsageError("--tm applies to --predictor csp (asp/dsp: --tm-error)");
-    lo.tm_fixed = parse_seconds(vm["tm"].as<std::string>(), "--tm");
-    check_flag_value(OptionType::duration, Range::non_negative(), lo.tm_fixed, "--tm");  // exit 2, as every flag
-  }
-  double tm_error = 0.0;
-  if (vm.count("tm-error")) {
-    if (lo.predictor != loop::Predictor::asp && lo.predictor != loop::Predictor::dsp)
-      throw UsageError("--tm-error applies to --predictor asp or dsp");
-    tm_error = parse_seconds(vm["tm-error"].as<std::string>(), "--tm-error");
-  }
-  if (vm.count("tm-max")) {
-    lo.tm_max = parse_seconds(vm["tm-max"].as<std::string>(), "--tm-max");
-    check_flag_value(OptionType::duration, Range::closed(0, 3600), lo.tm_max, "--tm-max");
-  }
-  if (vm.count("fractional")) {
-    if (lo.predictor != loop::Predictor::dsp) throw UsageError("--fractional applies to --predictor dsp");
-    lo.fractional = true;
-  }
-  if (vm.count("model")) {
-    if (lo.predictor != loop::Predictor::dsp) throw UsageError("--model applies to --predictor dsp");
-    const std::string mm = vm["model"].as<std::string>();
-    if (mm != "zoh" && mm != "euler") throw UsageError(fmt::format("--model must be zoh or euler, got '{}'", echo(mm)));
-    lo.dsp_model = discretize::method_from_name(mm, "--model");
-  }
-  const std::vector<int> delays = parse_delays(vm["delays"].as<std::string>(), sys.T);
-  int search_max = std::max(250, delays.back());
-  if (vm.count("search-max")) {
-    search_max = vm["search-max"].as<int>();
-    check_flag_value(OptionType::integer, Range::closed(0, 5000), search_max, "--search-max");
-  }
+  const std::vector<int> delays =
+      usage_choice([&] { return loop::parse_delays(vm["delays"].as<std::string>(), sys.T); });
+  const int search_max = usage_choice([&] {
+    return loop::search_max(delays,
+                            vm.count("search-max") ? std::optional<int>(vm["search-max"].as<int>()) : std::nullopt);
+  });
   const bool want_map = vm.count("map") > 0;
   if (want_map && lo.predictor == loop::Predictor::none) throw UsageError("--map needs --predictor csp, asp or dsp");
   if (vm.count("tm-range") && !want_map) throw UsageError("--tm-range applies to --map");
@@ -357,17 +272,9 @@ int cmd_analyze_loop(const Args& args) {
   const loop::FirstInstability first = loop::first_instability(model, tm_error, search_max);
   std::optional<loop::StabilityMap> map;
   if (want_map) {
-    std::vector<double> tm;
-    if (vm.count("tm-range")) {
-      tm = parse_duration_range(vm["tm-range"].as<std::string>(), "--tm-range");
-      if (tm.front() < 0) throw UsageError("--tm-range must start at >= 0 s");
-      if (tm.size() > 2000) throw UsageError("--tm-range: more than 2000 model delays");
-    } else {
-      const double top = std::max(2.0 * delays.back() * sys.T, 4 * sys.T);
-      for (int j = 0; j * sys.T / 2 <= top + 1e-12; ++j) tm.push_back(j * sys.T / 2);
-    }
-    if (delays.size() * tm.size() > 400000)
-      throw InputError("--map: more than 400000 (d, t_m) points; narrow --delays or --tm-range");
+    std::optional<std::vector<double>> given;
+    if (vm.count("tm-range")) given = parse_duration_range(vm["tm-range"].as<std::string>(), "--tm-range");
+    const std::vector<double> tm = loop::map_grid(delays, sys.T, given);
     map = loop::stability_map(model, delays, tm);
   }
   const std::string pred = loop::predictor_name(lo.predictor);

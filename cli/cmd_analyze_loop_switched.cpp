@@ -89,8 +89,6 @@ std::string verdict_text(loop::Verdict v) {
 
 }  // namespace
 
-bool is_bounded_delay(const std::string& spec) { return spec.rfind("bounded:", 0) == 0; }
-
 int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
   const auto& vm = parsed.vm;
   const std::string spec = vm["delay"].as<std::string>();

@@ -19,6 +19,7 @@
 #include "wncs/freq/format.hpp"
 #include "wncs/freq/margins.hpp"
 #include "wncs/freq/options.hpp"
+#include "wncs/freq/pi_loop.hpp"
 
 namespace wncs::cli {
 namespace {
@@ -55,25 +56,6 @@ ordered_json margins_json(const freq::Margins& m, std::optional<double> T) {
 std::string cell(const std::optional<freq::Crossing>& c, bool frequency, int digits = 6) {
   if (!c) return frequency ? "-" : "inf";
   return num(frequency ? c->w : c->margin, digits);
-}
-
-// Closed-loop stability without extra delay: roots of den + num (continuous, no dead time) or in z.
-std::optional<bool> closed_loop_stable(const TransferFunction& L, double dead_time) {
-  if (dead_time != 0.0) return std::nullopt;
-  Poly p = L.den;
-  p.c.resize(std::max(L.den.c.size(), L.num.c.size()), 0.0);
-  for (std::size_t i = 0; i < L.num.c.size(); ++i) p.c[i] += L.num.c[i];
-  for (auto r : Poly(p.c).roots())
-    if (!(r.real() < 0)) return false;
-  return true;
-}
-bool closed_loop_stable(const discretize::DiscreteTf& L) {
-  std::vector<double> p(std::max(L.den.size(), L.num.size()), 0.0);
-  for (std::size_t i = 0; i < L.den.size(); ++i) p[i] += L.den[i];
-  for (std::size_t i = 0; i < L.num.size(); ++i) p[i] += L.num[i];
-  for (auto r : Poly::from_descending(p).roots())
-    if (!(std::abs(r) < 1)) return false;
-  return true;
 }
 
 /// What the command line asks for (freq::margins_option_table), with the system and the output format.
@@ -114,30 +96,9 @@ std::optional<Request> parse_request(const Args& args) {
   return q;
 }
 
-/// Both loops and their margins: continuous L(s) (eq. (15)) and sampled L(z) (ZOH G(z), the PI of eq. (3)).
-struct MarginsResult {
-  System sys;
-  PiModel model = PiModel::as_built;
-  double ki_c = 0.0;  ///< the continuous loop's integral gain per second
-  TransferFunction Lc;
-  freq::Margins mc;
-  discretize::DiscreteTf g, Ld;
-  freq::Margins md;
-  std::optional<bool> stable_c;  ///< nullopt with a dead time
-  bool stable_d = false;
-};
-
-MarginsResult compute(const System& sys, PiModel model) {
-  MarginsResult m{sys, model, continuous_ki(sys, model), {}, {}, {}, {}, {}, {}, false};
-  m.Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, m.ki_c);  // after the aggregate: it may throw (common.hpp)
-  m.mc = freq::continuous_margins(m.Lc, sys.plant.dead_time);
-  m.g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
-  m.Ld = freq::sampled_pi_loop(m.g, sys.pi.kp, sys.pi.ki);
-  m.md = freq::sampled_margins(m.Ld);
-  m.stable_c = closed_loop_stable(m.Lc, sys.plant.dead_time);
-  m.stable_d = closed_loop_stable(m.Ld);
-  return m;
-}
+/// Both loops and their margins: continuous L(s) (eq. (15)) and sampled L(z) (ZOH G(z), the PI of eq. (3)), as
+/// lib/freq computes them for wncs.freq.margins too.
+using MarginsResult = freq::PiLoopMargins;
 
 void print_json(const MarginsResult& m) {
   const System& sys = m.sys;
@@ -271,7 +232,7 @@ void plot_bode(const MarginsResult& m, const std::string& file) {
 int cmd_analyze_margins(const Args& args) {
   const std::optional<Request> q = parse_request(args);
   if (!q) return 0;
-  const MarginsResult m = compute(q->sys, q->s.model);
+  const MarginsResult m = freq::pi_loop_margins(q->sys, q->s.model);
   if (q->format == Format::json)
     print_json(m);
   else if (q->format == Format::csv)

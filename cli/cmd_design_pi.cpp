@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "flag_values.hpp"
 #include "plant_note.hpp"
 #include "progress.hpp"
 #include "render/table.hpp"
@@ -19,6 +20,7 @@
 #include "wncs/loop/jump.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/tune/pi.hpp"
+#include "wncs/tune/request.hpp"
 
 namespace wncs::cli {
 namespace {
@@ -28,50 +30,7 @@ using render::num;
 std::pair<double, double> parse_bounds(const std::string& s, std::string_view what) {
   const auto c = s.find(':');
   if (c == std::string::npos) throw UsageError(fmt::format("{} must be MIN:MAX, got '{}'", what, s));
-  const double a = parse_number(s.substr(0, c), what), b = parse_number(s.substr(c + 1), what);
-  if (!(a > 0 && a <= b)) throw UsageError(fmt::format("{} must satisfy 0 < MIN <= MAX, got '{}'", what, s));
-  return {a, b};
-}
-
-int positive_int(const po::variables_map& vm, const char* key, int def, int hi) {
-  if (!vm.count(key)) return def;
-  const int v = vm[key].as<int>();
-  if (v < 1 || v > hi) throw UsageError(fmt::format("--{} must be in [1, {}], got {}", key, hi, v));
-  return v;
-}
-
-struct Check {
-  sim::MonteCarloResult mc;
-};
-
-sim::MonteCarloResult check_runs(design::Design d, double kp, double ki, const sim::RunOptions& run, int runs) {
-  d.system.pi.kp = kp;
-  d.system.pi.ki = ki;
-  return sim::monte_carlo(d, run, runs);
-}
-
-/// Say what the plant is and refuse what a PI with Kp, Ki > 0 cannot do on it: a stable plant with a negative
-/// DC gain (positive feedback), or a set-point whose holding drive u_ss = r / G(0) lies outside the drive range.
-/// An unstable plant whose set-point is reachable is designed (the searches keep only stabilising gains) and
-/// said so on stderr.
-PlantCharacter refuse_unreachable(const System& sys, double r) {
-  const PlantCharacter c = plant_character(sys);
-  if (c.dc_gain && *c.dc_gain < 0 && !c.unstable)
-    throw InputError(
-        fmt::format("the plant is {}: a PI with Kp, Ki > 0 (what design pi searches) is positive "
-                    "feedback on it; write the plant with its output's sign flipped (negate plant.num "
-                    "and the set-point){}",
-                    c.describe(), sys.source.empty() ? "" : " (in " + sys.source + ")"));
-  if (c.dc_gain && *c.dc_gain != 0) {
-    const double uss = r / *c.dc_gain;
-    if (std::isfinite(uss) && (uss < sys.pi.drive_min || uss > sys.pi.drive_max))
-      throw InputError(fmt::format(
-          "the plant is {}: holding the set-point r = {} needs the drive u_ss = r / G(0) = {:.6g}, outside the "
-          "drive range [{}, {}] (controller.drive_min, drive_max); no controller holds it",
-          c.describe(), num(r), uss, num(sys.pi.drive_min), num(sys.pi.drive_max)));
-  }
-  if (c.unstable) std::cerr << fmt::format("wncs design pi: note: the plant is {}\n", c.describe());
-  return c;
+  return {parse_number(s.substr(0, c), what), parse_number(s.substr(c + 1), what)};
 }
 
 }  // namespace
@@ -162,85 +121,44 @@ int cmd_design_pi(const Args& args) {
   if (parsed->format == Format::csv) throw UsageError("design pi writes --format table or json");
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
-  sim::SimOptions o = sim::design_settings(cfg, sys);
-  bool have_delay = cfg.has("sim.delay");  // the file's network, as every command reads it; then the flags
-  if (vm.count("scenario")) {
-    o = usage_choice([&] { return sim::scenario(vm["scenario"].as<std::string>(), o); });
-    have_delay = true;
-  }
-  if (vm.count("predictor"))
-    o.predictor = usage_choice([&] { return sim::predictor_from_name(vm["predictor"].as<std::string>()); });
-  if (vm.count("series")) {
-    if (o.predictor != sim::PredictorKind::csp && o.predictor != sim::PredictorKind::asp)
-      throw UsageError("--series applies to --predictor csp or asp");
-    o.series = vm["series"].as<std::string>();
-  }
-  if (vm.count("tm")) {
-    o.tm_fixed = parse_duration(vm["tm"].as<std::string>(), "--tm");
-    if (o.tm_fixed < 0) throw UsageError(fmt::format("--tm must be >= 0, got {}", o.tm_fixed));
-  }
-  if (vm.count("tm-max")) {
-    o.tm_max = parse_duration(vm["tm-max"].as<std::string>(), "--tm-max");
-    if (!(o.tm_max >= o.tm_min && o.tm_max <= 3600))
-      throw UsageError(fmt::format("--tm-max must be in [tm_min = {}, 3600] s, got {}", o.tm_min, o.tm_max));
-  }
-  if (vm.count("delay")) {
-    o.network = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network); });
-    have_delay = true;
-  }
-  if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
-  if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
-  const PlantCharacter plant = refuse_unreachable(sys, o.setpoint);
-
-  tune::TuneOptions t;
-  t.objective = usage_choice([&] { return tune::objective_from_name(vm["objective"].as<std::string>()); });
-  if (t.objective == tune::Objective::abscissa) {
-    // DDE (15)-(16) is the loop without predictor (eq. 14): the check runs simulate that loop too.
-    if (vm.count("predictor") && o.predictor != sim::PredictorKind::none)
-      throw UsageError("--objective abscissa designs the loop without predictor (DDE (15)-(16)): --predictor none");
-    o.predictor = sim::PredictorKind::none;
-  }
-  if (vm.count("tau")) {
-    t.tau = parse_duration(vm["tau"].as<std::string>(), "--tau");
-    if (!(t.tau >= 0 && t.tau <= 3600)) throw UsageError(fmt::format("--tau must be in [0, 3600] s, got {}", t.tau));
-  }
-  if (t.objective == tune::Objective::cost && !have_delay)
-    throw UsageError("--objective cost needs --delay SPEC or --scenario NAME (the random round trip of the cost)");
-  t.loop.predictor = o.predictor;
-  t.loop.series = o.series;
-  t.loop.tm_fixed = o.tm_fixed;
-  t.loop.tm_min = o.tm_min;
-  t.loop.tm_max = o.tm_max;
-  t.loop.fractional = o.fractional;
-  t.loop.config = &cfg;
-  t.setpoint = o.setpoint;
-  t.tm_initial = o.tm_initial;
-  t.seed = o.seed;
-  t.duration = o.duration;
-  if (have_delay) t.delay = loop::round_trip_distribution(o.network, sys.T);
-  if (vm.count("kp-range")) std::tie(t.kp_min, t.kp_max) = parse_bounds(vm["kp-range"].as<std::string>(), "--kp-range");
-  if (vm.count("ki-range")) std::tie(t.ki_min, t.ki_max) = parse_bounds(vm["ki-range"].as<std::string>(), "--ki-range");
-  if (vm.count("cost-weights")) {
-    t.rho = parse_number(vm["cost-weights"].as<std::string>(), "--cost-weights");
-    if (t.rho < 0) throw UsageError(fmt::format("--cost-weights must be >= 0, got {}", t.rho));
-  }
-  if (vm.count("cost-slack")) {
-    t.cost_slack = parse_number(vm["cost-slack"].as<std::string>(), "--cost-slack");
-    if (!(t.cost_slack >= 0 && t.cost_slack <= 100))
-      throw UsageError(fmt::format("--cost-slack must be in [0, 100], got {}", t.cost_slack));
-  }
-  t.starts = positive_int(vm, "starts", t.starts, 100);
-  t.max_evals = positive_int(vm, "max-evals", t.max_evals, 10000);
-  if (t.max_evals < 4) throw UsageError("--max-evals must be >= 4");
-  t.runs = positive_int(vm, "iae-runs", t.runs, 100000);
-  if (vm.count("max-overshoot")) {
-    t.max_overshoot = parse_number(vm["max-overshoot"].as<std::string>(), "--max-overshoot");
-    if (!(t.max_overshoot > 0 && t.max_overshoot <= 1e6))
-      throw UsageError(fmt::format("--max-overshoot must be a percentage > 0, got {}", t.max_overshoot));
-  }
-  const int runs = positive_int(vm, "runs", 200, 1000000);
-  const design::Design d = sim::make_design(sys, o, sim::design_source(cfg));
-  t.sim = d;
+  // The settings as every command reads them: the file's [sim], the scenario, the flags, checked by lib/tune
+  // (request.hpp, for wncs.design.tune_pi too). A flag out of range is a usage error (exit 2); the plant
+  // refused (no PI holds its set-point) an input error (exit 1).
+  tune::PiRequest req;
+  auto flag_range = [&](const char* flag) {
+    return vm.count(flag) ? std::optional(parse_bounds(vm[flag].as<std::string>(), fmt::format("--{}", flag)))
+                          : std::nullopt;
+  };
+  req.objective = flag_text(vm, "objective");
+  req.scenario = flag_text(vm, "scenario");
+  req.predictor = flag_text(vm, "predictor");
+  req.series = flag_text(vm, "series");
+  req.delay = flag_text(vm, "delay");
+  req.tm = flag_seconds(vm, "tm");
+  req.tm_max = flag_seconds(vm, "tm-max");
+  req.tau = flag_seconds(vm, "tau");
+  req.setpoint = flag_number(vm, "setpoint");
+  req.cost_weights = flag_number(vm, "cost-weights");
+  req.cost_slack = flag_number(vm, "cost-slack");
+  req.max_overshoot = flag_number(vm, "max-overshoot");
+  req.kp_range = flag_range("kp-range");
+  req.ki_range = flag_range("ki-range");
+  req.starts = flag_int(vm, "starts");
+  req.max_evals = flag_int(vm, "max-evals");
+  req.iae_runs = flag_int(vm, "iae-runs");
+  req.runs = flag_int(vm, "runs");
+  if (vm.count("seed")) req.seed = vm["seed"].as<unsigned long long>();
+  const sim::SimOptions file = sim::design_settings(cfg, sys);  // a bad [sim] value: exit 1, naming file:line
+  tune::PiSettings settings = usage_choice([&] { return tune::pi_settings(cfg, file, req); });
+  tune::complete(settings, cfg, sys);
+  if (settings.plant.unstable)
+    std::cerr << fmt::format("wncs design pi: note: the plant is {}\n", settings.plant.describe());
+  const sim::SimOptions& o = settings.sim;
+  const bool have_delay = settings.have_delay;
+  const PlantCharacter& plant = settings.plant;
+  tune::TuneOptions& t = settings.tune;
+  const int runs = settings.runs;
+  const design::Design d = *t.sim;
 
   Progress progress(vm.count("quiet") > 0);
   if (progress.enabled())
@@ -252,25 +170,13 @@ int cmd_design_pi(const Args& args) {
   const tune::TuneResult r = tune::tune_pi(sys, t);
   if (!r.feasible) {
     progress.done();
-    const std::string requirement = t.max_overshoot > 0                    ? "with the overshoot requirement"
-                                    : t.objective == tune::Objective::cost ? "mean-square stable under the delay"
-                                    : t.objective == tune::Objective::iae  ? "stable in every run"
-                                    : t.objective == tune::Objective::abscissa
-                                        ? fmt::format("a stable DDE (15)-(16) at tau = {} s", num(t.tau))
-                                        : "stable at round trip 0, nominal cost kept";
-    std::cerr << fmt::format(
-        "wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
-        num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
-        tune::objective_name(t.objective), requirement, r.evaluations);
+    std::cerr << "wncs design pi: " << tune::infeasible_message(t, r) << "\n";
     return static_cast<int>(ExitCode::requirement_not_met);
   }
   if (progress.enabled()) progress.update(fmt::format("design pi: the simulate check, 2 x {} runs", runs));
-  sim::RunOptions run;
-  run.duration = o.duration;
-  run.seed = o.seed;
-  run.record = false;
-  const sim::MonteCarloResult cref = check_runs(d, r.reference.kp, r.reference.ki, run, runs);
-  const sim::MonteCarloResult cdes = check_runs(d, r.designed.kp, r.designed.ki, run, runs);
+  const sim::RunOptions run = tune::check_run_options(settings);
+  const sim::MonteCarloResult cref = tune::check_gains(d, r.reference.kp, r.reference.ki, run, runs);
+  const sim::MonteCarloResult cdes = tune::check_gains(d, r.designed.kp, r.designed.ki, run, runs);
   progress.done();
 
   const std::string pred = sim::predictor_name(o.predictor);

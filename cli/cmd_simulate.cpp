@@ -16,10 +16,11 @@
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
-#include "wncs/codegen/codegen.hpp"
+#include "wncs/codegen/fail_safe.hpp"
 #include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/freq/stepinfo.hpp"
+#include "wncs/sim/finite.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/options.hpp"
 
@@ -299,17 +300,11 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
-  {  // the nodes' fail-safe, as the firmware of this system file runs it ([codegen] link_timeout, safe_drive)
-    const codegen::FirmwareOptions fo = codegen::options_from_config(q.cfg);
-    q.o.link_timeout = fo.link_timeout;
-    q.o.safe_drive = fo.safe_drive;
-  }
+  codegen::apply_fail_safe(q.cfg, q.o);  // the nodes' fail-safe, as this file's firmware runs it
   note_plant(q.sys, q.o.setpoint);
   // Plausibility: delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
-  if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
-    implausible(design::implausible_delays(q.o.network, q.sys.T, slowest_time_constant(q.sys)),
-                vm.count("allow-implausible") > 0);
+  implausible(design::implausible_run_delays(q.o.network, q.sys, q.o.duration), vm.count("allow-implausible") > 0);
   q.o.record_events = q.events.has_value();
   // Output targets are checked before the work (every output is staged and committed together at the end).
   if (q.csv) check_output_target(*q.csv, "--csv");
@@ -318,19 +313,7 @@ std::optional<Request> parse_request(const Args& args) {
   return q;
 }
 
-/// Backstop: a NaN or inf never reaches an output with exit 0.
-void require_finite(const sim::SimResult& one) {
-  const auto& m = one.metrics;
-  bool finite = true;
-  for (double v : {m.iae, m.ise, m.overshoot_percent, m.settling_time, m.steady_state_error, m.duty_min_percent,
-                   m.duty_max_percent, m.saturation_percent, m.tail_peak_to_peak, m.prev_peak_to_peak})
-    finite = finite && std::isfinite(v);
-  for (double v : one.trace.y) finite = finite && std::isfinite(v);
-  if (!finite)
-    throw InputError(
-        "simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
-        "sampling period is ill-conditioned or the loop diverges beyond double range");
-}
+using sim::require_finite;  // lib/sim finite.hpp
 
 /// Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
 /// step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final; none for a run

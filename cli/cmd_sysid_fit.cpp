@@ -25,14 +25,7 @@ namespace wncs::cli {
 namespace {
 
 sysid::Window parse_window(const std::string& s, std::string_view what) {
-  auto c = s.find(':');
-  if (c == std::string::npos || s.find(':', c + 1) != std::string::npos)
-    throw UsageError(fmt::format("{} must be START:STOP (seconds), got '{}'", what, echo(s)));
-  sysid::Window w;
-  w.start = parse_duration(s.substr(0, c), what);
-  w.stop = parse_duration(s.substr(c + 1), what);
-  if (!(w.stop > w.start)) throw UsageError(fmt::format("{}: STOP must be > START, got '{}'", what, echo(s)));
-  return w;
+  return usage_choice([&] { return sysid::parse_window(s, what); });  // a bad window is a usage error (exit 2)
 }
 
 using render::Field;

@@ -151,22 +151,6 @@ void implausible(const std::optional<std::string>& problem, bool allow) {
   std::cerr << "warning: " << *problem << "\n";
 }
 
-double slowest_time_constant(const System& sys) {
-  double slowest = 0;
-  for (const auto& p : sys.plant.tf.den.roots())
-    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
-  return slowest;
-}
-
-std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what) {
-  const double slowest = slowest_time_constant(sys);
-  if (!(slowest > 0 && T > 20 * slowest)) return std::nullopt;
-  return fmt::format(
-      "{} = {:g} s is more than 20 times the plant's slowest time constant ({:.3g} s): the sampled loop "
-      "cannot follow the plant; durations are in seconds (write 20ms for 20 milliseconds)",
-      what, T, slowest);
-}
-
 bool stderr_is_terminal() { return ::isatty(2) == 1; }
 
 }  // namespace wncs::cli

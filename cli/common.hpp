@@ -9,6 +9,7 @@
 #include "wncs/core/config.hpp"
 #include "wncs/core/error.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/design/plausible.hpp"
 
 namespace wncs::cli {
 
@@ -73,11 +74,9 @@ auto usage_choice(F&& f) -> decltype(f()) {
 /// The plausibility checks (a unit mistake caught before it gives a quiet wrong answer): an
 /// error (InputError naming --allow-implausible) unless `allow`, then a one-line warning on stderr.
 void implausible(const std::optional<std::string>& problem, bool allow);
-/// T [s] more than 20 times the plant's slowest time constant (the sampled loop sees a settled plant each
-/// step; the usual cause: milliseconds typed as seconds, T = 20), as simulate refuses it; else nullopt.
-std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what);
-/// The plant's slowest time constant 1/|p| over its nonzero poles [s] (0: none).
-double slowest_time_constant(const System& sys);
+/// The checks themselves are lib/design's (plausible.hpp), the Python module's too.
+using design::implausible_sampling;
+using design::slowest_time_constant;
 
 /// True when stderr is a terminal (progress is shown only then).
 bool stderr_is_terminal();

@@ -20,8 +20,8 @@ set_target_properties(wncs_python PROPERTIES OUTPUT_NAME _wncs LIBRARY_OUTPUT_DI
                                              CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # A shared object needs position-independent code: the libraries it links are compiled with -fPIC when the
 # module is built (their objects, not the CLI's; the CLI links the same archives).
-set(wncs_python_libs wncs_tds wncs_discretize wncs_freq wncs_sim wncs_loop wncs_approx wncs_design wncs_sysid
-                     wncs_runtime_adaptor wncs_runtime wncs_core)
+set(wncs_python_libs wncs_tune wncs_codegen wncs_tds wncs_discretize wncs_freq wncs_sim wncs_loop wncs_approx wncs_design
+                     wncs_sysid wncs_runtime_adaptor wncs_runtime wncs_core)
 set_target_properties(${wncs_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(wncs_python PRIVATE ${wncs_python_libs} wncs_version fmt::fmt)
 

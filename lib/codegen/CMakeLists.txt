@@ -13,8 +13,8 @@ add_custom_command(
   DEPENDS ${codegen_runtime_files} ${codegen_template_files} ${CMAKE_CURRENT_SOURCE_DIR}/embed_sources.cmake
   COMMENT "Embedding the runtime sources and the board templates into wncs_codegen")
 # The frame protocol is compiled for the host too: lib/firmware's closed-loop harness and the tests speak it.
-add_library(wncs_codegen src/codegen.cpp src/files.cpp templates/wncs_protocol.c ${codegen_inc})
+add_library(wncs_codegen src/codegen.cpp src/files.cpp src/fail_safe.cpp templates/wncs_protocol.c ${codegen_inc})
 target_include_directories(wncs_codegen PUBLIC include
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated ${CMAKE_CURRENT_SOURCE_DIR}/templates)
-target_link_libraries(wncs_codegen PUBLIC wncs_core wncs_design wncs_runtime_adaptor wncs_runtime
+target_link_libraries(wncs_codegen PUBLIC wncs_core wncs_design wncs_runtime_adaptor wncs_runtime wncs_sim
                       PRIVATE wncs_discretize wncs_version fmt::fmt)

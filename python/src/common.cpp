@@ -71,6 +71,29 @@ py::object plain(const py::handle& v) {
   return py::reinterpret_borrow<py::object>(v);
 }
 
+std::string keyword_name(std::string_view flag) {
+  std::string k(flag);
+  for (char& c : k)
+    if (c == '-') c = '_';
+  return k;
+}
+
+std::optional<double> seconds_arg(const py::object& v, const std::string& what) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::str>(v)) {
+    const std::string s = py::str(v);
+    if (auto d = parse_duration(s)) return *d;
+    throw InputError(fmt::format("{} must be a duration: seconds or a number with s, ms or us, got '{}'", what, s));
+  }
+  return as_double(v, what);
+}
+
+void implausible(const std::optional<std::string>& problem, bool allow) {
+  if (!problem) return;
+  if (!allow) throw InputError(*problem + "; allow_implausible=True proceeds anyway");
+  py::module_::import("warnings").attr("warn")(*problem);
+}
+
 std::string keyword_of(const char* flag, const char* key) {
   std::string k;
   if (flag) {

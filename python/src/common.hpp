@@ -169,6 +169,16 @@ std::string kwargs_doc(std::span<const OptionRow<Opts>> rows, const Opts& defaul
   return s;
 }
 
+/// A library request's argument name as the keyword: the flag's name with '_' for '-' ("tm-error" -> "tm_error"),
+/// for lib/loop's and lib/tune's messages (loop::ArgName).
+std::string keyword_name(std::string_view flag);
+/// An optional duration keyword: None, a number of seconds, or a str with a unit ("60ms"); ValueError otherwise.
+std::optional<double> seconds_arg(const py::object& v, const std::string& what);
+
+/// A plausibility check's problem (lib/design plausible.hpp): ValueError naming allow_implausible unless `allow`,
+/// else a Python warning.
+void implausible(const std::optional<std::string>& problem, bool allow);
+
 /// Run `f` without the GIL (the libraries never call back into Python).
 template <class F>
 auto nogil(F&& f) -> decltype(f()) {
@@ -181,5 +191,7 @@ void bind_tds(py::module_& m);
 void bind_discretize(py::module_& m);
 void bind_freq(py::module_& m);
 void bind_sim(py::module_& m);
+void bind_loop(py::module_& m);
+void bind_design(py::module_& m);
 
 }  // namespace wncs::python

@@ -6,10 +6,10 @@
 
 #include "common.hpp"
 #include "wncs/core/pi_model.hpp"
-#include "wncs/core/poly.hpp"
 #include "wncs/discretize/plant.hpp"
 #include "wncs/freq/format.hpp"
 #include "wncs/freq/margins.hpp"
+#include "wncs/freq/pi_loop.hpp"
 #include "wncs/freq/stepinfo.hpp"
 
 namespace wncs::python {
@@ -26,25 +26,6 @@ struct LoopMargins {
 struct MarginsResult {
   LoopMargins continuous, sampled;
 };
-
-// Closed-loop stability without extra delay, as analyze margins decides it: the roots of den + num.
-std::optional<bool> closed_loop_stable(const TransferFunction& L, double dead_time) {
-  if (dead_time != 0.0) return std::nullopt;
-  Poly p = L.den;
-  p.c.resize(std::max(L.den.c.size(), L.num.c.size()), 0.0);
-  for (std::size_t i = 0; i < L.num.c.size(); ++i) p.c[i] += L.num.c[i];
-  for (auto r : Poly(p.c).roots())
-    if (!(r.real() < 0)) return false;
-  return true;
-}
-bool closed_loop_stable(const discretize::DiscreteTf& L) {
-  std::vector<double> p(std::max(L.den.size(), L.num.size()), 0.0);
-  for (std::size_t i = 0; i < L.den.size(); ++i) p[i] += L.den[i];
-  for (std::size_t i = 0; i < L.num.size(); ++i) p[i] += L.num[i];
-  for (auto r : Poly::from_descending(p).roots())
-    if (!(std::abs(r) < 1)) return false;
-  return true;
-}
 
 std::optional<double> at(const std::optional<freq::Crossing>& c, bool frequency) {
   if (!c) return std::nullopt;
@@ -106,21 +87,19 @@ void bind_freq(py::module_& top) {
         const std::optional<PiModel> model = pi_model_from_name(model_name);
         if (!model)
           throw py::value_error(fmt::format("model must be one of {}, got '{}'", kPiModelChoices, model_name));
-        const double ki_c = continuous_ki(sys, *model);  // the PI the boards run: Ki / T per second (as-built)
         return nogil([&] {
+          // the PI the boards run (as-built: Ki / T per second), as analyze margins computes it (lib/freq)
+          const freq::PiLoopMargins pl = freq::pi_loop_margins(sys, *model);
           MarginsResult r;
-          const TransferFunction Lc = freq::pi_loop(sys.plant.tf, sys.pi.kp, ki_c);
-          r.continuous.m = freq::continuous_margins(Lc, sys.plant.dead_time);
-          r.continuous.stable = closed_loop_stable(Lc, sys.plant.dead_time);
-          r.continuous.loop = fmt::format("({:.6g} + {:.6g}/s) G(s)", sys.pi.kp, ki_c);
+          r.continuous.m = pl.mc;
+          r.continuous.stable = pl.stable_c;
+          r.continuous.loop = fmt::format("({:.6g} + {:.6g}/s) G(s)", sys.pi.kp, pl.ki_c);
           r.continuous.plant = freq::continuous_tf_string(sys.plant.tf, sys.plant.dead_time);
-          const auto g = discretize::discretize_plant(sys.plant, sys.T, discretize::Method::zoh);
-          const auto Ld = freq::sampled_pi_loop(g, sys.pi.kp, sys.pi.ki);
-          r.sampled.m = freq::sampled_margins(Ld);
+          r.sampled.m = pl.md;
           r.sampled.T = sys.T;
-          r.sampled.stable = closed_loop_stable(Ld);
+          r.sampled.stable = pl.stable_d;
           r.sampled.loop = fmt::format("({:.6g} + {:.6g}/(z - 1)) G(z)", sys.pi.kp, sys.pi.ki);
-          r.sampled.plant = freq::discrete_tf_string(g.num, g.den, sys.T);
+          r.sampled.plant = freq::discrete_tf_string(pl.g.num, pl.g.den, sys.T);
           return r;
         });
       },

@@ -6,8 +6,10 @@
 #include <cmath>
 
 #include "common.hpp"
-#include "wncs/design/network.hpp"
+#include "wncs/codegen/fail_safe.hpp"
+#include "wncs/design/plausible.hpp"
 #include "wncs/freq/stepinfo.hpp"
+#include "wncs/sim/finite.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/options.hpp"
 
@@ -31,8 +33,8 @@ struct MonteCarlo {
 const std::vector<std::string> kSimSkip{"runs", "threads", "quiet", "csv", "events", "plot"};
 const std::vector<std::string> kMcSkip{"runs", "quiet", "csv", "events", "plot"};
 
-/// The settings of a run as simulate reads them: [sim] of the file, the scenario, the keywords; the delays'
-/// plausibility (ms typed as seconds) as simulate checks it.
+/// The settings of a run as simulate reads them: [sim] of the file, the scenario, the keywords, [codegen]'s
+/// fail-safe (link_timeout, safe_drive); the delays' plausibility (ms typed as seconds) as simulate checks it.
 std::pair<PySystem, sim::SimOptions> settings(const py::object& system, const py::object& scenario,
                                               bool allow_implausible, const py::kwargs& kw,
                                               const std::vector<std::string>& skip, const char* fn) {
@@ -41,30 +43,13 @@ std::pair<PySystem, sim::SimOptions> settings(const py::object& system, const py
   sim::SimOptions o = sim::design_settings(s.cfg, sys);
   if (!scenario.is_none()) o = sim::scenario(std::string(py::str(scenario)), o);
   apply_kwargs(sim::sim_option_table(), o, kw, skip, fn);
-  double slowest = 0;
-  for (const auto& p : sys.plant.tf.den.roots())
-    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
-  if (o.network.model == sim::DelayModel::trace || o.network.rtt_min < o.duration)
-    if (auto problem = design::implausible_delays(o.network, sys.T, slowest)) {
-      if (!allow_implausible) throw InputError(*problem + "; allow_implausible=True proceeds anyway");
-      py::module_::import("warnings").attr("warn")(*problem);
-    }
+  codegen::apply_fail_safe(s.cfg, o);  // the nodes' fail-safe, as simulate and this file's firmware run it
+  implausible(design::implausible_run_delays(o.network, sys, o.duration), allow_implausible);
   s.sys = sys;
   return {std::move(s), o};
 }
 
-void require_finite(const sim::SimResult& one) {
-  const auto& m = one.metrics;
-  bool finite = true;
-  for (double v : {m.iae, m.ise, m.overshoot_percent, m.settling_time, m.steady_state_error, m.duty_min_percent,
-                   m.duty_max_percent, m.saturation_percent, m.tail_peak_to_peak, m.prev_peak_to_peak})
-    finite = finite && std::isfinite(v);
-  for (double v : one.trace.y) finite = finite && std::isfinite(v);
-  if (!finite)
-    throw std::runtime_error(
-        "simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
-        "sampling period is ill-conditioned or the loop diverges beyond double range");
-}
+using sim::require_finite;  // lib/sim finite.hpp
 
 py::dict dist(const sim::Distribution& d) {
   auto v = [](double x) { return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none()); };

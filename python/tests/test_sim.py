@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 import wncs
-from conftest import cli_json
+from conftest import SOURCE, cli_json
 
 METRICS = ["iae", "ise", "overshoot_percent", "settling_time", "steady_state_error", "duty_min_percent",
            "duty_max_percent", "saturation_percent"]
@@ -74,3 +74,19 @@ def test_long_calls_release_the_gil():
         time.sleep(0.001)
     th.join()
     assert ticks > 10
+
+
+def test_simulate_applies_the_files_fail_safe_as_the_cli(tmp_path):
+    # [codegen] link_timeout and safe_drive: the plant applies the safe drive during an outage longer than the
+    # timeout, in wncs.sim as in `wncs simulate` (lib/codegen fail_safe.hpp, called by both)
+    base = (SOURCE / "examples" / "paper.toml").read_text()
+    f = tmp_path / "failsafe.toml"
+    f.write_text(base + "\n[codegen]\nlink_timeout = 0.1\nsafe_drive = 0\n")
+    kw = dict(outage="3:1.5", duration=8, seed=4)
+    r = wncs.sim.simulate(str(f), "fig12", **kw)
+    j = cli_json("simulate", "--scenario", "fig12", "--outage", "3:1.5", "--duration", "8", "--seed", "4", config=f)
+    assert r.iae == pytest.approx(j["iae"], rel=1e-12) and r.counters == j["counters"]
+    plain = wncs.sim.simulate(str(SOURCE / "examples" / "paper.toml"), "fig12", **kw)
+    assert r.iae > plain.iae  # the safe drive 0 lets the motor slow down during the outage
+    during = (r.t > 3.5) & (r.t < 4.5)
+    assert np.all(r.duty_percent[during] == 0)

@@ -8,6 +8,7 @@
 #include <fstream>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/number.hpp"
 #include "wncs/core/text.hpp"
 #include "wncs/sysid/data.hpp"
 
@@ -147,6 +148,23 @@ std::optional<std::string> check_sampling_interval(const IoData& d, double T) {
       "the samples are {:g} s apart (median), {:g} times the sampling period T = {:g} s: a time "
       "column in ms read as seconds? (pass --time-unit ms, or --T for a slowly sampled plant)",
       median, ratio, T);
+}
+
+Window make_window(double start, double stop, std::string_view what) {
+  if (!std::isfinite(start) || !std::isfinite(stop))
+    throw InputError(fmt::format("{} must be finite times [s], got {}:{}", what, start, stop));
+  if (!(stop > start)) throw InputError(fmt::format("{}: STOP must be > START, got '{}:{}'", what, start, stop));
+  return Window{start, stop};
+}
+
+Window parse_window(const std::string& s, std::string_view what) {
+  const auto c = s.find(':');
+  if (c == std::string::npos || s.find(':', c + 1) != std::string::npos)
+    throw InputError(fmt::format("{} must be START:STOP (seconds), got '{}'", what, echo(s)));
+  const auto a = parse_duration(s.substr(0, c)), b = parse_duration(s.substr(c + 1));
+  if (!a || !b) throw InputError(fmt::format("{} must be START:STOP (seconds), got '{}'", what, echo(s)));
+  if (!(*b > *a)) throw InputError(fmt::format("{}: STOP must be > START, got '{}'", what, echo(s)));
+  return Window{*a, *b};
 }
 
 }  // namespace wncs::sysid

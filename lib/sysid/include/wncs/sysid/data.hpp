@@ -7,6 +7,7 @@
 #include <istream>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace wncs::sysid {
@@ -46,6 +47,12 @@ struct Window {
   double start = -1e308;
   double stop = 1e308;
 };
+
+/// The window [start, stop] [s], checked: finite, stop > start (InputError naming `what`: the CLI's "--estimate",
+/// Python's "estimate").
+Window make_window(double start, double stop, std::string_view what);
+/// "START:STOP" in seconds (durations with a unit accepted), as make_window checks it.
+Window parse_window(const std::string& s, std::string_view what);
 
 /// Index range [first, last) of the samples with start <= t <= stop.
 struct IndexRange {

@@ -1,4 +1,4 @@
-#include "plant_note.hpp"
+#include "wncs/design/plausible.hpp"
 
 #include <fmt/format.h>
 
@@ -6,7 +6,7 @@
 #include <cmath>
 #include <limits>
 
-namespace wncs::cli {
+namespace wncs::design {
 
 PlantCharacter plant_character(const System& sys) {
   PlantCharacter c;
@@ -31,4 +31,25 @@ std::string PlantCharacter::describe() const {
   return s;
 }
 
-}  // namespace wncs::cli
+double slowest_time_constant(const System& sys) {
+  double slowest = 0;
+  for (const auto& p : sys.plant.tf.den.roots())
+    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
+  return slowest;
+}
+
+std::optional<std::string> implausible_sampling(const System& sys, double T, std::string_view what) {
+  const double slowest = slowest_time_constant(sys);
+  if (!(slowest > 0 && T > 20 * slowest)) return std::nullopt;
+  return fmt::format(
+      "{} = {:g} s is more than 20 times the plant's slowest time constant ({:.3g} s): the sampled loop "
+      "cannot follow the plant; durations are in seconds (write 20ms for 20 milliseconds)",
+      what, T, slowest);
+}
+
+std::optional<std::string> implausible_run_delays(const NetworkOptions& net, const System& sys, double duration) {
+  if (net.model != DelayModel::trace && !(net.rtt_min < duration)) return std::nullopt;
+  return implausible_delays(net, sys.T, slowest_time_constant(sys));
+}
+
+}  // namespace wncs::design

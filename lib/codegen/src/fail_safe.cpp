@@ -1,0 +1,13 @@
+#include "wncs/codegen/fail_safe.hpp"
+
+#include "wncs/codegen/codegen.hpp"
+
+namespace wncs::codegen {
+
+void apply_fail_safe(const Config& cfg, sim::SimOptions& o) {
+  const FirmwareOptions fo = options_from_config(cfg);
+  o.link_timeout = fo.link_timeout;
+  o.safe_drive = fo.safe_drive;
+}
+
+}  // namespace wncs::codegen

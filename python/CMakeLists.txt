@@ -12,7 +12,8 @@ set(WNCS_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSIO
 
 # NO_EXTRAS: no LTO (the libraries are not LTO objects; it only slowed the link); hidden visibility set here.
 pybind11_add_module(wncs_python MODULE NO_EXTRAS src/module.cpp src/common.cpp src/system.cpp src/tds.cpp
-                    src/discretize.cpp src/freq.cpp src/sim.cpp src/approx.cpp src/sysid.cpp)
+                    src/discretize.cpp src/freq.cpp src/sim.cpp src/approx.cpp src/sysid.cpp src/loop.cpp
+                    src/design.cpp)
 # -O1: the binding is glue (argument conversion, records); the numerics are the libraries' (-O3). It halves the
 # compile time of the pybind11-heavy sources.
 target_compile_options(wncs_python PRIVATE -O1)
@@ -26,7 +27,7 @@ set_target_properties(${wncs_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE O
 target_link_libraries(wncs_python PRIVATE ${wncs_python_libs} wncs_version fmt::fmt)
 
 set(wncs_python_files wncs/__init__.py wncs/__init__.pyi wncs/tds.pyi wncs/discretize.pyi wncs/freq.pyi wncs/sim.pyi
-                      wncs/approx.pyi wncs/sysid.pyi
+                      wncs/approx.pyi wncs/sysid.pyi wncs/loop.pyi wncs/design.pyi
                       wncs/py.typed)
 foreach(f ${wncs_python_files})
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/${f} COPYONLY)

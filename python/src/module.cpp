@@ -28,6 +28,8 @@ PYBIND11_MODULE(_wncs, m) {
   bind_sim(m);
   bind_approx(m);
   bind_sysid(m);
+  bind_loop(m);
+  bind_design(m);
 }
 
 }  // namespace wncs::python

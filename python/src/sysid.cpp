@@ -11,6 +11,14 @@ namespace wncs::python {
 namespace {
 const std::vector<std::string> kFitSkip{"quiet", "plot", "write_config", "output"};
 
+/// A time window: "START:STOP" (seconds, units accepted) or a pair (start, stop) [s].
+sysid::Window window_of(const py::handle& v, const char* what) {
+  if (py::isinstance<py::str>(v)) return sysid::parse_window(std::string(py::str(v)), what);
+  const std::vector<double> w = vector_of(v, what);
+  if (w.size() != 2) throw InputError(fmt::format("{} must be (start, stop) in seconds or 'START:STOP'", what));
+  return sysid::make_window(w[0], w[1], what);
+}
+
 py::dict params_dict(const sysid::FirstOrder& p) {
   py::dict d;
   d["K"] = p.K;
@@ -64,16 +72,31 @@ void bind_sysid(py::module_& top) {
           "[1, a]");
 
   const std::string doc =
-      "fit(t, u, y, **options) -> Fit\n\nFit K/(s + a) (model 'first-order') or K/(s + a) e^{-theta s} "
-      "('first-order-delay') to samples y(t) of the response to the input u (held between samples), as `wncs "
-      "sysid fit`: ARX start, NLopt on the exact ZOH model, standard errors. Raises RuntimeError when the fit "
-      "does not converge (the CLI's exit 1, with its reason).\n\n" +
+      "fit(t, u, y, *, estimate=None, validate=None, **options) -> Fit\n\nFit K/(s + a) (model 'first-order') or "
+      "K/(s + a) e^{-theta s} ('first-order-delay') to samples y(t) of the response to the input u (held between "
+      "samples), as `wncs sysid fit`: ARX start, NLopt on the exact ZOH model, standard errors. Raises "
+      "RuntimeError when the fit does not converge (the CLI's exit 1, with its reason).\n\n"
+      "    estimate: the time window fitted, (start, stop) [s] or 'START:STOP' (default: all samples)\n"
+      "    validate: the time window of the validation fit % (Fit.validation; default: none)\n" +
       kwargs_doc(sysid::fit_option_table(), sysid::FitOptions{}, kFitSkip);
   m.def(
       "fit",
       [](const py::object& t, const py::object& u, const py::object& y, const py::kwargs& kw) {
         sysid::FitOptions opt;
-        apply_kwargs(sysid::fit_option_table(), opt, kw, kFitSkip, "fit");
+        py::kwargs rest;  // the windows are not table rows (the CLI's --estimate, --validate)
+        for (const auto& item : kw) {
+          const std::string k = py::str(item.first);
+          if ((k == "estimate" || k == "validate") && !item.second.is_none()) {
+            if (k == "estimate") opt.estimate = window_of(item.second, "estimate");
+            if (k == "validate") {
+              opt.validate = window_of(item.second, "validate");
+              opt.has_validate = true;
+            }
+          } else if (k != "estimate" && k != "validate") {
+            rest[item.first] = item.second;
+          }
+        }
+        apply_kwargs(sysid::fit_option_table(), opt, rest, kFitSkip, "fit");
         sysid::IoData d;
         d.t = vector_of(t, "t");
         d.u = vector_of(u, "u");
@@ -85,6 +108,8 @@ void bind_sysid(py::module_& top) {
         d.source = "wncs.sysid.fit(t, u, y)";
         sysid::FitResult r = nogil([&] { return sysid::fit(d, opt); });
         if (!r.converged()) throw std::runtime_error(fmt::format("{}: {}", d.source, sysid::describe(r)));
+        if (opt.has_validate && r.validation.n == 0)
+          throw InputError(fmt::format("validate: no samples in that window (t = {} .. {})", d.t.front(), d.t.back()));
         return r;
       },
       py::arg("t"), py::arg("u"), py::arg("y"), doc.c_str());

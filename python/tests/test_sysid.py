@@ -27,3 +27,21 @@ def test_bad_data_raise_value_error():
         wncs.sysid.fit([0, 1, 1], [1, 1, 1], [0, 1, 2])
     with pytest.raises(ValueError, match="model"):
         wncs.sysid.fit(np.arange(10.0), np.ones(10), np.arange(10.0), model="second-order")
+
+
+def test_fit_windows_equal_the_cli():
+    t, u, y = np.loadtxt(LOG, delimiter=",", comments="#", skiprows=4, unpack=True)
+    mid = float(t[len(t) // 2])
+    f = wncs.sysid.fit(t, u, y, model="first-order-delay", estimate=(0, mid), validate=f"{mid}:{t[-1]}")
+    j = cli_json("sysid", "fit", str(LOG), "--model", "first-order-delay", "--estimate", f"0:{mid}",
+                 "--validate", f"{mid}:{t[-1]}")
+    for k in ("K", "a", "theta", "offset"):
+        assert getattr(f, k) == pytest.approx(j[k], rel=1e-9, abs=1e-12), k
+    assert f.estimation["n"] == j["n_estimation"] < len(t)
+    assert f.validation["fit_percent"] == pytest.approx(j["validation"]["fit_percent"], rel=1e-12)
+    whole = wncs.sysid.fit(t, u, y, model="first-order-delay")
+    assert whole.validation is None and whole.estimation["n"] == len(t)
+    with pytest.raises(ValueError, match="estimate: STOP must be > START"):
+        wncs.sysid.fit(t, u, y, estimate=(2, 1))
+    with pytest.raises(ValueError, match="validate: no samples"):
+        wncs.sysid.fit(t, u, y, validate=(1000, 1001))

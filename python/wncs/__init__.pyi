@@ -6,8 +6,10 @@ import numpy as np
 import numpy.typing as npt
 
 from . import approx as approx
+from . import design as design
 from . import discretize as discretize
 from . import freq as freq
+from . import loop as loop
 from . import sim as sim
 from . import sysid as sysid
 from . import tds as tds

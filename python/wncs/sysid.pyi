@@ -23,4 +23,8 @@ class Fit:
 
 # options: model ("first-order", "first-order-delay"), no_offset, initial ("rest", "steady"), algorithm
 # ("lbfgs", "bobyqa"), restarts, max_evaluations; see help(wncs.sysid.fit).
-def fit(t: npt.ArrayLike, u: npt.ArrayLike, y: npt.ArrayLike, **options: Any) -> Fit: ...
+# estimate, validate: time windows (start, stop) [s] or "START:STOP" (the CLI's --estimate, --validate).
+def fit(
+    t: npt.ArrayLike, u: npt.ArrayLike, y: npt.ArrayLike, *, estimate: tuple[float, float] | str | None = None,
+    validate: tuple[float, float] | str | None = None, **options: Any
+) -> Fit: ...

@@ -64,3 +64,22 @@ def other(other_file):
     import wncs
 
     return wncs.System([2], [1, 3, 2], T=0.05, kp=0.8, ki=0.5, setpoint=10)
+
+
+# The same lag with gains its sampled loop is stable with (`other`'s Ki = 0.5 per sample is unstable at round trip
+# 0): the loop analyses and the PI design need a stable reference.
+LAG_TOML = OTHER_TOML.replace("ki = 0.5", "ki = 0.05")
+
+
+@pytest.fixture
+def lag_file(tmp_path):
+    p = tmp_path / "lag.toml"
+    p.write_text(LAG_TOML)
+    return p
+
+
+@pytest.fixture
+def lag():
+    import wncs
+
+    return wncs.System([2], [1, 3, 2], T=0.05, kp=0.8, ki=0.05, setpoint=10)

@@ -6,7 +6,6 @@ import pytest
 
 import wncs
 from conftest import cli_json, cli_error
-from test_loop import LAG_TOML, lag, lag_file  # noqa: F401 (fixtures): a plant whose reference gains are stable
 
 BUDGET = dict(starts=1, max_evals=10, runs=8)
 FLAGS = ["--starts", "1", "--max-evals", "10", "--runs", "8"]

@@ -5,33 +5,7 @@ import numpy as np
 import pytest
 
 import wncs
-from conftest import cli_json, cli_error
-
-# A plant that is not the paper's, with gains its sampled loop is stable with (conftest's `other` is unstable at
-# round trip 0 with Ki = 0.5 per sample): a second-order lag at T = 50 ms.
-LAG_TOML = """
-[plant]
-num = [2]
-den = [1, 3, 2]
-[sampling]
-T = 0.05
-[controller]
-kp = 0.8
-ki = 0.05
-setpoint = 10
-"""
-
-
-@pytest.fixture
-def lag_file(tmp_path):
-    p = tmp_path / "lag.toml"
-    p.write_text(LAG_TOML)
-    return p
-
-
-@pytest.fixture
-def lag():
-    return wncs.System([2], [1, 3, 2], T=0.05, kp=0.8, ki=0.05, setpoint=10)
+from conftest import cli_error, cli_json
 
 
 def test_constant_equals_the_cli(lag, lag_file):

@@ -72,6 +72,10 @@ std::optional<std::string> series_of(const loop::LoopOptions& lo) {
 }
 std::optional<double> finite(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
 
+py::array_t<int> int_array(const std::vector<int>& v) {
+  return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());
+}
+
 py::array_t<std::complex<double>> complex_array(const std::vector<std::complex<double>>& v) {
   return py::array_t<std::complex<double>>(static_cast<py::ssize_t>(v.size()), v.data());
 }
@@ -193,8 +197,7 @@ void bind_loop(py::module_& top) {
           [](const Constant& c) -> py::object {
             if (!c.map) return py::none();
             py::dict d;
-            std::vector<double> dd(c.map->d.begin(), c.map->d.end());
-            d["d"] = array(dd);
+            d["d"] = int_array(c.map->d);
             d["tm"] = array(c.map->tm);
             py::array_t<double> r(
                 {static_cast<py::ssize_t>(c.map->d.size()), static_cast<py::ssize_t>(c.map->tm.size())});
@@ -291,8 +294,7 @@ void bind_loop(py::module_& top) {
           "round_trip",
           [](const Jump& j) {
             py::dict d;
-            std::vector<double> dd(j.dist.d.begin(), j.dist.d.end());
-            d["d"] = array(dd);
+            d["d"] = int_array(j.dist.d);
             d["p"] = array(j.dist.p);
             d["method"] = j.dist.method;
             if (j.dist.markov()) {

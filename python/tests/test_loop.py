@@ -86,7 +86,7 @@ def test_jump_equals_the_cli(lag, lag_file):
             assert (r.variance[k] is None and j["variance"][k] is None) or r.variance[k] == pytest.approx(
                 j["variance"][k], rel=1e-9)
             assert r.cost_parts[k] == pytest.approx(j["cost_parts"][k], rel=1e-9)
-        assert np.array_equal(r.round_trip["d"], j["round_trip"]["d"])
+        assert np.array_equal(r.round_trip["d"], j["round_trip"]["d"]) and r.round_trip["d"].dtype.kind == "i"
         assert r.round_trip["p"] == pytest.approx(j["round_trip"]["p"], rel=1e-12)
         assert (r.startup is None) == (j["startup"] is None)
         if r.startup:

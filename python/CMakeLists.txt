@@ -12,7 +12,8 @@ set(WNCS_PYTHON_INSTALL_DIR "lib/python${Python3_VERSION_MAJOR}.${Python3_VERSIO
 
 # NO_EXTRAS: no LTO (the libraries are not LTO objects; it only slowed the link); hidden visibility set here.
 pybind11_add_module(wncs_python MODULE NO_EXTRAS src/module.cpp src/common.cpp src/system.cpp src/tds.cpp
-                    src/discretize.cpp src/freq.cpp src/sim.cpp src/approx.cpp src/sysid.cpp)
+                    src/discretize.cpp src/freq.cpp src/sim.cpp src/approx.cpp src/sysid.cpp src/loop.cpp
+                    src/design.cpp)
 # -O1: the binding is glue (argument conversion, records); the numerics are the libraries' (-O3). It halves the
 # compile time of the pybind11-heavy sources.
 target_compile_options(wncs_python PRIVATE -O1)
@@ -20,13 +21,13 @@ set_target_properties(wncs_python PROPERTIES OUTPUT_NAME _wncs LIBRARY_OUTPUT_DI
                                              CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # A shared object needs position-independent code: the libraries it links are compiled with -fPIC when the
 # module is built (their objects, not the CLI's; the CLI links the same archives).
-set(wncs_python_libs wncs_tds wncs_discretize wncs_freq wncs_sim wncs_loop wncs_approx wncs_design wncs_sysid
-                     wncs_runtime_adaptor wncs_runtime wncs_core)
+set(wncs_python_libs wncs_tune wncs_codegen wncs_tds wncs_discretize wncs_freq wncs_sim wncs_loop wncs_approx wncs_design
+                     wncs_sysid wncs_runtime_adaptor wncs_runtime wncs_core)
 set_target_properties(${wncs_python_libs} PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_link_libraries(wncs_python PRIVATE ${wncs_python_libs} wncs_version fmt::fmt)
 
 set(wncs_python_files wncs/__init__.py wncs/__init__.pyi wncs/tds.pyi wncs/discretize.pyi wncs/freq.pyi wncs/sim.pyi
-                      wncs/approx.pyi wncs/sysid.pyi
+                      wncs/approx.pyi wncs/sysid.pyi wncs/loop.pyi wncs/design.pyi
                       wncs/py.typed)
 foreach(f ${wncs_python_files})
   configure_file(${f} ${CMAKE_CURRENT_BINARY_DIR}/${f} COPYONLY)

@@ -91,8 +91,6 @@ std::string verdict_text(loop::Verdict v) {
 }  // namespace
 }  // namespace cmd_analyze_loop_switched_impl
 
-bool is_bounded_delay(const std::string& spec) { return spec.rfind("bounded:", 0) == 0; }
-
 int run_switched(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
   using namespace cmd_analyze_loop_switched_impl;
   const auto& vm = parsed.vm;

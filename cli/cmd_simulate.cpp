@@ -16,10 +16,11 @@
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
-#include "wncs/codegen/codegen.hpp"
+#include "wncs/codegen/fail_safe.hpp"
 #include "wncs/core/output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/freq/stepinfo.hpp"
+#include "wncs/sim/finite.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/options.hpp"
 
@@ -300,17 +301,11 @@ std::optional<Request> parse_request(const Args& args) {
     q.o = usage_choice([&] { return sim::scenario(q.scenario, q.o); });
   }
   apply_flags(vm, sim::sim_option_table(), q.o);
-  {  // the nodes' fail-safe, as the firmware of this system file runs it ([codegen] link_timeout, safe_drive)
-    const codegen::FirmwareOptions fo = codegen::options_from_config(q.cfg);
-    q.o.link_timeout = fo.link_timeout;
-    q.o.safe_drive = fo.safe_drive;
-  }
+  codegen::apply_fail_safe(q.cfg, q.sys, q.o);  // the nodes' fail-safe, as this file's firmware runs it
   note_plant(q.sys, q.o.setpoint);
   // Plausibility: delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
-  if (q.o.network.model == sim::DelayModel::trace || q.o.network.rtt_min < q.o.duration)
-    implausible(design::implausible_delays(q.o.network, q.sys.T, slowest_time_constant(q.sys)),
-                vm.count("allow-implausible") > 0);
+  implausible(design::implausible_run_delays(q.o.network, q.sys, q.o.duration), vm.count("allow-implausible") > 0);
   q.o.record_events = q.events.has_value();
   // Output targets are checked before the work (every output is staged and committed together at the end).
   if (q.csv) check_output_target(*q.csv, "--csv");
@@ -319,24 +314,28 @@ std::optional<Request> parse_request(const Args& args) {
   return q;
 }
 
-/// Backstop: a NaN or inf never reaches an output with exit 0.
-void require_finite(const sim::SimResult& one) {
-  const auto& m = one.metrics;
-  bool finite = true;
-  for (double v : {m.iae, m.ise, m.overshoot_percent, m.settling_time, m.steady_state_error, m.duty_min_percent,
-                   m.duty_max_percent, m.saturation_percent, m.tail_peak_to_peak, m.prev_peak_to_peak})
-    finite = finite && std::isfinite(v);
-  for (double v : one.trace.y) finite = finite && std::isfinite(v);
-  if (!finite)
-    throw InputError(
-        "simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
-        "sampling period is ill-conditioned or the loop diverges beyond double range");
-}
+using sim::require_finite;  // lib/sim finite.hpp
 
 /// Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
 /// step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final; none for a run
-/// without a step (y ends at 0) or a diverged one.
+/// without a step (y ends at 0) or a diverged one. A thinned trace (a run of more than sim::kTraceRows periods)
+/// does not hold every sample: its step information is the run's own, computed on every sample as they came
+/// (sim::StepAccumulator, the same definitions).
 std::optional<freq::StepInfo> step_info_of(const sim::SimResult& one, const freq::StepInfoOptions& si_opt) {
+  if (one.trace.every > 1) {
+    const sim::StepMetrics& s = one.metrics.step;
+    if (!s.valid) return std::nullopt;
+    freq::StepInfo si;
+    if (std::isfinite(s.rise_time)) si.rise_time = s.rise_time;
+    si.settling_time = s.settling_time;
+    si.overshoot = s.overshoot_percent;
+    si.undershoot = s.undershoot_percent;
+    si.peak = s.peak;
+    si.peak_time = s.peak_time;
+    si.steady_state_value = s.y_final;
+    si.steady_state_error = s.steady_state_error;
+    return si;
+  }
   try {
     return freq::step_info(one.trace.t, one.trace.y, si_opt);
   } catch (const InputError&) {
@@ -495,6 +494,11 @@ int cmd_simulate(const Args& args) {
   // staged, then all are committed together (lib/core output.hpp), so a failed run writes none of them.
   const sim::SimResult one = sim::simulate(design, run);
   require_finite(one);
+  if (one.trace.every > 1 && (q->csv || q->plot))
+    std::cerr << fmt::format(
+        "wncs simulate: note: {} periods: --csv and --plot hold one period in {} ({} rows); the metrics and the step "
+        "information are over every period\n",
+        one.counters.ticks, one.trace.every, one.trace.t.size());
   OutputSet outputs;
   stage_outputs(outputs, *q, one);
   std::optional<sim::MonteCarloResult> mc;

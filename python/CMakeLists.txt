@@ -17,8 +17,6 @@ pybind11_add_module(wncs_python MODULE NO_EXTRAS src/module.cpp src/common.cpp s
 # -O1: the binding is glue (argument conversion, records); the numerics are the libraries' (-O3). It halves the
 # compile time of the pybind11-heavy sources.
 target_compile_options(wncs_python PRIVATE -O1)
-# Not a unity build: the binding's sources each define their own small helpers (finite, series_of) at file scope.
-set_target_properties(wncs_python PROPERTIES UNITY_BUILD OFF)
 set_target_properties(wncs_python PROPERTIES OUTPUT_NAME _wncs LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/wncs
                                              CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)
 # A shared object needs position-independent code: the libraries it links are compiled with -fPIC when the

@@ -16,8 +16,12 @@ stage "Release build and tests"
 # The benchmarks (bench/, Google Benchmark) are off (the default): they are measured by hand, docs/benchmarks.md
 # gives each command. The firmware tests are off by default too (they need the AVR and ARM toolchains): CI runs them.
 # The Python module (python/) is built and its pytest suite run here, for Debian's /usr/bin/python3 (the one
-# python3-numpy and python3-pybind11 are for, whatever python3 comes first on PATH).
-cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWNCS_FIRMWARE_TESTS=ON -DWNCS_BUILD_PYTHON=ON \
+# python3-numpy and python3-pybind11 are for, whatever python3 comes first on PATH). Both stages are unity builds
+# with precompiled headers (WNCS_UNITY, WNCS_PCH: the defaults without a compiler launcher, named here so that a
+# CMAKE_CXX_COMPILER_LAUNCHER in the environment does not turn them off): the build's CPU is mostly parsing and
+# instantiating the same headers in every source (docs/ci.md).
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release -DWNCS_UNITY=ON -DWNCS_PCH=ON \
+      -DWNCS_FIRMWARE_TESTS=ON -DWNCS_BUILD_PYTHON=ON \
       -DPython3_EXECUTABLE=/usr/bin/python3 >/dev/null
 cmake --build build -j"$jobs"
 ctest --test-dir build --output-on-failure -j"$jobs"
@@ -27,7 +31,7 @@ stage "Sanitizer build (ASan+UBSan, Clang) and tests"
 # Release stage above is the GCC build. Line tables are enough for the sanitizers' stack traces and compile much
 # faster than full debug information. Only what the host tests run is built (the wncs_host_tests target: the
 # program, the test programs and the fuzzer), not the man page, the completion or the example tools.
-cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON \
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=Debug -DWNCS_SANITIZE=ON -DWNCS_UNITY=ON -DWNCS_PCH=ON \
       -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
       -DCMAKE_CXX_FLAGS_DEBUG="-O1 -gline-tables-only" -DCMAKE_C_FLAGS_DEBUG="-O1 -gline-tables-only" >/dev/null
 cmake --build build-asan -j"$jobs" --target wncs_host_tests

@@ -82,8 +82,12 @@ TEST(CliSwitched, AutoRangeBracketsTheBoundary) {
   EXPECT_LE(umin, 11);
   for (const auto& st : j["steps"]) {
     const int m = st["max_samples"];
-    if (m <= cmax) EXPECT_EQ(st["verdict"], "certified");
-    if (m == umin) EXPECT_EQ(st["verdict"], "not_stable");
+    if (m <= cmax) {
+      EXPECT_EQ(st["verdict"], "certified");
+    }
+    if (m == umin) {
+      EXPECT_EQ(st["verdict"], "not_stable");
+    }
   }
 }
 

@@ -83,18 +83,18 @@ TEST(LongRun_StepAccumulator, KeepsAHandfulOfSamplesOnceTheLoopSettlesWithNoise)
   EXPECT_LT(acc.kept(), 400u);
 }
 
-System paper() { return system_from_config(Config::builtin_default()); }
+System longrun_paper() { return system_from_config(Config::builtin_default()); }
 
 SimOptions fig12_dsp_lossy(double duration) {
   SimOptions o = scenario("fig12");
   o.predictor = PredictorKind::dsp;
   o.network.loss = 0.1;
   o.duration = duration;
-  o.setpoint = paper().pi.setpoint;
+  o.setpoint = longrun_paper().pi.setpoint;
   return o;
 }
 
-SimResult run(const SimOptions& o) { return simulate(make_design(paper(), o), run_options(o)); }
+SimResult run(const SimOptions& o) { return simulate(make_design(longrun_paper(), o), run_options(o)); }
 
 TEST(LongRun_Metrics, RunningSumsEqualTheFullTrace) {
   const SimOptions o = fig12_dsp_lossy(20);
@@ -113,7 +113,7 @@ TEST(LongRun_Metrics, RunningSumsEqualTheFullTrace) {
   double sum = 0;
   for (std::size_t i = n - n / 5; i < n; ++i) sum += rr - y[i];
   EXPECT_DOUBLE_EQ(r.metrics.steady_state_error, sum / static_cast<double>(n / 5));
-  const StepMetrics stored = step_metrics(y, paper().T, rr, o.settling_band);
+  const StepMetrics stored = step_metrics(y, longrun_paper().T, rr, o.settling_band);
   EXPECT_EQ(r.metrics.step.settling_time, stored.settling_time);
   EXPECT_EQ(r.metrics.step.rise_time, stored.rise_time);
 }

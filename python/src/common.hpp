@@ -9,6 +9,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cmath>
 #include <complex>
 #include <functional>
 #include <memory>
@@ -41,6 +42,8 @@ PySystem as_system(const py::object& o);
 
 /// A numpy copy of a vector.
 py::array_t<double> array(const std::vector<double>& v);
+/// v, or None when it is not finite (an infinite margin, a cost that does not exist).
+inline std::optional<double> finite(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
 /// A 1-D sequence of finite or non-finite numbers (list, tuple, numpy array) as a vector; TypeError otherwise.
 std::vector<double> vector_of(const py::handle& o, const char* what);
 

@@ -26,8 +26,6 @@ struct Design {
   Figures reference, designed;
 };
 
-std::optional<double> finite(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
-
 template <class T>
 std::optional<T> opt(const py::object& v, const char* what) {
   if (v.is_none()) return std::nullopt;

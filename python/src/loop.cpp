@@ -70,7 +70,6 @@ bool has_series(const loop::LoopOptions& lo) {
 std::optional<std::string> series_of(const loop::LoopOptions& lo) {
   return has_series(lo) ? std::optional<std::string>(lo.series) : std::nullopt;
 }
-std::optional<double> finite(double v) { return std::isfinite(v) ? std::optional<double>(v) : std::nullopt; }
 
 py::array_t<int> int_array(const std::vector<int>& v) {
   return py::array_t<int>(static_cast<py::ssize_t>(v.size()), v.data());

@@ -17,12 +17,12 @@ namespace wncs {
 
 namespace {
 
-std::string label(const std::string& what, const std::string& path) {
+std::string append_label(const std::string& what, const std::string& path) {
   return what.empty() ? fmt::format("'{}'", echo(path)) : fmt::format("{} '{}'", what, echo(path));
 }
 
 [[noreturn]] void fail(const std::string& what, const std::string& path, int err) {
-  throw InputError(fmt::format("cannot write {}: {}", label(what, path), std::strerror(err)));
+  throw InputError(fmt::format("cannot write {}: {}", append_label(what, path), std::strerror(err)));
 }
 
 }  // namespace
@@ -67,7 +67,7 @@ void AppendFile::close_fd() {
 }
 
 void AppendFile::append(const std::string& text) {
-  if (fd_ < 0) throw InputError(fmt::format("cannot write {}: the file is closed", label(what_, path_)));
+  if (fd_ < 0) throw InputError(fmt::format("cannot write {}: the file is closed", append_label(what_, path_)));
   const char* p = text.data();
   std::size_t left = text.size();
   while (left > 0) {

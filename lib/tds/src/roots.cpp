@@ -708,7 +708,24 @@ RootsResult rightmost_roots(const Dde& d, const RootsOptions& opt) {
   check_options(opt);
   RootsResult res;
   if (d.max_delay() == 0.0) {  // an ODE: the eigenvalues of A0 + sum A_k are the roots
-    res.roots = refine_candidates(d, collocation_eigenvalues(d, 2), opt);
+    const std::vector<cplx> ev = collocation_eigenvalues(d, 2);
+    res.roots = refine_candidates(d, ev, opt);
+    // A multiple eigenvalue (the fast first-order loop at tau = 0: (s + 100)^2) refines to one root: count the roots
+    // of det Delta around it (argument principle) on a circle that holds only the eigenvalues clustered with it.
+    for (auto& r : res.roots) {
+      const double scale = root_unit(d) + std::abs(r.s);
+      double gap = INFINITY;  // to the nearest eigenvalue outside the cluster
+      int near = 0;
+      for (const cplx e : ev) {
+        const double g = std::abs(e - r.s);
+        if (g <= 1e-6 * scale)
+          ++near;
+        else
+          gap = std::min(gap, g);
+      }
+      if (near > r.multiplicity)
+        r.multiplicity = std::max(r.multiplicity, count_roots_in_circle(d, r.s, std::min(0.5 * gap, 1e-3 * scale)));
+    }
     res.order = 0;
     res.converged = total_multiplicity(res.roots) >= std::min(opt.count, d.dim());
     res.exhausted = d.dim() < opt.count && res.converged;

@@ -13,12 +13,14 @@
 #include "options.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "sim_help.hpp"
 #include "wncs/core/number.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/core/text.hpp"
 #include "wncs/loop/constant.hpp"
 #include "wncs/loop/jump.hpp"
 #include "wncs/loop/margin.hpp"
+#include "wncs/sim/defaults.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/network.hpp"
 
@@ -88,10 +90,11 @@ std::string poles_text(const std::vector<std::complex<double>>& p, std::size_t n
   return out;
 }
 
-int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo) {
+/// The jump-linear loop under the design's random round trip `net` (the file's [sim] delay and loss, then --delay
+/// and --loss); `from` says where it came from in the heading.
+int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& model, const loop::LoopOptions& lo,
+             const sim::NetworkOptions& net, const std::string& from) {
   const auto& vm = parsed.vm;
-  // A bad --delay is a usage error (exit 2), as every other flag value.
-  const sim::NetworkOptions net = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>()); });
   implausible(design::implausible_delays(net, sys.T, slowest_time_constant(sys)), vm.count("allow-implausible") > 0);
   loop::JumpOptions jo;
   if (vm.count("noise")) {
@@ -156,8 +159,8 @@ int run_jump(const Parsed& parsed, const System& sys, const loop::LoopModel& mod
     render::print_csv(std::cout, {"d_samples", "tau_s", "probability"}, rows);
     return 0;
   }
-  std::cout << fmt::format("Jump-linear loop of {} with predictor {}{} under delay {}\n", sys.source, pred,
-                           has_series ? " (" + lo.series + ")" : "", sim::describe(net));
+  std::cout << fmt::format("Jump-linear loop of {} with predictor {}{} under delay {}{}\n", sys.source, pred,
+                           has_series ? " (" + lo.series + ")" : "", sim::describe(net), from);
   std::cout << fmt::format("round trip: {} to {} samples ({} to {} s), {}\n", dist.d.front(), dist.d.back(),
                            num(dist.d.front() * sys.T), num(dist.d.back() * sys.T), dist.method);
   std::cout << fmt::format("model: {}\n", r.method);
@@ -228,6 +231,9 @@ int cmd_analyze_loop(const Args& args) {
       "jump-linear loop; or bounded:MIN:MAX [s]: the worst case over every round-trip sequence in the range "
       "(certified, not stable or undecided, with bounds on the joint spectral radius); bounded:MIN:auto: the "
       "largest certified MAX and the smallest with a counterexample")(
+      "loss", po::value<std::string>()->value_name("P"),
+      "loss probability per message and direction of the random round trip (default: [sim] loss of the file, else "
+      "0); the jump-linear analysis needs 0")(
       "switching", po::value<std::string>()->value_name("MODEL"),
       "--delay bounded: newest-wins (the applied drive's age grows by at most one sample per step; default) or "
       "arbitrary (any round trip of the range at any step)")(
@@ -275,21 +281,44 @@ int cmd_analyze_loop(const Args& args) {
       "  wncs analyze loop --predictor dsp --delays 0:60samples\n"
       "  wncs analyze loop --predictor asp --map --delays 0:40samples --plot asp-map.png\n"
       "  wncs analyze loop --delay bounded:0.03:0.13 --switching arbitrary\n"
-      "  wncs analyze loop --predictor asp --delay bounded:0.03:auto\n");
+      "  wncs analyze loop --predictor asp --delay bounded:0.03:auto\n",
+      true, nullptr, [&](const Config& c) { return sim_help_defaults(c, desc, {"delay"}); });
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   const Config cfg = load_config(*parsed);
   const System sys = system_from_config(cfg);
   implausible(implausible_sampling(sys, sys.T, "sampling.T"), vm.count("allow-implausible") > 0);
 
-  // The predictor and its settings as every command reads them: [sim] of the system file (the same keys as
-  // simulate and design pi), then the flags. Without a [sim] predictor key the loop has none.
+  // The predictor, its settings and the network as every command reads them: one design from [sim] of the system
+  // file (the same keys as simulate and design pi), then the flags. Without a [sim] predictor key the loop has none.
   const sim::SimOptions file = sim::design_settings(cfg, sys);
+  sim::OpenSettings open = sim::open_settings(cfg, parsed->config_path.has_value());
+  const bool bounded = vm.count("delay") && is_bounded_delay(vm["delay"].as<std::string>());
+  sim::NetworkOptions net = file.network;  // the file's delay, loss and duplicates; then --delay and --loss
+  auto at = [&](const char* key) {         // "heater.toml:25" of Config::where's " (in heater.toml:25)"
+    std::string w = cfg.where(key);
+    return w.size() > 6 && w.rfind(" (in ", 0) == 0 ? w.substr(5, w.size() - 6) : w;
+  };
+  std::string net_from = cfg.has("sim.delay") ? fmt::format(" ([sim] delay, {})", at("sim.delay")) : "";
+  if (vm.count("delay") && !bounded) {
+    // A bad --delay is a usage error (exit 2), as every other flag value; the file's loss and duplicates stay.
+    net = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>(), file.network); });
+    net_from.clear();
+    open.delay = false;
+  }
+  if (vm.count("loss")) {
+    if (!vm.count("delay") || bounded) throw UsageError("--loss applies with --delay (a random round trip)");
+    net.loss = parse_number(vm["loss"].as<std::string>(), "--loss");
+    check_flag_value(OptionType::number, Range::closed(0, 1), net.loss, "--loss");
+  } else if (net.loss > 0 && cfg.has("sim.loss")) {
+    net_from += fmt::format(" (loss {}: [sim] loss, {})", num(net.loss), at("sim.loss"));
+  }
   loop::LoopOptions lo;
   lo.config = &cfg;
   lo.predictor = cfg.has("sim.predictor") ? file.predictor : loop::Predictor::none;
   lo.series = file.series;
-  lo.tm_fixed = file.tm_fixed;
+  // csp's t_m: --tm, [sim] tm_fixed, else the mean round trip of the design's delay (the paper's system: 0.06 s).
+  lo.tm_fixed = open.tm_fixed ? sim::mean_round_trip(net) : file.tm_fixed;
   lo.tm_min = file.tm_min;
   lo.tm_max = file.tm_max;
   lo.fractional = file.fractional;
@@ -348,7 +377,12 @@ int cmd_analyze_loop(const Args& args) {
     }
     for (const char* o : {"switching", "trace-out"})
       if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay bounded:MIN:MAX", o));
-    return run_jump(*parsed, sys, model, lo);
+    if (net.loss > 0 && !vm.count("loss") && cfg.has("sim.loss"))
+      throw InputError(fmt::format(
+          "packet loss {} ([sim] loss, {}) is not modelled by the jump-linear analysis of a random delay: analyse the "
+          "loop without loss (--loss 0) or simulate the lossy loop (simulate --runs N)",
+          num(net.loss), at("sim.loss")));
+    return run_jump(*parsed, sys, model, lo, net, net_from);
   }
   for (const char* o : {"noise", "cost-weights", "setpoint", "tm-initial", "no-startup", "switching", "trace-out"})
     if (vm.count(o)) throw UsageError(fmt::format("--{} applies with --delay", o));
@@ -514,6 +548,16 @@ int cmd_analyze_loop(const Args& args) {
         "  spectral radius {}); a constant round trip in [{} s, {} s] is stable\n",
         first.max_stable_delay_samples, num(first.max_stable_delay, 6), first.max_stable_delay_samples + 1,
         num(first.spectral_radius.back(), 8), num(0.0), num(first.max_stable_delay, 6));
+  if (cfg.has("sim.delay") && net.model != sim::DelayModel::trace && first.max_stable_delay_samples >= 0) {
+    // The design's network beside the constant delays: its round trips in samples against the first instability.
+    const int d_hi = static_cast<int>(std::ceil(sim::largest_round_trip(net) / sys.T - 1e-9));
+    std::cout << fmt::format(
+        "the file's delay {}{}: constant round trips up to {} samples ({} s) are {}; analyze loop --delay SPEC "
+        "analyses the random delay\n",
+        sim::describe(net), net_from, d_hi, num(d_hi * sys.T, 6),
+        !first.limited && d_hi > first.max_stable_delay_samples ? "NOT all stable"
+                                                                : "stable (every one of them, as a constant)");
+  }
   if (map) {
     std::cout << fmt::format(
         "\nstable t_m interval around the true delay (t_m grid {}..{} s, {} points; edges by bisection):\n",

@@ -16,6 +16,8 @@
 #include "render/table.hpp"
 #include "wncs/approx/compare.hpp"
 #include "wncs/approx/options.hpp"
+#include "wncs/sim/defaults.hpp"
+#include "wncs/sim/loop.hpp"
 
 namespace wncs::cli {
 
@@ -263,6 +265,16 @@ std::optional<CompareRequest> parse_compare(const Args& args) {
   Config cfg = load_config(*parsed);  // before the aggregate: see load_config in common.cpp
   CompareRequest q{{}, std::move(cfg), parsed->format};
   apply_flags(parsed->vm, approx::compare_option_table(), q.s);
+  if (parsed->config_path && parsed->vm["tau"].defaulted() && q.cfg.has("sim.delay")) {
+    // The delays the file's loop meets, not Table 3's: the smallest, mean and largest round trip of [sim] delay.
+    const System sys = system_from_config(q.cfg);
+    const sim::NetworkOptions net = sim::design_settings(q.cfg, sys).network;
+    std::vector<double> taus{net.model == sim::DelayModel::trace ? sim::mean_round_trip(net) : net.rtt_min,
+                             sim::mean_round_trip(net), sim::largest_round_trip(net)};
+    std::sort(taus.begin(), taus.end());
+    taus.erase(std::unique(taus.begin(), taus.end()), taus.end());
+    q.s.compare.taus = taus;
+  }
   return q;
 }
 

@@ -11,12 +11,15 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "options.hpp"
 #include "plant_note.hpp"
 #include "progress.hpp"
 #include "render/table.hpp"
+#include "sim_help.hpp"
 #include "wncs/core/config.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/loop/jump.hpp"
+#include "wncs/sim/defaults.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/tune/pi.hpp"
 
@@ -93,6 +96,12 @@ int cmd_design_pi(const Args& args) {
       "delay", po::value<std::string>()->value_name("SPEC"),
       "the random round trip as simulate takes it (uniform:MIN:MAX, constant:RTT, bursty:..., trace:FILE; default: "
       "[sim] delay of the file, else none); required for cost, and adds the mean-square figures to the report")(
+      "loss", po::value<std::string>()->value_name("P"),
+      "loss probability per message and direction (default: [sim] loss of the file, else 0); the mean-square "
+      "figures need 0: the jump-linear analysis does not model loss")(
+      "no-drive-bound",
+      "lift the hard constraint Kp |r| <= drive_max (the step's first drive within the drive range): a saturated "
+      "start; the simulations that judge the design keep the drive clamp")(
       "kp-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Kp (default: 0.01:10)")(
       "ki-range", po::value<std::string>()->value_name("MIN:MAX"), "bounds on Ki per sample (default: 0.0001:2)")(
       "cost-weights", po::value<std::string>()->value_name("RHO"),
@@ -115,9 +124,10 @@ int cmd_design_pi(const Args& args) {
       "write the system file (--config, or the paper's) with the designed [controller] kp and ki")(
       "tau", po::value<std::string>()->value_name("SECONDS"),
       "the network delay of DDE (15)-(16) for the abscissa (objective and figure), plus the plant's dead time "
-      "(default: 0.2, as analyze roots)")("quiet,q",
-                                          "no progress line on stderr (shown only on a terminal, for a design running "
-                                          "over 1 s)");
+      "(default: the largest round trip of the delay; the built-in paper system: 0.2, as analyze roots)")(
+      "quiet,q",
+      "no progress line on stderr (shown only on a terminal, for a design running "
+      "over 1 s)");
   auto parsed = parse(
       args, desc,
       "[--objective delay-margin|cost|iae|abscissa] [--scenario NAME] [--predictor KIND] [--delay SPEC] "
@@ -138,7 +148,8 @@ int cmd_design_pi(const Args& args) {
       "                (default 0.2 s), with the PI's integral per second Ki / T: nonsmooth, so SBPLX starts,\n"
       "                then Nelder-Mead restarts from the best point; --predictor must be none (the\n"
       "                default for this objective).\n"
-      "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max), the integral\n"
+      "Constraints: the gain bounds, the drive range (the step's first drive Kp r <= drive_max; --no-drive-bound\n"
+      "lifts it), the integral\n"
       "clamp (Ki i_thres >= u_ss = r / G(0), else the set-point is out of the integral's reach) and, with\n"
       "--max-overshoot, the median overshoot of --iae-runs simulations.\n"
       "The report puts the reference (system file's, by default the paper's) gains and the designed ones side\n"
@@ -156,7 +167,8 @@ int cmd_design_pi(const Args& args) {
       "  wncs design pi --scenario fig12 --objective iae --iae-runs 40\n"
       "  wncs design pi --objective abscissa --tau 0.2\n"
       "  wncs design pi --scenario fig12 --objective cost --write-config tuned.toml && wncs simulate --config "
-      "tuned.toml --scenario fig12\n");
+      "tuned.toml --scenario fig12\n",
+      true, nullptr, [&](const Config& c) { return sim_help_defaults(c, desc); });
   if (!parsed) return 0;
   const auto& vm = parsed->vm;
   if (parsed->format == Format::csv) throw UsageError("design pi writes --format table or json");
@@ -188,9 +200,25 @@ int cmd_design_pi(const Args& args) {
     o.network = usage_choice([&] { return sim::parse_delay_spec(vm["delay"].as<std::string>(), o.network); });
     have_delay = true;
   }
+  if (vm.count("loss")) {
+    o.network.loss = parse_number(vm["loss"].as<std::string>(), "--loss");
+    check_flag_value(OptionType::number, Range::closed(0, 1), o.network.loss, "--loss");
+  }
   if (vm.count("setpoint")) o.setpoint = parse_number(vm["setpoint"].as<std::string>(), "--setpoint");
   if (vm.count("seed")) o.seed = vm["seed"].as<unsigned long long>();
+  // What the file leaves open, from the user's loop (sim/defaults.hpp): the simulations' duration from the loop's
+  // time scale, csp's t_m from the delay's mean round trip; a scenario and the flags give theirs.
+  sim::OpenSettings open = sim::open_settings(cfg, parsed->config_path.has_value());
+  if (vm.count("scenario")) open = {};
+  if (vm.count("tm")) open.tm_fixed = false;
+  if (vm.count("delay")) open.delay = false;
+  const sim::DurationBasis duration = sim::fill_open_settings(o, sys, open);
   const PlantCharacter plant = refuse_unreachable(sys, o.setpoint);
+  if (have_delay && o.network.loss > 0)
+    throw InputError(fmt::format(
+        "packet loss {}{} is not modelled by the jump-linear analysis of design pi's figures: design for the loop "
+        "without loss (--loss 0) and check the lossy loop with simulate --runs N",
+        num(o.network.loss), vm.count("loss") ? " (--loss)" : cfg.where("sim.loss")));
 
   tune::TuneOptions t;
   t.objective = usage_choice([&] { return tune::objective_from_name(vm["objective"].as<std::string>()); });
@@ -200,10 +228,20 @@ int cmd_design_pi(const Args& args) {
       throw UsageError("--objective abscissa designs the loop without predictor (DDE (15)-(16)): --predictor none");
     o.predictor = sim::PredictorKind::none;
   }
+  // The abscissa's network delay: --tau, else the largest round trip of the design's delay (the default link when
+  // the file has none, said so); the built-in paper system keeps analyze roots' 0.2 s.
+  std::string tau_from = "--tau";
   if (vm.count("tau")) {
     t.tau = parse_duration(vm["tau"].as<std::string>(), "--tau");
     if (!(t.tau >= 0 && t.tau <= 3600)) throw UsageError(fmt::format("--tau must be in [0, 3600] s, got {}", t.tau));
+  } else if (parsed->config_path) {
+    t.tau = sim::largest_round_trip(o.network);
+    tau_from = fmt::format("the largest round trip of delay {}{}", sim::describe(o.network),
+                           open.delay ? ", the default link: no [sim] delay in the file" : "");
+  } else {
+    tau_from = "the paper's 0.2 s, as analyze roots";
   }
+  t.drive_bound = vm.count("no-drive-bound") == 0;
   if (t.objective == tune::Objective::cost && !have_delay)
     throw UsageError("--objective cost needs --delay SPEC or --scenario NAME (the random round trip of the cost)");
   t.loop.predictor = o.predictor;
@@ -260,10 +298,26 @@ int cmd_design_pi(const Args& args) {
                                         : "stable at round trip 0, nominal cost kept";
     std::cerr << fmt::format(
         "wncs design pi: no gains in Kp [{}, {}], Ki [{}, {}] meet the {} requirements ({}; {} evaluations)\n",
-        num(t.kp_min), num(std::min(t.kp_max, r.kp_max_drive)), num(t.ki_min), num(t.ki_max),
+        num(t.kp_min), num(t.drive_bound ? std::min(t.kp_max, r.kp_max_drive) : t.kp_max), num(t.ki_min), num(t.ki_max),
         tune::objective_name(t.objective), requirement, r.evaluations);
     return static_cast<int>(ExitCode::requirement_not_met);
   }
+  // The bounds the designed gains sit on (within 1e-6 relative), said in the output.
+  std::vector<std::string> active;
+  auto at = [](double x, double b) { return std::abs(x - b) <= 1e-6 * std::abs(b); };
+  if (t.drive_bound && r.kp_max_drive <= t.kp_max && at(r.designed.kp, r.kp_max_drive))
+    active.push_back(
+        fmt::format("Kp = drive_max / |r| = {} (the drive range: the step's first drive at drive_max; "
+                    "--no-drive-bound lifts it)",
+                    num(r.kp_max_drive, 6)));
+  else if (at(r.designed.kp, r.kp_hi))
+    active.push_back(fmt::format("Kp = {} (--kp-range's upper end)", num(r.kp_hi, 6)));
+  if (at(r.designed.kp, t.kp_min)) active.push_back(fmt::format("Kp = {} (--kp-range's lower end)", num(t.kp_min)));
+  if (r.ki_min_integral > t.ki_min && at(r.designed.ki, r.ki_lo))
+    active.push_back(fmt::format("Ki = u_ss / i_thres = {} (the integral clamp's reach)", num(r.ki_min_integral, 6)));
+  else if (at(r.designed.ki, r.ki_lo))
+    active.push_back(fmt::format("Ki = {} (--ki-range's lower end)", num(r.ki_lo, 6)));
+  if (at(r.designed.ki, t.ki_max)) active.push_back(fmt::format("Ki = {} (--ki-range's upper end)", num(t.ki_max)));
   if (progress.enabled()) progress.update(fmt::format("design pi: the simulate check, 2 x {} runs", runs));
   sim::RunOptions run;
   run.duration = o.duration;
@@ -325,6 +379,13 @@ int cmd_design_pi(const Args& args) {
     j["delay"] = have_delay ? nlohmann::json(sim::describe(o.network)) : nlohmann::json(nullptr);
     j["setpoint"] = t.setpoint;
     j["tau"] = t.tau;
+    j["tau_from"] = tau_from;
+    j["duration"] = o.duration;
+    j["duration_from"] = duration.seconds > 0      ? "the loop's time scale"
+                         : cfg.has("sim.duration") ? "[sim] duration"
+                                                   : "the paper's 20 s runs";
+    j["drive_bound"] = t.drive_bound;
+    j["bounds_active"] = active;
     j["kp_max_drive"] = r.kp_max_drive;
     j["ki_min_integral"] = r.ki_min_integral;
     j["reference"] = fig_json(r.reference, cref);
@@ -344,9 +405,10 @@ int cmd_design_pi(const Args& args) {
   std::cout << fmt::format("{}; {} evaluations, last start {}\n", r.algorithm, r.evaluations, r.termination);
   const double uss = plant.dc_gain ? t.setpoint / *plant.dc_gain : 0.0;  // signed: the drive that holds r
   std::cout << fmt::format(
-      "constraints: Kp in [{}, {}] (drive range: Kp r <= drive_max = {}), Ki in [{}, {}]{}{}{}\n\n", num(t.kp_min),
-      num(std::min(t.kp_max, r.kp_max_drive)), num(sys.pi.drive_max), num(std::max(t.ki_min, r.ki_min_integral)),
-      num(t.ki_max),
+      "constraints: Kp in [{}, {}] ({}), Ki in [{}, {}]{}{}{}\n", num(t.kp_min), num(r.kp_hi),
+      t.drive_bound ? fmt::format("drive range: Kp r <= drive_max = {}", num(sys.pi.drive_max))
+                    : std::string("--no-drive-bound: a saturated start allowed, the simulations clamp the drive"),
+      num(r.ki_lo), num(t.ki_max),
       r.ki_min_integral > t.ki_min ? fmt::format(" (integral clamp: Ki i_thres >= {} = r / G(0) = {})",
                                                  uss < 0 ? "|u_ss|, u_ss" : "u_ss", num(uss))
                                    : "",
@@ -354,6 +416,13 @@ int cmd_design_pi(const Args& args) {
           ? fmt::format(", nominal cost <= reference x {}", num(1 + t.cost_slack))
           : "",
       t.max_overshoot > 0 ? fmt::format(", simulated overshoot median <= {} %", num(t.max_overshoot)) : "");
+  for (const auto& a : active) std::cout << "bound active: " << a << "\n";
+  if (r.reference.has_abscissa && parsed->config_path)
+    std::cout << fmt::format("abscissa at tau = {} s: {}\n", num(t.tau), tau_from);
+  if (duration.seconds > 0)
+    std::cout << fmt::format("simulations of {} s: the loop's time scale (10 x {} s + 10 x {} s, as simulate)\n",
+                             num(o.duration), num(duration.tau_cl), num(duration.largest_delay));
+  std::cout << "\n";
   render::Table tb({"figure", "reference gains", "designed gains"});
   auto row = [&](const std::string& name, const std::string& a, const std::string& b) { tb.add({name, a, b}); };
   row("Kp", num(r.reference.kp, 6), num(r.designed.kp, 6));
@@ -371,7 +440,8 @@ int cmd_design_pi(const Args& args) {
     row(fmt::format("expected step cost J (rho = {})", num(t.rho)), c(r.reference), c(r.designed));
   }
   if (r.reference.has_abscissa && r.designed.has_abscissa) {
-    row(fmt::format("spectral abscissa at tau = {} s [1/s] (DDE (15), Ki / T)", num(t.tau)),
+    row(fmt::format("spectral abscissa at tau = {} s [1/s] ({}, Ki / T)", num(t.tau),
+                    parsed->config_path ? "loop without predictor" : "DDE (15)"),
         num(r.reference.abscissa.value, 6), num(r.designed.abscissa.value, 6));
     auto root = [](const tune::Figures& f) {
       const auto& a = f.abscissa;

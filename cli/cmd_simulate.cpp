@@ -16,10 +16,13 @@
 #include "render/fields.hpp"
 #include "render/plot.hpp"
 #include "render/table.hpp"
+#include "sim_help.hpp"
 #include "wncs/codegen/codegen.hpp"
 #include "wncs/core/output.hpp"
+#include "wncs/core/plant_output.hpp"
 #include "wncs/core/system.hpp"
 #include "wncs/freq/stepinfo.hpp"
+#include "wncs/sim/defaults.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/options.hpp"
 
@@ -31,7 +34,8 @@ nlohmann::ordered_json dist_json(const sim::Distribution& d) {
   return {{"median", v(d.median)}, {"p95", v(d.p95)}, {"min", v(d.min)}, {"max", v(d.max)}, {"runs", d.count}};
 }
 
-std::string write_series_csv(const sim::Trace& tr) {
+/// The run's time series; the output's column is named after the plant's output ([plant] output: speed, temperature).
+std::string write_series_csv(const sim::Trace& tr, const PlantOutput& out) {
   std::ostringstream os;
   std::vector<std::vector<std::string>> rows;
   rows.reserve(tr.t.size());
@@ -39,7 +43,7 @@ std::string write_series_csv(const sim::Trace& tr) {
   for (std::size_t i = 0; i < tr.t.size(); ++i)
     rows.push_back({num(tr.t[i], 8), num(tr.setpoint[i], 8), num(tr.y[i], 8), num(tr.drive_percent[i], 8),
                     num(tr.rtt[i], 8), num(tr.tm[i], 8)});
-  render::print_csv(os, {"t", "setpoint", "speed", "duty_percent", "rtt", "tm"}, rows);
+  render::print_csv(os, {"t", "setpoint", out.name, "duty_percent", "rtt", "tm"}, rows);
   return os.str();
 }
 
@@ -53,10 +57,10 @@ std::string write_events_csv(const std::vector<sim::LogEvent>& ev) {
 }
 
 void plot_run(OutputSet& outputs, const sim::SimResult& r, const sim::SimOptions& o, const std::string& title,
-              const std::string& path) {
-  render::Panel speed{title, "t [s]", "speed", {}, {}, {}, false, {}, {}, {}, {}};
+              const std::string& path, const PlantOutput& out) {
+  render::Panel speed{title, "t [s]", out.label(), {}, {}, {}, false, {}, {}, {}, {}};
   speed.series.push_back({"set-point r", r.trace.t, r.trace.setpoint, "lines", 1});
-  speed.series.push_back({"speed y", r.trace.t, r.trace.y, "lines", 2});
+  speed.series.push_back({out.name + " y", r.trace.t, r.trace.y, "lines", 2});
   render::Panel duty{
       "control input (drive applied by the plant node)", "t [s]", "duty [%]", {}, {}, {}, false, 0.0, 100.0, {}, {}};
   duty.series.push_back({"duty", r.trace.t, r.trace.drive_percent, "steps", 1});
@@ -194,7 +198,7 @@ constexpr const char* kDescription =
     "at its own ticks every T, and the Smith predictor of eq. (12) (none, CSP with fixed t_m, or ASP whose\n"
     "coefficients follow t_m; or dsp, the digital predictor G_zoh(z)(1 - z^-d): the plant's ZOH model and a\n"
     "line of its past outputs, d = round(t_m / T), no approximation of the delay). The plant node applies\n"
-    "the last drive received every T, samples the speed\n"
+    "the last drive received every T, samples the plant's output ([plant] output, default speed)\n"
     "and sends it back; the plant G(s) is integrated exactly. Each message gets its own delay (each\n"
     "direction uniform on half the RTT range), may be lost, and may arrive twice (--duplicate: the copy\n"
     "is processed like any arrival; the estimator ignores its repeated answer); reordering follows from\n"
@@ -233,11 +237,11 @@ void add_simulate_flags(po::options_description& desc) {
   desc.add_options()("quiet,q",
                      "no progress line on stderr (it is shown only on a terminal, for a Monte Carlo running over 1 s)")(
       "csv", po::value<std::string>()->value_name("FILE"),
-      "write the run's time series t,setpoint,speed,duty_percent,rtt,tm")(
+      "write the run's time series t,setpoint,OUTPUT,duty_percent,rtt,tm (OUTPUT: [plant] output, default speed)")(
       "events", po::value<std::string>()->value_name("FILE"),
       "write the controller's event log t_ms,event,seq (t in ms; input of wncs estimate)")(
       "plot", po::value<std::string>()->value_name("FILE"),
-      "plot speed, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
+      "plot the output, duty and RTT/t_m on one page (.svg, .png or .pdf), like Figs. 10-12");
   add_flags(desc, table, "noise", "outage");
 }
 
@@ -250,6 +254,10 @@ struct Request {
   Format format = Format::table;
   std::optional<std::string> csv, events, plot;
   bool quiet = false;
+  PlantOutput output;  ///< [plant] output and unit: the CSV column, the plot's axis, the heading's set-point
+  /// Where the duration and the network came from when neither the file nor a flag gave them (empty: given):
+  /// stated in the output, so no default passes unseen.
+  std::string duration_note, network_note;
 };
 
 std::optional<std::string> path_of(const po::variables_map& vm, const char* name) {
@@ -275,12 +283,45 @@ void note_plant(const System& sys, double r) {
   if (!why.empty()) std::cerr << fmt::format("wncs simulate: note: the plant is {}{}\n", c.describe(), why);
 }
 
+/// The settings the system file leaves open (sim/defaults.hpp), filled from the loop after the scenario and the
+/// flags, and stated: the duration from the loop's time scale, the CSP's t_m from the network's mean round trip,
+/// the default link said so. A --scenario gives the paper's network, t_m and 20 s runs; the built-in paper system
+/// has the paper's values.
+void defaults_of_the_file(Request& q, const Parsed& parsed) {
+  using render::num;
+  const auto& vm = parsed.vm;
+  sim::OpenSettings open = sim::open_settings(q.cfg, parsed.config_path.has_value());
+  if (!q.scenario.empty()) open = {};
+  if (vm.count("duration")) open.duration = false;
+  if (vm.count("tm")) open.tm_fixed = false;
+  if (vm.count("delay")) open.delay = false;
+  const sim::DurationBasis b = sim::fill_open_settings(q.o, q.sys, open);
+  if (open.duration)
+    q.duration_note = fmt::format(
+        "duration {} s from the loop's time scale: 10 x {} s ({}) + 10 x {} s (largest round trip{}); "
+        "--duration or [sim] duration sets it",
+        num(b.seconds), num(b.tau_cl),
+        b.closed_loop_stable ? "slowest closed-loop time constant"
+                             : "the plant's time scale: the loop without delay is not stable",
+        num(b.largest_delay), q.sys.plant.dead_time > 0 ? " + plant dead time" : "");
+  if (open.delay)
+    q.network_note = fmt::format(
+        "delay {} s is the default link (the paper's Bluetooth range): {} has no [sim] delay; --delay or [sim] "
+        "delay sets it",
+        design::describe(q.o.network), q.cfg.source());
+  if (open.tm_fixed && q.o.predictor == sim::PredictorKind::csp)
+    q.network_note += std::string(q.network_note.empty() ? "" : "\n") +
+                      fmt::format("csp t_m = {} s, the mean round trip of the delay; --tm or [sim] tm_fixed sets it",
+                                  num(q.o.tm_fixed));
+}
+
 /// The settings: [sim] of the system file, then --scenario, then the flags (sim_option_table); the
 /// plausibility of the delays and the output targets checked before any work. nullopt: --help was shown.
 std::optional<Request> parse_request(const Args& args) {
   po::options_description desc("Options");
   add_simulate_flags(desc);
-  auto parsed = parse(args, desc, "[OPTIONS]", kDescription, kExamples);
+  auto parsed = parse(args, desc, "[OPTIONS]", kDescription, kExamples, true, nullptr,
+                      [&](const Config& c) { return sim_help_defaults(c, desc); });
   if (!parsed) return std::nullopt;
   const auto& vm = parsed->vm;
   Request q{load_config(*parsed),
@@ -293,6 +334,7 @@ std::optional<Request> parse_request(const Args& args) {
             path_of(vm, "plot"),
             vm.count("quiet") > 0};
   q.sys = system_from_config(q.cfg);
+  q.output = plant_output_from_config(q.cfg);
   q.o = sim::design_settings(q.cfg, q.sys);
   if (vm.count("scenario")) {
     q.scenario = vm["scenario"].as<std::string>();
@@ -304,6 +346,7 @@ std::optional<Request> parse_request(const Args& args) {
     q.o.link_timeout = fo.link_timeout;
     q.o.safe_drive = fo.safe_drive;
   }
+  defaults_of_the_file(q, *parsed);
   note_plant(q.sys, q.o.setpoint);
   // Plausibility: delays of 1000 samples and 100 plant time constants are ms typed as
   // seconds. Delays not shorter than the run are refused by sim::validate with its own message.
@@ -355,13 +398,13 @@ std::string predictor_detail(const sim::SimOptions& o, const System& sys) {
 
 /// --csv, --events and --plot of the single run, staged in `outputs`.
 void stage_outputs(OutputSet& outputs, const Request& q, const sim::SimResult& one) {
-  if (q.csv) outputs.add(*q.csv, write_series_csv(one.trace), "--csv");
+  if (q.csv) outputs.add(*q.csv, write_series_csv(one.trace, q.output), "--csv");
   if (q.events) outputs.add(*q.events, write_events_csv(one.events), "--events");
   if (q.plot) {
     const std::string title = fmt::format(
         "{}{} {} | delay {} | loss {} | r = {}", q.scenario.empty() ? "" : q.scenario + ": ",
         sim::predictor_name(q.o.predictor), predictor_detail(q.o, q.sys), one.network, q.o.network.loss, q.o.setpoint);
-    plot_run(outputs, one, q.o, title, *q.plot);
+    plot_run(outputs, one, q.o, title, *q.plot, q.output);
   }
 }
 
@@ -389,9 +432,25 @@ nlohmann::ordered_json settings_json(const Request& q, const sim::SimResult& one
   head["loss"] = o.network.loss;
   head["duplicate"] = o.network.duplicate;
   head["setpoint"] = o.setpoint;
+  head["output"] = {{"name", q.output.name}, {"unit", q.output.unit}};
   head["duration"] = o.duration;
   head["seed"] = o.seed;
+  head["defaults"] = {{"duration", q.duration_note.empty() ? J(nullptr) : J(q.duration_note)},
+                      {"delay", q.network_note.empty() ? J(nullptr) : J(q.network_note)}};
   return head;
+}
+
+/// "30 degC (temperature)" when the file names its output, else the number (the paper's speed).
+std::string setpoint_text(const Request& q) {
+  const std::string r = fmt::format("{}", q.o.setpoint);
+  return q.output.from_file ? fmt::format("{} {} ({})", r, q.output.unit, q.output.name) : r;
+}
+
+/// The defaults the file left open, one line each, before the table.
+void print_notes(std::ostream& os, const Request& q) {
+  if (!q.duration_note.empty()) os << q.duration_note << "\n";
+  if (!q.network_note.empty()) os << q.network_note << "\n";
+  if (!q.duration_note.empty() || !q.network_note.empty()) os << "\n";
 }
 
 /// The single run as a table, JSON or one CSV row.
@@ -412,7 +471,8 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
     os << fmt::format("{}predictor {}{}{}, delay {}, loss {}, r = {}, {} s, seed {}\n\n",
                       q.scenario.empty() ? "" : q.scenario + ": ", one.predictor,
                       detail.empty() ? "" : " (" + detail + ")", timing_note(q.o), one.network, q.o.network.loss,
-                      q.o.setpoint, q.o.duration, q.o.seed);
+                      setpoint_text(q), q.o.duration, q.o.seed);
+    print_notes(os, q);
     render::print_table(os, fields);
   }
 }
@@ -473,9 +533,10 @@ void render_monte_carlo(std::ostream& os, const Request& q, const sim::SimResult
   }
   os << fmt::format("{}predictor {}{}, delay {}, loss {}, r = {}, {} s, {} runs from seed {}\n",
                     q.scenario.empty() ? "" : q.scenario + ": ", one.predictor, timing_note(q.o), one.network,
-                    q.o.network.loss, q.o.setpoint, q.o.duration, r.runs, q.o.seed);
+                    q.o.network.loss, setpoint_text(q), q.o.duration, r.runs, q.o.seed);
   os << fmt::format("stable in {} % of runs, oscillating in {} %; step_*: stepinfo, settling band {} %\n\n",
                     num(100 * r.stable_share), num(100 * r.oscillating_share), num(100 * r.step.settling_band));
+  print_notes(os, q);
   render::Table t({"metric", "median", "p95", "min", "max", "runs"});
   for (auto& row : rows) t.add(row);
   t.print(os);

@@ -26,7 +26,7 @@ Format parse_format(const std::string& s) {
 
 std::optional<Parsed> parse(const Args& args, po::options_description& desc, std::string_view synopsis,
                             std::string_view description, std::string_view examples, bool with_format,
-                            const po::positional_options_description* positional) {
+                            const po::positional_options_description* positional, const HelpDefaults& help_defaults) {
   po::options_description common("Common options");
   common.add_options()("help,h", "show this help and exit")(
       "config,c", po::value<std::string>()->value_name("FILE"),
@@ -47,6 +47,19 @@ std::optional<Parsed> parse(const Args& args, po::options_description& desc, std
       std::cout << "\nDurations (a delay, a period, a time) are seconds; every duration option also takes a unit\n"
                    "suffix: 20ms, 0.02s, 20000us.\n";
       if (!examples.empty()) std::cout << "\nExamples:\n" << examples;
+      if (help_defaults && p.vm.count("config")) {
+        // The defaults the named file gives the flags; a file that cannot be read says why, in place of the list.
+        const std::string file = p.vm["config"].as<std::string>();
+        std::string text;
+        try {
+          text = help_defaults(Config::from_file(file));
+        } catch (const std::exception& e) {
+          text = std::string("  (") + e.what() + ")\n";
+        }
+        std::cout << "\nEffective defaults with --config " << echo(file)
+                  << " (the file's keys over the defaults above):\n"
+                  << (text.empty() ? std::string("  (the file sets none of these flags)\n") : text);
+      }
       std::cout << std::flush;
       return std::nullopt;
     }

@@ -2,6 +2,7 @@
 // Shared plumbing of the wncs subcommands: option parsing with Boost.Program_options, --help text,
 // the system file, output formats. Each cmd_<name>.cpp parses its own options and calls one lib function.
 #include <boost/program_options.hpp>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -30,9 +31,13 @@ struct Parsed {
   std::optional<std::string> config_path;
   Format format = Format::table;
 };
+/// `help_defaults` (may be empty): with --help and --config FILE, the defaults FILE gives the flags, one line each
+/// ("  --tm-max 8 ([sim] tm_max in heater.toml:22)"), printed after the options under "Effective defaults".
+using HelpDefaults = std::function<std::string(const Config&)>;
 std::optional<Parsed> parse(const Args& args, po::options_description& desc, std::string_view synopsis,
                             std::string_view description, std::string_view examples, bool with_format = true,
-                            const po::positional_options_description* positional = nullptr);
+                            const po::positional_options_description* positional = nullptr,
+                            const HelpDefaults& help_defaults = {});
 
 /// The system file named by --config, or the built-in paper system.
 Config load_config(const Parsed& p);

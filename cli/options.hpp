@@ -4,7 +4,9 @@
 // the table or the library refuses (not a number, out of range, an unknown choice, a malformed delay spec, an
 // unknown series) is a usage error, exit 2, naming the flag; the same value in the system file is an input
 // error, exit 1, with its file and line. A text row's setter may throw UsageError itself (--general M,N).
+#include <algorithm>
 #include <cmath>
+#include <initializer_list>
 #include <span>
 #include <string>
 #include <string_view>
@@ -104,6 +106,26 @@ void apply_flags(const po::variables_map& vm, std::span<const OptionRow<Opts>> r
       throw UsageError(e.what());
     }
   }
+}
+
+/// --help's "Effective defaults" lines (common.hpp, HelpDefaults): each row whose key `cfg` sets and whose flag
+/// `desc` has (and is not in `skip`), as "  --tm-max 8: [sim] tm_max (in heater.toml:14)"; `values` holds the
+/// file's values.
+template <class Opts>
+std::string file_defaults_help(const Config& cfg, std::span<const OptionRow<Opts>> rows, const Opts& values,
+                               const po::options_description& desc, std::initializer_list<std::string_view> skip = {}) {
+  std::string out;
+  for (const auto& r : rows) {
+    if (!r.key || !r.flag || !r.show || !cfg.has(r.key)) continue;
+    const std::string name = option_flag_name(r.flag);
+    if (!desc.find_nothrow(name, false) || std::find(skip.begin(), skip.end(), name) != skip.end()) continue;
+    std::string v = r.show(values);
+    v.erase(std::remove(v.begin(), v.end(), '`'), v.end());
+    const std::string key = r.key;
+    const auto dot = key.find('.');
+    out += "  --" + name + " " + v + ": [" + key.substr(0, dot) + "] " + key.substr(dot + 1) + cfg.where(key) + "\n";
+  }
+  return out;
 }
 
 }  // namespace wncs::cli

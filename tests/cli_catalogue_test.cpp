@@ -12,6 +12,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <nlohmann/json.hpp>
@@ -331,4 +332,192 @@ TEST(CliCatalogue, PaperSystemShowsItsThreeNumbers) {
   const auto p = run_json({"analyze", "tcrit", "--model", "dde16-as-printed", "--format", "json"});
   EXPECT_NEAR(p["tau_crit"].get<double>(), as_printed, 1e-10);
   EXPECT_NEAR(p["as_built_tau_crit"].get<double>(), built, 1e-10);
+}
+
+// --- every other command on the catalogue ---
+
+namespace {
+
+/// The round trips each file's loop meets: [sim] delay, else the default link uniform:0.03:0.13 s.
+struct Link {
+  double rtt_min, rtt_max;
+};
+Link link_of(const Plant& p) {
+  const std::string f = p.file;
+  return f == "heater" ? Link{2.0, 6.0} : f == "fast-first-order" ? Link{0.002, 0.008} : Link{0.03, 0.13};
+}
+
+/// The roots of s den + (Kp s + Ki/T) num (the continuous loop as built, no delay) as the eigenvalues of the
+/// companion matrix (Eigen), not lib/core's polynomial roots: 1 / min |Re| is the slowest time constant.
+double slowest_closed_loop_tc(const Plant& p) {
+  const Quasi q = as_built(p);
+  Poly pq = q.P;
+  pq.c.resize(std::max(q.P.c.size(), q.Q.c.size()), 0.0);
+  for (std::size_t i = 0; i < q.Q.c.size(); ++i) pq.c[i] += q.Q.c[i];
+  const auto n = static_cast<Eigen::Index>(pq.c.size()) - 1;
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index i = 1; i < n; ++i) C(i, i - 1) = 1.0;
+  for (Eigen::Index i = 0; i < n; ++i) C(i, n - 1) = -pq.c[static_cast<std::size_t>(i)] / pq.c.back();
+  const Eigen::VectorXcd ev = Eigen::EigenSolver<Eigen::MatrixXd>(C, false).eigenvalues();
+  double rate = INFINITY;
+  for (Eigen::Index i = 0; i < ev.size(); ++i) {
+    EXPECT_LT(ev[i].real(), 0.0) << "a catalogue loop is stable without delay";
+    rate = std::min(rate, std::abs(ev[i].real()));
+  }
+  return 1.0 / rate;
+}
+
+/// simulate's documented default duration: 10 tau_cl + 10 (largest round trip + dead time), two significant
+/// digits up, in [100 T, min(3600, 1e6 T)].
+double expected_duration(const Plant& p) {
+  const double x = 10 * slowest_closed_loop_tc(p) + 10 * (link_of(p).rtt_max + p.dead_time);
+  const double e = std::pow(10.0, std::floor(std::log10(x)) - 1);
+  return std::clamp(std::ceil(x / e - 1e-9) * e, 100 * p.T, std::min(3600.0, 1e6 * p.T));
+}
+
+double setpoint_of(const Plant& p) {
+  const std::string f = p.file;
+  return f == "heater"             ? 30.0
+         : f == "fast-first-order" ? 1000.0
+         : f == "dead-time"        ? 20.0
+         : f == "integrating"      ? 5.0
+         : f == "unstable"         ? 1.0
+                                   : 10.0;
+}
+
+}  // namespace
+
+TEST(CliCatalogue, SimulateRunsTheLoopsTimeScaleAndSettles) {
+  for (const Plant& p : kCatalogue) {
+    SCOPED_TRACE(p.file);
+    // No predictor: the loop as built, stable for every catalogue link (each largest round trip is below t_crit).
+    const auto j =
+        run_json({"simulate", "--config", path(p), "--predictor", "none", "--allow-implausible", "--format", "json"});
+    EXPECT_NEAR(j["duration"].get<double>(), expected_duration(p), 1e-9 * expected_duration(p));
+    EXPECT_FALSE(j["defaults"]["duration"].is_null());
+    EXPECT_DOUBLE_EQ(j["setpoint"].get<double>(), setpoint_of(p));
+    // The step settles within the run: the mean error over its last 20 % is within 2 % of r, and stepinfo's final
+    // value is r within 2 % (an independent reading of the same trace: the last sample).
+    EXPECT_TRUE(j["stable"].get<bool>());
+    EXPECT_LT(std::abs(j["steady_state_error"].get<double>()), 0.02 * setpoint_of(p));
+    EXPECT_NEAR(j["step_info"]["steady_state_value"].get<double>(), setpoint_of(p), 0.02 * setpoint_of(p));
+  }
+}
+
+TEST(CliCatalogue, AnalyzeLoopIsTheSampledLoop) {
+  for (const Plant& p : kCatalogue) {
+    SCOPED_TRACE(p.file);
+    const auto j = run_json({"analyze", "loop", "--config", path(p), "--allow-implausible", "--format", "json"});
+    EXPECT_EQ(j["predictor"], "none");
+    EXPECT_DOUBLE_EQ(j["T"].get<double>(), p.T);
+    EXPECT_EQ(j["max_stable_delay_samples"].get<int>(), expected_sampled_samples(p));
+    // csp's t_m without [sim] tm_fixed: the mean round trip of the file's delay (not the paper's 0.06 s).
+    const auto c = run_json({"analyze", "loop", "--config", path(p), "--predictor", "csp", "--delays", "0",
+                             "--allow-implausible", "--format", "json"});
+    EXPECT_NEAR(c["tm"].get<double>(), 0.5 * (link_of(p).rtt_min + link_of(p).rtt_max), 1e-12);
+  }
+}
+
+TEST(CliCatalogue, DiscretizeIsTheZohOfThePartialFractions) {
+  for (const Plant& p : kCatalogue) {
+    SCOPED_TRACE(p.file);
+    const auto j = run_json({"discretize", "plant", "--config", path(p), "--method", "zoh", "--format", "json"});
+    EXPECT_DOUBLE_EQ(j["T"].get<double>(), p.T);
+    // G(z) = sum r_i (e^{p_i T} - 1)/p_i / (z - e^{p_i T}): its poles e^{p_i T} are the roots of den(z^-1) z^n, and
+    // its DC gain G(1) is G(0) of the plant (a pole at 0 excepted).
+    const auto den = j["den"].get<std::vector<double>>();
+    const Poly sden = Poly::from_descending(p.den);
+    for (const cplx s : sden.roots()) {
+      const cplx z = std::exp(s * p.T);
+      cplx v = 0;
+      for (std::size_t k = 0; k < den.size(); ++k) v += den[k] * std::pow(z, -static_cast<double>(k));
+      EXPECT_LT(std::abs(v), 1e-9) << "pole " << s;
+    }
+    if (std::abs(sden(0.0)) > 0) {
+      const auto num = j["num"].get<std::vector<double>>();
+      double a = 0, b = 0;
+      for (double x : num) a += x;
+      for (double x : den) b += x;
+      EXPECT_NEAR(a / b, Poly::from_descending(p.num)(0.0) / sden(0.0), 1e-9 * std::abs(a / b));
+    }
+  }
+}
+
+TEST(CliCatalogue, DesignPiFiguresAreTheFilesLoop) {
+  for (const Plant& p : kCatalogue) {
+    SCOPED_TRACE(p.file);
+    // The lightly damped loop's margin scan (161 samples, searched to 3 x 161 + 10 for both gain pairs) takes 6 s of
+    // CPU: its sampled margin is checked by AnalyzeLoopIsTheSampledLoop, the same lib/loop scan.
+    if (std::string(p.file) == "lightly-damped") continue;
+    // The abscissa objective: the margin figures only for the two gain pairs (the lightly damped loop's 161
+    // samples make every delay-margin evaluation a long scan).
+    std::vector<std::string> args{"design", "pi",          "--config", path(p),  "--objective", "abscissa", "--starts",
+                                  "1",      "--max-evals", "4",        "--runs", "3",           "--format", "json"};
+    if (std::string(p.file) == "heater") {  // its [sim] loss: refused by the jump-linear figures, named
+      const auto r = run_wncs(args);
+      EXPECT_EQ(r.exit_code, 1);
+      EXPECT_NE(r.err.find("--loss 0"), std::string::npos) << r.err;
+      EXPECT_NE(r.err.find("heater.toml:"), std::string::npos) << r.err;
+      args.insert(args.end(), {"--loss", "0"});
+    }
+    const auto j = run_json(args);
+    EXPECT_DOUBLE_EQ(j["setpoint"].get<double>(), setpoint_of(p));
+    EXPECT_EQ(j["reference"]["margin_samples"].get<int>(), expected_sampled_samples(p));
+    EXPECT_DOUBLE_EQ(j["reference"]["kp"].get<double>(), p.kp);
+    // The abscissa at the largest round trip of the file's delay: its root is a root of the loop as built there.
+    EXPECT_DOUBLE_EQ(j["tau"].get<double>(), link_of(p).rtt_max);
+    EXPECT_NE(j["tau_from"].get<std::string>().find("largest round trip"), std::string::npos);
+    EXPECT_NEAR(j["duration"].get<double>(), expected_duration(p), 1e-9 * expected_duration(p));
+    const Quasi q = as_built(p);
+    const auto& a = j["reference"]["abscissa"];
+    const cplx s(a["root"]["re"].get<double>(), a["root"]["im"].get<double>());
+    const double L = link_of(p).rtt_max + p.dead_time;
+    const cplx v = q.P(s) + q.Q(s) * std::exp(-s * L);
+    EXPECT_LT(std::abs(v), 1e-7 * (std::abs(q.P(s)) + std::abs(q.Q(s)) + 1)) << s;
+    EXPECT_DOUBLE_EQ(a["value"].get<double>(), s.real());
+    EXPECT_EQ(a["value"].get<double>() < 0, link_of(p).rtt_max < *expected_tcrit(q).tau_crit);
+  }
+}
+
+TEST(CliCatalogue, ApproxCompareTakesTheFilesDelays) {
+  // The heater's [sim] delay uniform:2:6: its smallest, mean and largest round trip, not Table 3's 0.04, 0.24, 1.
+  const auto j =
+      run_json({"approx", "compare", "--config", path(kCatalogue[0]), "--series", "pade(1,1)", "--format", "json"});
+  EXPECT_EQ(j["taus"].get<std::vector<double>>(), (std::vector<double>{2.0, 4.0, 6.0}));
+  // Pade (1,1)'s step response 1 - 2 e^{-2t/tau} against H(t - tau): ISE = 2 tau e^{-2} in closed form.
+  ASSERT_EQ(j["series"].size(), 1u);
+  for (const auto& c : j["series"][0]["ise"]) {
+    const double tau = c["tau"].get<double>();
+    EXPECT_NEAR(c["value"].get<double>(), 2 * tau * std::exp(-2.0), 1e-6 * tau);
+  }
+  // A file without [sim] delay keeps Table 3's delays (the approximants do not depend on the plant).
+  const auto d = run_json({"approx", "compare", "--config", path(kCatalogue[2]), "--format", "json"});
+  EXPECT_EQ(d["taus"].get<std::vector<double>>(), (std::vector<double>{0.04, 0.24, 1.0}));
+}
+
+TEST(CliCatalogue, NamesAreTheFilesOutput) {
+  const auto r = run_wncs({"simulate", "--config", path(kCatalogue[0]), "--csv", "-"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("t,setpoint,temperature,duty_percent"), std::string::npos);
+  EXPECT_NE(r.out.find("30 degC (temperature)"), std::string::npos);
+  for (const Plant& p : kCatalogue) {
+    SCOPED_TRACE(p.file);
+    for (const std::vector<std::string>& cmd :
+         {std::vector<std::string>{"simulate", "--config", path(p), "--predictor", "none", "--allow-implausible"},
+          std::vector<std::string>{"analyze", "loop", "--config", path(p), "--allow-implausible"}}) {
+      const auto o = run_wncs(cmd);
+      ASSERT_EQ(o.exit_code, 0) << o.err;
+      EXPECT_EQ(o.out.find("eq. (14)"), std::string::npos) << o.out;
+      EXPECT_EQ(o.out.find("DDE (16)"), std::string::npos) << o.out;
+    }
+  }
+}
+
+TEST(CliCatalogue, RootsAtZeroDelayCountADoubleRoot) {
+  // The fast first-order loop without delay: s (s + 100) + 5000 (0.02 s + 2) = (s + 100)^2, a double root.
+  const auto j = run_json({"analyze", "roots", "--config", path(kCatalogue[1]), "--tau", "0", "--format", "json"});
+  ASSERT_EQ(j["roots"].size(), 1u);
+  EXPECT_NEAR(j["roots"][0]["re"].get<double>(), -100.0, 1e-6);
+  EXPECT_NEAR(j["roots"][0]["im"].get<double>(), 0.0, 1e-6);
+  EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 2);
 }

@@ -149,7 +149,12 @@ TEST(Cli_Hardening, DurationsTakeUnitsAndImplausibleUnitsAreCaught) {
     const auto cfg = write_temp_file("t.toml", std::string("[sampling]\nT = ") + t + "\n");
     const auto r = run_wncs({"simulate", "--config", cfg, "--duration", "2s", "--format", "json"});
     EXPECT_EQ(r.exit_code, 0) << t << ": " << r.err;
-    EXPECT_EQ(r.out, base.out) << t;
+    // The same run; only the statement that the file has no [sim] delay (the default link) differs.
+    auto a = nlohmann::json::parse(r.out), b = nlohmann::json::parse(base.out);
+    EXPECT_FALSE(a["defaults"]["delay"].is_null());
+    a.erase("defaults");
+    b.erase("defaults");
+    EXPECT_EQ(a, b) << t;
   }
   const auto ms = run_wncs({"simulate", "--delay", "uniform:30ms:130ms", "--duration", "2", "--format", "json"});
   ASSERT_EQ(ms.exit_code, 0) << ms.err;

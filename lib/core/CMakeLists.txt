@@ -7,7 +7,7 @@ add_custom_command(
   COMMAND ${CMAKE_COMMAND} -DIN=${paper_toml} -DOUT=${paper_inc} -P ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   DEPENDS ${paper_toml} ${CMAKE_CURRENT_SOURCE_DIR}/embed.cmake
   COMMENT "Embedding examples/paper.toml as the built-in default system")
-add_library(wncs_core src/poly.cpp src/config.cpp src/system.cpp src/pi_model.cpp src/number.cpp src/state_space.cpp
+add_library(wncs_core src/poly.cpp src/config.cpp src/system.cpp src/pi_model.cpp src/plant_output.cpp src/number.cpp src/state_space.cpp
             src/text.cpp src/output.cpp src/append_file.cpp src/options.cpp ${paper_inc})
 target_include_directories(wncs_core PUBLIC include PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(wncs_core PUBLIC Eigen3::Eigen fmt::fmt PRIVATE PkgConfig::TOMLPP)

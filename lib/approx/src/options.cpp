@@ -44,7 +44,9 @@ constexpr const char* kPlotHelp =
 
 const CRow kCompareRows[] = {
     {nullptr, "tau", T::duration_list, "LIST", kDelays, nullptr,
-     "delays [s] of the columns, comma-separated, each >= 0 (Table 3's: 0.04,0.24,1)", "delays of the columns",
+     "delays [s] of the columns, comma-separated, each >= 0 (Table 3's: 0.04,0.24,1; with a system file's [sim] "
+     "delay: its smallest, mean and largest round trip)",
+     "delays of the columns (with a system file's `[sim] delay`: its smallest, mean and largest round trip)",
      [](CompareSettings& o, const OptionValue& v, std::string_view) { o.compare.taus = v.list; },
      [](const CompareSettings& o) { return list_text(o.compare.taus); }, true, "0.04,0.24,1"},
     {nullptr,

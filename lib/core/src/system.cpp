@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "wncs/core/error.hpp"
+#include "wncs/core/plant_output.hpp"
 #include "wncs/core/sampling.hpp"
 #include "wncs/core/state_space.hpp"
 
@@ -100,7 +101,7 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
   // Every top-level table a module reads; anything else is a typo worth reporting.
   cfg.require_known_tables({"plant", "sampling", "controller", "dde", "network", "approx", "predictor", "sim", "sysid",
                             "codegen", "estimator"});
-  cfg.require_known_keys("plant", {"num", "den", "dead_time", "A", "B", "C", "D"});
+  cfg.require_known_keys("plant", {"num", "den", "dead_time", "A", "B", "C", "D", "output", "unit"});
   cfg.require_known_keys("sampling", {"T"});
   cfg.require_known_keys("controller", {"kp", "ki", "i_thres", "drive_min", "drive_max", "setpoint"});
   cfg.require_known_keys("approx", {"series"});
@@ -136,6 +137,7 @@ System system_from_config(const Config& cfg, bool allow_biproper) {
   }
   check_conditioning(cfg, s.plant.tf);
   s.plant.dead_time = cfg.duration("plant.dead_time", 0.0, Range::closed(0.0, kMaxDuration));
+  (void)plant_output_from_config(cfg);  // [plant] output and unit checked here too, as every key of the table
   s.T = cfg.duration("sampling.T", 0.02, sampling_period_range());
   PiController& pi = s.pi;
   pi.kp = cfg.number("controller.kp", pi.kp, Range::any());

@@ -897,9 +897,15 @@ Eigen::VectorXd equilibrium(const Jump& j, double rr) {
 RoundTripDistribution round_trip_distribution(const sim::NetworkOptions& net, double T, int max_samples) {
   sim::validate(net);
   if (net.loss > 0)
-    throw InputError("analyze loop --delay: packet loss is not modelled by the jump-linear analysis (use --loss 0)");
+    throw InputError(fmt::format(
+        "packet loss {} is not modelled by the jump-linear analysis of a random delay: analyse the loop without "
+        "loss (--loss 0) or simulate the lossy loop (simulate --runs N)",
+        net.loss));
   if (net.duplicate > 0)
-    throw InputError("analyze loop --delay: duplication is not modelled by the jump-linear analysis");
+    throw InputError(fmt::format(
+        "duplication {} is not modelled by the jump-linear analysis of a random delay: analyse the loop without it "
+        "([sim] duplicate = 0) or simulate it (simulate --runs N)",
+        net.duplicate));
   const double lo = 0.5 * net.rtt_min, hi = 0.5 * net.rtt_max;
   switch (net.model) {
     case sim::DelayModel::constant: {

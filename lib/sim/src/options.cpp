@@ -109,7 +109,7 @@ const Row kRows[] = {
      },
      [](const SimOptions& o) { return quoted(design::timing_name(o.timing)); }},
     {nullptr, "setpoint", T::number, "R", Range::any(), nullptr,
-     "speed set-point r (default: [controller] setpoint, 100)", "",
+     "set-point r in the plant output's unit (default: [controller] setpoint, 100)", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.setpoint = v.number; }, nullptr},
     {"sim.duration", "duration", T::duration, "S", Range{0, 3600, true, false}, nullptr,
      "simulated time [s], (0, 3600] (default: 20)", "simulated time",
@@ -131,8 +131,8 @@ const Row kRows[] = {
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.threads = static_cast<unsigned>(v.integer); },
      nullptr},
     {nullptr, "noise", T::number, "SIGMA", Range::non_negative(), nullptr,
-     "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
-     "metrics use the true speed; its own random stream of --seed) (default: 0)",
+     "white Gaussian measurement noise of standard deviation SIGMA on the output the controller sees (the "
+     "metrics use the true output; its own random stream of --seed) (default: 0)",
      "", [](SimOptions& o, const OptionValue& v, std::string_view) { o.noise = v.number; }, nullptr},
     {nullptr,
      "outage",

@@ -212,10 +212,13 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   if (!(opt.setpoint != 0) || !std::isfinite(opt.setpoint)) throw InputError("the step r must be finite and nonzero");
   TuneResult res;
   res.kp_max_drive = sys.pi.drive_max / std::abs(opt.setpoint);
-  const double kp_hi = std::min(opt.kp_max, res.kp_max_drive);
+  const double kp_hi = opt.drive_bound ? std::min(opt.kp_max, res.kp_max_drive) : opt.kp_max;
+  res.kp_hi = kp_hi;
   if (kp_hi < opt.kp_min)
-    throw InputError(fmt::format("the drive range allows Kp <= drive_max / |r| = {:.6g}, below the bound Kp >= {}",
-                                 kp_hi, opt.kp_min));
+    throw InputError(
+        fmt::format("the drive range allows Kp <= drive_max / |r| = {:.6g}, below the bound Kp >= {} "
+                    "(--no-drive-bound allows a saturated start)",
+                    kp_hi, opt.kp_min));
   TuneOptions o = opt;
   if (o.search_max <= 0) {
     const auto fi = loop::first_instability(loop::LoopModel(sys, o.loop), 0.0, 2000);
@@ -235,6 +238,7 @@ TuneResult tune_pi(const System& sys, const TuneOptions& opt) {
   // set-point at all (a steady error; the fig12 iae design sits on this bound). A lower bound on Ki.
   res.ki_min_integral = integral_clamp_bound(sys, opt.setpoint);
   const double ki_lo = std::max(opt.ki_min, res.ki_min_integral);
+  res.ki_lo = ki_lo;
   if (ki_lo > opt.ki_max)
     throw InputError(fmt::format("the integral clamp needs Ki >= u_ss / i_thres = {:.6g}, above the bound Ki <= {}",
                                  ki_lo, opt.ki_max));

@@ -14,7 +14,8 @@
 ///  - abscissa: the spectral abscissa of DDE (15)-(16) at the delay `tau` (the loop without predictor, eq. 14;
 ///    abscissa.hpp), as TDS-CONTROL and HIFOO design: nonsmooth where the rightmost root changes, which
 ///    SBPLX (derivative-free) with restarts copes with; feasible when the designed DDE is stable.
-/// Gain bounds, the drive range (the first drive of the step, Kp r, must fit in [drive_min, drive_max]) and
+/// Gain bounds, the drive range (the first drive of the step, Kp r, must fit in [drive_min, drive_max]; an option,
+/// TuneOptions::drive_bound) and
 /// the integral clamp (Ki i_thres must reach the drive u_ss = r / G(0) that holds the set-point) bound the
 /// search. Deterministic for a given seed.
 #include <cstdint>
@@ -45,6 +46,9 @@ struct TuneOptions {
   double rho = 0.0;         ///< cost weight of the drive deviation
   double setpoint = 100.0;  ///< step size r
   double kp_min = 0.01, kp_max = 10.0, ki_min = 1e-4, ki_max = 2.0;  ///< gain bounds (> 0)
+  /// The drive range's hard bound on Kp: the step's first drive Kp |r| <= drive_max (the linear figures then hold
+  /// from the first step). false: no bound (a saturated start; the simulations keep the drive clamp).
+  bool drive_bound = true;
   double cost_slack = 0.25;  ///< delay_margin: nominal cost <= reference (1 + slack)
   int search_max = 0;        ///< samples searched for the first instability (0: 3 x the reference
                              ///< gains' margin + 10, so that tiny gains do not scan far)
@@ -82,8 +86,9 @@ struct TuneResult {
   Figures reference, designed;
   int evaluations = 0;
   std::string algorithm, termination;
-  double kp_max_drive = 0;     ///< the drive range's bound on Kp, drive_max / |r|
-  double ki_min_integral = 0;  ///< the integral clamp's bound on Ki, u_ss / i_thres (0: none)
+  double kp_max_drive = 0;      ///< the drive range's bound on Kp, drive_max / |r| (a bound only with drive_bound)
+  double kp_hi = 0, ki_lo = 0;  ///< the search box's effective upper Kp and lower Ki (after the bounds above)
+  double ki_min_integral = 0;   ///< the integral clamp's bound on Ki, u_ss / i_thres (0: none)
   bool feasible = false;
 };
 

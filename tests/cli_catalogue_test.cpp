@@ -521,3 +521,28 @@ TEST(CliCatalogue, RootsAtZeroDelayCountADoubleRoot) {
   EXPECT_NEAR(j["roots"][0]["im"].get<double>(), 0.0, 1e-6);
   EXPECT_EQ(j["roots"][0]["multiplicity"].get<int>(), 2);
 }
+
+TEST(CliCatalogue, HelpAndMessagesNameTheFilesSettings) {
+  const std::string h = path(kCatalogue[0]);
+  const auto help = run_wncs({"simulate", "--config", h, "--help"});
+  ASSERT_EQ(help.exit_code, 0) << help.err;
+  EXPECT_NE(help.out.find("--tm-max 8: [sim] tm_max"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--loss 0.1: [sim] loss"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("--duration 460: the loop's time scale"), std::string::npos) << help.out;
+  // The jump-linear analysis under the file's delay keeps the file's loss: refused, naming the line and a flag
+  // that exists; --loss 0 analyses the lossless loop.
+  const auto lossy = run_wncs({"analyze", "loop", "--config", h, "--delay", "uniform:2:6"});
+  EXPECT_EQ(lossy.exit_code, 1);
+  EXPECT_NE(lossy.err.find("heater.toml:"), std::string::npos) << lossy.err;
+  EXPECT_NE(lossy.err.find("--loss 0"), std::string::npos) << lossy.err;
+  const auto j =
+      run_json({"analyze", "loop", "--config", h, "--delay", "uniform:2:6", "--loss", "0", "--format", "json"});
+  EXPECT_TRUE(j["ms_stable"].get<bool>());
+  // The DSP's line from the file's tm_max is the line of --tm-max 8: the same first instability.
+  const auto a =
+      run_json({"analyze", "loop", "--config", h, "--predictor", "dsp", "--delays", "0", "--format", "json"});
+  const auto b = run_json(
+      {"analyze", "loop", "--config", h, "--predictor", "dsp", "--delays", "0", "--tm-max", "8", "--format", "json"});
+  EXPECT_EQ(a["max_stable_delay_samples"], b["max_stable_delay_samples"]);
+  EXPECT_EQ(a["max_stable_delay_samples"].get<int>(), 79);
+}

@@ -112,7 +112,9 @@ const Row kRows[] = {
      "set-point r in the plant output's unit (default: [controller] setpoint, 100)", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.setpoint = v.number; }, nullptr},
     {"sim.duration", "duration", T::duration, "S", Range{0, 3600, true, false}, nullptr,
-     "simulated time [s], (0, 3600] (default: 20)", "simulated time",
+     "simulated time [s], (0, 3600] (default: [sim] duration; a user's file without it: the loop's time scale, "
+     "stated in the output; the built-in paper system and --scenario: 20)",
+     "simulated time (a user's file without it: the loop's time scale, docs/system-file.md)",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.duration = v.number; },
      [](const SimOptions& o) { return num(o.duration); }},
     {"sim.seed", "seed", T::integer, "N", Range::non_negative(), nullptr, "random seed (default: 1)", "random seed",

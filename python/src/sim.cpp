@@ -6,8 +6,10 @@
 #include <cmath>
 
 #include "common.hpp"
-#include "wncs/design/network.hpp"
+#include "wncs/codegen/fail_safe.hpp"
+#include "wncs/design/plausible.hpp"
 #include "wncs/freq/stepinfo.hpp"
+#include "wncs/sim/finite.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/sim/options.hpp"
 
@@ -31,8 +33,8 @@ struct MonteCarlo {
 const std::vector<std::string> kSimSkip{"runs", "threads", "quiet", "csv", "events", "plot"};
 const std::vector<std::string> kMcSkip{"runs", "quiet", "csv", "events", "plot"};
 
-/// The settings of a run as simulate reads them: [sim] of the file, the scenario, the keywords; the delays'
-/// plausibility (ms typed as seconds) as simulate checks it.
+/// The settings of a run as simulate reads them: [sim] of the file, the scenario, the keywords, [codegen]'s
+/// fail-safe (link_timeout, safe_drive); the delays' plausibility (ms typed as seconds) as simulate checks it.
 std::pair<PySystem, sim::SimOptions> settings(const py::object& system, const py::object& scenario,
                                               bool allow_implausible, const py::kwargs& kw,
                                               const std::vector<std::string>& skip, const char* fn) {
@@ -41,30 +43,13 @@ std::pair<PySystem, sim::SimOptions> settings(const py::object& system, const py
   sim::SimOptions o = sim::design_settings(s.cfg, sys);
   if (!scenario.is_none()) o = sim::scenario(std::string(py::str(scenario)), o);
   apply_kwargs(sim::sim_option_table(), o, kw, skip, fn);
-  double slowest = 0;
-  for (const auto& p : sys.plant.tf.den.roots())
-    if (std::abs(p) > 0) slowest = std::max(slowest, 1.0 / std::abs(p));
-  if (o.network.model == sim::DelayModel::trace || o.network.rtt_min < o.duration)
-    if (auto problem = design::implausible_delays(o.network, sys.T, slowest)) {
-      if (!allow_implausible) throw InputError(*problem + "; allow_implausible=True proceeds anyway");
-      py::module_::import("warnings").attr("warn")(*problem);
-    }
+  codegen::apply_fail_safe(s.cfg, sys, o);  // the nodes' fail-safe, as simulate and this file's firmware run it
+  implausible(design::implausible_run_delays(o.network, sys, o.duration), allow_implausible);
   s.sys = sys;
   return {std::move(s), o};
 }
 
-void require_finite(const sim::SimResult& one) {
-  const auto& m = one.metrics;
-  bool finite = true;
-  for (double v : {m.iae, m.ise, m.overshoot_percent, m.settling_time, m.steady_state_error, m.duty_min_percent,
-                   m.duty_max_percent, m.saturation_percent, m.tail_peak_to_peak, m.prev_peak_to_peak})
-    finite = finite && std::isfinite(v);
-  for (double v : one.trace.y) finite = finite && std::isfinite(v);
-  if (!finite)
-    throw std::runtime_error(
-        "simulate: the closed loop produced non-finite values (NaN or inf): the plant, controller or "
-        "sampling period is ill-conditioned or the loop diverges beyond double range");
-}
+using sim::require_finite;  // lib/sim finite.hpp
 
 py::dict dist(const sim::Distribution& d) {
   auto v = [](double x) { return std::isfinite(x) ? py::object(py::float_(x)) : py::object(py::none()); };
@@ -128,7 +113,8 @@ void bind_sim(py::module_& top) {
       .field("duration", [](const Run& x) { return x.o.duration; })
       .field("seed", [](const Run& x) { return x.o.seed; })
       .field(
-          "t", [](const Run& x) { return array(x.r.trace.t); }, "[s], every T")
+          "t", [](const Run& x) { return array(x.r.trace.t); },
+          "[s], every T (a run of more than 200000 periods: every ceil(periods / 200000) T)")
       .field(
           "y", [](const Run& x) { return array(x.r.trace.y); }, "plant output (speed)")
       .field(
@@ -215,10 +201,26 @@ void bind_sim(py::module_& top) {
         require_finite(x.r);
         freq::StepInfoOptions si;
         si.settling_band = o.settling_band;
-        si.target = o.setpoint;  // the run's set-point (keyword, scenario, else the file's), as simulate does
-        try {
-          x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
-        } catch (const InputError&) {
+        si.target = o.setpoint;     // the run's set-point (keyword, scenario, else the file's), as simulate does
+        if (x.r.trace.every > 1) {  // a thinned trace: the run's own step information, over every sample
+          const sim::StepMetrics& m = x.r.metrics.step;
+          if (m.valid) {
+            freq::StepInfo f;
+            if (std::isfinite(m.rise_time)) f.rise_time = m.rise_time;
+            f.settling_time = m.settling_time;
+            f.overshoot = m.overshoot_percent;
+            f.undershoot = m.undershoot_percent;
+            f.peak = m.peak;
+            f.peak_time = m.peak_time;
+            f.steady_state_value = m.y_final;
+            f.steady_state_error = m.steady_state_error;
+            x.step = f;
+          }
+        } else {
+          try {
+            x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
+          } catch (const InputError&) {
+          }
         }
         return x;
       },

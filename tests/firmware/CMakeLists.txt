@@ -124,6 +124,23 @@ add_custom_command(OUTPUT ${stamp_uno_ident_plant}
   COMMAND ${CMAKE_COMMAND} -E touch ${stamp_uno_ident_plant}
   DEPENDS wncs ${fw_dir}/ident.toml COMMENT "wncs codegen --target uno --node plant ([codegen] ident)" VERBATIM)
 
+# A user's plant (examples/heater-plant-node.toml: drive 0..100 %, an analog sensor): the UNO and DUE plant nodes in
+# generated/<target>_heater/, and the DUE's DAC variant (heater_due_dac.toml) in generated/due_dac/.
+foreach(target uno due)
+  set(stamp_${target}_heater_plant ${gen_dir}/${target}_heater_plant.stamp)
+  add_custom_command(OUTPUT ${stamp_${target}_heater_plant}
+    COMMAND $<TARGET_FILE:wncs> codegen --target ${target} --node plant --config ${PROJECT_SOURCE_DIR}/examples/heater-plant-node.toml
+            --out ${gen_dir}/${target}_heater --force
+    COMMAND ${CMAKE_COMMAND} -E touch ${stamp_${target}_heater_plant}
+    DEPENDS wncs ${PROJECT_SOURCE_DIR}/examples/heater-plant-node.toml COMMENT "wncs codegen --target ${target} --node plant (heater)" VERBATIM)
+endforeach()
+set(stamp_due_dac_plant ${gen_dir}/due_dac_plant.stamp)
+add_custom_command(OUTPUT ${stamp_due_dac_plant}
+  COMMAND $<TARGET_FILE:wncs> codegen --target due --node plant --config ${fw_dir}/heater_due_dac.toml
+          --out ${gen_dir}/due_dac --force
+  COMMAND ${CMAKE_COMMAND} -E touch ${stamp_due_dac_plant}
+  DEPENDS wncs ${fw_dir}/heater_due_dac.toml COMMENT "wncs codegen --target due --node plant (DAC)" VERBATIM)
+
 # plain_elf(<target> <node> [<variant>]): ${fw_out}/<target>[_<variant>]_<node>.elf from generated/<target>[_<variant>]/.
 function(plain_elf target node)
   set(tv ${target})
@@ -154,12 +171,15 @@ if(AVR_GCC)
     plain_elf(uno ${node})
   endforeach()
   plain_elf(uno controller dsp)
+  plain_elf(uno plant heater)
 endif()
 if(ARM_GCC)
   foreach(node controller plant relay)
     plain_elf(due ${node})
   endforeach()
   plain_elf(due controller dsp)
+  plain_elf(due plant heater)
+  plain_elf(due plant dac)
 endif()
 
 # Every variant compiled warning-free: a test that checks the ELFs exist and reports their sizes.
@@ -169,7 +189,7 @@ if(AVR_GCC AND ARM_GCC AND AVR_SIZE AND ARM_SIZE)
     list(APPEND all_elves ${fw_out}/${v}.elf)
   endforeach()
   add_test(NAME firmware.every_variant_compiles_with_Werror
-           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf ${fw_out}/uno_dsp_controller.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf ${fw_out}/due_dsp_controller.elf")
+           COMMAND sh -c "${AVR_SIZE} ${fw_out}/uno_controller.elf ${fw_out}/uno_plant.elf ${fw_out}/uno_relay.elf ${fw_out}/uno_dsp_controller.elf ${fw_out}/uno_heater_plant.elf && ${ARM_SIZE} ${fw_out}/due_controller.elf ${fw_out}/due_plant.elf ${fw_out}/due_relay.elf ${fw_out}/due_dsp_controller.elf ${fw_out}/due_heater_plant.elf ${fw_out}/due_dac_plant.elf")
 else()
   wncs_fw_skip(firmware.every_variant_compiles_with_Werror "avr-gcc or arm-none-eabi-gcc not found")
 endif()
@@ -187,6 +207,28 @@ if(AVR_GCC)
   add_test(NAME firmware.uno_dsp_runtime_compiles_as_strict_c99
            COMMAND sh -c "${strict} ${sk}/src/runtime/controller.c -o /dev/null && ${strict} ${sk}/src/runtime/estimator.c -o /dev/null")
 endif()
+
+# Clocks and counters over days: the UNO controller of generated/<gen>/ compiled with the test-only starts of its ms
+# clock and drive seq (-DWNCS_TEST_CLOCK_START_MS, -DWNCS_TEST_DRIVE_SEQ_START; the user's image has neither, its
+# clock starts at 0): ${fw_out}/uno_wrap_<name>.elf.
+function(uno_wrap_elf name gen clock_ms drive_seq)
+  set(sk ${gen_dir}/${gen}/wncs_controller)
+  set(elf ${fw_out}/uno_wrap_${name}.elf)
+  set(srcs ${sk}/plain/main.c ${sk}/plain/wncs_board_uno.c ${sk}/wncs_node.c ${sk}/wncs_protocol.c
+           ${sk}/src/runtime/controller.c ${sk}/src/runtime/estimator.c)
+  add_custom_command(OUTPUT ${elf}
+    COMMAND ${AVR_GCC} ${AVR_FLAGS} -DWNCS_TEST_CLOCK_START_MS=${clock_ms}u -DWNCS_TEST_DRIVE_SEQ_START=${drive_seq}u
+            -I${sk} -I${sk}/src/runtime -o ${elf} ${srcs} -lm
+    DEPENDS ${stamp_${gen}_controller} COMMENT "compile generated ${gen} controller, clock from ${clock_ms} ms" VERBATIM)
+  add_custom_target(fw_uno_wrap_${name} ALL DEPENDS ${elf})
+endfunction()
+# The starts (as tests/firmware_wrap_test.cpp on the host): 3 s into the 6 s run the us stamps (ms x 1000 in 32 bits)
+# wrap, 71.6 min of clock, or the ms clock itself, 49.7 days (ms and us stamps together); 2 s in the drive seq
+# (0xFFFF skipped), 1.5 s in the plant node's speed seq.
+set(wrap_us_ms 4291967)      # 4294967 - 3000: the us stamps pass 2^32 at ms 4294968
+set(wrap_ms_ms 4294964296)   # 2^32 - 3000
+set(wrap_drive_seq 65435)    # 65535 - 100: 100 drives, ~2 s of fig12's feedback
+set(wrap_speed_seq 65460)    # 65535 - 75: 75 speed frames, 1.5 s
 
 # The UNO controller in simavr, closed loop with the network and motor, against the host runtime.
 if(AVR_GCC AND SIMAVR_FOUND)
@@ -241,12 +283,36 @@ if(AVR_GCC AND SIMAVR_FOUND)
   add_executable(fw_failsafe_plant failsafe_plant.cpp)
   target_link_libraries(fw_failsafe_plant PRIVATE fw_avrsim wncs_capture)
   add_dependencies(fw_failsafe_plant fw_gen_uno_plant)
+  # A user's plant's I/O (tests/firmware/plant_io.cpp): [drive_min, drive_max] onto the PWM's full range, an analog
+  # reading onto the plant's output, on the heater's generated UNO plant node.
+  add_executable(fw_plant_io plant_io.cpp)
+  target_link_libraries(fw_plant_io PRIVATE fw_avrsim wncs_capture)
+  add_dependencies(fw_plant_io fw_gen_uno_heater_plant)
+  add_test(NAME firmware.uno_plant_maps_drive_range_to_full_pwm_and_analog_input_to_output
+           COMMAND fw_plant_io ${fw_out}/uno_heater_plant.elf)
+  set_tests_properties(firmware.uno_plant_maps_drive_range_to_full_pwm_and_analog_input_to_output PROPERTIES
+                       TIMEOUT 60 PASS_REGULAR_EXPRESSION "PASS")
   set(sk ${gen_dir}/uno/wncs_plant)
   add_test(NAME firmware.uno_plant_failsafe_on_link_loss_and_watchdog
            COMMAND sh ${fw_dir}/failsafe_plant.sh $<TARGET_FILE:fw_failsafe_plant> ${fw_out}/uno_plant.elf
                    ${sk}/wncs_config.h ${AVR_NM})
   set_tests_properties(firmware.uno_plant_failsafe_on_link_loss_and_watchdog PROPERTIES TIMEOUT 60
                        PASS_REGULAR_EXPRESSION "PASS")
+  # Every clock and counter started just before its wrap, with loss, duplicates, corruption and reordering (fig12's
+  # delays) across it: the drives equal the host run's started there, which equal (with t_m after every tick) the
+  # host run's started at 0.
+  uno_wrap_elf(dsp_us uno_dsp ${wrap_us_ms} ${wrap_drive_seq})
+  uno_wrap_elf(asp_ms uno ${wrap_ms_ms} ${wrap_drive_seq})
+  add_dependencies(fw_hil_closed_loop fw_uno_wrap_dsp_us fw_uno_wrap_asp_ms)
+  add_test(NAME firmware.uno_dsp_controller_across_us_stamp_and_seq_wraps_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_wrap_dsp_us.elf 6 0.1 0.1 0.05 11 dsp
+                   ${wrap_us_ms} ${wrap_drive_seq} ${wrap_speed_seq})
+  add_test(NAME firmware.uno_controller_across_ms_clock_and_seq_wraps_equals_host
+           COMMAND fw_hil_closed_loop ${fw_out}/uno_wrap_asp_ms.elf 6 0.1 0.1 0.05 11 asp
+                   ${wrap_ms_ms} ${wrap_drive_seq} ${wrap_speed_seq})
+  set_tests_properties(firmware.uno_dsp_controller_across_us_stamp_and_seq_wraps_equals_host
+                       firmware.uno_controller_across_ms_clock_and_seq_wraps_equals_host
+                       PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
   set_tests_properties(firmware.uno_controller_closed_loop_equals_host
                        firmware.uno_controller_survives_corrupt_dropped_duplicated_frames
                        firmware.uno_dsp_controller_closed_loop_equals_host
@@ -263,7 +329,16 @@ if(ARM_GCC AND QEMU_ARM)
   target_include_directories(fw_qemu_replay PRIVATE ${PROJECT_SOURCE_DIR}/lib/firmware/harness)  # the test harness
   add_test(NAME firmware.cm3_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work 6)
   add_test(NAME firmware.cm3_dsp_runtime_in_qemu_equals_host COMMAND fw_qemu_replay ${fw_out}/qemu_work_dsp 6 dsp)
+  # The wraps (as on the UNO): the host run started just before them, with frame faults, replayed from there.
+  add_test(NAME firmware.cm3_dsp_runtime_in_qemu_across_us_stamp_and_seq_wraps_equals_host
+           COMMAND fw_qemu_replay ${fw_out}/qemu_work_wrap_us 6 dsp ${wrap_us_ms} ${wrap_drive_seq} ${wrap_speed_seq}
+                   0.1 0.1 0.05 11)
+  add_test(NAME firmware.cm3_runtime_in_qemu_across_ms_clock_and_seq_wraps_equals_host
+           COMMAND fw_qemu_replay ${fw_out}/qemu_work_wrap_ms 6 asp ${wrap_ms_ms} ${wrap_drive_seq} ${wrap_speed_seq}
+                   0.1 0.1 0.05 11)
   set_tests_properties(firmware.cm3_runtime_in_qemu_equals_host firmware.cm3_dsp_runtime_in_qemu_equals_host
+                       firmware.cm3_dsp_runtime_in_qemu_across_us_stamp_and_seq_wraps_equals_host
+                       firmware.cm3_runtime_in_qemu_across_ms_clock_and_seq_wraps_equals_host
                        PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "PASS")
 else()
   wncs_fw_skip(firmware.cm3_runtime_in_qemu_equals_host "arm-none-eabi-gcc or qemu-system-arm not found")
@@ -291,6 +366,11 @@ if(AVR_GCC AND EXISTS /usr/share/arduino/Arduino.mk)
            COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_dsp/wncs_controller ${fw_out}/uno_sketch_dsp_controller)
   set_tests_properties(firmware.uno_dsp_controller_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
+  # A user's plant (examples/heater-plant-node.toml: analogRead for the sensor, analogWrite of the mapped drive).
+  add_test(NAME firmware.uno_heater_plant_sketch_builds_with_arduino_mk
+           COMMAND sh ${fw_dir}/arduino_mk_sketch.sh ${gen_dir}/uno_heater/wncs_plant ${fw_out}/uno_sketch_heater_plant)
+  set_tests_properties(firmware.uno_heater_plant_sketch_builds_with_arduino_mk PROPERTIES TIMEOUT 170
+                       SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "built with the Arduino core: OK")
 else()
   wncs_fw_skip(firmware.uno_controller_sketch_builds_with_arduino_mk "avr-gcc or arduino-mk not found")
 endif()
@@ -304,6 +384,26 @@ if(ARM_GCC)
            COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/due_dsp/wncs_controller ${fw_out}/due_dsp_sketch_controller)
   set_tests_properties(firmware.due_dsp_controller_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170 SKIP_RETURN_CODE 77
                        PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  # A user's plant on the DUE: 12-bit PWM or the DAC, analogRead of the sensor.
+  foreach(tv due_heater due_dac)
+    add_test(NAME firmware.${tv}_plant_sketch_builds_against_sam_api
+             COMMAND sh ${fw_dir}/due_sketch/build_due_sketch.sh ${gen_dir}/${tv}/wncs_plant ${fw_out}/${tv}_sketch_plant)
+    set_tests_properties(firmware.${tv}_plant_sketch_builds_against_sam_api PROPERTIES TIMEOUT 170
+                         SKIP_RETURN_CODE 77 PASS_REGULAR_EXPRESSION "against the SAM core API stub: OK")
+  endforeach()
+  # The DUE folder's own Makefile, as a user runs it: `make` in a copy of the generated folder builds the plain/ image
+  # (.elf and the .bin bossac flashes), as `make` in the UNO's builds its .hex; the heater's plant node (DAC-free PWM
+  # at 12 bits, analog sensor) too.
+  foreach(v due:controller due_heater:plant)
+    string(REPLACE ":" ";" vn ${v})
+    list(GET vn 0 tv)
+    list(GET vn 1 node)
+    set(t firmware.${tv}_${node}_folder_builds_with_make)
+    add_test(NAME ${t}
+             COMMAND sh -c "rm -rf \"$2\" && cp -r \"$1\" \"$2\" && make -s -C \"$2\" && test -s \"$2/plain/wncs_${node}.bin\" && echo 'make: OK'"
+                     sh ${gen_dir}/${tv}/wncs_${node} ${fw_out}/${tv}_make_${node})
+    set_tests_properties(${t} PROPERTIES TIMEOUT 120 PASS_REGULAR_EXPRESSION "make: OK")
+  endforeach()
 else()
   wncs_fw_skip(firmware.due_controller_sketch_builds_against_sam_api "arm-none-eabi-gcc not found")
 endif()

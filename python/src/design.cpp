@@ -171,6 +171,8 @@ void bind_design(py::module_& top) {
           if (!(v >= 0 && v == std::floor(v) && v < 1.8e19)) throw InputError("seed must be a whole number >= 0");
           req.seed = static_cast<std::uint64_t>(v);
         }
+        // A user's file (not the paper's built-in system): its open settings from its own loop, as the CLI's --config.
+        req.user_file = cfg->source() != Config::builtin_default().source();
         Design x;
         x.s = tune::pi_settings(*cfg, sim::design_settings(*cfg, sys), req, keyword_name);
         tune::complete(x.s, *cfg, sys);

@@ -109,12 +109,14 @@ const Row kRows[] = {
      },
      [](const SimOptions& o) { return quoted(design::timing_name(o.timing)); }},
     {nullptr, "setpoint", T::number, "R", Range::any(), nullptr,
-     "speed set-point r (default: [controller] setpoint, 100)", "",
+     "set-point r in the plant output's unit (default: [controller] setpoint, 100)", "",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.setpoint = v.number; }, nullptr},
     {"sim.duration", "duration", T::duration, "S", Range{0, kMaxDuration, true, false}, nullptr,
      "simulated time [s], (0, 604800] (a week), at most 5e6 periods (a day at T = 20 ms is 4.32e6); over 200000 "
-     "periods --csv and --plot keep every ceil(periods / 200000)-th period, the metrics every one (default: 20)",
-     "simulated time, at most 5e6 periods",
+     "periods --csv and --plot keep every ceil(periods / 200000)-th period, the metrics every one (default: [sim] "
+     "duration; a user's file without it: the loop's time scale, stated in the output; the built-in paper system and "
+     "--scenario: 20)",
+     "simulated time, at most 5e6 periods (a user's file without it: the loop's time scale, docs/system-file.md)",
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.duration = v.number; },
      [](const SimOptions& o) { return num(o.duration); }},
     {"sim.seed", "seed", T::integer, "N", Range::non_negative(), nullptr, "random seed (default: 1)", "random seed",
@@ -133,8 +135,8 @@ const Row kRows[] = {
      [](SimOptions& o, const OptionValue& v, std::string_view) { o.threads = static_cast<unsigned>(v.integer); },
      nullptr},
     {nullptr, "noise", T::number, "SIGMA", Range::non_negative(), nullptr,
-     "white Gaussian measurement noise of standard deviation SIGMA on the speed the controller sees (the "
-     "metrics use the true speed; its own random stream of --seed) (default: 0)",
+     "white Gaussian measurement noise of standard deviation SIGMA on the output the controller sees (the "
+     "metrics use the true output; its own random stream of --seed) (default: 0)",
      "", [](SimOptions& o, const OptionValue& v, std::string_view) { o.noise = v.number; }, nullptr},
     {nullptr,
      "outage",

@@ -75,6 +75,17 @@ PiSettings pi_settings(const Config& cfg, sim::SimOptions file, const PiRequest&
     o.network = sim::parse_delay_spec(*req.delay, o.network, name("delay"));
     s.have_delay = true;
   }
+  if (req.loss) {
+    if (!(*req.loss >= 0 && *req.loss <= 1))
+      throw InputError(fmt::format("{} must be in [0, 1], got {}", name("loss"), *req.loss));
+    o.network.loss = *req.loss;
+    s.loss_given = true;
+  }
+  // What the file leaves open comes from the user's loop (complete() fills it): a scenario and the flags give theirs.
+  s.open = sim::open_settings(cfg, req.user_file);
+  if (req.scenario) s.open = {};
+  if (req.tm) s.open.tm_fixed = false;
+  if (req.delay) s.open.delay = false;
   if (req.setpoint) {
     if (!std::isfinite(*req.setpoint))
       throw InputError(fmt::format("{} must be a finite number, got {}", name("setpoint"), *req.setpoint));
@@ -95,7 +106,12 @@ PiSettings pi_settings(const Config& cfg, sim::SimOptions file, const PiRequest&
     if (!(*req.tau >= 0 && *req.tau <= 3600))
       throw InputError(fmt::format("{} must be in [0, 3600] s, got {}", name("tau"), *req.tau));
     t.tau = *req.tau;
+    s.tau_given = true;
+    s.tau_from = name("tau");
+  } else if (!req.user_file) {
+    s.tau_from = "the paper's 0.2 s, as analyze roots";
   }
+  t.drive_bound = !req.no_drive_bound;
   if (t.objective == Objective::cost && !s.have_delay)
     throw InputError(fmt::format("{} cost needs {} SPEC or {} NAME (the random round trip of the cost)",
                                  name("objective"), name("delay"), name("scenario")));
@@ -130,7 +146,20 @@ PiSettings pi_settings(const Config& cfg, sim::SimOptions file, const PiRequest&
 }
 
 void complete(PiSettings& s, const Config& cfg, const System& sys) {
+  s.duration = sim::fill_open_settings(s.sim, sys, s.open);
+  s.tune.duration = s.sim.duration;
+  s.tune.loop.tm_fixed = s.sim.tm_fixed;
+  if (!s.tau_given && s.tau_from.empty()) {  // a user's file: the abscissa at the delay's largest round trip
+    s.tune.tau = sim::largest_round_trip(s.sim.network);
+    s.tau_from = fmt::format("the largest round trip of delay {}{}", sim::describe(s.sim.network),
+                             s.open.delay ? ", the default link: no [sim] delay in the file" : "");
+  }
   s.plant = refuse_unreachable(sys, s.sim.setpoint);
+  if (s.have_delay && s.sim.network.loss > 0)
+    throw InputError(fmt::format(
+        "packet loss {:g}{} is not modelled by the jump-linear analysis of design pi's figures: design for the loop "
+        "without loss (--loss 0) and check the lossy loop with simulate --runs N",
+        s.sim.network.loss, s.loss_given ? " (--loss)" : cfg.where("sim.loss")));
   if (s.have_delay) s.tune.delay = loop::round_trip_distribution(s.sim.network, sys.T);
   s.tune.sim = sim::make_design(sys, s.sim, sim::design_source(cfg));
 }
@@ -143,8 +172,8 @@ std::string infeasible_message(const TuneOptions& t, const TuneResult& r) {
                                       ? fmt::format("a stable DDE (15)-(16) at tau = {:g} s", t.tau)
                                       : "stable at round trip 0, nominal cost kept";
   return fmt::format("no gains in Kp [{:g}, {:g}], Ki [{:g}, {:g}] meet the {} requirements ({}; {} evaluations)",
-                     t.kp_min, std::min(t.kp_max, r.kp_max_drive), t.ki_min, t.ki_max, objective_name(t.objective),
-                     requirement, r.evaluations);
+                     t.kp_min, t.drive_bound ? std::min(t.kp_max, r.kp_max_drive) : t.kp_max, t.ki_min, t.ki_max,
+                     objective_name(t.objective), requirement, r.evaluations);
 }
 
 sim::MonteCarloResult check_gains(design::Design d, double kp, double ki, const sim::RunOptions& run, int runs) {

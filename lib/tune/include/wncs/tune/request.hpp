@@ -14,6 +14,7 @@
 #include "wncs/core/system.hpp"
 #include "wncs/design/plausible.hpp"
 #include "wncs/loop/request.hpp"
+#include "wncs/sim/defaults.hpp"
 #include "wncs/sim/loop.hpp"
 #include "wncs/tune/pi.hpp"
 
@@ -26,6 +27,11 @@ struct PiRequest {
   std::optional<std::pair<double, double>> kp_range, ki_range;
   std::optional<int> starts, max_evals, iae_runs, runs;
   std::optional<std::uint64_t> seed;
+  std::optional<double> loss;   ///< loss probability per message and direction, [0, 1]
+  bool no_drive_bound = false;  ///< lift Kp |r| <= drive_max (TuneOptions::drive_bound)
+  /// A user's system file (not the built-in paper system): what it leaves open comes from its loop
+  /// (sim/defaults.hpp: the runs' duration, csp's t_m) and the abscissa sits at the delay's largest round trip.
+  bool user_file = false;
 };
 
 struct PiSettings {
@@ -34,6 +40,10 @@ struct PiSettings {
   TuneOptions tune;         ///< its `loop.config` points into the Config given
   int runs = 200;           ///< of the simulate check, per gain pair
   design::PlantCharacter plant;
+  sim::OpenSettings open;       ///< what the file left open (none for the built-in paper system or a scenario)
+  sim::DurationBasis duration;  ///< the runs' duration from the loop's time scale (seconds 0: not open)
+  bool tau_given = false, loss_given = false;
+  std::string tau_from;  ///< where the abscissa's tau came from, for the report
 };
 
 /// The settings asked for, over the file's (`file`: sim::design_settings of `cfg`). Throws InputError for a

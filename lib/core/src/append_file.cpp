@@ -21,7 +21,7 @@ std::string append_label(const std::string& what, const std::string& path) {
   return what.empty() ? fmt::format("'{}'", echo(path)) : fmt::format("{} '{}'", what, echo(path));
 }
 
-[[noreturn]] void fail(const std::string& what, const std::string& path, int err) {
+[[noreturn]] void append_fail(const std::string& what, const std::string& path, int err) {
   throw InputError(fmt::format("cannot write {}: {}", append_label(what, path), std::strerror(err)));
 }
 
@@ -38,7 +38,7 @@ AppendFile::AppendFile(const std::string& path, const std::string& what) : path_
   ::umask(mask);
   fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC | O_NOFOLLOW, 0666 & ~mask);
   if (fd_ >= 0) return;
-  if (errno != EEXIST && errno != ELOOP) fail(what, path, errno);
+  if (errno != EEXIST && errno != ELOOP) append_fail(what, path, errno);
   // The target exists (or is a symlink): write beside it, renamed over it by commit().
   check_output_target(path, what);
   struct stat st {};
@@ -47,13 +47,13 @@ AppendFile::AppendFile(const std::string& path, const std::string& what) : path_
   std::vector<char> buf(tmpl.begin(), tmpl.end());
   buf.push_back('\0');
   fd_ = ::mkostemp(buf.data(), O_CLOEXEC);
-  if (fd_ < 0) fail(what, path, errno);
+  if (fd_ < 0) append_fail(what, path, errno);
   tmp_ = buf.data();
   if (::fchmod(fd_, mode) != 0) {
     const int err = errno;
     close_fd();
     ::unlink(tmp_.c_str());
-    fail(what, path, err);
+    append_fail(what, path, err);
   }
 }
 
@@ -77,7 +77,7 @@ void AppendFile::append(const std::string& text) {
       const int err = errno;
       // Back to the end of the last whole append (a full disk may have taken part of this one).
       if (::ftruncate(fd_, static_cast<off_t>(bytes_)) == 0) ::lseek(fd_, static_cast<off_t>(bytes_), SEEK_SET);
-      fail(what_, partial_path(), err);
+      append_fail(what_, partial_path(), err);
     }
     p += n;
     left -= static_cast<std::size_t>(n);
@@ -87,12 +87,12 @@ void AppendFile::append(const std::string& text) {
 
 void AppendFile::restart() {
   if (fd_ < 0) return;
-  if (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) < 0) fail(what_, partial_path(), errno);
+  if (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) < 0) append_fail(what_, partial_path(), errno);
   bytes_ = 0;
 }
 
 void AppendFile::sync() {
-  if (fd_ >= 0 && ::fsync(fd_) != 0 && errno != EINVAL) fail(what_, partial_path(), errno);
+  if (fd_ >= 0 && ::fsync(fd_) != 0 && errno != EINVAL) append_fail(what_, partial_path(), errno);
 }
 
 void AppendFile::commit() {
@@ -100,10 +100,10 @@ void AppendFile::commit() {
   sync();
   const int rc = fd_ >= 0 ? ::close(fd_) : 0;
   fd_ = -1;
-  if (rc != 0) fail(what_, partial_path(), errno);
+  if (rc != 0) append_fail(what_, partial_path(), errno);
   if (!tmp_.empty()) {
     check_output_target(path_, what_);
-    if (::rename(tmp_.c_str(), path_.c_str()) != 0) fail(what_, path_, errno);
+    if (::rename(tmp_.c_str(), path_.c_str()) != 0) append_fail(what_, path_, errno);
   }
   done_ = true;
 }

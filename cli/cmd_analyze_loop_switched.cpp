@@ -16,7 +16,8 @@
 #include "wncs/loop/switched.hpp"
 
 namespace wncs::cli {
-namespace cmd_analyze_loop_switched_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
+namespace cmd_analyze_loop_switched_impl {  // this file's own names: the CLI's sources are compiled in batches
+                                            // (WNCS_UNITY)
 namespace {
 
 using render::num;

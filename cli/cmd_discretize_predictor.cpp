@@ -20,7 +20,8 @@
 
 namespace wncs::cli {
 
-namespace cmd_discretize_predictor_impl {  // this file's own names: the CLI's sources are compiled in batches (WNCS_UNITY)
+namespace cmd_discretize_predictor_impl {  // this file's own names: the CLI's sources are compiled in batches
+                                           // (WNCS_UNITY)
 namespace {
 
 nlohmann::json tau_polys(const discretize::QPoly& q) {

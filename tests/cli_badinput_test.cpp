@@ -77,7 +77,7 @@ TEST(Cli_BadInput, AnOverflowingSeriesIsAnErrorNotARank) {
   const std::string f =
       write_temp_file("huge.toml", "[approx.series.mine]\nnum = [1.0, -0.5, -1e308]\nden = [1.0, 0.5, 1.0]\n");
   expect_one_bad_input_line({"approx", "compare", "--config", f, "--series", "mine,dfr"}, 1,
-                        "approx.series.mine.num has a coefficient -1e+308");
+                            "approx.series.mine.num has a coefficient -1e+308");
 }
 
 TEST(Cli_BadInput, TheSamplingPeriodHasOneRangeAndOneMessage) {

@@ -73,8 +73,9 @@ std::int16_t speed(long k) {
 }
 std::vector<std::uint8_t> period(long k) {
   std::vector<std::uint8_t> s;
-  for (const auto& w : {kill_encode(kKillDrive, static_cast<std::uint16_t>(k), kKillNoAck, drive(k)),
-                        kill_encode(kKillSpeed, static_cast<std::uint16_t>(k + 1), static_cast<std::uint16_t>(k), speed(k + 1))})
+  for (const auto& w :
+       {kill_encode(kKillDrive, static_cast<std::uint16_t>(k), kKillNoAck, drive(k)),
+        kill_encode(kKillSpeed, static_cast<std::uint16_t>(k + 1), static_cast<std::uint16_t>(k), speed(k + 1))})
     s.insert(s.end(), w.begin(), w.end());
   return s;
 }
@@ -127,7 +128,8 @@ long data_rows_in_run_files(const std::string& dir) {
 }
 
 /// wncs capture on `pty`, then `periods` periods written live (one every ms: 20 x the board's pace).
-Capture start_and_stream(const KillPty& pty, const std::string& dir, long periods, std::vector<std::string> extra = {}) {
+Capture start_and_stream(const KillPty& pty, const std::string& dir, long periods,
+                         std::vector<std::string> extra = {}) {
   Capture c;
   c.dir = dir;
   std::vector<std::string> argv{WNCS_EXE,         "capture",  "--port",         pty.name, "--out",

@@ -44,7 +44,8 @@ TEST(Cli_CodegenIdent, PlantNodeGetsTheIdentRuntimeAndItsConfiguration) {
         "#define WNCS_IDENT_HOLD 3u\n", "#define WNCS_IDENT_ORDER 8u\n"})
     EXPECT_NE(h.find(line), std::string::npos) << line << h;
   // lib/runtime's ident files, byte for byte.
-  EXPECT_EQ(ident_slurp(plant / "src/runtime/ident.c"), ident_slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/src/ident.c"));
+  EXPECT_EQ(ident_slurp(plant / "src/runtime/ident.c"),
+            ident_slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/src/ident.c"));
   EXPECT_EQ(ident_slurp(plant / "src/runtime/wncs/runtime/ident.h"),
             ident_slurp(fs::path(WNCS_SOURCE_DIR) / "lib/runtime/include/wncs/runtime/ident.h"));
   EXPECT_FALSE(fs::exists(plant / "src/runtime/controller.c"));

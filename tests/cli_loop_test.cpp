@@ -186,10 +186,10 @@ TEST(CliAnalyzeLoop_JumpVsSimulate, VerdictsAgreeAwayFromTheBoundary) {
     std::string delay;
   };
   for (const LoopCase& c : std::vector<LoopCase>{{{"none"}, "uniform:0.03:0.13"},
-                                         {{"none"}, "uniform:0.37:0.636"},
-                                         {{"asp"}, "uniform:0.37:0.636"},
-                                         {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"},
-                                         {{"none"}, "bursty:0.03:0.13:0.5"}}) {
+                                                 {{"none"}, "uniform:0.37:0.636"},
+                                                 {{"asp"}, "uniform:0.37:0.636"},
+                                                 {{"csp", "--tm", "0.06"}, "uniform:0.293:0.389"},
+                                                 {{"none"}, "bursty:0.03:0.13:0.5"}}) {
     std::vector<std::string> a = {"analyze", "loop", "--predictor"};
     a.insert(a.end(), c.pred.begin(), c.pred.end());
     a.insert(a.end(), {"--delay", c.delay});

@@ -158,12 +158,14 @@ std::string render(const std::vector<Panel>& panels, const std::string& path, in
                           gnuplot_string(p.xlabel), gnuplot_string(p.ylabel));
     if (p.logx) script += "set logscale x\n";
     if (p.xmin || p.xmax)
-      script += fmt::format("set xrange [{}:{}]\n", p.xmin ? gnuplot_num(*p.xmin) : "*", p.xmax ? gnuplot_num(*p.xmax) : "*");
-    if (p.ymin || p.ymax)
-      script += fmt::format("set yrange [{}:{}]\n", p.ymin ? gnuplot_num(*p.ymin) : "*", p.ymax ? gnuplot_num(*p.ymax) : "*");
-    for (const auto& m : p.vlines) {
       script +=
-          fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n", gnuplot_num(m.at));
+          fmt::format("set xrange [{}:{}]\n", p.xmin ? gnuplot_num(*p.xmin) : "*", p.xmax ? gnuplot_num(*p.xmax) : "*");
+    if (p.ymin || p.ymax)
+      script +=
+          fmt::format("set yrange [{}:{}]\n", p.ymin ? gnuplot_num(*p.ymin) : "*", p.ymax ? gnuplot_num(*p.ymax) : "*");
+    for (const auto& m : p.vlines) {
+      script += fmt::format("set arrow from {0},graph 0 to {0},graph 1 nohead dt 2 lw 1.5 lc rgb '#cc0000'\n",
+                            gnuplot_num(m.at));
       script += fmt::format("set label {} at {},graph 0.95 left offset 0.5,0 textcolor rgb '#cc0000'\n",
                             gnuplot_string(m.label), gnuplot_num(m.at));
     }

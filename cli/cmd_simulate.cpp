@@ -21,6 +21,7 @@
 #include "wncs/core/output.hpp"
 #include "wncs/core/plant_output.hpp"
 #include "wncs/core/system.hpp"
+#include "wncs/freq/run_stepinfo.hpp"
 #include "wncs/freq/stepinfo.hpp"
 #include "wncs/sim/defaults.hpp"
 #include "wncs/sim/finite.hpp"
@@ -359,33 +360,6 @@ std::optional<Request> parse_request(const Args& args) {
 
 using sim::require_finite;  // lib/sim finite.hpp
 
-/// Step information of the single run as MATLAB's stepinfo defines it (lib/freq/stepinfo.hpp): the set-point
-/// step from y = 0 at t = 0, final value the last sample, SteadyStateError = r - y_final; none for a run
-/// without a step (y ends at 0) or a diverged one. A thinned trace (a run of more than sim::kTraceRows periods)
-/// does not hold every sample: its step information is the run's own, computed on every sample as they came
-/// (sim::StepAccumulator, the same definitions).
-std::optional<freq::StepInfo> step_info_of(const sim::SimResult& one, const freq::StepInfoOptions& si_opt) {
-  if (one.trace.every > 1) {
-    const sim::StepMetrics& s = one.metrics.step;
-    if (!s.valid) return std::nullopt;
-    freq::StepInfo si;
-    if (std::isfinite(s.rise_time)) si.rise_time = s.rise_time;
-    si.settling_time = s.settling_time;
-    si.overshoot = s.overshoot_percent;
-    si.undershoot = s.undershoot_percent;
-    si.peak = s.peak;
-    si.peak_time = s.peak_time;
-    si.steady_state_value = s.y_final;
-    si.steady_state_error = s.steady_state_error;
-    return si;
-  }
-  try {
-    return freq::step_info(one.trace.t, one.trace.y, si_opt);
-  } catch (const InputError&) {
-    return std::nullopt;
-  }
-}
-
 /// "dfr", "t_m = 0.06 s", the DSP's line, or "" (none): what the predictor ran with, for headings.
 std::string predictor_detail(const sim::SimOptions& o, const System& sys) {
   switch (o.predictor) {
@@ -459,7 +433,7 @@ void render_run(std::ostream& os, const Request& q, const sim::SimResult& one) {
   si_opt.settling_band = q.o.settling_band;
   si_opt.target = q.o.setpoint;  // the run's set-point (--setpoint, else the file's)
   const render::Fields fields =
-      run_fields(one, q.o.network.duplicate > 0, q.o.outage_duration > 0, step_info_of(one, si_opt), si_opt);
+      run_fields(one, q.o.network.duplicate > 0, q.o.outage_duration > 0, freq::run_step_info(one, si_opt), si_opt);
   if (q.format == Format::json) {
     os << render::to_json(fields, settings_json(q, one)).dump(2) << "\n";
   } else if (q.format == Format::csv) {

@@ -3,4 +3,5 @@
 file(GLOB freq_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(wncs_freq ${freq_sources})
 target_include_directories(wncs_freq PUBLIC include)
-target_link_libraries(wncs_freq PUBLIC wncs_core wncs_discretize PRIVATE fmt::fmt)
+# wncs_sim: the step information of a simulated run (run_stepinfo.hpp) reads its trace or its running metrics.
+target_link_libraries(wncs_freq PUBLIC wncs_core wncs_discretize wncs_sim PRIVATE fmt::fmt)

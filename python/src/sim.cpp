@@ -8,6 +8,7 @@
 #include "common.hpp"
 #include "wncs/codegen/fail_safe.hpp"
 #include "wncs/design/plausible.hpp"
+#include "wncs/freq/run_stepinfo.hpp"
 #include "wncs/freq/stepinfo.hpp"
 #include "wncs/sim/finite.hpp"
 #include "wncs/sim/loop.hpp"
@@ -201,27 +202,8 @@ void bind_sim(py::module_& top) {
         require_finite(x.r);
         freq::StepInfoOptions si;
         si.settling_band = o.settling_band;
-        si.target = o.setpoint;     // the run's set-point (keyword, scenario, else the file's), as simulate does
-        if (x.r.trace.every > 1) {  // a thinned trace: the run's own step information, over every sample
-          const sim::StepMetrics& m = x.r.metrics.step;
-          if (m.valid) {
-            freq::StepInfo f;
-            if (std::isfinite(m.rise_time)) f.rise_time = m.rise_time;
-            f.settling_time = m.settling_time;
-            f.overshoot = m.overshoot_percent;
-            f.undershoot = m.undershoot_percent;
-            f.peak = m.peak;
-            f.peak_time = m.peak_time;
-            f.steady_state_value = m.y_final;
-            f.steady_state_error = m.steady_state_error;
-            x.step = f;
-          }
-        } else {
-          try {
-            x.step = freq::step_info(x.r.trace.t, x.r.trace.y, si);
-          } catch (const InputError&) {
-          }
-        }
+        si.target = o.setpoint;  // the run's set-point (keyword, scenario, else the file's), as simulate does
+        x.step = freq::run_step_info(x.r, si);  // a thinned trace: the run's own, over every sample
         return x;
       },
       py::arg("system"), py::arg("scenario") = py::none(), py::kw_only(), py::arg("allow_implausible") = false,

@@ -37,8 +37,8 @@ option(WNCS_PCH "Precompile the common heavy headers (Eigen, fmt, the standard l
 # Unity builds: each target's sources are compiled in batches of up to 8 as one translation unit. The compile is
 # mostly the front end (parsing the same headers, instantiating the same Eigen and fmt templates in each file:
 # cli/cmd_analyze_loop.cpp takes 16.4 s of CPU at -O3, 15.6 s at -O1, 12.3 s at -O0), so a batch pays for them
-# once; docs/ci.md gives the measured build times. Off under a compiler launcher such as ccache (one edited file
-# would recompile its whole batch) and by default with it, like the precompiled headers. The rule a unity build
+# once; docs/ci.md gives the measured build times. Off by default under a compiler launcher such as ccache (an
+# edited file would recompile its whole batch), like the precompiled headers. The rule a unity build
 # imposes: names at file scope, also in anonymous namespaces, differ between the sources of one target (a source
 # that cannot follow it is marked SKIP_UNITY_BUILD_INCLUSION, with the reason).
 option(WNCS_UNITY "Compile each target's sources in batches (a unity build: about half the CPU of a full build)"
